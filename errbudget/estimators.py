@@ -1,0 +1,349 @@
+"""Estimators of omega from W, with their a-priori directions, compiled with numba.
+
+From an estimate of W (package convention, :mod:`errbudget`):
+
+.. math::
+
+    W_S = (W + W^T)/2, \\quad M = W_S - \\tfrac12 \\mathrm{tr}(W_S) I = \\omega\\omega^T,
+    \\quad \\hat\\alpha = \\mathrm{vee}(W) = \\mathrm{vee}((W - W^T)/2).
+
+Three ways from M to omega, each fixing the global sign by an a-priori ``u``
+(``omega . u >= 0``):
+
+``'naive'``
+    Square roots of the body-frame diagonal, ``|omega_i| = sqrt(M_ii)``, relative signs
+    from the off-diagonal entries of the row of the largest component. The square
+    root's slope is infinite at 0, so it degrades when a component of omega nears 0.
+``'rotated'`` (the paper's, after Cardou & Angeles 2008)
+    A rotation Q with ``Q u/|u| = (1,1,1)/sqrt(3)``; in that frame every component of
+    omega has magnitude ``|omega|/sqrt(3)``, so ``omega'_i = sqrt(M'_ii)``,
+    ``M' = Q M Q^T``, is well conditioned; ``omega = Q^T omega'``. Q is the smallest
+    rotation taking ``u/|u|`` to ``e = (1,1,1)/sqrt(3)`` (Rodrigues,
+    ``Q = c I + [v]x + v v^T/(1 + c)``, ``v = u x e``, ``c = u . e``) when ``c >= 0``;
+    when ``c < 0`` the smallest rotation to ``-e`` followed by the half turn about
+    ``(1,-1,0)/sqrt(2)``, which keeps Q well conditioned for every u.
+``'nullspace'``
+    The eigenvector of ``W_S`` with eigenvalue nearest 0 (the top eigenvector of M,
+    closed-form 3x3 eigen-solution), scaled to ``sqrt(-tr(W_S)/2) = sqrt(tr M)``.
+
+For an array in ``'offdiag'`` mode (nine single-axis layout) the diagonal of M is
+completed from the off-diagonal entries, ``M_ii = M_ij M_ik / M_jk`` (rank one).
+
+A-priori direction ``u`` (the ``prior`` argument):
+
+``'true'``
+    the true omega (a perfect external reference);
+``'self'``
+    the paper's self-contained prior (its Eq. selfcontained),
+    ``u(t_n) = omega_hat(t_{n-1}) + dt/2 (alpha_hat(t_{n-1}) + alpha_hat(t_n))``, started
+    from ``prior0``; a recurrence, compiled;
+array, shape (n, 3)
+    given directions, e.g. an external gyro ``omega + sigma_g z``
+    (:func:`gyro_prior`).
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._validate import as_array, as_nonnegative, as_positive, as_vector
+
+__all__ = ["METHODS", "GyroPrior", "estimate", "gyro_prior", "rotation_to_equal_components"]
+
+METHODS = {"naive": 0, "rotated": 1, "nullspace": 2}
+_PRIOR_TRUE, _PRIOR_SELF, _PRIOR_GIVEN = 0, 1, 2
+_R3 = 1.0 / np.sqrt(3.0)
+
+
+@njit(cache=True, fastmath=False)
+def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
+    """One sample: x[:9] = vec(W) row-major -> out[i] = omega_hat; returns nothing."""
+    W00, W01, W02 = x[0], x[1], x[2]
+    W10, W11, W12 = x[3], x[4], x[5]
+    W20, W21, W22 = x[6], x[7], x[8]
+    M01 = 0.5 * (W01 + W10)
+    M02 = 0.5 * (W02 + W20)
+    M12 = 0.5 * (W12 + W21)
+    if offdiag:
+        M00 = M01 * M02 / M12
+        M11 = M01 * M12 / M02
+        M22 = M02 * M12 / M01
+    else:
+        h = 0.5 * (W00 + W11 + W22)
+        M00 = W00 - h
+        M11 = W11 - h
+        M22 = W22 - h
+    if method == 1:  # rotated frame
+        nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        h0 = u0 / nu
+        h1 = u1 / nu
+        h2 = u2 / nu
+        c = (h0 + h1 + h2) * 0.5773502691896258
+        flip = c < 0.0
+        t = 0.5773502691896258
+        if flip:
+            t = -t
+            c = -c
+        # v = h x (t,t,t)
+        v0 = (h1 - h2) * t
+        v1 = (h2 - h0) * t
+        v2 = (h0 - h1) * t
+        k = 1.0 / (1.0 + c)
+        # Q = c I + [v]x + v v^T k
+        q00 = c + v0 * v0 * k
+        q01 = -v2 + v0 * v1 * k
+        q02 = v1 + v0 * v2 * k
+        q10 = v2 + v1 * v0 * k
+        q11 = c + v1 * v1 * k
+        q12 = -v0 + v1 * v2 * k
+        q20 = -v1 + v2 * v0 * k
+        q21 = v0 + v2 * v1 * k
+        q22 = c + v2 * v2 * k
+        if flip:  # H = [[0,-1,0],[-1,0,0],[0,0,-1]] applied on the left
+            q00, q01, q02, q10, q11, q12 = -q10, -q11, -q12, -q00, -q01, -q02
+            q20, q21, q22 = -q20, -q21, -q22
+        d0 = (q00 * q00 * M00 + q01 * q01 * M11 + q02 * q02 * M22
+              + 2.0 * (q00 * q01 * M01 + q00 * q02 * M02 + q01 * q02 * M12))
+        d1 = (q10 * q10 * M00 + q11 * q11 * M11 + q12 * q12 * M22
+              + 2.0 * (q10 * q11 * M01 + q10 * q12 * M02 + q11 * q12 * M12))
+        d2 = (q20 * q20 * M00 + q21 * q21 * M11 + q22 * q22 * M22
+              + 2.0 * (q20 * q21 * M01 + q20 * q22 * M02 + q21 * q22 * M12))
+        p0 = np.sqrt(d0) if d0 > 0.0 else 0.0
+        p1 = np.sqrt(d1) if d1 > 0.0 else 0.0
+        p2 = np.sqrt(d2) if d2 > 0.0 else 0.0
+        out[i, 0] = q00 * p0 + q10 * p1 + q20 * p2
+        out[i, 1] = q01 * p0 + q11 * p1 + q21 * p2
+        out[i, 2] = q02 * p0 + q12 * p1 + q22 * p2
+        return
+    if method == 0:  # naive
+        m0 = np.sqrt(M00) if M00 > 0.0 else 0.0
+        m1 = np.sqrt(M11) if M11 > 0.0 else 0.0
+        m2 = np.sqrt(M22) if M22 > 0.0 else 0.0
+        if M00 >= M11 and M00 >= M22:
+            w0 = m0
+            w1 = m1 if M01 >= 0.0 else -m1
+            w2 = m2 if M02 >= 0.0 else -m2
+        elif M11 >= M22:
+            w1 = m1
+            w0 = m0 if M01 >= 0.0 else -m0
+            w2 = m2 if M12 >= 0.0 else -m2
+        else:
+            w2 = m2
+            w0 = m0 if M02 >= 0.0 else -m0
+            w1 = m1 if M12 >= 0.0 else -m1
+    else:  # null space: top eigenvector of M
+        tr = M00 + M11 + M22
+        q = tr / 3.0
+        p1 = M01 * M01 + M02 * M02 + M12 * M12
+        a0 = M00 - q
+        a1 = M11 - q
+        a2 = M22 - q
+        p = np.sqrt((a0 * a0 + a1 * a1 + a2 * a2 + 2.0 * p1) / 6.0)
+        if p == 0.0:
+            lam = q
+        else:
+            b00, b11, b22 = a0 / p, a1 / p, a2 / p
+            b01, b02, b12 = M01 / p, M02 / p, M12 / p
+            r = 0.5 * (b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02))
+            r = min(1.0, max(-1.0, r))
+            lam = q + 2.0 * p * np.cos(np.arccos(r) / 3.0)
+        # rows of M - lam I; the longest cross product of two rows spans the null space
+        r00, r11, r22 = M00 - lam, M11 - lam, M22 - lam
+        c0x = M01 * M12 - M02 * r11
+        c0y = M02 * M01 - r00 * M12
+        c0z = r00 * r11 - M01 * M01
+        c1x = M01 * r22 - M02 * M12
+        c1y = M02 * M02 - r00 * r22
+        c1z = r00 * M12 - M01 * M02
+        c2x = r11 * r22 - M12 * M12
+        c2y = M12 * M02 - M01 * r22
+        c2z = M01 * M12 - r11 * M02
+        n0 = c0x * c0x + c0y * c0y + c0z * c0z
+        n1 = c1x * c1x + c1y * c1y + c1z * c1z
+        n2 = c2x * c2x + c2y * c2y + c2z * c2z
+        if n0 >= n1 and n0 >= n2:
+            e0, e1, e2, nn = c0x, c0y, c0z, n0
+        elif n1 >= n2:
+            e0, e1, e2, nn = c1x, c1y, c1z, n1
+        else:
+            e0, e1, e2, nn = c2x, c2y, c2z, n2
+        mag = np.sqrt(tr) if tr > 0.0 else 0.0
+        if nn > 0.0:
+            f = mag / np.sqrt(nn)
+        else:
+            f = 0.0
+        w0, w1, w2 = e0 * f, e1 * f, e2 * f
+    if w0 * u0 + w1 * u1 + w2 * u2 < 0.0:
+        w0, w1, w2 = -w0, -w1, -w2
+    out[i, 0] = w0
+    out[i, 1] = w1
+    out[i, 2] = w2
+
+
+@njit(cache=True)
+def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out_a):
+    """omega_hat, alpha_hat for a stack of x = [vec(W); ...] rows, shape (n, >=9).
+
+    ``state`` (7,) carries the self-contained prior across calls:
+    [omega_hat(n-1) (3), alpha_hat(n-1) (3), started flag].
+    """
+    n = X.shape[0]
+    hdt = 0.5 * dt
+    pw0, pw1, pw2 = state[0], state[1], state[2]
+    pa0, pa1, pa2 = state[3], state[4], state[5]
+    for i in range(n):
+        x = X[i]
+        a0 = 0.5 * (x[7] - x[5])
+        a1 = 0.5 * (x[2] - x[6])
+        a2 = 0.5 * (x[3] - x[1])
+        out_a[i, 0] = a0
+        out_a[i, 1] = a1
+        out_a[i, 2] = a2
+        if prior_kind == 1:
+            if state[6] == 0.0:
+                u0, u1, u2 = prior[0, 0], prior[0, 1], prior[0, 2]
+                state[6] = 1.0
+            else:
+                u0 = pw0 + hdt * (pa0 + a0)
+                u1 = pw1 + hdt * (pa1 + a1)
+                u2 = pw2 + hdt * (pa2 + a2)
+        else:
+            u0, u1, u2 = prior[i, 0], prior[i, 1], prior[i, 2]
+        _omega_from_x(x, u0, u1, u2, method, offdiag, out_w, i)
+        pw0, pw1, pw2 = out_w[i, 0], out_w[i, 1], out_w[i, 2]
+        pa0, pa1, pa2 = a0, a1, a2
+    state[0], state[1], state[2] = pw0, pw1, pw2
+    state[3], state[4], state[5] = pa0, pa1, pa2
+
+
+def _method_id(method):
+    try:
+        return METHODS[method]
+    except (KeyError, TypeError):
+        raise ValueError(f"estimator: expected one of {sorted(METHODS)}, got {method!r}") from None
+
+
+def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False):
+    """Estimate omega and alpha from a stack of W.
+
+    Parameters
+    ----------
+    W : array_like, shape (n, 3, 3) or (3, 3)
+        Estimated W, 1/s^2, package convention.
+    prior : 'self' or array_like, shape (n, 3) or (3,)
+        A-priori directions (only their direction and sign matter), rad/s; or
+        ``'self'`` for the paper's self-contained recurrence.
+    estimator : {'rotated', 'naive', 'nullspace'}
+    dt : float, optional
+        Sample interval, s; required with ``prior='self'``.
+    prior0 : array_like, shape (3,), optional
+        Start of the self-contained recurrence, rad/s; required with ``prior='self'``.
+    offdiag : bool, optional
+        Complete the diagonal of M from its off-diagonal entries (arrays in mode
+        ``'offdiag'``; the diagonal of W is ignored).
+
+    Returns
+    -------
+    omega_hat : ndarray, shape (n, 3) or (3,)
+        rad/s.
+    alpha_hat : ndarray, shape (n, 3) or (3,)
+        rad/s^2.
+
+    Raises
+    ------
+    ValueError
+        If an input is not finite or wrongly shaped, or a prior direction is zero
+        where the rotated estimator needs one.
+    """
+    W = as_array(W, "W", ndim=(2, 3))
+    single = W.ndim == 2
+    W = W.reshape(-1, 3, 3) if W.shape[-2:] == (3, 3) else None
+    if W is None:
+        raise ValueError("W: expected shape (3, 3) or (n, 3, 3)")
+    n = len(W)
+    X = np.ascontiguousarray(W.reshape(n, 9))
+    mid = _method_id(estimator)
+    state = np.zeros(7)
+    if isinstance(prior, str):
+        if prior != "self":
+            raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r}")
+        if dt is None or prior0 is None:
+            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s, shape (3,))")
+        dt = as_positive(dt, "dt", "s")
+        p = as_vector(prior0, "prior0").reshape(1, 3)
+        if np.linalg.norm(p) == 0:
+            raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
+        kind = _PRIOR_SELF
+    else:
+        p = np.ascontiguousarray(np.broadcast_to(as_array(prior, "prior", ndim=(1, 2)), (n, 3)))
+        if mid == 1 and np.any(np.all(p == 0, axis=1)):
+            raise ValueError("prior: a direction is zero; the rotated estimator needs |prior| > 0")
+        kind, dt = _PRIOR_GIVEN, 0.0
+    out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
+    _estimate_stack(X, mid, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
+    return (out_w[0], out_a[0]) if single else (out_w, out_a)
+
+
+class GyroPrior:
+    """An external gyro as a-priori direction: ``u = omega + sigma z`` per sample.
+
+    Parameters
+    ----------
+    sigma : float
+        White noise of the gyro per sample and component, rad/s (>= 0).
+    """
+
+    def __init__(self, sigma):
+        self.sigma = as_nonnegative(sigma, "sigma", "rad/s")
+
+    def __repr__(self):
+        return f"GyroPrior(sigma={self.sigma:g} rad/s)"
+
+
+def gyro_prior(omega, sigma, rng):
+    """An external gyro as a-priori: ``omega + sigma z``, z standard normal.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (n, 3)
+        True angular velocity, rad/s.
+    sigma : float
+        White noise of the gyro per sample and component, rad/s (>= 0).
+    rng : numpy.random.Generator
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+    """
+    sigma = as_nonnegative(sigma, "sigma", "rad/s")
+    return omega + sigma * rng.standard_normal(np.shape(omega))
+
+
+def rotation_to_equal_components(u):
+    """The rotation Q of the rotated-frame estimator, ``Q u/|u| = (1,1,1)/sqrt(3)``.
+
+    Parameters
+    ----------
+    u : array_like, shape (3,)
+        A-priori direction (non-zero).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Proper rotation (det +1), as used by ``estimator='rotated'``.
+    """
+    u = as_vector(u, "u")
+    if np.linalg.norm(u) == 0:
+        raise ValueError("u: expected a non-zero direction")
+    # the same construction as the compiled kernel (_omega_from_x, method 1)
+    h = u / np.linalg.norm(u)
+    c = h.sum() * _R3
+    t = _R3 * (-1.0 if c < 0 else 1.0)
+    c = abs(c)
+    v = np.cross(h, np.full(3, t))
+    from .kinematics import skew
+
+    Q = c * np.eye(3) + skew(v) + np.outer(v, v) / (1.0 + c)
+    if t < 0:
+        Q = np.array([[0, -1, 0], [-1, 0, 0], [0, 0, -1.0]]) @ Q
+    return Q

@@ -1,0 +1,346 @@
+"""Accelerometer arrays: sensing elements, standard layouts and observability.
+
+An :class:`Array` is a set of single-axis sensing elements. Element ``e`` sits at
+position ``r_e`` (m, body frame), senses along the unit direction ``d_e`` and belongs
+to sensor head ``sensor[e]``; a three-axis sensor (a *triad*) is three elements at one
+position along the body axes.  Error sources that belong to a physical head (bias
+drift, position error, misalignment) act per sensor head.
+
+The noiseless reading of element ``e`` is (package convention, :mod:`errbudget`)
+
+.. math::  y_e = d_e^T (s + W r_e) = G_e\\, x, \\qquad
+           x = [\\mathrm{vec}(W);\\ s] \\in \\mathbb{R}^{12},
+
+with ``vec`` row-major (``x[3 j + k] = W[j, k]``, ``x[9:] = s``) and the design row
+``G_e = [d_e \\otimes r_e,\\ d_e]``.  Least squares gives ``x = G^+ y``; for triads this
+is the DESIGN formula ``[W | s] = Y R_b^T (R_b R_b^T)^{-1}`` with ``R_b = [r; 1]``.
+
+Two kinds of array are accepted:
+
+``'full'``
+    ``G`` has rank 12: W and s are observed linearly (four or more non-coplanar
+    triads, or enough single-axis elements).
+``'offdiag'``
+    ``G`` has rank 9 and only the diagonal of W is unobserved, as in the nine
+    single-axis layout of Padgaonkar et al. (1975): the off-diagonal entries give
+    ``omega_i omega_j`` and alpha, the diagonal of ``omega omega^T`` follows by rank-one
+    completion (:mod:`errbudget.estimators`).
+
+Any other rank raises a ValueError that names the rank found and the rank needed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import as_array, as_positive
+
+__all__ = ["Array", "design_rows", "N_UNKNOWNS"]
+
+N_UNKNOWNS = 12  # 9 entries of W and 3 of s
+_DIAG = np.array([0, 4, 8])  # indices of W's diagonal in x
+
+
+def design_rows(positions, directions):
+    """Design matrix rows ``G_e = [d_e (x) r_e, d_e]`` of single-axis elements.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (E, 3)
+        Element positions, m.
+    directions : ndarray, shape (E, 3)
+        Sensing directions (unit vectors, dimensionless).
+
+    Returns
+    -------
+    ndarray, shape (E, 12)
+        ``y = G x`` with ``x = [vec(W) row-major; s]``: W entries in m (per 1/s^2),
+        s entries dimensionless.
+    """
+    d = np.asarray(directions, dtype=float)
+    r = np.asarray(positions, dtype=float)
+    kron = (d[:, :, None] * r[:, None, :]).reshape(len(d), 9)
+    return np.concatenate([kron, d], axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class Array:
+    """An array of single-axis accelerometer elements.
+
+    Parameters
+    ----------
+    positions : array_like, shape (E, 3)
+        Position of each element in the body frame, m.
+    directions : array_like, shape (E, 3)
+        Sensing direction of each element; normalised to unit length.
+    sensor : array_like of int, shape (E,), optional
+        Sensor head of each element (``0 .. S-1``); elements of one head must share a
+        position. Default: every element is its own head.
+    name : str, optional
+        A label used in summaries.
+
+    Raises
+    ------
+    ValueError
+        On non-finite or wrong-shaped input, a zero direction, a head whose elements
+        are at different positions, or an array that does not observe omega (the
+        message names the rank found and the rank needed).
+
+    Examples
+    --------
+    >>> arr = Array.paper(1.0)
+    >>> arr.n_elements, arr.n_sensors, arr.mode
+    (12, 4, 'full')
+    """
+
+    positions: np.ndarray
+    directions: np.ndarray
+    sensor: np.ndarray = None
+    name: str = "array"
+    # derived, filled in __post_init__
+    design: np.ndarray = field(init=False, repr=False)
+    mode: str = field(init=False)
+    _pinv: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        pos = as_array(self.positions, "positions", ndim=2)
+        if pos.shape[1] != 3 or pos.shape[0] == 0:
+            raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {pos.shape}")
+        dirs = as_array(self.directions, "directions", shape=(pos.shape[0], 3))
+        norms = np.linalg.norm(dirs, axis=1)
+        if np.any(norms < 1e-12):
+            raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
+        dirs = dirs / norms[:, None]
+        if self.sensor is None:
+            sensor = np.arange(len(pos))
+        else:
+            sensor = np.asarray(self.sensor)
+            if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
+                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
+            uniq = np.unique(sensor)
+            if uniq[0] != 0 or uniq[-1] != len(uniq) - 1:
+                raise ValueError(f"sensor: head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
+        for k in np.unique(sensor):
+            p = pos[sensor == k]
+            if np.ptp(p, axis=0).max() > 1e-12 * max(1.0, np.abs(p).max()):
+                raise ValueError(f"sensor: the elements of head {int(k)} are not at one position")
+        G = design_rows(pos, dirs)
+        scale = max(np.abs(pos).max(), 1e-300)
+        Gs = G.copy()
+        Gs[:, :9] /= scale  # rank is scale-invariant; normalise before the SVD
+        sv = np.linalg.svd(Gs, compute_uv=False)
+        tol = max(Gs.shape) * np.finfo(float).eps * 1e3 * sv[0]
+        rank = int(np.sum(sv > tol))
+        if rank == N_UNKNOWNS:
+            mode = "full"
+            pinv = np.linalg.pinv(G)
+        else:
+            rest = np.setdiff1d(np.arange(N_UNKNOWNS), _DIAG)
+            diag_zero = np.abs(Gs[:, _DIAG]).max() <= tol
+            rank_rest = int(np.linalg.matrix_rank(Gs[:, rest], tol=tol))
+            if diag_zero and rank_rest == 9:
+                mode = "offdiag"
+                pinv = np.zeros((N_UNKNOWNS, len(pos)))
+                pinv[rest] = np.linalg.pinv(G[:, rest])
+            else:
+                raise ValueError(
+                    f"array: the readings determine rank {rank} of the 12 unknowns "
+                    f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
+                    f"unobserved (nine single-axis layout). "
+                    + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")
+                    + "Add sensors off the plane or change the sensing directions."
+                )
+        object.__setattr__(self, "positions", pos)
+        object.__setattr__(self, "directions", dirs)
+        object.__setattr__(self, "sensor", sensor.astype(np.int64))
+        object.__setattr__(self, "design", G)
+        object.__setattr__(self, "mode", mode)
+        object.__setattr__(self, "_pinv", pinv)
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n_elements(self) -> int:
+        """Number of single-axis sensing elements E."""
+        return len(self.positions)
+
+    @property
+    def n_sensors(self) -> int:
+        """Number of sensor heads S."""
+        return int(self.sensor.max()) + 1
+
+    @property
+    def sensor_positions(self) -> np.ndarray:
+        """Position of each sensor head, shape (S, 3), m."""
+        out = np.empty((self.n_sensors, 3))
+        out[self.sensor] = self.positions
+        return out
+
+    @property
+    def size(self) -> float:
+        """Largest distance of a sensor from the array's centroid, m."""
+        p = self.sensor_positions
+        return float(np.linalg.norm(p - p.mean(axis=0), axis=1).max())
+
+    @property
+    def pinv(self) -> np.ndarray:
+        """The least-squares map ``x = pinv @ y``, shape (12, E) (zero rows for unobserved x)."""
+        return self._pinv
+
+    # --------------------------------------------------------------- mapping
+    def readings(self, W, s=None):
+        """Noiseless readings of every element.
+
+        Parameters
+        ----------
+        W : array_like, shape (3, 3) or (n, 3, 3)
+            1/s^2, package convention.
+        s : array_like, shape (3,) or (n, 3), optional
+            Specific force at the body origin, m/s^2 (default zero).
+
+        Returns
+        -------
+        ndarray, shape (E,) or (n, E)
+            m/s^2.
+        """
+        W = as_array(W, "W", ndim=(2, 3))
+        if W.shape[-2:] != (3, 3):
+            raise ValueError(f"W: expected shape (3, 3) or (n, 3, 3), got {W.shape}")
+        s = np.zeros(W.shape[:-2] + (3,)) if s is None else as_array(s, "s")
+        x = np.concatenate([W.reshape(W.shape[:-2] + (9,)), np.broadcast_to(s, W.shape[:-2] + (3,))], axis=-1)
+        return x @ self.design.T
+
+    def fit_W(self, readings):
+        """Least-squares estimate of W and s from readings.
+
+        Parameters
+        ----------
+        readings : array_like, shape (E,) or (n, E)
+            m/s^2, one column per element.
+
+        Returns
+        -------
+        W : ndarray, shape (3, 3) or (n, 3, 3)
+            1/s^2. In ``'offdiag'`` mode the (unobserved) diagonal is zero.
+        s : ndarray, shape (3,) or (n, 3)
+            m/s^2.
+        """
+        y = as_array(readings, "readings", ndim=(1, 2))
+        if y.shape[-1] != self.n_elements:
+            raise ValueError(f"readings: expected last axis of length {self.n_elements} (elements), got {y.shape}")
+        x = y @ self._pinv.T
+        return x[..., :9].reshape(x.shape[:-1] + (3, 3)), x[..., 9:]
+
+    # ---------------------------------------------------------- constructors
+    @classmethod
+    def triads(cls, positions, name="triads"):
+        """Three-axis sensors aligned with the body axes.
+
+        Parameters
+        ----------
+        positions : array_like, shape (S, 3)
+            Position of each three-axis sensor, m.
+        name : str, optional
+
+        Returns
+        -------
+        Array
+            ``3 S`` elements; element ``3 k + i`` of sensor ``k`` senses along axis ``i``.
+        """
+        p = as_array(positions, "positions", ndim=2)
+        if p.shape[1] != 3:
+            raise ValueError(f"positions: expected shape (S, 3), got {p.shape}")
+        S = len(p)
+        return cls(np.repeat(p, 3, axis=0), np.tile(np.eye(3), (S, 1)), np.repeat(np.arange(S), 3), name)
+
+    @classmethod
+    def paper(cls, l=1.0):
+        """The seed paper's layout: a triad at the origin and one at ``l`` on each axis.
+
+        Parameters
+        ----------
+        l : float
+            Separation, m (> 0).
+        """
+        l = as_positive(l, "l", "m")
+        return cls.triads(np.vstack([np.zeros(3), l * np.eye(3)]), name=f"paper(l={l:g} m)")
+
+    @classmethod
+    def tetrahedron(cls, radius=1.0):
+        """Four triads at the vertices of a regular tetrahedron centred on the origin.
+
+        Parameters
+        ----------
+        radius : float
+            Distance of each vertex from the centre, m.
+        """
+        R = as_positive(radius, "radius", "m")
+        v = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]) / np.sqrt(3)
+        return cls.triads(R * v, name=f"tetrahedron(R={R:g} m)")
+
+    @classmethod
+    def octahedron(cls, radius=1.0):
+        """Six triads at the vertices of a regular octahedron (``+-R`` on each axis)."""
+        R = as_positive(radius, "radius", "m")
+        return cls.triads(R * np.vstack([np.eye(3), -np.eye(3)]), name=f"octahedron(R={R:g} m)")
+
+    @classmethod
+    def cube(cls, radius=1.0):
+        """Eight triads at the vertices of a cube with circumradius ``R``."""
+        R = as_positive(radius, "radius", "m")
+        v = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) / np.sqrt(3)
+        return cls.triads(R * v, name=f"cube(R={R:g} m)")
+
+    @classmethod
+    def nine_single_axis(cls, l=1.0):
+        """Nine single-axis accelerometers in the 3-2-2-2 layout of Padgaonkar et al.
+
+        A triad at the origin measures s; at ``l e_x`` two elements sense along y and z,
+        at ``l e_y`` along x and z, at ``l e_z`` along x and y (Padgaonkar, King and
+        Krieger, J. Appl. Mech. 42, 552 (1975); the nine-accelerometer idea of Schuler
+        1967).  They give the six off-diagonal entries of W: mode ``'offdiag'``.
+
+        Parameters
+        ----------
+        l : float
+            Separation, m (> 0).
+        """
+        l = as_positive(l, "l", "m")
+        e = np.eye(3)
+        pos = [np.zeros(3)] * 3
+        dirs = [e[0], e[1], e[2]]
+        for k in range(3):
+            for j in range(3):
+                if j != k:
+                    pos.append(l * e[k])
+                    dirs.append(e[j])
+        sensor = [0, 0, 0, 1, 1, 2, 2, 3, 3]
+        return cls(np.array(pos), np.array(dirs), np.array(sensor), name=f"nine single-axis(l={l:g} m)")
+
+    # ------------------------------------------------------------------- I/O
+    def to_dict(self):
+        """A plain-data description (lists), for TOML/JSON/npz files."""
+        return {
+            "name": self.name,
+            "positions": self.positions.tolist(),
+            "directions": self.directions.tolist(),
+            "sensor": self.sensor.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, d):
+        """Inverse of :meth:`to_dict`."""
+        return cls(d["positions"], d["directions"], np.asarray(d.get("sensor")) if d.get("sensor") is not None else None,
+                   d.get("name", "array"))
+
+    def __repr__(self):
+        return f"Array({self.name!r}: {self.n_sensors} sensors, {self.n_elements} elements, mode={self.mode!r})"
+
+
+def _coplanar(p):
+    p = np.asarray(p, dtype=float)
+    if len(p) < 4:
+        return True
+    c = p - p.mean(axis=0)
+    sv = np.linalg.svd(c, compute_uv=False)
+    return sv[-1] <= 1e-9 * max(sv[0], 1e-300)

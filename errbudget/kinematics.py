@@ -1,0 +1,159 @@
+"""Rigid-body kinematics of an accelerometer array: the matrix W.
+
+The convention (stated once, for the whole package; see :mod:`errbudget`):
+
+.. math::
+
+    a(r) = s + W r, \\qquad W = [\\alpha]_\\times + [\\omega]_\\times^2,
+    \\qquad [\\omega]_\\times^2 = \\omega\\omega^T - |\\omega|^2 I,
+
+with every vector in the body frame, ``omega`` the angular velocity of the body
+relative to inertial space (rad/s), ``alpha = d omega / dt`` (rad/s^2), ``s`` the
+specific force at the body origin (m/s^2) and ``a(r)`` the specific force at body
+position ``r`` (m).
+
+The paper (Shettell & Dumke, Eq. 2-3) writes :math:`W = \\dot\\Omega + \\Omega^2` with
+:math:`\\Omega = -[\\omega]_\\times`.  Its symmetric part equals ours, its antisymmetric
+part has the opposite sign: ``W_paper(omega, alpha) == W(-omega, -alpha)``, i.e. the
+paper's relation ``a1 - a2 = W (r1 - r2)`` holds for its W when its omega is read as
+the rotation of the inertial frame seen from the body.  :func:`W_paper` gives the
+paper's matrix so that the relation can be checked both ways (tests/test_kinematics).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_vectors
+
+__all__ = ["skew", "vee", "omega_squared", "W_matrix", "W_paper", "split_W"]
+
+
+def skew(v):
+    """Cross-product matrix ``[v]x`` with ``[v]x u = v x u``.
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vector(s), any unit.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    v = np.asarray(v, dtype=float)
+    out = np.zeros(v.shape + (3,))
+    out[..., 0, 1] = -v[..., 2]
+    out[..., 0, 2] = v[..., 1]
+    out[..., 1, 0] = v[..., 2]
+    out[..., 1, 2] = -v[..., 0]
+    out[..., 2, 0] = -v[..., 1]
+    out[..., 2, 1] = v[..., 0]
+    return out
+
+
+def vee(A):
+    """Vector of the antisymmetric part of ``A``: the inverse of :func:`skew`.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``v`` with ``skew(v) == (A - A^T)/2``.
+    """
+    A = np.asarray(A, dtype=float)
+    return 0.5 * np.stack(
+        [A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def omega_squared(omega):
+    """``[omega]x^2 = omega omega^T - |omega|^2 I`` (rad^2/s^2).
+
+    Parameters
+    ----------
+    omega : array_like, shape (..., 3)
+        Angular velocity, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    w = np.asarray(omega, dtype=float)
+    outer = w[..., :, None] * w[..., None, :]
+    return outer - np.einsum("...i,...i->...", w, w)[..., None, None] * np.eye(3)
+
+
+def W_matrix(omega, alpha=None):
+    """The matrix W of the package convention, ``[alpha]x + [omega]x^2``.
+
+    Parameters
+    ----------
+    omega : array_like, shape (3,) or (n, 3)
+        Angular velocity in the body frame, rad/s.
+    alpha : array_like, shape (3,) or (n, 3), optional
+        Angular acceleration in the body frame, rad/s^2 (default zero).
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (n, 3, 3)
+        W in 1/s^2, such that ``a(r1) - a(r2) = W (r1 - r2)``.
+
+    Raises
+    ------
+    ValueError
+        If ``omega`` or ``alpha`` is not finite or has the wrong shape.
+    """
+    w = as_vectors(omega, "omega")
+    W = omega_squared(w)
+    if alpha is not None:
+        a = as_vectors(alpha, "alpha")
+        W = W + skew(a)
+    return W
+
+
+def W_paper(omega, alpha=None):
+    """The paper's ``W = dOmega/dt + Omega^2`` with ``Omega = -[omega]x`` (its Eq. 3).
+
+    Parameters
+    ----------
+    omega, alpha : array_like, shape (3,) or (n, 3)
+        As in :func:`W_matrix`.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (n, 3, 3)
+        Equal to ``W_matrix(omega, -alpha)``: the same symmetric part, the
+        antisymmetric part negated.
+    """
+    w = as_vectors(omega, "omega")
+    Om = -skew(w)
+    W = Om @ Om
+    if alpha is not None:
+        W = W - skew(as_vectors(alpha, "alpha"))
+    return W
+
+
+def split_W(W):
+    """Symmetric and antisymmetric parts of W and what each gives.
+
+    Parameters
+    ----------
+    W : array_like, shape (..., 3, 3)
+        In the package convention, 1/s^2.
+
+    Returns
+    -------
+    M : ndarray, shape (..., 3, 3)
+        ``W_S - tr(W_S)/2 I``, equal to ``omega omega^T`` for a noiseless W.
+    alpha : ndarray, shape (..., 3)
+        ``vee(W)``: the angular acceleration, rad/s^2.
+    """
+    W = np.asarray(W, dtype=float)
+    WS = 0.5 * (W + np.swapaxes(W, -1, -2))
+    tr = np.trace(WS, axis1=-2, axis2=-1)
+    M = WS - 0.5 * tr[..., None, None] * np.eye(3)
+    return M, vee(W)

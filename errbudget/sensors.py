@@ -1,0 +1,313 @@
+"""Sensor error models: white noise, bias drift, position error, misalignment, specific force.
+
+Every source is off unless asked for. The reading of element ``e`` of sensor head
+``k`` at time ``t_n`` is (the paper's model, Eqs. 5, 7 and the text of its Sec.
+"Resolution analysis", made explicit for single-axis elements):
+
+.. math::
+
+    y_e(t_n) = (M_k^T d_e)^T \\big(s + W(t_n)\\,(r_e + \\delta r\\, u_k)\\big)
+               + \\sigma_e\\, z_{e,n} + \\beta_k(t_n)\\, d_e^T b_k
+
+- ``sigma_e`` white noise per element (m/s^2); for a triad with isotropic noise this
+  equals the paper's ``M_theta (a + eta)``, since a rotated isotropic Gaussian is
+  the same Gaussian.
+- ``beta_k(t_n) = rate * t_n + walk * sqrt(dt) * sum_{m<=n} z_m`` (m/s^2), starting
+  at 0: the paper's ``beta(t_n) ~ N(beta(t_{n-1}) + beta_dot dt, sigma_walk^2)`` with
+  ``sigma_walk = walk sqrt(dt)`` (the paper leaves it unstated; default 0).
+- ``b_k`` the unit drift direction of head ``k``.
+- ``delta_r u_k``: the true position is off the nominal one by ``delta_r`` along a
+  random unit ``u_k``, fixed in time; estimators use the nominal positions.
+- ``M_k``: rotation by ``theta`` about a random unit axis, fixed in time.
+- ``s``: a common specific force (gravity, linear acceleration), m/s^2, body frame.
+  The paper leaves it out; with misalignment it gives the large term ``theta g``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import as_array, as_nonnegative, as_vector
+
+__all__ = [
+    "DAY",
+    "PAPER_RESOLUTION",
+    "PAPER_DRIFT_PER_DAY",
+    "noise_from_resolution",
+    "rotation_about",
+    "BiasDrift",
+    "SensorErrors",
+    "RealizedErrors",
+]
+
+DAY = 86400.0  #: seconds per day, for drift rates given per day
+PAPER_RESOLUTION = 7.6e-5  #: single-shot norm resolution of the paper's sensors, m/s^2
+PAPER_DRIFT_PER_DAY = 5.9e-7  #: the paper's bias drift rate, m/s^2/day
+
+
+def noise_from_resolution(resolution):
+    """Per-component white noise from a single-shot norm resolution.
+
+    The paper (Sec. "Long-term stability") models each component of a three-axis
+    sensor with the same sigma, ``sigma = resolution / sqrt(3)``.
+
+    Parameters
+    ----------
+    resolution : float
+        Single-shot resolution of the norm of the acceleration vector, m/s^2 (>= 0).
+
+    Returns
+    -------
+    float
+        sigma per component, m/s^2.
+    """
+    return as_nonnegative(resolution, "resolution", "m/s^2") / np.sqrt(3.0)
+
+
+def rotation_about(axis, angle):
+    """Rotation matrices by ``angle`` about unit ``axis`` (Rodrigues).
+
+    Parameters
+    ----------
+    axis : ndarray, shape (..., 3)
+        Rotation axes (normalised here).
+    angle : float or ndarray, shape (...)
+        rad.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    from .kinematics import skew
+
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    K = skew(a)
+    th = np.asarray(angle, dtype=float)[..., None, None]
+    return np.eye(3) + np.sin(th) * K + (1.0 - np.cos(th)) * (K @ K)
+
+
+def _unit_rows(rng, n):
+    v = rng.standard_normal((n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _directions(value, n, rng, name):
+    """'random' or an (n, 3) array of directions -> unit rows (n, 3)."""
+    if isinstance(value, str):
+        if value != "random":
+            raise ValueError(f"{name}: expected 'random' or an array of shape ({n}, 3), got {value!r}")
+        return _unit_rows(rng, n)
+    d = as_array(value, name, shape=(n, 3))
+    nrm = np.linalg.norm(d, axis=1)
+    if np.any(nrm < 1e-12):
+        raise ValueError(f"{name}: direction {int(np.argmin(nrm))} is zero")
+    return d / nrm[:, None]
+
+
+@dataclass(frozen=True)
+class BiasDrift:
+    """Bias drift of each sensor head, as in the paper.
+
+    Parameters
+    ----------
+    rate : float
+        Drift rate ``beta_dot``, m/s^2 per second (>= 0). Use :meth:`per_day` for a
+        rate per day, as datasheets give it.
+    walk : float, optional
+        Random-walk coefficient of the bias, m/s^2/sqrt(s) (default 0; the paper does
+        not state it). The step standard deviation is ``walk * sqrt(dt)``.
+    direction : {'worst', 'random', 'same'} or array_like, shape (S, 3)
+        Drift direction of each head. ``'worst'``: the paper's worst case, the
+        reference head (index 0, the paper's central sensor) drifts along ``+axis``
+        and every other head along ``-axis``; ``'random'``: an independent random
+        unit vector per head; ``'same'``: all along ``axis`` (cancels exactly in W);
+        an array gives them.
+    axis : array_like, shape (3,), optional
+        Direction used by ``'worst'`` and ``'same'``; default ``(1, 1, 1)/sqrt(3)``
+        (the paper does not state its choice).
+    """
+
+    rate: float
+    walk: float = 0.0
+    direction: object = "worst"
+    axis: object = field(default_factory=lambda: np.ones(3) / np.sqrt(3))
+
+    def __post_init__(self):
+        object.__setattr__(self, "rate", as_nonnegative(self.rate, "rate", "m/s^2/s"))
+        object.__setattr__(self, "walk", as_nonnegative(self.walk, "walk", "m/s^2/sqrt(s)"))
+        ax = as_vector(self.axis, "axis")
+        if np.linalg.norm(ax) < 1e-12:
+            raise ValueError("axis: expected a non-zero vector")
+        object.__setattr__(self, "axis", ax / np.linalg.norm(ax))
+        if isinstance(self.direction, str) and self.direction not in ("worst", "random", "same"):
+            raise ValueError(f"direction: expected 'worst', 'random', 'same' or an (S, 3) array, got {self.direction!r}")
+
+    @classmethod
+    def per_day(cls, rate_per_day, **kw):
+        """A drift given in m/s^2 per day (``rate = rate_per_day / DAY``)."""
+        return cls(as_nonnegative(rate_per_day, "rate_per_day", "m/s^2/day") / DAY, **kw)
+
+    @classmethod
+    def paper(cls, **kw):
+        """The paper's drift: 5.9e-7 m/s^2/day, worst-case directions."""
+        return cls.per_day(PAPER_DRIFT_PER_DAY, **kw)
+
+    def directions(self, n_sensors, rng):
+        """Unit drift direction of each head, shape (S, 3)."""
+        if isinstance(self.direction, str):
+            if self.direction == "random":
+                return _unit_rows(rng, n_sensors)
+            sign = np.ones(n_sensors)
+            if self.direction == "worst":
+                sign[1:] = -1.0
+            return sign[:, None] * self.axis
+        return _directions(self.direction, n_sensors, rng, "direction")
+
+
+@dataclass(frozen=True)
+class SensorErrors:
+    """The error sources of an array's sensors; every one is off unless given.
+
+    Parameters
+    ----------
+    noise : float or array_like, shape (E,), optional
+        White-noise standard deviation of each element per sample, m/s^2 (>= 0).
+        A float applies to every element. See :func:`noise_from_resolution`.
+    bias : BiasDrift, optional
+        Bias drift per sensor head.
+    position_error : float, optional
+        ``delta_r``, m (>= 0): each head's true position is off by this distance.
+    position_directions : 'random' or array_like, shape (S, 3)
+        Directions ``u_k`` of the position errors (default random unit vectors).
+    misalignment : float, optional
+        ``theta``, rad (>= 0): each head is rotated by this angle.
+    misalignment_axes : 'random' or array_like, shape (S, 3)
+        Rotation axes (default random unit vectors).
+    specific_force : array_like, shape (3,), optional
+        Common specific force at the body origin in the body frame, m/s^2 (gravity,
+        linear acceleration); default zero as in the paper.
+
+    Examples
+    --------
+    The paper's sensors (Sec. "Long-term stability"):
+
+    >>> e = SensorErrors.paper()
+    >>> round(float(e.noise), 10), round(e.bias.rate * DAY, 10)
+    (4.38786e-05, 5.9e-07)
+    """
+
+    noise: object = None
+    bias: BiasDrift | None = None
+    position_error: float = 0.0
+    position_directions: object = "random"
+    misalignment: float = 0.0
+    misalignment_axes: object = "random"
+    specific_force: object = None
+
+    def __post_init__(self):
+        if self.noise is not None:
+            n = as_nonnegative(self.noise, "noise", "m/s^2")
+            object.__setattr__(self, "noise", n)
+        if self.bias is not None and not isinstance(self.bias, BiasDrift):
+            raise TypeError(f"bias: expected a BiasDrift, got {type(self.bias).__name__}")
+        object.__setattr__(self, "position_error", as_nonnegative(self.position_error, "position_error", "m"))
+        object.__setattr__(self, "misalignment", as_nonnegative(self.misalignment, "misalignment", "rad"))
+        if self.specific_force is not None:
+            object.__setattr__(self, "specific_force", as_vector(self.specific_force, "specific_force"))
+
+    @classmethod
+    def paper(cls, noise=True, bias=True, **kw):
+        """The paper's sensors: sigma = 7.6e-5/sqrt(3) m/s^2, drift 5.9e-7 m/s^2/day (worst case)."""
+        return cls(
+            noise=noise_from_resolution(PAPER_RESOLUTION) if noise else None,
+            bias=BiasDrift.paper() if bias else None,
+            **kw,
+        )
+
+    def realize(self, array, rng):
+        """Draw the static random parts (directions, axes) for one array.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        rng : numpy.random.Generator
+            Used only for the directions left ``'random'``.
+
+        Returns
+        -------
+        RealizedErrors
+        """
+        E, S = array.n_elements, array.n_sensors
+        sigma = np.zeros(E) if self.noise is None else np.broadcast_to(np.asarray(self.noise, float), (E,)).copy()
+        if np.ndim(self.noise) == 1 and np.shape(self.noise) != (E,):
+            raise ValueError(f"noise: expected a float or {E} values (one per element), got shape {np.shape(self.noise)}")
+        # fixed draw order, so that each source's directions do not depend on the others
+        r_pos, r_mis, r_bias = rng.spawn(3)
+        dr = np.zeros((S, 3))
+        if self.position_error > 0:
+            dr = self.position_error * _directions(self.position_directions, S, r_pos, "position_directions")
+        rot = np.broadcast_to(np.eye(3), (S, 3, 3)).copy()
+        if self.misalignment > 0:
+            axes = _directions(self.misalignment_axes, S, r_mis, "misalignment_axes")
+            rot = rotation_about(axes, self.misalignment)
+        if self.bias is not None:
+            bdir = self.bias.directions(S, r_bias)
+            rate, walk = np.full(S, self.bias.rate), np.full(S, self.bias.walk)
+        else:
+            bdir, rate, walk = np.zeros((S, 3)), np.zeros(S), np.zeros(S)
+        s = np.zeros(3) if self.specific_force is None else self.specific_force
+        return RealizedErrors(sigma, rate, walk, bdir, dr, rot, s)
+
+
+@dataclass(frozen=True)
+class RealizedErrors:
+    """One draw of an array's static errors: every direction fixed.
+
+    Attributes
+    ----------
+    sigma : ndarray, shape (E,)
+        White noise per element, m/s^2.
+    bias_rate : ndarray, shape (S,)
+        m/s^2/s.
+    bias_walk : ndarray, shape (S,)
+        m/s^2/sqrt(s).
+    bias_directions : ndarray, shape (S, 3)
+        Unit drift direction per head.
+    position_offsets : ndarray, shape (S, 3)
+        ``delta_r u_k``, m.
+    rotations : ndarray, shape (S, 3, 3)
+        Misalignment ``M_k``.
+    specific_force : ndarray, shape (3,)
+        m/s^2.
+    """
+
+    sigma: np.ndarray
+    bias_rate: np.ndarray
+    bias_walk: np.ndarray
+    bias_directions: np.ndarray
+    position_offsets: np.ndarray
+    rotations: np.ndarray
+    specific_force: np.ndarray
+
+    def true_design(self, array):
+        """Design rows of the real (displaced, misaligned) elements, shape (E, 12)."""
+        from .geometry import design_rows
+
+        k = array.sensor
+        pos = array.positions + self.position_offsets[k]
+        dirs = np.einsum("eji,ej->ei", self.rotations[k], array.directions)  # M_k^T d_e
+        return design_rows(pos, dirs)
+
+    def bias_map(self, array):
+        """``B[e, k] = d_e . b_k`` for the head k of element e, else 0; shape (E, S)."""
+        B = np.zeros((array.n_elements, array.n_sensors))
+        k = array.sensor
+        B[np.arange(array.n_elements), k] = np.sum(array.directions * self.bias_directions[k], axis=1)
+        return B
+
+    @property
+    def has_bias(self):
+        """True if any head drifts."""
+        return bool(np.any(self.bias_rate > 0) or np.any(self.bias_walk > 0))

@@ -1,0 +1,376 @@
+"""The Monte-Carlo simulator: readings over time, and omega estimated as the paper does.
+
+:func:`simulate` draws the sensors' readings sample by sample (model in
+:mod:`errbudget.sensors`), fits W and s by least squares with the *nominal* array
+(:mod:`errbudget.geometry`) and estimates omega and alpha
+(:mod:`errbudget.estimators`). It works in chunks: memory is bounded by the chunk
+size plus what is kept, and :func:`iter_simulate` hands the chunks out one by one for
+runs too long to keep (for example streaming Allan deviations).
+
+Randomness. ``seed`` feeds ``numpy.random.SeedSequence(seed).spawn(4)``: one stream
+each for the static errors (directions, axes), the white noise, the bias random walk
+and the external-gyro prior. Each stream is drawn in time order, so the numbers
+depend only on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this).
+The noise of the next chunk is drawn in a background thread while the compiled loop
+runs on the current one (numpy's generators and the numba loop release the GIL).
+
+Times are ``t_n = n dt`` for ``n = 0 .. round(duration/dt) - 1``.
+"""
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ._validate import as_int, as_positive, as_vector
+from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id
+from .geometry import Array
+from .motion import Motion
+from .sensors import SensorErrors
+
+__all__ = ["simulate", "iter_simulate", "SimulationResult", "Chunk"]
+
+DEFAULT_CHUNK = 1 << 15
+
+
+@njit(cache=True, nogil=True)
+def _readings_to_x(omega, alpha, sf, const_motion, base, A, n_i, n_e, n_v, z, C, rate, wstep, zw, wstate, n0, dt, X):
+    """Fill X (m, 12) with the least-squares [vec W; s] of the simulated readings.
+
+    x = A x_true + N z + C beta, with x_true = [vec W(omega, alpha); sf]; N as sparse
+    triplets (n_i, n_e, n_v); beta_k = rate_k t_n + walk, walk_n = walk_{n-1} + wstep_k zw.
+    """
+    m = X.shape[0]
+    S = rate.shape[0]
+    has_noise = z.shape[0] > 0
+    has_walk = zw.shape[0] > 0
+    xt = np.empty(12)
+    for i in range(m):
+        x = X[i]
+        if const_motion:
+            for j in range(12):
+                x[j] = base[j]
+        else:
+            w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
+            a0, a1, a2 = alpha[i, 0], alpha[i, 1], alpha[i, 2]
+            ww = w0 * w0 + w1 * w1 + w2 * w2
+            xt[0] = w0 * w0 - ww
+            xt[1] = w0 * w1 - a2
+            xt[2] = w0 * w2 + a1
+            xt[3] = w1 * w0 + a2
+            xt[4] = w1 * w1 - ww
+            xt[5] = w1 * w2 - a0
+            xt[6] = w2 * w0 - a1
+            xt[7] = w2 * w1 + a0
+            xt[8] = w2 * w2 - ww
+            xt[9] = sf[0]
+            xt[10] = sf[1]
+            xt[11] = sf[2]
+            for j in range(12):
+                acc = 0.0
+                for k in range(12):
+                    acc += A[j, k] * xt[k]
+                x[j] = acc
+        if has_noise:
+            for q in range(n_i.shape[0]):
+                x[n_i[q]] += n_v[q] * z[i, n_e[q]]
+        if S > 0:
+            t = (n0 + i) * dt
+            for k in range(S):
+                if has_walk and n0 + i > 0:
+                    wstate[k] += wstep[k] * zw[i, k]
+                beta = rate[k] * t + wstate[k]
+                if beta != 0.0:
+                    for j in range(12):
+                        x[j] += C[j, k] * beta
+
+
+@dataclass
+class Chunk:
+    """One chunk of a run (see :func:`iter_simulate`); arrays as in :class:`SimulationResult`."""
+
+    start: int
+    t: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    omega_hat: np.ndarray
+    alpha_hat: np.ndarray
+    x_hat: np.ndarray | None = None
+
+
+@dataclass
+class SimulationResult:
+    """The record of a run.
+
+    Attributes
+    ----------
+    dt : float
+        Sample interval, s.
+    omega, alpha : ndarray, shape (n, 3)
+        True angular velocity (rad/s) and acceleration (rad/s^2); read-only
+        broadcast views for a constant rotation.
+    omega_hat, alpha_hat : ndarray, shape (n, 3)
+        Estimates, rad/s and rad/s^2.
+    W_hat : ndarray, shape (n, 3, 3) or None
+        Least-squares W (1/s^2), if asked for (``keep_W=True``).
+    s_hat : ndarray, shape (n, 3) or None
+        Least-squares specific force at the origin (m/s^2), with ``W_hat``.
+    meta : dict
+        The run's settings (array, motion, errors, estimator, prior, seed).
+    """
+
+    dt: float
+    omega: np.ndarray
+    alpha: np.ndarray
+    omega_hat: np.ndarray
+    alpha_hat: np.ndarray
+    W_hat: np.ndarray | None = None
+    s_hat: np.ndarray | None = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def t(self):
+        """Sample times ``n dt``, shape (n,), s."""
+        return np.arange(len(self.omega_hat)) * self.dt
+
+    @property
+    def error(self):
+        """``omega_hat - omega``, shape (n, 3), rad/s."""
+        return self.omega_hat - self.omega
+
+    def summary(self):
+        """Headline numbers of the run, as a dict (rad/s)."""
+        e = self.error
+        en = np.linalg.norm(e, axis=1)
+        flips = np.sum(np.einsum("ij,ij->i", self.omega_hat, self.omega) < 0)
+        return {
+            "samples": len(e),
+            "duration_s": len(e) * self.dt,
+            "mean_error_norm": float(en.mean()),
+            "rms_error": [float(v) for v in np.sqrt(np.mean(e**2, axis=0))],
+            "mean_error": [float(v) for v in e.mean(axis=0)],
+            "max_error_norm": float(en.max()),
+            "sign_flips": int(flips),
+        }
+
+    def save(self, path):
+        """Write the run to a ``.npz`` file (numpy arrays, settings as JSON text).
+
+        Parameters
+        ----------
+        path : str or path-like
+        """
+        import json
+
+        arrays = {"t": self.t, "omega": np.asarray(self.omega), "alpha": np.asarray(self.alpha),
+                  "omega_hat": self.omega_hat, "alpha_hat": self.alpha_hat}
+        if self.W_hat is not None:
+            arrays["W_hat"], arrays["s_hat"] = self.W_hat, self.s_hat
+        arrays["meta_json"] = np.array(json.dumps(self.meta, default=str))
+        np.savez(path, **arrays)
+
+
+def _parse_prior(prior, estimator_id, motion, prior0):
+    if isinstance(prior, GyroPrior):
+        return _PRIOR_GIVEN, prior
+    if prior == "true":
+        return _PRIOR_TRUE, None
+    if prior == "self":
+        if prior0 is None:
+            prior0 = motion.sample(np.zeros(1))[0][0]
+            name = "prior0 (default: the true omega at t = 0)"
+        else:
+            name = "prior0"
+        p0 = as_vector(prior0, "prior0")
+        if np.linalg.norm(p0) == 0:
+            raise ValueError(f"{name}: |omega| = 0, the self-contained prior needs a starting direction")
+        return _PRIOR_SELF, p0
+    raise ValueError(f"prior: expected 'true', 'self' or GyroPrior(sigma), got {prior!r}")
+
+
+def _sparse(Mat):
+    i, j = np.nonzero(Mat)
+    return i.astype(np.int64), j.astype(np.int64), Mat[i, j].copy()
+
+
+def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="true",
+                  seed=0, prior0=None, keep_W=False, chunk=DEFAULT_CHUNK):
+    """Run the simulation chunk by chunk; yields :class:`Chunk` records in time order.
+
+    Parameters are those of :func:`simulate`. The chunks' arrays are fresh for each
+    chunk and may be kept.
+    """
+    if not isinstance(array, Array):
+        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    if not isinstance(motion, Motion):
+        raise TypeError(f"motion: expected an errbudget motion (ConstantRotation, ...), got {type(motion).__name__}")
+    errors = SensorErrors() if errors is None else errors
+    if not isinstance(errors, SensorErrors):
+        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+    dt = as_positive(dt, "dt", "s")
+    duration = as_positive(duration, "duration", "s")
+    n = int(round(duration / dt))
+    if n < 1:
+        raise ValueError(f"duration: {duration:g} s is shorter than one sample (dt = {dt:g} s)")
+    chunk = as_int(chunk, "chunk", minimum=1)
+    motion.check_duration((n - 1) * dt)
+    mid = _method_id(estimator)
+    kind, pinfo = _parse_prior(prior, mid, motion, prior0)
+    if mid == 1 and kind == _PRIOR_TRUE and motion.constant and np.linalg.norm(motion.omega) == 0:
+        raise ValueError("omega: |omega| = 0; the 'rotated' estimator with prior 'true' needs a direction")
+
+    ss_static, ss_noise, ss_walk, ss_gyro = np.random.SeedSequence(seed).spawn(4)
+    real = errors.realize(array, np.random.default_rng(ss_static))
+    P = array.pinv
+    G1 = real.true_design(array)
+    A = P @ G1
+    if np.array_equal(G1, array.design):
+        A = np.eye(12)  # no static errors: exactly the identity, not P G0 up to rounding
+    if array.mode == "offdiag":
+        A[[0, 4, 8]] = 0.0
+    Nmap = P * real.sigma[None, :]
+    n_i, n_e, n_v = _sparse(Nmap)
+    has_noise = len(n_v) > 0
+    C = P @ real.bias_map(array)
+    rate = real.bias_rate.copy() if real.has_bias else np.zeros(0)
+    wstep = real.bias_walk * np.sqrt(dt) if real.has_bias else np.zeros(0)
+    has_walk = bool(np.any(wstep > 0))
+    wstate = np.zeros(len(rate))
+    sf = real.specific_force
+    const = motion.constant
+    base = A @ np.concatenate([(np.outer(motion.omega, motion.omega) - motion.omega @ motion.omega * np.eye(3)).ravel(), sf]) if const else np.zeros(12)
+
+    rng_noise = np.random.default_rng(ss_noise)
+    rng_walk = np.random.default_rng(ss_walk)
+    rng_gyro = np.random.default_rng(ss_gyro)
+    E, S = array.n_elements, len(rate)
+    empty2 = np.zeros((0, 1))
+
+    def draw(m):
+        z = rng_noise.standard_normal((m, E)) if has_noise else empty2
+        zw = rng_walk.standard_normal((m, S)) if has_walk else empty2
+        zg = rng_gyro.standard_normal((m, 3)) if kind == _PRIOR_GIVEN else None
+        return z, zw, zg
+
+    state = np.zeros(7)
+    if kind == _PRIOR_SELF:
+        pself = pinfo.reshape(1, 3).copy()
+    starts = list(range(0, n, chunk))
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        fut = pool.submit(draw, min(chunk, n))
+        for c, n0 in enumerate(starts):
+            m = min(chunk, n - n0)
+            z, zw, zg = fut.result()
+            if c + 1 < len(starts):
+                fut = pool.submit(draw, min(chunk, n - starts[c + 1]))
+            t = (n0 + np.arange(m)) * dt
+            om, al = motion.sample(t)
+            if mid == 1 and kind == _PRIOR_TRUE and not const:
+                zero = np.flatnonzero(np.all(om == 0, axis=1))
+                if zero.size:
+                    raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
+                                     "with prior 'true' needs a direction")
+            X = np.empty((m, 12))
+            _readings_to_x(om, al, sf, const, base, A, n_i, n_e, n_v, z, C, rate, wstep, zw, wstate, n0, dt, X)
+            if kind == _PRIOR_TRUE:
+                pr = om
+            elif kind == _PRIOR_SELF:
+                pr = pself
+            else:
+                pr = om + pinfo.sigma * zg
+            w_hat, a_hat = np.empty((m, 3)), np.empty((m, 3))
+            _estimate_stack(X, mid, array.mode == "offdiag", kind, pr, dt, state,
+                            w_hat, a_hat)
+            yield Chunk(n0, t, om, al, w_hat, a_hat, X if keep_W else None)
+
+
+def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="true", seed=0,
+             prior0=None, keep_W=False, chunk=DEFAULT_CHUNK, progress=False):
+    """Simulate an accelerometer array over time and estimate its angular velocity.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        The nominal array; the estimator uses its nominal positions and directions.
+    motion : errbudget.motion.Motion
+        ``ConstantRotation``, ``RandomRotation``, ``SampledTrajectory`` or
+        ``paper_trajectory()``.
+    errors : SensorErrors, optional
+        Sensor errors (default: none, noiseless readings).
+    duration : float
+        T, s (> 0). The run has ``round(T/dt)`` samples.
+    dt : float
+        Sample interval, s (> 0).
+    estimator : {'rotated', 'naive', 'nullspace'}
+        See :mod:`errbudget.estimators`.
+    prior : {'true', 'self'} or GyroPrior
+        A-priori direction for the sign and the rotated frame.
+    seed : int or SeedSequence
+        Fixes every random draw (same seed, same numbers).
+    prior0 : array_like, shape (3,), optional
+        Start of the self-contained prior, rad/s (default the true omega at t = 0).
+    keep_W : bool
+        Keep the least-squares W and s of every sample (12 floats a sample).
+    chunk : int
+        Samples per chunk (memory ~ 200 bytes x chunk x elements); the numbers do not
+        depend on it.
+    progress : bool
+        Show a progress bar (tqdm) over the chunks.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        Bad shapes or values (named), an unobservable array (raised by ``Array``),
+        ``|omega| = 0`` where the estimator needs a direction.
+
+    Examples
+    --------
+    >>> import errbudget as eb
+    >>> r = eb.simulate(eb.Array.paper(1.0), eb.ConstantRotation.paper(1.0),
+    ...                 eb.SensorErrors.paper(bias=False), duration=100.0, dt=0.25, seed=1)
+    >>> r.omega_hat.shape
+    (400, 3)
+    """
+    n = int(round(as_positive(duration, "duration", "s") / as_positive(dt, "dt", "s")))
+    it = iter_simulate(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk)
+    w_hat = np.empty((n, 3))
+    a_hat = np.empty((n, 3))
+    X = np.empty((n, 12)) if keep_W else None
+    if motion.constant:
+        omega, alpha = motion.sample(np.zeros(n))
+    else:
+        omega, alpha = np.empty((n, 3)), np.empty((n, 3))
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, unit="sample", unit_scale=True, desc="simulate")
+    for ch in it:
+        sl = slice(ch.start, ch.start + len(ch.t))
+        w_hat[sl], a_hat[sl] = ch.omega_hat, ch.alpha_hat
+        if not motion.constant:
+            omega[sl], alpha[sl] = ch.omega, ch.alpha
+        if keep_W:
+            X[sl] = ch.x_hat
+        if progress:
+            bar.update(len(ch.t))
+    if progress:
+        bar.close()
+    meta = {
+        "array": array.to_dict(),
+        "motion": repr(motion),
+        "errors": repr(errors),
+        "duration": float(duration),
+        "dt": float(dt),
+        "estimator": estimator,
+        "prior": repr(prior),
+        "seed": repr(seed),
+    }
+    W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
+    s_hat = X[:, 9:] if keep_W else None
+    return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta)
