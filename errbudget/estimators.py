@@ -53,9 +53,12 @@ __all__ = ["METHODS", "GyroPrior", "estimate", "gyro_prior", "rotation_to_equal_
 METHODS = {"naive": 0, "rotated": 1, "nullspace": 2}
 _PRIOR_TRUE, _PRIOR_SELF, _PRIOR_GIVEN = 0, 1, 2
 _R3 = 1.0 / np.sqrt(3.0)
+# fast-math without the no-NaN/no-inf assumptions: contraction to FMA and reciprocal
+# approximations only; the kernels compare against 0 and must keep IEEE semantics there
+_FAST = {"contract", "arcp", "nsz"}
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=_FAST, inline="always")
 def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
     """One sample: x[:9] = vec(W) row-major -> out[i] = omega_hat; returns nothing."""
     W00, W01, W02 = x[0], x[1], x[2]
@@ -74,10 +77,10 @@ def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
         M11 = W11 - h
         M22 = W22 - h
     if method == 1:  # rotated frame
-        nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-        h0 = u0 / nu
-        h1 = u1 / nu
-        h2 = u2 / nu
+        inv = 1.0 / np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        h0 = u0 * inv
+        h1 = u1 * inv
+        h2 = u2 * inv
         c = (h0 + h1 + h2) * 0.5773502691896258
         flip = c < 0.0
         t = 0.5773502691896258
@@ -180,7 +183,7 @@ def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
     out[i, 2] = w2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=_FAST)
 def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out_a):
     """omega_hat, alpha_hat for a stack of x = [vec(W); ...] rows, shape (n, >=9).
 
@@ -191,6 +194,7 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
     hdt = 0.5 * dt
     pw0, pw1, pw2 = state[0], state[1], state[2]
     pa0, pa1, pa2 = state[3], state[4], state[5]
+    started = state[6] != 0.0
     for i in range(n):
         x = X[i]
         a0 = 0.5 * (x[7] - x[5])
@@ -200,9 +204,9 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
         out_a[i, 1] = a1
         out_a[i, 2] = a2
         if prior_kind == 1:
-            if state[6] == 0.0:
+            if not started:
                 u0, u1, u2 = prior[0, 0], prior[0, 1], prior[0, 2]
-                state[6] = 1.0
+                started = True
             else:
                 u0 = pw0 + hdt * (pa0 + a0)
                 u1 = pw1 + hdt * (pa1 + a1)
@@ -214,6 +218,7 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
         pa0, pa1, pa2 = a0, a1, a2
     state[0], state[1], state[2] = pw0, pw1, pw2
     state[3], state[4], state[5] = pa0, pa1, pa2
+    state[6] = 1.0 if started else 0.0
 
 
 def _method_id(method):

@@ -36,23 +36,24 @@ DEFAULT_CHUNK = 1 << 15
 
 
 @njit(cache=True, nogil=True)
-def _readings_to_x(omega, alpha, sf, const_motion, base, A, n_i, n_e, n_v, z, C, rate, wstep, zw, wstate, n0, dt, X):
+def _readings_to_x(omega, alpha, sf, const_motion, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X):
     """Fill X (m, 12) with the least-squares [vec W; s] of the simulated readings.
 
-    x = A x_true + N z + C beta, with x_true = [vec W(omega, alpha); sf]; N as sparse
-    triplets (n_i, n_e, n_v); beta_k = rate_k t_n + walk, walk_n = walk_{n-1} + wstep_k zw.
+    ``x = A x_true + N z + C beta`` with ``x_true = [vec W(omega, alpha); sf]``
+    (``base = A x_true`` for a constant motion), ``NT = N^T`` (E, 12), ``CT = C^T``
+    (S, 12), ``beta_k = rate_k t_n + walk_k``, ``walk_k(n) = walk_k(n-1) + wstep_k zw``.
+    The twelve entries are kept in scalars: this loop runs at memory speed.
     """
     m = X.shape[0]
     S = rate.shape[0]
-    has_noise = z.shape[0] > 0
+    E = NT.shape[0] if z.shape[0] > 0 else 0
     has_walk = zw.shape[0] > 0
     xt = np.empty(12)
+    xl = np.empty(12)
+    for j in range(12):
+        xl[j] = base[j]
     for i in range(m):
-        x = X[i]
-        if const_motion:
-            for j in range(12):
-                x[j] = base[j]
-        else:
+        if not const_motion:
             w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
             a0, a1, a2 = alpha[i, 0], alpha[i, 1], alpha[i, 2]
             ww = w0 * w0 + w1 * w1 + w2 * w2
@@ -72,19 +73,45 @@ def _readings_to_x(omega, alpha, sf, const_motion, base, A, n_i, n_e, n_v, z, C,
                 acc = 0.0
                 for k in range(12):
                     acc += A[j, k] * xt[k]
-                x[j] = acc
-        if has_noise:
-            for q in range(n_i.shape[0]):
-                x[n_i[q]] += n_v[q] * z[i, n_e[q]]
+                xl[j] = acc
+        x0, x1, x2, x3, x4, x5 = xl[0], xl[1], xl[2], xl[3], xl[4], xl[5]
+        x6, x7, x8, x9, x10, x11 = xl[6], xl[7], xl[8], xl[9], xl[10], xl[11]
+        for e in range(E):
+            ze = z[i, e]
+            r = NT[e]
+            x0 += r[0] * ze
+            x1 += r[1] * ze
+            x2 += r[2] * ze
+            x3 += r[3] * ze
+            x4 += r[4] * ze
+            x5 += r[5] * ze
+            x6 += r[6] * ze
+            x7 += r[7] * ze
+            x8 += r[8] * ze
+            x9 += r[9] * ze
+            x10 += r[10] * ze
+            x11 += r[11] * ze
         if S > 0:
             t = (n0 + i) * dt
             for k in range(S):
                 if has_walk and n0 + i > 0:
                     wstate[k] += wstep[k] * zw[i, k]
-                beta = rate[k] * t + wstate[k]
-                if beta != 0.0:
-                    for j in range(12):
-                        x[j] += C[j, k] * beta
+                b = rate[k] * t + wstate[k]
+                r = CT[k]
+                x0 += r[0] * b
+                x1 += r[1] * b
+                x2 += r[2] * b
+                x3 += r[3] * b
+                x4 += r[4] * b
+                x5 += r[5] * b
+                x6 += r[6] * b
+                x7 += r[7] * b
+                x8 += r[8] * b
+                x9 += r[9] * b
+                x10 += r[10] * b
+                x11 += r[11] * b
+        X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5] = x0, x1, x2, x3, x4, x5
+        X[i, 6], X[i, 7], X[i, 8], X[i, 9], X[i, 10], X[i, 11] = x6, x7, x8, x9, x10, x11
 
 
 @dataclass
@@ -190,11 +217,6 @@ def _parse_prior(prior, estimator_id, motion, prior0):
     raise ValueError(f"prior: expected 'true', 'self' or GyroPrior(sigma), got {prior!r}")
 
 
-def _sparse(Mat):
-    i, j = np.nonzero(Mat)
-    return i.astype(np.int64), j.astype(np.int64), Mat[i, j].copy()
-
-
 def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="true",
                   seed=0, prior0=None, keep_W=False, chunk=DEFAULT_CHUNK):
     """Run the simulation chunk by chunk; yields :class:`Chunk` records in time order.
@@ -230,10 +252,9 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
         A = np.eye(12)  # no static errors: exactly the identity, not P G0 up to rounding
     if array.mode == "offdiag":
         A[[0, 4, 8]] = 0.0
-    Nmap = P * real.sigma[None, :]
-    n_i, n_e, n_v = _sparse(Nmap)
-    has_noise = len(n_v) > 0
-    C = P @ real.bias_map(array)
+    NT = np.ascontiguousarray((P * real.sigma[None, :]).T)
+    has_noise = bool(np.any(real.sigma > 0))
+    CT = np.ascontiguousarray((P @ real.bias_map(array)).T)
     rate = real.bias_rate.copy() if real.has_bias else np.zeros(0)
     wstep = real.bias_walk * np.sqrt(dt) if real.has_bias else np.zeros(0)
     has_walk = bool(np.any(wstep > 0))
@@ -273,7 +294,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                     raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
                                      "with prior 'true' needs a direction")
             X = np.empty((m, 12))
-            _readings_to_x(om, al, sf, const, base, A, n_i, n_e, n_v, z, C, rate, wstep, zw, wstate, n0, dt, X)
+            _readings_to_x(om, al, sf, const, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
             if kind == _PRIOR_TRUE:
                 pr = om
             elif kind == _PRIOR_SELF:
