@@ -240,9 +240,9 @@ class SensorErrors:
         RealizedErrors
         """
         E, S = array.n_elements, array.n_sensors
-        sigma = np.zeros(E) if self.noise is None else np.broadcast_to(np.asarray(self.noise, float), (E,)).copy()
-        if np.ndim(self.noise) == 1 and np.shape(self.noise) != (E,):
+        if np.ndim(self.noise) > 1 or (np.ndim(self.noise) == 1 and np.shape(self.noise) != (E,)):
             raise ValueError(f"noise: expected a float or {E} values (one per element), got shape {np.shape(self.noise)}")
+        sigma = np.zeros(E) if self.noise is None else np.broadcast_to(np.asarray(self.noise, float), (E,)).copy()
         # fixed draw order, so that each source's directions do not depend on the others
         r_pos, r_mis, r_bias = rng.spawn(3)
         dr = np.zeros((S, 3))

@@ -222,7 +222,11 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     """Run the simulation chunk by chunk; yields :class:`Chunk` records in time order.
 
     Parameters are those of :func:`simulate`. The chunks' arrays are fresh for each
-    chunk and may be kept.
+    chunk and may be kept. The inputs are checked here, before the first chunk.
+
+    Returns
+    -------
+    iterator of Chunk
     """
     if not isinstance(array, Array):
         raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
@@ -279,33 +283,36 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     if kind == _PRIOR_SELF:
         pself = pinfo.reshape(1, 3).copy()
     starts = list(range(0, n, chunk))
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        fut = pool.submit(draw, min(chunk, n))
-        for c, n0 in enumerate(starts):
-            m = min(chunk, n - n0)
-            z, zw, zg = fut.result()
-            if c + 1 < len(starts):
-                fut = pool.submit(draw, min(chunk, n - starts[c + 1]))
-            t = (n0 + np.arange(m)) * dt
-            om, al = motion.sample(t)
-            if mid == 1 and kind == _PRIOR_TRUE and not const:
-                zero = np.flatnonzero(np.all(om == 0, axis=1))
-                if zero.size:
-                    raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
-                                     "with prior 'true' needs a direction")
-            X = np.empty((m, 12))
-            _readings_to_x(om, al, sf, const, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
-            if kind == _PRIOR_TRUE:
-                pr = om
-            elif kind == _PRIOR_SELF:
-                pr = pself
-            else:
-                pr = om + pinfo.sigma * zg
-            w_hat, a_hat = np.empty((m, 3)), np.empty((m, 3))
-            _estimate_stack(X, mid, array.mode == "offdiag", kind, pr, dt, state,
-                            w_hat, a_hat)
-            yield Chunk(n0, t, om, al, w_hat, a_hat, X if keep_W else None)
+    estimate_args = (mid, array.mode == "offdiag", kind)
 
+    def chunks():
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            fut = pool.submit(draw, min(chunk, n))
+            for c, n0 in enumerate(starts):
+                m = min(chunk, n - n0)
+                z, zw, zg = fut.result()
+                if c + 1 < len(starts):
+                    fut = pool.submit(draw, min(chunk, n - starts[c + 1]))
+                t = (n0 + np.arange(m)) * dt
+                om, al = motion.sample(t)
+                if mid == 1 and kind == _PRIOR_TRUE and not const:
+                    zero = np.flatnonzero(np.all(om == 0, axis=1))
+                    if zero.size:
+                        raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
+                                         "with prior 'true' needs a direction")
+                X = np.empty((m, 12))
+                _readings_to_x(om, al, sf, const, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
+                if kind == _PRIOR_TRUE:
+                    pr = om
+                elif kind == _PRIOR_SELF:
+                    pr = pself
+                else:
+                    pr = om + pinfo.sigma * zg
+                w_hat, a_hat = np.empty((m, 3)), np.empty((m, 3))
+                _estimate_stack(X, *estimate_args, pr, dt, state, w_hat, a_hat)
+                yield Chunk(n0, t, om, al, w_hat, a_hat, X if keep_W else None)
+
+    return chunks()
 
 def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="true", seed=0,
              prior0=None, keep_W=False, chunk=DEFAULT_CHUNK, progress=False):

@@ -1,0 +1,192 @@
+"""The Monte-Carlo time loop: the paper's scaling law, the self-contained prior,
+each error source's signature, determinism, bad input."""
+import numpy as np
+import pytest
+
+import errbudget as eb
+from errbudget import (Array, BiasDrift, ConstantRotation, GyroPrior, SensorErrors, iter_simulate,
+                       paper_trajectory, simulate)
+
+RES = 7.6e-5  # paper: single-shot norm resolution, m/s^2
+PAPER_NOISE = SensorErrors.paper(bias=False)
+
+
+def _mean_err(r):
+    return np.linalg.norm(r.error, axis=1).mean()
+
+
+def test_scaling_law_constant():
+    """Issue 2 / paper Eq. omega_resolution: mean ||omega_hat - omega|| l |omega| / 7.6e-5 is one constant.
+
+    Paper layout, sigma = 7.6e-5/sqrt(3), omega = w (1,1,1)/sqrt(3), prior 'self'.
+    n = 40000 samples per point: the mean of a norm of a 3-D Gaussian error has a
+    relative standard error of ~0.42/sqrt(n) = 0.2 %, far inside the 3 % asked for.
+    """
+    c = {}
+    for w in (0.05, 0.5, 5.0):
+        for l in (0.5, 1.0, 2.0):
+            r = simulate(Array.paper(l), ConstantRotation.paper(w), PAPER_NOISE, duration=1e4, dt=0.25,
+                         prior="self", seed=11)
+            c[w, l] = _mean_err(r) * l * w / RES
+    vals = np.array(list(c.values()))
+    assert vals.max() / vals.min() - 1 <= 0.03, c
+    # the constant itself: 0.964 at high signal-to-noise (first order); see tests/test_simulate.py docs
+    assert 0.9 < np.median(vals) < 1.05
+
+
+def test_self_prior_matches_true_prior_on_paper_trajectory():
+    """Issue 2: paper trajectory, |omega| = 1, l = 1 m, white noise, T = 2e3 s, dt = 0.25 s.
+
+    The mean error with 'self' is within 2 % of that with 'true', with no sign flip.
+    The same seed gives both runs the same noise, so the comparison is paired.
+    """
+    m = paper_trajectory(1.0)
+    kw = dict(duration=2000.0, dt=0.25, seed=5)
+    r_true = simulate(Array.paper(1.0), m, PAPER_NOISE, prior="true", **kw)
+    r_self = simulate(Array.paper(1.0), m, PAPER_NOISE, prior="self", **kw)
+    assert abs(_mean_err(r_self) / _mean_err(r_true) - 1) <= 0.02
+    assert r_self.summary()["sign_flips"] == 0
+    assert np.all(np.einsum("ij,ij->i", r_self.omega_hat, r_self.omega) > 0)
+
+
+def test_gyro_prior():
+    m = paper_trajectory(1.0)
+    r = simulate(Array.paper(1.0), m, PAPER_NOISE, duration=500.0, prior=GyroPrior(0.05), seed=2)
+    r0 = simulate(Array.paper(1.0), m, PAPER_NOISE, duration=500.0, prior="true", seed=2)
+    assert r.summary()["sign_flips"] == 0
+    # a prior off by ~0.05 rad only perturbs the rotated frame at second order
+    assert _mean_err(r) == pytest.approx(_mean_err(r0), rel=0.02)
+
+
+def test_bias_ramp_is_linear_and_cancels_for_common_direction():
+    """Bias only, constant rotation: the error is a ramp in time (first order in beta);
+    a drift common to all heads cancels in the differences (paper: u_i - u_j)."""
+    arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
+    bias = BiasDrift.per_day(5.9e-7)
+    r = simulate(arr, m, SensorErrors(bias=bias), duration=2e4, dt=1.0, prior="self")
+    e = r.error
+    t = r.t
+    slope = e[-1] / t[-1]
+    np.testing.assert_allclose(e, t[:, None] * slope, atol=1e-4 * np.abs(slope).max() * t[-1])
+    # first-order prediction for u = (1,1,1)/sqrt(3), worst case, omega = w e:
+    # delta omega = sqrt(3) beta / (2 l w) e  (derivation in the sensors/bias docs)
+    beta_end = bias.rate * t[-1]
+    np.testing.assert_allclose(e[-1], np.sqrt(3) * beta_end / 2 * np.ones(3) / np.sqrt(3), rtol=1e-6)
+    same = simulate(arr, m, SensorErrors(bias=BiasDrift.per_day(5.9e-7, direction="same")), duration=1e4, dt=1.0)
+    assert np.abs(same.error).max() < 1e-15
+
+
+def test_bias_random_walk_and_directions():
+    arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
+    r = simulate(arr, m, SensorErrors(bias=BiasDrift(0.0, walk=1e-7, direction="random")), duration=1e3, seed=3)
+    e = np.linalg.norm(r.error, axis=1)
+    assert e[0] < 1e-15 and e[-1] > 1e-10  # beta(t_0) = 0, then it walks
+    with pytest.raises(ValueError, match="direction"):
+        BiasDrift(1e-9, direction="sideways")
+
+
+@pytest.mark.parametrize("source", ["position_error", "misalignment"])
+def test_static_errors_scale_linearly(source):
+    """Small delta_r or theta: the (noiseless) error is first order in its size."""
+    arr, m = Array.paper(1.0), paper_trajectory(1.0)
+    e1 = _mean_err(simulate(arr, m, SensorErrors(**{source: 1e-6}), duration=100.0, seed=4))
+    e2 = _mean_err(simulate(arr, m, SensorErrors(**{source: 2e-6}), duration=100.0, seed=4))
+    assert e1 > 1e-8
+    assert e2 / e1 == pytest.approx(2.0, rel=1e-3)
+
+
+def test_specific_force_cancels_unless_misaligned():
+    arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
+    g = [0, 0, 9.81]
+    r = simulate(arr, m, SensorErrors(specific_force=g), duration=10.0)
+    assert np.abs(r.error).max() < 1e-13
+    r0 = simulate(arr, m, SensorErrors(misalignment=1e-5), duration=10.0, seed=1)
+    rg = simulate(arr, m, SensorErrors(misalignment=1e-5, specific_force=g), duration=10.0, seed=1)
+    # theta g / l = 1e-4 s^-2 against |omega|^2 = 1: gravity dominates the misalignment error
+    assert _mean_err(rg) > 10 * _mean_err(r0)
+
+
+def test_same_seed_same_numbers_whatever_the_chunk():
+    arr = Array.paper(1.0)
+    err = SensorErrors(noise=4e-5, bias=BiasDrift(1e-9, walk=1e-8, direction="random"), position_error=1e-5,
+                       misalignment=1e-5)
+    kw = dict(duration=300.0, dt=0.25, prior=GyroPrior(0.01), seed=42)
+    a = simulate(arr, paper_trajectory(1.0), err, chunk=1 << 15, **kw)
+    for chunk in (1, 97, 500):
+        b = simulate(arr, paper_trajectory(1.0), err, chunk=chunk, **kw)
+        np.testing.assert_array_equal(a.omega_hat, b.omega_hat)
+    c = simulate(arr, paper_trajectory(1.0), err, **{**kw, "seed": 43})
+    assert not np.allclose(a.omega_hat, c.omega_hat)
+
+
+def test_self_prior_state_carries_across_chunks():
+    arr, m = Array.paper(1.0), paper_trajectory(1.0)
+    a = simulate(arr, m, PAPER_NOISE, duration=200.0, prior="self", chunk=7, seed=1)
+    b = simulate(arr, m, PAPER_NOISE, duration=200.0, prior="self", seed=1)
+    np.testing.assert_array_equal(a.omega_hat, b.omega_hat)
+
+
+def test_iter_simulate_and_keep_W(tmp_path):
+    arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
+    chunks = list(iter_simulate(arr, m, PAPER_NOISE, duration=100.0, chunk=150, keep_W=True, seed=2))
+    assert [c.start for c in chunks] == [0, 150, 300]
+    r = simulate(arr, m, PAPER_NOISE, duration=100.0, keep_W=True, seed=2)
+    np.testing.assert_array_equal(np.vstack([c.omega_hat for c in chunks]), r.omega_hat)
+    # W_hat is the least-squares W of the readings: its estimate is omega_hat
+    np.testing.assert_allclose(eb.estimate(r.W_hat, prior=r.omega)[0], r.omega_hat, atol=1e-15)
+    path = tmp_path / "run.npz"
+    r.save(path)
+    z = np.load(path)
+    assert z["omega_hat"].shape == (400, 3) and z["W_hat"].shape == (400, 3, 3)
+    np.testing.assert_array_equal(z["t"], r.t)
+
+
+def test_noise_level_matches_sigma():
+    """Noise only, paper layout: W = (a_k - a_0)/l, so each W entry has std sqrt(2) sigma / l."""
+    sigma = 1e-4
+    r = simulate(Array.paper(2.0), ConstantRotation.paper(1.0), SensorErrors(noise=sigma), duration=2500.0,
+                 keep_W=True, seed=9)
+    dW = r.W_hat - eb.W_matrix(r.omega[0])
+    n = dW.shape[0]
+    std = dW.reshape(n, 9).std(axis=0)
+    # relative standard error of a std estimate: 1/sqrt(2n) = 0.35 % for n = 10000; allow 5 of them
+    np.testing.assert_allclose(std, np.sqrt(2) * sigma / 2.0, rtol=5 / np.sqrt(2 * n))
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), dt=0.0), "dt"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), dt=-1.0), "dt"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), duration=-5.0), "duration"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), duration=0.1, dt=0.25), "duration"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), SensorErrors(noise=-1e-5)), "noise"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), SensorErrors(noise=[1e-5] * 3)), "noise"),
+        (lambda: SensorErrors(position_error=-1e-6), "position_error"),
+        (lambda: SensorErrors(misalignment=np.nan), "misalignment"),
+        (lambda: SensorErrors(specific_force=[0, 9.81]), "specific_force"),
+        (lambda: BiasDrift(-1e-9), "rate"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation([0, 0, 0.0])), "omega"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation([0, 0, 0.0]), prior="self"), "prior0"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), prior="self", prior0=[0, 0, 0]), "prior0"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), prior="oracle"), "prior"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), estimator="best"), "estimator"),
+        (lambda: simulate(Array.paper(1.0), paper_trajectory(1.0), duration=5000.0), "duration"),
+        (lambda: simulate(Array.triads(np.eye(3)), ConstantRotation.paper(1.0)), "array"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation([1, np.inf, 0])), "omega"),
+        (lambda: simulate(Array.paper(1.0), ConstantRotation.paper(1.0), chunk=0), "chunk"),
+        (lambda: GyroPrior(-0.1), "sigma"),
+    ],
+)
+def test_bad_input_names_the_parameter(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_wrong_types():
+    with pytest.raises(TypeError, match="array"):
+        simulate(np.eye(3), ConstantRotation.paper(1.0))
+    with pytest.raises(TypeError, match="motion"):
+        simulate(Array.paper(1.0), [1, 1, 1])
+    with pytest.raises(TypeError, match="errors"):
+        simulate(Array.paper(1.0), ConstantRotation.paper(1.0), errors={"noise": 1})
