@@ -27,7 +27,11 @@ Three ways from M to omega, each fixing the global sign by an a-priori ``u``
     closed-form 3x3 eigen-solution), scaled to ``sqrt(-tr(W_S)/2) = sqrt(tr M)``.
 
 For an array in ``'offdiag'`` mode (nine single-axis layout) the diagonal of M is
-completed from the off-diagonal entries, ``M_ii = M_ij M_ik / M_jk`` (rank one).
+completed from the off-diagonal entries, ``M_ii = M_ij M_ik / M_jk`` (rank one). This
+is exact without noise but divides by ``omega_j omega_k``: with noise it gives large
+errors (spikes) whenever two components of omega are near zero at once, whichever
+estimator follows. That is a property of the layout, which does not observe the
+diagonal, not of the estimators.
 
 A-priori direction ``u`` (the ``prior`` argument):
 

@@ -106,7 +106,7 @@ def _directions(value, n, rng, name):
     return d / nrm[:, None]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class BiasDrift:
     """Bias drift of each sensor head, as in the paper.
 
@@ -166,7 +166,7 @@ class BiasDrift:
         return _directions(self.direction, n_sensors, rng, "direction")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SensorErrors:
     """The error sources of an array's sensors; every one is off unless given.
 
@@ -261,7 +261,7 @@ class SensorErrors:
         return RealizedErrors(sigma, rate, walk, bdir, dr, rot, s)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RealizedErrors:
     """One draw of an array's static errors: every direction fixed.
 

@@ -374,21 +374,17 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
         omega, alpha = motion.sample(np.zeros(n))
     else:
         omega, alpha = np.empty((n, 3)), np.empty((n, 3))
-    if progress:
-        from tqdm import tqdm
+    from tqdm import tqdm
 
-        bar = tqdm(total=n, unit="sample", unit_scale=True, desc="simulate")
-    for ch in it:
-        sl = slice(ch.start, ch.start + len(ch.t))
-        w_hat[sl], a_hat[sl] = ch.omega_hat, ch.alpha_hat
-        if not motion.constant:
-            omega[sl], alpha[sl] = ch.omega, ch.alpha
-        if keep_W:
-            X[sl] = ch.x_hat
-        if progress:
+    with tqdm(total=n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
+        for ch in it:
+            sl = slice(ch.start, ch.start + len(ch.t))
+            w_hat[sl], a_hat[sl] = ch.omega_hat, ch.alpha_hat
+            if not motion.constant:
+                omega[sl], alpha[sl] = ch.omega, ch.alpha
+            if keep_W:
+                X[sl] = ch.x_hat
             bar.update(len(ch.t))
-    if progress:
-        bar.close()
     meta = {
         "array": array.to_dict(),
         "motion": repr(motion),

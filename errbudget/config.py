@@ -1,0 +1,586 @@
+"""Run configurations: a TOML file -> the arguments of :func:`errbudget.simulate`.
+
+A configuration has four optional sections; a missing section or key takes the
+paper's value (Shettell & Dumke, Sec. "Long-term stability"), so that no file at all
+is the paper's run: ``Array.paper(1.0)``, ``ConstantRotation.paper(1.0)``,
+``SensorErrors.paper()`` (resolution 7.6e-5 m/s^2, drift 5.9e-7 m/s^2/day, worst
+case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 0.
+
+.. code-block:: toml
+
+    [array]
+    layout = "paper"        # paper | tetrahedron | octahedron | cube | nine_single_axis
+                            # | triads | elements | file
+    l = 1.0                 # m, paper / nine_single_axis
+    radius = 1.0            # m, tetrahedron / octahedron / cube
+    positions = [[0, 0, 0], ...]   # m, triads (S, 3) or elements (E, 3)
+    directions = [[1, 0, 0], ...]  # elements (E, 3), unit vectors (normalised)
+    sensor = [0, 0, ...]           # elements, optional head index per element
+    file = "array.toml"            # file: TOML or JSON with Array.to_dict() keys
+
+    [motion]
+    kind = "constant"       # constant | random | paper
+    omega = [0.577, 0.577, 0.577]  # rad/s, constant
+    w = 1.0                 # rad/s: constant omega = w (1,1,1)/sqrt(3) when omega is
+                            # absent; |omega| for random / paper
+    timescale = 50.0        # s, random
+    seed = 0                # random
+    span = 2000.0           # s, paper: time spanned by the published rows
+
+    [sensors]
+    resolution = 7.6e-5     # m/s^2, single-shot norm resolution: noise = resolution/sqrt(3)
+    noise = 4.39e-5         # m/s^2 per element (instead of resolution)
+    drift_per_day = 5.9e-7  # m/s^2/day, 0 = off
+    walk = 0.0              # m/s^2/sqrt(s)
+    drift_direction = "worst"   # worst | random | same
+    position_error = 0.0    # m
+    misalignment = 0.0      # rad
+    specific_force = [0, 0, 0]  # m/s^2
+
+    [run]
+    duration = 2000.0       # s
+    dt = 0.25               # s
+    estimator = "rotated"   # rotated | naive | nullspace
+    prior = "self"          # true | self | gyro
+    gyro_noise = 1e-3       # rad/s, used with prior = "gyro" (GyroPrior(sigma))
+    seed = 0
+    chunk = 32768
+
+Every problem (unknown section or key, a key the chosen layout or kind does not use,
+a wrong type, a bad value, an unknown name) raises a ValueError whose message starts
+with ``config [section] key:``. Relative ``file`` paths are read from the directory
+of the configuration file.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import numbers
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .estimators import METHODS, GyroPrior
+from .geometry import Array
+from .motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
+from .sensors import DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, noise_from_resolution
+from .simulate import DEFAULT_CHUNK, simulate
+
+__all__ = [
+    "LAYOUTS",
+    "MOTION_KINDS",
+    "PRIORS",
+    "RunConfig",
+    "config_from_dict",
+    "describe_errors",
+    "load_config",
+]
+
+#: array layouts and the keys each one uses (besides ``layout``)
+LAYOUTS = {
+    "paper": ("l",),
+    "tetrahedron": ("radius",),
+    "octahedron": ("radius",),
+    "cube": ("radius",),
+    "nine_single_axis": ("l",),
+    "triads": ("positions",),
+    "elements": ("positions", "directions", "sensor"),
+    "file": ("file",),
+}
+#: motion kinds and the keys each one uses (besides ``kind``)
+MOTION_KINDS = {
+    "constant": ("omega", "w"),
+    "random": ("w", "timescale", "seed"),
+    "paper": ("w", "span"),
+}
+#: names accepted by ``[run] prior``
+PRIORS = ("true", "self", "gyro")
+DRIFT_DIRECTIONS = ("worst", "random", "same")
+
+_SECTIONS = ("array", "motion", "sensors", "run")
+_ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "file")
+_MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
+_SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "position_error",
+                "misalignment", "specific_force")
+_RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
+_ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor")
+
+_RUN_DEFAULTS = {"duration": 2000.0, "dt": 0.25, "estimator": "rotated", "prior": "self", "gyro_noise": 1e-3,
+                 "seed": 0, "chunk": DEFAULT_CHUNK}
+
+
+# ----------------------------------------------------------------- value checks
+def _choices(names):
+    return ", ".join(repr(n) for n in names)
+
+
+def _check_keys(table, allowed, where):
+    """Refuse keys of ``table`` that are not in ``allowed``."""
+    for key in table:
+        if key not in allowed:
+            raise ValueError(f"{where} {key}: unknown key; expected one of {_choices(allowed)}")
+
+
+def _check_used(table, used, where, what):
+    """Refuse keys of ``table`` that the chosen layout/kind does not use."""
+    for key in table:
+        if key not in used:
+            hint = f"keys for {what}: {_choices(used)}" if used else f"{what} takes no other keys"
+            raise ValueError(f"{where} {key}: not used by {what} ({hint})")
+
+
+def _number(value, label, *, minimum=None, strict=False, unit=""):
+    """A finite real number (TOML integer or float, not a boolean), optionally bounded."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{label}: expected a number{' (' + unit + ')' if unit else ''}, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{label}: expected a finite number, got {value!r}")
+    if minimum is not None and (x <= minimum if strict else x < minimum):
+        op = ">" if strict else ">="
+        raise ValueError(f"{label}: expected a value {op} {minimum:g}{' ' + unit if unit else ''}, got {value!r}")
+    return x
+
+
+def _integer(value, label, *, minimum=None):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{label}: expected an integer, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{label}: expected an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _string(value, label, names):
+    if not isinstance(value, str):
+        raise ValueError(f"{label}: expected a string, one of {_choices(names)}, got {value!r}")
+    if value not in names:
+        raise ValueError(f"{label}: expected one of {_choices(names)}, got {value!r}")
+    return value
+
+
+def _matrix(value, label, cols=3):
+    """A list of rows of ``cols`` finite numbers -> ndarray (n, cols)."""
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ValueError(f"{label}: expected a non-empty list of [{', '.join(['x'] * cols)}] rows, got {value!r}")
+    for i, row in enumerate(value):
+        if not isinstance(row, (list, tuple)) or len(row) != cols:
+            raise ValueError(f"{label}: row {i}: expected a list of {cols} numbers, got {row!r}")
+        for v in row:
+            _number(v, f"{label}: row {i}")
+    return np.array(value, dtype=float)
+
+
+def _vector(value, label):
+    """A list of three finite numbers -> ndarray (3,)."""
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise ValueError(f"{label}: expected a list of 3 numbers, got {value!r}")
+    return np.array([_number(v, label) for v in value])
+
+
+def _table(value, label):
+    if not isinstance(value, dict):
+        raise ValueError(f"{label}: expected a table, got {type(value).__name__} {value!r}")
+    return value
+
+
+# --------------------------------------------------------------------- sections
+def _parse_array(table, base_dir):
+    where = "config [array]"
+    _check_keys(table, _ARRAY_KEYS, where)
+    layout = _string(table.get("layout", "paper"), f"{where} layout", tuple(LAYOUTS))
+    rest = {k: v for k, v in table.items() if k != "layout"}
+    _check_used(rest, LAYOUTS[layout], where, f"layout {layout!r}")
+    try:
+        if layout in ("paper", "nine_single_axis"):
+            l = _number(rest.get("l", 1.0), f"{where} l", minimum=0.0, strict=True, unit="m")
+            return Array.paper(l) if layout == "paper" else Array.nine_single_axis(l)
+        if layout in ("tetrahedron", "octahedron", "cube"):
+            r = _number(rest.get("radius", 1.0), f"{where} radius", minimum=0.0, strict=True, unit="m")
+            return getattr(Array, layout)(r)
+        if layout == "triads":
+            if "positions" not in rest:
+                raise ValueError(f"{where} positions: required by layout 'triads' (S rows [x, y, z], m)")
+            return Array.triads(_matrix(rest["positions"], f"{where} positions"))
+        if layout == "elements":
+            for key in ("positions", "directions"):
+                if key not in rest:
+                    raise ValueError(f"{where} {key}: required by layout 'elements' (E rows [x, y, z])")
+            pos = _matrix(rest["positions"], f"{where} positions")
+            dirs = _matrix(rest["directions"], f"{where} directions")
+            if len(dirs) != len(pos):
+                raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
+            sensor = None
+            if "sensor" in rest:
+                sensor = _int_list(rest["sensor"], f"{where} sensor", len(pos))
+            return Array(pos, dirs, sensor, name="elements")
+        # layout == "file"
+        return _array_from_file(rest, base_dir, where)
+    except (ValueError, TypeError) as exc:
+        if str(exc).startswith("config "):
+            raise
+        msg = str(exc)
+        raise ValueError(f"{where}: {msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
+
+
+def _int_list(value, label, n):
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise ValueError(f"{label}: expected a list of {n} integers (one per element), got {value!r}")
+    return np.array([_integer(v, label, minimum=0) for v in value], dtype=np.int64)
+
+
+def _array_from_file(rest, base_dir, where):
+    if "file" not in rest:
+        raise ValueError(f"{where} file: required by layout 'file' (a TOML or JSON file of Array.to_dict() keys)")
+    name = rest["file"]
+    if not isinstance(name, str):
+        raise ValueError(f"{where} file: expected a path string, got {name!r}")
+    path = Path(name)
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{where} file: cannot read {str(path)!r} ({exc.strerror or exc})") from None
+    try:
+        data = json.loads(raw) if path.suffix.lower() == ".json" else tomllib.loads(raw.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{where} file: {str(path)!r} is not valid {'JSON' if path.suffix.lower() == '.json' else 'TOML'} ({exc})") from None
+    fwhere = f"{where} file {path.name}:"
+    if not isinstance(data, dict):
+        raise ValueError(f"{fwhere} expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
+    _check_keys(data, _ARRAY_FILE_KEYS, fwhere)
+    for key in ("positions", "directions"):
+        if key not in data:
+            raise ValueError(f"{fwhere} {key}: required (E rows [x, y, z])")
+    pos = _matrix(data["positions"], f"{fwhere} positions")
+    dirs = _matrix(data["directions"], f"{fwhere} directions")
+    if len(dirs) != len(pos):
+        raise ValueError(f"{fwhere} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
+    sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{fwhere} sensor", len(pos))
+    aname = data.get("name", path.stem)
+    if not isinstance(aname, str):
+        raise ValueError(f"{fwhere} name: expected a string, got {aname!r}")
+    return Array(pos, dirs, sensor, name=aname)
+
+
+def _parse_motion(table):
+    where = "config [motion]"
+    _check_keys(table, _MOTION_KEYS, where)
+    kind = _string(table.get("kind", "constant"), f"{where} kind", tuple(MOTION_KINDS))
+    rest = {k: v for k, v in table.items() if k != "kind"}
+    _check_used(rest, MOTION_KINDS[kind], where, f"kind {kind!r}")
+    try:
+        if kind == "constant":
+            if "omega" in rest and "w" in rest:
+                raise ValueError(f"{where} w: give either omega (rad/s, 3 numbers) or w (rad/s), not both")
+            if "omega" in rest:
+                return ConstantRotation(_vector(rest["omega"], f"{where} omega"))
+            return ConstantRotation.paper(_number(rest.get("w", 1.0), f"{where} w", unit="rad/s"))
+        w = _number(rest.get("w", 1.0), f"{where} w", minimum=0.0, strict=True, unit="rad/s")
+        if kind == "random":
+            tau = _number(rest.get("timescale", 50.0), f"{where} timescale", minimum=0.0, strict=True, unit="s")
+            seed = _integer(rest.get("seed", 0), f"{where} seed", minimum=0)
+            return RandomRotation(w, timescale=tau, seed=seed)
+        span = _number(rest.get("span", 2000.0), f"{where} span", minimum=0.0, strict=True, unit="s")
+        return paper_trajectory(w, duration=span)
+    except (ValueError, TypeError) as exc:
+        if str(exc).startswith("config "):
+            raise
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _parse_sensors(table, array):
+    where = "config [sensors]"
+    _check_keys(table, _SENSOR_KEYS, where)
+    if "resolution" in table and "noise" in table:
+        raise ValueError(f"{where} noise: give either resolution (m/s^2, norm) or noise (m/s^2 per element), not both")
+    if "noise" in table:
+        value = table["noise"]
+        if isinstance(value, (list, tuple)):
+            if len(value) != array.n_elements:
+                raise ValueError(f"{where} noise: expected one number or {array.n_elements} numbers "
+                                 f"(one per element of {array.name}), got {len(value)}")
+            noise = np.array([_number(v, f"{where} noise", minimum=0.0, unit="m/s^2") for v in value])
+        else:
+            noise = _number(value, f"{where} noise", minimum=0.0, unit="m/s^2")
+    else:
+        res = _number(table.get("resolution", PAPER_RESOLUTION), f"{where} resolution", minimum=0.0, unit="m/s^2")
+        noise = noise_from_resolution(res)
+    drift = _number(table.get("drift_per_day", PAPER_DRIFT_PER_DAY), f"{where} drift_per_day", minimum=0.0,
+                    unit="m/s^2/day")
+    walk = _number(table.get("walk", 0.0), f"{where} walk", minimum=0.0, unit="m/s^2/sqrt(s)")
+    direction = _string(table.get("drift_direction", "worst"), f"{where} drift_direction", DRIFT_DIRECTIONS)
+    pos_err = _number(table.get("position_error", 0.0), f"{where} position_error", minimum=0.0, unit="m")
+    mis = _number(table.get("misalignment", 0.0), f"{where} misalignment", minimum=0.0, unit="rad")
+    sf = _vector(table["specific_force"], f"{where} specific_force") if "specific_force" in table else None
+    bias = BiasDrift.per_day(drift, walk=walk, direction=direction) if (drift > 0 or walk > 0) else None
+    try:
+        return SensorErrors(noise=noise, bias=bias, position_error=pos_err, misalignment=mis, specific_force=sf)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def _parse_run(table, label):
+    """Validated run settings (names, not objects) from a table; ``label(key)`` names a key in errors."""
+    out = {}
+    for key, value in table.items():
+        lab = label(key)
+        if key in ("duration", "dt"):
+            out[key] = _number(value, lab, minimum=0.0, strict=True, unit="s")
+        elif key == "gyro_noise":
+            out[key] = _number(value, lab, minimum=0.0, unit="rad/s")
+        elif key == "estimator":
+            out[key] = _string(value, lab, tuple(sorted(METHODS)))
+        elif key == "prior":
+            out[key] = _string(value, lab, PRIORS)
+        elif key == "seed":
+            out[key] = _integer(value, lab, minimum=0)
+        elif key == "chunk":
+            out[key] = _integer(value, lab, minimum=1)
+        else:
+            raise ValueError(f"{lab}: unknown key; expected one of {_choices(_RUN_KEYS)}")
+    return out
+
+
+def _run_kwargs(settings, motion, label):
+    """``simulate`` keyword arguments from validated settings; checks them against the motion."""
+    s = {**_RUN_DEFAULTS, **settings}
+    n = int(round(s["duration"] / s["dt"]))
+    if n < 1:
+        raise ValueError(f"{label('duration')}: {s['duration']:g} s is shorter than one sample (dt = {s['dt']:g} s)")
+    last = (n - 1) * s["dt"]
+    if last > motion.duration * (1 + 1e-12):
+        raise ValueError(f"{label('duration')}: {s['duration']:g} s (last sample at {last:g} s) is longer than "
+                         f"the motion {motion!r}, defined for {motion.duration:g} s")
+    prior = GyroPrior(s["gyro_noise"]) if s["prior"] == "gyro" else s["prior"]
+    return {"duration": s["duration"], "dt": s["dt"], "estimator": s["estimator"], "prior": prior,
+            "seed": s["seed"], "chunk": s["chunk"]}
+
+
+# ------------------------------------------------------------------- the result
+@dataclass
+class RunConfig:
+    """A parsed configuration: the objects and keyword arguments of one simulation.
+
+    Attributes
+    ----------
+    array : errbudget.Array
+        The nominal array (positions in m).
+    motion : errbudget.motion.Motion
+        The true motion (rad/s, rad/s^2).
+    errors : errbudget.SensorErrors
+        The sensors' error sources (m/s^2, m, rad).
+    run : dict
+        Keyword arguments for :func:`errbudget.simulate`: ``duration`` (s), ``dt`` (s),
+        ``estimator`` (str), ``prior`` ('true', 'self' or a ``GyroPrior`` with sigma in
+        rad/s), ``seed`` (int), ``chunk`` (samples).
+    settings : dict
+        The ``[run]`` values as given (names, not objects; absent keys left out), from
+        which ``run`` is built; :meth:`with_run` overrides them.
+    source : pathlib.Path or None
+        The file read, or None for the built-in defaults.
+    """
+
+    array: Array
+    motion: Motion
+    errors: SensorErrors
+    run: dict
+    settings: dict = field(default_factory=dict)
+    source: Path | None = None
+
+    @property
+    def n_samples(self):
+        """Number of samples of the run, ``round(duration/dt)``."""
+        return int(round(self.run["duration"] / self.run["dt"]))
+
+    @property
+    def prior_name(self):
+        """The prior as a name: ``'true'``, ``'self'`` or ``'gyro'``."""
+        return "gyro" if isinstance(self.run["prior"], GyroPrior) else self.run["prior"]
+
+    def with_run(self, **overrides):
+        """A copy with some ``[run]`` values replaced (None values are ignored).
+
+        Parameters
+        ----------
+        **overrides
+            Any of ``duration`` (s), ``dt`` (s), ``estimator``, ``prior``
+            ('true' | 'self' | 'gyro'), ``gyro_noise`` (rad/s), ``seed``, ``chunk``,
+            checked as in the file (errors name the key as ``option --key``).
+
+        Returns
+        -------
+        RunConfig
+        """
+        given = {k: v for k, v in overrides.items() if v is not None}
+
+        def label(key):
+            return f"option --{key.replace('_', '-')}" if key in given else f"config [run] {key}"
+
+        settings = {**self.settings, **_parse_run(given, label)}
+        return dataclasses.replace(self, run=_run_kwargs(settings, self.motion, label), settings=settings)
+
+    def simulate(self, progress=False, **kwargs):
+        """Run :func:`errbudget.simulate` with this configuration.
+
+        Parameters
+        ----------
+        progress : bool
+            Show a tqdm progress bar on stderr.
+        **kwargs
+            Further keyword arguments of :func:`errbudget.simulate` (``keep_W``,
+            ``prior0``); they take precedence over :attr:`run`.
+
+        Returns
+        -------
+        errbudget.SimulationResult
+            omega, omega_hat in rad/s; alpha, alpha_hat in rad/s^2; dt in s.
+        """
+        return simulate(self.array, self.motion, self.errors, **{**self.run, **kwargs}, progress=progress)
+
+    def describe(self):
+        """One line of text each for the array, motion, sensors and run settings.
+
+        Returns
+        -------
+        dict of str
+            Keys ``'array'``, ``'motion'``, ``'sensors'``, ``'run'``.
+        """
+        r = self.run
+        prior = f"gyro (sigma {r['prior'].sigma:.4g} rad/s)" if self.prior_name == "gyro" else r["prior"]
+        return {
+            "array": repr(self.array),
+            "motion": repr(self.motion),
+            "sensors": describe_errors(self.errors),
+            "run": (f"duration {r['duration']:g} s, dt {r['dt']:g} s, estimator {r['estimator']}, "
+                    f"prior {prior}, seed {r['seed']}"),
+        }
+
+
+def describe_errors(errors):
+    """A one-line human description of sensor errors.
+
+    Parameters
+    ----------
+    errors : errbudget.SensorErrors or None
+        Noise in m/s^2 per element, drift rate in m/s^2/s (shown per day), position
+        error in m, misalignment in rad, specific force in m/s^2.
+
+    Returns
+    -------
+    str
+    """
+    if errors is None:
+        return "none (noiseless)"
+    parts = []
+    noise = errors.noise
+    if noise is None or np.all(np.asarray(noise) == 0):
+        parts.append("no white noise")
+    elif np.ndim(noise) == 0:
+        parts.append(f"noise {float(noise):.4g} m/s^2 per element (resolution {float(noise) * np.sqrt(3):.4g} m/s^2)")
+    else:
+        parts.append(f"noise {np.min(noise):.4g}..{np.max(noise):.4g} m/s^2 per element")
+    b = errors.bias
+    if b is None or (b.rate == 0 and b.walk == 0):
+        parts.append("no drift")
+    else:
+        d = b.direction if isinstance(b.direction, str) else "given directions"
+        txt = f"drift {b.rate * DAY:.4g} m/s^2/day ({d})"
+        if b.walk > 0:
+            txt += f", bias walk {b.walk:.4g} m/s^2/sqrt(s)"
+        parts.append(txt)
+    if errors.position_error > 0:
+        parts.append(f"position error {errors.position_error:.4g} m")
+    if errors.misalignment > 0:
+        parts.append(f"misalignment {errors.misalignment:.4g} rad")
+    if errors.specific_force is not None and np.any(errors.specific_force != 0):
+        parts.append(f"specific force {np.array2string(errors.specific_force, precision=4)} m/s^2")
+    return ", ".join(parts)
+
+
+# ---------------------------------------------------------------------- loading
+def config_from_dict(data, source=None, overrides=None):
+    """Build a :class:`RunConfig` from a parsed TOML document.
+
+    Parameters
+    ----------
+    data : dict
+        Tables ``array``, ``motion``, ``sensors``, ``run`` (all optional), with the keys
+        and units of the module docstring.
+    source : str or path-like, optional
+        The file the data came from; relative ``[array] file`` paths are read from its
+        directory (default: the current directory).
+    overrides : dict, optional
+        ``[run]`` values that replace the document's (command-line options; None
+        values are ignored), checked like them and named ``option --key`` in errors.
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ValueError
+        Naming the section and key: unknown section or key, a key the chosen layout
+        or kind does not use, a wrong type, a bad value, an unknown name, or an
+        array that does not observe omega.
+    """
+    data = _table(data, "config")
+    for key, value in data.items():
+        if key not in _SECTIONS:
+            raise ValueError(f"config [{key}]: unknown section; expected one of "
+                             + ", ".join(f"[{s}]" for s in _SECTIONS))
+        _table(value, f"config [{key}]")
+    source = None if source is None else Path(source)
+    base_dir = source.parent if source is not None else None
+    array = _parse_array(data.get("array", {}), base_dir)
+    motion = _parse_motion(data.get("motion", {}))
+    errors = _parse_sensors(data.get("sensors", {}), array)
+
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
+
+    def label(key):
+        return f"option --{key.replace('_', '-')}" if key in given else f"config [run] {key}"
+
+    settings = {**_parse_run(data.get("run", {}), label), **_parse_run(given, label)}
+    run = _run_kwargs(settings, motion, label)
+    return RunConfig(array, motion, errors, run, settings, source)
+
+
+def load_config(path=None, overrides=None):
+    """Read a TOML configuration file (or the paper's defaults).
+
+    Parameters
+    ----------
+    path : str or path-like or None
+        The TOML file; None gives the paper's run (``Array.paper(1.0)``,
+        ``ConstantRotation.paper(1.0)``, ``SensorErrors.paper()``, T = 2000 s,
+        dt = 0.25 s, estimator 'rotated', prior 'self', seed 0).
+    overrides : dict, optional
+        ``[run]`` values replacing the file's, e.g. from command-line options
+        (``duration`` in s, ``dt`` in s, ``seed``, ``estimator``, ``prior``,
+        ``gyro_noise`` in rad/s, ``chunk``); None values are ignored.
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    ValueError
+        If the file is not valid TOML or a value is wrong (see :func:`config_from_dict`).
+    OSError
+        If the file cannot be read.
+    """
+    if path is None:
+        return config_from_dict({}, overrides=overrides)
+    path = Path(path)
+    with open(path, "rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"config {str(path)!r}: invalid TOML: {exc}") from None
+    return config_from_dict(data, source=path, overrides=overrides)

@@ -1,0 +1,250 @@
+"""The ``errbudget`` command and its TOML configuration (errbudget.cli, errbudget.config)."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import errbudget as eb
+from errbudget.cli import main
+from errbudget.config import load_config
+from errbudget.motion import SampledTrajectory
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
+
+FULL_CONFIG = """
+[array]
+layout = "tetrahedron"
+radius = 0.5
+
+[motion]
+kind = "random"
+w = 2.0
+timescale = 20.0
+seed = 3
+
+[sensors]
+resolution = 1.0e-4
+drift_per_day = 2.0e-6
+walk = 1.0e-8
+drift_direction = "random"
+position_error = 1.0e-4
+misalignment = 1.0e-5
+specific_force = [0.0, 0.0, 9.81]
+
+[run]
+duration = 30.0
+dt = 0.5
+estimator = "nullspace"
+prior = "gyro"
+gyro_noise = 0.01
+seed = 7
+chunk = 16
+"""
+
+
+def write(tmp_path, text, name="run.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def assert_same_errors(a, b):
+    # field by field: SensorErrors/BiasDrift hold arrays, so their dataclass == raises
+    assert a.noise == b.noise
+    assert (a.bias.rate, a.bias.walk, a.bias.direction) == (b.bias.rate, b.bias.walk, b.bias.direction)
+    assert np.array_equal(a.bias.axis, b.bias.axis)
+    assert (a.position_error, a.misalignment) == (b.position_error, b.misalignment)
+    assert np.array_equal(a.specific_force if a.specific_force is not None else np.zeros(3),
+                          b.specific_force if b.specific_force is not None else np.zeros(3))
+
+
+def run(args, **kw):
+    return CliRunner().invoke(main, args, catch_exceptions=False, **kw)
+
+
+def error_lines(result):
+    return [line for line in result.output.splitlines() if line.strip()]
+
+
+def test_simulate_defaults_writes_npz(tmp_path):
+    out = tmp_path / "r.npz"
+    res = run(["simulate", "--duration", "50", "--no-progress", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    with np.load(out) as f:
+        assert {"t", "omega", "omega_hat", "alpha", "alpha_hat"} <= set(f.files)
+        assert f["t"].shape == (200,)
+        for key in ("omega", "omega_hat", "alpha", "alpha_hat"):
+            assert f[key].shape == (200, 3)
+        assert np.allclose(f["omega"], np.ones(3) / np.sqrt(3))
+        assert f["t"][-1] == pytest.approx(49.75)
+    assert "samples:     200" in res.output
+    assert "paper(l=1 m)" in res.output
+    assert str(out) in res.output
+
+
+def test_simulate_appends_npz_suffix_and_shows_progress(tmp_path):
+    out = tmp_path / "sub" / "run"
+    res = run(["simulate", "--duration", "5", "--out", str(out), "--seed", "1", "--estimator", "naive"])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "sub" / "run.npz").exists()
+    assert "run.npz" in res.output
+    assert "estimator naive" in res.output and "seed 1" in res.output
+
+
+def test_no_config_is_the_paper():
+    cfg = load_config(None)
+    assert cfg.array.n_sensors == 4 and cfg.array.n_elements == 12
+    assert np.array_equal(cfg.array.positions, eb.Array.paper(1.0).positions)
+    assert isinstance(cfg.motion, eb.ConstantRotation)
+    assert np.array_equal(cfg.motion.omega, eb.ConstantRotation.paper(1.0).omega)
+    assert_same_errors(cfg.errors, eb.SensorErrors.paper())
+    assert cfg.run == {"duration": 2000.0, "dt": 0.25, "estimator": "rotated", "prior": "self", "seed": 0,
+                       "chunk": 32768}
+
+
+def test_example_config_is_the_paper():
+    cfg, ref = load_config(EXAMPLE), load_config(None)
+    assert np.array_equal(cfg.array.design, ref.array.design)
+    assert np.array_equal(cfg.motion.omega, ref.motion.omega)
+    assert_same_errors(cfg.errors, ref.errors)
+    assert cfg.run == ref.run
+
+
+def test_full_config_parsed(tmp_path):
+    cfg = load_config(write(tmp_path, FULL_CONFIG))
+    assert cfg.array.n_sensors == 4 and cfg.array.n_elements == 12
+    assert np.allclose(np.linalg.norm(cfg.array.sensor_positions, axis=1), 0.5)
+    assert isinstance(cfg.motion, eb.RandomRotation)
+    assert cfg.motion.magnitude == 2.0 and cfg.motion.timescale == 20.0
+    e = cfg.errors
+    assert e.noise == 1.0e-4 / np.sqrt(3)
+    assert e.bias.rate == 2.0e-6 / 86400
+    assert e.bias.walk == 1.0e-8 and e.bias.direction == "random"
+    assert e.position_error == 1.0e-4 and e.misalignment == 1.0e-5
+    assert np.array_equal(e.specific_force, [0.0, 0.0, 9.81])
+    r = cfg.run
+    assert (r["duration"], r["dt"], r["estimator"], r["seed"], r["chunk"]) == (30.0, 0.5, "nullspace", 7, 16)
+    assert isinstance(r["prior"], eb.GyroPrior) and r["prior"].sigma == 0.01
+    res = cfg.simulate()
+    assert res.omega_hat.shape == (60, 3)
+
+
+@pytest.mark.parametrize("array, n_sensors, n_elements, mode", [
+    ('layout = "octahedron"', 6, 18, "full"),
+    ('layout = "cube"\nradius = 2.0', 8, 24, "full"),
+    ('layout = "nine_single_axis"\nl = 0.3', 4, 9, "offdiag"),
+    ('layout = "triads"\npositions = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]', 4, 12, "full"),
+])
+def test_layouts(tmp_path, array, n_sensors, n_elements, mode):
+    cfg = load_config(write(tmp_path, f"[array]\n{array}\n"))
+    assert (cfg.array.n_sensors, cfg.array.n_elements, cfg.array.mode) == (n_sensors, n_elements, mode)
+
+
+def test_elements_and_file_layouts(tmp_path):
+    ref = eb.Array.paper(0.5)
+    d = ref.to_dict()
+    rows = lambda m: "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in r) + "]" for r in m) + "]"
+    text = (f'[array]\nlayout = "elements"\npositions = {rows(d["positions"])}\n'
+            f'directions = {rows(d["directions"])}\nsensor = {d["sensor"]}\n')
+    cfg = load_config(write(tmp_path, text))
+    assert np.array_equal(cfg.array.design, ref.design) and cfg.array.n_sensors == 4
+    import json
+
+    (tmp_path / "arr.json").write_text(json.dumps(d))
+    cfg = load_config(write(tmp_path, '[array]\nlayout = "file"\nfile = "arr.json"\n'))
+    assert np.array_equal(cfg.array.design, ref.design) and cfg.array.name == d["name"]
+
+
+def test_motion_kinds(tmp_path):
+    cfg = load_config(write(tmp_path, "[motion]\nomega = [0.1, 0.2, 0.3]\n"))
+    assert np.array_equal(cfg.motion.omega, [0.1, 0.2, 0.3])
+    cfg = load_config(write(tmp_path, "[motion]\nw = 5.0\n"))
+    assert np.array_equal(cfg.motion.omega, eb.ConstantRotation.paper(5.0).omega)
+    cfg = load_config(write(tmp_path, '[motion]\nkind = "paper"\nw = 0.5\nspan = 4000.0\n'))
+    assert isinstance(cfg.motion, SampledTrajectory)
+    assert cfg.motion.duration == 4000.0 and cfg.motion.magnitude == 0.5
+
+
+def test_noise_and_no_drift(tmp_path):
+    cfg = load_config(write(tmp_path, "[sensors]\nnoise = 4.39e-5\ndrift_per_day = 0\n"))
+    assert cfg.errors.noise == 4.39e-5 and cfg.errors.bias is None
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("[array]\nhexagon = 1\n", "config [array] hexagon: unknown key"),
+    ("[array]\nlayout = \"hexagon\"\n", "config [array] layout: expected one of"),
+    ("[motion]\nkind = \"spin\"\n", "config [motion] kind: expected one of"),
+    ("[wobble]\nx = 1\n", "config [wobble]: unknown section"),
+    ("[run]\nspeed = 2\n", "config [run] speed: unknown key"),
+    ("[array]\nradius = 2.0\n", "config [array] radius: not used by layout 'paper'"),
+    ("[sensors]\nresolution = 1e-4\nnoise = 1e-4\n", "config [sensors] noise: give either"),
+    ("[run]\nseed = 1.5\n", "config [run] seed: expected an integer"),
+    ("[run]\ndt = \"fast\"\n", "config [run] dt: expected a number"),
+    ("[motion]\nkind = \"paper\"\nspan = 100.0\n", "config [run] duration: 2000 s"),
+    ("[array]\nlayout = \"triads\"\npositions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n", "config [array]: the readings"),
+])
+def test_config_errors(tmp_path, text, expected):
+    with pytest.raises(ValueError) as info:
+        load_config(write(tmp_path, text))
+    assert expected in str(info.value)
+
+
+def test_cli_unknown_key_and_layout(tmp_path):
+    res = run(["simulate", str(write(tmp_path, "[array]\nhexagon = 1\n")), "--no-progress"])
+    assert res.exit_code == 2
+    assert "hexagon" in res.output and "unknown key" in res.output
+    assert "Traceback" not in res.output
+    res = run(["simulate", str(write(tmp_path, '[array]\nlayout = "hexagon"\n')), "--no-progress"])
+    assert res.exit_code == 2
+    assert "config [array] layout:" in res.output and "'hexagon'" in res.output
+
+
+def test_cli_invalid_dt_is_one_line(tmp_path):
+    res = run(["simulate", str(write(tmp_path, "[run]\ndt = -1\n")), "--no-progress"])
+    assert res.exit_code == 2
+    lines = error_lines(res)
+    assert len(lines) == 1, res.output
+    assert lines[0].startswith("Error: ") and "dt" in lines[0]
+    res = run(["simulate", "--dt", "-1", "--no-progress"])
+    assert res.exit_code == 2 and error_lines(res) == ["Error: option --dt: expected a value > 0 s, got -1.0"]
+
+
+def test_cli_library_error_is_one_line(tmp_path):
+    # |omega| = 0: the library refuses the self-contained prior (ValueError from simulate)
+    res = run(["simulate", str(write(tmp_path, "[motion]\nomega = [0, 0, 0]\n")), "--duration", "1"])
+    assert res.exit_code == 2
+    lines = error_lines(res)
+    assert len(lines) == 1 and lines[0].startswith("Error: ") and "|omega| = 0" in lines[0]
+
+
+def test_cli_override_checked_against_motion(tmp_path):
+    path = write(tmp_path, '[motion]\nkind = "paper"\nspan = 10.0\n')
+    assert run(["simulate", str(path), "--duration", "5", "--no-progress",
+                "--out", str(tmp_path / "x.npz")]).exit_code == 0
+    res = run(["simulate", str(path), "--duration", "50", "--no-progress"])
+    assert res.exit_code == 2 and "option --duration" in res.output
+
+
+def test_paper_command(tmp_path):
+    out = tmp_path / "paper"
+    res = run(["paper", "--duration", "200", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    text = (out / "summary.txt").read_text()
+    rows = [line.split() for line in text.splitlines() if line.strip() and not line.startswith("#")]
+    assert len(rows) == 3
+    assert [float(r[0]) for r in rows] == [0.05, 0.5, 5.0]
+    table = np.loadtxt(out / "summary.txt")
+    assert table.shape == (3, 5)
+    # the scaling law: mean error x l x w / resolution is about constant (~1)
+    assert np.all((table[:, 2] > 0.5) & (table[:, 2] < 2.0))
+    for w in ("0.05", "0.5", "5"):
+        with np.load(out / f"w{w}.npz") as f:
+            assert f["omega_hat"].shape == (800, 3)
+    for r in rows:
+        assert r[0] in res.output
+
+
+def test_version():
+    res = run(["--version"])
+    assert res.exit_code == 0 and eb.__version__ in res.output
