@@ -81,21 +81,21 @@ def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
         M11 = W11 - h
         M22 = W22 - h
     if method == 1:  # rotated frame
-        inv = 1.0 / np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-        h0 = u0 * inv
-        h1 = u1 * inv
-        h2 = u2 * inv
-        c = (h0 + h1 + h2) * 0.5773502691896258
-        flip = c < 0.0
-        t = 0.5773502691896258
-        if flip:
-            t = -t
-            c = -c
-        # v = h x (t,t,t)
-        v0 = (h1 - h2) * t
-        v1 = (h2 - h0) * t
-        v2 = (h0 - h1) * t
-        k = 1.0 / (1.0 + c)
+        # written so that 1/|u| and 1/(1 + c) = |u|/(|u| + s) do not wait on each other:
+        # this is the latency chain of the self-contained recurrence
+        nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        sc = (u0 + u1 + u2) * 0.5773502691896258  # = c |u|
+        flip = sc < 0.0
+        t = -0.5773502691896258 if flip else 0.5773502691896258
+        sc = -sc if flip else sc
+        inv = 1.0 / nu
+        k = nu / (nu + sc)
+        c = sc * inv
+        # v = h x (t,t,t), h = u/|u|
+        ti = t * inv
+        v0 = (u1 - u2) * ti
+        v1 = (u2 - u0) * ti
+        v2 = (u0 - u1) * ti
         # Q = c I + [v]x + v v^T k
         q00 = c + v0 * v0 * k
         q01 = -v2 + v0 * v1 * k
@@ -115,9 +115,9 @@ def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
               + 2.0 * (q10 * q11 * M01 + q10 * q12 * M02 + q11 * q12 * M12))
         d2 = (q20 * q20 * M00 + q21 * q21 * M11 + q22 * q22 * M22
               + 2.0 * (q20 * q21 * M01 + q20 * q22 * M02 + q21 * q22 * M12))
-        p0 = np.sqrt(d0) if d0 > 0.0 else 0.0
-        p1 = np.sqrt(d1) if d1 > 0.0 else 0.0
-        p2 = np.sqrt(d2) if d2 > 0.0 else 0.0
+        p0 = np.sqrt(max(d0, 0.0))
+        p1 = np.sqrt(max(d1, 0.0))
+        p2 = np.sqrt(max(d2, 0.0))
         out[i, 0] = q00 * p0 + q10 * p1 + q20 * p2
         out[i, 1] = q01 * p0 + q11 * p1 + q21 * p2
         out[i, 2] = q02 * p0 + q12 * p1 + q22 * p2
@@ -192,15 +192,19 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
     """omega_hat, alpha_hat for a stack of x = [vec(W); ...] rows, shape (n, >=9).
 
     ``state`` (7,) carries the self-contained prior across calls:
-    [omega_hat(n-1) (3), alpha_hat(n-1) (3), started flag].
+    [omega_hat(n-1) (3), alpha_hat(n-1) (3), started flag]. Returns the sum of every
+    W entry read, which is finite exactly when they all are (barring overflow): the
+    finiteness check of the input, off the recurrence's critical path.
     """
     n = X.shape[0]
+    total = 0.0
     hdt = 0.5 * dt
     pw0, pw1, pw2 = state[0], state[1], state[2]
     pa0, pa1, pa2 = state[3], state[4], state[5]
     started = state[6] != 0.0
     for i in range(n):
         x = X[i]
+        total += x[0] + x[1] + x[2] + x[3] + x[4] + x[5] + x[6] + x[7] + x[8]
         a0 = 0.5 * (x[7] - x[5])
         a1 = 0.5 * (x[2] - x[6])
         a2 = 0.5 * (x[3] - x[1])
@@ -223,6 +227,7 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
     state[0], state[1], state[2] = pw0, pw1, pw2
     state[3], state[4], state[5] = pa0, pa1, pa2
     state[6] = 1.0 if started else 0.0
+    return total
 
 
 def _method_id(method):
@@ -264,12 +269,12 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
         If an input is not finite or wrongly shaped, or a prior direction is zero
         where the rotated estimator needs one.
     """
-    W = as_array(W, "W", ndim=(2, 3))
+    W_in = W
+    W = np.asarray(W, dtype=float)
+    if W.ndim not in (2, 3) or W.shape[-2:] != (3, 3):
+        raise ValueError(f"W: expected shape (3, 3) or (n, 3, 3), got {W.shape}")
     single = W.ndim == 2
-    W = W.reshape(-1, 3, 3) if W.shape[-2:] == (3, 3) else None
-    if W is None:
-        raise ValueError("W: expected shape (3, 3) or (n, 3, 3)")
-    n = len(W)
+    n = 1 if single else len(W)
     X = np.ascontiguousarray(W.reshape(n, 9))
     mid = _method_id(estimator)
     state = np.zeros(7)
@@ -284,12 +289,17 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
             raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
         kind = _PRIOR_SELF
     else:
-        p = np.ascontiguousarray(np.broadcast_to(as_array(prior, "prior", ndim=(1, 2)), (n, 3)))
-        if mid == 1 and np.any(np.all(p == 0, axis=1)):
+        p = as_array(prior, "prior", ndim=(1, 2))
+        if p.shape[-1] != 3 or (p.ndim == 2 and len(p) not in (1, n)):
+            raise ValueError(f"prior: expected shape (3,) or ({n}, 3), got {p.shape}")
+        p = np.ascontiguousarray(np.broadcast_to(p, (n, 3)))
+        if mid == 1 and ((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0)).any():
             raise ValueError("prior: a direction is zero; the rotated estimator needs |prior| > 0")
         kind, dt = _PRIOR_GIVEN, 0.0
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
-    _estimate_stack(X, mid, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
+    total = _estimate_stack(X, mid, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
+    if not np.isfinite(total):
+        as_array(W_in, "W")  # names the non-finite entries (a finite W that overflowed the sum passes)
     return (out_w[0], out_a[0]) if single else (out_w, out_a)
 
 

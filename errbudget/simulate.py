@@ -36,11 +36,12 @@ DEFAULT_CHUNK = 1 << 15
 
 
 @njit(cache=True, nogil=True)
-def _readings_to_x(omega, alpha, sf, const_motion, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X):
+def _readings_to_x(omega, alpha, sf, const_motion, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X):
     """Fill X (m, 12) with the least-squares [vec W; s] of the simulated readings.
 
     ``x = A x_true + N z + C beta`` with ``x_true = [vec W(omega, alpha); sf]``
-    (``base = A x_true`` for a constant motion), ``NT = N^T`` (E, 12), ``CT = C^T``
+    (``base = A x_true`` for a constant motion; ``a_identity`` skips the product when
+    there are no static errors), ``NT = N^T`` (E, 12), ``CT = C^T``
     (S, 12), ``beta_k = rate_k t_n + walk_k``, ``walk_k(n) = walk_k(n-1) + wstep_k zw``.
     The twelve entries are kept in scalars: this loop runs at memory speed.
     """
@@ -69,11 +70,15 @@ def _readings_to_x(omega, alpha, sf, const_motion, base, A, NT, z, CT, rate, wst
             xt[9] = sf[0]
             xt[10] = sf[1]
             xt[11] = sf[2]
-            for j in range(12):
-                acc = 0.0
-                for k in range(12):
-                    acc += A[j, k] * xt[k]
-                xl[j] = acc
+            if a_identity:
+                for j in range(12):
+                    xl[j] = xt[j]
+            else:
+                for j in range(12):
+                    acc = 0.0
+                    for k in range(12):
+                        acc += A[j, k] * xt[k]
+                    xl[j] = acc
         x0, x1, x2, x3, x4, x5 = xl[0], xl[1], xl[2], xl[3], xl[4], xl[5]
         x6, x7, x8, x9, x10, x11 = xl[6], xl[7], xl[8], xl[9], xl[10], xl[11]
         for e in range(E):
@@ -252,10 +257,12 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     P = array.pinv
     G1 = real.true_design(array)
     A = P @ G1
-    if np.array_equal(G1, array.design):
+    a_identity = bool(np.array_equal(G1, array.design))
+    if a_identity:
         A = np.eye(12)  # no static errors: exactly the identity, not P G0 up to rounding
-    if array.mode == "offdiag":
+    if array.mode == "offdiag":  # the unobserved diagonal of W stays 0, as in Array.fit_W
         A[[0, 4, 8]] = 0.0
+        a_identity = False
     NT = np.ascontiguousarray((P * real.sigma[None, :]).T)
     has_noise = bool(np.any(real.sigma > 0))
     CT = np.ascontiguousarray((P @ real.bias_map(array)).T)
@@ -301,7 +308,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                         raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
                                          "with prior 'true' needs a direction")
                 X = np.empty((m, 12))
-                _readings_to_x(om, al, sf, const, base, A, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
+                _readings_to_x(om, al, sf, const, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
                 if kind == _PRIOR_TRUE:
                     pr = om
                 elif kind == _PRIOR_SELF:
