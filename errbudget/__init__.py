@@ -46,7 +46,7 @@ Map
 from .estimators import GyroPrior, estimate
 from .geometry import Array
 from .kinematics import W_matrix, W_paper, omega_squared, skew, vee
-from .motion import ConstantRotation, RandomRotation, SampledTrajectory, paper_trajectory
+from .motion import ConstantRotation, RandomRotation, SampledTrajectory, load_trajectory, paper_trajectory
 from .sensors import DAY, BiasDrift, SensorErrors, noise_from_resolution
 from .simulate import SimulationResult, iter_simulate, simulate
 
@@ -66,6 +66,7 @@ __all__ = [
     "W_paper",
     "estimate",
     "iter_simulate",
+    "load_trajectory",
     "noise_from_resolution",
     "omega_squared",
     "paper_trajectory",

@@ -35,7 +35,8 @@ case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 
     drift_direction = "worst"   # worst | random | same
     position_error = 0.0    # m
     misalignment = 0.0      # rad
-    specific_force = [0, 0, 0]  # m/s^2
+    specific_force = [0, 0, 0]  # m/s^2, constant in the body frame
+    gravity = [0, 0, -9.81]     # m/s^2, world frame (turns with the body); default none
 
     [run]
     duration = 2000.0       # s
@@ -104,7 +105,7 @@ _SECTIONS = ("array", "motion", "sensors", "run")
 _ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "file")
 _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
 _SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "position_error",
-                "misalignment", "specific_force")
+                "misalignment", "specific_force", "gravity")
 _RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor")
 
@@ -316,9 +317,11 @@ def _parse_sensors(table, array):
     pos_err = _number(table.get("position_error", 0.0), f"{where} position_error", minimum=0.0, unit="m")
     mis = _number(table.get("misalignment", 0.0), f"{where} misalignment", minimum=0.0, unit="rad")
     sf = _vector(table["specific_force"], f"{where} specific_force") if "specific_force" in table else None
+    grav = _vector(table["gravity"], f"{where} gravity") if "gravity" in table else None
     bias = BiasDrift.per_day(drift, walk=walk, direction=direction) if (drift > 0 or walk > 0) else None
     try:
-        return SensorErrors(noise=noise, bias=bias, position_error=pos_err, misalignment=mis, specific_force=sf)
+        return SensorErrors(noise=noise, bias=bias, position_error=pos_err, misalignment=mis, specific_force=sf,
+                            gravity=grav)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{where}: {exc}") from None
 
@@ -498,6 +501,8 @@ def describe_errors(errors):
         parts.append(f"misalignment {errors.misalignment:.4g} rad")
     if errors.specific_force is not None and np.any(errors.specific_force != 0):
         parts.append(f"specific force {np.array2string(errors.specific_force, precision=4)} m/s^2")
+    if errors.gravity is not None and np.any(errors.gravity != 0):
+        parts.append(f"gravity {np.array2string(errors.gravity, precision=4)} m/s^2 (world frame)")
     return ", ".join(parts)
 
 

@@ -17,7 +17,8 @@ from scipy.interpolate import CubicSpline
 
 from ._validate import as_array, as_int, as_positive, as_vector
 
-__all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory"]
+__all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory", "load_trajectory",
+           "TRAJECTORIES"]
 
 
 class Motion:
@@ -227,3 +228,30 @@ def paper_trajectory(magnitude=1.0, duration=2000.0):
     w = load_paper_omega()
     t = np.linspace(0.0, duration, len(w))
     return SampledTrajectory(t, w, magnitude=magnitude, name="paper Fig. 2")
+
+
+#: packaged trajectories, by name (see errbudget/data/README.md)
+TRAJECTORIES = {"paper": paper_trajectory}
+
+
+def load_trajectory(name, magnitude=1.0, duration=2000.0):
+    """A packaged trajectory by name.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`TRAJECTORIES`: ``'paper'`` (the seed paper's Fig. 2 motion).
+    magnitude : float, optional
+        Fixed ``|omega|``, rad/s.
+    duration : float, optional
+        Time spanned by the published rows, s.
+
+    Returns
+    -------
+    SampledTrajectory
+    """
+    try:
+        make = TRAJECTORIES[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"name: expected one of {sorted(TRAJECTORIES)}, got {name!r}") from None
+    return make(magnitude=magnitude, duration=duration)

@@ -19,8 +19,12 @@ Every source is off unless asked for. The reading of element ``e`` of sensor hea
 - ``delta_r u_k``: the true position is off the nominal one by ``delta_r`` along a
   random unit ``u_k``, fixed in time; estimators use the nominal positions.
 - ``M_k``: rotation by ``theta`` about a random unit axis, fixed in time.
-- ``s``: a common specific force (gravity, linear acceleration), m/s^2, body frame.
-  The paper leaves it out; with misalignment it gives the large term ``theta g``.
+- ``s``: a common specific force (linear acceleration, or gravity held fixed in the
+  body frame), m/s^2, body frame, plus ``-R(t)^T g`` for a gravitational acceleration
+  ``g`` given in the world frame (``gravity``): the body frame coincides with the
+  world frame at t = 0 and turns with the motion, so a rotating array sees gravity
+  turn. The paper leaves both out; with misalignment they give the large term
+  ``theta |g|``.
 """
 from __future__ import annotations
 
@@ -186,8 +190,13 @@ class SensorErrors:
     misalignment_axes : 'random' or array_like, shape (S, 3)
         Rotation axes (default random unit vectors).
     specific_force : array_like, shape (3,), optional
-        Common specific force at the body origin in the body frame, m/s^2 (gravity,
-        linear acceleration); default zero as in the paper.
+        Common specific force at the body origin, constant in the body frame, m/s^2
+        (a linear acceleration; gravity on a body that does not turn); default zero
+        as in the paper.
+    gravity : array_like, shape (3,), optional
+        Gravitational acceleration in the world frame, m/s^2, e.g. ``(0, 0, -9.81)``.
+        The sensors feel ``-R(t)^T g``, with the attitude ``R(0) = I`` following the
+        motion (exact for a constant rotation, second order in dt otherwise).
 
     Examples
     --------
@@ -205,6 +214,7 @@ class SensorErrors:
     misalignment: float = 0.0
     misalignment_axes: object = "random"
     specific_force: object = None
+    gravity: object = None
 
     def __post_init__(self):
         if self.noise is not None:
@@ -216,6 +226,8 @@ class SensorErrors:
         object.__setattr__(self, "misalignment", as_nonnegative(self.misalignment, "misalignment", "rad"))
         if self.specific_force is not None:
             object.__setattr__(self, "specific_force", as_vector(self.specific_force, "specific_force"))
+        if self.gravity is not None:
+            object.__setattr__(self, "gravity", as_vector(self.gravity, "gravity"))
 
     @classmethod
     def paper(cls, noise=True, bias=True, **kw):
@@ -258,7 +270,8 @@ class SensorErrors:
         else:
             bdir, rate, walk = np.zeros((S, 3)), np.zeros(S), np.zeros(S)
         s = np.zeros(3) if self.specific_force is None else self.specific_force
-        return RealizedErrors(sigma, rate, walk, bdir, dr, rot, s)
+        g = np.zeros(3) if self.gravity is None else self.gravity
+        return RealizedErrors(sigma, rate, walk, bdir, dr, rot, s, g)
 
 
 @dataclass(frozen=True, eq=False)
@@ -280,7 +293,9 @@ class RealizedErrors:
     rotations : ndarray, shape (S, 3, 3)
         Misalignment ``M_k``.
     specific_force : ndarray, shape (3,)
-        m/s^2.
+        Body frame, m/s^2.
+    gravity : ndarray, shape (3,)
+        World frame, m/s^2.
     """
 
     sigma: np.ndarray
@@ -290,6 +305,7 @@ class RealizedErrors:
     position_offsets: np.ndarray
     rotations: np.ndarray
     specific_force: np.ndarray
+    gravity: np.ndarray
 
     def true_design(self, array):
         """Design rows of the real (displaced, misaligned) elements, shape (E, 12)."""

@@ -36,14 +36,20 @@ DEFAULT_CHUNK = 1 << 15
 
 
 @njit(cache=True, nogil=True)
-def _readings_to_x(omega, alpha, sf, const_motion, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X):
+def _readings_to_x(omega, alpha, sf, gb, const_motion, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt,
+                   X):
     """Fill X (m, 12) with the least-squares [vec W; s] of the simulated readings.
 
     ``x = A x_true + N z + C beta`` with ``x_true = [vec W(omega, alpha); sf]``
-    (``base = A x_true`` for a constant motion; ``a_identity`` skips the product when
+    (``base = A x_true`` for a constant motion without gravity; ``a_identity`` skips the product when
     there are no static errors), ``NT = N^T`` (E, 12), ``CT = C^T``
     (S, 12), ``beta_k = rate_k t_n + walk_k``, ``walk_k(n) = walk_k(n-1) + wstep_k zw``.
-    The twelve entries are kept in scalars: this loop runs at memory speed.
+    ``gb`` (3,) is the world-frame gravity seen in the body frame at the current sample,
+    or empty: the specific force is then ``sf - gb``, and ``gb`` is advanced from
+    sample to sample by the exact rotation ``exp(-[omega_mid]x dt)``, with
+    ``omega_mid = omega + alpha dt/2`` (exact for a constant rotation, second order
+    otherwise; ``d gb/dt = gb x omega``). The twelve entries are kept in scalars: this
+    loop runs at memory speed.
     """
     m = X.shape[0]
     S = rate.shape[0]
@@ -53,8 +59,9 @@ def _readings_to_x(omega, alpha, sf, const_motion, base, A, a_identity, NT, z, C
     xl = np.empty(12)
     for j in range(12):
         xl[j] = base[j]
+    grav = gb.shape[0] > 0
     for i in range(m):
-        if not const_motion:
+        if grav or not const_motion:
             w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
             a0, a1, a2 = alpha[i, 0], alpha[i, 1], alpha[i, 2]
             ww = w0 * w0 + w1 * w1 + w2 * w2
@@ -70,6 +77,22 @@ def _readings_to_x(omega, alpha, sf, const_motion, base, A, a_identity, NT, z, C
             xt[9] = sf[0]
             xt[10] = sf[1]
             xt[11] = sf[2]
+            if grav:
+                xt[9] -= gb[0]
+                xt[10] -= gb[1]
+                xt[11] -= gb[2]
+                # advance gb by the rotation exp(-[om]x dt), om = omega + alpha dt/2 (Rodrigues)
+                o0, o1, o2 = w0 + 0.5 * dt * a0, w1 + 0.5 * dt * a1, w2 + 0.5 * dt * a2
+                on = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+                if on > 0.0:
+                    k0, k1, k2 = -o0 / on, -o1 / on, -o2 / on
+                    th = on * dt
+                    cth, sth = np.cos(th), np.sin(th)
+                    g0, g1, g2 = gb[0], gb[1], gb[2]
+                    kg = k0 * g0 + k1 * g1 + k2 * g2
+                    gb[0] = g0 * cth + (k1 * g2 - k2 * g1) * sth + k0 * kg * (1.0 - cth)
+                    gb[1] = g1 * cth + (k2 * g0 - k0 * g2) * sth + k1 * kg * (1.0 - cth)
+                    gb[2] = g2 * cth + (k0 * g1 - k1 * g0) * sth + k2 * kg * (1.0 - cth)
             if a_identity:
                 for j in range(12):
                     xl[j] = xt[j]
@@ -271,6 +294,8 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     has_walk = bool(np.any(wstep > 0))
     wstate = np.zeros(len(rate))
     sf = real.specific_force
+    grav_on = bool(np.any(real.gravity != 0))
+    gb = real.gravity.copy() if grav_on else np.zeros(0)  # body = world frame at t = 0
     const = motion.constant
     base = A @ np.concatenate([(np.outer(motion.omega, motion.omega) - motion.omega @ motion.omega * np.eye(3)).ravel(), sf]) if const else np.zeros(12)
 
@@ -308,7 +333,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                         raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
                                          "with prior 'true' needs a direction")
                 X = np.empty((m, 12))
-                _readings_to_x(om, al, sf, const, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
+                _readings_to_x(om, al, sf, gb, const and not grav_on, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
                 if kind == _PRIOR_TRUE:
                     pr = om
                 elif kind == _PRIOR_SELF:

@@ -31,6 +31,7 @@ drift_direction = "random"
 position_error = 1.0e-4
 misalignment = 1.0e-5
 specific_force = [0.0, 0.0, 9.81]
+gravity = [0.0, -9.81, 0.0]
 
 [run]
 duration = 30.0
@@ -123,6 +124,7 @@ def test_full_config_parsed(tmp_path):
     assert e.bias.walk == 1.0e-8 and e.bias.direction == "random"
     assert e.position_error == 1.0e-4 and e.misalignment == 1.0e-5
     assert np.array_equal(e.specific_force, [0.0, 0.0, 9.81])
+    assert np.array_equal(e.gravity, [0.0, -9.81, 0.0])
     r = cfg.run
     assert (r["duration"], r["dt"], r["estimator"], r["seed"], r["chunk"]) == (30.0, 0.5, "nullspace", 7, 16)
     assert isinstance(r["prior"], eb.GyroPrior) and r["prior"].sigma == 0.01

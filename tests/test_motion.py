@@ -80,3 +80,13 @@ def test_motion_bad_input():
         SampledTrajectory([0, 1, 2, 3], np.ones((3, 3)))
     with pytest.raises(ValueError, match="duration"):
         paper_trajectory(1.0).check_duration(3000.0)
+
+
+def test_load_trajectory_by_name():
+    from errbudget import load_trajectory
+
+    m = load_trajectory("paper", magnitude=0.5)
+    t = np.linspace(0, 2000, 9)
+    np.testing.assert_array_equal(m.sample(t)[0], paper_trajectory(0.5).sample(t)[0])
+    with pytest.raises(ValueError, match="name"):
+        load_trajectory("lissajous")

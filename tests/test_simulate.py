@@ -190,3 +190,22 @@ def test_wrong_types():
         simulate(Array.paper(1.0), [1, 1, 1])
     with pytest.raises(TypeError, match="errors"):
         simulate(Array.paper(1.0), ConstantRotation.paper(1.0), errors={"noise": 1})
+
+
+def test_world_gravity_turns_with_the_body():
+    """gravity = g (world frame): the least-squares s is -R(t)^T g, R(t) = exp([omega]x t) for a
+    constant rotation (independent: scipy's rotation vectors), and without misalignment
+    it does not disturb omega_hat."""
+    from scipy.spatial.transform import Rotation
+
+    w = np.array([0.3, -0.2, 0.5])
+    g = np.array([0.0, 0.0, -9.81])
+    r = simulate(Array.paper(1.0), ConstantRotation(w), SensorErrors(gravity=g), duration=50.0, dt=0.25, keep_W=True)
+    R = Rotation.from_rotvec(r.t[:, None] * w).as_matrix()
+    np.testing.assert_allclose(r.s_hat, -np.einsum("nji,j->ni", R, g), atol=1e-11)
+    assert np.abs(r.error).max() < 1e-13
+    # random motion: the propagated attitude is second order in dt; check |s| stays |g|
+    rr = simulate(Array.paper(1.0), paper_trajectory(1.0), SensorErrors(gravity=g), duration=200.0, keep_W=True)
+    np.testing.assert_allclose(np.linalg.norm(rr.s_hat, axis=1), 9.81, rtol=1e-12)
+    with pytest.raises(ValueError, match="gravity"):
+        SensorErrors(gravity=[0, 9.81])
