@@ -49,13 +49,13 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 import errbudget as eb  # noqa: E402
+from _machine import machine_facts  # noqa: E402
 from errbudget.estimators import METHODS, _estimate_stack  # noqa: E402  (kernel, for information only)
 from errbudget.sensors import PAPER_RESOLUTION, noise_from_resolution  # noqa: E402
 
@@ -65,31 +65,6 @@ OMEGA = 5.0 * np.ones(3) / np.sqrt(3.0)  # rad/s
 
 
 # --------------------------------------------------------------------------- setup
-def machine_facts():
-    """Lines describing the machine and the libraries."""
-    import numba
-    import scipy
-
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), "?")
-    except OSError:
-        cpu = platform.processor() or "?"
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:
-        usable = os.cpu_count()
-    load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    threads = " ".join(f"{v}={os.environ.get(v, '-')}" for v in
-                       ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"))
-    return [
-        f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
-        f"scipy {scipy.__version__}, errbudget {eb.__version__}",
-        f"cpu: {cpu}; cores: {os.cpu_count()} (usable {usable}); load average: {load}",
-        f"threads: {threads} (numba.config.NUMBA_NUM_THREADS={numba.config.NUMBA_NUM_THREADS})",
-    ]
-
-
 def make_W(n, sigma, seed, chunk=1 << 20):
     """n noisy least-squares W of the paper's layout at OMEGA, shape (n, 3, 3).
 

@@ -41,7 +41,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -49,6 +48,7 @@ import time
 import numpy as np
 
 import errbudget as eb
+from _machine import machine_facts, usable_cores  # noqa: E402
 from errbudget.simulate import DEFAULT_CHUNK
 
 GOAL_RATIO = 1.5  # simulate wall time / numpy normal draws
@@ -58,36 +58,6 @@ MB = 1e6
 
 
 # --------------------------------------------------------------------------- setup
-def _usable_cores():
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
-def machine_facts():
-    """Lines describing the machine and the libraries."""
-    import numba
-    import scipy
-
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), "?")
-    except OSError:
-        cpu = platform.processor() or "?"
-    usable = _usable_cores()
-    load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
-    threads = " ".join(f"{v}={os.environ.get(v, '-')}" for v in
-                       ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"))
-    return [
-        f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
-        f"scipy {scipy.__version__}, errbudget {eb.__version__}",
-        f"cpu: {cpu}; cores: {os.cpu_count()} (usable {usable}); load average: {load}",
-        f"threads: {threads} (numba.config.NUMBA_NUM_THREADS={numba.config.NUMBA_NUM_THREADS}); "
-        "simulate draws the next chunk's noise in one background thread",
-    ]
-
-
 def make_motion(kind, duration):
     if kind == "constant":
         return eb.ConstantRotation.paper(5.0)
@@ -201,7 +171,7 @@ def main(argv=None):
     kinds = ["constant"] + ([] if args.no_random else ["random"])
 
     print("bench_simulate: errbudget.simulate, paper layout and sensors, estimator 'rotated', prior 'self'")
-    for line in machine_facts():
+    for line in machine_facts("; simulate draws the next chunk's noise in one background thread"):
         print("  " + line)
     print(f"  T = {duration:.3g} s, dt = {DT} s: n = {n:.3g} samples x {E} elements = {n * E:.3g} normals; "
           f"chunk = {DEFAULT_CHUNK} samples; best of {repeat}")
@@ -276,7 +246,7 @@ def main(argv=None):
         print(f"{what:<50}  {val:>10}  {target:>10}  {met:>4}")
     if any(not mem[k].get("finite", True) for k in kinds if "error" not in mem[k]):
         print("  WARNING: a child run produced non-finite omega_hat")
-    if _usable_cores() < 2:
+    if usable_cores() < 2:
         print("  note: fewer than 2 usable cores; simulate cannot overlap its noise draws with the compiled"
               " loops, so the ratio is that of a serial run")
     if args.quick:

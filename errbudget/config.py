@@ -206,17 +206,7 @@ def _parse_array(table, base_dir):
                 raise ValueError(f"{where} positions: required by layout 'triads' (S rows [x, y, z], m)")
             return Array.triads(_matrix(rest["positions"], f"{where} positions"))
         if layout == "elements":
-            for key in ("positions", "directions"):
-                if key not in rest:
-                    raise ValueError(f"{where} {key}: required by layout 'elements' (E rows [x, y, z])")
-            pos = _matrix(rest["positions"], f"{where} positions")
-            dirs = _matrix(rest["directions"], f"{where} directions")
-            if len(dirs) != len(pos):
-                raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
-            sensor = None
-            if "sensor" in rest:
-                sensor = _int_list(rest["sensor"], f"{where} sensor", len(pos))
-            return Array(pos, dirs, sensor, name="elements")
+            return _elements(rest, where, "elements", "required by layout 'elements'")
         # layout == "file"
         return _array_from_file(rest, base_dir, where)
     except (ValueError, TypeError) as exc:
@@ -224,6 +214,19 @@ def _parse_array(table, base_dir):
             raise
         msg = str(exc)
         raise ValueError(f"{where}: {msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
+
+
+def _elements(data, where, name, required):
+    """An Array of single-axis elements from a table with positions, directions, sensor."""
+    for key in ("positions", "directions"):
+        if key not in data:
+            raise ValueError(f"{where} {key}: {required} (E rows [x, y, z])")
+    pos = _matrix(data["positions"], f"{where} positions")
+    dirs = _matrix(data["directions"], f"{where} directions")
+    if len(dirs) != len(pos):
+        raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
+    sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{where} sensor", len(pos))
+    return Array(pos, dirs, sensor, name=name)
 
 
 def _int_list(value, label, n):
@@ -253,18 +256,10 @@ def _array_from_file(rest, base_dir, where):
     if not isinstance(data, dict):
         raise ValueError(f"{fwhere} expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
     _check_keys(data, _ARRAY_FILE_KEYS, fwhere)
-    for key in ("positions", "directions"):
-        if key not in data:
-            raise ValueError(f"{fwhere} {key}: required (E rows [x, y, z])")
-    pos = _matrix(data["positions"], f"{fwhere} positions")
-    dirs = _matrix(data["directions"], f"{fwhere} directions")
-    if len(dirs) != len(pos):
-        raise ValueError(f"{fwhere} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
-    sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{fwhere} sensor", len(pos))
     aname = data.get("name", path.stem)
     if not isinstance(aname, str):
         raise ValueError(f"{fwhere} name: expected a string, got {aname!r}")
-    return Array(pos, dirs, sensor, name=aname)
+    return _elements(data, fwhere.rstrip(":"), aname, "required")
 
 
 def _parse_motion(table):

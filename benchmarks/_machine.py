@@ -1,0 +1,36 @@
+"""Machine facts printed by every benchmark, so that a noisy run can be recognised."""
+import os
+import platform
+
+import numpy as np
+
+
+def usable_cores():
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def machine_facts(note=""):
+    """Lines describing the machine, the libraries and the thread settings."""
+    import numba
+    import scipy
+
+    import errbudget as eb
+
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), "?")
+    except OSError:
+        cpu = platform.processor() or "?"
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "?"
+    threads = " ".join(f"{v}={os.environ.get(v, '-')}" for v in
+                       ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"))
+    return [
+        f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
+        f"scipy {scipy.__version__}, errbudget {eb.__version__}",
+        f"cpu: {cpu}; cores: {os.cpu_count()} (usable {usable_cores()}); load average: {load}",
+        f"threads: {threads} (numba.config.NUMBA_NUM_THREADS={numba.config.NUMBA_NUM_THREADS}){note}",
+    ]
