@@ -27,6 +27,7 @@ from numba import njit
 from ._validate import as_int, as_positive, as_vector
 from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id
 from .geometry import Array
+from .kinematics import omega_squared
 from .motion import Motion
 from .sensors import SensorErrors
 
@@ -227,7 +228,7 @@ class SimulationResult:
         np.savez(path, **arrays)
 
 
-def _parse_prior(prior, estimator_id, motion, prior0):
+def _parse_prior(prior, motion, prior0):
     if isinstance(prior, GyroPrior):
         return _PRIOR_GIVEN, prior
     if prior == "true":
@@ -271,7 +272,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     chunk = as_int(chunk, "chunk", minimum=1)
     motion.check_duration((n - 1) * dt)
     mid = _method_id(estimator)
-    kind, pinfo = _parse_prior(prior, mid, motion, prior0)
+    kind, pinfo = _parse_prior(prior, motion, prior0)
     if mid == 1 and kind == _PRIOR_TRUE and motion.constant and np.linalg.norm(motion.omega) == 0:
         raise ValueError("omega: |omega| = 0; the 'rotated' estimator with prior 'true' needs a direction")
 
@@ -297,7 +298,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     grav_on = bool(np.any(real.gravity != 0))
     gb = real.gravity.copy() if grav_on else np.zeros(0)  # body = world frame at t = 0
     const = motion.constant
-    base = A @ np.concatenate([(np.outer(motion.omega, motion.omega) - motion.omega @ motion.omega * np.eye(3)).ravel(), sf]) if const else np.zeros(12)
+    base = A @ np.concatenate([omega_squared(motion.omega).ravel(), sf]) if const else np.zeros(12)
 
     rng_noise = np.random.default_rng(ss_noise)
     rng_walk = np.random.default_rng(ss_walk)
