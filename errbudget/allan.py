@@ -1,0 +1,469 @@
+"""Overlapping Allan deviation of rate series, whole or streamed, with confidence intervals.
+
+For a rate series ``y_0 .. y_{N-1}`` sampled every ``tau0`` (what allantools calls
+``data_type="freq"``; here omega in rad/s) the phase is ``x_0 = 0``,
+``x_j = tau0 sum_{i<j} (y_i - ref)`` (``N + 1`` points; removing a constant ``ref``
+changes nothing but rounding) and the overlapping Allan deviation at
+``tau = m tau0`` is (NIST SP 1065, Eq. 11)
+
+.. math::
+
+    \\sigma^2(\\tau) = \\frac{1}{2 \\tau^2 (N + 1 - 2m)}
+        \\sum_{j=2m}^{N} (x_j - 2 x_{j-m} + x_{j-2m})^2 .
+
+The paper's *total* Allan deviation (its Fig. 3a) is
+``sigma = sqrt(sigma_x^2 + sigma_y^2 + sigma_z^2)``.
+
+Averaging factors ``m`` follow allantools' ``tau_generator``: ``'octave'`` gives
+``1, 2, 4, ... <= N + 1``, ``'decade'`` ``1, 2, 4, 10, 20, 40, ...``; given taus (s) are
+rounded to ``m = round(tau/tau0)``; duplicates are dropped and, as allantools does,
+factors with fewer than 2 second differences (``N + 1 - 2m <= 1``) are removed.
+
+:func:`oadev` takes a whole array; :class:`StreamingAllan` takes a run chunk by chunk
+in bounded memory: the short factors are summed on the fly from a small ring buffer,
+the long ones at the end from the stored phase, kept in memory up to a limit and in a
+temporary file beyond it.
+
+Confidence intervals use the equivalent degrees of freedom of NIST SP 1065 Table 5
+(allantools' ``edf_simple``) for a stated noise type, and the chi-squared interval
+of SP 1065 Eq. 45 (allantools' ``confidence_interval``).
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+from scipy.stats import chi2
+
+from ._validate import as_array, as_int, as_positive
+
+__all__ = ["AllanDeviation", "StreamingAllan", "averaging_factors", "edf_simple", "oadev"]
+
+#: confidence level of one standard deviation, as allantools' ONE_SIGMA_CI
+ONE_SIGMA = 0.682689492137
+_REF_SAMPLES = 4096  # samples whose mean is removed before the phase sum (rounding only)
+
+
+def averaging_factors(n, tau0, taus="octave"):
+    """Averaging factors ``m`` (``tau = m tau0``) for ``n`` rate samples, as allantools.
+
+    Parameters
+    ----------
+    n : int
+        Number of rate samples N.
+    tau0 : float
+        Sample interval, s.
+    taus : {'octave', 'decade'} or array_like of float
+        Keyword, or averaging times in s.
+
+    Returns
+    -------
+    ndarray of int64, shape (k,)
+        Sorted, unique, with ``1 <= m`` and at least 2 second differences each.
+    """
+    n = as_int(n, "n", minimum=1)
+    tau0 = as_positive(tau0, "tau0", "s")
+    n_phase = n + 1
+    if isinstance(taus, str):
+        if taus == "octave":
+            maxn = int(np.floor(np.log2(n_phase)))
+            m = 2.0 ** np.arange(maxn + 1)
+        elif taus == "decade":
+            maxn = int(np.floor(np.log10(n_phase)))
+            m = np.array([f * 10.0**k for k in range(maxn + 1) for f in (1, 2, 4)])
+        else:
+            raise ValueError(f"taus: expected 'octave', 'decade' or an array of times in s, got {taus!r}")
+    else:
+        t = as_array(taus, "taus", ndim=1)
+        if np.any(t <= 0):
+            raise ValueError("taus: averaging times must be > 0 s")
+        m = np.round(t / tau0)
+    m = m[(m > 0) & (m < n_phase)]
+    m = np.unique(m).astype(np.int64)
+    return m[n_phase - 2 * m > 1]
+
+
+def edf_simple(n_phase, m, alpha=0):
+    """Equivalent degrees of freedom of the overlapping Allan variance (NIST SP 1065, Table 5).
+
+    The same simple formulae as allantools' ``edf_simple``.
+
+    Parameters
+    ----------
+    n_phase : int
+        Number of phase points, N + 1 for N rate samples.
+    m : int or ndarray
+        Averaging factor(s).
+    alpha : {2, 1, 0, -1, -2}
+        Power-law exponent of the rate PSD: 2 white phase, 1 flicker phase, 0 white
+        rate (white noise of omega: the default), -1 flicker rate, -2 random-walk rate.
+
+    Returns
+    -------
+    float or ndarray
+    """
+    N = float(n_phase)
+    m = np.asarray(m, dtype=float)
+    if alpha == 2:
+        edf = (N + 1) * (N - 2 * m) / (2 * (N - m))
+    elif alpha == 0:
+        edf = ((3 * (N - 1) / (2 * m)) - (2 * (N - 2) / N)) * ((4 * m**2) / ((4 * m**2) + 5))
+    elif alpha == 1:
+        edf = np.exp(np.sqrt(np.log((N - 1) / (2 * m)) * np.log((2 * m + 1) * (N - 1) / 4)))
+    elif alpha == -1:
+        edf = np.where(m == 1, 2 * (N - 2) / (2.3 * N - 4.9), 5 * N**2 / (4 * m * (N + 3 * m)))
+    elif alpha == -2:
+        edf = (N - 2) / (m * (N - 3) ** 2) * ((N - 1) ** 2 - 3 * m * (N - 1) + 4 * m**2)
+    else:
+        raise ValueError(f"alpha: expected one of 2, 1, 0, -1, -2 (power-law noise exponent), got {alpha!r}")
+    return edf if edf.ndim else float(edf)
+
+
+@dataclass
+class AllanDeviation:
+    """An overlapping Allan deviation curve.
+
+    Attributes
+    ----------
+    tau : ndarray, shape (k,)
+        Averaging times, s.
+    m : ndarray of int, shape (k,)
+        Averaging factors, ``tau = m tau0``.
+    n_terms : ndarray of int, shape (k,)
+        Number of second differences behind each point, ``N + 1 - 2 m``.
+    n_phase : int
+        Phase points, N + 1.
+    dev : ndarray, shape (k, C)
+        Allan deviation of each component, in the unit of the series (rad/s).
+    """
+
+    tau: np.ndarray
+    m: np.ndarray
+    n_terms: np.ndarray
+    n_phase: int
+    dev: np.ndarray
+
+    @property
+    def total(self):
+        """The paper's total deviation ``sqrt(sum_c dev_c^2)``, shape (k,)."""
+        return np.sqrt(np.sum(self.dev**2, axis=1))
+
+    def edf(self, alpha=0):
+        """Equivalent degrees of freedom per point for noise type ``alpha`` (:func:`edf_simple`)."""
+        return edf_simple(self.n_phase, self.m, alpha)
+
+    def interval(self, ci=ONE_SIGMA, alpha=0, which="total"):
+        """Chi-squared confidence interval of each point (NIST SP 1065 Eq. 45).
+
+        Parameters
+        ----------
+        ci : float
+            Confidence level in (0, 1); default one sigma (0.683).
+        alpha : int
+            Noise type for the degrees of freedom (see :func:`edf_simple`).
+        which : 'total' or int
+            The total deviation, or component index.
+
+        Returns
+        -------
+        lo, hi : ndarray, shape (k,)
+            Bounds, in the unit of the series.
+
+        Notes
+        -----
+        For ``'total'`` the degrees of freedom of one component are used for the sum
+        of C variances: conservative (the sum of C independent components has up to C
+        times more).
+        """
+        if not 0 < ci < 1:
+            raise ValueError(f"ci: expected a confidence level in (0, 1), got {ci!r}")
+        dev = self.total if which == "total" else self.dev[:, int(which)]
+        edf = np.asarray(self.edf(alpha), dtype=float)
+        lo = np.sqrt(edf * dev**2 / chi2.ppf(0.5 + ci / 2, edf))
+        hi = np.sqrt(edf * dev**2 / chi2.ppf(0.5 - ci / 2, edf))
+        return lo, hi
+
+    def to_table(self):
+        """Columns ``tau, m, n_terms, dev_0 .. dev_{C-1}, total`` as one array, shape (k, C + 4)."""
+        return np.column_stack([self.tau, self.m, self.n_terms, self.dev, self.total])
+
+
+# ----------------------------------------------------------------- kernels
+_FM = {"reassoc", "contract"}  # lets LLVM vectorise the sums (their order changes at rounding level)
+
+
+@njit(cache=True, nogil=True, fastmath=_FM)
+def _sq2(a, b, c):
+    """sum_q (c[q] - 2 b[q] + a[q])^2 over equal-length 1-D arrays (x_{j-2m}, x_{j-m}, x_j)."""
+    acc = 0.0
+    for q in range(a.shape[0]):
+        d = c[q] - 2.0 * b[q] + a[q]
+        acc += d * d
+    return acc
+
+
+@njit(cache=True, parallel=True)
+def _d2_sums(xT, ms, out):
+    """out[k, c] = sum_{j >= 2 m_k} (x_j - 2 x_{j - m_k} + x_{j - 2 m_k})^2 for phase xT (C, n)."""
+    n = xT.shape[1]
+    for k in prange(ms.shape[0]):
+        m = ms[k]
+        for c in range(xT.shape[0]):
+            r = xT[c]
+            out[k, c] = _sq2(r[: n - 2 * m], r[m: n - m], r[2 * m:])
+
+
+@njit(cache=True, nogil=True)
+def _ring_update(ring, j0, npts, ms, S):
+    """Add the second differences ending at phase points j0 .. j0 + npts - 1.
+
+    ``ring`` (C, L) holds phase point j at column j % L; each factor is summed over
+    runs of j in which none of the three columns wraps (plain slices for :func:`_sq2`).
+    """
+    C, L = ring.shape
+    end = j0 + npts
+    for k in range(ms.shape[0]):
+        m = ms[k]
+        j = max(j0, 2 * m)
+        while j < end:
+            i2 = j % L
+            i1 = (j - m) % L
+            i0 = (j - 2 * m) % L
+            seg = min(end - j, L - i2, L - i1, L - i0)
+            for c in range(C):
+                r = ring[c]
+                S[k, c] += _sq2(r[i0: i0 + seg], r[i1: i1 + seg], r[i2: i2 + seg])
+            j += seg
+
+
+@njit(cache=True, nogil=True)
+def _stream_phase(y, ref, tau0, last, ring, j0, out):
+    """Phase of a piece, x_j = x_{j-1} + (y - ref) tau0 (the order of numpy's cumsum), into the
+    ring (C, L) at columns j % L and into out (C, npts); last (C,) carries x across pieces."""
+    C, L = ring.shape
+    for c in range(C):
+        x = last[c]
+        rc = ring[c]
+        oc = out[c]
+        col = j0 % L
+        for i in range(y.shape[0]):
+            x += (y[i, c] - ref[c]) * tau0
+            rc[col] = x
+            oc[i] = x
+            col += 1
+            if col == L:
+                col = 0
+        last[c] = x
+
+
+def _phase(y, tau0):
+    """Phase points of a rate series, shape (C, N + 1); reference = mean of the first samples."""
+    ref = y[:_REF_SAMPLES].mean(axis=0)
+    x = np.empty((len(y) + 1, y.shape[1]))
+    x[0] = 0.0
+    np.cumsum((y - ref) * tau0, axis=0, out=x[1:])
+    return np.ascontiguousarray(x.T)
+
+
+def _as_series(y, name="y"):
+    y = as_array(y, name, ndim=(1, 2))
+    return y[:, None] if y.ndim == 1 else y
+
+
+def _result(S, ms, n, tau0):
+    n_terms = (n + 1) - 2 * ms
+    dev = np.sqrt(S / (2.0 * n_terms[:, None])) / (ms[:, None] * tau0)
+    return AllanDeviation(ms * tau0, ms, n_terms, n + 1, dev)
+
+
+def oadev(y, tau0, taus="octave"):
+    """Overlapping Allan deviation of a whole rate series.
+
+    Parameters
+    ----------
+    y : array_like, shape (N,) or (N, C)
+        Rate samples (for errbudget: omega_hat or its error, rad/s), one column per
+        component.
+    tau0 : float
+        Sample interval, s.
+    taus : {'octave', 'decade'} or array_like
+        See :func:`averaging_factors`.
+
+    Returns
+    -------
+    AllanDeviation
+        ``dev`` has shape (k, C) (C = 1 for a 1-D series).
+
+    Examples
+    --------
+    White rate noise of 1 per sample at tau0 = 1 s: sigma(tau) = 1/sqrt(tau).
+
+    >>> y = np.random.default_rng(0).standard_normal(100000)
+    >>> a = oadev(y, 1.0)
+    >>> np.round(a.dev[:3, 0] * np.sqrt(a.tau[:3]), 2)
+    array([1., 1., 1.])
+    """
+    y = _as_series(y)
+    tau0 = as_positive(tau0, "tau0", "s")
+    ms = averaging_factors(len(y), tau0, taus)
+    if ms.size == 0:
+        raise ValueError(f"y: {len(y)} samples are too few for an Allan deviation")
+    S = np.zeros((len(ms), y.shape[1]))
+    _d2_sums(_phase(y, tau0), ms, S)
+    return _result(S, ms, len(y), tau0)
+
+
+class StreamingAllan:
+    """Overlapping Allan deviation of a run given chunk by chunk, in bounded memory.
+
+    Parameters
+    ----------
+    tau0 : float
+        Sample interval, s.
+    n : int
+        Total number of rate samples the run will have (fixes the averaging factors).
+    taus : {'octave', 'decade'} or array_like
+        See :func:`averaging_factors`.
+    n_components : int
+        Columns of each chunk (3 for omega).
+    ram_bytes : float
+        Memory for the stored phase (default 512 MB): up to this size the phase of the
+        whole run is kept in memory, beyond it in a temporary file.
+    spill_dir : str, optional
+        Where that file goes (default: the system's temporary directory).
+
+    Notes
+    -----
+    Short factors (``2 m <= 2^15``) are summed as the chunks arrive, from a ring
+    buffer of the last ``2^16 + 2^16`` phase points that stays in cache; longer ones
+    need points far back and are summed by :meth:`result` from the stored phase, with
+    the compiled, parallel kernel of :func:`oadev` (in memory) or in blocks of 2^18
+    rows read from the file. The phase reference is the mean of the first 4096
+    samples, as in :func:`oadev`, so the two agree to rounding (1e-14 relative).
+    Memory: the ring (3 MB for C = 3), the stored phase up to ``ram_bytes``, and 3
+    blocks (18 MB) while the file is read.
+
+    Examples
+    --------
+    >>> y = np.random.default_rng(1).standard_normal((10000, 3))
+    >>> acc = StreamingAllan(1.0, len(y), n_components=3)
+    >>> for part in np.array_split(y, 7):
+    ...     acc.update(part)
+    >>> np.allclose(acc.result().dev, oadev(y, 1.0).dev, rtol=1e-12)
+    True
+    """
+
+    _BLOCK = 1 << 18
+    _PIECE = 1 << 16
+    _SHORT = 1 << 15  # factors with 2 m <= _SHORT are summed from the ring
+
+    def __init__(self, tau0, n, taus="octave", n_components=3, ram_bytes=512e6, spill_dir=None):
+        self.tau0 = as_positive(tau0, "tau0", "s")
+        self.n = as_int(n, "n", minimum=1)
+        self.C = as_int(n_components, "n_components", minimum=1)
+        self.ms = averaging_factors(self.n, self.tau0, taus)
+        if self.ms.size == 0:
+            raise ValueError(f"n: {self.n} samples are too few for an Allan deviation")
+        ram_bytes = as_positive(ram_bytes, "ram_bytes", "bytes")
+        short = 2 * self.ms <= self._SHORT
+        self._ms_ring, self._ms_long = self.ms[short], self.ms[~short]
+        self._L = int(min(self._SHORT + self._PIECE, self.n + 1))
+        self._ring = np.zeros((self.C, self._L))
+        self._S_ring = np.zeros((len(self._ms_ring), self.C))
+        self._j = 1  # next phase index to write (x_0 = 0 is in the ring)
+        self._last = np.zeros(self.C)  # phase of the last point written
+        self._ref = None
+        self._first = []
+        self._phase = self._file = None
+        if self._ms_long.size:
+            if (self.n + 1) * self.C * 8 <= ram_bytes:
+                self._phase = np.zeros((self.C, self.n + 1))
+            else:
+                fd, self._path = tempfile.mkstemp(prefix="errbudget-allan-", suffix=".f64", dir=spill_dir)
+                self._file = os.fdopen(fd, "w+b")
+                self._file.write(np.zeros(self.C).tobytes())
+
+    @property
+    def count(self):
+        """Rate samples received so far."""
+        return self._j - 1
+
+    def update(self, y):
+        """Add the next chunk of rate samples, shape (c, C) (or (c,) for one component)."""
+        y = _as_series(y)
+        if y.shape[1] != self.C:
+            raise ValueError(f"y: expected {self.C} columns, got shape {y.shape}")
+        if self.count + sum(len(a) for a in self._first) + len(y) > self.n:
+            raise ValueError(f"y: more samples than the n = {self.n} announced")
+        if self._ref is None:
+            # the reference needs the first samples; hold chunks back until there are enough
+            self._first.append(y.copy())
+            if sum(len(a) for a in self._first) < min(_REF_SAMPLES, self.n):
+                return
+            y = np.vstack(self._first)
+            self._first = []
+            self._ref = y[:_REF_SAMPLES].mean(axis=0)
+        for a in range(0, len(y), self._PIECE):
+            self._add(y[a:a + self._PIECE])
+
+    def _add(self, y):
+        j0, npts = self._j, len(y)
+        if self._phase is not None:
+            out = self._phase[:, j0:j0 + npts]  # written in place
+        else:
+            out = np.empty((self.C, npts))
+        _stream_phase(y, self._ref, self.tau0, self._last, self._ring, j0, out)
+        _ring_update(self._ring, j0, npts, self._ms_ring, self._S_ring)
+        if self._file is not None:
+            self._file.write(np.ascontiguousarray(out.T).tobytes())
+        self._j += npts
+
+    def result(self):
+        """The Allan deviation of everything received; all n samples must have arrived.
+
+        Returns
+        -------
+        AllanDeviation
+        """
+        if self._first:  # fewer samples than the reference window: flush them
+            y = np.vstack(self._first)
+            self._first = []
+            self._ref = y[:_REF_SAMPLES].mean(axis=0)
+            self._add(y)
+        if self.count != self.n:
+            raise ValueError(f"n: announced {self.n} samples, received {self.count}")
+        S = np.zeros((len(self.ms), self.C))
+        S[: len(self._ms_ring)] = self._S_ring  # ms is sorted: the short factors come first
+        long_rows = slice(len(self._ms_ring), len(self.ms))
+        if self._phase is not None:
+            part = np.zeros((len(self._ms_long), self.C))
+            _d2_sums(self._phase, self._ms_long, part)
+            S[long_rows] = part
+        elif self._file is not None:
+            self._file.flush()
+            npts, row = self.n + 1, 8 * self.C
+            for k, m in enumerate(self._ms_long, start=len(self._ms_ring)):
+                for a in range(2 * m, npts, self._BLOCK):
+                    b = min(a + self._BLOCK, npts)
+                    blk = [np.fromfile(self._path, dtype=np.float64, count=(b - a) * self.C,
+                                       offset=(a - s) * row).reshape(b - a, self.C).T.copy() for s in (2 * m, m, 0)]
+                    for c in range(self.C):
+                        S[k, c] += _sq2(blk[0][c], blk[1][c], blk[2][c])
+        return _result(S, self.ms, self.n, self.tau0)
+
+    def close(self):
+        """Release the stored phase and remove the temporary file, if any."""
+        self._phase = None
+        if self._file is not None:
+            self._file.close()
+            os.unlink(self._path)
+            self._file = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # pragma: no cover - interpreter shutdown
+            pass

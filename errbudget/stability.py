@@ -1,0 +1,334 @@
+"""Datasheet figures of a gyro from its Allan deviation or its error series.
+
+Power-law model of the Allan variance of a rate (IEEE Std 952-1997, Annex C; NIST
+SP 1065 Table 4):
+
+.. math::
+
+    \\sigma^2(\\tau) = \\frac{N^2}{\\tau} + \\frac{R^2 \\tau^2}{2} + \\dots
+
+with ``N`` the angle random walk (white rate noise, rad/s/sqrt(Hz) = rad/sqrt(s)) and
+``R`` a linear drift of the rate (rad/s^2; ``R * DAY`` in rad/s/day). Each figure
+states its method:
+
+- :func:`angle_random_walk`: ``N = sigma(tau) sqrt(tau)`` averaged (weights: the
+  equivalent degrees of freedom) over the white region, the points from the
+  shortest tau whose local log-log slope stays within 0.25 of -1/2.
+- :func:`bias_instability`: the minimum of the curve and its tau (also the IEEE
+  flicker coefficient ``B = sigma_min / 0.664``).
+- :func:`drift_from_allan`: a weighted least-squares fit of
+  ``sigma^2 - N^2/tau = R^2 tau^2 / 2`` over the ramp region, the points at and beyond
+  the minimum (weights ``edf / (2 sigma^4)``, the inverse variance of each
+  ``sigma^2``; the white part is removed with the N found above).
+- :class:`LineFit` / :func:`drift_from_fit`: the slope of a straight-line least-squares
+  fit of the error against time, streamed, with its standard error for white noise.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ._validate import as_array
+from .allan import AllanDeviation
+from .sensors import DAY
+
+__all__ = ["Datasheet", "LineFit", "angle_random_walk", "bias_instability", "datasheet", "drift_from_allan",
+           "drift_from_fit"]
+
+
+def _curve(adev, which):
+    if not isinstance(adev, AllanDeviation):
+        raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
+    dev = adev.total if which == "total" else adev.dev[:, int(which)]
+    return adev.tau, dev, np.asarray(adev.edf(0), dtype=float)
+
+
+def angle_random_walk(adev, which="total"):
+    """White-noise level N (angle random walk) from the -1/2 region of the curve.
+
+    Parameters
+    ----------
+    adev : AllanDeviation
+    which : 'total' or int
+        The total deviation or one component.
+
+    Returns
+    -------
+    N : float
+        rad/s/sqrt(Hz) (= rad/sqrt(s)) for a curve in rad/s.
+    taus : (float, float)
+        First and last tau of the region used, s.
+    """
+    tau, dev, edf = _curve(adev, which)
+    slope = np.diff(np.log(dev)) / np.diff(np.log(tau))
+    k = 1
+    while k <= len(slope) and abs(slope[k - 1] + 0.5) <= 0.25:
+        k += 1
+    w = edf[:k]
+    N = float(np.exp(np.sum(w * np.log(dev[:k] * np.sqrt(tau[:k]))) / np.sum(w)))
+    return N, (float(tau[0]), float(tau[k - 1]))
+
+
+def bias_instability(adev, which="total"):
+    """The minimum of the Allan curve and where it is.
+
+    Returns
+    -------
+    sigma_min : float
+        Unit of the curve (rad/s).
+    tau_min : float
+        s.
+    B : float
+        IEEE Std 952 bias-instability coefficient ``sigma_min / sqrt(2 ln 2 / pi)``
+        (= ``sigma_min / 0.664``), rad/s.
+    """
+    tau, dev, _ = _curve(adev, which)
+    k = int(np.argmin(dev))
+    return float(dev[k]), float(tau[k]), float(dev[k] / np.sqrt(2 * np.log(2) / np.pi))
+
+
+def drift_from_allan(adev, which="total", arw=None):
+    """Rate drift from the ramp region of the curve (at and beyond its minimum).
+
+    Parameters
+    ----------
+    adev : AllanDeviation
+    which : 'total' or int
+    arw : float, optional
+        White-noise level to remove (default :func:`angle_random_walk`).
+
+    Returns
+    -------
+    R : float
+        Drift, rad/s^2 (0 when the ramp region shows none); times DAY for rad/s/day.
+    R_err : float
+        Its standard error from the fit's weights, rad/s^2 (the points are treated
+        as independent with the chi-squared variance of their edf).
+    taus : (float, float)
+        The region used, s.
+    """
+    tau, dev, edf = _curve(adev, which)
+    N = angle_random_walk(adev, which)[0] if arw is None else float(arw)
+    k = int(np.argmin(dev))
+    t, s2, e = tau[k:], dev[k:] ** 2, edf[k:]
+    resid = s2 - N**2 / t
+    w = e / (2 * s2**2)
+    h = np.sum(w * t**2 * resid) / np.sum(w * t**4)  # = R^2 / 2
+    h_err = 1.0 / np.sqrt(np.sum(w * t**4))
+    R = float(np.sqrt(2 * max(h, 0.0)))
+    R_err = float(h_err / R) if R > 0 else float(np.sqrt(2 * h_err))
+    return R, R_err, (float(t[0]), float(t[-1]))
+
+
+@njit(cache=True, nogil=True)
+def _fit_sums(t, e, t0, sums, se, ste, see):
+    """Add sum u, sum u^2 (sums[0:2]), sum e, sum u e, sum e^2 for u = t - t0; also the
+    sum of ||e|| (sums[2])."""
+    for i in range(t.shape[0]):
+        u = t[i] - t0
+        sums[0] += u
+        sums[1] += u * u
+        nrm = 0.0
+        for c in range(e.shape[1]):
+            v = e[i, c]
+            se[c] += v
+            ste[c] += u * v
+            see[c] += v * v
+            nrm += v * v
+        sums[2] += np.sqrt(nrm)
+
+
+class LineFit:
+    """Streaming straight-line least squares ``e(t) = a + b t`` per component.
+
+    Feed chunks with :meth:`update`; :meth:`slope` gives ``b`` and its standard error
+    (for white residuals). Sums are taken about the first time given, for precision;
+    :attr:`mean_norm` is the mean of ``||e||`` over the samples.
+    """
+
+    def __init__(self, n_components=3):
+        self.C = int(n_components)
+        self._t0 = None
+        self._n = 0
+        self._sums = np.zeros(3)  # sum u, sum u^2, sum ||e||
+        self._se = np.zeros(self.C)
+        self._ste = np.zeros(self.C)
+        self._see = np.zeros(self.C)
+
+    def update(self, t, e):
+        """Add samples: ``t`` shape (n,) in s, ``e`` shape (n, C)."""
+        t = np.ascontiguousarray(t, dtype=float)
+        e = np.asarray(e, dtype=float).reshape(len(t), self.C)
+        if self._t0 is None:
+            self._t0 = float(t[0]) if len(t) else 0.0
+        self._n += len(t)
+        _fit_sums(t, e, self._t0, self._sums, self._se, self._ste, self._see)
+
+    @property
+    def mean_norm(self):
+        """Mean of ``||e||`` over the samples given."""
+        return float(self._sums[2] / max(self._n, 1))
+
+    def slope(self):
+        """Slope ``b`` (unit of e per s) and its standard error, each shape (C,)."""
+        n = self._n
+        if n < 3:
+            raise ValueError(f"t: a straight-line fit needs at least 3 samples, got {n}")
+        st, stt = self._sums[0], self._sums[1]
+        sxx = stt - st**2 / n
+        b = (self._ste - st * self._se / n) / sxx
+        a = (self._se - b * st) / n
+        sse = self._see - 2 * a * self._se - 2 * b * self._ste + n * a**2 + 2 * a * b * st + b**2 * stt
+        return b, np.sqrt(np.maximum(sse, 0.0) / (n - 2) / sxx)
+
+
+def drift_from_fit(t, error):
+    """Slope of a straight-line fit of the error against time.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        s.
+    error : array_like, shape (n, C) or (n,)
+        ``omega_hat - omega``, rad/s.
+
+    Returns
+    -------
+    b : ndarray, shape (C,)
+        rad/s^2 per component (times DAY for rad/s/day).
+    b_err : ndarray, shape (C,)
+        Standard errors for white residuals.
+    """
+    t = as_array(t, "t", ndim=1)
+    e = as_array(error, "error", ndim=(1, 2)).reshape(len(t), -1)
+    fit = LineFit(e.shape[1])
+    fit.update(t, e)
+    return fit.slope()
+
+
+@dataclass
+class Datasheet:
+    """The datasheet figures of one run (total deviation unless stated).
+
+    Attributes
+    ----------
+    arw : float
+        Angle random walk N, rad/s/sqrt(Hz).
+    arw_taus : (float, float)
+        Region of the -1/2 slope used, s.
+    sigma_min : float
+        Minimum of the total Allan deviation, rad/s.
+    tau_min : float
+        Its tau, s.
+    drift_allan_per_day : float
+        Drift from the ramp region, rad/s/day.
+    drift_allan_err_per_day : float
+        Its standard error, rad/s/day.
+    drift_fit_per_day : float or None
+        Norm of the straight-line slope vector, rad/s/day (if a fit was given).
+    drift_fit_err_per_day : float or None
+        Its standard error (largest component's), rad/s/day.
+    """
+
+    arw: float
+    arw_taus: tuple
+    sigma_min: float
+    tau_min: float
+    drift_allan_per_day: float
+    drift_allan_err_per_day: float
+    drift_fit_per_day: float | None = None
+    drift_fit_err_per_day: float | None = None
+
+
+def datasheet(adev, fit=None):
+    """All figures of :class:`Datasheet` from an Allan curve (and a :class:`LineFit`).
+
+    Parameters
+    ----------
+    adev : AllanDeviation
+        Of the error ``omega_hat - omega`` (or of omega_hat), rad/s.
+    fit : LineFit or tuple (b, b_err), optional
+        Straight-line fit of the same error.
+
+    Returns
+    -------
+    Datasheet
+    """
+    N, ntaus = angle_random_walk(adev)
+    smin, tmin, _ = bias_instability(adev)
+    R, R_err, _ = drift_from_allan(adev, arw=N)
+    df = dfe = None
+    if fit is not None:
+        b, be = fit.slope() if isinstance(fit, LineFit) else fit
+        df = float(np.linalg.norm(b) * DAY)
+        dfe = float(np.max(be) * DAY)
+    return Datasheet(N, ntaus, smin, tmin, R * DAY, R_err * DAY, df, dfe)
+
+
+@dataclass
+class StabilityRun:
+    """The long-term stability of one simulated run (nothing per sample is kept).
+
+    Attributes
+    ----------
+    adev : AllanDeviation
+        Of the error ``omega_hat - omega``, rad/s.
+    fit : LineFit
+        Straight-line fit of the same error against time.
+    sheet : Datasheet
+        Figures from both.
+    mean_error_norm : float
+        Mean ``||omega_hat - omega||`` over the run, rad/s.
+    """
+
+    adev: AllanDeviation
+    fit: LineFit
+    sheet: Datasheet
+    mean_error_norm: float
+
+
+def stability_run(array, motion, errors, duration, dt, taus="octave", progress=False, **simulate_kw):
+    """Simulate a run and reduce it on the fly to its Allan deviation and drift fit.
+
+    The error ``omega_hat - omega`` of each chunk of :func:`errbudget.iter_simulate`
+    feeds a :class:`errbudget.allan.StreamingAllan` and a :class:`LineFit`, so memory
+    stays bounded whatever the duration (T = 2e7 s, 8e7 samples, fits in well under
+    2 GB; see benchmarks/bench_stability.py).
+
+    Parameters
+    ----------
+    array, motion, errors, duration, dt
+        As for :func:`errbudget.simulate` (s for duration and dt).
+    taus : {'octave', 'decade'} or array_like
+        Averaging times of the Allan deviation.
+    progress : bool
+        A progress bar over the samples.
+    **simulate_kw
+        ``estimator``, ``prior``, ``seed``, ``chunk``, ``prior0``.
+
+    Returns
+    -------
+    StabilityRun
+    """
+    from tqdm import tqdm
+
+    from .allan import StreamingAllan
+    from .simulate import iter_simulate
+
+    chunks = iter_simulate(array, motion, errors, duration, dt, **simulate_kw)
+    n = int(round(duration / dt))
+    acc = StreamingAllan(dt, n, taus=taus, n_components=3)
+    fit = LineFit(3)
+    try:
+        with tqdm(total=n, unit="sample", unit_scale=True, desc="stability", disable=not progress) as bar:
+            for ch in chunks:
+                e = np.subtract(ch.omega_hat, ch.omega, out=ch.omega_hat)  # the chunk is ours
+                acc.update(e)
+                fit.update(ch.t, e)
+                bar.update(len(e))
+        adev = acc.result()
+    finally:
+        acc.close()
+    return StabilityRun(adev, fit, datasheet(adev, fit), fit.mean_norm)
