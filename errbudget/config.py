@@ -33,6 +33,7 @@ case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 
     drift_per_day = 5.9e-7  # m/s^2/day, 0 = off
     walk = 0.0              # m/s^2/sqrt(s)
     drift_direction = "worst"   # worst | random | same
+    drift_axis = [1, 1, 1]      # axis of "worst" / "same" (default: the worst axis for the run)
     position_error = 0.0    # m
     misalignment = 0.0      # rad
     specific_force = [0, 0, 0]  # m/s^2, constant in the body frame
@@ -104,7 +105,7 @@ DRIFT_DIRECTIONS = ("worst", "random", "same")
 _SECTIONS = ("array", "motion", "sensors", "run")
 _ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "file")
 _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
-_SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "position_error",
+_SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "drift_axis", "position_error",
                 "misalignment", "specific_force", "gravity")
 _RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor")
@@ -309,11 +310,12 @@ def _parse_sensors(table, array):
                     unit="m/s^2/day")
     walk = _number(table.get("walk", 0.0), f"{where} walk", minimum=0.0, unit="m/s^2/sqrt(s)")
     direction = _string(table.get("drift_direction", "worst"), f"{where} drift_direction", DRIFT_DIRECTIONS)
+    axis = _vector(table["drift_axis"], f"{where} drift_axis") if "drift_axis" in table else None
     pos_err = _number(table.get("position_error", 0.0), f"{where} position_error", minimum=0.0, unit="m")
     mis = _number(table.get("misalignment", 0.0), f"{where} misalignment", minimum=0.0, unit="rad")
     sf = _vector(table["specific_force"], f"{where} specific_force") if "specific_force" in table else None
     grav = _vector(table["gravity"], f"{where} gravity") if "gravity" in table else None
-    bias = BiasDrift.per_day(drift, walk=walk, direction=direction) if (drift > 0 or walk > 0) else None
+    bias = BiasDrift.per_day(drift, walk=walk, direction=direction, axis=axis) if (drift > 0 or walk > 0) else None
     try:
         return SensorErrors(noise=noise, bias=bias, position_error=pos_err, misalignment=mis, specific_force=sf,
                             gravity=grav)

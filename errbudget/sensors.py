@@ -28,7 +28,7 @@ Every source is off unless asked for. The reading of element ``e`` of sensor hea
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -42,6 +42,7 @@ __all__ = [
     "rotation_about",
     "BiasDrift",
     "SensorErrors",
+    "worst_bias_axis",
     "RealizedErrors",
 ]
 
@@ -129,22 +130,28 @@ class BiasDrift:
         unit vector per head; ``'same'``: all along ``axis`` (cancels exactly in W);
         an array gives them.
     axis : array_like, shape (3,), optional
-        Direction used by ``'worst'`` and ``'same'``; default ``(1, 1, 1)/sqrt(3)``
-        (the paper does not state its choice).
+        Direction used by ``'worst'`` and ``'same'``. The paper does not state its
+        choice, and it matters: on the paper's layout at ``omega = w (1,1,1)/sqrt(3)``
+        the drift of omega_hat is twice as large for an axis perpendicular to omega as
+        for one along it. Default (None): for ``'worst'`` the axis that makes the
+        first-order drift largest for the run's initial omega
+        (:func:`worst_bias_axis`, found by the simulator), so that 'worst' is the worst
+        case of the pattern; for ``'same'`` ``(1, 1, 1)/sqrt(3)``.
     """
 
     rate: float
     walk: float = 0.0
     direction: object = "worst"
-    axis: object = field(default_factory=lambda: np.ones(3) / np.sqrt(3))
+    axis: object = None
 
     def __post_init__(self):
         object.__setattr__(self, "rate", as_nonnegative(self.rate, "rate", "m/s^2/s"))
         object.__setattr__(self, "walk", as_nonnegative(self.walk, "walk", "m/s^2/sqrt(s)"))
-        ax = as_vector(self.axis, "axis")
-        if np.linalg.norm(ax) < 1e-12:
-            raise ValueError("axis: expected a non-zero vector")
-        object.__setattr__(self, "axis", ax / np.linalg.norm(ax))
+        if self.axis is not None:
+            ax = as_vector(self.axis, "axis")
+            if np.linalg.norm(ax) < 1e-12:
+                raise ValueError("axis: expected a non-zero vector")
+            object.__setattr__(self, "axis", ax / np.linalg.norm(ax))
         if isinstance(self.direction, str) and self.direction not in ("worst", "random", "same"):
             raise ValueError(f"direction: expected 'worst', 'random', 'same' or an (S, 3) array, got {self.direction!r}")
 
@@ -158,16 +165,80 @@ class BiasDrift:
         """The paper's drift: 5.9e-7 m/s^2/day, worst-case directions."""
         return cls.per_day(PAPER_DRIFT_PER_DAY, **kw)
 
-    def directions(self, n_sensors, rng):
-        """Unit drift direction of each head, shape (S, 3)."""
+    @property
+    def needs_worst_axis(self):
+        """True if the 'worst' axis must be found for the run (``axis`` left None)."""
+        return isinstance(self.direction, str) and self.direction == "worst" and self.axis is None
+
+    def directions(self, n_sensors, rng, worst_axis=None):
+        """Unit drift direction of each head, shape (S, 3).
+
+        ``worst_axis`` (3,) is used by ``'worst'`` when ``axis`` is None.
+        """
         if isinstance(self.direction, str):
             if self.direction == "random":
                 return _unit_rows(rng, n_sensors)
             sign = np.ones(n_sensors)
             if self.direction == "worst":
                 sign[1:] = -1.0
-            return sign[:, None] * self.axis
+                axis = self.axis if self.axis is not None else worst_axis
+                if axis is None:
+                    raise ValueError("axis: 'worst' needs an axis, or worst_axis from worst_bias_axis()")
+            else:
+                axis = self.axis if self.axis is not None else np.ones(3) / np.sqrt(3)
+            return sign[:, None] * np.asarray(axis, dtype=float)
         return _directions(self.direction, n_sensors, rng, "direction")
+
+
+def worst_bias_axis(array, omega, estimator="rotated"):
+    """The axis u of the paper's drift pattern (+u on head 0, -u on the others) that
+    makes the first-order drift of omega_hat largest.
+
+    The drift rate of omega_hat is linear in u, ``d omega_hat/dt = J u beta_dot``; J
+    (3 x 3) is built column by column from the least-squares map of the array and a
+    central difference of the estimator at W(omega). The worst axis is J's top right
+    singular vector (sign fixed by ``u . (1,1,1) >= 0``).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    omega : array_like, shape (3,)
+        Angular velocity, rad/s (non-zero).
+    estimator : str
+        As in :func:`errbudget.simulate`.
+
+    Returns
+    -------
+    u : ndarray, shape (3,)
+        Unit axis.
+    gains : ndarray, shape (3,)
+        Singular values of J: the drift of ``|omega_hat|`` per unit bias drift, rad/s
+        per m/s^2, for the worst, middle and best axes.
+    """
+    from .estimators import estimate
+    from .kinematics import W_matrix
+
+    w = as_vector(omega, "omega")
+    if np.linalg.norm(w) == 0:
+        raise ValueError("omega: |omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
+    W0 = W_matrix(w)
+    S = array.n_sensors
+    sign = -np.ones(S)
+    sign[0] = 1.0
+    J = np.empty((3, 3))
+    for i in range(3):
+        B = np.zeros((array.n_elements, S))
+        k = array.sensor
+        B[np.arange(array.n_elements), k] = array.directions @ np.eye(3)[i] * sign[k]
+        dW = (array.pinv @ B.sum(axis=1))[:9].reshape(3, 3)  # per unit bias
+        eps = 1e-6 * np.linalg.norm(W0) / max(np.linalg.norm(dW), 1e-300)
+        off = array.mode == "offdiag"
+        wp = estimate(W0 + eps * dW, prior=w, estimator=estimator, offdiag=off)[0]
+        wm = estimate(W0 - eps * dW, prior=w, estimator=estimator, offdiag=off)[0]
+        J[:, i] = (wp - wm) / (2 * eps)
+    _, sv, Vt = np.linalg.svd(J)
+    u = Vt[0]
+    return (u if u.sum() >= 0 else -u), sv
 
 
 @dataclass(frozen=True, eq=False)
@@ -238,7 +309,7 @@ class SensorErrors:
             **kw,
         )
 
-    def realize(self, array, rng):
+    def realize(self, array, rng, worst_axis=None):
         """Draw the static random parts (directions, axes) for one array.
 
         Parameters
@@ -246,6 +317,9 @@ class SensorErrors:
         array : errbudget.Array
         rng : numpy.random.Generator
             Used only for the directions left ``'random'``.
+        worst_axis : array_like, shape (3,), optional
+            The axis of a ``'worst'`` bias drift left without one
+            (:func:`worst_bias_axis`).
 
         Returns
         -------
@@ -265,7 +339,7 @@ class SensorErrors:
             axes = _directions(self.misalignment_axes, S, r_mis, "misalignment_axes")
             rot = rotation_about(axes, self.misalignment)
         if self.bias is not None:
-            bdir = self.bias.directions(S, r_bias)
+            bdir = self.bias.directions(S, r_bias, worst_axis)
             rate, walk = np.full(S, self.bias.rate), np.full(S, self.bias.walk)
         else:
             bdir, rate, walk = np.zeros((S, 3)), np.zeros(S), np.zeros(S)

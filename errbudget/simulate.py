@@ -29,7 +29,7 @@ from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _esti
 from .geometry import Array
 from .kinematics import omega_squared
 from .motion import Motion
-from .sensors import SensorErrors
+from .sensors import SensorErrors, worst_bias_axis
 
 __all__ = ["simulate", "iter_simulate", "SimulationResult", "Chunk"]
 
@@ -277,7 +277,10 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
         raise ValueError("omega: |omega| = 0; the 'rotated' estimator with prior 'true' needs a direction")
 
     ss_static, ss_noise, ss_walk, ss_gyro = np.random.SeedSequence(seed).spawn(4)
-    real = errors.realize(array, np.random.default_rng(ss_static))
+    worst = None
+    if errors.bias is not None and errors.bias.needs_worst_axis:
+        worst = worst_bias_axis(array, motion.sample(np.zeros(1))[0][0], estimator)[0]
+    real = errors.realize(array, np.random.default_rng(ss_static), worst)
     P = array.pinv
     G1 = real.true_design(array)
     A = P @ G1

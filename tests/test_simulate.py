@@ -62,18 +62,46 @@ def test_bias_ramp_is_linear_and_cancels_for_common_direction():
     """Bias only, constant rotation: the error is a ramp in time (first order in beta);
     a drift common to all heads cancels in the differences (paper: u_i - u_j)."""
     arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
-    bias = BiasDrift.per_day(5.9e-7)
+    bias = BiasDrift.per_day(5.9e-7, axis=np.ones(3))
     r = simulate(arr, m, SensorErrors(bias=bias), duration=2e4, dt=1.0, prior="self")
     e = r.error
     t = r.t
     slope = e[-1] / t[-1]
     np.testing.assert_allclose(e, t[:, None] * slope, atol=1e-4 * np.abs(slope).max() * t[-1])
-    # first-order prediction for u = (1,1,1)/sqrt(3), worst case, omega = w e:
-    # delta omega = sqrt(3) beta / (2 l w) e  (derivation in the sensors/bias docs)
+    # first-order prediction for u = e = (1,1,1)/sqrt(3), the paper's pattern, omega = w e:
+    # column k of dW is -2 beta u / l, so dW_S = -(2 sqrt(3) beta / l) e e^T... and
+    # delta omega = sqrt(3) beta / (2 l w) e (prior = omega, rotated frame = body frame)
     beta_end = bias.rate * t[-1]
     np.testing.assert_allclose(e[-1], np.sqrt(3) * beta_end / 2 * np.ones(3) / np.sqrt(3), rtol=1e-6)
     same = simulate(arr, m, SensorErrors(bias=BiasDrift.per_day(5.9e-7, direction="same")), duration=1e4, dt=1.0)
     assert np.abs(same.error).max() < 1e-15
+
+
+def test_worst_bias_axis_is_the_worst():
+    """'worst' with no axis takes the axis of largest first-order drift: no random axis of the
+    paper's pattern does better, and on the paper layout at omega = w e the worst drift is
+    twice the one along omega (gains sqrt(3)/(l w) and sqrt(3)/(2 l w))."""
+    from errbudget.sensors import worst_bias_axis
+
+    arr, w = Array.paper(1.0), 5.0
+    m = ConstantRotation.paper(w)
+
+    def drift(bias):
+        # a long step, so that the drift (~1e-7 rad/s) stands far above the rounding of omega_hat
+        # (~1e-15 rad/s); second-order terms are ~beta/(w^2 l) ~ 3e-8 relative
+        r = simulate(arr, m, SensorErrors(bias=bias), duration=2e5, dt=1e5)
+        return np.linalg.norm(r.error[-1]) / r.t[-1]
+
+    rate = 5.9e-7 / eb.DAY
+    worst = drift(BiasDrift(rate))
+    rng = np.random.default_rng(0)
+    others = [drift(BiasDrift(rate, axis=rng.normal(size=3))) for _ in range(200)]
+    assert worst >= max(others) * (1 - 1e-7)
+    np.testing.assert_allclose(worst, np.sqrt(3) * rate / w, rtol=1e-6)
+    np.testing.assert_allclose(drift(BiasDrift(rate, axis=np.ones(3))), np.sqrt(3) * rate / (2 * w), rtol=1e-6)
+    u, gains = worst_bias_axis(arr, m.omega)
+    assert abs(u @ np.ones(3)) < 1e-9  # perpendicular to omega
+    np.testing.assert_allclose(gains, np.sqrt(3) / w * np.array([1, 1, 0.5]), rtol=1e-6)
 
 
 def test_bias_random_walk_and_directions():
