@@ -19,7 +19,7 @@ $(STAMP): $(PY) pyproject.toml
 install: $(STAMP)
 
 paper: $(STAMP)
-	$(VENV)/bin/errbudget paper
+	$(VENV)/bin/errbudget paper all
 
 test: $(STAMP)
 	$(PY) -m pytest -q

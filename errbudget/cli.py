@@ -3,10 +3,9 @@
 ``errbudget simulate [CONFIG.toml]``
     One run from a TOML configuration (:mod:`errbudget.config`; no file = the
     paper's run), written to an ``.npz`` file, with a summary on stdout.
-``errbudget paper``
-    The paper's layout and sensors at constant ``omega = w (1,1,1)/sqrt(3)`` for
-    w = 0.05, 0.5, 5 rad/s: a table of the mean error, the scaling-law constant and
-    a crude drift indicator, and one ``.npz`` per w plus ``summary.txt``.
+``errbudget paper fig3a|fig3b|directions|scaling|all``
+    The seed paper's experiments (:mod:`errbudget.paper`), written as CSV, PNG and
+    Markdown to ``reports/paper`` (``make paper`` runs ``all`` at full scale).
 ``errbudget --version``
 
 Errors in the input (ValueError, TypeError, OSError from the library or the
@@ -121,8 +120,8 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
     click.echo("\n".join(lines))
 
 
-def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W, out_dir=None):
-    """Run the ``paper`` command's simulations and return its table rows.
+def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
+    """The ``paper scaling`` table: mean error and the scaling-law constant per w.
 
     Parameters
     ----------
@@ -136,81 +135,147 @@ def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W, out_dir=None):
         Separation of the paper's layout, m.
     ws : sequence of float
         ``|omega|`` of each run, rad/s; ``omega = w (1,1,1)/sqrt(3)``.
-    out_dir : path-like, optional
-        If given, each run is saved there as ``w<w>.npz``.
 
     Returns
     -------
     list of dict
-        Per w: ``w`` (rad/s), ``mean_error`` (mean ``|omega_hat - omega|``, rad/s),
+        Per w: ``w`` (rad/s), ``mean_error`` (mean ``|omega_hat - omega|``, rad/s) and
         ``scaling`` (``mean_error * l * w / 7.6e-5``, with 7.6e-5 m/s^2 the
-        resolution: the paper's scaling-law constant, dimensionless), ``drift`` (mean
-        error norm over the last 10 % of the run minus over the first 10 %, rad/s)
-        and ``drift_sigma`` (its standard error from the scatter of the error norm,
-        rad/s: a drift smaller than a few ``drift_sigma`` is not resolved).
+        resolution: the paper's scaling-law constant, dimensionless).
     """
     array = Array.paper(l)
-    errors = SensorErrors.paper()
+    errors = SensorErrors.paper(bias=False)
     rows = []
     for w in ws:
         r = _simulate(array, ConstantRotation.paper(w), errors, duration=duration, dt=dt, prior="self", seed=seed)
         en = np.linalg.norm(r.error, axis=1)
-        k = max(1, len(en) // 10)
-        first, last = en[:k], en[-k:]
-        rows.append({
-            "w": float(w),
-            "mean_error": float(en.mean()),
-            "scaling": float(en.mean() * l * w / PAPER_RESOLUTION),
-            "drift": float(last.mean() - first.mean()),
-            "drift_sigma": float(np.sqrt((first.var() + last.var()) / k)),
-            "samples": len(en),
-        })
-        if out_dir is not None:
-            r.save(Path(out_dir) / f"w{w:g}.npz")
+        rows.append({"w": float(w), "mean_error": float(en.mean()),
+                     "scaling": float(en.mean() * l * w / PAPER_RESOLUTION), "samples": len(en)})
     return rows
 
 
-def _paper_table(rows):
-    head = f"{'w_rad_s':>8}  {'mean_err_rad_s':>14}  {'err*l*w/7.6e-5':>14}  {'drift_rad_s':>11}  {'drift_sigma':>11}"
-    body = [f"{r['w']:>8g}  {_g(r['mean_error']):>14}  {r['scaling']:>14.4f}  {_g(r['drift']):>11}  "
-            f"{_g(r['drift_sigma']):>11}" for r in rows]
-    return head, body
+_OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="reports/paper",
+                    show_default=True, help="Directory for the CSV, PNG and Markdown files.")
+_SEED = click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+_QUIET = click.option("--no-progress", is_flag=True, help="No progress bars on stderr.")
 
 
-@main.command("paper", short_help="The paper's run at w = 0.05, 0.5, 5 rad/s: error table.")
+def _wrote(paths):
+    click.echo("written: " + ", ".join(str(p) for p in paths))
+
+
+@main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b, directions, scaling).")
+def paper_group():
+    """The seed paper's experiments, at full scale unless told otherwise.
+
+    Shettell & Dumke, Sec. "Long-term stability": the paper's layout (l = 1 m) and
+    sensors (noise 7.6e-5/sqrt(3) m/s^2, drift 5.9e-7 m/s^2/day, worst case).
+    """
+
+
+@paper_group.command("fig3a")
+@click.option("--duration", type=float, default=2e6, show_default=True, help="T of each run, s.")
+@click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
+@click.option("--axis", type=click.Choice(["worst", "along"]), default="worst", show_default=True,
+              help="Axis u of the drift pattern: the worst one, or along omega.")
+@_SEED
+@_OUT
+@_QUIET
+def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress):
+    """Fig. 3a: total Allan deviation for w = 0.05, 0.5, 5 rad/s and the datasheet table."""
+    from . import paper
+
+    with _input_errors():
+        res = paper.fig3a(duration=duration, dt=dt, seed=seed, axis=axis, progress=not no_progress)
+        paths = res.write(out_dir)
+    click.echo(_fig3a_text(res))
+    _wrote(paths)
+
+
+def _fig3a_text(res):
+    head = f"{'w_rad_s':>8}  {'arw':>10}  {'tau_min_s':>9}  {'drift_allan':>11}  {'drift_fit':>11}  {'ratio':>6}"
+    body = []
+    for r in res.rows():
+        ratio = "" if r["drift_ratio_to_next_w"] is None else f"{r['drift_ratio_to_next_w']:.3f}"
+        body.append(f"{r['w_rad_s']:>8g}  {_g(r['arw_rad_s_sqrtHz']):>10}  {r['tau_min_s']:>9.3g}  "
+                    f"{_g(r['drift_allan_rad_s_day']):>11}  {_g(r['drift_fit_rad_s_day']):>11}  {ratio:>6}")
+    return "\n".join(["Fig. 3a (drifts in rad/s/day; arw in rad/s/sqrt(Hz))", head] + body)
+
+
+@paper_group.command("fig3b")
+@click.option("--duration", type=float, default=2e6, show_default=True, help="T, s.")
+@click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
+@_SEED
+@_OUT
+@_QUIET
+def fig3b_cmd(duration, dt, seed, out_dir, no_progress):
+    """Fig. 3b: omega_x error against time, no white noise, constant vs random motion."""
+    from . import paper
+
+    with _input_errors():
+        paths = paper.fig3b(duration=duration, dt=dt, seed=seed, progress=not no_progress).write(out_dir)
+    _wrote(paths)
+
+
+@paper_group.command("directions")
+@click.option("--n-sets", type=int, default=1000, show_default=True, help="Random direction sets.")
+@click.option("--w", type=float, default=5.0, show_default=True, help="|omega|, rad/s.")
+@_SEED
+@_OUT
+@_QUIET
+def directions_cmd(n_sets, w, seed, out_dir, no_progress):
+    """Random drift directions against the worst case (the paper's sqrt(2))."""
+    from . import paper
+
+    with _input_errors():
+        res = paper.random_directions(n_sets=n_sets, w=w, seed=seed, progress=not no_progress)
+        paths = res.write(out_dir)
+    f = res.factors()
+    click.echo(f"worst/mean random {f['worst_over_mean_random']:.3f}; pattern rms/random rms "
+               f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = 1.414); n = {f['n']}")
+    _wrote(paths)
+
+
+@paper_group.command("scaling")
 @click.option("--duration", type=float, default=2e4, show_default=True, help="Length of each run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Random seed (the same for every w).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="reports/paper-run",
-              show_default=True, help="Directory for w<w>.npz and summary.txt.")
-def paper_cmd(duration, dt, seed, out_dir):
-    """The paper's layout (l = 1 m) and sensors at omega = w (1,1,1)/sqrt(3), w = 0.05, 0.5, 5 rad/s.
-
-    Sensors: resolution 7.6e-5 m/s^2 (noise 7.6e-5/sqrt(3) per element), drift
-    5.9e-7 m/s^2/day in the worst-case directions; estimator 'rotated', prior 'self'.
-    Prints, per w: the mean |omega_hat - omega| (rad/s); that times l w / 7.6e-5
-    (the paper's scaling-law constant); the mean error norm over the last 10 % of
-    the run minus over the first 10 % (a crude drift indicator, rad/s) and its
-    standard error from the noise alone.
-    """
+@_SEED
+@_OUT
+def scaling_cmd(duration, dt, seed, out_dir):
+    """The scaling law: mean error x l x w / 7.6e-5 for w = 0.05, 0.5, 5 rad/s (noise only)."""
     with _input_errors():
         as_positive(duration, "option --duration", "s"), as_positive(dt, "option --dt", "s")
+        rows = paper_rows(duration=duration, dt=dt, seed=seed)
         out_dir.mkdir(parents=True, exist_ok=True)
-        rows = paper_rows(duration=duration, dt=dt, seed=seed, out_dir=out_dir)
-    head, body = _paper_table(rows)
-    n = rows[0]["samples"]
+    head = f"{'w_rad_s':>8}  {'mean_err_rad_s':>14}  {'err*l*w/7.6e-5':>14}"
+    body = [f"{r['w']:>8g}  {_g(r['mean_error']):>14}  {r['scaling']:>14.4f}" for r in rows]
     notes = [
-        f"# errbudget {__version__} paper: {Array.paper(1.0)!r}, omega = w (1,1,1)/sqrt(3)",
-        f"# sensors: {describe_errors(SensorErrors.paper())}",
-        f"# run: duration {duration:g} s, dt {dt:g} s ({n} samples), estimator rotated, prior self, seed {seed}",
+        f"# errbudget {__version__} paper scaling: {Array.paper(1.0)!r}, omega = w (1,1,1)/sqrt(3)",
+        f"# sensors: {describe_errors(SensorErrors.paper(bias=False))}",
+        f"# run: duration {duration:g} s, dt {dt:g} s ({rows[0]['samples']} samples), estimator rotated, "
+        f"prior self, seed {seed}",
         "# err*l*w/7.6e-5: mean error norm x l x w / resolution (paper's scaling-law constant)",
-        "# drift: mean error norm over the last 10 % minus the first 10 %; drift_sigma: its 1-sigma noise",
         "# " + head.lstrip(),
     ]
-    text = "\n".join(notes + body) + "\n"
-    (out_dir / "summary.txt").write_text(text)
+    (out_dir / "scaling.txt").write_text("\n".join(notes + body) + "\n")
     click.echo("\n".join([head] + body))
-    click.echo(f"written: {out_dir}/summary.txt and {', '.join(f'w{w:g}.npz' for w in PAPER_W)}")
+    _wrote([out_dir / "scaling.txt"])
+
+
+@paper_group.command("all")
+@click.option("--quick", is_flag=True, help="Reduced scale (T = 2e5 s, 200 direction sets): a check, not the paper.")
+@_SEED
+@_OUT
+@_QUIET
+@click.pass_context
+def all_cmd(ctx, quick, seed, out_dir, no_progress):
+    """Everything: Fig. 3a, Fig. 3b, the directions study and the scaling table."""
+    T = 2e5 if quick else 2e6
+    ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis="worst", seed=seed, out_dir=out_dir, no_progress=no_progress)
+    ctx.invoke(fig3b_cmd, duration=T, dt=0.25, seed=seed, out_dir=out_dir, no_progress=no_progress)
+    ctx.invoke(directions_cmd, n_sets=200 if quick else 1000, w=5.0, seed=seed, out_dir=out_dir,
+               no_progress=no_progress)
+    ctx.invoke(scaling_cmd, duration=2e4, dt=0.25, seed=seed, out_dir=out_dir)
 
 
 if __name__ == "__main__":  # pragma: no cover

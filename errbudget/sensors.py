@@ -42,6 +42,7 @@ __all__ = [
     "rotation_about",
     "BiasDrift",
     "SensorErrors",
+    "drift_gain_matrix",
     "worst_bias_axis",
     "RealizedErrors",
 ]
@@ -190,14 +191,13 @@ class BiasDrift:
         return _directions(self.direction, n_sensors, rng, "direction")
 
 
-def worst_bias_axis(array, omega, estimator="rotated"):
-    """The axis u of the paper's drift pattern (+u on head 0, -u on the others) that
-    makes the first-order drift of omega_hat largest.
+def drift_gain_matrix(array, omega, estimator="rotated"):
+    """First-order drift of omega_hat per unit bias drift, for the paper's pattern.
 
-    The drift rate of omega_hat is linear in u, ``d omega_hat/dt = J u beta_dot``; J
-    (3 x 3) is built column by column from the least-squares map of the array and a
-    central difference of the estimator at W(omega). The worst axis is J's top right
-    singular vector (sign fixed by ``u . (1,1,1) >= 0``).
+    With head 0 drifting along +u and every other head along -u at the rate
+    ``beta_dot``, ``d omega_hat/dt = J u beta_dot``. J (3 x 3) is built column by
+    column from the array's least-squares map and a central difference of the
+    estimator at W(omega) with prior omega.
 
     Parameters
     ----------
@@ -209,11 +209,8 @@ def worst_bias_axis(array, omega, estimator="rotated"):
 
     Returns
     -------
-    u : ndarray, shape (3,)
-        Unit axis.
-    gains : ndarray, shape (3,)
-        Singular values of J: the drift of ``|omega_hat|`` per unit bias drift, rad/s
-        per m/s^2, for the worst, middle and best axes.
+    ndarray, shape (3, 3)
+        rad/s per (m/s^2).
     """
     from .estimators import estimate
     from .kinematics import W_matrix
@@ -222,21 +219,39 @@ def worst_bias_axis(array, omega, estimator="rotated"):
     if np.linalg.norm(w) == 0:
         raise ValueError("omega: |omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
     W0 = W_matrix(w)
-    S = array.n_sensors
-    sign = -np.ones(S)
-    sign[0] = 1.0
+    k = array.sensor
+    sign = np.where(k == 0, 1.0, -1.0)
+    off = array.mode == "offdiag"
     J = np.empty((3, 3))
     for i in range(3):
-        B = np.zeros((array.n_elements, S))
-        k = array.sensor
-        B[np.arange(array.n_elements), k] = array.directions @ np.eye(3)[i] * sign[k]
-        dW = (array.pinv @ B.sum(axis=1))[:9].reshape(3, 3)  # per unit bias
+        y = array.directions[:, i] * sign  # readings of a unit drift along axis i, one per element
+        dW = (array.pinv @ y)[:9].reshape(3, 3)
         eps = 1e-6 * np.linalg.norm(W0) / max(np.linalg.norm(dW), 1e-300)
-        off = array.mode == "offdiag"
         wp = estimate(W0 + eps * dW, prior=w, estimator=estimator, offdiag=off)[0]
         wm = estimate(W0 - eps * dW, prior=w, estimator=estimator, offdiag=off)[0]
         J[:, i] = (wp - wm) / (2 * eps)
-    _, sv, Vt = np.linalg.svd(J)
+    return J
+
+
+def worst_bias_axis(array, omega, estimator="rotated"):
+    """The axis u of the paper's drift pattern (+u on head 0, -u on the others) that
+    makes the first-order drift of omega_hat largest: the top right singular vector of
+    :func:`drift_gain_matrix` (sign fixed by ``u . (1,1,1) >= 0``).
+
+    Parameters
+    ----------
+    array, omega, estimator
+        As in :func:`drift_gain_matrix`.
+
+    Returns
+    -------
+    u : ndarray, shape (3,)
+        Unit axis.
+    gains : ndarray, shape (3,)
+        Singular values of J: the drift of ``|omega_hat|`` per unit bias drift, rad/s
+        per m/s^2, for the worst, middle and best axes.
+    """
+    _, sv, Vt = np.linalg.svd(drift_gain_matrix(array, omega, estimator))
     u = Vt[0]
     return (u if u.sum() >= 0 else -u), sv
 

@@ -228,23 +228,28 @@ def test_cli_override_checked_against_motion(tmp_path):
     assert res.exit_code == 2 and "option --duration" in res.output
 
 
-def test_paper_command(tmp_path):
+def test_paper_scaling_command(tmp_path):
     out = tmp_path / "paper"
-    res = run(["paper", "--duration", "200", "--out", str(out)])
+    res = run(["paper", "scaling", "--duration", "200", "--out", str(out)])
     assert res.exit_code == 0, res.output
-    text = (out / "summary.txt").read_text()
-    rows = [line.split() for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    assert len(rows) == 3
-    assert [float(r[0]) for r in rows] == [0.05, 0.5, 5.0]
-    table = np.loadtxt(out / "summary.txt")
-    assert table.shape == (3, 5)
-    # the scaling law: mean error x l x w / resolution is about constant (~1)
-    assert np.all((table[:, 2] > 0.5) & (table[:, 2] < 2.0))
-    for w in ("0.05", "0.5", "5"):
-        with np.load(out / f"w{w}.npz") as f:
-            assert f["omega_hat"].shape == (800, 3)
-    for r in rows:
-        assert r[0] in res.output
+    table = np.loadtxt(out / "scaling.txt")
+    assert table.shape == (3, 3)
+    np.testing.assert_array_equal(table[:, 0], [0.05, 0.5, 5.0])
+    # the scaling law: mean error x l x w / resolution is about constant (0.96, tests/test_simulate.py)
+    assert np.all((table[:, 2] > 0.8) & (table[:, 2] < 1.2))
+
+
+def test_paper_all_quick(tmp_path):
+    """Reduced scale (T = 2e5 s): every experiment writes its files."""
+    out = tmp_path / "rep"
+    res = run(["paper", "all", "--quick", "--no-progress", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    for name in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png", "fig3b.csv", "fig3b.png", "fig3b.md",
+                 "directions.csv", "directions.md", "scaling.txt"):
+        assert (out / name).stat().st_size > 0, name
+    curves = np.loadtxt(out / "fig3a.csv", delimiter=",", skiprows=1)
+    assert curves.shape[1] == 1 + 3 * 6
+    assert "Fig. 3a" in res.output
 
 
 def test_version():

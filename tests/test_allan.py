@@ -1,0 +1,121 @@
+"""Allan deviation against allantools, streaming against whole-array, confidence intervals."""
+import allantools
+import numpy as np
+import pytest
+
+from errbudget.allan import StreamingAllan, averaging_factors, edf_simple, oadev
+
+TAU0 = 0.25
+
+
+def _series(kind, n=20000, seed=0):
+    rng = np.random.default_rng(seed)
+    if kind == "white":
+        return 1e-5 * rng.standard_normal(n)
+    if kind == "walk":
+        return 1e-7 * np.cumsum(rng.standard_normal(n))
+    if kind == "ramp":
+        return 1e-5 * rng.standard_normal(n) + 3e-9 * np.arange(n)
+    raise ValueError(kind)
+
+
+@pytest.mark.parametrize("kind", ["white", "walk", "ramp"])
+@pytest.mark.parametrize("taus", ["octave", "decade", [0.25, 1.0, 3.0, 77.0, 1000.0]])
+def test_equals_allantools_oadev(kind, taus):
+    """Issue 3: our overlapping ADEV equals allantools.oadev(data_type='freq') to <= 1e-10."""
+    y = _series(kind)
+    ref_tau, ref_dev, _, ref_n = allantools.oadev(y, rate=1 / TAU0, data_type="freq", taus=taus)
+    a = oadev(y, TAU0, taus)
+    np.testing.assert_allclose(a.tau, ref_tau, rtol=1e-15)
+    np.testing.assert_array_equal(a.n_terms, ref_n)
+    np.testing.assert_allclose(a.dev[:, 0], ref_dev, rtol=1e-10, atol=0)
+
+
+def test_components_and_total():
+    y = np.column_stack([_series("white", seed=s) for s in range(3)])
+    a = oadev(y, TAU0)
+    for c in range(3):
+        np.testing.assert_allclose(a.dev[:, c], oadev(y[:, c], TAU0).dev[:, 0], rtol=1e-14)
+    np.testing.assert_allclose(a.total, np.sqrt((a.dev**2).sum(axis=1)), rtol=1e-15)
+
+
+@pytest.mark.parametrize("ram_bytes", [1e3, 512e6])  # phase in a temporary file / in memory
+@pytest.mark.parametrize("n_parts", [1, 7, 300])
+def test_streaming_equals_whole(ram_bytes, n_parts):
+    rng = np.random.default_rng(5)
+    n = 150_000  # long enough for factors beyond the ring (2 m > 2^15)
+    y = 1e-5 * rng.standard_normal((n, 3)) + 1e-10 * np.arange(n)[:, None] + 2.0  # a large mean
+    acc = StreamingAllan(TAU0, n, ram_bytes=ram_bytes)
+    assert acc._ms_long.size > 0
+    for part in np.array_split(y, n_parts):
+        acc.update(part)
+    s = acc.result()
+    acc.close()
+    w = oadev(y, TAU0)
+    np.testing.assert_array_equal(s.m, w.m)
+    np.testing.assert_allclose(s.dev, w.dev, rtol=1e-12)
+
+
+def test_streaming_bad_use():
+    acc = StreamingAllan(1.0, 100, n_components=3)
+    with pytest.raises(ValueError, match="columns"):
+        acc.update(np.zeros((10, 2)))
+    acc.update(np.zeros((60, 3)))
+    with pytest.raises(ValueError, match="more samples"):
+        acc.update(np.zeros((60, 3)))
+    with pytest.raises(ValueError, match="received 60"):
+        acc.result()
+
+
+def test_white_noise_level_and_interval():
+    """White rate noise: sigma(tau) = s sqrt(tau0/tau); the 1-sigma interval covers the truth
+    about 68 % of the time (here: over the octave points of 40 independent series)."""
+    s = 1e-4
+    hits = total = 0
+    for seed in range(40):
+        y = s * np.random.default_rng(seed).standard_normal(4096)
+        a = oadev(y, TAU0)
+        lo, hi = a.interval(which=0)
+        truth = s * np.sqrt(TAU0 / a.tau)
+        hits += np.sum((lo <= truth) & (truth <= hi))
+        total += len(truth)
+    frac = hits / total
+    # 40 x 11 points, correlated across tau; binomial sd for independent points ~2.2 %
+    assert 0.58 < frac < 0.80, frac
+
+
+def test_edf_matches_allantools():
+    from allantools import ci
+
+    for alpha in (2, 1, 0, -1, -2):
+        for m in (1, 2, 16, 1000):
+            assert edf_simple(100001, m, alpha) == pytest.approx(ci.edf_simple(100001, m, alpha), rel=1e-12)
+
+
+def test_interval_matches_allantools_confidence_interval():
+    from allantools import ci
+
+    y = _series("white")
+    a = oadev(y, TAU0)
+    lo, hi = a.interval(ci=0.9, which=0)
+    for k in (0, 5, len(a.tau) - 1):
+        edf = edf_simple(a.n_phase, a.m[k], 0)
+        ref = ci.confidence_interval(a.dev[k, 0], edf, ci=0.9)
+        assert (lo[k], hi[k]) == pytest.approx(ref, rel=1e-12)
+
+
+def test_factors_and_bad_input():
+    np.testing.assert_array_equal(averaging_factors(100, 1.0), [1, 2, 4, 8, 16, 32])
+    np.testing.assert_array_equal(averaging_factors(1000, 1.0, "decade"), [1, 2, 4, 10, 20, 40, 100, 200, 400])
+    with pytest.raises(ValueError, match="taus"):
+        averaging_factors(100, 1.0, "weekly")
+    with pytest.raises(ValueError, match="taus"):
+        averaging_factors(100, 1.0, [-1.0])
+    with pytest.raises(ValueError, match="tau0"):
+        oadev(np.ones(100), 0.0)
+    with pytest.raises(ValueError, match="y"):
+        oadev([1.0, np.nan, 2.0, 3.0], 1.0)
+    with pytest.raises(ValueError, match="too few"):
+        oadev([1.0, 2.0], 1.0)
+    with pytest.raises(ValueError, match="alpha"):
+        edf_simple(100, 1, 3)
