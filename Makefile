@@ -27,6 +27,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_estimator.py
 	$(PY) benchmarks/bench_simulate.py
+	$(PY) benchmarks/bench_stability.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -34,3 +34,24 @@ def machine_facts(note=""):
         f"cpu: {cpu}; cores: {os.cpu_count()} (usable {usable_cores()}); load average: {load}",
         f"threads: {threads} (numba.config.NUMBA_NUM_THREADS={numba.config.NUMBA_NUM_THREADS}){note}",
     ]
+
+
+def child_peak(code, timeout=3600):
+    """Run ``code`` in a fresh interpreter; return (its JSON line, its peak RSS in bytes).
+
+    The peak is ``VmHWM`` read by the child itself from ``/proc/self/status`` after the
+    code ran: the child's own high-water mark, nothing of this process counted. The
+    code must print one JSON object as its last line of output.
+    """
+    import json
+    import subprocess
+    import sys
+
+    tail = ("\nimport json as _j\n"
+            "_h = [int(l.split()[1]) * 1024 for l in open('/proc/self/status') if l.startswith('VmHWM:')]\n"
+            "print(_j.dumps({'vmhwm': _h[0] if _h else None}))\n")
+    p = subprocess.run([sys.executable, "-c", code + tail], stdout=subprocess.PIPE, text=True, timeout=timeout)
+    if p.returncode != 0:
+        raise RuntimeError(f"child exited with {p.returncode}")
+    lines = p.stdout.strip().splitlines()
+    return json.loads(lines[-2]), json.loads(lines[-1])["vmhwm"]

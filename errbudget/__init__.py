@@ -41,8 +41,14 @@ Map
 ``sensors``     white noise, bias drift, position error, misalignment, specific force
 ``estimators``  naive, rotated-frame and null-space estimators; priors
 ``simulate``    the chunked Monte-Carlo time loop
+``allan``       overlapping Allan deviation, whole or streamed, confidence intervals
+``stability``   datasheet figures (ARW, bias instability, drift), streamed stability runs
+``paper``       the seed paper's experiments by name (Fig. 3a, Fig. 3b, directions)
+``config``      TOML run configurations
 ``cli``         the ``errbudget`` command
 """
+from . import allan, paper, stability
+from .allan import AllanDeviation, StreamingAllan, oadev
 from .estimators import GyroPrior, estimate
 from .geometry import Array
 from .kinematics import W_matrix, W_paper, omega_squared, skew, vee
@@ -53,6 +59,7 @@ from .simulate import SimulationResult, iter_simulate, simulate
 __version__ = "0.1.0"
 
 __all__ = [
+    "AllanDeviation",
     "Array",
     "BiasDrift",
     "ConstantRotation",
@@ -62,12 +69,14 @@ __all__ = [
     "SampledTrajectory",
     "SensorErrors",
     "SimulationResult",
+    "StreamingAllan",
     "W_matrix",
     "W_paper",
     "estimate",
     "iter_simulate",
     "load_trajectory",
     "noise_from_resolution",
+    "oadev",
     "omega_squared",
     "paper_trajectory",
     "simulate",

@@ -187,7 +187,7 @@ def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress):
 
     with _input_errors():
         res = paper.fig3a(duration=duration, dt=dt, seed=seed, axis=axis, progress=not no_progress)
-        paths = res.write(out_dir)
+        paths = res.write(out_dir, "fig3a" if axis == "worst" else f"fig3a_{axis}")
     click.echo(_fig3a_text(res))
     _wrote(paths)
 
@@ -269,9 +269,10 @@ def scaling_cmd(duration, dt, seed, out_dir):
 @_QUIET
 @click.pass_context
 def all_cmd(ctx, quick, seed, out_dir, no_progress):
-    """Everything: Fig. 3a, Fig. 3b, the directions study and the scaling table."""
+    """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, the directions study, the scaling table."""
     T = 2e5 if quick else 2e6
-    ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis="worst", seed=seed, out_dir=out_dir, no_progress=no_progress)
+    for axis in ("worst", "along"):
+        ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis=axis, seed=seed, out_dir=out_dir, no_progress=no_progress)
     ctx.invoke(fig3b_cmd, duration=T, dt=0.25, seed=seed, out_dir=out_dir, no_progress=no_progress)
     ctx.invoke(directions_cmd, n_sets=200 if quick else 1000, w=5.0, seed=seed, out_dir=out_dir,
                no_progress=no_progress)

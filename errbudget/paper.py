@@ -99,15 +99,15 @@ class Fig3aResult:
                 "drift_allan_err": s.drift_allan_err_per_day,
                 "drift_fit_rad_s_day": s.drift_fit_per_day,
                 "drift_fit_err": s.drift_fit_err_per_day,
-                "drift_first_order_worst": g[0] * PAPER_DRIFT_PER_DAY,
+                "drift_first_order_this_axis": g[0] * PAPER_DRIFT_PER_DAY,
                 "drift_first_order_along_omega": g[-1] * PAPER_DRIFT_PER_DAY,
                 "drift_ratio_to_next_w": (s.drift_fit_per_day / nxt) if nxt else None,
                 "mean_error_norm_rad_s": r.mean_error_norm,
             })
         return out
 
-    def write(self, out_dir):
-        """Write ``fig3a.csv`` (curves), ``fig3a_table.csv``, ``fig3a.md`` and ``fig3a.png``.
+    def write(self, out_dir, name="fig3a"):
+        """Write ``<name>.csv`` (curves), ``<name>_table.csv``, ``<name>.md`` and ``<name>.png``.
 
         Returns
         -------
@@ -121,16 +121,16 @@ class Fig3aResult:
             lo, hi = r.adev.interval()
             cols += [r.adev.total, lo, hi, *r.adev.dev.T]
             names += [f"total_w{w:g}", f"lo_w{w:g}", f"hi_w{w:g}", f"x_w{w:g}", f"y_w{w:g}", f"z_w{w:g}"]
-        np.savetxt(out / "fig3a.csv", np.column_stack(cols), delimiter=",", header=",".join(names), comments="")
+        np.savetxt(out / f"{name}.csv", np.column_stack(cols), delimiter=",", header=",".join(names), comments="")
         rows = self.rows()
         keys = list(rows[0])
-        with open(out / "fig3a_table.csv", "w") as f:
+        with open(out / f"{name}_table.csv", "w") as f:
             f.write(",".join(keys) + "\n")
             for r in rows:
                 f.write(",".join("" if r[k] is None else f"{r[k]:.6g}" for k in keys) + "\n")
-        (out / "fig3a.md").write_text(self.markdown())
-        self.plot(out / "fig3a.png")
-        return [out / n for n in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png")]
+        (out / f"{name}.md").write_text(self.markdown())
+        self.plot(out / f"{name}.png")
+        return [out / f"{name}{ext}" for ext in (".csv", "_table.csv", ".md", ".png")]
 
     def markdown(self):
         """The comparison with the paper as a Markdown section."""
@@ -154,7 +154,7 @@ class Fig3aResult:
             lines.append(
                 f"| {r['w_rad_s']:g} | {r['arw_rad_s_sqrtHz']:.3e} | {r['tau_min_s']:.3g} | {r['sigma_min_rad_s']:.3e} "
                 f"| {r['drift_allan_rad_s_day']:.3e} ± {r['drift_allan_err']:.1e} "
-                f"| {r['drift_fit_rad_s_day']:.4e} ± {r['drift_fit_err']:.1e} | {r['drift_first_order_worst']:.4e} "
+                f"| {r['drift_fit_rad_s_day']:.4e} ± {r['drift_fit_err']:.1e} | {r['drift_first_order_this_axis']:.4e} "
                 f"| {r['drift_first_order_along_omega']:.4e} | {ratio} |")
         p = PAPER_FIG3A
         lines += [
@@ -210,7 +210,8 @@ class Fig3aResult:
         ax.set_ylim(lo_y, max(r.adev.total.max() for r in self.runs) * 3)
         ax.set_xlabel("tau (s)")
         ax.set_ylabel("total Allan deviation of omega_hat (rad/s)")
-        ax.set_title("Fig. 3a: paper layout, l = 1 m; dashed: drifts of atomic gyros (rad/s/day)", fontsize=9)
+        ax.set_title(f"Fig. 3a: paper layout, l = 1 m, drift axis {self.settings['axis_name']}; dashed: drifts of "
+                     "atomic gyros (rad/s/day)", fontsize=8)
         ax.legend(fontsize=8, loc="lower left")
         ax.grid(True, which="both", alpha=0.3)
         fig.tight_layout()
@@ -270,7 +271,8 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
             u = ax / np.linalg.norm(ax)
             g = np.array([_gain(arr, m.omega, u), g[-1]])
         gains.append(g)
-    settings = {"duration": duration, "dt": dt, "l": l, "seed": seed, "axis_text": text}
+    name = axis if isinstance(axis, str) else ("worst" if axis is None else "given")
+    settings = {"duration": duration, "dt": dt, "l": l, "seed": seed, "axis_text": text, "axis_name": name}
     return Fig3aResult(tuple(float(w) for w in ws), runs, gains, settings)
 
 

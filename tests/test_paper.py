@@ -1,0 +1,79 @@
+"""The paper's experiments at reduced scale (full scale: `errbudget paper all`, benchmarks)."""
+import numpy as np
+import pytest
+
+from errbudget import paper
+
+T = 2e5  # s; the paper's T = 2e6 s is run by `make paper`
+
+
+@pytest.fixture(scope="module")
+def fig3a():
+    return paper.fig3a(duration=T, dt=0.25, seed=1)
+
+
+def test_fig3a_drift_scales_with_w(fig3a):
+    """Paper: ten times w gives ten times less drift. The drift is deterministic (bias),
+    so the line-fit ratio must be 10 within the fits' standard errors (5 of them)."""
+    rows = fig3a.rows()
+    for a, b in zip(rows, rows[1:]):
+        ratio = a["drift_fit_rad_s_day"] / b["drift_fit_rad_s_day"]
+        err = ratio * np.hypot(a["drift_fit_err"] / a["drift_fit_rad_s_day"],
+                               b["drift_fit_err"] / b["drift_fit_rad_s_day"])
+        assert abs(ratio - 10) < 5 * err, (ratio, err)
+
+
+def test_fig3a_matches_first_order_and_minimum_independent_of_w(fig3a):
+    """The fitted drift equals the first-order drift of the worst axis, sqrt(3) beta_dot/(l w)
+    (5.9e-7 m/s^2/day), within 5 standard errors; the minimum falls at the same tau for every w
+    (paper: 'regardless of the values of omega')."""
+    for r in fig3a.rows():
+        expect = np.sqrt(3) * 5.9e-7 / r["w_rad_s"]
+        assert r["drift_first_order_this_axis"] == pytest.approx(expect, rel=1e-6)
+        assert abs(r["drift_fit_rad_s_day"] - expect) < 5 * r["drift_fit_err"]
+    assert len({r["tau_min_s"] for r in fig3a.rows()}) == 1
+
+
+def test_fig3a_writes(fig3a, tmp_path):
+    paths = fig3a.write(tmp_path)
+    curves = np.loadtxt(paths[0], delimiter=",", skiprows=1)
+    np.testing.assert_allclose(curves[:, 1], fig3a.runs[0].adev.total)
+    assert "1.2e-07" in paths[2].read_text()  # the paper's value is quoted beside ours
+
+
+def test_fig3b_constant_is_a_ramp_random_is_not(tmp_path):
+    r = paper.fig3b(duration=T, dt=0.25, n_points=500)
+    slope, icpt = np.polyfit(r.t, r.constant, 1)
+    np.testing.assert_allclose(r.constant, slope * r.t + icpt, atol=1e-6 * np.abs(r.constant).max())
+    assert slope > 0
+    # random motion: the error changes sign many times and its envelope grows with time
+    assert np.sum(np.diff(np.sign(r.random)) != 0) > 10
+    half = len(r.t) // 2
+    assert r.random_envelope[half:].max() > r.random_envelope[:half].max()
+    assert len(r.write(tmp_path)) == 3
+
+
+def test_random_directions_rms_factor_is_sqrt2():
+    """Paper: random directions improve on the worst case by ~sqrt(2) on average. With the
+    pattern's axis random too, the rms ratio should be sqrt(2): its differences u_k - u_0 have
+    squared length 4, independent unit vectors 2 on average. Tolerance: 4 standard errors of
+    the ratio of rms values (delta method on the samples)."""
+    r = paper.random_directions(n_sets=400, seed=3)
+    f = r.factors()
+    p2, s2 = r.pattern_random_axis**2, r.random_sets**2
+    n = len(p2)
+    rel = 0.5 * np.sqrt(p2.var(ddof=1) / (n * p2.mean() ** 2) + s2.var(ddof=1) / (n * s2.mean() ** 2))
+    assert abs(f["pattern_rms_over_random_rms"] - np.sqrt(2)) < 4 * rel * np.sqrt(2)
+    # the worst axis is never beaten, the axis along omega gives half of it (first order)
+    assert r.pattern_random_axis.max() <= r.worst * (1 + 1e-6)
+    assert r.along == pytest.approx(r.worst / 2, rel=1e-5)
+    assert f["worst_over_mean_random"] > np.sqrt(2)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="axis"):
+        paper.fig3a(duration=1e3, axis="sideways")
+    with pytest.raises(ValueError, match="duration"):
+        paper.fig3a(duration=-1.0)
+    with pytest.raises(ValueError, match="n_sets"):
+        paper.random_directions(n_sets=1)
