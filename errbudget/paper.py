@@ -26,8 +26,8 @@ import numpy as np
 from ._validate import as_int, as_positive
 from .geometry import Array
 from .motion import ConstantRotation, paper_trajectory
-from .sensors import DAY, PAPER_DRIFT_PER_DAY, BiasDrift, SensorErrors, noise_from_resolution, PAPER_RESOLUTION
-from .sensors import drift_gain_matrix, worst_bias_axis
+from .sensors import (DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, drift_gain_matrix,
+                      noise_from_resolution, worst_bias_axis)
 from .simulate import iter_simulate, simulate
 from .stability import stability_run
 
@@ -276,10 +276,19 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
     return Fig3aResult(tuple(float(w) for w in ws), runs, gains, settings)
 
 
+def _drift(array, motion, bias):
+    """Drift of ||omega_hat - omega|| (rad/s per s) of a noiseless run with this bias only.
+
+    Two samples 1e5 s apart: the drift (~1e-7 rad/s) stands far above the rounding of
+    omega_hat, and second-order terms (~beta / (w^2 l)) are ~1e-8 relative.
+    """
+    r = simulate(array, motion, SensorErrors(bias=bias), duration=2e5, dt=1e5)
+    return float(np.linalg.norm(r.error[-1]) / r.t[-1])
+
+
 def _gain(array, omega, u):
     """First-order drift of |omega_hat| per unit bias drift for the pattern axis u."""
-    r = simulate(array, ConstantRotation(omega), SensorErrors(bias=BiasDrift(1e-12, axis=u)), duration=2e5, dt=1e5)
-    return float(np.linalg.norm(r.error[-1]) / r.t[-1] / 1e-12)
+    return _drift(array, ConstantRotation(omega), BiasDrift(1e-12, axis=u)) / 1e-12
 
 
 # ------------------------------------------------------------------- Fig. 3b
@@ -504,8 +513,7 @@ def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
     rate = PAPER_DRIFT_PER_DAY / DAY
 
     def drift(bias):
-        r = simulate(arr, m, SensorErrors(bias=bias), duration=2e5, dt=1e5)
-        return float(np.linalg.norm(r.error[-1]) / r.t[-1] * DAY)
+        return _drift(arr, m, bias) * DAY
 
     rng = np.random.default_rng(seed)
     it = range(n_sets)
