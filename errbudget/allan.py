@@ -334,6 +334,9 @@ class StreamingAllan:
         whole run is kept in memory, beyond it in a temporary file.
     spill_dir : str, optional
         Where that file goes (default: the system's temporary directory).
+    phase_buffer : ndarray, shape (C, >= n + 1), optional
+        Memory to keep the phase in, instead of allocating it (for several runs in a
+        row: fresh memory costs a page fault per 4 KiB on first touch).
 
     Notes
     -----
@@ -360,7 +363,7 @@ class StreamingAllan:
     _PIECE = 1 << 16
     _SHORT = 1 << 15  # factors with 2 m <= _SHORT are summed from the ring
 
-    def __init__(self, tau0, n, taus="octave", n_components=3, ram_bytes=512e6, spill_dir=None):
+    def __init__(self, tau0, n, taus="octave", n_components=3, ram_bytes=512e6, spill_dir=None, phase_buffer=None):
         self.tau0 = as_positive(tau0, "tau0", "s")
         self.n = as_int(n, "n", minimum=1)
         self.C = as_int(n_components, "n_components", minimum=1)
@@ -379,7 +382,15 @@ class StreamingAllan:
         self._first = []
         self._phase = self._file = None
         if self._ms_long.size:
-            if (self.n + 1) * self.C * 8 <= ram_bytes:
+            buf = phase_buffer
+            if buf is not None and (buf.dtype != np.float64 or buf.ndim != 2 or buf.shape[0] != self.C
+                                    or buf.shape[1] < self.n + 1):
+                raise ValueError(f"phase_buffer: expected a float64 array of shape ({self.C}, >= {self.n + 1}), "
+                                 f"got {buf.dtype} {buf.shape}")
+            if buf is not None:
+                self._phase = buf[:, : self.n + 1]
+                self._phase[:, 0] = 0.0
+            elif (self.n + 1) * self.C * 8 <= ram_bytes:
                 self._phase = np.zeros((self.C, self.n + 1))
             else:
                 fd, self._path = tempfile.mkstemp(prefix="errbudget-allan-", suffix=".f64", dir=spill_dir)

@@ -261,11 +261,13 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
     dt = as_positive(dt, "dt", "s")
     arr = Array.paper(l)
     runs, gains, text = [], [], None
+    n = int(round(duration / dt))
+    buf = np.empty((3, n + 1)) if 3 * (n + 1) * 8 <= 512e6 else None  # one phase store for all runs
     for w in ws:
         m = ConstantRotation.paper(as_positive(w, "ws", "rad/s"))
         ax, text = _axis(axis, m.omega, arr)
         runs.append(stability_run(arr, m, _paper_errors(axis=ax), duration, dt, taus=taus, progress=progress,
-                                  prior="self", seed=seed))
+                                  phase_buffer=buf, prior="self", seed=seed))
         g = worst_bias_axis(arr, m.omega)[1]
         if ax is not None:  # the first-order gain of the axis actually used
             u = ax / np.linalg.norm(ax)

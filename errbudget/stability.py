@@ -289,7 +289,8 @@ class StabilityRun:
     mean_error_norm: float
 
 
-def stability_run(array, motion, errors, duration, dt, taus="octave", progress=False, **simulate_kw):
+def stability_run(array, motion, errors, duration, dt, taus="octave", progress=False, phase_buffer=None,
+                  **simulate_kw):
     """Simulate a run and reduce it on the fly to its Allan deviation and drift fit.
 
     The error ``omega_hat - omega`` of each chunk of :func:`errbudget.iter_simulate`
@@ -305,6 +306,9 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
         Averaging times of the Allan deviation.
     progress : bool
         A progress bar over the samples.
+    phase_buffer : ndarray, shape (3, >= n + 1), optional
+        Memory for the Allan deviation's phase, reused across runs
+        (:class:`errbudget.allan.StreamingAllan`).
     **simulate_kw
         ``estimator``, ``prior``, ``seed``, ``chunk``, ``prior0``.
 
@@ -319,7 +323,7 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
 
     chunks = iter_simulate(array, motion, errors, duration, dt, **simulate_kw)
     n = int(round(duration / dt))
-    acc = StreamingAllan(dt, n, taus=taus, n_components=3)
+    acc = StreamingAllan(dt, n, taus=taus, n_components=3, phase_buffer=phase_buffer)
     fit = LineFit(3)
     try:
         with tqdm(total=n, unit="sample", unit_scale=True, desc="stability", disable=not progress) as bar:

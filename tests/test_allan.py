@@ -119,3 +119,13 @@ def test_factors_and_bad_input():
         oadev([1.0, 2.0], 1.0)
     with pytest.raises(ValueError, match="alpha"):
         edf_simple(100, 1, 3)
+
+
+def test_phase_buffer_reused():
+    y = 1e-5 * np.random.default_rng(9).standard_normal((80_000, 3))
+    buf = np.full((3, 90_000), np.nan)
+    acc = StreamingAllan(TAU0, len(y), phase_buffer=buf)
+    acc.update(y)
+    np.testing.assert_allclose(acc.result().dev, oadev(y, TAU0).dev, rtol=1e-12)
+    with pytest.raises(ValueError, match="phase_buffer"):
+        StreamingAllan(TAU0, len(y), phase_buffer=np.zeros((3, 10)))
