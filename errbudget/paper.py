@@ -213,8 +213,8 @@ class Fig3aResult:
         ax.set_title(f"Fig. 3a: paper layout, l = 1 m, drift axis {self.settings['axis_name']}; dashed: drifts of "
                      "atomic gyros (rad/s/day)", fontsize=8)
         ax.legend(fontsize=8, loc="lower left")
-        ax.grid(True, which="both", alpha=0.3)
-        fig.tight_layout()
+        ax.grid(True, which="major", alpha=0.3)
+        fig.subplots_adjust(left=0.12, right=0.97, bottom=0.11, top=0.93)  # tight_layout costs ~0.5 s on log axes
         fig.savefig(path, dpi=120)
         plt.close(fig)
 
