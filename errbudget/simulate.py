@@ -31,7 +31,7 @@ from .kinematics import omega_squared
 from .motion import Motion
 from .sensors import SensorErrors, worst_bias_axis
 
-__all__ = ["simulate", "iter_simulate", "SimulationResult", "Chunk"]
+__all__ = ["simulate", "iter_simulate", "ensemble", "Ensemble", "SimulationResult", "Chunk"]
 
 DEFAULT_CHUNK = 1 << 15
 
@@ -434,3 +434,91 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
     return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta)
+
+
+@dataclass
+class Ensemble:
+    """Independent realisations of the array at one instant (see :func:`ensemble`).
+
+    Attributes
+    ----------
+    omega : ndarray, shape (3,)
+        True angular velocity, rad/s.
+    omega_hat : ndarray, shape (n, 3)
+        One estimate per member, rad/s.
+    """
+
+    omega: np.ndarray
+    omega_hat: np.ndarray
+
+    @property
+    def error(self):
+        """``omega_hat - omega``, shape (n, 3), rad/s."""
+        return self.omega_hat - self.omega
+
+
+def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rotated", seed=0):
+    """Monte Carlo over independent realisations at one instant, every error redrawn.
+
+    Each member draws its own static errors (directions of the position errors,
+    misalignment axes, 'random' drift directions; :meth:`SensorErrors.realize`), its
+    white noise, and its bias after ``duration`` (``rate T + walk sqrt(T) z``, the
+    simulator's model at ``t = T``); the readings, the least squares with the nominal
+    array and the estimator (prior: the true omega) are those of :func:`simulate`. This
+    is the Monte-Carlo reference of the linearised budget (:func:`errbudget.budget`).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    omega : array_like, shape (3,)
+        rad/s.
+    errors : SensorErrors
+    n : int
+        Members.
+    alpha : array_like, shape (3,), optional
+        rad/s^2.
+    duration : float, optional
+        Time since the biases were zero, s (default: no bias).
+    estimator : str
+    seed : int
+
+    Returns
+    -------
+    Ensemble
+    """
+    if not isinstance(array, Array):
+        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    w = as_vector(omega, "omega")
+    if np.linalg.norm(w) == 0:
+        raise ValueError("omega: |omega| = 0; the estimator needs a direction")
+    al = np.zeros(3) if alpha is None else as_vector(alpha, "alpha")
+    n = as_int(n, "n", minimum=1)
+    mid = _method_id(estimator)
+    T = 0.0 if duration is None else as_positive(duration, "duration", "s")
+    ss = np.random.SeedSequence(seed)
+    ss_static, ss_noise = ss.spawn(2)
+    worst = None
+    if errors.bias is not None and errors.bias.needs_worst_axis:
+        worst = worst_bias_axis(array, w, estimator)[0]
+    E, S = array.n_elements, array.n_sensors
+    G = np.empty((n, E, 12))
+    B = np.empty((n, E, S))
+    sig = None
+    for i, child in enumerate(ss_static.spawn(n)):
+        real = errors.realize(array, np.random.default_rng(child), worst)
+        G[i] = real.true_design(array)
+        B[i] = real.bias_map(array)
+        sig = real.sigma
+    s_force = real.specific_force - real.gravity  # body = world frame at t = 0
+    x_true = np.concatenate([(omega_squared(w) + np.array([[0, -al[2], al[1]], [al[2], 0, -al[0]],
+                                                             [-al[1], al[0], 0]])).ravel(), s_force])
+    rng = np.random.default_rng(ss_noise)
+    y = np.einsum("nek,k->ne", G, x_true) + sig * rng.standard_normal((n, E))
+    if errors.bias is not None and T > 0:
+        beta = errors.bias.rate * T + errors.bias.walk * np.sqrt(T) * rng.standard_normal((n, S))
+        y += np.einsum("nes,ns->ne", B, np.broadcast_to(beta, (n, S)))
+    X = np.ascontiguousarray(y @ array.pinv.T)
+    out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
+    prior = np.ascontiguousarray(np.broadcast_to(w, (n, 3)))
+    _estimate_stack(X, mid, array.mode == "offdiag", _PRIOR_GIVEN, prior, 0.0, np.zeros(7), out_w, out_a)
+    return Ensemble(w, out_w)
