@@ -52,38 +52,32 @@ def compiled_for(array, estimator="rotated"):
     return c
 
 
-def mean_norm(mean, cov, n=1 << 14):
-    """``E ||x||`` for ``x ~ N(mean, cov)`` in 3-D, by a fixed (seeded) sample of normals.
+def mean_norm(mean, cov, n=1 << 14, seed=20261213):
+    """``E ||x||`` for ``x ~ N(mean, cov)`` in 3-D, by seeded sampling of the Gaussian.
 
     Parameters
     ----------
     mean : array_like, shape (..., 3)
     cov : array_like, shape (..., 3, 3)
     n : int
-        Normal draws (the same, fixed draws every call: a deterministic quadrature with
-        relative error ~ 0.5/sqrt(n)).
+        Draws per Gaussian; each Gaussian of a stack gets its own draws (antithetic
+        pairs), so errors average out over a stack. Relative error ~0.4/sqrt(n) for one
+        Gaussian.
+    seed : int
+        Fixes the draws: the same inputs give the same numbers.
 
     Returns
     -------
     ndarray, shape (...)
     """
-    z = _normals(n)
     mean, cov = np.asarray(mean, float), np.asarray(cov, float)
-    # a square root of cov that survives rank deficiency
-    vals, vecs = np.linalg.eigh(cov)
-    L = vecs * np.sqrt(np.clip(vals, 0, None))[..., None, :]
-    x = mean[..., None, :] + np.einsum("...ij,kj->...ki", L, z)
+    batch = np.broadcast_shapes(mean.shape[:-1], cov.shape[:-2])
+    vals, vecs = np.linalg.eigh(cov)  # a square root of cov that survives rank deficiency
+    L = np.broadcast_to(vecs * np.sqrt(np.clip(vals, 0, None))[..., None, :], batch + (3, 3))
+    z = np.random.default_rng(seed).standard_normal(batch + (n // 2, 3))
+    z = np.concatenate([z, -z], axis=-2)
+    x = np.broadcast_to(mean, batch + (3,))[..., None, :] + np.einsum("...ij,...kj->...ki", L, z)
     return np.linalg.norm(x, axis=-1).mean(axis=-1)
-
-
-_Z = {}
-
-
-def _normals(n):
-    if n not in _Z:
-        z = np.random.default_rng(20261213).standard_normal((n // 2, 3))
-        _Z[n] = np.vstack([z, -z])  # antithetic: the mean of x is exact
-    return _Z[n]
 
 
 @dataclass(frozen=True)

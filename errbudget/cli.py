@@ -262,6 +262,20 @@ def scaling_cmd(duration, dt, seed, out_dir):
     _wrote([out_dir / "scaling.txt"])
 
 
+@paper_group.command("fig4")
+@click.option("--quick", is_flag=True, help="Reduced scale (5 runs of 500 s, coarse grids): a check, not the paper.")
+@_OUT
+@_QUIET
+def fig4_cmd(quick, out_dir, no_progress):
+    """Fig. 4: error against l, delta_r and theta (and theta with gravity), MC and linearised."""
+    from . import resolution
+
+    with _input_errors():
+        paths = resolution.write_report(out_dir, quick=quick, progress=not no_progress)
+    click.echo((out_dir / "fig4.md").read_text())
+    _wrote(paths)
+
+
 @paper_group.command("all")
 @click.option("--quick", is_flag=True, help="Reduced scale (T = 2e5 s, 200 direction sets): a check, not the paper.")
 @_SEED
@@ -269,7 +283,7 @@ def scaling_cmd(duration, dt, seed, out_dir):
 @_QUIET
 @click.pass_context
 def all_cmd(ctx, quick, seed, out_dir, no_progress):
-    """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, the directions study, the scaling table."""
+    """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4."""
     T = 2e5 if quick else 2e6
     for axis in ("worst", "along"):
         ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis=axis, seed=seed, out_dir=out_dir, no_progress=no_progress)
@@ -277,6 +291,7 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress):
     ctx.invoke(directions_cmd, n_sets=200 if quick else 1000, w=5.0, seed=seed, out_dir=out_dir,
                no_progress=no_progress)
     ctx.invoke(scaling_cmd, duration=2e4, dt=0.25, seed=seed, out_dir=out_dir)
+    ctx.invoke(fig4_cmd, quick=quick, out_dir=out_dir, no_progress=no_progress)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -31,7 +31,7 @@ from .kinematics import omega_squared
 from .motion import Motion
 from .sensors import SensorErrors, worst_bias_axis
 
-__all__ = ["simulate", "iter_simulate", "ensemble", "Ensemble", "SimulationResult", "Chunk"]
+__all__ = ["simulate", "iter_simulate", "static_errors", "ensemble", "Ensemble", "SimulationResult", "Chunk"]
 
 DEFAULT_CHUNK = 1 << 15
 
@@ -246,6 +246,24 @@ def _parse_prior(prior, motion, prior0):
     raise ValueError(f"prior: expected 'true', 'self' or GyroPrior(sigma), got {prior!r}")
 
 
+def static_errors(array, motion, errors, seed=0, estimator="rotated"):
+    """The static errors a run with this seed draws (directions, axes; :meth:`SensorErrors.realize`).
+
+    The first of the run's four ``SeedSequence(seed).spawn(4)`` streams; a 'worst'
+    drift without an axis takes :func:`errbudget.sensors.worst_bias_axis` at the
+    motion's initial omega.
+
+    Returns
+    -------
+    errbudget.sensors.RealizedErrors
+    """
+    ss_static = np.random.SeedSequence(seed).spawn(4)[0]
+    worst = None
+    if errors.bias is not None and errors.bias.needs_worst_axis:
+        worst = worst_bias_axis(array, motion.sample(np.zeros(1))[0][0], estimator)[0]
+    return errors.realize(array, np.random.default_rng(ss_static), worst)
+
+
 def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="true",
                   seed=0, prior0=None, keep_W=False, chunk=DEFAULT_CHUNK):
     """Run the simulation chunk by chunk; yields :class:`Chunk` records in time order.
@@ -276,11 +294,8 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     if mid == 1 and kind == _PRIOR_TRUE and motion.constant and np.linalg.norm(motion.omega) == 0:
         raise ValueError("omega: |omega| = 0; the 'rotated' estimator with prior 'true' needs a direction")
 
-    ss_static, ss_noise, ss_walk, ss_gyro = np.random.SeedSequence(seed).spawn(4)
-    worst = None
-    if errors.bias is not None and errors.bias.needs_worst_axis:
-        worst = worst_bias_axis(array, motion.sample(np.zeros(1))[0][0], estimator)[0]
-    real = errors.realize(array, np.random.default_rng(ss_static), worst)
+    _, ss_noise, ss_walk, ss_gyro = np.random.SeedSequence(seed).spawn(4)
+    real = static_errors(array, motion, errors, seed, estimator)
     P = array.pinv
     G1 = real.true_design(array)
     A = P @ G1
