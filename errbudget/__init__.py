@@ -44,23 +44,29 @@ Map
 ``allan``       overlapping Allan deviation, whole or streamed, confidence intervals
 ``stability``   datasheet figures (ARW, bias instability, drift), streamed stability runs
 ``paper``       the seed paper's experiments by name (Fig. 3a, Fig. 3b, directions)
+``symbolic``    SymPy results (derivations in ``derivations/``)
+``compiled``    CasADi functions built from them: Jacobians of omega_hat
+``budget``      the linearised error budget (typed rows, renderings)
+``resolution``  the paper's Fig. 4 by Monte Carlo and linearised
 ``config``      TOML run configurations
 ``cli``         the ``errbudget`` command
 """
-from . import allan, paper, stability
+from . import allan, paper, resolution, stability, symbolic
 from .allan import AllanDeviation, StreamingAllan, oadev
 from .estimators import GyroPrior, estimate
 from .geometry import Array
 from .kinematics import W_matrix, W_paper, omega_squared, skew, vee
 from .motion import ConstantRotation, RandomRotation, SampledTrajectory, load_trajectory, paper_trajectory
 from .sensors import DAY, BiasDrift, SensorErrors, noise_from_resolution
-from .simulate import SimulationResult, iter_simulate, simulate
+from .budget import Budget, budget
+from .simulate import SimulationResult, ensemble, iter_simulate, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AllanDeviation",
     "Array",
+    "Budget",
     "BiasDrift",
     "ConstantRotation",
     "DAY",
@@ -72,6 +78,8 @@ __all__ = [
     "StreamingAllan",
     "W_matrix",
     "W_paper",
+    "budget",
+    "ensemble",
     "estimate",
     "iter_simulate",
     "load_trajectory",

@@ -109,7 +109,8 @@ def _estimator_funs(estimator, offdiag):
         return (to_casadi(args, S.rotated_estimator_expr(M, u, flip=False)),
                 to_casadi(args, S.rotated_estimator_expr(M, u, flip=True)))
     if estimator == "naive":
-        est = sp.Matrix([sp.sign(u[i]) * sp.sqrt(M[i, i]) for i in range(3)])
+        # sign(u_i) sqrt(M_ii), with the sign written as u_i/|u_i| (smooth where u_i != 0)
+        est = sp.Matrix([u[i] / sp.sqrt(u[i] ** 2) * sp.sqrt(M[i, i]) for i in range(3)])
         return (to_casadi(args, est),)
     # null space: omega_hat = u + first-order change for dM = M - u u^T (exact to first order
     # at the nominal point, which is all the Jacobian needs)
