@@ -38,7 +38,7 @@ from .compiled import CompiledArray
 from .geometry import Array
 from .sensors import DAY, SensorErrors, worst_bias_axis
 
-__all__ = ["Budget", "BudgetRow", "budget", "compiled_for", "mean_norm"]
+__all__ = ["Budget", "BudgetRow", "budget", "compiled_for", "covariances_many", "mean_norm"]
 
 _CACHE = {}
 
@@ -319,3 +319,44 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     assumptions.append("first order in every source; prior = the true omega; shares are of the sum of the rows' "
                        "mean squares (systematic offsets add as vectors in the total)")
     return Budget(out, cov, offset, float(np.sqrt(np.trace(cov))), w, assumptions)
+
+
+def covariances_many(array, omega, errors, alpha=None, estimator="rotated", average=1):
+    """The random rows of :func:`budget` for many configurations at once (vectorised).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    omega : array_like, shape (n, 3)
+        rad/s.
+    errors : SensorErrors
+        White noise, and position error / misalignment with random directions (the
+        sources whose covariance needs no duration or direction set).
+    alpha : array_like, shape (n, 3) or (3,), optional
+    estimator : str
+    average : int
+
+    Returns
+    -------
+    dict of ndarray, each (n, 3, 3)
+        ``'noise'``, ``'position'``, ``'misalignment'`` (those present) and
+        ``'total'``, rad^2/s^2.
+    """
+    comp = compiled_for(array, estimator)
+    s = np.zeros(3) if errors.specific_force is None else errors.specific_force
+    if errors.gravity is not None:
+        s = s - errors.gravity
+    _, J = comp.jacobians_many(omega, alpha, s)
+    out = {}
+    if errors.noise is not None:
+        sig2 = np.broadcast_to(np.asarray(errors.noise, float) ** 2 / average, (array.n_elements,))
+        Jn = J["noise"]
+        out["noise"] = np.einsum("nie,e,nje->nij", Jn, sig2, Jn)
+    if errors.position_error > 0:
+        Jp = J["position"]
+        out["position"] = errors.position_error**2 / 3 * np.einsum("nik,njk->nij", Jp, Jp)
+    if errors.misalignment > 0:
+        Jm = J["misalignment"]
+        out["misalignment"] = errors.misalignment**2 / 3 * np.einsum("nik,njk->nij", Jm, Jm)
+    out["total"] = sum(out.values())
+    return out
