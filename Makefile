@@ -28,6 +28,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_estimator.py
 	$(PY) benchmarks/bench_simulate.py
 	$(PY) benchmarks/bench_stability.py
+	$(PY) benchmarks/bench_budget.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

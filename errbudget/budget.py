@@ -70,14 +70,29 @@ def mean_norm(mean, cov, n=1 << 14, seed=20261213):
     -------
     ndarray, shape (...)
     """
-    mean, cov = np.asarray(mean, float), np.asarray(cov, float)
-    batch = np.broadcast_shapes(mean.shape[:-1], cov.shape[:-2])
-    vals, vecs = np.linalg.eigh(cov)  # a square root of cov that survives rank deficiency
-    L = np.broadcast_to(vecs * np.sqrt(np.clip(vals, 0, None))[..., None, :], batch + (3, 3))
+    mean = np.asarray(mean, float)
+    L = cov_factor(cov)
+    batch = np.broadcast_shapes(mean.shape[:-1], L.shape[:-2])
     z = np.random.default_rng(seed).standard_normal(batch + (n // 2, 3))
-    z = np.concatenate([z, -z], axis=-2)
-    x = np.broadcast_to(mean, batch + (3,))[..., None, :] + np.einsum("...ij,...kj->...ki", L, z)
-    return np.linalg.norm(x, axis=-1).mean(axis=-1)
+    x = np.matmul(z, np.swapaxes(np.broadcast_to(L, batch + (3, 3)), -1, -2))  # rows L z
+    m = np.broadcast_to(mean, batch + (3,))[..., None, :]
+    # antithetic pairs m + Lz and m - Lz
+    return 0.5 * (np.sqrt(((m + x) ** 2).sum(-1)).mean(-1) + np.sqrt(((m - x) ** 2).sum(-1)).mean(-1))
+
+
+def cov_factor(cov):
+    """A square root L of covariance matrices (``L L^T = cov``), valid when rank deficient.
+
+    Parameters
+    ----------
+    cov : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    vals, vecs = np.linalg.eigh(np.asarray(cov, float))
+    return vecs * np.sqrt(np.clip(vals, 0, None))[..., None, :]
 
 
 @dataclass(frozen=True)

@@ -154,6 +154,29 @@ def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
     return rows
 
 
+@main.command("budget", short_help="Linearised error budget of a configuration.")
+@click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--duration", type=float, default=None,
+              help="Time since the biases were zero, s (default: the config's [run] duration).")
+@click.option("--average", type=int, default=1, show_default=True, help="Samples the white noise is averaged over.")
+@click.option("--markdown", is_flag=True, help="Markdown instead of plain text.")
+def budget_cmd(config, duration, average, markdown):
+    """The linearised error budget of omega_hat for CONFIG (TOML; default: the paper's run).
+
+    Evaluated at the motion's omega and alpha at t = 0, for the config's array, sensor
+    errors and estimator; one row per error source, largest first.
+    """
+    from .budget import budget
+
+    with _input_errors():
+        cfg = load_config(config)
+        w, a = cfg.motion.sample(np.zeros(1))
+        T = cfg.run["duration"] if duration is None else as_positive(duration, "option --duration", "s")
+        b = budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=cfg.run["estimator"], average=average,
+                   duration=T)
+    click.echo(b.to_markdown() if markdown else b.to_text())
+
+
 _OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="reports/paper",
                     show_default=True, help="Directory for the CSV, PNG and Markdown files.")
 _SEED = click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")

@@ -94,7 +94,7 @@ class _Linear:
             else:
                 rv = Rotation.from_matrix(real.rotations).as_rotvec().reshape(-1)
                 m = np.einsum("nij,j->ni", self.J["misalignment"], rv)
-            vals.append(mean_norm(m, self.noise_cov, n=512, seed=r).mean())
+            vals.append(mean_norm(m, self.noise_cov, n=256, seed=r).mean())
         return float(np.mean(vals))
 
 

@@ -255,3 +255,13 @@ def test_paper_all_quick(tmp_path):
 def test_version():
     res = run(["--version"])
     assert res.exit_code == 0 and eb.__version__ in res.output
+
+
+def test_budget_command():
+    res = run(["budget", "--duration", "86400"])
+    assert res.exit_code == 0, res.output
+    assert "white noise" in res.output and "bias drift" in res.output
+    b = eb.budget(eb.Array.paper(1.0), eb.ConstantRotation.paper(1.0).omega, eb.SensorErrors.paper(), duration=86400)
+    assert f"{b.total_rms:.3e}" in res.output
+    res = run(["budget", "--markdown", "--duration", "-1"])
+    assert res.exit_code == 2 and "duration" in res.output

@@ -1,0 +1,44 @@
+"""Fig. 4 at reduced scale: Monte Carlo against linearised, thresholds, linearisation curve."""
+import numpy as np
+import pytest
+
+from errbudget import resolution as R
+
+
+@pytest.mark.parametrize("panel, values", [("b", [1e-6, 3e-5, 3e-4]), ("c_gravity", [1e-7, 3e-6, 3e-5])])
+def test_fig4_linear_matches_monte_carlo(panel, values, tmp_path):
+    """Reduced: 4 runs of 250 s at |omega| = 1 rad/s. Both routes share the runs' static
+    errors; the tolerance is 4 Monte-Carlo standard errors over the runs (which include
+    the spread of the static errors, so it is conservative) plus 1 %."""
+    r = R.fig4(panel, values, magnitudes=(1.0,), runs=4, duration=250.0)
+    assert np.all(np.abs(r.linear - r.mc) <= 4 * r.mc_err + 0.01 * r.mc), (r.linear, r.mc, r.mc_err)
+    assert r.linear[0, -1] > 1.5 * r.linear[0, 0]  # the error leaves its noise-only level
+    assert len(r.write(tmp_path)) == 2
+
+
+def test_fig4_panel_a_scales_as_one_over_l():
+    """Paper Eq. omega_resolution: error ~ 1/l (noise only): l from 0.25 to 1 m divides it by 4."""
+    r = R.fig4("a", [0.25, 1.0], magnitudes=(1.0,), runs=3, duration=250.0)
+    assert r.linear[0, 0] / r.linear[0, 1] == pytest.approx(4.0, rel=1e-3)
+    assert r.mc[0, 0] / r.mc[0, 1] == pytest.approx(4.0, rel=0.05)
+
+
+def test_thresholds_linear_in_paper_range():
+    """Paper: at l = 1 m the delta_r threshold lies between 1e-5 and 1e-4 m (linearised route,
+    reduced runs; the full-scale figures are in reports/paper/fig4.md)."""
+    t = R.thresholds("b", runs=3, duration=250.0, values=np.geomspace(1e-6, 1e-3, 7))
+    x10, x2 = t["linear"]
+    assert 1e-5 < x10 < 1e-4 and x10 < x2
+
+
+def test_linearisation_curve_holds_at_high_signal():
+    mags, ratio = R.linearisation_curve(magnitudes=[0.01, 1.0], n=3000)
+    assert np.all(np.abs(ratio[1] - 1) < 0.08)  # 3000 members: s.e. of a std ~1.3 %
+    assert np.abs(ratio[0] - 1).max() > np.abs(ratio[1] - 1).max()
+
+
+def test_bad_panel():
+    with pytest.raises(ValueError, match="panel"):
+        R.fig4("d")
+    with pytest.raises(ValueError, match="panel"):
+        R.thresholds("a")
