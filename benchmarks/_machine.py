@@ -55,3 +55,15 @@ def child_peak(code, timeout=3600):
         raise RuntimeError(f"child exited with {p.returncode}")
     lines = p.stdout.strip().splitlines()
     return json.loads(lines[-2]), json.loads(lines[-1])["vmhwm"]
+
+
+def best(fn, repeat=3):
+    """The shortest wall time of ``repeat`` calls of ``fn``, s."""
+    import time
+
+    out = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t)
+    return min(out)

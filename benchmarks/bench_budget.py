@@ -23,17 +23,10 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 import errbudget as eb  # noqa: E402
-from _machine import machine_facts  # noqa: E402
+from _machine import best, machine_facts  # noqa: E402
 from errbudget.budget import compiled_for, covariances_many  # noqa: E402
 
 
-def best(fn, repeat=5):
-    out = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t)
-    return min(out)
 
 
 def main():

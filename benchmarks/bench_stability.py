@@ -19,17 +19,10 @@ import time
 import numpy as np
 
 import errbudget as eb
-from _machine import child_peak, machine_facts
+from _machine import best, child_peak, machine_facts
 from errbudget.simulate import DEFAULT_CHUNK
 
 
-def best(fn, repeat):
-    out = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t)
-    return min(out)
 
 
 def draw_normals(n_samples, n_elements):

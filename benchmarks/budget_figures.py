@@ -21,12 +21,7 @@ from scipy.stats import kurtosis
 
 
 def random_array(rng):
-    while True:
-        S = int(rng.integers(4, 13))
-        pos = rng.uniform(-1, 1, size=(S, 3))
-        sv = np.linalg.svd(pos - pos.mean(0), compute_uv=False)
-        if sv[-1] > 0.25 * sv[0]:
-            return eb.Array.triads(pos)
+    return eb.Array.random_triads(rng, flatness=0.25)
 
 
 def main():

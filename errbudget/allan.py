@@ -36,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
-from scipy.stats import chi2
 
 from ._validate import as_array, as_int, as_positive
 
@@ -178,6 +177,8 @@ class AllanDeviation:
         of C variances: conservative (the sum of C independent components has up to C
         times more).
         """
+        from scipy.stats import chi2  # scipy.stats takes ~1 s to import: only when needed
+
         if not 0 < ci < 1:
             raise ValueError(f"ci: expected a confidence level in (0, 1), got {ci!r}")
         dev = self.total if which == "total" else self.dev[:, int(which)]

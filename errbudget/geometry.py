@@ -317,6 +317,28 @@ class Array:
         sensor = [0, 0, 0, 1, 1, 2, 2, 3, 3]
         return cls(np.array(pos), np.array(dirs), np.array(sensor), name=f"nine single-axis(l={l:g} m)")
 
+    @classmethod
+    def random_triads(cls, rng, n_min=4, n_max=12, size=1.0, flatness=0.2):
+        """A random non-degenerate array of triads, for tests and studies.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        n_min, n_max : int
+            Number of triads, drawn uniformly in [n_min, n_max].
+        size : float
+            Positions uniform in the cube [-size, size]^3, m.
+        flatness : float
+            Redraw until the smallest singular value of the centred positions is at
+            least this fraction of the largest (well off any plane).
+        """
+        while True:
+            S = int(rng.integers(n_min, n_max + 1))
+            pos = rng.uniform(-size, size, size=(S, 3))
+            sv = np.linalg.svd(pos - pos.mean(axis=0), compute_uv=False)
+            if sv[-1] > flatness * sv[0]:
+                return cls.triads(pos, name=f"random {S} triads")
+
     # ------------------------------------------------------------------- I/O
     def to_dict(self):
         """A plain-data description (lists), for TOML/JSON/npz files."""

@@ -11,14 +11,8 @@ E3 = np.ones(3) / np.sqrt(3)
 
 
 def _random_array(rng):
-    """4 to 12 triads, random positions in a 2 m cube, rejected if badly conditioned."""
-    while True:
-        S = int(rng.integers(4, 13))
-        pos = rng.uniform(-1, 1, size=(S, 3))
-        c = pos - pos.mean(axis=0)
-        sv = np.linalg.svd(c, compute_uv=False)
-        if sv[-1] > 0.2 * sv[0]:  # non-degenerate: well off any plane
-            return Array.triads(pos)
+    """4 to 12 triads, random positions in a 2 m cube, well off any plane."""
+    return Array.random_triads(rng)
 
 
 def _random_omega(rng):
