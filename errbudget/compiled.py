@@ -142,8 +142,9 @@ class CompiledArray:
     def __init__(self, array, estimator="rotated", jit=True):
         if not isinstance(array, Array):
             raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
-        if estimator not in METHODS:
-            raise ValueError(f"estimator: expected one of {sorted(METHODS)}, got {estimator!r}")
+        if estimator not in METHODS or estimator == "ml":
+            raise ValueError(f"estimator: expected 'rotated', 'naive' or 'nullspace', got {estimator!r} (the "
+                             "maximum-likelihood estimator attains errbudget.design.crb to first order)")
         self.array, self.estimator = array, estimator
         E, Sn = array.n_elements, array.n_sensors
         w, a, s = ca.SX.sym("w", 3), ca.SX.sym("a", 3), ca.SX.sym("s", 3)

@@ -108,7 +108,7 @@ _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
 _SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "drift_axis", "position_error",
                 "misalignment", "specific_force", "gravity")
 _RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
-_ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor")
+_ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor", "nonlinear")
 
 _RUN_DEFAULTS = {"duration": 2000.0, "dt": 0.25, "estimator": "rotated", "prior": "self", "gyro_noise": 1e-3,
                  "seed": 0, "chunk": DEFAULT_CHUNK}
@@ -227,7 +227,7 @@ def _elements(data, where, name, required):
     if len(dirs) != len(pos):
         raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
     sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{where} sensor", len(pos))
-    return Array(pos, dirs, sensor, name=name)
+    return Array(pos, dirs, sensor, name=name, nonlinear=bool(data.get("nonlinear", False)))
 
 
 def _int_list(value, label, n):

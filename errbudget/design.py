@@ -166,8 +166,8 @@ def crb(array, omega, sigma, gyro_sigma=None):
     F = fisher_information(array, w, sig, gyro_sigma)
     sv = np.linalg.svd(F, compute_uv=False)
     if sv[-1] <= 1e-12 * sv[0]:
-        raise ValueError(f"omega: the Fisher information is singular at omega = {w} (condition {sv[0] / max(sv[-1], 1e-300):.2g}); "
-                         "the array does not observe omega there (|omega| = 0?)")
+        raise ValueError(f"omega: the Fisher information is singular at omega = {w} (smallest singular value "
+                         f"{sv[-1]:.2g} of {sv[0]:.2g}); the array does not observe omega there (|omega| = 0?)")
     C = np.linalg.inv(F)
     C = 0.5 * (C + C.T)
     return CRB(C, C[:3, :3], C[3:6, 3:6], C[6:, 6:], float(np.sqrt(np.trace(C[:3, :3]))))

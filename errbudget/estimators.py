@@ -54,7 +54,7 @@ from ._validate import as_array, as_nonnegative, as_positive, as_vector
 
 __all__ = ["METHODS", "GyroPrior", "estimate", "estimate_ml", "gyro_prior", "rotation_to_equal_components"]
 
-METHODS = {"naive": 0, "rotated": 1, "nullspace": 2}
+METHODS = {"naive": 0, "rotated": 1, "nullspace": 2, "ml": 3}  # 'ml' works on readings: estimate_ml
 _PRIOR_TRUE, _PRIOR_SELF, _PRIOR_GIVEN = 0, 1, 2
 _R3 = 1.0 / np.sqrt(3.0)
 # fast-math without the no-NaN/no-inf assumptions: contraction to FMA and reciprocal
@@ -277,6 +277,8 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
     n = 1 if single else len(W)
     X = np.ascontiguousarray(W.reshape(n, 9))
     mid = _method_id(estimator)
+    if mid == 3:
+        raise ValueError("estimator: 'ml' works on the readings, not on W; use estimate_ml()")
     state = np.zeros(7)
     if isinstance(prior, str):
         if prior != "self":

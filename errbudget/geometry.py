@@ -79,6 +79,10 @@ class Array:
         position. Default: every element is its own head.
     name : str, optional
         A label used in summaries.
+    nonlinear : bool, optional
+        Accept an array whose readings do not determine W linearly but do determine
+        (omega, alpha, s) (full-rank Fisher information at generic omega): mode
+        ``'nonlinear'``, usable with the maximum-likelihood estimator only.
 
     Raises
     ------
@@ -98,6 +102,7 @@ class Array:
     directions: np.ndarray
     sensor: np.ndarray = None
     name: str = "array"
+    nonlinear: bool = False
     # derived, filled in __post_init__
     design: np.ndarray = field(init=False, repr=False)
     mode: str = field(init=False)
@@ -143,13 +148,19 @@ class Array:
                 mode = "offdiag"
                 pinv = np.zeros((N_UNKNOWNS, len(pos)))
                 pinv[rest] = np.linalg.pinv(G[:, rest])
+            elif self.nonlinear and _observes_nonlinearly(pos, dirs):
+                mode = "nonlinear"
+                pinv = np.zeros((N_UNKNOWNS, len(pos)))
             else:
                 raise ValueError(
                     f"array: the readings determine rank {rank} of the 12 unknowns "
                     f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
                     f"unobserved (nine single-axis layout). "
                     + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")
-                    + "Add sensors off the plane or change the sensing directions."
+                    + "Add sensors off the plane or change the sensing directions"
+                    + (", or pass nonlinear=True to accept an array that observes (omega, alpha, s) only "
+                       "nonlinearly (estimator 'ml')." if not self.nonlinear else
+                       "; it does not observe (omega, alpha, s) nonlinearly either (Fisher information rank < 9).")
                 )
         object.__setattr__(self, "positions", pos)
         object.__setattr__(self, "directions", dirs)
@@ -221,10 +232,13 @@ class Array:
         Returns
         -------
         W : ndarray, shape (3, 3) or (n, 3, 3)
-            1/s^2. In ``'offdiag'`` mode the (unobserved) diagonal is zero.
+            1/s^2. In ``'offdiag'`` mode the (unobserved) diagonal is zero; in
+            ``'nonlinear'`` mode W is not observed and this raises ValueError.
         s : ndarray, shape (3,) or (n, 3)
             m/s^2.
         """
+        if self.mode == "nonlinear":
+            raise ValueError("array: mode 'nonlinear' does not observe W linearly; use estimator 'ml'")
         y = as_array(readings, "readings", ndim=(1, 2))
         if y.shape[-1] != self.n_elements:
             raise ValueError(f"readings: expected last axis of length {self.n_elements} (elements), got {y.shape}")
@@ -347,16 +361,32 @@ class Array:
             "positions": self.positions.tolist(),
             "directions": self.directions.tolist(),
             "sensor": self.sensor.tolist(),
+            "nonlinear": self.nonlinear,
         }
 
     @classmethod
     def from_dict(cls, d):
         """Inverse of :meth:`to_dict`."""
         return cls(d["positions"], d["directions"], np.asarray(d.get("sensor")) if d.get("sensor") is not None else None,
-                   d.get("name", "array"))
+                   d.get("name", "array"), bool(d.get("nonlinear", False)))
 
     def __repr__(self):
         return f"Array({self.name!r}: {self.n_sensors} sensors, {self.n_elements} elements, mode={self.mode!r})"
+
+
+def _observes_nonlinearly(pos, dirs, trials=3):
+    """Fisher information of (omega, alpha, s) of rank 9 at random omega (errbudget.design)."""
+    rng = np.random.default_rng(12345)
+    r, d = pos, dirs
+    H = np.concatenate([np.cross(r, d), d], axis=1)
+    dr = np.sum(d * r, axis=1)
+    for _ in range(trials):
+        w = rng.normal(size=3)
+        J = (r @ w)[:, None] * d + (d @ w)[:, None] * r - 2 * dr[:, None] * w
+        A = np.concatenate([J, H], axis=1)
+        if len(A) < 9 or np.linalg.matrix_rank(A / np.abs(A).max(), tol=1e-9) < 9:
+            return False
+    return True
 
 
 def _coplanar(p):

@@ -225,6 +225,14 @@ def drift_gain_matrix(array, omega, estimator="rotated"):
     J = np.empty((3, 3))
     for i in range(3):
         y = array.directions[:, i] * sign  # readings of a unit drift along axis i, one per element
+        if estimator == "ml":  # the maximum-likelihood estimator works on the readings (equal weights)
+            from .estimators import estimate_ml
+
+            y0 = array.design @ np.concatenate([W0.ravel(), np.zeros(3)])
+            eps = 1e-6 * np.abs(y0).max() / np.abs(y).max()
+            est = estimate_ml(np.vstack([y0 + eps * y, y0 - eps * y]), array, 1.0, prior=w)[0]
+            J[:, i] = (est[0] - est[1]) / (2 * eps)
+            continue
         dW = (array.pinv @ y)[:9].reshape(3, 3)
         eps = 1e-6 * np.linalg.norm(W0) / max(np.linalg.norm(dW), 1e-300)
         wp = estimate(W0 + eps * dW, prior=w, estimator=estimator, offdiag=off)[0]

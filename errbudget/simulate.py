@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from ._validate import as_int, as_positive, as_vector
-from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id
+from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id, _ml_stack
 from .geometry import Array
 from .kinematics import omega_squared
 from .motion import Motion
@@ -290,6 +290,9 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     chunk = as_int(chunk, "chunk", minimum=1)
     motion.check_duration((n - 1) * dt)
     mid = _method_id(estimator)
+    if array.mode == "nonlinear" and mid != 3:
+        raise ValueError(f"estimator: array {array.name!r} observes omega only nonlinearly (mode 'nonlinear'); "
+                         "use estimator='ml'")
     kind, pinfo = _parse_prior(prior, motion, prior0)
     if mid == 1 and kind == _PRIOR_TRUE and motion.constant and np.linalg.norm(motion.omega) == 0:
         raise ValueError("omega: |omega| = 0; the 'rotated' estimator with prior 'true' needs a direction")
@@ -330,7 +333,15 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
         zg = rng_gyro.standard_normal((m, 3)) if kind == _PRIOR_GIVEN else None
         return z, zw, zg
 
-    state = np.zeros(7)
+    state = np.zeros(10 if mid == 3 else 7)
+    if mid == 3:  # maximum likelihood on the raw readings: y = G1 x_true + noise + bias
+        if not np.all(real.sigma > 0):
+            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+        G1T = np.ascontiguousarray(G1.T)
+        BT = np.ascontiguousarray(real.bias_map(array).T)
+        eye, noNT, noCT, empty0 = np.eye(12), np.zeros((E, 12)), np.zeros((0, 12)), np.zeros(0)
+        x_true0 = np.concatenate([omega_squared(motion.omega).ravel(), sf]) if const else np.zeros(12)
+        winv = 1.0 / real.sigma**2
     if kind == _PRIOR_SELF:
         pself = pinfo.reshape(1, 3).copy()
     starts = list(range(0, n, chunk))
@@ -352,7 +363,23 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                         raise ValueError(f"omega: |omega| = 0 at t = {t[zero[0]]:g} s; the 'rotated' estimator "
                                          "with prior 'true' needs a direction")
                 X = np.empty((m, 12))
-                _readings_to_x(om, al, sf, gb, const and not grav_on, base, A, a_identity, NT, z, CT, rate, wstep, zw, wstate, n0, dt, X)
+                if mid == 3:
+                    # the true [vec W; s] (gravity turning with the body), then the readings themselves
+                    _readings_to_x(om, al, sf, gb, const and not grav_on, x_true0, eye, True, noNT, empty2, noCT,
+                                   empty0, empty0, empty2, empty0, n0, dt, X)
+                    Y = X @ G1T
+                    if has_noise:
+                        Y += z * real.sigma
+                    if S:
+                        steps = wstep * zw if has_walk else np.zeros((m, S))
+                        if has_walk and n0 == 0:
+                            steps[0] = 0.0  # beta(t_0) = 0
+                        walk = wstate + np.cumsum(steps, axis=0)
+                        wstate[:] = walk[-1]
+                        Y += (rate[None, :] * t[:, None] + walk) @ BT
+                else:
+                    _readings_to_x(om, al, sf, gb, const and not grav_on, base, A, a_identity, NT, z, CT, rate,
+                                   wstep, zw, wstate, n0, dt, X)
                 if kind == _PRIOR_TRUE:
                     pr = om
                 elif kind == _PRIOR_SELF:
@@ -360,7 +387,11 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                 else:
                     pr = om + pinfo.sigma * zg
                 w_hat, a_hat = np.empty((m, 3)), np.empty((m, 3))
-                _estimate_stack(X, *estimate_args, pr, dt, state, w_hat, a_hat)
+                if mid == 3:
+                    _ml_stack(np.ascontiguousarray(Y), array.positions, array.directions, winv, kind, pr, dt, state,
+                              6, w_hat, a_hat)
+                else:
+                    _estimate_stack(X, *estimate_args, pr, dt, state, w_hat, a_hat)
                 yield Chunk(n0, t, om, al, w_hat, a_hat, X if keep_W else None)
 
     return chunks()

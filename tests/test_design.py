@@ -1,0 +1,102 @@
+"""The Cramer-Rao bound and the maximum-likelihood estimator."""
+import numpy as np
+import pytest
+
+import errbudget as eb
+from errbudget.design import crb, fisher_information, model_jacobian
+from errbudget.estimators import estimate_ml
+
+SIG = 7.6e-5 / np.sqrt(3)
+
+
+def _h(arr, theta):
+    return arr.readings(eb.W_matrix(theta[:3], theta[3:6]), theta[6:])
+
+
+@pytest.mark.parametrize("arr", [eb.Array.paper(1.0), eb.Array.nine_single_axis(0.5),
+                                 eb.Array(np.random.default_rng(3).normal(size=(10, 3)),
+                                          np.random.default_rng(4).normal(size=(10, 3)), nonlinear=True)])
+def test_fisher_information_against_finite_differences(arr):
+    """F = [J H]^T Q^-1 [J H] from the analytic Jacobian against central differences of the
+    readings model (Array.readings) in all nine parameters."""
+    rng = np.random.default_rng(1)
+    theta = rng.normal(size=9)
+    A_fd = np.stack([(_h(arr, theta + 1e-6 * e) - _h(arr, theta - 1e-6 * e)) / 2e-6 for e in np.eye(9)], axis=1)
+    np.testing.assert_allclose(model_jacobian(arr, theta[:3]), A_fd, atol=1e-8)
+    F_fd = A_fd.T @ A_fd / SIG**2
+    F = fisher_information(arr, theta[:3], SIG)
+    np.testing.assert_allclose(F, F_fd, rtol=1e-6, atol=1e-7 * np.abs(F).max())
+
+
+def test_crb_scaling_and_gyro():
+    """The bound scales as 1/(size^2 |omega|^2) and a gyro can only lower it."""
+    w = np.array([0.3, -0.4, 0.5])
+    b1 = crb(eb.Array.tetrahedron(1.0), w, SIG)
+    b2 = crb(eb.Array.tetrahedron(2.0), 3 * w, SIG)
+    assert b2.rms_omega == pytest.approx(b1.rms_omega / 6, rel=1e-9)
+    bg = crb(eb.Array.tetrahedron(1.0), w, SIG, gyro_sigma=1e-5)
+    assert np.all(np.linalg.eigvalsh(b1.omega - bg.omega) > -1e-20)
+    assert bg.rms_omega < 1e-5 * np.sqrt(3)
+
+
+@pytest.mark.parametrize("arr, w", [(eb.Array.paper(1.0), [0.5, 0.5, 0.5]),
+                                    (eb.Array.cube(0.5), [1.0, -0.3, 0.2]),
+                                    (eb.Array(np.random.default_rng(7).normal(size=(10, 3)),
+                                              np.random.default_rng(8).normal(size=(10, 3)), nonlinear=True),
+                                     [0.6, 0.2, -0.9])])
+def test_ml_attains_the_bound(arr, w):
+    """Issue 5: the ML estimator's Monte-Carlo variance over the bound is within 10 % of 1 at
+    high signal-to-noise. 20000 samples: the variance's relative standard error is 1 %."""
+    w = np.asarray(w, float)
+    rng = np.random.default_rng(2)
+    y = _h(arr, np.concatenate([w, [0.1, 0.2, -0.1], [0, 0, 9.8]])) + SIG * rng.standard_normal((20000, arr.n_elements))
+    wh, _ = estimate_ml(y, arr, SIG, prior=w)
+    eff = crb(arr, w, SIG).efficiency(wh, w)
+    assert np.all(np.abs(eff - 1) < 0.1), eff
+
+
+def test_rotated_estimator_is_not_efficient_on_the_paper_layout():
+    """The LS-then-rotated-frame route estimates 12 numbers for 9 parameters: its variance is
+    ~1.3 times the bound (efficiency ~0.77) on the paper layout."""
+    w = np.array([0.5, 0.5, 0.5])
+    e = eb.ensemble(eb.Array.paper(1.0), w, eb.SensorErrors(noise=SIG), 20000, seed=1)
+    eff = crb(eb.Array.paper(1.0), w, SIG).efficiency(e.omega_hat, w)
+    assert np.all((eff > 0.7) & (eff < 0.85)), eff
+
+
+def test_ml_in_simulate():
+    arr = eb.Array.paper(1.0)
+    kw = dict(duration=1000.0, seed=1)
+    r_ml = eb.simulate(arr, eb.paper_trajectory(1.0), eb.SensorErrors(noise=SIG), estimator="ml", prior="self", **kw)
+    r_rot = eb.simulate(arr, eb.paper_trajectory(1.0), eb.SensorErrors(noise=SIG), prior="self", **kw)
+    assert r_ml.summary()["sign_flips"] == 0
+    assert np.linalg.norm(r_ml.error, axis=1).mean() < np.linalg.norm(r_rot.error, axis=1).mean()
+    # noiseless (tiny noise for the weights), with bias and gravity: exact
+    err = eb.SensorErrors(noise=1e-12, gravity=[0, 0, -9.81], bias=eb.BiasDrift(1e-12, walk=1e-13))
+    r = eb.simulate(arr, eb.paper_trajectory(1.0), err, duration=200.0, estimator="ml")
+    r_ref = eb.simulate(arr, eb.paper_trajectory(1.0), err, duration=200.0)
+    np.testing.assert_allclose(r.omega_hat, r_ref.omega_hat, atol=1e-9)
+
+
+def test_nonlinear_array_needs_ml():
+    rng = np.random.default_rng(4)
+    pos, dirs = rng.normal(size=(10, 3)), rng.normal(size=(10, 3))
+    with pytest.raises(ValueError, match="nonlinear=True"):
+        eb.Array(pos, dirs)
+    arr = eb.Array(pos, dirs, nonlinear=True)
+    assert arr.mode == "nonlinear"
+    with pytest.raises(ValueError, match="estimator='ml'"):
+        eb.simulate(arr, eb.ConstantRotation([0.3, -0.5, 0.8]), eb.SensorErrors(noise=1e-5), duration=10.0)
+    with pytest.raises(ValueError, match="nonlinearly either"):
+        eb.Array(rng.normal(size=(8, 3)), rng.normal(size=(8, 3)), nonlinear=True)
+
+
+def test_crb_bad_input():
+    with pytest.raises(ValueError, match="omega"):
+        crb(eb.Array.paper(1.0), [0, 0, 0], SIG)
+    with pytest.raises(ValueError, match="sigma"):
+        crb(eb.Array.paper(1.0), [1, 0, 0], -1.0)
+    with pytest.raises(ValueError, match="gyro_sigma"):
+        crb(eb.Array.paper(1.0), [1, 0, 0], SIG, gyro_sigma=0.0)
+    with pytest.raises(TypeError, match="array"):
+        crb(np.eye(3), [1, 0, 0], SIG)
