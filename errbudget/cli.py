@@ -177,6 +177,43 @@ def budget_cmd(config, duration, average, markdown):
     click.echo(b.to_markdown() if markdown else b.to_text())
 
 
+@main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
+@click.option("--n", "n_sensors", type=int, required=True, help="Number of triads (>= 4).")
+@click.option("--radius", type=float, default=None, help="Region: a sphere of this radius, m.")
+@click.option("--box", type=(float, float, float), default=None, help="Region: a box of these half-sides, m.")
+@click.option("--objective", type=click.Choice(["A", "D", "E"]), default="A", show_default=True,
+              help="Criterion on the omega information.")
+@click.option("--omega", "omega_dirs", type=click.Choice(["average", "worst"]), default="average", show_default=True,
+              help="Over 12 spread omega directions: their average, or the worst.")
+@click.option("--candidates", type=int, default=1000, show_default=True, help="Candidate positions.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default="design.toml", show_default=True,
+              help="Config file to write: [array] of the design (read by simulate and budget).")
+def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, seed, out):
+    """Choose the positions of N triads: convex relaxation, rounding, local refinement."""
+    from .design import optimize
+
+    with _input_errors():
+        if (radius is None) == (box is None):
+            raise ValueError("option --radius / --box: give exactly one region")
+        region = ("sphere", radius) if radius is not None else ("box", box)
+        d = optimize(n_sensors, region, objective, omega_dirs, n_candidates=candidates, seed=seed)
+        arr = d.array
+        rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
+        text = [f"# errbudget design: {arr.name}",
+                f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
+                f"rounded {d.rounded:.6g}, refined {d.refined:.6g}",
+                "[array]", 'layout = "elements"', f"positions = {rows(arr.positions)}",
+                f"directions = {rows(arr.directions)}", f"sensor = [{', '.join(map(str, arr.sensor))}]", ""]
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text("\n".join(text))
+    click.echo(f"{arr.name}: objective {objective} relaxed {d.relaxed:.6g}, rounded {d.rounded:.6g}, "
+               f"refined {d.refined:.6g}")
+    for p in arr.sensor_positions:
+        click.echo("  " + " ".join(f"{v:+.4f}" for v in p))
+    _wrote([out])
+
+
 _OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="reports/paper",
                     show_default=True, help="Directory for the CSV, PNG and Markdown files.")
 _SEED = click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")

@@ -27,7 +27,7 @@ import numpy as np
 from ._validate import as_array, as_nonnegative, as_vector
 from .geometry import Array
 
-__all__ = ["CRB", "crb", "fisher_information", "model_jacobian"]
+__all__ = ["CRB", "Design", "OBJECTIVES", "crb", "design_objective", "fisher_information", "model_jacobian", "optimize"]
 
 
 def model_jacobian(array, omega):
@@ -171,3 +171,266 @@ def crb(array, omega, sigma, gyro_sigma=None):
     C = np.linalg.inv(F)
     C = 0.5 * (C + C.T)
     return CRB(C, C[:3, :3], C[3:6, 3:6], C[6:, 6:], float(np.sqrt(np.trace(C[:3, :3]))))
+
+
+# --------------------------------------------------------------------------- optimal design
+OBJECTIVES = ("A", "D", "E")
+
+
+def _directions(spec, n=12):
+    """Unit omega directions for an objective: one given vector, or a fixed spread set."""
+    if isinstance(spec, str):
+        if spec not in ("average", "worst"):
+            raise ValueError(f"omega: expected a direction (3,), 'average' or 'worst', got {spec!r}")
+        k = np.arange(n) + 0.5
+        z = 1 - 2 * k / n
+        phi = np.pi * (1 + 5**0.5) * k
+        rho = np.sqrt(1 - z**2)
+        return np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
+    w = as_vector(spec, "omega")
+    if np.linalg.norm(w) == 0:
+        raise ValueError("omega: expected a non-zero direction")
+    return (w / np.linalg.norm(w))[None, :]
+
+
+def _element_rows(positions, directions, omega):
+    """[J H] rows (E, 9) of single-axis elements at one omega (unit magnitude)."""
+    r, d, w = positions, directions, omega
+    dr = np.sum(d * r, axis=1)
+    J = (r @ w)[:, None] * d + (d @ w)[:, None] * r - 2 * dr[:, None] * w
+    return np.concatenate([J, np.cross(r, d), d], axis=1)
+
+
+def _schur_omega(F):
+    """The omega block of F^-1 inverted: F_ww - F_wp F_pp^-1 F_pw (..., 3, 3)."""
+    Fww, Fwp, Fpp = F[..., :3, :3], F[..., :3, 3:], F[..., 3:, 3:]
+    return Fww - Fwp @ np.linalg.solve(Fpp, np.swapaxes(Fwp, -1, -2))
+
+
+def design_objective(positions, directions, omegas, objective="A", worst=False, sigma=1.0):
+    """The design criterion of an array (smaller is better), on the omega information.
+
+    ``A``: trace of the omega bound (rad^2/s^2 per unit |omega|^-2); ``D``:
+    ``-log det`` of the omega information; ``E``: ``-lambda_min`` of it. Averaged
+    over ``omegas`` (unit directions), or their worst case.
+
+    Parameters
+    ----------
+    positions, directions : ndarray, shape (E, 3)
+    omegas : ndarray, shape (k, 3)
+    objective : {'A', 'D', 'E'}
+    worst : bool
+    sigma : float
+        White noise per element, m/s^2.
+
+    Returns
+    -------
+    float
+        ``inf`` for an array that does not observe omega.
+    """
+    vals = []
+    for w in omegas:
+        A = _element_rows(positions, directions, w) / sigma
+        F = A.T @ A
+        try:
+            S = _schur_omega(F)
+            ev = np.linalg.eigvalsh(S)
+        except np.linalg.LinAlgError:
+            return np.inf
+        if ev[0] <= 1e-12 * max(ev[-1], 1e-300):
+            return np.inf
+        vals.append({"A": np.sum(1 / ev), "D": -np.sum(np.log(ev)), "E": -ev[0]}[objective])
+    return float(max(vals) if worst else np.mean(vals))
+
+
+@dataclass
+class Design:
+    """The result of :func:`optimize`.
+
+    Attributes
+    ----------
+    array : errbudget.Array
+        The refined design.
+    objective : str
+    relaxed : float
+        The convex relaxation's optimum: a bound no N-sensor design on the candidate
+        grid can beat (refinement off the grid may).
+    rounded : float
+        The criterion after rounding the relaxation to N sensors.
+    refined : float
+        After local refinement of the positions (the value of :attr:`array`).
+    settings : dict
+    """
+
+    array: Array
+    objective: str
+    relaxed: float
+    rounded: float
+    refined: float
+    settings: dict
+
+
+def _candidates(region, n, rng):
+    """Candidate positions in a region: ('sphere', R), ('box', (a, b, c)) or an (M, 3) list."""
+    if isinstance(region, tuple) and len(region) == 2 and region[0] == "sphere":
+        R = float(region[1])
+        if not R > 0:
+            raise ValueError(f"region: the sphere's radius must be > 0 m, got {region[1]!r}")
+        m = int(0.8 * n)
+        k = np.arange(m) + 0.5
+        z = 1 - 2 * k / m
+        phi = np.pi * (1 + 5**0.5) * k
+        surf = np.stack([np.sqrt(1 - z**2) * np.cos(phi), np.sqrt(1 - z**2) * np.sin(phi), z], axis=1) * R
+        v = rng.normal(size=(n - m, 3))
+        inner = v / np.linalg.norm(v, axis=1, keepdims=True) * R * rng.uniform(0, 1, (n - m, 1)) ** (1 / 3)
+        return np.vstack([surf, inner])
+    if isinstance(region, tuple) and len(region) == 2 and region[0] == "box":
+        half = np.broadcast_to(np.asarray(region[1], float), (3,))
+        if np.any(half <= 0):
+            raise ValueError(f"region: the box's half-sides must be > 0 m, got {region[1]!r}")
+        # the optimum sits on the boundary: the corners, half the points on the faces, the rest inside
+        corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+        m = (n - 8) // 2
+        face = rng.uniform(-1, 1, size=(m, 3))
+        axis = rng.integers(0, 3, m)
+        face[np.arange(m), axis] = np.sign(face[np.arange(m), axis])
+        inner = rng.uniform(-1, 1, size=(n - 8 - m, 3))
+        return np.vstack([corners, face, inner]) * half
+    pts = as_array(region, "region", ndim=2)
+    if pts.shape[1] != 3 or len(pts) == 0:
+        raise ValueError(f"region: expected ('sphere', R), ('box', half_sides) or an (M, 3) list of positions, "
+                         f"got shape {pts.shape}")
+    return pts
+
+
+def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", sigma=1.0, n_candidates=1000,
+             seed=0, refine=True, roundings=200):
+    """Choose the positions of N triads to minimise a design criterion (cvxpy).
+
+    Convex relaxation over a candidate grid: weights ``0 <= w_i <= 1``, ``sum w = N``,
+    information ``F(w) = sum_i w_i F_i`` (F_i of a triad at candidate i) and, for each
+    omega direction, the omega block's information ``S <= F_ww - F_wp F_pp^-1 F_pw``
+    as an LMI. A: minimise ``sum_j matrix_frac(e_j, F)``; D: maximise ``log det S``;
+    E: maximise ``lambda_min(S)`` (averaged over the directions, or their worst case).
+    The relaxation is rounded to N sensors (the best of ``roundings`` draws in
+    proportion to the weights, and the N largest), then the positions are refined
+    locally (SLSQP) within the region (sphere and box; a list of positions is not
+    refined).
+
+    Parameters
+    ----------
+    n_sensors : int
+        N triads (>= 4).
+    region : ('sphere', R) or ('box', half_sides) or array_like (M, 3)
+        m.
+    objective : {'A', 'D', 'E'}
+    omega : array_like (3,) or 'average' or 'worst'
+        The omega direction the design is for, or 12 spread directions.
+    sigma : float
+        White noise per element, m/s^2 (scales the criterion only).
+    n_candidates : int
+        Candidate positions (for a sphere: 80 % on its surface).
+    seed : int
+    refine : bool
+    roundings : int
+
+    Returns
+    -------
+    Design
+    """
+    import cvxpy as cp
+
+    if isinstance(n_sensors, bool) or not float(n_sensors).is_integer():
+        raise ValueError(f"n_sensors: expected a whole number of triads, got {n_sensors!r}")
+    N = int(n_sensors)
+    if N < 4:
+        raise ValueError(f"n_sensors: at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
+    if objective not in OBJECTIVES:
+        raise ValueError(f"objective: expected one of {OBJECTIVES}, got {objective!r}")
+    worst = isinstance(omega, str) and omega == "worst"
+    dirs = _directions(omega)
+    rng = np.random.default_rng(seed)
+    if int(n_candidates) < N:
+        raise ValueError(f"n_candidates: expected at least n_sensors = {N}, got {n_candidates!r}")
+    cand = _candidates(region, int(n_candidates), rng)
+    if len(cand) < N:
+        raise ValueError(f"region: {len(cand)} candidate positions for {N} sensors")
+    tri = np.eye(3)
+    # F_i (9 x 9) of a triad at each candidate, for each direction; the relaxation in cvxpy
+    Fi = []
+    for w in dirs:
+        rows = np.stack([_element_rows(np.repeat(c[None], 3, 0), tri, w) for c in cand])  # (M, 3, 9)
+        Fi.append(np.einsum("mki,mkj->mij", rows, rows) / sigma**2)
+    wvar = cp.Variable(len(cand), nonneg=True)
+    cons = [wvar <= 1, cp.sum(wvar) == N]
+    terms = []
+    for F_stack in Fi:
+        Fw = cp.reshape(F_stack.reshape(len(cand), 81).T @ wvar, (9, 9), order="C")
+        Fw = 0.5 * (Fw + Fw.T)
+        if objective == "A":
+            terms.append(sum(cp.matrix_frac(np.eye(9)[:, j], Fw) for j in range(3)))
+        else:
+            S = cp.Variable((3, 3), symmetric=True)
+            cons.append(cp.bmat([[Fw[:3, :3] - S, Fw[:3, 3:]], [Fw[3:, :3], Fw[3:, 3:]]]) >> 0)
+            terms.append(-cp.log_det(S) if objective == "D" else -cp.lambda_min(S))
+    if worst:
+        t = cp.Variable()
+        cons += [t >= term for term in terms]
+        goal = t
+    else:
+        goal = sum(terms) / len(terms)
+    prob = cp.Problem(cp.Minimize(goal), cons)
+    import warnings
+
+    with warnings.catch_warnings():  # an 'optimal_inaccurate' relaxation is still a good start; its status is kept
+        warnings.simplefilter("ignore", UserWarning)
+        prob.solve(solver=cp.CLARABEL)
+    if wvar.value is None:
+        raise RuntimeError(f"the relaxation did not solve: {prob.status}")
+    weights = np.clip(wvar.value, 0, 1)
+
+    def value(P):
+        return design_objective(np.repeat(P, 3, axis=0), np.tile(tri, (len(P), 1)), dirs, objective, worst, sigma)
+
+    best = np.argsort(-weights)[:N]
+    best_val = value(cand[best])
+    p = weights / weights.sum()
+    for _ in range(int(roundings)):
+        idx = rng.choice(len(cand), N, replace=False, p=p)
+        v = value(cand[idx])
+        if v < best_val:
+            best, best_val = idx, v
+    P0 = cand[best]
+    rounded = best_val
+    P = P0
+    if refine and isinstance(region, tuple):
+        from scipy.optimize import minimize
+
+        if region[0] == "sphere":
+            R2 = float(region[1]) ** 2
+            cons_s = [{"type": "ineq", "fun": lambda x, k=k: R2 - np.sum(x.reshape(N, 3)[k] ** 2)} for k in range(N)]
+            bounds = None
+        else:
+            half = np.broadcast_to(np.asarray(region[1], float), (3,))
+            cons_s, bounds = [], [(-h, h) for h in np.tile(half, N)]
+        # E (a smallest eigenvalue) is not smooth: refine on it and on the smooth D proxy, keep the best by E
+        proxies = [objective] + (["D"] if objective == "E" else [])
+        for crit in proxies:
+            def f(x, crit=crit):
+                return design_objective(np.repeat(x.reshape(N, 3), 3, axis=0), np.tile(tri, (N, 1)), dirs, crit,
+                                        worst, sigma)
+
+            res = minimize(f, P0.ravel(), method="SLSQP", constraints=cons_s, bounds=bounds,
+                           options={"maxiter": 200, "ftol": 1e-10})
+            Pr = res.x.reshape(N, 3)
+            if region[0] == "sphere":
+                feasible = np.all(np.sum(Pr**2, axis=1) <= R2 * (1 + 1e-6))
+            else:
+                feasible = np.all(np.abs(Pr) <= half * (1 + 1e-6))
+            vr = value(Pr)
+            if feasible and np.isfinite(vr) and vr < value(P):
+                P = Pr
+    arr = Array.triads(P, name=f"optimised {N} triads ({objective}, {omega if isinstance(omega, str) else 'given'})")
+    settings = {"region": region if isinstance(region, tuple) else "list", "n_candidates": len(cand),
+                "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": prob.status}
+    return Design(arr, objective, float(prob.value), float(rounded), float(value(P)), settings)

@@ -100,3 +100,61 @@ def test_crb_bad_input():
         crb(eb.Array.paper(1.0), [1, 0, 0], SIG, gyro_sigma=0.0)
     with pytest.raises(TypeError, match="array"):
         crb(np.eye(3), [1, 0, 0], SIG)
+
+
+def _poly_value(arr, objective):
+    from errbudget.design import _directions, design_objective
+
+    return design_objective(arr.positions, arr.directions, _directions("average"), objective)
+
+
+@pytest.mark.parametrize("n, poly, objective", [(4, eb.Array.tetrahedron(1.0), "A"),
+                                                (6, eb.Array.octahedron(1.0), "D"),
+                                                (8, eb.Array.cube(1.0), "A")])
+def test_optimize_finds_the_regular_polyhedra(n, poly, objective):
+    """Issue 5: within a sphere of radius R, 4 triads at least as good as the regular
+    tetrahedron, 6 and 8 matching the octahedron and the cube to 2 % of the objective
+    (averaged over omega directions). Reduced grid: 400 candidates."""
+    from errbudget.design import optimize
+
+    d = optimize(n, ("sphere", 1.0), objective, n_candidates=400, roundings=50)
+    ref = _poly_value(poly, objective)
+    assert d.refined <= d.rounded
+    assert np.all(np.linalg.norm(d.array.sensor_positions, axis=1) <= 1.0 + 1e-6)
+    if objective == "A":
+        assert d.refined <= ref * 1.02
+    else:  # D: -log det, compare the determinants
+        assert d.refined <= ref + np.log(1.02)
+    if n == 4:
+        assert d.refined <= ref * (1 + 1e-6)
+
+
+def test_optimize_bad_input():
+    from errbudget.design import optimize
+
+    with pytest.raises(ValueError, match="n_sensors"):
+        optimize(3)
+    with pytest.raises(ValueError, match="objective"):
+        optimize(4, objective="Z")
+    with pytest.raises(ValueError, match="region"):
+        optimize(4, region=("sphere", 0.0))
+    with pytest.raises(ValueError, match="region"):
+        optimize(4, region=np.zeros((0, 3)))
+    with pytest.raises(ValueError, match="omega"):
+        optimize(4, omega="sideways")
+    with pytest.raises(ValueError, match="n_candidates"):
+        optimize(6, n_candidates=5)
+
+
+def test_design_cli_writes_a_config_that_simulate_reads(tmp_path):
+    from click.testing import CliRunner
+
+    from errbudget.cli import main
+    from errbudget.config import load_config
+
+    out = tmp_path / "d.toml"
+    res = CliRunner().invoke(main, ["design", "--n", "4", "--radius", "0.5", "--candidates", "300", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    cfg = load_config(out)
+    assert cfg.array.n_sensors == 4 and np.all(np.linalg.norm(cfg.array.sensor_positions, axis=1) <= 0.5 + 1e-6)
+    assert CliRunner().invoke(main, ["design", "--n", "2", "--radius", "1"]).exit_code == 2
