@@ -304,8 +304,9 @@ def _candidates(region, n, rng):
 
 
 def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", sigma=1.0, n_candidates=1000,
-             seed=0, refine=True, roundings=200):
-    """Choose the positions of N triads to minimise a design criterion (cvxpy).
+             seed=0, refine=True, roundings=200, kind="triads"):
+    """Choose the positions of N triads (or N single-axis elements and their directions)
+    to minimise a design criterion (cvxpy).
 
     Convex relaxation over a candidate grid: weights ``0 <= w_i <= 1``, ``sum w = N``,
     information ``F(w) = sum_i w_i F_i`` (F_i of a triad at candidate i) and, for each
@@ -317,10 +318,15 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     locally (SLSQP) within the region (sphere and box; a list of positions is not
     refined).
 
+    For ``kind='single'`` every candidate is a (position, direction) pair, 12 spread
+    directions at each of ``n_candidates / 12`` positions, and the refinement moves the
+    directions too; the result observes omega nonlinearly at least (an
+    ``Array(..., nonlinear=True)``; the 'ml' estimator reads it).
+
     Parameters
     ----------
     n_sensors : int
-        N triads (>= 4).
+        N triads (>= 4), or N single-axis elements (>= 9).
     region : ('sphere', R) or ('box', half_sides) or array_like (M, 3)
         m.
     objective : {'A', 'D', 'E'}
@@ -333,6 +339,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     seed : int
     refine : bool
     roundings : int
+    kind : {'triads', 'single'}
 
     Returns
     -------
@@ -343,8 +350,13 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     if isinstance(n_sensors, bool) or not float(n_sensors).is_integer():
         raise ValueError(f"n_sensors: expected a whole number of triads, got {n_sensors!r}")
     N = int(n_sensors)
-    if N < 4:
+    if kind not in ("triads", "single"):
+        raise ValueError(f"kind: expected 'triads' or 'single', got {kind!r}")
+    if kind == "triads" and N < 4:
         raise ValueError(f"n_sensors: at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
+    if kind == "single" and N < 9:
+        raise ValueError(f"n_sensors: at least 9 single-axis elements are needed to observe (omega, alpha, s), "
+                         f"got {n_sensors!r}")
     if objective not in OBJECTIVES:
         raise ValueError(f"objective: expected one of {OBJECTIVES}, got {objective!r}")
     worst = isinstance(omega, str) and omega == "worst"
@@ -352,14 +364,30 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     rng = np.random.default_rng(seed)
     if int(n_candidates) < N:
         raise ValueError(f"n_candidates: expected at least n_sensors = {N}, got {n_candidates!r}")
-    cand = _candidates(region, int(n_candidates), rng)
+    tri = np.eye(3)
+    if kind == "triads":
+        cand = _candidates(region, int(n_candidates), rng)
+        cdir = None
+    else:
+        sdir = _directions("average")  # 12 spread sensing directions (sign is irrelevant)
+        pos = _candidates(region, max(int(n_candidates) // len(sdir), 1), rng)
+        cand = np.repeat(pos, len(sdir), axis=0)
+        cdir = np.tile(sdir, (len(pos), 1))
     if len(cand) < N:
         raise ValueError(f"region: {len(cand)} candidate positions for {N} sensors")
-    tri = np.eye(3)
-    # F_i (9 x 9) of a triad at each candidate, for each direction; the relaxation in cvxpy
+
+    def elements(P, Dd=None):
+        if kind == "triads":
+            return np.repeat(P, 3, axis=0), np.tile(tri, (len(P), 1))
+        return P, Dd / np.linalg.norm(Dd, axis=1, keepdims=True)
+
+    # F_i (9 x 9) of each candidate (a triad, or one element), for each direction; the relaxation in cvxpy
     Fi = []
     for w in dirs:
-        rows = np.stack([_element_rows(np.repeat(c[None], 3, 0), tri, w) for c in cand])  # (M, 3, 9)
+        if kind == "triads":
+            rows = np.stack([_element_rows(np.repeat(c[None], 3, 0), tri, w) for c in cand])  # (M, 3, 9)
+        else:
+            rows = _element_rows(cand, cdir, w)[:, None, :]  # (M, 1, 9)
         Fi.append(np.einsum("mki,mkj->mij", rows, rows) / sigma**2)
     wvar = cp.Variable(len(cand), nonneg=True)
     cons = [wvar <= 1, cp.sum(wvar) == N]
@@ -389,48 +417,60 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
         raise RuntimeError(f"the relaxation did not solve: {prob.status}")
     weights = np.clip(wvar.value, 0, 1)
 
-    def value(P):
-        return design_objective(np.repeat(P, 3, axis=0), np.tile(tri, (len(P), 1)), dirs, objective, worst, sigma)
+    def value(P, Dd=None, crit=objective):
+        return design_objective(*elements(P, Dd), dirs, crit, worst, sigma)
+
+    def pick(idx):
+        return cand[idx], (None if cdir is None else cdir[idx])
 
     best = np.argsort(-weights)[:N]
-    best_val = value(cand[best])
-    p = weights / weights.sum()
+    best_val = value(*pick(best))
+    p = np.clip(weights, 1e-12, None)
+    p = p / p.sum()
     for _ in range(int(roundings)):
         idx = rng.choice(len(cand), N, replace=False, p=p)
-        v = value(cand[idx])
+        v = value(*pick(idx))
         if v < best_val:
             best, best_val = idx, v
-    P0 = cand[best]
+    P0, D0 = pick(best)
     rounded = best_val
-    P = P0
+    P, Dd = P0, D0
+    nv = 3 if kind == "triads" else 6  # variables per sensor: position (and direction)
     if refine and isinstance(region, tuple):
         from scipy.optimize import minimize
 
+        def split(x):
+            X = x.reshape(N, nv)
+            return X[:, :3], (X[:, 3:] if nv == 6 else None)
+
         if region[0] == "sphere":
             R2 = float(region[1]) ** 2
-            cons_s = [{"type": "ineq", "fun": lambda x, k=k: R2 - np.sum(x.reshape(N, 3)[k] ** 2)} for k in range(N)]
+            cons_s = [{"type": "ineq", "fun": lambda x, k=k: R2 - np.sum(split(x)[0][k] ** 2)} for k in range(N)]
             bounds = None
         else:
             half = np.broadcast_to(np.asarray(region[1], float), (3,))
-            cons_s, bounds = [], [(-h, h) for h in np.tile(half, N)]
+            cons_s = []
+            bounds = [(-h, h) for h in half] + ([(None, None)] * 3 if nv == 6 else [])
+            bounds = bounds * N
+        x0 = P0 if nv == 3 else np.hstack([P0, D0])
         # E (a smallest eigenvalue) is not smooth: refine on it and on the smooth D proxy, keep the best by E
-        proxies = [objective] + (["D"] if objective == "E" else [])
-        for crit in proxies:
-            def f(x, crit=crit):
-                return design_objective(np.repeat(x.reshape(N, 3), 3, axis=0), np.tile(tri, (N, 1)), dirs, crit,
-                                        worst, sigma)
-
-            res = minimize(f, P0.ravel(), method="SLSQP", constraints=cons_s, bounds=bounds,
-                           options={"maxiter": 200, "ftol": 1e-10})
-            Pr = res.x.reshape(N, 3)
+        for crit in [objective] + (["D"] if objective == "E" else []):
+            res = minimize(lambda x, crit=crit: value(*split(x), crit=crit), x0.ravel(), method="SLSQP",
+                           constraints=cons_s, bounds=bounds, options={"maxiter": 200, "ftol": 1e-10})
+            Pr, Dr = split(res.x)
             if region[0] == "sphere":
                 feasible = np.all(np.sum(Pr**2, axis=1) <= R2 * (1 + 1e-6))
             else:
                 feasible = np.all(np.abs(Pr) <= half * (1 + 1e-6))
-            vr = value(Pr)
-            if feasible and np.isfinite(vr) and vr < value(P):
-                P = Pr
-    arr = Array.triads(P, name=f"optimised {N} triads ({objective}, {omega if isinstance(omega, str) else 'given'})")
-    settings = {"region": region if isinstance(region, tuple) else "list", "n_candidates": len(cand),
+            vr = value(Pr, Dr)
+            if feasible and np.isfinite(vr) and vr < value(P, Dd):
+                P, Dd = Pr, Dr
+    label = f"optimised {N} {kind} ({objective}, {omega if isinstance(omega, str) else 'given'})"
+    if kind == "triads":
+        arr = Array.triads(P, name=label)
+    else:
+        pe, de = elements(P, Dd)
+        arr = Array(pe, de, name=label, nonlinear=True)
+    settings = {"region": region if isinstance(region, tuple) else "list", "n_candidates": len(cand), "kind": kind,
                 "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": prob.status}
-    return Design(arr, objective, float(prob.value), float(rounded), float(value(P)), settings)
+    return Design(arr, objective, float(prob.value), float(rounded), float(value(P, Dd)), settings)
