@@ -243,6 +243,23 @@ def design_objective(positions, directions, omegas, objective="A", worst=False, 
     return float(max(vals) if worst else np.mean(vals))
 
 
+def _estimator_sensitivity(w, estimator="rotated"):
+    """d omega_hat / d vec(W) (3 x 9) at W(w), prior w: central differences of the estimator."""
+    from .estimators import estimate
+    from .kinematics import W_matrix
+
+    W0 = W_matrix(w)
+    h = 1e-6 * np.linalg.norm(W0)
+    cols = []
+    for k in range(9):
+        dW = np.zeros(9)
+        dW[k] = h
+        dW = dW.reshape(3, 3)
+        cols.append((estimate(W0 + dW, prior=w, estimator=estimator)[0]
+                     - estimate(W0 - dW, prior=w, estimator=estimator)[0]) / (2 * h))
+    return np.stack(cols, axis=1)
+
+
 @dataclass
 class Design:
     """The result of :func:`optimize`.
@@ -304,7 +321,7 @@ def _candidates(region, n, rng):
 
 
 def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", sigma=1.0, n_candidates=1000,
-             seed=0, refine=True, roundings=200, kind="triads"):
+             seed=0, refine=True, roundings=200, kind="triads", criterion="fisher"):
     """Choose the positions of N triads (or N single-axis elements and their directions)
     to minimise a design criterion (cvxpy).
 
@@ -340,6 +357,12 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     refine : bool
     roundings : int
     kind : {'triads', 'single'}
+    criterion : {'fisher', 'budget'}
+        ``'fisher'``: the criterion on the omega Fisher information (the bound);
+        ``'budget'``: the white-noise row of the linearised budget of the rotated-frame
+        estimator, ``trace(F_W [(G^T G)^-1]_WW F_W^T) sigma^2`` (F_W the estimator's
+        sensitivity to W at omega, :mod:`errbudget.compiled`; G the design rows), with
+        objective 'A' only: it is ``sum_j matrix_frac(f_j, G^T G)``, convex in the weights.
 
     Returns
     -------
@@ -352,6 +375,11 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     N = int(n_sensors)
     if kind not in ("triads", "single"):
         raise ValueError(f"kind: expected 'triads' or 'single', got {kind!r}")
+    if criterion not in ("fisher", "budget"):
+        raise ValueError(f"criterion: expected 'fisher' or 'budget', got {criterion!r}")
+    if criterion == "budget" and (objective != "A" or kind != "triads"):
+        raise ValueError("criterion: 'budget' goes with objective 'A' and kind 'triads' (the linearised noise "
+                         "covariance of the rotated-frame estimator)")
     if kind == "triads" and N < 4:
         raise ValueError(f"n_sensors: at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
     if kind == "single" and N < 9:
@@ -392,6 +420,18 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     wvar = cp.Variable(len(cand), nonneg=True)
     cons = [wvar <= 1, cp.sum(wvar) == N]
     terms = []
+    if criterion == "budget":
+        from .geometry import design_rows
+
+        FWs = [_estimator_sensitivity(w) for w in dirs]  # (3, 9) each
+        Gk = np.stack([design_rows(np.repeat(c[None], 3, 0), tri) for c in cand])  # (M, 3, 12)
+        Mk = np.einsum("mki,mkj->mij", Gk, Gk).reshape(len(cand), 144)
+        GG = cp.reshape(Mk.T @ wvar, (12, 12), order="C")
+        GG = 0.5 * (GG + GG.T)
+        for FW in FWs:
+            f = np.hstack([FW, np.zeros((3, 3))])
+            terms.append(sigma**2 * sum(cp.matrix_frac(f[j], GG) for j in range(3)))
+        Fi = []
     for F_stack in Fi:
         Fw = cp.reshape(F_stack.reshape(len(cand), 81).T @ wvar, (9, 9), order="C")
         Fw = 0.5 * (Fw + Fw.T)
@@ -418,6 +458,16 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     weights = np.clip(wvar.value, 0, 1)
 
     def value(P, Dd=None, crit=objective):
+        if criterion == "budget":
+            from .geometry import design_rows
+
+            G = design_rows(*elements(P, Dd))
+            try:
+                C = np.linalg.inv(G.T @ G)[:9, :9]
+            except np.linalg.LinAlgError:
+                return np.inf
+            vals = [sigma**2 * np.trace(FW @ C @ FW.T) for FW in FWs]
+            return float(max(vals) if worst else np.mean(vals))
         return design_objective(*elements(P, Dd), dirs, crit, worst, sigma)
 
     def pick(idx):
@@ -465,12 +515,13 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
             vr = value(Pr, Dr)
             if feasible and np.isfinite(vr) and vr < value(P, Dd):
                 P, Dd = Pr, Dr
-    label = f"optimised {N} {kind} ({objective}, {omega if isinstance(omega, str) else 'given'})"
+    label = f"optimised {N} {kind} ({objective}-{criterion}, {omega if isinstance(omega, str) else 'given'})"
     if kind == "triads":
         arr = Array.triads(P, name=label)
     else:
         pe, de = elements(P, Dd)
         arr = Array(pe, de, name=label, nonlinear=True)
     settings = {"region": region if isinstance(region, tuple) else "list", "n_candidates": len(cand), "kind": kind,
-                "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": prob.status}
+                "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": prob.status,
+                "criterion": criterion}
     return Design(arr, objective, float(prob.value), float(rounded), float(value(P, Dd)), settings)

@@ -158,3 +158,32 @@ def test_design_cli_writes_a_config_that_simulate_reads(tmp_path):
     cfg = load_config(out)
     assert cfg.array.n_sensors == 4 and np.all(np.linalg.norm(cfg.array.sensor_positions, axis=1) <= 0.5 + 1e-6)
     assert CliRunner().invoke(main, ["design", "--n", "2", "--radius", "1"]).exit_code == 2
+
+
+def test_budget_criterion_is_the_linearised_budget():
+    """criterion='budget': the relaxation's objective is the white-noise row of the linearised
+    budget (errbudget.budget, an independent route through CasADi), averaged over directions;
+    the 6-triad optimum matches the octahedron."""
+    from errbudget.design import _directions, optimize
+
+    d = optimize(6, ("sphere", 1.0), "A", n_candidates=300, roundings=30, criterion="budget")
+    dirs = _directions("average")
+    ref = np.mean([eb.budget(d.array, w, eb.SensorErrors(noise=1.0)).total_rms ** 2 for w in dirs])
+    assert d.refined == pytest.approx(ref, rel=1e-6)
+    octa = np.mean([eb.budget(eb.Array.octahedron(1.0), w, eb.SensorErrors(noise=1.0)).total_rms ** 2
+                    for w in dirs])
+    assert d.refined <= octa * 1.02
+    with pytest.raises(ValueError, match="criterion"):
+        optimize(6, objective="D", criterion="budget")
+
+
+def test_single_axis_design_is_observable_by_ml():
+    from errbudget.design import optimize
+
+    d = optimize(10, ("sphere", 1.0), "A", n_candidates=240, roundings=20, kind="single")
+    assert d.array.n_elements == 10 and np.isfinite(d.refined)
+    w = np.array([0.4, -0.3, 0.8])
+    r = eb.simulate(d.array, eb.ConstantRotation(w), eb.SensorErrors(noise=1e-5), duration=250.0, estimator="ml")
+    assert np.abs(r.error).mean() < 1e-3
+    with pytest.raises(ValueError, match="n_sensors"):
+        optimize(8, kind="single")
