@@ -48,10 +48,11 @@ Map
 ``compiled``    CasADi functions built from them: Jacobians of omega_hat
 ``budget``      the linearised error budget (typed rows, renderings)
 ``resolution``  the paper's Fig. 4 by Monte Carlo and linearised
+``design``      Cramer-Rao bound, optimal sensor placement (cvxpy)
 ``config``      TOML run configurations
 ``cli``         the ``errbudget`` command
 """
-from . import allan, paper, resolution, stability, symbolic
+from . import allan, design, paper, resolution, stability, symbolic
 from .allan import AllanDeviation, StreamingAllan, oadev
 from .estimators import GyroPrior, estimate
 from .geometry import Array

@@ -186,25 +186,33 @@ def budget_cmd(config, duration, average, markdown):
 @click.option("--omega", "omega_dirs", type=click.Choice(["average", "worst"]), default="average", show_default=True,
               help="Over 12 spread omega directions: their average, or the worst.")
 @click.option("--candidates", type=int, default=1000, show_default=True, help="Candidate positions.")
+@click.option("--kind", type=click.Choice(["triads", "single"]), default="triads", show_default=True,
+              help="Three-axis sensors, or single-axis elements with free directions.")
+@click.option("--criterion", type=click.Choice(["fisher", "budget"]), default="fisher", show_default=True,
+              help="On the omega Fisher information, or on the linearised noise budget (objective A).")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default="design.toml", show_default=True,
               help="Config file to write: [array] of the design (read by simulate and budget).")
-def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, seed, out):
-    """Choose the positions of N triads: convex relaxation, rounding, local refinement."""
+def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, criterion, seed, out):
+    """Choose the positions (and directions) of N sensors: convex relaxation, rounding, local refinement."""
     from .design import optimize
 
     with _input_errors():
         if (radius is None) == (box is None):
             raise ValueError("option --radius / --box: give exactly one region")
         region = ("sphere", radius) if radius is not None else ("box", box)
-        d = optimize(n_sensors, region, objective, omega_dirs, n_candidates=candidates, seed=seed)
+        d = optimize(n_sensors, region, objective, omega_dirs, n_candidates=candidates, seed=seed, kind=kind,
+                     criterion=criterion)
         arr = d.array
         rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
         text = [f"# errbudget design: {arr.name}",
                 f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
                 f"rounded {d.rounded:.6g}, refined {d.refined:.6g}",
                 "[array]", 'layout = "elements"', f"positions = {rows(arr.positions)}",
-                f"directions = {rows(arr.directions)}", f"sensor = [{', '.join(map(str, arr.sensor))}]", ""]
+                f"directions = {rows(arr.directions)}", f"sensor = [{', '.join(map(str, arr.sensor))}]"]
+        if arr.mode == "nonlinear":
+            text += ["nonlinear = true", "", "[run]", 'estimator = "ml"']
+        text.append("")
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text("\n".join(text))
     click.echo(f"{arr.name}: objective {objective} relaxed {d.relaxed:.6g}, rounded {d.rounded:.6g}, "

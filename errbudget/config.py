@@ -16,6 +16,7 @@ case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 
     positions = [[0, 0, 0], ...]   # m, triads (S, 3) or elements (E, 3)
     directions = [[1, 0, 0], ...]  # elements (E, 3), unit vectors (normalised)
     sensor = [0, 0, ...]           # elements, optional head index per element
+    nonlinear = false              # elements: accept an array observable only nonlinearly (estimator "ml")
     file = "array.toml"            # file: TOML or JSON with Array.to_dict() keys
 
     [motion]
@@ -89,7 +90,7 @@ LAYOUTS = {
     "cube": ("radius",),
     "nine_single_axis": ("l",),
     "triads": ("positions",),
-    "elements": ("positions", "directions", "sensor"),
+    "elements": ("positions", "directions", "sensor", "nonlinear"),
     "file": ("file",),
 }
 #: motion kinds and the keys each one uses (besides ``kind``)
@@ -103,7 +104,7 @@ PRIORS = ("true", "self", "gyro")
 DRIFT_DIRECTIONS = ("worst", "random", "same")
 
 _SECTIONS = ("array", "motion", "sensors", "run")
-_ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "file")
+_ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "nonlinear", "file")
 _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
 _SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "drift_axis", "position_error",
                 "misalignment", "specific_force", "gravity")

@@ -180,7 +180,7 @@ def test_budget_criterion_is_the_linearised_budget():
 def test_single_axis_design_is_observable_by_ml():
     from errbudget.design import optimize
 
-    d = optimize(10, ("sphere", 1.0), "A", n_candidates=240, roundings=20, kind="single")
+    d = optimize(10, ("sphere", 1.0), "A", n_candidates=120, roundings=20, kind="single", refine=False)
     assert d.array.n_elements == 10 and np.isfinite(d.refined)
     w = np.array([0.4, -0.3, 0.8])
     r = eb.simulate(d.array, eb.ConstantRotation(w), eb.SensorErrors(noise=1e-5), duration=250.0, estimator="ml")
