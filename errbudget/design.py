@@ -503,8 +503,9 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
             bounds = [(-h, h) for h in half] + ([(None, None)] * 3 if nv == 6 else [])
             bounds = bounds * N
         x0 = P0 if nv == 3 else np.hstack([P0, D0])
-        # E (a smallest eigenvalue) is not smooth: refine on it and on the smooth D proxy, keep the best by E
-        for crit in [objective] + (["D"] if objective == "E" else []):
+        # E (a smallest eigenvalue) is not smooth: refine on the smooth D criterion as its proxy and keep
+        # the result if it is better by E (isotropic information maximises both)
+        for crit in ["D" if objective == "E" else objective]:
             res = minimize(lambda x, crit=crit: value(*split(x), crit=crit), x0.ravel(), method="SLSQP",
                            constraints=cons_s, bounds=bounds, options={"maxiter": 200, "ftol": 1e-10})
             Pr, Dr = split(res.x)
