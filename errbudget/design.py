@@ -228,18 +228,20 @@ def design_objective(positions, directions, omegas, objective="A", worst=False, 
     float
         ``inf`` for an array that does not observe omega.
     """
-    vals = []
-    for w in omegas:
-        A = _element_rows(positions, directions, w) / sigma
-        F = A.T @ A
-        try:
-            S = _schur_omega(F)
-            ev = np.linalg.eigvalsh(S)
-        except np.linalg.LinAlgError:
-            return np.inf
-        if ev[0] <= 1e-12 * max(ev[-1], 1e-300):
-            return np.inf
-        vals.append({"A": np.sum(1 / ev), "D": -np.sum(np.log(ev)), "E": -ev[0]}[objective])
+    r, d = positions, directions
+    W = np.asarray(omegas, float)  # (k, 3)
+    dr = np.sum(d * r, axis=1)
+    J = (W @ r.T)[:, :, None] * d + (W @ d.T)[:, :, None] * r - 2 * dr[None, :, None] * W[:, None, :]
+    H = np.broadcast_to(np.concatenate([np.cross(r, d), d], axis=1), J.shape[:2] + (6,))
+    A = np.concatenate([J, H], axis=2) / sigma  # (k, E, 9), all directions at once
+    F = np.swapaxes(A, 1, 2) @ A
+    try:
+        ev = np.linalg.eigvalsh(_schur_omega(F))  # (k, 3)
+    except np.linalg.LinAlgError:
+        return np.inf
+    if np.any(ev[:, 0] <= 1e-12 * np.maximum(ev[:, -1], 1e-300)):
+        return np.inf
+    vals = {"A": np.sum(1 / ev, axis=1), "D": -np.sum(np.log(ev), axis=1), "E": -ev[:, 0]}[objective]
     return float(max(vals) if worst else np.mean(vals))
 
 
@@ -506,13 +508,18 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
         # E (a smallest eigenvalue) is not smooth: refine on the smooth D criterion as its proxy and keep
         # the result if it is better by E (isotropic information maximises both)
         for crit in ["D" if objective == "E" else objective]:
+            # SLSQP with numerical gradients: 6 N variables for single-axis elements, so fewer iterations
             res = minimize(lambda x, crit=crit: value(*split(x), crit=crit), x0.ravel(), method="SLSQP",
-                           constraints=cons_s, bounds=bounds, options={"maxiter": 200, "ftol": 1e-10})
+                           constraints=cons_s, bounds=bounds,
+                           options={"maxiter": 200 if nv == 3 else 50, "ftol": 1e-10 if nv == 3 else 1e-8})
             Pr, Dr = split(res.x)
+            # an unfinished SLSQP run may sit slightly outside: project back onto the region
             if region[0] == "sphere":
-                feasible = np.all(np.sum(Pr**2, axis=1) <= R2 * (1 + 1e-6))
+                rad = np.linalg.norm(Pr, axis=1, keepdims=True)
+                Pr = np.where(rad > np.sqrt(R2), Pr * np.sqrt(R2) / np.maximum(rad, 1e-300), Pr)
             else:
-                feasible = np.all(np.abs(Pr) <= half * (1 + 1e-6))
+                Pr = np.clip(Pr, -half, half)
+            feasible = True
             vr = value(Pr, Dr)
             if feasible and np.isfinite(vr) and vr < value(P, Dd):
                 P, Dd = Pr, Dr
