@@ -35,7 +35,7 @@ import numpy as np
 
 from ._validate import as_int, as_positive, as_vector
 from .compiled import CompiledArray
-from .geometry import Array
+from .geometry import check_array
 from .sensors import DAY, SensorErrors, worst_bias_axis
 
 __all__ = ["Budget", "BudgetRow", "budget", "compiled_for", "covariances_many", "mean_norm"]
@@ -249,8 +249,7 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     >>> [r.source for r in b.rows]
     ['noise', 'bias']
     """
-    if not isinstance(array, Array):
-        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    check_array(array)
     if not isinstance(errors, SensorErrors):
         raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
     w = as_vector(omega, "omega")

@@ -41,7 +41,7 @@ import sympy as sp
 from . import symbolic as S
 from ._validate import as_array, as_vectors
 from .estimators import METHODS
-from .geometry import Array
+from .geometry import check_array
 
 __all__ = ["BLOCKS", "CompiledArray", "to_casadi"]
 
@@ -140,8 +140,7 @@ class CompiledArray:
     """
 
     def __init__(self, array, estimator="rotated", jit=True):
-        if not isinstance(array, Array):
-            raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+        check_array(array)
         if estimator not in METHODS or estimator == "ml":
             raise ValueError(f"estimator: expected 'rotated', 'naive' or 'nullspace', got {estimator!r} (the "
                              "maximum-likelihood estimator attains errbudget.design.crb to first order)")

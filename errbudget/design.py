@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import as_array, as_nonnegative, as_vector
-from .geometry import Array
+from .geometry import Array, check_array
 
 __all__ = ["CRB", "Design", "OBJECTIVES", "crb", "design_objective", "fisher_information", "model_jacobian", "optimize"]
 
@@ -153,8 +153,7 @@ def crb(array, omega, sigma, gyro_sigma=None):
     >>> round(b.rms_omega * 0.866 / 7.6e-5, 3)  # per res/(l |omega|), |omega| = 0.866 rad/s
     0.935
     """
-    if not isinstance(array, Array):
-        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    check_array(array)
     w = as_vector(omega, "omega")
     sig = as_array(sigma, "sigma")
     if np.any(sig <= 0):

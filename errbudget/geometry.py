@@ -36,10 +36,17 @@ import numpy as np
 
 from ._validate import as_array, as_positive
 
-__all__ = ["Array", "design_rows", "N_UNKNOWNS"]
+__all__ = ["Array", "check_array", "design_rows", "N_UNKNOWNS"]
 
 N_UNKNOWNS = 12  # 9 entries of W and 3 of s
 _DIAG = np.array([0, 4, 8])  # indices of W's diagonal in x
+
+
+def check_array(array):
+    """Raise TypeError unless ``array`` is an :class:`Array` (the one check every entry point makes)."""
+    if not isinstance(array, Array):
+        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    return array
 
 
 def design_rows(positions, directions):

@@ -26,7 +26,7 @@ from numba import njit
 
 from ._validate import as_int, as_positive, as_vector
 from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id, _ml_stack
-from .geometry import Array
+from .geometry import check_array
 from .kinematics import omega_squared
 from .motion import Motion
 from .sensors import SensorErrors, worst_bias_axis
@@ -275,8 +275,7 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     -------
     iterator of Chunk
     """
-    if not isinstance(array, Array):
-        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    check_array(array)
     if not isinstance(motion, Motion):
         raise TypeError(f"motion: expected an errbudget motion (ConstantRotation, ...), got {type(motion).__name__}")
     errors = SensorErrors() if errors is None else errors
@@ -532,8 +531,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     -------
     Ensemble
     """
-    if not isinstance(array, Array):
-        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+    check_array(array)
     w = as_vector(omega, "omega")
     if np.linalg.norm(w) == 0:
         raise ValueError("omega: |omega| = 0; the estimator needs a direction")
