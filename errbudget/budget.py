@@ -245,7 +245,8 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
 
     Examples
     --------
-    >>> b = budget(Array.paper(1.0), [0.5, 0.5, 0.5], SensorErrors.paper(), duration=86400.0)
+    >>> import errbudget as eb
+    >>> b = eb.budget(eb.Array.paper(1.0), [0.5, 0.5, 0.5], eb.SensorErrors.paper(), duration=86400.0)
     >>> [r.source for r in b.rows]
     ['noise', 'bias']
     """
