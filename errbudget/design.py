@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import as_array, as_nonnegative, as_vector
-from .geometry import Array, check_array
+from .geometry import Array, check_array, model_rows
 
 __all__ = ["CRB", "Design", "OBJECTIVES", "crb", "design_objective", "fisher_information", "model_jacobian", "optimize"]
 
@@ -44,14 +44,7 @@ def model_jacobian(array, omega):
     ndarray, shape (E, 9) or (n, E, 9)
         Columns: d y / d omega (m/s^2 per rad/s), d y / d alpha (m), d y / d s (1).
     """
-    w = np.asarray(omega, float)
-    r, d = array.positions, array.directions
-    wr = w @ r.T if w.ndim == 1 else np.einsum("ni,ei->ne", w, r)
-    dw = w @ d.T if w.ndim == 1 else np.einsum("ni,ei->ne", w, d)
-    dr = np.sum(d * r, axis=1)
-    J = wr[..., None] * d + dw[..., None] * r - 2 * dr[:, None] * w[..., None, :]
-    H = np.concatenate([np.cross(r, d), d], axis=1)
-    return np.concatenate([J, np.broadcast_to(H, J.shape[:-1] + (6,))], axis=-1)
+    return model_rows(array.positions, array.directions, omega)
 
 
 def fisher_information(array, omega, sigma, gyro_sigma=None):
@@ -192,14 +185,6 @@ def _directions(spec, n=12):
     return (w / np.linalg.norm(w))[None, :]
 
 
-def _element_rows(positions, directions, omega):
-    """[J H] rows (E, 9) of single-axis elements at one omega (unit magnitude)."""
-    r, d, w = positions, directions, omega
-    dr = np.sum(d * r, axis=1)
-    J = (r @ w)[:, None] * d + (d @ w)[:, None] * r - 2 * dr[:, None] * w
-    return np.concatenate([J, np.cross(r, d), d], axis=1)
-
-
 def _schur_omega(F):
     """The omega block of F^-1 inverted: F_ww - F_wp F_pp^-1 F_pw (..., 3, 3)."""
     Fww, Fwp, Fpp = F[..., :3, :3], F[..., :3, 3:], F[..., 3:, 3:]
@@ -227,12 +212,7 @@ def design_objective(positions, directions, omegas, objective="A", worst=False, 
     float
         ``inf`` for an array that does not observe omega.
     """
-    r, d = positions, directions
-    W = np.asarray(omegas, float)  # (k, 3)
-    dr = np.sum(d * r, axis=1)
-    J = (W @ r.T)[:, :, None] * d + (W @ d.T)[:, :, None] * r - 2 * dr[None, :, None] * W[:, None, :]
-    H = np.broadcast_to(np.concatenate([np.cross(r, d), d], axis=1), J.shape[:2] + (6,))
-    A = np.concatenate([J, H], axis=2) / sigma  # (k, E, 9), all directions at once
+    A = model_rows(positions, directions, np.asarray(omegas, float)) / sigma  # (k, E, 9), all directions at once
     F = np.swapaxes(A, 1, 2) @ A
     try:
         ev = np.linalg.eigvalsh(_schur_omega(F))  # (k, 3)
@@ -414,9 +394,9 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     Fi = []
     for w in dirs:
         if kind == "triads":
-            rows = np.stack([_element_rows(np.repeat(c[None], 3, 0), tri, w) for c in cand])  # (M, 3, 9)
+            rows = model_rows(np.repeat(cand, 3, axis=0), np.tile(tri, (len(cand), 1)), w).reshape(len(cand), 3, 9)
         else:
-            rows = _element_rows(cand, cdir, w)[:, None, :]  # (M, 1, 9)
+            rows = model_rows(cand, cdir, w)[:, None, :]  # (M, 1, 9)
         Fi.append(np.einsum("mki,mkj->mij", rows, rows) / sigma**2)
     wvar = cp.Variable(len(cand), nonneg=True)
     cons = [wvar <= 1, cp.sum(wvar) == N]

@@ -237,6 +237,31 @@ def _method_id(method):
         raise ValueError(f"estimator: expected one of {sorted(METHODS)}, got {method!r}") from None
 
 
+def _parse_prior_arg(prior, n, dt, prior0, need_direction):
+    """The a-priori argument of :func:`estimate` and :func:`estimate_ml` as kernel inputs.
+
+    Returns ``(p, kind, dt)``: ``p`` shape (1, 3) (the start of the self-contained
+    recurrence) or (n, 3) (given directions), the prior kind, and dt (s; 0 if unused).
+    """
+    if isinstance(prior, str):
+        if prior != "self":
+            raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r}")
+        if dt is None or prior0 is None:
+            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s, shape (3,))")
+        dt = as_positive(dt, "dt", "s")
+        p = as_vector(prior0, "prior0").reshape(1, 3)
+        if np.linalg.norm(p) == 0:
+            raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
+        return p, _PRIOR_SELF, float(dt)
+    p = as_array(prior, "prior", ndim=(1, 2))
+    if p.shape[-1] != 3 or (p.ndim == 2 and len(p) not in (1, n)):
+        raise ValueError(f"prior: expected shape (3,) or ({n}, 3), got {p.shape}")
+    p = np.ascontiguousarray(np.broadcast_to(p, (n, 3)))
+    if need_direction and ((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0)).any():
+        raise ValueError("prior: a direction is zero; the rotated estimator needs |prior| > 0")
+    return p, _PRIOR_GIVEN, 0.0
+
+
 def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False):
     """Estimate omega and alpha from a stack of W.
 
@@ -280,24 +305,7 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
     if mid == 3:
         raise ValueError("estimator: 'ml' works on the readings, not on W; use estimate_ml()")
     state = np.zeros(7)
-    if isinstance(prior, str):
-        if prior != "self":
-            raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r}")
-        if dt is None or prior0 is None:
-            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s, shape (3,))")
-        dt = as_positive(dt, "dt", "s")
-        p = as_vector(prior0, "prior0").reshape(1, 3)
-        if np.linalg.norm(p) == 0:
-            raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
-        kind = _PRIOR_SELF
-    else:
-        p = as_array(prior, "prior", ndim=(1, 2))
-        if p.shape[-1] != 3 or (p.ndim == 2 and len(p) not in (1, n)):
-            raise ValueError(f"prior: expected shape (3,) or ({n}, 3), got {p.shape}")
-        p = np.ascontiguousarray(np.broadcast_to(p, (n, 3)))
-        if mid == 1 and ((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0)).any():
-            raise ValueError("prior: a direction is zero; the rotated estimator needs |prior| > 0")
-        kind, dt = _PRIOR_GIVEN, 0.0
+    p, kind, dt = _parse_prior_arg(prior, n, dt, prior0, need_direction=mid == 1)
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
     total = _estimate_stack(X, mid, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
     if not np.isfinite(total):
@@ -430,16 +438,14 @@ def _ml_stack(Y, R, D, winv, prior_kind, prior, dt, state, iters, out_w, out_a):
                 theta[k] = state[k]
             for k in range(3):
                 theta[k] += dt * state[3 + k]
-        else:
-            p = prior[i] if prior.shape[0] > 1 else prior[0]
-            if prior_kind == 1:
-                p = prior[0]
+        else:  # the first sample of 'self' (prior (1, 3)), or a given prior (n, 3)
+            p = prior[0] if prior_kind == 1 else prior[i]
             theta[0], theta[1], theta[2] = p[0], p[1], p[2]
             for k in range(3, 9):
                 theta[k] = 0.0
         _gn_solve(Y[i], R, D, winv, theta, iters)
         if prior_kind != 1:
-            p = prior[i] if prior.shape[0] > 1 else prior[0]
+            p = prior[i]
             if theta[0] * p[0] + theta[1] * p[1] + theta[2] * p[2] < 0.0:
                 theta[0], theta[1], theta[2] = -theta[0], -theta[1], -theta[2]
         for k in range(3):
@@ -486,13 +492,7 @@ def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
     if np.any(sig <= 0):
         raise ValueError("sigma: the weights need white noise > 0 m/s^2")
     n = len(Y)
-    if isinstance(prior, str):
-        if prior != "self" or dt is None or prior0 is None:
-            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s), or give an array of directions")
-        p, kind, dt = as_vector(prior0, "prior0").reshape(1, 3), _PRIOR_SELF, as_positive(dt, "dt", "s")
-    else:
-        p = np.ascontiguousarray(np.broadcast_to(as_array(prior, "prior", ndim=(1, 2)), (n, 3)))
-        kind, dt = _PRIOR_GIVEN, 0.0
+    p, kind, dt = _parse_prior_arg(prior, n, dt, prior0, need_direction=False)
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
     _ml_stack(Y, array.positions, array.directions, 1.0 / sig**2, kind, p, float(dt), np.zeros(10), int(iters),
               out_w, out_a)

@@ -36,7 +36,7 @@ import numpy as np
 
 from ._validate import as_array, as_positive
 
-__all__ = ["Array", "check_array", "design_rows", "N_UNKNOWNS"]
+__all__ = ["Array", "check_array", "design_rows", "model_rows", "N_UNKNOWNS"]
 
 N_UNKNOWNS = 12  # 9 entries of W and 3 of s
 _DIAG = np.array([0, 4, 8])  # indices of W's diagonal in x
@@ -47,6 +47,34 @@ def check_array(array):
     if not isinstance(array, Array):
         raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
     return array
+
+
+def model_rows(positions, directions, omega):
+    """``[J H]``: derivatives of single-axis readings with respect to (omega, alpha, s).
+
+    ``y_e = d_e^T [omega]x^2 r_e + alpha . (r_e x d_e) + d_e . s`` (package convention),
+    so ``J_e = (omega . r_e) d_e + (d_e . omega) r_e - 2 (d_e . r_e) omega`` and
+    ``H_e = [(r_e x d_e)^T, d_e^T]``: the rows of the Fisher information in
+    :mod:`errbudget.design` (Skog et al. 2016).
+
+    Parameters
+    ----------
+    positions, directions : ndarray, shape (E, 3)
+        m; unit sensing directions.
+    omega : array_like, shape (3,) or (n, 3)
+        rad/s.
+
+    Returns
+    -------
+    ndarray, shape (E, 9) or (n, E, 9)
+        Columns: d y / d omega (m/s^2 per rad/s), d y / d alpha (m), d y / d s (1).
+    """
+    r, d = np.asarray(positions, float), np.asarray(directions, float)
+    w = np.asarray(omega, float)
+    dr = np.sum(d * r, axis=1)
+    J = (w @ r.T)[..., None] * d + (w @ d.T)[..., None] * r - 2 * dr[:, None] * w[..., None, :]
+    H = np.concatenate([np.cross(r, d), d], axis=1)
+    return np.concatenate([J, np.broadcast_to(H, J.shape[:-1] + (6,))], axis=-1)
 
 
 def design_rows(positions, directions):
@@ -383,15 +411,11 @@ class Array:
 
 def _observes_nonlinearly(pos, dirs, trials=3):
     """Fisher information of (omega, alpha, s) of rank 9 at random omega (errbudget.design)."""
-    rng = np.random.default_rng(12345)
-    r, d = pos, dirs
-    H = np.concatenate([np.cross(r, d), d], axis=1)
-    dr = np.sum(d * r, axis=1)
-    for _ in range(trials):
-        w = rng.normal(size=3)
-        J = (r @ w)[:, None] * d + (d @ w)[:, None] * r - 2 * dr[:, None] * w
-        A = np.concatenate([J, H], axis=1)
-        if len(A) < 9 or np.linalg.matrix_rank(A / np.abs(A).max(), tol=1e-9) < 9:
+    if len(pos) < 9:
+        return False
+    for w in np.random.default_rng(12345).normal(size=(trials, 3)):
+        A = model_rows(pos, dirs, w)
+        if np.linalg.matrix_rank(A / np.abs(A).max(), tol=1e-9) < 9:
             return False
     return True
 

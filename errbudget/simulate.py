@@ -27,7 +27,7 @@ from numba import njit
 from ._validate import as_int, as_positive, as_vector
 from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _estimate_stack, _method_id, _ml_stack
 from .geometry import check_array
-from .kinematics import omega_squared
+from .kinematics import W_matrix, omega_squared
 from .motion import Motion
 from .sensors import SensorErrors, worst_bias_axis
 
@@ -318,7 +318,8 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     grav_on = bool(np.any(real.gravity != 0))
     gb = real.gravity.copy() if grav_on else np.zeros(0)  # body = world frame at t = 0
     const = motion.constant
-    base = A @ np.concatenate([omega_squared(motion.omega).ravel(), sf]) if const else np.zeros(12)
+    x_true0 = np.concatenate([omega_squared(motion.omega).ravel(), sf]) if const else np.zeros(12)
+    base = A @ x_true0  # the least-squares x of a constant motion without errors (unused otherwise)
 
     rng_noise = np.random.default_rng(ss_noise)
     rng_walk = np.random.default_rng(ss_walk)
@@ -339,7 +340,6 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
         G1T = np.ascontiguousarray(G1.T)
         BT = np.ascontiguousarray(real.bias_map(array).T)
         eye, noNT, noCT, empty0 = np.eye(12), np.zeros((E, 12)), np.zeros((0, 12)), np.zeros(0)
-        x_true0 = np.concatenate([omega_squared(motion.omega).ravel(), sf]) if const else np.zeros(12)
         winv = 1.0 / real.sigma**2
     if kind == _PRIOR_SELF:
         pself = pinfo.reshape(1, 3).copy()
@@ -554,8 +554,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
         B[i] = real.bias_map(array)
         sig = real.sigma
     s_force = real.specific_force - real.gravity  # body = world frame at t = 0
-    x_true = np.concatenate([(omega_squared(w) + np.array([[0, -al[2], al[1]], [al[2], 0, -al[0]],
-                                                             [-al[1], al[0], 0]])).ravel(), s_force])
+    x_true = np.concatenate([W_matrix(w, al).ravel(), s_force])
     rng = np.random.default_rng(ss_noise)
     y = np.einsum("nek,k->ne", G, x_true) + sig * rng.standard_normal((n, E))
     if errors.bias is not None and T > 0:
