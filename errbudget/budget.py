@@ -36,7 +36,7 @@ import numpy as np
 from ._validate import as_int, as_positive, as_vector
 from .compiled import CompiledArray
 from .geometry import check_array
-from .sensors import DAY, SensorErrors, worst_bias_axis
+from .sensors import DAY, SensorErrors
 
 __all__ = ["Budget", "BudgetRow", "budget", "compiled_for", "covariances_many", "mean_norm"]
 
@@ -267,9 +267,7 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     _, J = comp.jacobians(w, al, s_force)
     S = array.n_sensors
     rows, assumptions = [], []
-    real = errors.realize(array, np.random.default_rng(0),
-                          worst_bias_axis(array, w, estimator)[0] if errors.bias is not None
-                          and errors.bias.needs_worst_axis else None)
+    real = errors.realize(array, np.random.default_rng(0), errors.worst_axis_for(array, w, estimator))
     if errors.noise is not None and np.any(real.sigma > 0):
         Jn = J["noise"]
         cov = Jn @ np.diag(real.sigma**2 / average) @ Jn.T

@@ -332,6 +332,15 @@ class SensorErrors:
             **kw,
         )
 
+    def worst_axis_for(self, array, omega, estimator="rotated"):
+        """The axis a 'worst' drift without one takes for this array at ``omega`` (rad/s), else None.
+
+        See :func:`worst_bias_axis`; pass the result to :meth:`realize`.
+        """
+        if self.bias is None or not self.bias.needs_worst_axis:
+            return None
+        return worst_bias_axis(array, omega, estimator)[0]
+
     def realize(self, array, rng, worst_axis=None):
         """Draw the static random parts (directions, axes) for one array.
 

@@ -29,7 +29,7 @@ from .estimators import _PRIOR_GIVEN, _PRIOR_SELF, _PRIOR_TRUE, GyroPrior, _esti
 from .geometry import check_array
 from .kinematics import W_matrix, omega_squared
 from .motion import Motion
-from .sensors import SensorErrors, worst_bias_axis
+from .sensors import SensorErrors
 
 __all__ = ["simulate", "iter_simulate", "static_errors", "ensemble", "Ensemble", "SimulationResult", "Chunk"]
 
@@ -258,9 +258,7 @@ def static_errors(array, motion, errors, seed=0, estimator="rotated"):
     errbudget.sensors.RealizedErrors
     """
     ss_static = np.random.SeedSequence(seed).spawn(4)[0]
-    worst = None
-    if errors.bias is not None and errors.bias.needs_worst_axis:
-        worst = worst_bias_axis(array, motion.sample(np.zeros(1))[0][0], estimator)[0]
+    worst = errors.worst_axis_for(array, motion.sample(np.zeros(1))[0][0], estimator)
     return errors.realize(array, np.random.default_rng(ss_static), worst)
 
 
@@ -541,9 +539,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     T = 0.0 if duration is None else as_positive(duration, "duration", "s")
     ss = np.random.SeedSequence(seed)
     ss_static, ss_noise = ss.spawn(2)
-    worst = None
-    if errors.bias is not None and errors.bias.needs_worst_axis:
-        worst = worst_bias_axis(array, w, estimator)[0]
+    worst = errors.worst_axis_for(array, w, estimator)
     E, S = array.n_elements, array.n_sensors
     G = np.empty((n, E, 12))
     B = np.empty((n, E, S))
