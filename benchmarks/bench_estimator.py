@@ -56,7 +56,7 @@ import numpy as np  # noqa: E402
 
 import errbudget as eb  # noqa: E402
 from _machine import machine_facts  # noqa: E402
-from errbudget.estimators import METHODS, _estimate_stack  # noqa: E402  (kernel, for information only)
+from errbudget.estimators import W_METHODS, _estimate_stack  # noqa: E402  (kernel, for information only)
 from errbudget.sensors import PAPER_RESOLUTION, noise_from_resolution  # noqa: E402
 
 GOAL_RATE = 1.5e7  # samples/s, one core
@@ -166,7 +166,7 @@ def main(argv=None):
         return eb.estimate(W, prior, estimator=method)
 
     # warm up: compile (or load from numba's cache) every specialisation timed below
-    for method in METHODS:
+    for method in W_METHODS:
         est(method, W=W[:1000])
     est("rotated", prior_true[:1000], W=W[:1000])
     X = W.reshape(n, 9)

@@ -14,7 +14,6 @@ a smoke test only). Timings are the best of ``--repeat`` runs.
 """
 import argparse
 import tempfile
-import time
 
 import numpy as np
 

@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 
 import errbudget as eb
-from errbudget.design import _directions, crb, design_objective, fisher_information, model_jacobian, optimize
+from errbudget.design import _directions, crb, design_objective, fisher_information, optimize
 from errbudget.estimators import estimate_ml
 
 SIG = 7.6e-5 / np.sqrt(3)

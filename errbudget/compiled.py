@@ -40,7 +40,7 @@ import sympy as sp
 
 from . import symbolic as S
 from ._validate import as_array, as_vectors
-from .estimators import METHODS
+from .estimators import W_METHODS
 from .geometry import check_array
 
 __all__ = ["BLOCKS", "CompiledArray", "to_casadi"]
@@ -141,7 +141,7 @@ class CompiledArray:
 
     def __init__(self, array, estimator="rotated", jit=True):
         check_array(array)
-        if estimator not in METHODS or estimator == "ml":
+        if estimator not in W_METHODS:
             raise ValueError(f"estimator: expected 'rotated', 'naive' or 'nullspace', got {estimator!r} (the "
                              "maximum-likelihood estimator attains errbudget.design.crb to first order)")
         self.array, self.estimator = array, estimator

@@ -52,9 +52,10 @@ from numba import njit
 
 from ._validate import as_array, as_nonnegative, as_positive, as_vector
 
-__all__ = ["METHODS", "GyroPrior", "estimate", "estimate_ml", "gyro_prior", "rotation_to_equal_components"]
+__all__ = ["METHODS", "W_METHODS", "GyroPrior", "estimate", "estimate_ml", "gyro_prior", "rotation_to_equal_components"]
 
 METHODS = {"naive": 0, "rotated": 1, "nullspace": 2, "ml": 3}  # 'ml' works on readings: estimate_ml
+W_METHODS = ("naive", "rotated", "nullspace")  #: the estimators that work from W (estimate())
 _PRIOR_TRUE, _PRIOR_SELF, _PRIOR_GIVEN = 0, 1, 2
 _R3 = 1.0 / np.sqrt(3.0)
 # fast-math without the no-NaN/no-inf assumptions: contraction to FMA and reciprocal
