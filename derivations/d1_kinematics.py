@@ -14,12 +14,12 @@ The paper writes W = dOmega/dt + Omega^2 with Omega = -[omega]x: its symmetric p
 ours, its antisymmetric part has the opposite sign, so its relation holds for omega
 read as the rotation of the world seen from the body (omega -> -omega).
 
-Result: ``errbudget.symbolic.W_expr`` (ours) and ``W_paper_expr`` (the paper's), with
+Result: ``errbudget.analysis.symbolic.W_expr`` (ours) and ``W_paper_expr`` (the paper's), with
 W_paper(omega, alpha) = W(-omega, -alpha).
 """
 import sympy as sp
 
-from errbudget.symbolic import W_expr, W_paper_expr, skew, vec3
+from errbudget.analysis.symbolic import W_expr, W_paper_expr, skew, vec3
 
 
 def main(verbose=True):

@@ -15,7 +15,7 @@ columns.
 """
 import sympy as sp
 
-from errbudget.symbolic import W_expr, vec3
+from errbudget.analysis.symbolic import W_expr, vec3
 
 
 def main(verbose=True):

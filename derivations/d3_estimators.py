@@ -12,13 +12,13 @@ With M = W_S - tr(W_S)/2 I = omega omega^T (W_S = omega omega^T - |omega|^2 I):
 
       d omega = (I - h h^T) dM h / |omega| + h tr(dM) / (2 |omega|),  h = omega/|omega|.
 
-Result: ``errbudget.symbolic.rotated_estimator_expr`` and ``nullspace_first_order``;
+Result: ``errbudget.analysis.symbolic.rotated_estimator_expr`` and ``nullspace_first_order``;
 this script checks that both return omega exactly at M = omega omega^T and that the
 Jacobian of the rotated-frame expression equals the sensitivity above.
 """
 import sympy as sp
 
-from errbudget.symbolic import M_expr, W_expr, nullspace_first_order, rotated_estimator_expr, rotation_to_e, vec3
+from errbudget.analysis.symbolic import M_expr, W_expr, nullspace_first_order, rotated_estimator_expr, rotation_to_e, vec3
 
 
 def _zero(expr, digits=50):

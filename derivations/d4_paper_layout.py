@@ -20,13 +20,13 @@ Misalignment theta (random axes), specific force g along z:
 i.e. sqrt(2)/4 |omega| theta without gravity (independent of l) and ~ sqrt(3)/2 g theta/(l w)
 when gravity dominates.
 
-Result: ``errbudget.symbolic.paper_constant_c``, ``paper_noise_covariance``,
+Result: ``errbudget.analysis.symbolic.paper_constant_c``, ``paper_noise_covariance``,
 ``paper_position_rms``, ``paper_misalignment_rms``.
 """
 import numpy as np
 import sympy as sp
 
-from errbudget.symbolic import (M_expr, paper_constant_c, paper_misalignment_rms, paper_noise_covariance,
+from errbudget.analysis.symbolic import (M_expr, paper_constant_c, paper_misalignment_rms, paper_noise_covariance,
                                 paper_position_rms)
 
 

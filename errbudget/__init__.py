@@ -3,8 +3,8 @@
 An array of accelerometers on a rigid body measures the gradient of the specific
 force, from which angular velocity follows (Shettell & Dumke, "Emulating an Atomic
 Gyroscope with Multiple Accelerometers"). errbudget simulates such arrays, estimates
-omega exactly as the paper does, and (in later modules) propagates every error source
-to the angular velocity.
+omega exactly as the paper does, propagates every error source to the angular
+velocity (linearised and by Monte Carlo), and designs geometries.
 
 Conventions (stated here once; every module follows them)
 ---------------------------------------------------------
@@ -28,67 +28,119 @@ Shapes
     positions ``(E, 3)`` for E elements or ``(S, 3)`` for S sensor heads.
 Randomness
     Every stochastic function takes ``seed`` or ``rng``; runs draw from
-    ``numpy.random.SeedSequence(seed).spawn(...)`` streams. Same seed, same numbers,
-    whatever the chunk size.
+    ``numpy.random.SeedSequence(seed).spawn(...)`` streams, one per use with a fixed
+    index. Same seed, same numbers, whatever the chunk size.
 Errors
     Bad input raises ValueError (TypeError for a wrong type) naming the parameter.
 
-Map
----
-``kinematics``  W from omega and alpha, the paper's W
-``geometry``    ``Array``: elements, standard layouts, least squares for W and s
-``motion``      constant, random and sampled (the paper's) rotations
-``sensors``     white noise, bias drift, position error, misalignment, specific force
-``estimators``  naive, rotated-frame and null-space estimators; priors
-``simulate``    the chunked Monte-Carlo time loop
-``allan``       overlapping Allan deviation, whole or streamed, confidence intervals
-``stability``   datasheet figures (ARW, bias instability, drift), streamed stability runs
-``paper``       the seed paper's experiments by name (Fig. 3a, Fig. 3b, directions)
-``symbolic``    SymPy results (derivations in ``derivations/``)
-``compiled``    CasADi functions built from them: Jacobians of omega_hat
-``budget``      the linearised error budget (typed rows, renderings)
-``resolution``  the paper's Fig. 4 by Monte Carlo and linearised
-``design``      Cramer-Rao bound, optimal sensor placement (cvxpy)
-``config``      TOML run configurations
-``cli``         the ``errbudget`` command
+Map (layers; each imports only from the layers above it in this list)
+-----------------------------------------------------------------------
+``model``        what the sensors read: ``kinematics`` (W), ``geometry`` (``Array``),
+                 ``motion``, ``sources`` (one record per error source,
+                 ``SensorErrors``), ``readings`` (the reading model, written once)
+``estimation``   from readings or W to omega: ``protocol`` (the estimator protocol
+                 and registry), ``w_estimators`` (naive, rotated, null space),
+                 ``ml`` (maximum likelihood), ``priors``
+``analysis``     ``simulation`` (the chunked Monte-Carlo loop), ``ensemble``,
+                 ``sensitivity`` (every first-order sensitivity), ``symbolic``
+                 (SymPy), ``compiled`` (CasADi), ``linear_budget``, ``allan``,
+                 ``stability``, ``design`` (Cramer-Rao bound, cvxpy placement)
+``experiments``  the seed paper's experiments by name (``paper``, ``resolution``,
+                 ``scaling``)
+``report``       every table and figure, rendered from results, with provenance
+``config``, ``cli``  TOML run configurations and the ``errbudget`` command
+
+``import errbudget as eb`` loads none of these until a name is used (PEP 562):
+``eb.simulate``, ``eb.budget``, ``eb.Array``, ... and the modules ``eb.allan``,
+``eb.design``, ``eb.paper``, ``eb.resolution``, ``eb.stability``, ``eb.symbolic``, ...
 """
-from . import allan, design, paper, resolution, stability, symbolic
-from .allan import AllanDeviation, StreamingAllan, oadev
-from .estimators import GyroPrior, estimate
-from .geometry import Array
-from .kinematics import W_matrix, W_paper, omega_squared, skew, vee
-from .motion import ConstantRotation, RandomRotation, SampledTrajectory, load_trajectory, paper_trajectory
-from .sensors import DAY, BiasDrift, SensorErrors, noise_from_resolution
-from .budget import Budget, budget
-from .simulate import SimulationResult, ensemble, iter_simulate, simulate
+from importlib import import_module
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "AllanDeviation",
-    "Array",
-    "Budget",
-    "BiasDrift",
-    "ConstantRotation",
-    "DAY",
-    "GyroPrior",
-    "RandomRotation",
-    "SampledTrajectory",
-    "SensorErrors",
-    "SimulationResult",
-    "StreamingAllan",
-    "W_matrix",
-    "W_paper",
-    "budget",
-    "ensemble",
-    "estimate",
-    "iter_simulate",
-    "load_trajectory",
-    "noise_from_resolution",
-    "oadev",
-    "omega_squared",
-    "paper_trajectory",
-    "simulate",
-    "skew",
-    "vee",
-]
+#: public name -> module that defines it
+_NAMES = {
+    "Array": "errbudget.model.geometry",
+    "W_matrix": "errbudget.model.kinematics",
+    "W_paper": "errbudget.model.kinematics",
+    "omega_squared": "errbudget.model.kinematics",
+    "skew": "errbudget.model.kinematics",
+    "vee": "errbudget.model.kinematics",
+    "ConstantRotation": "errbudget.model.motion",
+    "RandomRotation": "errbudget.model.motion",
+    "SampledTrajectory": "errbudget.model.motion",
+    "load_trajectory": "errbudget.model.motion",
+    "paper_trajectory": "errbudget.model.motion",
+    "DAY": "errbudget.model.sources",
+    "BiasDrift": "errbudget.model.sources",
+    "SensorErrors": "errbudget.model.sources",
+    "SOURCES": "errbudget.model.sources",
+    "noise_from_resolution": "errbudget.model.sources",
+    "GyroPrior": "errbudget.estimation.priors",
+    "ESTIMATORS": "errbudget.estimation.protocol",
+    "estimate": "errbudget.estimation.w_estimators",
+    "estimate_ml": "errbudget.estimation.ml",
+    "SimulationResult": "errbudget.analysis.simulation",
+    "iter_simulate": "errbudget.analysis.simulation",
+    "simulate": "errbudget.analysis.simulation",
+    "Ensemble": "errbudget.analysis.ensemble",
+    "ensemble": "errbudget.analysis.ensemble",
+    "Budget": "errbudget.analysis.linear_budget",
+    "budget": "errbudget.analysis.linear_budget",
+    "covariances_many": "errbudget.analysis.linear_budget",
+    "AllanDeviation": "errbudget.analysis.allan",
+    "StreamingAllan": "errbudget.analysis.allan",
+    "oadev": "errbudget.analysis.allan",
+    "StabilityRun": "errbudget.analysis.stability",
+    "stability_run": "errbudget.analysis.stability",
+    "crb": "errbudget.analysis.design",
+    "Fig3aResult": "errbudget.experiments.paper",
+    "Fig3bResult": "errbudget.experiments.paper",
+    "DirectionsResult": "errbudget.experiments.paper",
+    "Fig4Result": "errbudget.experiments.resolution",
+    "load_config": "errbudget.config",
+}
+#: module names reachable as attributes (``eb.design``, ...)
+_MODULES = {
+    "model": "errbudget.model",
+    "estimation": "errbudget.estimation",
+    "analysis": "errbudget.analysis",
+    "experiments": "errbudget.experiments",
+    "report": "errbudget.report",
+    "config": "errbudget.config",
+    "kinematics": "errbudget.model.kinematics",
+    "geometry": "errbudget.model.geometry",
+    "motion": "errbudget.model.motion",
+    "sources": "errbudget.model.sources",
+    "readings": "errbudget.model.readings",
+    "estimators": "errbudget.estimation.w_estimators",
+    "priors": "errbudget.estimation.priors",
+    "simulation": "errbudget.analysis.simulation",
+    "sensitivity": "errbudget.analysis.sensitivity",
+    "symbolic": "errbudget.analysis.symbolic",
+    "compiled": "errbudget.analysis.compiled",
+    "linear_budget": "errbudget.analysis.linear_budget",
+    "allan": "errbudget.analysis.allan",
+    "stability": "errbudget.analysis.stability",
+    "design": "errbudget.analysis.design",
+    "paper": "errbudget.experiments.paper",
+    "resolution": "errbudget.experiments.resolution",
+    "scaling": "errbudget.experiments.scaling",
+}
+
+__all__ = sorted(_NAMES) + sorted(_MODULES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        value = getattr(import_module(_NAMES[name]), name)
+    elif name in _MODULES:
+        value = import_module(_MODULES[name])
+    else:
+        raise AttributeError(f"module 'errbudget' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -20,18 +20,10 @@ import click
 import numpy as np
 
 from . import __version__
-from ._validate import as_positive
-from .config import PRIORS, describe_errors, load_config
-from .estimators import METHODS
-from .geometry import Array
-from .motion import ConstantRotation
-from .sensors import PAPER_RESOLUTION, SensorErrors
-from .simulate import simulate as _simulate
+from .estimation.priors import PRIORS
+from .estimation.protocol import METHODS
 
-__all__ = ["main", "InputError", "PAPER_W", "paper_rows"]
-
-#: |omega| of the ``paper`` command's runs, rad/s
-PAPER_W = (0.05, 0.5, 5.0)
+__all__ = ["InputError", "main"]
 
 
 class InputError(click.ClickException):
@@ -95,6 +87,8 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
     rms and mean per component, and the number of samples with omega_hat . omega < 0
     (sign flips).
     """
+    from .config import load_config
+
     with _input_errors():
         overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
         cfg = load_config(config, overrides=overrides)
@@ -120,40 +114,6 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
     click.echo("\n".join(lines))
 
 
-def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
-    """The ``paper scaling`` table: mean error and the scaling-law constant per w.
-
-    Parameters
-    ----------
-    duration : float
-        T of each run, s.
-    dt : float
-        Sample interval, s.
-    seed : int
-        Random seed (the same for every w).
-    l : float
-        Separation of the paper's layout, m.
-    ws : sequence of float
-        ``|omega|`` of each run, rad/s; ``omega = w (1,1,1)/sqrt(3)``.
-
-    Returns
-    -------
-    list of dict
-        Per w: ``w`` (rad/s), ``mean_error`` (mean ``|omega_hat - omega|``, rad/s) and
-        ``scaling`` (``mean_error * l * w / 7.6e-5``, with 7.6e-5 m/s^2 the
-        resolution: the paper's scaling-law constant, dimensionless).
-    """
-    array = Array.paper(l)
-    errors = SensorErrors.paper(bias=False)
-    rows = []
-    for w in ws:
-        r = _simulate(array, ConstantRotation.paper(w), errors, duration=duration, dt=dt, prior="self", seed=seed)
-        en = np.linalg.norm(r.error, axis=1)
-        rows.append({"w": float(w), "mean_error": float(en.mean()),
-                     "scaling": float(en.mean() * l * w / PAPER_RESOLUTION), "samples": len(en)})
-    return rows
-
-
 @main.command("budget", short_help="Linearised error budget of a configuration.")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--duration", type=float, default=None,
@@ -166,15 +126,19 @@ def budget_cmd(config, duration, average, markdown):
     Evaluated at the motion's omega and alpha at t = 0, for the config's array, sensor
     errors and estimator; one row per error source, largest first.
     """
-    from .budget import budget
+    from .analysis.linear_budget import budget
+    from .config import load_config
+    from .report.tables import budget_markdown, budget_text
 
     with _input_errors():
         cfg = load_config(config)
         w, a = cfg.motion.sample(np.zeros(1))
+        from ._validate import as_positive
+
         T = cfg.run["duration"] if duration is None else as_positive(duration, "option --duration", "s")
         b = budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=cfg.run["estimator"], average=average,
                    duration=T)
-    click.echo(b.to_markdown() if markdown else b.to_text())
+    click.echo(budget_markdown(b) if markdown else budget_text(b))
 
 
 @main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
@@ -195,7 +159,7 @@ def budget_cmd(config, duration, average, markdown):
               help="Config file to write: [array] of the design (read by simulate and budget).")
 def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, criterion, seed, out):
     """Choose the positions (and directions) of N sensors: convex relaxation, rounding, local refinement."""
-    from .design import optimize
+    from .analysis.design import optimize
 
     with _input_errors():
         if (radius is None) == (box is None):
@@ -251,7 +215,7 @@ def paper_group():
 @_QUIET
 def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress):
     """Fig. 3a: total Allan deviation for w = 0.05, 0.5, 5 rad/s and the datasheet table."""
-    from . import paper
+    from .experiments import paper
 
     with _input_errors():
         res = paper.fig3a(duration=duration, dt=dt, seed=seed, axis=axis, progress=not no_progress)
@@ -278,7 +242,7 @@ def _fig3a_text(res):
 @_QUIET
 def fig3b_cmd(duration, dt, seed, out_dir, no_progress):
     """Fig. 3b: omega_x error against time, no white noise, constant vs random motion."""
-    from . import paper
+    from .experiments import paper
 
     with _input_errors():
         paths = paper.fig3b(duration=duration, dt=dt, seed=seed, progress=not no_progress).write(out_dir)
@@ -293,7 +257,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress):
 @_QUIET
 def directions_cmd(n_sets, w, seed, out_dir, no_progress):
     """Random drift directions against the worst case (the paper's sqrt(2))."""
-    from . import paper
+    from .experiments import paper
 
     with _input_errors():
         res = paper.random_directions(n_sets=n_sets, w=w, seed=seed, progress=not no_progress)
@@ -311,6 +275,12 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress):
 @_OUT
 def scaling_cmd(duration, dt, seed, out_dir):
     """The scaling law: mean error x l x w / 7.6e-5 for w = 0.05, 0.5, 5 rad/s (noise only)."""
+    from ._validate import as_positive
+    from .config import describe_errors
+    from .experiments.scaling import paper_rows
+    from .model.geometry import Array
+    from .model.sources import SensorErrors
+
     with _input_errors():
         as_positive(duration, "option --duration", "s"), as_positive(dt, "option --dt", "s")
         rows = paper_rows(duration=duration, dt=dt, seed=seed)
@@ -336,7 +306,7 @@ def scaling_cmd(duration, dt, seed, out_dir):
 @_QUIET
 def fig4_cmd(quick, out_dir, no_progress):
     """Fig. 4: error against l, delta_r and theta (and theta with gravity), MC and linearised."""
-    from . import resolution
+    from .experiments import resolution
 
     with _input_errors():
         paths = resolution.write_report(out_dir, quick=quick, progress=not no_progress)

@@ -29,17 +29,7 @@ case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 
     span = 2000.0           # s, paper: time spanned by the published rows
 
     [sensors]
-    resolution = 7.6e-5     # m/s^2, single-shot norm resolution: noise = resolution/sqrt(3)
-    noise = 4.39e-5         # m/s^2 per element (instead of resolution)
-    drift_per_day = 5.9e-7  # m/s^2/day, 0 = off
-    walk = 0.0              # m/s^2/sqrt(s)
-    drift_direction = "worst"   # worst | random | same
-    drift_axis = [1, 1, 1]      # axis of "worst" / "same" (default: the worst axis for the run)
-    position_error = 0.0    # m
-    misalignment = 0.0      # rad
-    specific_force = [0, 0, 0]  # m/s^2, constant in the body frame
-    gravity = [0, 0, -9.81]     # m/s^2, world frame (turns with the body); default none
-
+{sensors}
     [run]
     duration = 2000.0       # s
     dt = 0.25               # s
@@ -66,11 +56,23 @@ from pathlib import Path
 
 import numpy as np
 
-from .estimators import METHODS, GyroPrior
-from .geometry import Array
-from .motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
-from .sensors import DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, noise_from_resolution
-from .simulate import DEFAULT_CHUNK, simulate
+from .analysis.simulation import DEFAULT_CHUNK, simulate
+from .estimation.priors import PRIORS, GyroPrior
+from .estimation.protocol import METHODS
+from .model.geometry import Array
+from .model.motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
+from .model.sources import SOURCES, SensorErrors
+
+def _sensor_keys_doc():
+    """The ``[sensors]`` lines of the module docstring, from the source records."""
+    lines = []
+    for src in SOURCES:
+        for k in src.config_keys:
+            lines.append(f"    {k.toml_example():<27} # {k.unit + ', ' if k.unit else ''}{k.doc}")
+    return "\n".join(lines) + "\n\n"
+
+
+__doc__ = __doc__.replace("{sensors}\n", _sensor_keys_doc())
 
 __all__ = [
     "LAYOUTS",
@@ -99,15 +101,11 @@ MOTION_KINDS = {
     "random": ("w", "timescale", "seed"),
     "paper": ("w", "span"),
 }
-#: names accepted by ``[run] prior``
-PRIORS = ("true", "self", "gyro")
-DRIFT_DIRECTIONS = ("worst", "random", "same")
 
 _SECTIONS = ("array", "motion", "sensors", "run")
 _ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "nonlinear", "file")
 _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
-_SENSOR_KEYS = ("resolution", "noise", "drift_per_day", "walk", "drift_direction", "drift_axis", "position_error",
-                "misalignment", "specific_force", "gravity")
+_SENSOR_KEYS = tuple(k.key for src in SOURCES for k in src.config_keys)  # each source's own keys
 _RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor", "nonlinear")
 
@@ -291,35 +289,14 @@ def _parse_motion(table):
 
 
 def _parse_sensors(table, array):
+    """SensorErrors from the ``[sensors]`` table: each source record reads its own keys."""
     where = "config [sensors]"
     _check_keys(table, _SENSOR_KEYS, where)
-    if "resolution" in table and "noise" in table:
-        raise ValueError(f"{where} noise: give either resolution (m/s^2, norm) or noise (m/s^2 per element), not both")
-    if "noise" in table:
-        value = table["noise"]
-        if isinstance(value, (list, tuple)):
-            if len(value) != array.n_elements:
-                raise ValueError(f"{where} noise: expected one number or {array.n_elements} numbers "
-                                 f"(one per element of {array.name}), got {len(value)}")
-            noise = np.array([_number(v, f"{where} noise", minimum=0.0, unit="m/s^2") for v in value])
-        else:
-            noise = _number(value, f"{where} noise", minimum=0.0, unit="m/s^2")
-    else:
-        res = _number(table.get("resolution", PAPER_RESOLUTION), f"{where} resolution", minimum=0.0, unit="m/s^2")
-        noise = noise_from_resolution(res)
-    drift = _number(table.get("drift_per_day", PAPER_DRIFT_PER_DAY), f"{where} drift_per_day", minimum=0.0,
-                    unit="m/s^2/day")
-    walk = _number(table.get("walk", 0.0), f"{where} walk", minimum=0.0, unit="m/s^2/sqrt(s)")
-    direction = _string(table.get("drift_direction", "worst"), f"{where} drift_direction", DRIFT_DIRECTIONS)
-    axis = _vector(table["drift_axis"], f"{where} drift_axis") if "drift_axis" in table else None
-    pos_err = _number(table.get("position_error", 0.0), f"{where} position_error", minimum=0.0, unit="m")
-    mis = _number(table.get("misalignment", 0.0), f"{where} misalignment", minimum=0.0, unit="rad")
-    sf = _vector(table["specific_force"], f"{where} specific_force") if "specific_force" in table else None
-    grav = _vector(table["gravity"], f"{where} gravity") if "gravity" in table else None
-    bias = BiasDrift.per_day(drift, walk=walk, direction=direction, axis=axis) if (drift > 0 or walk > 0) else None
+    kw = {}
+    for src in SOURCES:
+        kw.update(src.from_config(table, array, where))
     try:
-        return SensorErrors(noise=noise, bias=bias, position_error=pos_err, misalignment=mis, specific_force=sf,
-                            gravity=grav)
+        return SensorErrors(**kw)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{where}: {exc}") from None
 
@@ -462,13 +439,14 @@ class RunConfig:
 
 
 def describe_errors(errors):
-    """A one-line human description of sensor errors.
+    """A one-line human description of sensor errors (each source record describes itself).
 
     Parameters
     ----------
     errors : errbudget.SensorErrors or None
         Noise in m/s^2 per element, drift rate in m/s^2/s (shown per day), position
-        error in m, misalignment in rad, specific force in m/s^2.
+        error in m, misalignment in rad, scale factor (dimensionless), specific force
+        in m/s^2.
 
     Returns
     -------
@@ -476,32 +454,8 @@ def describe_errors(errors):
     """
     if errors is None:
         return "none (noiseless)"
-    parts = []
-    noise = errors.noise
-    if noise is None or np.all(np.asarray(noise) == 0):
-        parts.append("no white noise")
-    elif np.ndim(noise) == 0:
-        parts.append(f"noise {float(noise):.4g} m/s^2 per element (resolution {float(noise) * np.sqrt(3):.4g} m/s^2)")
-    else:
-        parts.append(f"noise {np.min(noise):.4g}..{np.max(noise):.4g} m/s^2 per element")
-    b = errors.bias
-    if b is None or (b.rate == 0 and b.walk == 0):
-        parts.append("no drift")
-    else:
-        d = b.direction if isinstance(b.direction, str) else "given directions"
-        txt = f"drift {b.rate * DAY:.4g} m/s^2/day ({d})"
-        if b.walk > 0:
-            txt += f", bias walk {b.walk:.4g} m/s^2/sqrt(s)"
-        parts.append(txt)
-    if errors.position_error > 0:
-        parts.append(f"position error {errors.position_error:.4g} m")
-    if errors.misalignment > 0:
-        parts.append(f"misalignment {errors.misalignment:.4g} rad")
-    if errors.specific_force is not None and np.any(errors.specific_force != 0):
-        parts.append(f"specific force {np.array2string(errors.specific_force, precision=4)} m/s^2")
-    if errors.gravity is not None and np.any(errors.gravity != 0):
-        parts.append(f"gravity {np.array2string(errors.gravity, precision=4)} m/s^2 (world frame)")
-    return ", ".join(parts)
+    parts = [src.describe(errors) for src in SOURCES]
+    return ", ".join(p for p in parts if p)
 
 
 # ---------------------------------------------------------------------- loading

@@ -3,7 +3,7 @@ import allantools
 import numpy as np
 import pytest
 
-from errbudget.allan import StreamingAllan, averaging_factors, edf_simple, oadev
+from errbudget.analysis.allan import StreamingAllan, averaging_factors, edf_simple, oadev
 
 TAU0 = 0.25
 

@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 
 import errbudget as eb
-from errbudget.budget import compiled_for, mean_norm
+from errbudget.analysis.compiled import compiled_for
+from errbudget.analysis.linear_budget import mean_norm
+from errbudget.report.tables import budget_markdown, budget_text
 
 
 def _random_array(rng):
@@ -105,13 +107,13 @@ def test_budget_rows_and_rendering():
     assert b.row("noise").rms_norm == pytest.approx(np.sqrt(1.5 * 2.25) * sigma, rel=1e-6)
     assert b.row("bias").rms_norm == pytest.approx(np.sqrt(3) * 5.9e-7, rel=1e-6)
     assert b.row("bias").kind == "systematic"
-    text, md = b.to_text(), b.to_markdown()
+    text, md = budget_text(b), budget_markdown(b)
     assert f"{b.total_rms:.3e}" in text and f"{b.total_rms:.3e}" in md
     assert "white noise" in md
     # averaging white noise over n samples divides its variance by n
     b4 = eb.budget(eb.Array.paper(1.0), w, eb.SensorErrors.paper(bias=False), average=4)
     assert b4.row("noise").rms_norm == pytest.approx(b.row("noise").rms_norm / 2, rel=1e-9)
-    assert "bias drift left out" in eb.budget(eb.Array.paper(1.0), w, e).to_text()
+    assert "bias drift left out" in budget_text(eb.budget(eb.Array.paper(1.0), w, e))
 
 
 def test_mean_norm():

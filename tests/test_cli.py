@@ -8,7 +8,7 @@ from click.testing import CliRunner
 import errbudget as eb
 from errbudget.cli import main
 from errbudget.config import load_config
-from errbudget.motion import SampledTrajectory
+from errbudget.model.motion import SampledTrajectory
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 

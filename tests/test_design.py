@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import errbudget as eb
-from errbudget.design import crb, fisher_information, model_jacobian
-from errbudget.estimators import estimate_ml
+from errbudget.analysis.design import crb, fisher_information, model_jacobian
+from errbudget.estimation.ml import estimate_ml
 
 SIG = 7.6e-5 / np.sqrt(3)
 
@@ -103,7 +103,7 @@ def test_crb_bad_input():
 
 
 def _poly_value(arr, objective):
-    from errbudget.design import _directions, design_objective
+    from errbudget.analysis.design import _directions, design_objective
 
     return design_objective(arr.positions, arr.directions, _directions("average"), objective)
 
@@ -115,7 +115,7 @@ def test_optimize_finds_the_regular_polyhedra(n, poly, objective):
     """Issue 5: within a sphere of radius R, 4 triads at least as good as the regular
     tetrahedron, 6 and 8 matching the octahedron and the cube to 2 % of the objective
     (averaged over omega directions). Reduced grid: 400 candidates."""
-    from errbudget.design import optimize
+    from errbudget.analysis.design import optimize
 
     d = optimize(n, ("sphere", 1.0), objective, n_candidates=400, roundings=50)
     ref = _poly_value(poly, objective)
@@ -130,7 +130,7 @@ def test_optimize_finds_the_regular_polyhedra(n, poly, objective):
 
 
 def test_optimize_bad_input():
-    from errbudget.design import optimize
+    from errbudget.analysis.design import optimize
 
     with pytest.raises(ValueError, match="n_sensors"):
         optimize(3)
@@ -164,7 +164,7 @@ def test_budget_criterion_is_the_linearised_budget():
     """criterion='budget': the relaxation's objective is the white-noise row of the linearised
     budget (errbudget.budget, an independent route through CasADi), averaged over directions;
     the 6-triad optimum matches the octahedron."""
-    from errbudget.design import _directions, optimize
+    from errbudget.analysis.design import _directions, optimize
 
     d = optimize(6, ("sphere", 1.0), "A", n_candidates=300, roundings=30, criterion="budget")
     dirs = _directions("average")
@@ -178,7 +178,7 @@ def test_budget_criterion_is_the_linearised_budget():
 
 
 def test_single_axis_design_is_observable_by_ml():
-    from errbudget.design import optimize
+    from errbudget.analysis.design import optimize
 
     d = optimize(10, ("sphere", 1.0), "A", n_candidates=120, roundings=20, kind="single", refine=False)
     assert d.array.n_elements == 10 and np.isfinite(d.refined)

@@ -4,7 +4,7 @@ import pytest
 
 import errbudget as eb
 from errbudget import Array, ConstantRotation, SensorErrors, W_matrix, estimate, simulate
-from errbudget.estimators import rotation_to_equal_components
+from errbudget.estimation.w_estimators import rotation_to_equal_components
 
 METHODS = ["rotated", "naive", "nullspace"]
 E3 = np.ones(3) / np.sqrt(3)

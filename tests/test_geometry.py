@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from errbudget import Array, W_matrix
-from errbudget.sensors import rotation_about
+from errbudget.model.sources import rotation_about
 
 
 def _random_W_s(rng):

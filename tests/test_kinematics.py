@@ -11,7 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from errbudget import W_matrix, W_paper, omega_squared, skew, vee
-from errbudget.kinematics import split_W
+from errbudget.model.kinematics import split_W
 
 
 def _R(t):

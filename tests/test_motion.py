@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from errbudget import ConstantRotation, RandomRotation, SampledTrajectory, paper_trajectory
-from errbudget.motion import load_paper_omega
+from errbudget.model.motion import load_paper_omega
 
 
 def _fd_alpha(motion, t, h=1e-3):

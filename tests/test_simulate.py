@@ -81,7 +81,7 @@ def test_worst_bias_axis_is_the_worst():
     """'worst' with no axis takes the axis of largest first-order drift: no random axis of the
     paper's pattern does better, and on the paper layout at omega = w e the worst drift is
     twice the one along omega (gains sqrt(3)/(l w) and sqrt(3)/(2 l w))."""
-    from errbudget.sensors import worst_bias_axis
+    from errbudget.analysis.sensitivity import worst_bias_axis
 
     arr, w = Array.paper(1.0), 5.0
     m = ConstantRotation.paper(w)

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import errbudget as eb
-from errbudget.allan import oadev
-from errbudget.stability import (LineFit, angle_random_walk, bias_instability, datasheet, drift_from_allan,
+from errbudget.analysis.allan import oadev
+from errbudget.analysis.stability import (LineFit, angle_random_walk, bias_instability, datasheet, drift_from_allan,
                                  drift_from_fit, stability_run)
 
 TAU0 = 0.25

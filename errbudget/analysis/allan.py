@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ._validate import as_array, as_int, as_positive
+from .._validate import as_array, as_int, as_positive
 
 __all__ = ["AllanDeviation", "StreamingAllan", "averaging_factors", "edf_simple", "oadev"]
 

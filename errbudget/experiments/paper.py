@@ -23,13 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import as_int, as_positive
-from .geometry import Array
-from .motion import ConstantRotation, paper_trajectory
-from .sensors import (DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, drift_gain_matrix,
-                      noise_from_resolution, worst_bias_axis)
-from .simulate import iter_simulate, simulate
-from .stability import stability_run
+from .._validate import as_int, as_positive
+from ..analysis.sensitivity import drift_gain_matrix, worst_bias_axis
+from ..analysis.simulation import iter_simulate, simulate
+from ..analysis.stability import stability_run
+from ..model.geometry import Array
+from ..model.motion import ConstantRotation, paper_trajectory
+from ..model.sources import DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, noise_from_resolution
 
 __all__ = [
     "ATOMIC_GYRO_DRIFTS_PER_DAY",

@@ -24,8 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, as_nonnegative, as_vector
-from .geometry import Array, check_array, model_rows
+from .._validate import as_array, as_nonnegative, as_vector
+from ..model.geometry import Array, check_array, design_rows, model_rows
+from .sensitivity import estimator_jacobian
 
 __all__ = ["CRB", "Design", "OBJECTIVES", "crb", "design_objective", "fisher_information", "model_jacobian", "optimize"]
 
@@ -224,23 +225,6 @@ def design_objective(positions, directions, omegas, objective="A", worst=False, 
     return float(max(vals) if worst else np.mean(vals))
 
 
-def _estimator_sensitivity(w, estimator="rotated"):
-    """d omega_hat / d vec(W) (3 x 9) at W(w), prior w: central differences of the estimator."""
-    from .estimators import estimate
-    from .kinematics import W_matrix
-
-    W0 = W_matrix(w)
-    h = 1e-6 * np.linalg.norm(W0)
-    cols = []
-    for k in range(9):
-        dW = np.zeros(9)
-        dW[k] = h
-        dW = dW.reshape(3, 3)
-        cols.append((estimate(W0 + dW, prior=w, estimator=estimator)[0]
-                     - estimate(W0 - dW, prior=w, estimator=estimator)[0]) / (2 * h))
-    return np.stack(cols, axis=1)
-
-
 @dataclass
 class Design:
     """The result of :func:`optimize`.
@@ -402,9 +386,8 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     cons = [wvar <= 1, cp.sum(wvar) == N]
     terms = []
     if criterion == "budget":
-        from .geometry import design_rows
 
-        FWs = [_estimator_sensitivity(w) for w in dirs]  # (3, 9) each
+        FWs = list(estimator_jacobian(dirs))  # d omega_hat / d vec(W), (3, 9) per direction
         Gk = np.stack([design_rows(np.repeat(c[None], 3, 0), tri) for c in cand])  # (M, 3, 12)
         Mk = np.einsum("mki,mkj->mij", Gk, Gk).reshape(len(cand), 144)
         GG = cp.reshape(Mk.T @ wvar, (12, 12), order="C")
@@ -440,7 +423,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
 
     def value(P, Dd=None, crit=objective):
         if criterion == "budget":
-            from .geometry import design_rows
+
 
             G = design_rows(*elements(P, Dd))
             try:
@@ -486,22 +469,20 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
         x0 = P0 if nv == 3 else np.hstack([P0, D0])
         # E (a smallest eigenvalue) is not smooth: refine on the smooth D criterion as its proxy and keep
         # the result if it is better by E (isotropic information maximises both)
-        for crit in ["D" if objective == "E" else objective]:
-            # SLSQP with numerical gradients: 6 N variables for single-axis elements, so fewer iterations
-            res = minimize(lambda x, crit=crit: value(*split(x), crit=crit), x0.ravel(), method="SLSQP",
-                           constraints=cons_s, bounds=bounds,
-                           options={"maxiter": 200 if nv == 3 else 50, "ftol": 1e-10 if nv == 3 else 1e-8})
-            Pr, Dr = split(res.x)
-            # an unfinished SLSQP run may sit slightly outside: project back onto the region
-            if region[0] == "sphere":
-                rad = np.linalg.norm(Pr, axis=1, keepdims=True)
-                Pr = np.where(rad > np.sqrt(R2), Pr * np.sqrt(R2) / np.maximum(rad, 1e-300), Pr)
-            else:
-                Pr = np.clip(Pr, -half, half)
-            feasible = True
-            vr = value(Pr, Dr)
-            if feasible and np.isfinite(vr) and vr < value(P, Dd):
-                P, Dd = Pr, Dr
+        crit = "D" if objective == "E" else objective
+        # SLSQP with numerical gradients: 6 N variables for single-axis elements, so fewer iterations
+        res = minimize(lambda x: value(*split(x), crit=crit), x0.ravel(), method="SLSQP", constraints=cons_s,
+                       bounds=bounds, options={"maxiter": 200 if nv == 3 else 50, "ftol": 1e-10 if nv == 3 else 1e-8})
+        Pr, Dr = split(res.x)
+        # an unfinished SLSQP run may sit slightly outside: project back onto the region
+        if region[0] == "sphere":
+            rad = np.linalg.norm(Pr, axis=1, keepdims=True)
+            Pr = np.where(rad > np.sqrt(R2), Pr * np.sqrt(R2) / np.maximum(rad, 1e-300), Pr)
+        else:
+            Pr = np.clip(Pr, -half, half)
+        vr = value(Pr, Dr)
+        if np.isfinite(vr) and vr < value(P, Dd):
+            P, Dd = Pr, Dr
     label = f"optimised {N} {kind} ({objective}-{criterion}, {omega if isinstance(omega, str) else 'given'})"
     if kind == "triads":
         arr = Array.triads(P, name=label)

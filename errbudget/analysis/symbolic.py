@@ -138,17 +138,27 @@ def nullspace_first_order(w, dM):
 
 
 def reading_expr():
-    """One element's reading with every error source, first order in the misalignment.
+    r"""One element's reading with every error source, first order in the misalignment.
+
+    Built from the records of :data:`errbudget.model.sources.SOURCES`: each source's
+    :meth:`~errbudget.model.sources.Source.apply_symbolic` changes the element's terms
+    (position ``r``, sensing direction ``d``, specific force ``s``, gain, additive
+    part) by its own symbols, and
+
+    .. math:: y = \mathrm{gain}\; d^T (s + W r) + \mathrm{add}.
+
+    With every source of today: ``(1 + k) (d - th x d) . (s + ds + W (r + dr)) + eta + d . b``.
 
     Returns
     -------
     y : sympy.Expr
-        ``(d - th x d) . (s + W (r + dr)) + eta + d . b`` (m/s^2).
+        m/s^2.
     symbols : dict
-        ``w, a, s`` (configuration: rad/s, rad/s^2, m/s^2), ``r, d`` (element position
-        m and sensing direction), ``dr`` (position error of its head, m), ``th``
-        (rotation vector of its head's misalignment, rad), ``eta`` (white noise,
-        m/s^2), ``b`` (its head's bias vector, m/s^2), each a SymPy Matrix or Symbol.
+        ``w, a, s`` (configuration: rad/s, rad/s^2, m/s^2, Matrices), ``r, d`` (element
+        position, m, and nominal sensing direction, Matrices), and for each source
+        with a block, its name -> the list of its symbols for this element (or its
+        head): e.g. ``'noise'`` [eta], ``'bias'`` [b_x, b_y, b_z], ``'position'`` (m),
+        ``'misalignment'`` (rotation vector, rad), ``'scale_factor'`` [k].
 
     Notes
     -----
@@ -156,12 +166,19 @@ def reading_expr():
     ``M = exp([th]x)``; ``M^T d = d - th x d + O(th^2)``, which is all the Jacobian at
     zero error needs.
     """
-    w, a, s, r, d, dr, th, b = (vec3(n) for n in ("w", "a", "s", "r", "d", "dr", "th", "b"))
-    eta = sp.Symbol("eta", real=True)
+    from ..model.sources import SOURCES
+
+    w, a, s, r, d = (vec3(n) for n in ("w", "a", "s", "r", "d"))
+    terms = {"r": r, "d": d, "d0": d, "s": s, "gain": sp.Integer(1), "add": sp.Integer(0)}
+    symbols = {"w": w, "a": a, "s": s, "r": r, "d": d}
+    for src in SOURCES:
+        sym = src.symbols()
+        src.apply_symbolic(terms, sym)
+        if sym:
+            symbols[src.name] = sym
     W = W_expr(w, a)
-    dd = d - th.cross(d)
-    y = dd.dot(s + W * (r + dr)) + eta + d.dot(b)
-    return y, {"w": w, "a": a, "s": s, "r": r, "d": d, "dr": dr, "th": th, "eta": eta, "b": b}
+    y = terms["gain"] * terms["d"].dot(terms["s"] + W * terms["r"]) + terms["add"]
+    return y, symbols
 
 
 # ------------------------------------------------------------- paper layout

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_vectors
+from .._validate import as_vectors
 
 __all__ = ["skew", "vee", "omega_squared", "W_matrix", "W_paper", "split_W"]
 

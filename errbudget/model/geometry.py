@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import as_array, as_positive
+from .._validate import as_array, as_positive
 
 __all__ = ["Array", "check_array", "design_rows", "model_rows", "N_UNKNOWNS"]
 

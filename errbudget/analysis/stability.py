@@ -30,9 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ._validate import as_array
+from .._validate import as_array
 from .allan import AllanDeviation
-from .sensors import DAY
+from ..model.sources import DAY
 
 __all__ = ["Datasheet", "LineFit", "angle_random_walk", "bias_instability", "datasheet", "drift_from_allan",
            "drift_from_fit"]
@@ -319,7 +319,7 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
     from tqdm import tqdm
 
     from .allan import StreamingAllan
-    from .simulate import iter_simulate
+    from .simulation import iter_simulate
 
     chunks = iter_simulate(array, motion, errors, duration, dt, **simulate_kw)
     n = int(round(duration / dt))

@@ -50,13 +50,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._validate import as_array, as_nonnegative, as_positive, as_vector
+from .._validate import as_array, as_vector
+from .priors import parse_prior
+from .protocol import WEstimator, get_estimator
 
-__all__ = ["METHODS", "W_METHODS", "GyroPrior", "estimate", "estimate_ml", "gyro_prior", "rotation_to_equal_components"]
+__all__ = ["estimate", "rotation_to_equal_components"]
 
-METHODS = {"naive": 0, "rotated": 1, "nullspace": 2, "ml": 3}  # 'ml' works on readings: estimate_ml
-W_METHODS = ("naive", "rotated", "nullspace")  #: the estimators that work from W (estimate())
-_PRIOR_TRUE, _PRIOR_SELF, _PRIOR_GIVEN = 0, 1, 2
+N_STATE = 7  # the state of _estimate_stack between chunks
 _R3 = 1.0 / np.sqrt(3.0)
 # fast-math without the no-NaN/no-inf assumptions: contraction to FMA and reciprocal
 # approximations only; the kernels compare against 0 and must keep IEEE semantics there
@@ -231,38 +231,6 @@ def _estimate_stack(X, method, offdiag, prior_kind, prior, dt, state, out_w, out
     return total
 
 
-def _method_id(method):
-    try:
-        return METHODS[method]
-    except (KeyError, TypeError):
-        raise ValueError(f"estimator: expected one of {sorted(METHODS)}, got {method!r}") from None
-
-
-def _parse_prior_arg(prior, n, dt, prior0, need_direction):
-    """The a-priori argument of :func:`estimate` and :func:`estimate_ml` as kernel inputs.
-
-    Returns ``(p, kind, dt)``: ``p`` shape (1, 3) (the start of the self-contained
-    recurrence) or (n, 3) (given directions), the prior kind, and dt (s; 0 if unused).
-    """
-    if isinstance(prior, str):
-        if prior != "self":
-            raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r}")
-        if dt is None or prior0 is None:
-            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s, shape (3,))")
-        dt = as_positive(dt, "dt", "s")
-        p = as_vector(prior0, "prior0").reshape(1, 3)
-        if np.linalg.norm(p) == 0:
-            raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
-        return p, _PRIOR_SELF, float(dt)
-    p = as_array(prior, "prior", ndim=(1, 2))
-    if p.shape[-1] != 3 or (p.ndim == 2 and len(p) not in (1, n)):
-        raise ValueError(f"prior: expected shape (3,) or ({n}, 3), got {p.shape}")
-    p = np.ascontiguousarray(np.broadcast_to(p, (n, 3)))
-    if need_direction and ((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0)).any():
-        raise ValueError("prior: a direction is zero; the rotated estimator needs |prior| > 0")
-    return p, _PRIOR_GIVEN, 0.0
-
-
 def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False):
     """Estimate omega and alpha from a stack of W.
 
@@ -302,51 +270,16 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
     single = W.ndim == 2
     n = 1 if single else len(W)
     X = np.ascontiguousarray(W.reshape(n, 9))
-    mid = _method_id(estimator)
-    if mid == 3:
-        raise ValueError("estimator: 'ml' works on the readings, not on W; use estimate_ml()")
-    state = np.zeros(7)
-    p, kind, dt = _parse_prior_arg(prior, n, dt, prior0, need_direction=mid == 1)
+    est = get_estimator(estimator)
+    if not isinstance(est, WEstimator):
+        raise ValueError(f"estimator: {est.name!r} works on the readings, not on W; use estimate_ml()")
+    state = np.zeros(N_STATE)
+    p, kind, dt = parse_prior(prior, n, dt, prior0, need_direction=est.needs_direction)
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
-    total = _estimate_stack(X, mid, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
+    total = _estimate_stack(X, est.code, bool(offdiag), kind, p, float(dt), state, out_w, out_a)
     if not np.isfinite(total):
         as_array(W_in, "W")  # names the non-finite entries (a finite W that overflowed the sum passes)
     return (out_w[0], out_a[0]) if single else (out_w, out_a)
-
-
-class GyroPrior:
-    """An external gyro as a-priori direction: ``u = omega + sigma z`` per sample.
-
-    Parameters
-    ----------
-    sigma : float
-        White noise of the gyro per sample and component, rad/s (>= 0).
-    """
-
-    def __init__(self, sigma):
-        self.sigma = as_nonnegative(sigma, "sigma", "rad/s")
-
-    def __repr__(self):
-        return f"GyroPrior(sigma={self.sigma:g} rad/s)"
-
-
-def gyro_prior(omega, sigma, rng):
-    """An external gyro as a-priori: ``omega + sigma z``, z standard normal.
-
-    Parameters
-    ----------
-    omega : ndarray, shape (n, 3)
-        True angular velocity, rad/s.
-    sigma : float
-        White noise of the gyro per sample and component, rad/s (>= 0).
-    rng : numpy.random.Generator
-
-    Returns
-    -------
-    ndarray, shape (n, 3)
-    """
-    sigma = as_nonnegative(sigma, "sigma", "rad/s")
-    return omega + sigma * rng.standard_normal(np.shape(omega))
 
 
 def rotation_to_equal_components(u):
@@ -371,7 +304,7 @@ def rotation_to_equal_components(u):
     t = _R3 * (-1.0 if c < 0 else 1.0)
     c = abs(c)
     v = np.cross(h, np.full(3, t))
-    from .kinematics import skew
+    from ..model.kinematics import skew
 
     Q = c * np.eye(3) + skew(v) + np.outer(v, v) / (1.0 + c)
     if t < 0:
@@ -379,122 +312,3 @@ def rotation_to_equal_components(u):
     return Q
 
 
-@njit(cache=True, nogil=True)
-def _gn_solve(y, R, D, winv, theta, iters):
-    """Gauss-Newton on (omega, alpha, s) for one sample's readings y (E,); theta (9,) in/out."""
-    E = y.shape[0]
-    A = np.empty((E, 9))
-    res = np.empty(E)
-    crossRD = np.empty((E, 3))
-    dr = np.empty(E)
-    for e in range(E):
-        crossRD[e, 0] = R[e, 1] * D[e, 2] - R[e, 2] * D[e, 1]
-        crossRD[e, 1] = R[e, 2] * D[e, 0] - R[e, 0] * D[e, 2]
-        crossRD[e, 2] = R[e, 0] * D[e, 1] - R[e, 1] * D[e, 0]
-        dr[e] = D[e, 0] * R[e, 0] + D[e, 1] * R[e, 1] + D[e, 2] * R[e, 2]
-    for _ in range(iters):
-        w0, w1, w2 = theta[0], theta[1], theta[2]
-        ww = w0 * w0 + w1 * w1 + w2 * w2
-        for e in range(E):
-            wr = w0 * R[e, 0] + w1 * R[e, 1] + w2 * R[e, 2]
-            dw = w0 * D[e, 0] + w1 * D[e, 1] + w2 * D[e, 2]
-            h = (dw * wr - ww * dr[e] + theta[3] * crossRD[e, 0] + theta[4] * crossRD[e, 1]
-                 + theta[5] * crossRD[e, 2] + theta[6] * D[e, 0] + theta[7] * D[e, 1] + theta[8] * D[e, 2])
-            res[e] = y[e] - h
-            for i in range(3):
-                A[e, i] = wr * D[e, i] + dw * R[e, i] - 2.0 * dr[e] * theta[i]
-                A[e, 3 + i] = crossRD[e, i]
-                A[e, 6 + i] = D[e, i]
-        N = np.zeros((9, 9))
-        g = np.zeros(9)
-        for e in range(E):
-            we = winv[e]
-            for i in range(9):
-                ai = A[e, i] * we
-                g[i] += ai * res[e]
-                for j in range(i, 9):
-                    N[i, j] += ai * A[e, j]
-        for i in range(9):
-            for j in range(i):
-                N[i, j] = N[j, i]
-        step = np.linalg.solve(N, g)
-        for i in range(9):
-            theta[i] += step[i]
-
-
-@njit(cache=True, nogil=True)
-def _ml_stack(Y, R, D, winv, prior_kind, prior, dt, state, iters, out_w, out_a):
-    """Maximum-likelihood omega, alpha for a stack of readings Y (n, E).
-
-    The start of each sample's Gauss-Newton: for a given prior the prior direction
-    (alpha = s = 0; the linear parameters are found in the first step); for the
-    self-contained prior the previous estimate advanced by dt alpha_hat.
-    state (10,): [theta (9) of the previous sample, started flag].
-    """
-    n = Y.shape[0]
-    theta = np.empty(9)
-    for i in range(n):
-        if prior_kind == 1 and state[9] != 0.0:
-            for k in range(9):
-                theta[k] = state[k]
-            for k in range(3):
-                theta[k] += dt * state[3 + k]
-        else:  # the first sample of 'self' (prior (1, 3)), or a given prior (n, 3)
-            p = prior[0] if prior_kind == 1 else prior[i]
-            theta[0], theta[1], theta[2] = p[0], p[1], p[2]
-            for k in range(3, 9):
-                theta[k] = 0.0
-        _gn_solve(Y[i], R, D, winv, theta, iters)
-        if prior_kind != 1:
-            p = prior[i]
-            if theta[0] * p[0] + theta[1] * p[1] + theta[2] * p[2] < 0.0:
-                theta[0], theta[1], theta[2] = -theta[0], -theta[1], -theta[2]
-        for k in range(3):
-            out_w[i, k] = theta[k]
-            out_a[i, k] = theta[3 + k]
-        for k in range(9):
-            state[k] = theta[k]
-        state[9] = 1.0
-
-
-def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
-    """Maximum-likelihood (Gauss-Newton) estimate of omega and alpha from raw readings.
-
-    Minimises ``sum_e (y_e - h_e(omega, alpha, s))^2 / sigma_e^2`` per sample
-    (:mod:`errbudget.design` gives h and the bound it attains), for any array that
-    observes omega, including single-axis arrays whose W is not linearly observable.
-    The quadratic model has two minima, ``+-omega``; the prior picks one.
-
-    Parameters
-    ----------
-    readings : array_like, shape (n, E)
-        m/s^2.
-    array : errbudget.Array
-    sigma : float or array_like, shape (E,)
-        White noise per element, m/s^2 (> 0): the weights.
-    prior : 'self' or array_like, shape (n, 3) or (3,)
-        Start (and sign) of each sample's search, rad/s; ``'self'`` starts each
-        sample from the previous estimate advanced by ``dt alpha_hat``.
-    dt : float, optional
-        s, with ``'self'``.
-    prior0 : array_like, shape (3,), optional
-        First start with ``'self'``, rad/s.
-    iters : int
-        Gauss-Newton steps per sample (default 6; the error falls quadratically).
-
-    Returns
-    -------
-    omega_hat, alpha_hat : ndarray, shape (n, 3)
-    """
-    Y = np.ascontiguousarray(as_array(readings, "readings", ndim=2))
-    if Y.shape[1] != array.n_elements:
-        raise ValueError(f"readings: expected {array.n_elements} columns (elements), got {Y.shape}")
-    sig = np.broadcast_to(as_array(sigma, "sigma"), (array.n_elements,))
-    if np.any(sig <= 0):
-        raise ValueError("sigma: the weights need white noise > 0 m/s^2")
-    n = len(Y)
-    p, kind, dt = _parse_prior_arg(prior, n, dt, prior0, need_direction=False)
-    out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
-    _ml_stack(Y, array.positions, array.directions, 1.0 / sig**2, kind, p, float(dt), np.zeros(10), int(iters),
-              out_w, out_a)
-    return out_w, out_a

@@ -15,7 +15,7 @@ from importlib import resources
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ._validate import as_array, as_int, as_positive, as_vector
+from .._validate import as_array, as_int, as_positive, as_vector
 
 __all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory", "load_trajectory",
            "TRAJECTORIES"]

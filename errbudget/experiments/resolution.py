@@ -27,12 +27,14 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ._validate import as_int, as_positive
-from .budget import compiled_for, mean_norm
-from .geometry import Array
-from .motion import paper_trajectory
-from .sensors import PAPER_RESOLUTION, SensorErrors, noise_from_resolution
-from .simulate import simulate, static_errors
+from .._validate import as_int, as_positive
+from ..analysis.compiled import compiled_for
+from ..analysis.ensemble import ensemble
+from ..analysis.linear_budget import budget, mean_norm
+from ..analysis.simulation import simulate, static_errors
+from ..model.geometry import Array
+from ..model.motion import paper_trajectory
+from ..model.sources import PAPER_RESOLUTION, SensorErrors, noise_from_resolution
 
 __all__ = ["Fig4Result", "PANELS", "fig4", "thresholds", "linearisation_curve"]
 
@@ -270,9 +272,6 @@ def linearisation_curve(magnitudes=None, n=4000, seed=0):
     ratio : ndarray, shape (k, 3)
         MC std / linearised std per component (1 where linearisation holds).
     """
-    from .budget import budget
-    from .simulate import ensemble
-
     mags = np.geomspace(1e-3, 3.0, 13) if magnitudes is None else np.asarray(magnitudes, float)
     u = np.array([1.0, 2.0, 3.0]) / np.sqrt(14)
     err = SensorErrors(noise=SIGMA)

@@ -1,0 +1,5 @@
+"""Analysis: the simulation loop, ensembles, sensitivities, SymPy and CasADi, budgets, Allan
+deviations and stability figures, the Cramer-Rao bound and geometry design.
+
+Imports only from :mod:`errbudget.model` and :mod:`errbudget.estimation`.
+"""

@@ -1,0 +1,460 @@
+"""CasADi functions compiled from the SymPy results of :mod:`errbudget.analysis.symbolic`.
+
+For one array and estimator, :class:`CompiledArray` builds the whole measurement
+chain as a CasADi expression graph, every piece translated from SymPy (nothing is
+written a second time by hand):
+
+1. each element's reading, :func:`errbudget.analysis.symbolic.reading_expr`, built
+   from the error-source records (:data:`errbudget.model.sources.SOURCES`), with the
+   element's nominal position and direction as constants;
+2. the least-squares map ``x = P y`` of the array (:attr:`errbudget.Array.pinv`);
+3. M from W (:func:`~errbudget.analysis.symbolic.M_expr`, or the rank-one completion
+   for an ``'offdiag'`` array) and the estimator with prior omega
+   (:func:`~errbudget.analysis.symbolic.rotated_estimator_expr` with both branches
+   of Q joined by ``if_else``; the naive square roots; the null space through its
+   first-order form :func:`~errbudget.analysis.symbolic.nullspace_first_order`).
+
+CasADi's automatic differentiation then gives the Jacobian of omega_hat with respect
+to every error input at zero error, for any omega, alpha and specific force s: one
+block per record of :data:`SOURCES` that has one (:data:`BLOCKS`; its size is
+``dim`` per element, per head or for the array, e.g. ``noise`` E, ``bias`` 3 S,
+``position`` 3 S, ``misalignment`` 3 S, ``scale_factor`` E, ``specific_force`` 3).
+
+:func:`estimator_function` compiles the estimator alone, ``(W, u) -> omega_hat`` and
+its Jacobian with respect to W (:mod:`errbudget.analysis.sensitivity`).
+
+Compiled functions are cached on disk across processes (:func:`cache_dir`): the C
+code CasADi generates is compiled once with the system's C compiler into a shared
+object keyed on the array, the estimator, the errbudget version and the source of
+the modules that define the chain; other processes load it in milliseconds. Without
+a C compiler the function is kept in CasADi's serialised form (its interpreter, about
+5 times slower, with a warning). Writers go through a private temporary file and an
+atomic rename, so concurrent processes never read a partial file.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import stat
+import subprocess
+import tempfile
+import warnings
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .._validate import as_array, as_vectors
+from ..estimation.protocol import W_METHODS
+from ..model.geometry import check_array
+from ..model.sources import SOURCES
+
+__all__ = ["BLOCKS", "CompiledArray", "cache_dir", "compiled_for", "estimator_function", "to_casadi"]
+
+#: the Jacobian blocks, in order: the records of SOURCES that have symbols
+BLOCKS = tuple(s.name for s in SOURCES if s.symbols())
+
+
+def to_casadi(args, expr):
+    """Translate a SymPy expression (or Matrix) into a CasADi function of ``args``.
+
+    Parameters
+    ----------
+    args : list of sympy.Symbol
+        The inputs, in order.
+    expr : sympy.Expr or sympy.Matrix
+
+    Returns
+    -------
+    callable
+        Takes CasADi SX (or numbers) for ``args`` and returns an SX (a column for a
+        Matrix).
+    """
+    import casadi as ca
+    import sympy as sp
+
+    module = {"sqrt": ca.sqrt, "Abs": ca.fabs, "sign": ca.sign, "acos": ca.acos, "pi": np.pi}
+    if isinstance(expr, sp.MatrixBase):
+        f = sp.lambdify(args, list(expr), modules=[module, "math"])
+        return lambda *v: ca.vertcat(*f(*v))
+    return sp.lambdify(args, expr, modules=[module, "math"])
+
+
+# ------------------------------------------------------------------------ disk cache
+def cache_dir():
+    """The directory of compiled functions: ``$ERRBUDGET_CACHE_DIR``, else ``$XDG_CACHE_HOME/errbudget``
+    (``~/.cache/errbudget``), one subdirectory per errbudget version.
+
+    Created with mode 0700; refused (None, with a warning: nothing is cached) when it
+    is a symbolic link, not owned by this user, or writable by others.
+
+    Returns
+    -------
+    pathlib.Path or None
+    """
+    from .. import __version__
+
+    base = os.environ.get("ERRBUDGET_CACHE_DIR")
+    if not base:
+        base = os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+                            "errbudget")
+    d = Path(base) / f"casadi-{__version__}"
+    try:
+        d.mkdir(mode=0o700, parents=True, exist_ok=True)
+        for p in (d, d.parent):
+            st = os.lstat(p)
+            if stat.S_ISLNK(st.st_mode) or not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() \
+                    or st.st_mode & 0o022:
+                raise PermissionError(f"{p} is a link, not ours, or writable by others")
+    except OSError as exc:
+        warnings.warn(f"errbudget: not caching compiled functions ({exc})", stacklevel=3)
+        return None
+    return d
+
+
+@lru_cache(maxsize=None)
+def _code_hash():
+    """Hash of the modules that define a compiled chain (a change rebuilds the cache entries)."""
+    from ..estimation import protocol
+    from ..model import sources
+    from . import symbolic
+
+    h = hashlib.sha256()
+    for mod in (sources, symbolic, protocol):
+        h.update(Path(mod.__file__).read_bytes())
+    h.update(Path(__file__).read_bytes())
+    return h.hexdigest()
+
+
+def _compile_so(fun, path):
+    """Generate C for ``fun`` and compile it into the shared object ``path``; False if no compiler works."""
+    cc = os.environ.get("CC", "cc")
+    if shutil.which(cc) is None:
+        return False
+    import casadi as ca
+
+    tmpdir = tempfile.mkdtemp(prefix=".build-", dir=path.parent)
+    try:
+        cg = ca.CodeGenerator(fun.name(), {"with_header": False})
+        cg.add(fun)
+        src = os.path.join(tmpdir, f"{fun.name()}.c")
+        Path(src).write_text(cg.dump())
+        so = os.path.join(tmpdir, "out.so")
+        res = subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", so, src], capture_output=True, text=True)
+        if res.returncode != 0:
+            warnings.warn(f"errbudget: C compilation failed ({res.stderr.strip().splitlines()[:1]}); using CasADi's "
+                          "interpreter (about 5x slower)", stacklevel=4)
+            return False
+        os.replace(so, path)  # atomic: readers see the whole file or none
+        return True
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+
+
+def cached_function(key, name, build):
+    """A CasADi function from the disk cache, or built by ``build()`` and stored.
+
+    Parameters
+    ----------
+    key : bytes
+        Identifies the function (hashed with the errbudget version and code).
+    name : str
+        The function's name (as ``build`` names it).
+    build : callable
+        ``() -> casadi.Function`` (an SX function).
+
+    Returns
+    -------
+    casadi.Function
+    """
+    import casadi as ca
+
+    d = cache_dir()
+    digest = hashlib.sha256(key + _code_hash().encode()).hexdigest()[:32]
+    if d is not None:
+        so, ser = d / f"{name}-{digest}.so", d / f"{name}-{digest}.casadi"
+        if so.exists():
+            return ca.external(name, str(so))
+        if ser.exists():
+            return ca.Function.load(str(ser))
+    fun = build()
+    if d is None:
+        return fun
+    try:
+        if _compile_so(fun, so):
+            return ca.external(name, str(so))
+    except OSError as exc:
+        warnings.warn(f"errbudget: could not compile {name} ({exc}); using CasADi's interpreter", stacklevel=3)
+    fd, tmp = tempfile.mkstemp(prefix=".ser-", dir=d)
+    os.close(fd)
+    fun.save(tmp)
+    os.replace(tmp, ser)
+    return fun
+
+
+# ------------------------------------------------------------------------ the chain
+@lru_cache(maxsize=None)
+def _reading_fun():
+    """The reading of one element, (w, a, s, r, d, block symbols...) -> y, from the SymPy records."""
+    from . import symbolic as S
+
+    y, sy = S.reading_expr()
+    blocks = [sy[name] for name in BLOCKS]
+    args = [c for m in (sy["w"], sy["a"], sy["s"], sy["r"], sy["d"]) for c in m] + [c for b in blocks for c in b]
+    f = to_casadi(args, y)
+
+    def reading(w, a, s, r, d, block_values):
+        vals = [w[i] for i in range(3)] + [a[i] for i in range(3)] + [s[i] for i in range(3)] + list(r) + list(d)
+        for v in block_values:
+            vals += [v[i] for i in range(v.shape[0])]
+        return f(*vals)
+
+    return reading
+
+
+@lru_cache(maxsize=None)
+def _estimator_exprs(estimator, offdiag):
+    """CasADi callables (W entries, u) -> omega_hat, from the SymPy estimators."""
+    import sympy as sp
+
+    from . import symbolic as S
+
+    Wm = sp.Matrix(3, 3, sp.symbols("W0:9", real=True))
+    u = S.vec3("u")
+    M = S.completion_expr(Wm) if offdiag else S.M_expr(Wm)
+    args = list(Wm) + list(u)
+    if estimator == "rotated":
+        return (to_casadi(args, S.rotated_estimator_expr(M, u, flip=False)),
+                to_casadi(args, S.rotated_estimator_expr(M, u, flip=True)))
+    if estimator == "naive":
+        # sign(u_i) sqrt(M_ii), with the sign written as u_i/|u_i| (smooth where u_i != 0)
+        est = sp.Matrix([u[i] / sp.sqrt(u[i] ** 2) * sp.sqrt(M[i, i]) for i in range(3)])
+        return (to_casadi(args, est),)
+    # null space: omega_hat = u + first-order change for dM = M - u u^T (exact to first order
+    # at the nominal point, which is all the Jacobian needs)
+    est = u + S.nullspace_first_order(u, M - u * u.T)
+    return (to_casadi(args, est),)
+
+
+def _check_estimator(estimator):
+    if estimator not in W_METHODS:
+        raise ValueError(f"estimator: expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
+                         "maximum-likelihood estimator's sensitivity is errbudget.analysis.sensitivity."
+                         "readings_jacobian; it attains errbudget.design.crb to first order)")
+
+
+def _omega_hat(x9, u, estimator, offdiag):
+    import casadi as ca
+
+    est = _estimator_exprs(estimator, offdiag)
+    args = [x9[i] for i in range(9)] + [u[i] for i in range(3)]
+    if estimator == "rotated":
+        c = u[0] + u[1] + u[2]  # sign of u . e selects the branch of Q, as in the kernel
+        return ca.if_else(c >= 0, est[0](*args), est[1](*args))
+    return est[0](*args)
+
+
+@lru_cache(maxsize=None)
+def estimator_function(estimator="rotated", offdiag=False):
+    """The estimator alone as a compiled function, with its Jacobian.
+
+    Parameters
+    ----------
+    estimator : {'rotated', 'naive', 'nullspace'}
+    offdiag : bool
+        The rank-one completion of an ``'offdiag'`` array.
+
+    Returns
+    -------
+    casadi.Function
+        ``(W (9, row-major vec), u (3)) -> [omega_hat (3); vec(d omega_hat / d vec W) (27, column-major)]``,
+        1/s^2 and rad/s in, rad/s and rad/s per (1/s^2) out.
+    """
+    _check_estimator(estimator)
+
+    def build():
+        import casadi as ca
+
+        W, u = ca.SX.sym("W", 9), ca.SX.sym("u", 3)
+        w_hat = _omega_hat(W, u, estimator, bool(offdiag))
+        out = ca.cse(ca.vertcat(w_hat, ca.vec(ca.densify(ca.jacobian(w_hat, W)))))
+        return ca.Function("estimator_jacobian", [W, u], [out], ["W", "u"], ["out"])
+
+    return cached_function(f"estimator|{estimator}|{bool(offdiag)}".encode(), "estimator_jacobian", build)
+
+
+class CompiledArray:
+    """The compiled measurement chain of one array (see the module docstring).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    estimator : {'rotated', 'naive', 'nullspace'}
+
+    Attributes
+    ----------
+    function : casadi.Function
+        ``(omega (3), alpha (3), s (3)) -> [omega_hat (3); vec(J) (3 n_inputs)]`` at
+        zero error, prior omega; J is 3 x n_inputs, column-major.
+    slices : dict
+        Column range of each block of J (keys of :data:`BLOCKS`).
+    """
+
+    def __init__(self, array, estimator="rotated"):
+        check_array(array)
+        _check_estimator(estimator)
+        if array.mode == "nonlinear":
+            raise ValueError(f"array: {array.name!r} observes omega only nonlinearly (mode 'nonlinear'): there is no "
+                             f"least-squares W for the {estimator!r} estimator; use errbudget.design.crb for the "
+                             "bound that the 'ml' estimator attains")
+        self.array, self.estimator = array, estimator
+        by_name = {s.name: s for s in SOURCES}
+        sizes = [by_name[b].block_size(array) for b in BLOCKS]
+        edges = np.concatenate([[0], np.cumsum(sizes)])
+        self.slices = {name: slice(int(lo), int(hi)) for name, lo, hi in zip(BLOCKS, edges[:-1], edges[1:])}
+        self.n_inputs = int(edges[-1])
+        key = b"|".join([array.positions.tobytes(), array.directions.tobytes(), array.sensor.tobytes(),
+                         array.mode.encode(), estimator.encode()])
+        self.function = cached_function(key, "omega_jacobian", lambda: self._build(by_name))
+        self._maps = {}
+
+    def _build(self, by_name):
+        import casadi as ca
+
+        array = self.array
+        w, a, s = ca.SX.sym("w", 3), ca.SX.sym("a", 3), ca.SX.sym("s", 3)
+        syms = {b: ca.SX.sym(b, by_name[b].block_size(array)) for b in BLOCKS}
+        reading = _reading_fun()
+        ys = []
+        for e in range(array.n_elements):
+            k = int(array.sensor[e])
+            vals = []
+            for b in BLOCKS:
+                src = by_name[b]
+                i = {"element": e, "head": k, "array": 0}[src.per]
+                vals.append(syms[b][src.dim * i:src.dim * (i + 1)])
+            ys.append(reading(w, a, s, array.positions[e], array.directions[e], vals))
+        y = ca.vertcat(*ys)
+        x = ca.mtimes(ca.DM(array.pinv), y)
+        omega_hat = _omega_hat(x[:9], w, self.estimator, array.mode == "offdiag")
+        z = ca.vertcat(*[syms[b] for b in BLOCKS])
+        J = ca.jacobian(omega_hat, z)
+        omega0, J0 = ca.substitute([omega_hat, J], [z], [ca.DM.zeros(z.shape[0])])
+        # common subexpressions: the SymPy expressions repeat Q's terms (22e3 -> 2.4e3 operations)
+        flat = ca.cse(ca.vertcat(omega0, ca.vec(ca.densify(J0))))
+        return ca.Function("omega_jacobian", [w, a, s], [flat], ["omega", "alpha", "s"], ["out"])
+
+    def jacobians(self, omega, alpha=None, specific_force=None):
+        """omega_hat at zero error and its Jacobian for one configuration.
+
+        Parameters
+        ----------
+        omega : array_like, shape (3,)
+            rad/s.
+        alpha : array_like, shape (3,), optional
+            rad/s^2 (default 0).
+        specific_force : array_like, shape (3,), optional
+            m/s^2 (default 0).
+
+        Returns
+        -------
+        omega_hat : ndarray, shape (3,)
+        J : dict of ndarray
+            One (3, size) block per name of :data:`BLOCKS`.
+        """
+        w_hat, J = self.jacobians_many(np.reshape(omega, (1, 3)),
+                                       None if alpha is None else np.reshape(alpha, (1, 3)),
+                                       None if specific_force is None else np.reshape(specific_force, (1, 3)))
+        return w_hat[0], {k: v[0] for k, v in J.items()}
+
+    def jacobians_many(self, omega, alpha=None, specific_force=None):
+        """Vectorised :meth:`jacobians` over n configurations (``Function.map``).
+
+        Parameters
+        ----------
+        omega : array_like, shape (n, 3)
+            rad/s.
+        alpha, specific_force : array_like, shape (n, 3) or (3,), optional
+            rad/s^2, m/s^2.
+
+        Returns
+        -------
+        omega_hat : ndarray, shape (n, 3)
+        J : dict of ndarray, each (n, 3, size)
+        """
+        w = as_vectors(omega, "omega").reshape(-1, 3)
+        n = len(w)
+        a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(as_array(alpha, "alpha"), (n, 3))
+        s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(as_array(specific_force, "specific_force"),
+                                                                          (n, 3))
+        if np.any(np.all(w == 0, axis=1)):
+            raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
+        out = evaluate(self.function, (w, a, s), 3 + 3 * self.n_inputs, self._maps)
+        J = out[:, 3:].reshape(n, self.n_inputs, 3).transpose(0, 2, 1)
+        return out[:, :3], {k: J[:, :, sl] for k, sl in self.slices.items()}
+
+
+def evaluate(fun, inputs, size, maps=None):
+    """Evaluate a CasADi function on n stacked inputs through a zero-copy buffer.
+
+    Parameters
+    ----------
+    fun : casadi.Function
+        One output of ``size`` rows.
+    inputs : sequence of ndarray, each (n, k)
+    size : int
+    maps : dict, optional
+        Cache of ``fun.map(n)`` by n (a few are kept).
+
+    Returns
+    -------
+    ndarray, shape (n, size)
+        CasADi's column-major (size, n) result is numpy's C-ordered (n, size);
+        converting a DM would cost ten times the evaluation.
+    """
+    n = len(inputs[0])
+    maps = {} if maps is None else maps
+    f = maps.get(n)
+    if f is None:
+        f = fun.map(n, "serial") if n > 1 else fun
+        if len(maps) < 8:
+            maps[n] = f
+    ins = [np.ascontiguousarray(v, dtype=float) for v in inputs]
+    out = np.empty((n, size))
+    buf, run = f.buffer()
+    for i, v in enumerate(ins):
+        buf.set_arg(i, memoryview(v))
+    buf.set_res(0, memoryview(out))
+    run()
+    return out
+
+
+_COMPILED = {}
+_COMPILED_MAX = 32
+
+
+def compiled_for(array, estimator="rotated"):
+    """The :class:`CompiledArray` of an array, built once per geometry (and loaded from disk after).
+
+    Keeps the last 32 geometries in memory (a sweep over geometries does not grow
+    without bound).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    estimator : {'rotated', 'naive', 'nullspace'}
+
+    Returns
+    -------
+    CompiledArray
+    """
+    check_array(array)
+    key = (array.positions.tobytes(), array.directions.tobytes(), array.sensor.tobytes(), estimator)
+    c = _COMPILED.pop(key, None)
+    if c is None:
+        c = CompiledArray(array, estimator)
+    _COMPILED[key] = c  # most recent last
+    while len(_COMPILED) > _COMPILED_MAX:
+        _COMPILED.pop(next(iter(_COMPILED)))
+    return c

@@ -1,0 +1,175 @@
+"""Sensitivities of omega_hat, in one place.
+
+Every first-order question the toolkit asks of an estimator goes through here:
+
+:func:`estimator_jacobian`
+    ``d omega_hat / d vec(W)`` (3 x 9) of an estimator from W at ``W(omega)`` with
+    prior omega: the compiled SymPy estimator (:func:`errbudget.analysis.compiled.estimator_function`).
+:func:`readings_jacobian`
+    ``d omega_hat / d y`` (3 x E): for an estimator from W, ``estimator_jacobian @ P``
+    with the array's least-squares map ``P`` (the chain rule of the simulator's path);
+    for maximum likelihood, the weighted least squares of the linearised model,
+    the first three rows of ``(A^T Q^-1 A)^-1 A^T Q^-1`` with ``A = [J H]``
+    (:func:`errbudget.model.geometry.model_rows`).
+:func:`drift_gain_matrix`, :func:`worst_bias_axis`, :func:`worst_axis_for`
+    The paper's bias pattern through :func:`readings_jacobian`: the 'worst' drift
+    axis of the simulator, the ensemble and the budget, and the first-order drifts of
+    the paper's experiments.
+
+The full chain with every error source (position, misalignment, ...) is
+:class:`errbudget.analysis.compiled.CompiledArray`; it agrees with these to rounding
+(tests/test_sensitivity.py).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import as_vector, as_vectors
+from ..estimation.protocol import get_estimator
+from ..model.geometry import check_array, model_rows
+from ..model.kinematics import W_matrix
+
+__all__ = ["drift_gain_matrix", "estimator_jacobian", "readings_jacobian", "worst_axis_for", "worst_bias_axis"]
+
+
+def estimator_jacobian(omega, estimator="rotated", offdiag=False):
+    """``d omega_hat / d vec(W)`` of an estimator from W, at ``W(omega)`` with prior omega.
+
+    Parameters
+    ----------
+    omega : array_like, shape (3,) or (n, 3)
+        rad/s (non-zero).
+    estimator : {'rotated', 'naive', 'nullspace'}
+    offdiag : bool
+        The rank-one completion of an ``'offdiag'`` array (diagonal of W unused).
+
+    Returns
+    -------
+    ndarray, shape (3, 9) or (n, 3, 9)
+        rad/s per 1/s^2; columns in the row-major order of vec(W).
+    """
+    from .compiled import estimator_function, evaluate
+
+    w = as_vectors(omega, "omega")
+    single = w.ndim == 1
+    w = w.reshape(-1, 3)
+    if np.any(np.all(w == 0, axis=1)):
+        raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
+    W = W_matrix(w).reshape(-1, 9)
+    out = evaluate(estimator_function(estimator, bool(offdiag)), (W, w), 30)
+    J = out[:, 3:].reshape(-1, 9, 3).transpose(0, 2, 1)
+    return J[0] if single else J
+
+
+def readings_jacobian(array, omega, estimator="rotated", sigma=None):
+    """``d omega_hat / d y``: the first-order change of omega_hat per change of each reading.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    omega : array_like, shape (3,) or (n, 3)
+        rad/s (non-zero).
+    estimator : str
+        A name of :data:`errbudget.estimation.protocol.ESTIMATORS`.
+    sigma : float or array_like, shape (E,), optional
+        White noise per element, m/s^2: the weights of ``'ml'`` (default equal).
+
+    Returns
+    -------
+    ndarray, shape (3, E) or (n, 3, E)
+        rad/s per m/s^2.
+    """
+    check_array(array)
+    est = get_estimator(estimator)
+    w = as_vectors(omega, "omega")
+    if est.consumes == "W":
+        est.check(array)
+        FW = estimator_jacobian(w, est.name, array.mode == "offdiag")
+        return FW @ array.pinv[:9]
+    sig = np.ones(array.n_elements) if sigma is None else np.broadcast_to(np.asarray(sigma, float), (array.n_elements,))
+    A = model_rows(array.positions, array.directions, w) / sig[:, None]  # (..., E, 9), whitened
+    N = np.swapaxes(A, -1, -2) @ A
+    G = np.linalg.solve(N, np.swapaxes(A, -1, -2))  # (..., 9, E)
+    return G[..., :3, :] / sig
+
+
+def drift_gain_matrix(array, omega, estimator="rotated", sigma=None):
+    """First-order drift of omega_hat per unit bias drift, for the paper's pattern.
+
+    With head 0 drifting along +u and every other head along -u at the rate
+    ``beta_dot``, ``d omega_hat/dt = J u beta_dot``.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    omega : array_like, shape (3,)
+        Angular velocity, rad/s (non-zero).
+    estimator : str
+        As in :func:`errbudget.simulate`.
+    sigma : float or array_like, shape (E,), optional
+        The weights of ``'ml'`` (white noise per element, m/s^2).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        rad/s per (m/s^2).
+    """
+    w = as_vector(omega, "omega")
+    if np.linalg.norm(w) == 0:
+        raise ValueError("omega: |omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
+    sign = np.where(array.sensor == 0, 1.0, -1.0)
+    return readings_jacobian(array, w, estimator, sigma) @ (array.directions * sign[:, None])
+
+
+def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
+    """The axis u of the paper's drift pattern (+u on head 0, -u on the others) that
+    makes the first-order drift of omega_hat largest.
+
+    The top right singular vector of :func:`drift_gain_matrix` (sign fixed by
+    ``u . (1,1,1) >= 0``).
+
+    Parameters
+    ----------
+    array, omega, estimator, sigma
+        As in :func:`drift_gain_matrix`.
+
+    Returns
+    -------
+    u : ndarray, shape (3,)
+        Unit axis.
+    gains : ndarray, shape (3,)
+        Singular values of J: the drift of ``|omega_hat|`` per unit bias drift, rad/s
+        per m/s^2, for the worst, middle and best axes.
+    """
+    _, sv, Vt = np.linalg.svd(drift_gain_matrix(array, omega, estimator, sigma))
+    u = Vt[0]
+    return (u if u.sum() >= 0 else -u), sv
+
+
+def worst_axis_for(errors, array, omega, estimator="rotated"):
+    """The axis a 'worst' drift without one takes for this array at ``omega``, else None.
+
+    Parameters
+    ----------
+    errors : errbudget.SensorErrors
+    array : errbudget.Array
+    omega : array_like, shape (3,) or (n, 3)
+        rad/s: the run's initial omega, or one per configuration.
+    estimator : str
+
+    Returns
+    -------
+    ndarray, shape (3,) or (n, 3), or None
+        See :func:`worst_bias_axis`; pass it to :meth:`errbudget.SensorErrors.realize`.
+    """
+    if not errors.needs_worst_axis:
+        return None
+    w = np.asarray(omega, float)
+    sigma = errors.noise if errors.noise is not None and np.all(np.asarray(errors.noise) > 0) else None
+    if w.ndim == 1:
+        return worst_bias_axis(array, w, estimator, sigma)[0]
+    sign = np.where(array.sensor == 0, 1.0, -1.0)
+    G = readings_jacobian(array, w, estimator, sigma) @ (array.directions * sign[:, None])  # (n, 3, 3)
+    _, _, Vt = np.linalg.svd(G)
+    u = Vt[:, 0]
+    return np.where(u.sum(axis=1, keepdims=True) >= 0, u, -u)

@@ -1,0 +1,4 @@
+"""From readings or W to omega: the estimator protocol and registry, the estimators, the priors.
+
+Imports only from :mod:`errbudget.model`.
+"""

@@ -1,0 +1,218 @@
+"""One protocol for every estimator of omega: what it consumes and how it runs a chunk.
+
+An :class:`Estimator` says what it reads (``consumes``: ``'W'``, the least-squares W
+of the readings, or ``'readings'``, the raw readings) and which arrays it can read
+(:meth:`Estimator.check`); :meth:`Estimator.start` returns an
+:class:`EstimatorRun`, which carries the estimator's state from chunk to chunk
+(the self-contained prior, a filter's covariance, ...) and turns each chunk of
+readings into omega_hat and alpha_hat. The simulator, the ensemble and the
+sweeps only use this protocol; a new estimator (a Kalman filter, say) is one more
+entry of :data:`ESTIMATORS`.
+
+=============  ===========  ======================================================
+name           consumes     what it is
+=============  ===========  ======================================================
+``rotated``    W            the paper's rotated frame (after Cardou & Angeles 2008)
+``naive``      W            square roots in the body frame
+``nullspace``  W            eigenvector of W_S with eigenvalue nearest 0
+``ml``         readings     maximum likelihood, Gauss-Newton (Skog et al. 2016)
+=============  ===========  ======================================================
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ESTIMATORS", "Estimator", "EstimatorRun", "MLEstimator", "METHODS", "WEstimator", "W_METHODS",
+           "get_estimator"]
+
+
+class EstimatorRun:
+    """The state of one estimator over one run (returned by :meth:`Estimator.start`)."""
+
+    def step(self, Y, prior, t):
+        """Estimate a chunk of samples, in time order.
+
+        Parameters
+        ----------
+        Y : ndarray, shape (m, E)
+            Readings, m/s^2.
+        prior : ndarray, shape (m, 3) or (1, 3)
+            :meth:`errbudget.estimation.priors.RunPrior.directions` of the chunk, rad/s.
+        t : ndarray, shape (m,)
+            Sample times, s (named in errors).
+
+        Returns
+        -------
+        omega_hat : ndarray, shape (m, 3)
+            rad/s.
+        alpha_hat : ndarray, shape (m, 3)
+            rad/s^2.
+        x_hat : ndarray, shape (m, 12) or None
+            The least-squares ``[vec W; s]`` (estimators that consume W).
+        """
+        raise NotImplementedError
+
+
+class Estimator:
+    """An estimator of omega (see the module docstring).
+
+    Attributes
+    ----------
+    name : str
+    consumes : {'W', 'readings'}
+    """
+
+    name = ""
+    consumes = "W"
+
+    def check(self, array, sigma=None):
+        """Raise ValueError if this estimator cannot read ``array`` (with white noise ``sigma`` (E,), m/s^2)."""
+
+    def start(self, array, prior, dt, sigma=None):
+        """Begin a run.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+            The nominal array.
+        prior : errbudget.estimation.priors.RunPrior
+        dt : float
+            Sample interval, s.
+        sigma : ndarray, shape (E,), optional
+            White noise per element, m/s^2 (the weights of estimators that need them).
+
+        Returns
+        -------
+        EstimatorRun
+        """
+        raise NotImplementedError
+
+    def __repr__(self):
+        return f"<estimator {self.name!r} ({self.consumes})>"
+
+
+class _WRun(EstimatorRun):
+    def __init__(self, code, array, prior, dt, needs_direction):
+        from .w_estimators import N_STATE
+
+        self.code, self.prior, self.dt = code, prior, float(dt)
+        self.offdiag = array.mode == "offdiag"
+        self.P = np.ascontiguousarray(array.pinv)
+        self.state = np.zeros(N_STATE)
+        self.needs_direction = needs_direction and not prior.is_recurrence
+
+    def step(self, Y, prior, t):
+        from ..model.readings import row_products
+        from .priors import check_directions
+        from .w_estimators import _estimate_stack
+
+        m = len(Y)
+        X = np.empty((m, 12))
+        row_products(np.ascontiguousarray(Y), self.P, X)  # least squares, the same rounding in every chunk
+        if self.needs_direction:
+            check_directions(np.asarray(prior), "prior" if self.prior.name != "true" else "omega", t)
+        w, a = np.empty((m, 3)), np.empty((m, 3))
+        total = _estimate_stack(X, self.code, self.offdiag, self.prior.kind, np.ascontiguousarray(prior), self.dt,
+                                self.state, w, a)
+        if not np.isfinite(total):
+            raise ValueError("readings: non-finite readings (NaN or infinite) reached the estimator")
+        return w, a, X
+
+
+class WEstimator(Estimator):
+    """An estimator from the least-squares W of the readings (``consumes = 'W'``).
+
+    Parameters
+    ----------
+    name : {'naive', 'rotated', 'nullspace'}
+    """
+
+    consumes = "W"
+    _CODES = {"naive": 0, "rotated": 1, "nullspace": 2}
+
+    def __init__(self, name):
+        self.name = name
+        self.code = self._CODES[name]
+        self.needs_direction = name == "rotated"
+
+    def check(self, array, sigma=None):
+        if array.mode == "nonlinear":
+            raise ValueError(f"estimator: array {array.name!r} observes omega only nonlinearly (mode "
+                             f"'nonlinear'); {self.name!r} needs W, use estimator='ml'")
+
+    def start(self, array, prior, dt, sigma=None):
+        self.check(array)
+        return _WRun(self.code, array, prior, dt, self.needs_direction)
+
+
+class _MLRun(EstimatorRun):
+    def __init__(self, array, prior, dt, sigma, iters):
+        self.array, self.prior, self.dt, self.iters = array, prior, float(dt), int(iters)
+        self.winv = 1.0 / np.asarray(sigma, float) ** 2
+        self.state = np.zeros(10)
+
+    def step(self, Y, prior, t):
+        from .ml import _ml_stack
+
+        m = len(Y)
+        w, a = np.empty((m, 3)), np.empty((m, 3))
+        _ml_stack(np.ascontiguousarray(Y), self.array.positions, self.array.directions, self.winv, self.prior.kind,
+                  np.ascontiguousarray(prior), self.dt, self.state, self.iters, w, a)
+        if not np.all(np.isfinite(w)):
+            raise ValueError("readings: the maximum-likelihood search did not converge to finite values")
+        return w, a, None
+
+
+class MLEstimator(Estimator):
+    """Maximum likelihood on the raw readings (Gauss-Newton per sample; ``consumes = 'readings'``).
+
+    Parameters
+    ----------
+    iters : int
+        Gauss-Newton steps per sample.
+    """
+
+    name = "ml"
+    consumes = "readings"
+
+    def __init__(self, iters=6):
+        self.iters = int(iters)
+
+    def check(self, array, sigma=None):
+        if sigma is not None and not np.all(np.asarray(sigma) > 0):
+            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+
+    def start(self, array, prior, dt, sigma=None):
+        if sigma is None:
+            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+        self.check(array, sigma)
+        return _MLRun(array, prior, dt, sigma, self.iters)
+
+
+#: every estimator, by name
+ESTIMATORS = {"naive": WEstimator("naive"), "rotated": WEstimator("rotated"), "nullspace": WEstimator("nullspace"),
+              "ml": MLEstimator()}
+#: names of every estimator
+METHODS = tuple(ESTIMATORS)
+#: the estimators that work from W (:func:`errbudget.estimate`)
+W_METHODS = tuple(k for k, v in ESTIMATORS.items() if v.consumes == "W")
+
+
+def get_estimator(name):
+    """The estimator of a name (ValueError naming ``estimator`` otherwise).
+
+    Parameters
+    ----------
+    name : str or Estimator
+        A key of :data:`ESTIMATORS`, or an :class:`Estimator` (returned as is).
+
+    Returns
+    -------
+    Estimator
+    """
+    if isinstance(name, Estimator):
+        return name
+    try:
+        return ESTIMATORS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"estimator: expected one of {sorted(ESTIMATORS)}, got {name!r}") from None

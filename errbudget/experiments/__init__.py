@@ -1,0 +1,4 @@
+"""The seed paper's experiments by name; results are data (``errbudget.report`` renders them).
+
+Imports only from the layers below (model, estimation, analysis).
+"""

@@ -1,0 +1,4 @@
+"""What the sensors read: kinematics, arrays, motions, the error sources and the reading model.
+
+The lowest layer: it imports nothing of errbudget but ``errbudget._validate``.
+"""

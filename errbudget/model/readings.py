@@ -1,0 +1,222 @@
+"""The reading model, written once: what every element of an array reads.
+
+.. math::
+
+    y(t_n) = G_{true}\\, x(t_n) + \\sum_p n_p(t_n), \\qquad
+    x = [\\mathrm{vec}(W(\\omega, \\alpha));\\ s(t_n)]
+
+- ``G_true`` (E, 12): the design rows ``[d_e (x) r_e, d_e]`` of the real elements, with
+  every static source of :data:`errbudget.model.sources.SOURCES` applied in order to
+  their positions, sensing directions and gains (:func:`true_design`).
+- ``s(t) = specific_force - R(t)^T g``: the specific force at the origin, body frame,
+  with the attitude R following the motion from ``R(0) = I`` (:func:`fill_x_true`).
+- ``n_p``: the additive processes (white noise, bias), each from its own random stream,
+  drawn in time order so that the numbers do not depend on the chunking.
+
+:class:`ReadingModel` holds one run's model; the simulator, the maximum-likelihood
+path and the ensemble all read through it.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .geometry import design_rows
+from .sources import SOURCES
+
+__all__ = ["ReadingModel", "fill_x_true", "row_products", "true_design"]
+
+
+def true_design(array, real):
+    """Design rows of the real (displaced, misaligned, scaled) elements.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        The nominal array.
+    real : errbudget.model.sources.RealizedErrors
+        One draw of the static errors.
+
+    Returns
+    -------
+    ndarray, shape (E, 12)
+        ``y = G x`` for ``x = [vec(W) row-major; s]``.
+    """
+    pos, dirs, gain = array.positions, array.directions, np.ones(array.n_elements)
+    for s in SOURCES:
+        if s.kind == "static":
+            pos, dirs, gain = s.apply_design(real.values, array, pos, dirs, gain)
+    return gain[:, None] * design_rows(pos, dirs)
+
+
+@njit(cache=True, nogil=True)
+def row_products(A, B, out):
+    """``out[i] = B @ A[i]`` row by row, in a fixed order of summation.
+
+    The same numbers for a row whatever the number of rows (a BLAS product chooses its
+    kernel, and so its rounding, by the matrix sizes): the simulator's results do not
+    depend on the chunk size.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, k)
+    B : ndarray, shape (p, k)
+    out : ndarray, shape (m, p)
+        Output.
+    """
+    m, k = A.shape
+    p = B.shape[0]
+    for i in range(m):
+        for j in range(p):
+            acc = 0.0
+            for c in range(k):
+                acc += B[j, c] * A[i, c]
+            out[i, j] = acc
+
+
+@njit(cache=True, nogil=True)
+def fill_x_true(omega, alpha, sf, gb, dt, X):
+    """Fill X (m, 12) with the true ``[vec W(omega, alpha); s]`` of each sample.
+
+    ``gb`` (3,) is the world-frame gravity seen in the body frame at the first sample,
+    or empty (no gravity): the specific force is then ``sf - gb``, and ``gb`` is
+    advanced in place from sample to sample by the exact rotation
+    ``exp(-[omega_mid]x dt)``, ``omega_mid = omega + alpha dt/2`` (exact for a constant
+    rotation, second order otherwise; ``d gb/dt = gb x omega``).
+
+    Parameters
+    ----------
+    omega, alpha : ndarray, shape (m, 3)
+        rad/s, rad/s^2.
+    sf : ndarray, shape (3,)
+        Body-frame specific force, m/s^2.
+    gb : ndarray, shape (3,) or (0,)
+        m/s^2, updated in place.
+    dt : float
+        s.
+    X : ndarray, shape (m, 12)
+        Output.
+    """
+    m = X.shape[0]
+    grav = gb.shape[0] > 0
+    for i in range(m):
+        w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
+        a0, a1, a2 = alpha[i, 0], alpha[i, 1], alpha[i, 2]
+        ww = w0 * w0 + w1 * w1 + w2 * w2
+        X[i, 0] = w0 * w0 - ww
+        X[i, 1] = w0 * w1 - a2
+        X[i, 2] = w0 * w2 + a1
+        X[i, 3] = w1 * w0 + a2
+        X[i, 4] = w1 * w1 - ww
+        X[i, 5] = w1 * w2 - a0
+        X[i, 6] = w2 * w0 - a1
+        X[i, 7] = w2 * w1 + a0
+        X[i, 8] = w2 * w2 - ww
+        X[i, 9] = sf[0]
+        X[i, 10] = sf[1]
+        X[i, 11] = sf[2]
+        if grav:
+            X[i, 9] -= gb[0]
+            X[i, 10] -= gb[1]
+            X[i, 11] -= gb[2]
+            # advance gb by the rotation exp(-[om]x dt), om = omega + alpha dt/2 (Rodrigues)
+            o0, o1, o2 = w0 + 0.5 * dt * a0, w1 + 0.5 * dt * a1, w2 + 0.5 * dt * a2
+            on = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+            if on > 0.0:
+                k0, k1, k2 = -o0 / on, -o1 / on, -o2 / on
+                th = on * dt
+                cth, sth = np.cos(th), np.sin(th)
+                g0, g1, g2 = gb[0], gb[1], gb[2]
+                kg = k0 * g0 + k1 * g1 + k2 * g2
+                gb[0] = g0 * cth + (k1 * g2 - k2 * g1) * sth + k0 * kg * (1.0 - cth)
+                gb[1] = g1 * cth + (k2 * g0 - k0 * g2) * sth + k1 * kg * (1.0 - cth)
+                gb[2] = g2 * cth + (k0 * g1 - k1 * g0) * sth + k2 * kg * (1.0 - cth)
+
+
+class ReadingModel:
+    """The readings of one run of an array: true design, conditions and processes.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        The nominal array.
+    real : errbudget.model.sources.RealizedErrors
+        The static draw of the run.
+    dt : float
+        Sample interval, s.
+    streams : sequence of numpy.random.SeedSequence
+        The run's streams; process ``p`` draws from ``streams[p.process_stream]``.
+    constant_omega : ndarray, shape (3,), optional
+        The angular velocity of a constant rotation (rad/s): the true readings are
+        then computed once, unless gravity turns with the body.
+
+    Attributes
+    ----------
+    design : ndarray, shape (E, 12)
+        ``G_true``.
+    """
+
+    def __init__(self, array, real, dt, streams, constant_omega=None):
+        self.array, self.real, self.dt = array, real, float(dt)
+        self.design = true_design(array, real)
+        self._sf = np.asarray(real.specific_force, float)
+        g = np.asarray(real.gravity, float)
+        self._gb = g.copy() if np.any(g != 0) else np.zeros(0)  # body = world frame at t = 0
+        self._y0 = None
+        if constant_omega is not None and self._gb.size == 0:
+            x0 = np.empty((1, 12))
+            fill_x_true(np.reshape(constant_omega, (1, 3)), np.zeros((1, 3)), self._sf, self._gb, self.dt, x0)
+            self._y0 = np.empty((1, array.n_elements))
+            row_products(x0, self.design, self._y0)
+            self._y0 = self._y0[0]
+        self._processes = []
+        for s in SOURCES:
+            if s.kind == "process":
+                p = s.process(real.values, array, dt, np.random.default_rng(streams[s.process_stream]))
+                if p is not None:
+                    self._processes.append(p)
+
+    @property
+    def has_processes(self):
+        """True if anything is added to the readings over time (noise, bias)."""
+        return bool(self._processes)
+
+    def additive(self, n0, m):
+        """The processes' sum for samples ``n0 .. n0 + m - 1``, shape (m, E), or None.
+
+        Call in time order (each process keeps its state); thread-safe with respect to
+        :meth:`readings`, so it can run in a background thread.
+        """
+        out = None
+        for p in self._processes:
+            v = p(n0, m)
+            out = v if out is None else out + v
+        return out
+
+    def readings(self, omega, alpha, additive=None):
+        """The readings of a chunk of samples, in time order.
+
+        Parameters
+        ----------
+        omega, alpha : ndarray, shape (m, 3)
+            True angular velocity and acceleration, rad/s and rad/s^2.
+        additive : ndarray, shape (m, E), optional
+            :meth:`additive` for the same samples.
+
+        Returns
+        -------
+        ndarray, shape (m, E)
+            m/s^2.
+        """
+        m = len(omega)
+        if self._y0 is not None:
+            Y = np.broadcast_to(self._y0, (m, len(self._y0)))
+            return Y + additive if additive is not None else Y.copy()
+        X = np.empty((m, 12))
+        fill_x_true(np.ascontiguousarray(omega), np.ascontiguousarray(alpha), self._sf, self._gb, self.dt, X)
+        Y = np.empty((m, self.array.n_elements))
+        row_products(X, self.design, Y)
+        if additive is not None:
+            Y += additive
+        return Y
+

@@ -1,0 +1,4 @@
+"""Every table and figure, rendered from results, and the provenance of every generated file.
+
+Imports only from the layers below (model, estimation, analysis, experiments).
+"""

@@ -1,0 +1,62 @@
+"""Text and Markdown tables rendered from results (the results themselves are data).
+
+:func:`budget_text`, :func:`budget_markdown`
+    A :class:`errbudget.analysis.linear_budget.Budget`: one row per source, largest
+    first, with its rms per component (rad/s), its share and the total.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["budget_markdown", "budget_text"]
+
+
+def _unit(u):
+    return u if u else "(1)"
+
+
+def budget_text(budget):
+    """A plain-text table of a budget.
+
+    Parameters
+    ----------
+    budget : errbudget.Budget
+
+    Returns
+    -------
+    str
+    """
+    b = budget
+    head = f"{'source':<50} {'size':>16} {'kind':>10} {'x':>10} {'y':>10} {'z':>10} {'||.||':>10} {'share':>7}"
+    lines = [f"error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rad/s, rms)", head, "-" * len(head)]
+    for r in b.rows:
+        lines.append(f"{r.label:<50} {r.size:>9.3g} {_unit(r.unit):<6} {r.kind:>10} {r.rms[0]:>10.3e} "
+                     f"{r.rms[1]:>10.3e} {r.rms[2]:>10.3e} {r.rms_norm:>10.3e} {100 * r.share:>6.1f}%")
+    d = np.sqrt(np.diag(b.covariance))
+    lines.append(f"{'total (root sum square)':<50} {'':>16} {'':>10} {d[0]:>10.3e} {d[1]:>10.3e} {d[2]:>10.3e} "
+                 f"{b.total_rms:>10.3e}")
+    lines += ["note: " + a for a in b.assumptions]
+    return "\n".join(lines)
+
+
+def budget_markdown(budget):
+    """A Markdown table of a budget.
+
+    Parameters
+    ----------
+    budget : errbudget.Budget
+
+    Returns
+    -------
+    str
+    """
+    b = budget
+    lines = [f"Error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rms, rad/s)", "",
+             "| source | size | kind | x | y | z | norm | share |", "|---|---|---|---|---|---|---|---|"]
+    for r in b.rows:
+        lines.append(f"| {r.label} | {r.size:.3g} {_unit(r.unit)} | {r.kind} | {r.rms[0]:.3e} | {r.rms[1]:.3e} | "
+                     f"{r.rms[2]:.3e} | {r.rms_norm:.3e} | {100 * r.share:.1f} % |")
+    d = np.sqrt(np.diag(b.covariance))
+    lines.append(f"| **total** | | | {d[0]:.3e} | {d[1]:.3e} | {d[2]:.3e} | **{b.total_rms:.3e}** | |")
+    lines += [""] + [f"- {a}" for a in b.assumptions]
+    return "\n".join(lines)
