@@ -19,10 +19,28 @@ def _load(name):
     return mod
 
 
-def test_d1_kinematics():
-    out = _load("d1_kinematics").main(verbose=False)
-    for key in ("ours", "paper", "symmetric"):
-        assert out[key] == sp.zeros(*out[key].shape), key
+@pytest.fixture(scope="module")
+def d1():
+    return _load("d1_kinematics").main(verbose=False)
+
+
+@pytest.mark.parametrize("key", ["orthogonal", "antisymmetric", "ours", "paper_minus", "world", "accelerometers"])
+def test_d1_kinematics_rodrigues(d1, key):
+    """R(t) by Rodrigues' formula of a symbolic phi(t), differentiated by SymPy; each identity
+    (R^T R = I, R^T R' antisymmetric, R^T R'' = W(omega, alpha) = W_paper(-omega, -alpha),
+    R'' R^T = W(R omega, R alpha), a1 - a2 = W (r1 - r2)) at random rational points, 50 digits."""
+    assert d1["n_points"] >= 3
+    assert d1[key] < 1e-40, (key, d1[key])
+
+
+def test_d1_kinematics_discriminates(d1):
+    """The paper's W with omega of our sign (not -omega) is wrong by 2 [alpha]x: the check sees it."""
+    assert d1["paper_same_sign"] > 1e-3
+
+
+def test_d1_paper_vs_ours_symbolic(d1):
+    for key in ("paper", "symmetric"):
+        assert d1[key] == sp.zeros(*d1[key].shape), key
 
 
 def test_d2_least_squares():
@@ -39,9 +57,25 @@ def test_d3_estimators(omega):
 
 
 def test_d4_paper_layout():
-    out = _load("d4_paper_layout").main(verbose=False)
+    mod = _load("d4_paper_layout")
+    out = mod.main(verbose=False)
     assert out["covariance"] == sp.zeros(3, 3)
+    assert out["covariance_stated"] == sp.zeros(3, 3)
+    assert out["covariance_eigenvalues"] == {sp.Rational(1, 4): 1, sp.Integer(1): 2}
     assert out["c_numeric_vs_closed"] < 1e-10
+    assert out["c_formula_vs_stated"] and out["c_library_vs_stated"]
+    assert float(out["c"]) == pytest.approx(0.96431, abs=5e-6)
+    # the rms closed forms, exactly: library and the derivation from the readings, against the stated forms
+    dr, w, l, th, g = mod.dr, mod.w, mod.l, mod.theta, mod.g
+    pos = sp.sqrt(14) / 4 * w * dr / l
+    mis = th * sp.sqrt(12 * g**2 + 4 * g * l * w**2 + 2 * l**2 * w**4) / (4 * l * w)
+    for key, ref in (("position_rms", pos), ("position_rms_readings", pos),
+                     ("misalignment_rms", mis), ("misalignment_rms_readings", mis)):
+        assert sp.simplify(out[key] ** 2 - ref**2) == 0, key
+    assert sp.simplify(out["misalignment_rms"].subs(g, 0) - sp.sqrt(2) / 4 * w * th) == 0
+    for key in ("position_library_vs_stated", "position_readings_vs_stated", "misalignment_library_vs_stated",
+                "misalignment_readings_vs_stated", "misalignment_no_gravity", "misalignment_gravity_limit"):
+        assert out[key] is True, key
 
 
 def test_paper_constant_against_monte_carlo():
