@@ -5,8 +5,8 @@ chain as a CasADi expression graph, every piece translated from SymPy (nothing i
 written a second time by hand):
 
 1. each element's reading, :func:`errbudget.analysis.symbolic.reading_expr`, built
-   from the error-source records (:data:`errbudget.model.sources.SOURCES`), with the
-   element's nominal position and direction as constants;
+   from the error-source records (:data:`errbudget.model.sources.SOURCES`), as a
+   function of the element's nominal position and direction;
 2. the least-squares map ``x = P y`` of the array (:attr:`errbudget.Array.pinv`);
 3. M from W (:func:`~errbudget.analysis.symbolic.M_expr`, or the rank-one completion
    for an ``'offdiag'`` array) and the estimator with prior omega
@@ -14,19 +14,20 @@ written a second time by hand):
    of Q joined by ``if_else``; the naive square roots; the null space through its
    first-order form :func:`~errbudget.analysis.symbolic.nullspace_first_order`).
 
-CasADi's automatic differentiation then gives the Jacobian of omega_hat with respect
-to every error input at zero error, for any omega, alpha and specific force s: one
-block per record of :data:`SOURCES` that has one (:data:`BLOCKS`; its size is
-``dim`` per element, per head or for the array, e.g. ``noise`` E, ``bias`` 3 S,
-``position`` 3 S, ``misalignment`` 3 S, ``scale_factor`` E, ``specific_force`` 3).
-
-:func:`estimator_function` compiles the estimator alone, ``(W, u) -> omega_hat`` and
-its Jacobian with respect to W (:mod:`errbudget.analysis.sensitivity`).
+CasADi's automatic differentiation gives the Jacobian of omega_hat with respect to
+every error input at zero error, for any omega, alpha and specific force s, by the
+chain rule of the simulator's path: the estimator's Jacobian with respect to W
+(:func:`estimator_function`), the array's least-squares map, and each element's
+reading Jacobian (:func:`element_function`). One block per record of
+:data:`SOURCES` that has symbols (:data:`BLOCKS`; its size is ``dim`` per element,
+per head or for the array: ``noise`` E, ``bias`` 3 S, ``position`` 3 S,
+``misalignment`` 3 S, ``scale_factor`` E, ``specific_force`` 3). Neither compiled
+function depends on the geometry, so a new array costs no compilation.
 
 Compiled functions are cached on disk across processes (:func:`cache_dir`): the C
 code CasADi generates is compiled once with the system's C compiler into a shared
-object keyed on the array, the estimator, the errbudget version and the source of
-the modules that define the chain; other processes load it in milliseconds. Without
+object keyed on the function, the errbudget version and the source of the modules
+that define it; other processes load it in milliseconds. Without
 a C compiler the function is kept in CasADi's serialised form (its interpreter, about
 5 times slower, with a warning). Writers go through a private temporary file and an
 atomic rename, so concurrent processes never read a partial file.
@@ -50,7 +51,8 @@ from ..estimation.protocol import W_METHODS
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
 
-__all__ = ["BLOCKS", "CompiledArray", "cache_dir", "compiled_for", "estimator_function", "to_casadi"]
+__all__ = ["BLOCKS", "CompiledArray", "cache_dir", "cached_function", "compiled_for", "element_function",
+           "estimator_function", "evaluate", "to_casadi"]
 
 #: the Jacobian blocks, in order: the records of SOURCES that have symbols
 BLOCKS = tuple(s.name for s in SOURCES if s.symbols())
@@ -116,14 +118,10 @@ def cache_dir():
 @lru_cache(maxsize=None)
 def _code_hash():
     """Hash of the modules that define a compiled chain (a change rebuilds the cache entries)."""
-    from ..estimation import protocol
-    from ..model import sources
-    from . import symbolic
-
+    here = Path(__file__).resolve().parent  # the files, not the modules: importing symbolic would load SymPy
     h = hashlib.sha256()
-    for mod in (sources, symbolic, protocol):
-        h.update(Path(mod.__file__).read_bytes())
-    h.update(Path(__file__).read_bytes())
+    for f in (here.parent / "model" / "sources.py", here / "symbolic.py", here / "compiled.py"):
+        h.update(f.read_bytes())
     return h.hexdigest()
 
 
@@ -205,7 +203,7 @@ def _reading_fun():
     f = to_casadi(args, y)
 
     def reading(w, a, s, r, d, block_values):
-        vals = [w[i] for i in range(3)] + [a[i] for i in range(3)] + [s[i] for i in range(3)] + list(r) + list(d)
+        vals = [v[i] for v in (w, a, s, r, d) for i in range(3)]
         for v in block_values:
             vals += [v[i] for i in range(v.shape[0])]
         return f(*vals)
@@ -284,8 +282,47 @@ def estimator_function(estimator="rotated", offdiag=False):
     return cached_function(f"estimator|{estimator}|{bool(offdiag)}".encode(), "estimator_jacobian", build)
 
 
+@lru_cache(maxsize=None)
+def element_function():
+    """One element's reading Jacobian at zero error, as a compiled function.
+
+    Returns
+    -------
+    casadi.Function
+        ``(omega (3), alpha (3), s (3), r (3), d (3)) -> dy/dz (n_z)``: the derivative of
+        the reading of an element at position r (m) sensing along d, in the
+        configuration (omega rad/s, alpha rad/s^2, s m/s^2), with respect to the symbols
+        of every block of :data:`BLOCKS` in order (its own entries: one element's, or
+        its head's, or the array's), at zero error.
+    """
+    def build():
+        import casadi as ca
+
+        by_name = {s.name: s for s in SOURCES}
+        w, a, s, r, d = (ca.SX.sym(n, 3) for n in ("w", "a", "s", "r", "d"))
+        z = [ca.SX.sym(b, by_name[b].dim) for b in BLOCKS]
+        y = _reading_fun()(w, a, s, r, d, z)
+        zz = ca.vertcat(*z)
+        J = ca.substitute(ca.jacobian(y, zz), zz, ca.DM.zeros(zz.shape[0]))
+        return ca.Function("element_jacobian", [w, a, s, r, d], [ca.vec(ca.densify(J))],
+                           ["omega", "alpha", "s", "r", "d"], ["dy_dz"])
+
+    return cached_function(b"element|" + "|".join(BLOCKS).encode(), "element_jacobian", build)
+
+
 class CompiledArray:
-    """The compiled measurement chain of one array (see the module docstring).
+    r"""The compiled measurement chain of one array (see the module docstring).
+
+    The Jacobian of omega_hat with respect to every error input is the chain rule of
+    the simulator's path, every factor compiled from SymPy:
+
+    .. math:: J = \frac{\partial \hat\omega}{\partial\, \mathrm{vec} W}\; P_W\;
+              \frac{\partial y}{\partial z},
+
+    the estimator's Jacobian (:func:`estimator_function`), the rows of the array's
+    least-squares map that give W, and each element's reading Jacobian
+    (:func:`element_function`), assembled per block. Neither compiled function
+    depends on the geometry: a new array costs no compilation.
 
     Parameters
     ----------
@@ -294,11 +331,10 @@ class CompiledArray:
 
     Attributes
     ----------
-    function : casadi.Function
-        ``(omega (3), alpha (3), s (3)) -> [omega_hat (3); vec(J) (3 n_inputs)]`` at
-        zero error, prior omega; J is 3 x n_inputs, column-major.
     slices : dict
         Column range of each block of J (keys of :data:`BLOCKS`).
+    n_inputs : int
+        Columns of J.
     """
 
     def __init__(self, array, estimator="rotated"):
@@ -310,40 +346,16 @@ class CompiledArray:
                              "bound that the 'ml' estimator attains")
         self.array, self.estimator = array, estimator
         by_name = {s.name: s for s in SOURCES}
-        sizes = [by_name[b].block_size(array) for b in BLOCKS]
+        self._blocks = [by_name[b] for b in BLOCKS]
+        sizes = [src.block_size(array) for src in self._blocks]
         edges = np.concatenate([[0], np.cumsum(sizes)])
         self.slices = {name: slice(int(lo), int(hi)) for name, lo, hi in zip(BLOCKS, edges[:-1], edges[1:])}
         self.n_inputs = int(edges[-1])
-        key = b"|".join([array.positions.tobytes(), array.directions.tobytes(), array.sensor.tobytes(),
-                         array.mode.encode(), estimator.encode()])
-        self.function = cached_function(key, "omega_jacobian", lambda: self._build(by_name))
+        self._P9 = np.ascontiguousarray(array.pinv[:9])
+        self._heads = np.eye(array.n_sensors)[array.sensor]  # (E, S) one-hot
+        self._estimator = estimator_function(estimator, array.mode == "offdiag")
+        self._element = element_function()
         self._maps = {}
-
-    def _build(self, by_name):
-        import casadi as ca
-
-        array = self.array
-        w, a, s = ca.SX.sym("w", 3), ca.SX.sym("a", 3), ca.SX.sym("s", 3)
-        syms = {b: ca.SX.sym(b, by_name[b].block_size(array)) for b in BLOCKS}
-        reading = _reading_fun()
-        ys = []
-        for e in range(array.n_elements):
-            k = int(array.sensor[e])
-            vals = []
-            for b in BLOCKS:
-                src = by_name[b]
-                i = {"element": e, "head": k, "array": 0}[src.per]
-                vals.append(syms[b][src.dim * i:src.dim * (i + 1)])
-            ys.append(reading(w, a, s, array.positions[e], array.directions[e], vals))
-        y = ca.vertcat(*ys)
-        x = ca.mtimes(ca.DM(array.pinv), y)
-        omega_hat = _omega_hat(x[:9], w, self.estimator, array.mode == "offdiag")
-        z = ca.vertcat(*[syms[b] for b in BLOCKS])
-        J = ca.jacobian(omega_hat, z)
-        omega0, J0 = ca.substitute([omega_hat, J], [z], [ca.DM.zeros(z.shape[0])])
-        # common subexpressions: the SymPy expressions repeat Q's terms (22e3 -> 2.4e3 operations)
-        flat = ca.cse(ca.vertcat(omega0, ca.vec(ca.densify(J0))))
-        return ca.Function("omega_jacobian", [w, a, s], [flat], ["omega", "alpha", "s"], ["out"])
 
     def jacobians(self, omega, alpha=None, specific_force=None):
         """omega_hat at zero error and its Jacobian for one configuration.
@@ -383,6 +395,8 @@ class CompiledArray:
         omega_hat : ndarray, shape (n, 3)
         J : dict of ndarray, each (n, 3, size)
         """
+        from ..model.kinematics import W_matrix
+
         w = as_vectors(omega, "omega").reshape(-1, 3)
         n = len(w)
         a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(as_array(alpha, "alpha"), (n, 3))
@@ -390,9 +404,27 @@ class CompiledArray:
                                                                           (n, 3))
         if np.any(np.all(w == 0, axis=1)):
             raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
-        out = evaluate(self.function, (w, a, s), 3 + 3 * self.n_inputs, self._maps)
-        J = out[:, 3:].reshape(n, self.n_inputs, 3).transpose(0, 2, 1)
-        return out[:, :3], {k: J[:, :, sl] for k, sl in self.slices.items()}
+        arr = self.array
+        E = arr.n_elements
+        est = evaluate(self._estimator, (W_matrix(w).reshape(n, 9), w), 30, self._maps)
+        FW = est[:, 3:].reshape(n, 9, 3).transpose(0, 2, 1)
+        Jy = FW @ self._P9  # d omega_hat / d y, (n, 3, E)
+        rep = lambda v: np.repeat(v, E, axis=0)  # noqa: E731  (configuration-major, element-minor)
+        til = lambda v: np.tile(v, (n, 1))  # noqa: E731
+        Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,
+                      self._maps).reshape(n, E, -1)
+        J, col = {}, 0
+        for src in self._blocks:
+            D = Dy[:, :, col:col + src.dim]  # (n, E, dim)
+            col += src.dim
+            if src.per == "element":
+                J[src.name] = np.einsum("nie,nej->niej", Jy, D).reshape(n, 3, E * src.dim)
+            elif src.per == "head":
+                JD = np.einsum("nie,nej->nije", Jy, D) @ self._heads  # (n, 3, dim, S)
+                J[src.name] = JD.transpose(0, 1, 3, 2).reshape(n, 3, -1)
+            else:
+                J[src.name] = np.einsum("nie,nej->nij", Jy, D)
+        return est[:, :3], J
 
 
 def evaluate(fun, inputs, size, maps=None):
@@ -403,9 +435,10 @@ def evaluate(fun, inputs, size, maps=None):
     fun : casadi.Function
         One output of ``size`` rows.
     inputs : sequence of ndarray, each (n, k)
-    size : int
+    size : int or None
+        Rows of the output (None: from the function).
     maps : dict, optional
-        Cache of ``fun.map(n)`` by n (a few are kept).
+        Cache of ``fun.map(n)`` by (function, n) (a few are kept).
 
     Returns
     -------
@@ -414,12 +447,14 @@ def evaluate(fun, inputs, size, maps=None):
         converting a DM would cost ten times the evaluation.
     """
     n = len(inputs[0])
+    size = fun.size1_out(0) * fun.size2_out(0) if size is None else size
+    key = (id(fun), n)
     maps = {} if maps is None else maps
-    f = maps.get(n)
+    f = maps.get(key)
     if f is None:
         f = fun.map(n, "serial") if n > 1 else fun
-        if len(maps) < 8:
-            maps[n] = f
+        if len(maps) < 16:
+            maps[key] = f
     ins = [np.ascontiguousarray(v, dtype=float) for v in inputs]
     out = np.empty((n, size))
     buf, run = f.buffer()

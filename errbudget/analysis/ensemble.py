@@ -17,7 +17,7 @@ from ..estimation.protocol import get_estimator
 from ..model.geometry import check_array
 from ..model.kinematics import W_matrix
 from ..model.readings import true_design
-from ..model.sources import SOURCES, RealizedErrors, SensorErrors
+from ..model.sources import SOURCES, SensorErrors
 from .sensitivity import worst_axis_for
 
 __all__ = ["Ensemble", "ensemble"]
@@ -47,9 +47,9 @@ class Ensemble:
 def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rotated", seed=0):
     """Monte Carlo over independent realisations at one instant, every error redrawn.
 
-    Each member draws its own static errors (directions of the position errors,
-    misalignment axes, 'random' drift directions, scale factors;
-    :meth:`SensorErrors.realize`) and each process at time ``duration`` (white noise;
+    Each member has its own static errors (directions of the position errors,
+    misalignment axes, 'random' drift directions, scale factors; drawn for all members
+    at once, :meth:`SensorErrors.realize` with ``members=n``) and each process at time ``duration`` (white noise;
     the bias ``rate T + walk sqrt(T) z``, the simulator's model at ``t = T``); the
     readings (:func:`errbudget.model.readings.true_design`) and the estimator (prior:
     the true omega) are those of :func:`errbudget.simulate`.
@@ -94,10 +94,9 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     T = 0.0 if duration is None else as_positive(duration, "duration", "s")
     ss_static, ss_process = np.random.SeedSequence(seed).spawn(2)
     worst = worst_axis_for(errors, array, w, est.name)
-    draws = [errors.realize(array, np.random.default_rng(child), worst) for child in ss_static.spawn(n)]
-    real = RealizedErrors.stack(draws)
-    G = np.stack([true_design(array, d) for d in draws])  # (n, E, 12)
-    s_force = draws[0].specific_force - draws[0].gravity  # body = world frame at t = 0
+    real = errors.realize(array, np.random.default_rng(ss_static), worst, members=n)
+    G = true_design(array, real)  # (n, E, 12)
+    s_force = real.specific_force - real.gravity  # body = world frame at t = 0
     x_true = np.concatenate([W_matrix(w, al).ravel(), s_force])
     Y = np.einsum("nek,k->ne", G, x_true)
     streams = ss_process.spawn(8)  # one per process, by its fixed index
@@ -107,6 +106,6 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
         add = src.marginal(real.values, array, T, np.random.default_rng(streams[src.process_stream]))
         if add is not None:
             Y += add
-    runner = est.start(array, run_prior("true", w), 1.0, sigma=draws[0].sigma if est.consumes == "readings" else None)
+    runner = est.start(array, run_prior("true", w), 1.0, sigma=real.sigma[0] if est.consumes == "readings" else None)
     w_hat, _, _ = runner.step(Y, np.ascontiguousarray(np.broadcast_to(w, (n, 3))), np.zeros(n))
     return Ensemble(w, w_hat)

@@ -19,11 +19,10 @@ hands each chunk's directions to the estimator (:mod:`errbudget.estimation.proto
 """
 from __future__ import annotations
 
-import numpy as np
+# numpy is imported where it is used: the command line reads PRIORS without loading it
+# (errbudget --help stays under 0.3 s)
 
-from .._validate import as_array, as_nonnegative, as_positive, as_vector
-
-__all__ = ["GyroPrior", "PRIORS", "RunPrior", "parse_prior", "run_prior"]
+__all__ = ["GyroPrior", "PRIORS", "RunPrior", "check_directions", "parse_prior", "run_prior"]
 
 #: names of the priors of a run
 PRIORS = ("true", "self", "gyro")
@@ -41,6 +40,8 @@ class GyroPrior:
     """
 
     def __init__(self, sigma):
+        from .._validate import as_nonnegative
+
         self.sigma = as_nonnegative(sigma, "sigma", "rad/s")
 
     def __repr__(self):
@@ -63,6 +64,8 @@ class RunPrior:
     """
 
     def __init__(self, name, start=None, sigma=0.0):
+        import numpy as np
+
         self.name, self.sigma = name, float(sigma)
         self.start = None if start is None else np.asarray(start, float).reshape(1, 3).copy()
         self.kind = KIND_SELF if name == "self" else KIND_GIVEN
@@ -82,6 +85,8 @@ class RunPrior:
         rng : numpy.random.Generator, optional
             The gyro's noise stream (``'gyro'``).
         """
+        import numpy as np
+
         if self.name == "true":
             return omega
         if self.name == "self":
@@ -112,6 +117,10 @@ def run_prior(prior, omega0, prior0=None):
     ValueError
         Unknown prior; ``'self'`` without a direction to start from.
     """
+    import numpy as np
+
+    from .._validate import as_vector
+
     if isinstance(prior, GyroPrior):
         return RunPrior("gyro", sigma=prior.sigma)
     if isinstance(prior, str) and prior == "true":
@@ -152,6 +161,10 @@ def parse_prior(prior, n, dt, prior0, need_direction):
     dt : float
         s (0 if unused).
     """
+    import numpy as np
+
+    from .._validate import as_array, as_positive, as_vector
+
     if isinstance(prior, str):
         if prior != "self":
             raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r}")
@@ -182,6 +195,8 @@ def check_directions(p, name="prior", t=None):
     t : ndarray, shape (n,), optional
         Times of the rows, s (named in the message).
     """
+    import numpy as np
+
     zero = np.flatnonzero((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0))
     if zero.size:
         when = "" if t is None else f" at t = {t[zero[0]]:g} s"

@@ -20,7 +20,8 @@ name           consumes     what it is
 """
 from __future__ import annotations
 
-import numpy as np
+# numpy is imported where it is used: the command line reads METHODS without loading it
+# (errbudget --help stays under 0.3 s)
 
 __all__ = ["ESTIMATORS", "Estimator", "EstimatorRun", "MLEstimator", "METHODS", "WEstimator", "W_METHODS",
            "get_estimator"]
@@ -93,6 +94,8 @@ class Estimator:
 
 class _WRun(EstimatorRun):
     def __init__(self, code, array, prior, dt, needs_direction):
+        import numpy as np
+
         from .w_estimators import N_STATE
 
         self.code, self.prior, self.dt = code, prior, float(dt)
@@ -102,6 +105,8 @@ class _WRun(EstimatorRun):
         self.needs_direction = needs_direction and not prior.is_recurrence
 
     def step(self, Y, prior, t):
+        import numpy as np
+
         from ..model.readings import row_products
         from .priors import check_directions
         from .w_estimators import _estimate_stack
@@ -147,11 +152,15 @@ class WEstimator(Estimator):
 
 class _MLRun(EstimatorRun):
     def __init__(self, array, prior, dt, sigma, iters):
+        import numpy as np
+
         self.array, self.prior, self.dt, self.iters = array, prior, float(dt), int(iters)
         self.winv = 1.0 / np.asarray(sigma, float) ** 2
         self.state = np.zeros(10)
 
     def step(self, Y, prior, t):
+        import numpy as np
+
         from .ml import _ml_stack
 
         m = len(Y)
@@ -179,6 +188,8 @@ class MLEstimator(Estimator):
         self.iters = int(iters)
 
     def check(self, array, sigma=None):
+        import numpy as np
+
         if sigma is not None and not np.all(np.asarray(sigma) > 0):
             raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
 

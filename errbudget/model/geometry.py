@@ -82,21 +82,22 @@ def design_rows(positions, directions):
 
     Parameters
     ----------
-    positions : ndarray, shape (E, 3)
+    positions : ndarray, shape (..., E, 3)
         Element positions, m.
-    directions : ndarray, shape (E, 3)
+    directions : ndarray, shape (..., E, 3)
         Sensing directions (unit vectors, dimensionless).
 
     Returns
     -------
-    ndarray, shape (E, 12)
+    ndarray, shape (..., E, 12)
         ``y = G x`` with ``x = [vec(W) row-major; s]``: W entries in m (per 1/s^2),
         s entries dimensionless.
     """
     d = np.asarray(directions, dtype=float)
     r = np.asarray(positions, dtype=float)
-    kron = (d[:, :, None] * r[:, None, :]).reshape(len(d), 9)
-    return np.concatenate([kron, d], axis=1)
+    d, r = np.broadcast_arrays(d, r)
+    kron = (d[..., :, None] * r[..., None, :]).reshape(d.shape[:-1] + (9,))
+    return np.concatenate([kron, d], axis=-1)
 
 
 @dataclass(frozen=True, eq=False)

@@ -35,18 +35,19 @@ def true_design(array, real):
     array : errbudget.Array
         The nominal array.
     real : errbudget.model.sources.RealizedErrors
-        One draw of the static errors.
+        One draw of the static errors (or stacked draws, ``members=`` of
+        :meth:`errbudget.SensorErrors.realize`).
 
     Returns
     -------
-    ndarray, shape (E, 12)
+    ndarray, shape (E, 12) or (members, E, 12)
         ``y = G x`` for ``x = [vec(W) row-major; s]``.
     """
     pos, dirs, gain = array.positions, array.directions, np.ones(array.n_elements)
     for s in SOURCES:
         if s.kind == "static":
             pos, dirs, gain = s.apply_design(real.values, array, pos, dirs, gain)
-    return gain[:, None] * design_rows(pos, dirs)
+    return gain[..., None] * design_rows(pos, dirs)
 
 
 @njit(cache=True, nogil=True)

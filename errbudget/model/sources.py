@@ -120,17 +120,22 @@ def rotation_about(axis, angle):
     return np.eye(3) + np.sin(th) * K + (1.0 - np.cos(th)) * (K @ K)
 
 
-def _unit_rows(rng, n):
-    v = rng.standard_normal((n, 3))
-    return v / np.linalg.norm(v, axis=1, keepdims=True)
+def _unit_rows(rng, n, members=None):
+    v = rng.standard_normal((n, 3) if members is None else (members, n, 3))
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def _directions(value, n, rng, name):
-    """'random' or an (n, 3) array of directions -> unit rows (n, 3)."""
+def _lead(members):
+    """The leading shape of stacked draws: () for one draw, (members,) for an ensemble."""
+    return () if members is None else (members,)
+
+
+def _directions(value, n, rng, name, members=None):
+    """'random' or an (n, 3) array of directions -> unit rows (n, 3) (or (members, n, 3) drawn)."""
     if isinstance(value, str):
         if value != "random":
             raise ValueError(f"{name}: expected 'random' or an array of shape ({n}, 3), got {value!r}")
-        return _unit_rows(rng, n)
+        return _unit_rows(rng, n, members)
     d = as_array(value, name, shape=(n, 3))
     nrm = np.linalg.norm(d, axis=1)
     if np.any(nrm < 1e-12):
@@ -243,7 +248,7 @@ class BiasDrift:
             sign[1:] = -1.0
         return sign
 
-    def directions(self, n_sensors, rng, worst_axis=None):
+    def directions(self, n_sensors, rng, worst_axis=None, members=None):
         """Unit drift direction of each head, shape (S, 3).
 
         Parameters
@@ -254,21 +259,24 @@ class BiasDrift:
             Draws the ``'random'`` directions.
         worst_axis : array_like, shape (3,), optional
             The axis of ``'worst'`` when ``axis`` is None.
+        members : int, optional
+            Draw this many independent sets at once: shape (members, S, 3).
         """
         if isinstance(self.direction, str):
             if self.direction == "random":
-                return _unit_rows(rng, n_sensors)
+                return _unit_rows(rng, n_sensors, members)
             if self.direction == "worst":
                 axis = self.axis if self.axis is not None else worst_axis
                 if axis is None:
                     raise ValueError("axis: 'worst' needs an axis, or worst_axis from worst_bias_axis()")
             else:
                 axis = self.axis if self.axis is not None else np.ones(3) / np.sqrt(3)
-            return self.signs(n_sensors)[:, None] * np.asarray(axis, dtype=float)
-        d = self.direction
-        if len(d) != n_sensors:
-            raise ValueError(f"direction: expected shape ({n_sensors}, 3) (one per sensor head), got {d.shape}")
-        return d
+            d = self.signs(n_sensors)[:, None] * np.asarray(axis, dtype=float)
+        else:
+            d = self.direction
+            if len(d) != n_sensors:
+                raise ValueError(f"direction: expected shape ({n_sensors}, 3) (one per sensor head), got {d.shape}")
+        return np.broadcast_to(d, _lead(members) + d.shape).copy()
 
     def __repr__(self):
         d = self.direction if isinstance(self.direction, str) else "given"
@@ -403,7 +411,7 @@ class Source:
         raise NotImplementedError
 
     # -- drawing and the readings
-    def realize(self, errors, array, rng, worst_axis=None):
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
         """Draw the source's static part for one array.
 
         Parameters
@@ -414,6 +422,9 @@ class Source:
             The source's own stream.
         worst_axis : ndarray, shape (3,), optional
             The axis of a 'worst' bias pattern left without one.
+        members : int, optional
+            Draw this many independent realisations at once (an ensemble): every
+            value gets a leading axis of this length.
 
         Returns
         -------
@@ -423,7 +434,7 @@ class Source:
         return {}
 
     def apply_design(self, values, array, positions, directions, gain):
-        """Static sources: the true positions (E, 3), sensing directions (E, 3) and gains (E,)."""
+        """Static sources: the true positions (..., E, 3), sensing directions (..., E, 3) and gains (..., E)."""
         return positions, directions, gain
 
     def process(self, values, array, dt, rng):
@@ -530,13 +541,13 @@ class _Noise(Source):
     def active(self, errors):
         return errors.noise is not None and bool(np.any(np.asarray(errors.noise) > 0))
 
-    def realize(self, errors, array, rng, worst_axis=None):
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
         E = array.n_elements
         noise = errors.noise
         if np.ndim(noise) > 1 or (np.ndim(noise) == 1 and np.shape(noise) != (E,)):
             raise ValueError(f"noise: expected a float or {E} values (one per element), got shape {np.shape(noise)}")
-        sigma = np.zeros(E) if noise is None else np.broadcast_to(np.asarray(noise, float), (E,)).copy()
-        return {"sigma": sigma}
+        sigma = np.zeros(E) if noise is None else np.asarray(noise, float)
+        return {"sigma": np.broadcast_to(sigma, _lead(members) + (E,)).copy()}
 
     def process(self, values, array, dt, rng):
         sigma = values["sigma"]
@@ -605,13 +616,14 @@ class _Bias(Source):
         b = errors.bias
         return b is not None and (b.rate > 0 or b.walk > 0)
 
-    def realize(self, errors, array, rng, worst_axis=None):
-        S = array.n_sensors
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
+        S, lead = array.n_sensors, _lead(members)
         b = errors.bias
         if b is None:
-            return {"bias_rate": np.zeros(S), "bias_walk": np.zeros(S), "bias_directions": np.zeros((S, 3))}
-        return {"bias_rate": np.full(S, b.rate), "bias_walk": np.full(S, b.walk),
-                "bias_directions": b.directions(S, rng, worst_axis)}
+            return {"bias_rate": np.zeros(lead + (S,)), "bias_walk": np.zeros(lead + (S,)),
+                    "bias_directions": np.zeros(lead + (S, 3))}
+        return {"bias_rate": np.full(lead + (S,), b.rate), "bias_walk": np.full(lead + (S,), b.walk),
+                "bias_directions": b.directions(S, rng, worst_axis, members)}
 
     @staticmethod
     def bias_map(values, array):
@@ -721,15 +733,15 @@ class _Position(Source):
     def active(self, errors):
         return errors.position_error > 0
 
-    def realize(self, errors, array, rng, worst_axis=None):
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
         S = array.n_sensors
         if errors.position_error == 0:
-            return {"position_offsets": np.zeros((S, 3))}
-        return {"position_offsets": errors.position_error
-                * _directions(errors.position_directions, S, rng, "position_directions")}
+            return {"position_offsets": np.zeros(_lead(members) + (S, 3))}
+        u = _directions(errors.position_directions, S, rng, "position_directions", members)
+        return {"position_offsets": errors.position_error * np.broadcast_to(u, _lead(members) + (S, 3))}
 
     def apply_design(self, values, array, positions, directions, gain):
-        return positions + values["position_offsets"][array.sensor], directions, gain
+        return positions + values["position_offsets"][..., array.sensor, :], directions, gain
 
     def apply_symbolic(self, terms, sym):
         terms["r"] = terms["r"] + _col(sym)
@@ -761,17 +773,19 @@ class _Misalignment(Source):
     def active(self, errors):
         return errors.misalignment > 0
 
-    def realize(self, errors, array, rng, worst_axis=None):
-        S = array.n_sensors
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
+        S, lead = array.n_sensors, _lead(members)
         if errors.misalignment == 0:
-            return {"rotations": np.broadcast_to(np.eye(3), (S, 3, 3)).copy(), "misalignment_vectors": np.zeros((S, 3))}
-        axes = _directions(errors.misalignment_axes, S, rng, "misalignment_axes")
+            return {"rotations": np.broadcast_to(np.eye(3), lead + (S, 3, 3)).copy(),
+                    "misalignment_vectors": np.zeros(lead + (S, 3))}
+        axes = np.broadcast_to(_directions(errors.misalignment_axes, S, rng, "misalignment_axes", members),
+                               lead + (S, 3))
         return {"rotations": rotation_about(axes, errors.misalignment),
                 "misalignment_vectors": errors.misalignment * axes}
 
     def apply_design(self, values, array, positions, directions, gain):
-        rot = values["rotations"][array.sensor]
-        return positions, np.einsum("eji,ej->ei", rot, directions), gain  # M_k^T d_e
+        rot = values["rotations"][..., array.sensor, :, :]
+        return positions, np.einsum("...eji,...ej->...ei", rot, directions), gain  # M_k^T d_e
 
     def apply_symbolic(self, terms, sym):
         terms["d"] = terms["d"] - _col(sym).cross(terms["d"])
@@ -804,8 +818,8 @@ class _ScaleFactor(Source):
     def active(self, errors):
         return errors.scale_factor > 0
 
-    def realize(self, errors, array, rng, worst_axis=None):
-        return {"scale_factors": errors.scale_factor * rng.standard_normal(array.n_elements)}
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
+        return {"scale_factors": errors.scale_factor * rng.standard_normal(_lead(members) + (array.n_elements,))}
 
     def apply_design(self, values, array, positions, directions, gain):
         return positions, directions, gain * (1.0 + values["scale_factors"])
@@ -836,7 +850,7 @@ class _SpecificForce(Source):
     def active(self, errors):
         return errors.specific_force is not None and bool(np.any(errors.specific_force != 0))
 
-    def realize(self, errors, array, rng, worst_axis=None):
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
         return {"specific_force": np.zeros(3) if errors.specific_force is None else errors.specific_force.copy()}
 
     def apply_symbolic(self, terms, sym):
@@ -865,7 +879,7 @@ class _Gravity(Source):
     def active(self, errors):
         return errors.gravity is not None and bool(np.any(errors.gravity != 0))
 
-    def realize(self, errors, array, rng, worst_axis=None):
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
         return {"gravity": np.zeros(3) if errors.gravity is None else errors.gravity.copy()}
 
     def symbols(self):
@@ -1015,7 +1029,7 @@ class SensorErrors:
         """True if a 'worst' bias pattern without an axis must be given its axis for a run."""
         return self.bias is not None and self.bias.needs_worst_axis and _BY_NAME["bias"].active(self)
 
-    def realize(self, array, rng, worst_axis=None):
+    def realize(self, array, rng, worst_axis=None, members=None):
         """Draw the static random parts (directions, axes, scale factors) for one array.
 
         Parameters
@@ -1026,6 +1040,10 @@ class SensorErrors:
         worst_axis : array_like, shape (3,), optional
             The axis of a ``'worst'`` bias drift left without one
             (:func:`errbudget.analysis.sensitivity.worst_bias_axis`).
+        members : int, optional
+            Draw this many independent realisations at once (an ensemble): the values
+            of the sources get a leading axis of this length (the conditions, specific
+            force and gravity, stay (3,)).
 
         Returns
         -------
@@ -1034,7 +1052,7 @@ class SensorErrors:
         streams = rng.spawn(N_STATIC_STREAMS)
         values = {}
         for s in SOURCES:
-            values.update(s.realize(self, array, streams[s.stream], worst_axis))
+            values.update(s.realize(self, array, streams[s.stream], worst_axis, members))
         return RealizedErrors(values)
 
 
@@ -1068,21 +1086,6 @@ class RealizedErrors:
             return self.__dict__["values"][name]
         except KeyError:
             raise AttributeError(name) from None
-
-    @classmethod
-    def stack(cls, draws):
-        """Stack draws along a new first axis (the members of an ensemble).
-
-        Parameters
-        ----------
-        draws : list of RealizedErrors
-
-        Returns
-        -------
-        RealizedErrors
-            Every value with a leading axis of length ``len(draws)``.
-        """
-        return cls({k: np.stack([d.values[k] for d in draws]) for k in draws[0].values})
 
     def true_design(self, array):
         """Design rows of the real (displaced, misaligned, scaled) elements, shape (E, 12).
