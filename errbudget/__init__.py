@@ -56,7 +56,7 @@ Map (layers; each imports only from the layers above it in this list)
 """
 from importlib import import_module
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 #: public name -> module that defines it
 _NAMES = {
@@ -128,7 +128,7 @@ _MODULES = {
     "scaling": "errbudget.experiments.scaling",
 }
 
-__all__ = sorted(_NAMES) + sorted(_MODULES)
+__all__ = ["__version__"] + sorted(_NAMES) + sorted(_MODULES)
 
 
 def __getattr__(name):

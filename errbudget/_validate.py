@@ -57,12 +57,26 @@ def as_array(x, name, shape=None, ndim=None):
 
 
 def as_vector(x, name):
-    """A finite 3-vector, shape (3,)."""
+    """A finite 3-vector, shape (3,).
+
+    Parameters
+    ----------
+    x : array_like
+    name : str
+        The parameter's name, used in the error message.
+    """
     return as_array(x, name, shape=(3,))
 
 
 def as_vectors(x, name):
-    """A finite 3-vector or stack of 3-vectors, shape (3,) or (n, 3)."""
+    """A finite 3-vector or stack of 3-vectors, shape (3,) or (n, 3).
+
+    Parameters
+    ----------
+    x : array_like
+    name : str
+        The parameter's name, used in the error message.
+    """
     a = as_array(x, name, ndim=(1, 2))
     if a.shape[-1] != 3:
         raise ValueError(f"{name}: expected shape (3,) or (n, 3), got {a.shape}")
@@ -70,7 +84,16 @@ def as_vectors(x, name):
 
 
 def as_nonnegative(x, name, unit=""):
-    """A finite number >= 0 (or array of them)."""
+    """A finite number >= 0 (or array of them).
+
+    Parameters
+    ----------
+    x : float or array_like
+    name : str
+        The parameter's name, used in the error message.
+    unit : str
+        Its unit, for the message.
+    """
     a = as_array(x, name)
     if np.any(a < 0):
         raise ValueError(f"{name}: expected a value >= 0{' ' + unit if unit else ''}, got {x!r}")
@@ -78,7 +101,16 @@ def as_nonnegative(x, name, unit=""):
 
 
 def as_positive(x, name, unit=""):
-    """A finite number > 0 (or array of them)."""
+    """A finite number > 0 (or array of them).
+
+    Parameters
+    ----------
+    x : float or array_like
+    name : str
+        The parameter's name, used in the error message.
+    unit : str
+        Its unit, for the message.
+    """
     a = as_array(x, name)
     if np.any(a <= 0):
         raise ValueError(f"{name}: expected a value > 0{' ' + unit if unit else ''}, got {x!r}")
@@ -86,7 +118,16 @@ def as_positive(x, name, unit=""):
 
 
 def as_int(x, name, minimum=None):
-    """An integer, optionally >= ``minimum``."""
+    """An integer, optionally >= ``minimum``.
+
+    Parameters
+    ----------
+    x : int
+        An integer (or a float with an integer value).
+    name : str
+        The parameter's name, used in the error message.
+    minimum : int, optional
+    """
     if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
         if isinstance(x, (float, np.floating)) and float(x).is_integer():
             x = int(x)

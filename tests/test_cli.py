@@ -84,13 +84,45 @@ def test_simulate_defaults_writes_npz(tmp_path):
     assert str(out) in res.output
 
 
-def test_simulate_appends_npz_suffix_and_shows_progress(tmp_path):
-    out = tmp_path / "sub" / "run"
+def test_simulate_output_format_follows_the_extension(tmp_path):
+    """--out run.csv used to write run.csv.npz silently; an unknown extension is refused before the run."""
+    out = tmp_path / "sub" / "run.csv"
     res = run(["simulate", "--duration", "5", "--out", str(out), "--seed", "1", "--estimator", "naive"])
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "sub" / "run.npz").exists()
-    assert "run.npz" in res.output
-    assert "estimator naive" in res.output and "seed 1" in res.output
+    assert out.exists() and not (tmp_path / "sub" / "run.csv.npz").exists()
+    lines = out.read_text().splitlines()
+    meta = [ln for ln in lines if ln.startswith("# ")]
+    assert any(ln.startswith("# errbudget: ") for ln in meta) and any("errbudget simulate" in ln for ln in meta)
+    head = lines[len(meta)]
+    assert head.split(",")[:4] == ["t_s", "omega_x", "omega_y", "omega_z"]
+    data = np.array([[float(v) for v in ln.split(",")] for ln in lines[len(meta) + 1:]])
+    assert data.shape == (20, 13) and data[-1, 0] == pytest.approx(4.75)
+    assert "estimator naive" in res.output and "seed 1" in res.output and str(out) in res.output
+    for bad in ("run", "run.nc", "run.txt"):
+        res = CliRunner().invoke(main, ["simulate", "--duration", "5", "--out", str(tmp_path / bad)])
+        assert res.exit_code == 2 and "option --out" in res.output, res.output
+        assert not (tmp_path / bad).exists() and not (tmp_path / (bad + ".npz")).exists()
+
+
+def test_python_dash_m_errbudget():
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "errbudget", "--version"], capture_output=True, text=True)
+    assert res.returncode == 0 and res.stdout.startswith("errbudget, version " + eb.__version__)
+
+
+def test_api_and_cli_default_to_the_same_prior(tmp_path):
+    """The API's simulate defaulted to prior 'true' while the CLI used 'self': the same run gave different numbers."""
+    import inspect
+
+    assert inspect.signature(eb.simulate).parameters["prior"].default == load_config(None).run["prior"] == "self"
+    out = tmp_path / "r.npz"
+    assert run(["simulate", "--duration", "20", "--no-progress", "--out", str(out)]).exit_code == 0
+    cfg = load_config(None, overrides={"duration": 20.0})
+    r = eb.simulate(cfg.array, cfg.motion, cfg.errors, duration=20.0, dt=cfg.run["dt"], seed=cfg.run["seed"])
+    with np.load(out) as f:
+        np.testing.assert_array_equal(f["omega_hat"], r.omega_hat)
 
 
 def test_no_config_is_the_paper():

@@ -3,3 +3,5 @@ deviations and stability figures, the Cramer-Rao bound and geometry design.
 
 Imports only from :mod:`errbudget.model` and :mod:`errbudget.estimation`.
 """
+
+__all__ = []  # the modules of the layer are its public names

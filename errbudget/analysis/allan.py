@@ -151,7 +151,13 @@ class AllanDeviation:
         return np.sqrt(np.sum(self.dev**2, axis=1))
 
     def edf(self, alpha=0):
-        """Equivalent degrees of freedom per point for noise type ``alpha`` (:func:`edf_simple`)."""
+        """Equivalent degrees of freedom per point for noise type ``alpha`` (:func:`edf_simple`).
+
+        Parameters
+        ----------
+        alpha : {2, 1, 0, -1, -2}
+            Power-law exponent of the rate PSD (0: white rate noise).
+        """
         return edf_simple(self.n_phase, self.m, alpha)
 
     def interval(self, ci=ONE_SIGMA, alpha=0, which="total"):
@@ -186,10 +192,6 @@ class AllanDeviation:
         lo = np.sqrt(edf * dev**2 / chi2.ppf(0.5 + ci / 2, edf))
         hi = np.sqrt(edf * dev**2 / chi2.ppf(0.5 - ci / 2, edf))
         return lo, hi
-
-    def to_table(self):
-        """Columns ``tau, m, n_terms, dev_0 .. dev_{C-1}, total`` as one array, shape (k, C + 4)."""
-        return np.column_stack([self.tau, self.m, self.n_terms, self.dev, self.total])
 
 
 # ----------------------------------------------------------------- kernels
@@ -404,7 +406,13 @@ class StreamingAllan:
         return self._j - 1
 
     def update(self, y):
-        """Add the next chunk of rate samples, shape (c, C) (or (c,) for one component)."""
+        """Add the next chunk of rate samples.
+
+        Parameters
+        ----------
+        y : array_like, shape (c, C) or (c,)
+            Rate samples in time order (one column per component), e.g. rad/s.
+        """
         y = _as_series(y)
         if y.shape[1] != self.C:
             raise ValueError(f"y: expected {self.C} columns, got shape {y.shape}")

@@ -95,7 +95,7 @@ def cache_dir():
     -------
     pathlib.Path or None
     """
-    from .. import __version__
+    from .._version import __version__
 
     base = os.environ.get("ERRBUDGET_CACHE_DIR")
     if not base:

@@ -168,7 +168,14 @@ class Budget:
         return float(mean_norm(self.offset, self.random_covariance))
 
     def row(self, source):
-        """The row of a source key (KeyError if absent)."""
+        """The row of a source key (KeyError if absent).
+
+        Parameters
+        ----------
+        source : str
+            ``'noise'``, ``'bias'``, ``'bias_walk'``, ``'position'``, ``'misalignment'``,
+            ``'scale_factor'``.
+        """
         for r in self.rows:
             if r.source == source:
                 return r

@@ -35,7 +35,8 @@ from ..model.readings import ReadingModel
 from ..model.sources import SensorErrors
 from .sensitivity import worst_axis_for
 
-__all__ = ["Chunk", "DEFAULT_CHUNK", "SimulationResult", "iter_simulate", "simulate", "static_errors"]
+__all__ = ["Chunk", "DEFAULT_CHUNK", "RESULT_FORMATS", "SimulationResult", "check_result_path", "iter_simulate", "simulate",
+           "static_errors"]
 
 DEFAULT_CHUNK = 1 << 15  #: samples per chunk
 N_STREAMS = 16  # streams of a run: SeedSequence(seed).spawn(N_STREAMS); indices fixed per use
@@ -44,7 +45,21 @@ STATIC_STREAM, PRIOR_STREAM = 0, 3
 
 @dataclass
 class Chunk:
-    """One chunk of a run (see :func:`iter_simulate`); arrays as in :class:`SimulationResult`."""
+    """One chunk of a run (see :func:`iter_simulate`).
+
+    Attributes
+    ----------
+    start : int
+        Index of the chunk's first sample.
+    t : ndarray, shape (m,)
+        Sample times, s.
+    omega, alpha : ndarray, shape (m, 3)
+        True angular velocity (rad/s) and acceleration (rad/s^2).
+    omega_hat, alpha_hat : ndarray, shape (m, 3)
+        Estimates, rad/s and rad/s^2.
+    x_hat : ndarray, shape (m, 12) or None
+        The least-squares ``[vec W; s]`` (with ``keep_W``).
+    """
 
     start: int
     t: np.ndarray
@@ -110,21 +125,68 @@ class SimulationResult:
             "sign_flips": int(flips),
         }
 
-    def save(self, path):
-        """Write the run to a ``.npz`` file (numpy arrays, settings as JSON text).
+    def save(self, path, metadata=None):
+        """Write the run to a file whose format follows its extension.
+
+        ``.npz``: numpy arrays ``t, omega, alpha, omega_hat, alpha_hat`` (and ``W_hat``,
+        ``s_hat``), the settings as JSON text in ``meta_json``. ``.csv``: one row per
+        sample (``t_s``, then ``omega_x..z`` rad/s, ``alpha_x..z`` rad/s^2,
+        ``omega_hat_x..z``, ``alpha_hat_x..z``), the settings as leading ``# key: value``
+        lines.
 
         Parameters
         ----------
         path : str or path-like
+            Ends in ``.npz`` or ``.csv``.
+        metadata : dict, optional
+            More settings to record (e.g. the errbudget version and the command).
+
+        Raises
+        ------
+        ValueError
+            Any other extension (nothing is written).
         """
         import json
+        from pathlib import Path
 
-        arrays = {"t": self.t, "omega": np.asarray(self.omega), "alpha": np.asarray(self.alpha),
-                  "omega_hat": self.omega_hat, "alpha_hat": self.alpha_hat}
-        if self.W_hat is not None:
-            arrays["W_hat"], arrays["s_hat"] = self.W_hat, self.s_hat
-        arrays["meta_json"] = np.array(json.dumps(self.meta, default=str))
-        np.savez(path, **arrays)
+        path = Path(path)
+        check_result_path(path)
+        meta = {**self.meta, **(metadata or {})}
+        if path.suffix.lower() == ".npz":
+            arrays = {"t": self.t, "omega": np.asarray(self.omega), "alpha": np.asarray(self.alpha),
+                      "omega_hat": self.omega_hat, "alpha_hat": self.alpha_hat}
+            if self.W_hat is not None:
+                arrays["W_hat"], arrays["s_hat"] = self.W_hat, self.s_hat
+            arrays["meta_json"] = np.array(json.dumps(meta, default=str))
+            with open(path, "wb") as fh:  # a file object: numpy adds no second extension
+                np.savez(fh, **arrays)
+            return
+        cols = [self.t[:, None], np.asarray(self.omega), np.asarray(self.alpha), self.omega_hat, self.alpha_hat]
+        names = ["t_s"] + [f"{q}_{c}" for q in ("omega", "alpha", "omega_hat", "alpha_hat") for c in "xyz"]
+        header = "\n".join(f"# {k}: {json.dumps(v, default=str)}" for k, v in meta.items())
+        np.savetxt(path, np.hstack(cols), delimiter=",", header=header + "\n" + ",".join(names), comments="",
+                   fmt="%.17g")
+
+
+#: the formats :meth:`SimulationResult.save` writes, by extension
+RESULT_FORMATS = (".npz", ".csv")
+
+
+def check_result_path(path, name="path"):
+    """Raise ValueError (naming ``name``) unless ``path`` ends in an extension of :data:`RESULT_FORMATS`.
+
+    Parameters
+    ----------
+    path : str or path-like
+    name : str
+        The parameter or option named in the message.
+    """
+    from pathlib import Path
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in RESULT_FORMATS:
+        raise ValueError(f"{name}: {str(path)!r} has extension {suffix or '(none)'!r}; expected one of "
+                         f"{', '.join(RESULT_FORMATS)}")
 
 
 def _streams(seed):
@@ -160,8 +222,13 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
                   seed=0, prior0=None, keep_W=False, chunk=DEFAULT_CHUNK):
     """Run the simulation chunk by chunk; yields :class:`Chunk` records in time order.
 
-    Parameters are those of :func:`simulate`. The chunks' arrays are fresh for each
-    chunk and may be kept. The inputs are checked here, before the first chunk.
+    The chunks' arrays are fresh for each chunk and may be kept. The inputs are
+    checked here, before the first chunk.
+
+    Parameters
+    ----------
+    array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk
+        As for :func:`simulate`.
 
     Returns
     -------
@@ -288,7 +355,10 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
             if keep_W:
                 X[sl] = ch.x_hat
             bar.update(len(ch.t))
+    from .._version import __version__
+
     meta = {
+        "errbudget": __version__,
         "array": array.to_dict(),
         "motion": repr(motion),
         "errors": repr(errors),

@@ -34,8 +34,8 @@ from .._validate import as_array
 from .allan import AllanDeviation
 from ..model.sources import DAY
 
-__all__ = ["Datasheet", "LineFit", "angle_random_walk", "bias_instability", "datasheet", "drift_from_allan",
-           "drift_from_fit"]
+__all__ = ["Datasheet", "LineFit", "StabilityRun", "angle_random_walk", "bias_instability", "datasheet",
+           "drift_from_allan", "drift_from_fit", "stability_run"]
 
 
 def _curve(adev, which):
@@ -73,6 +73,12 @@ def angle_random_walk(adev, which="total"):
 
 def bias_instability(adev, which="total"):
     """The minimum of the Allan curve and where it is.
+
+    Parameters
+    ----------
+    adev : AllanDeviation
+    which : 'total' or int
+        The total deviation or one component.
 
     Returns
     -------
@@ -146,6 +152,11 @@ class LineFit:
     Feed chunks with :meth:`update`; :meth:`slope` gives ``b`` and its standard error
     (for white residuals). Sums are taken about the first time given, for precision;
     :attr:`mean_norm` is the mean of ``||e||`` over the samples.
+
+    Parameters
+    ----------
+    n_components : int
+        C, the columns of the error fed in.
     """
 
     def __init__(self, n_components=3):
@@ -158,7 +169,15 @@ class LineFit:
         self._see = np.zeros(self.C)
 
     def update(self, t, e):
-        """Add samples: ``t`` shape (n,) in s, ``e`` shape (n, C)."""
+        """Add samples, in time order.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            s.
+        e : array_like, shape (n, C)
+            The error at those times (e.g. rad/s).
+        """
         t = np.ascontiguousarray(t, dtype=float)
         e = np.asarray(e, dtype=float).reshape(len(t), self.C)
         if self._t0 is None:

@@ -38,34 +38,62 @@ __all__ = [
     "paper_position_rms",
     "reading_expr",
     "rotated_estimator_expr",
+    "rotation_to_e",
     "skew",
     "vec3",
 ]
 
 
 def vec3(name):
-    """A 3-vector of real symbols ``name_x, name_y, name_z``, as a column Matrix."""
+    """A 3-vector of real symbols ``name_x, name_y, name_z``, as a column Matrix.
+
+    Parameters
+    ----------
+    name : str
+    """
     return sp.Matrix(sp.symbols(f"{name}_x {name}_y {name}_z", real=True))
 
 
 def skew(v):
-    """Cross-product matrix ``[v]x`` (SymPy)."""
+    """Cross-product matrix ``[v]x`` (SymPy).
+
+    Parameters
+    ----------
+    v : sympy.Matrix (3, 1)
+    """
     return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
 def W_expr(w, a):
-    """``W = [alpha]x + [omega]x^2`` for SymPy 3-vectors w (rad/s) and a (rad/s^2)."""
+    """``W = [alpha]x + [omega]x^2`` (package convention).
+
+    Parameters
+    ----------
+    w, a : sympy.Matrix (3, 1)
+        omega (rad/s) and alpha (rad/s^2).
+    """
     return skew(a) + skew(w) * skew(w)
 
 
 def W_paper_expr(w, a):
-    """The paper's ``W = dOmega/dt + Omega^2``, ``Omega = -[omega]x`` (its Eq. 2-3)."""
+    """The paper's ``W = dOmega/dt + Omega^2``, ``Omega = -[omega]x`` (its Eq. 2-3).
+
+    Parameters
+    ----------
+    w, a : sympy.Matrix (3, 1)
+        omega (rad/s) and alpha (rad/s^2).
+    """
     Om = -skew(w)
     return -skew(a) + Om * Om
 
 
 def M_expr(W):
-    """``M = W_S - tr(W_S)/2 I`` (= omega omega^T without noise)."""
+    """``M = W_S - tr(W_S)/2 I`` (= omega omega^T without noise).
+
+    Parameters
+    ----------
+    W : sympy.Matrix (3, 3)
+    """
     WS = (W + W.T) / 2
     return WS - WS.trace() / 2 * sp.eye(3)
 
@@ -74,6 +102,10 @@ def completion_expr(W):
     """M for an array that sees only the off-diagonal entries of W (rank-one completion).
 
     ``M_ij = (W_ij + W_ji)/2`` off the diagonal and ``M_ii = M_ij M_ik / M_jk``.
+
+    Parameters
+    ----------
+    W : sympy.Matrix (3, 3)
     """
     S = (W + W.T) / 2
     M = sp.zeros(3, 3)
@@ -93,7 +125,14 @@ def rotation_to_e(u, flip=False):
     ``flip=False``: the smallest rotation, ``Q = c I + [v]x + v v^T/(1 + c)``,
     ``v = h x e``, ``c = h . e`` (used when ``c >= 0``). ``flip=True``: the smallest
     rotation to ``-e`` followed by the half turn about ``(1,-1,0)/sqrt(2)`` (``c < 0``).
-    The same construction as the compiled kernel (:mod:`errbudget.estimators`).
+    The same construction as the compiled kernel (:mod:`errbudget.estimation.w_estimators`).
+
+    Parameters
+    ----------
+    u : sympy.Matrix (3, 1)
+        A-priori direction.
+    flip : bool
+        The branch (see above).
     """
     h = u / sp.sqrt(u.dot(u))
     t = sp.Matrix([1, 1, 1]) / sp.sqrt(3) * (-1 if flip else 1)
@@ -130,6 +169,12 @@ def nullspace_first_order(w, dM):
     other eigenvalues are 0) and the magnitude ``sqrt(tr M)`` by ``tr(dM)/(2 |w|)``:
 
     .. math:: \\delta\\omega = (I - h h^T)\\, \\delta M\\, h / |w| + h\\, \\mathrm{tr}(\\delta M) / (2 |w|)
+
+    Parameters
+    ----------
+    w : sympy.Matrix (3, 1)
+        omega, rad/s.
+    dM : sympy.Matrix (3, 3)
     """
     n = sp.sqrt(w.dot(w))
     h = w / n
@@ -220,7 +265,7 @@ def paper_constant_c():
     Returns
     -------
     sympy.Expr
-        ``c`` exactly (about 0.96435).
+        ``c`` exactly (0.964313...).
     """
     return sp.nsimplify(sp.simplify(_mean_norm_oblate(sp.Rational(1, 2), sp.Integer(1)) / sp.sqrt(2)))
 

@@ -2,3 +2,5 @@
 
 Imports only from :mod:`errbudget.model`.
 """
+
+__all__ = []  # the modules of the layer are its public names

@@ -51,16 +51,18 @@ class GyroPrior:
 class RunPrior:
     """The prior of one run (see :func:`run_prior`).
 
-    Attributes
+    Parameters
     ----------
-    name : str
-        ``'true'``, ``'self'`` or ``'gyro'``.
-    kind : int
-        How the compiled loops read :meth:`directions` (private to the estimators).
-    start : ndarray, shape (1, 3) or None
-        The start of the self-contained recurrence, rad/s.
+    name : {'true', 'self', 'gyro'}
+    start : array_like, shape (3,), optional
+        The start of the self-contained recurrence, rad/s (``'self'``).
     sigma : float
         The gyro's noise, rad/s (``'gyro'``).
+
+    Attributes
+    ----------
+    kind : int
+        How the compiled loops read :meth:`directions` (private to the estimators).
     """
 
     def __init__(self, name, start=None, sigma=0.0):

@@ -67,7 +67,14 @@ class Estimator:
     consumes = "W"
 
     def check(self, array, sigma=None):
-        """Raise ValueError if this estimator cannot read ``array`` (with white noise ``sigma`` (E,), m/s^2)."""
+        """Raise ValueError if this estimator cannot read ``array``.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            White noise per element, m/s^2.
+        """
 
     def start(self, array, prior, dt, sigma=None):
         """Begin a run.
@@ -141,6 +148,14 @@ class WEstimator(Estimator):
         self.needs_direction = name == "rotated"
 
     def check(self, array, sigma=None):
+        """See :meth:`Estimator.check`: arrays observable only nonlinearly have no W.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            Unused.
+        """
         if array.mode == "nonlinear":
             raise ValueError(f"estimator: array {array.name!r} observes omega only nonlinearly (mode "
                              f"'nonlinear'); {self.name!r} needs W, use estimator='ml'")
@@ -188,6 +203,14 @@ class MLEstimator(Estimator):
         self.iters = int(iters)
 
     def check(self, array, sigma=None):
+        """See :meth:`Estimator.check`: the weights need white noise > 0 on every element.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            White noise per element, m/s^2.
+        """
         import numpy as np
 
         if sigma is not None and not np.all(np.asarray(sigma) > 0):

@@ -2,3 +2,5 @@
 
 The lowest layer: it imports nothing of errbudget but ``errbudget._validate``.
 """
+
+__all__ = []  # the modules of the layer are its public names

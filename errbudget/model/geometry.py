@@ -43,7 +43,17 @@ _DIAG = np.array([0, 4, 8])  # indices of W's diagonal in x
 
 
 def check_array(array):
-    """Raise TypeError unless ``array`` is an :class:`Array` (the one check every entry point makes)."""
+    """Raise TypeError unless ``array`` is an :class:`Array` (the one check every entry point makes).
+
+    Parameters
+    ----------
+    array : object
+
+    Returns
+    -------
+    Array
+        ``array`` itself.
+    """
     if not isinstance(array, Array):
         raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
     return array
@@ -330,13 +340,25 @@ class Array:
 
     @classmethod
     def octahedron(cls, radius=1.0):
-        """Six triads at the vertices of a regular octahedron (``+-R`` on each axis)."""
+        """Six triads at the vertices of a regular octahedron (``+-R`` on each axis).
+
+        Parameters
+        ----------
+        radius : float
+            R, m.
+        """
         R = as_positive(radius, "radius", "m")
         return cls.triads(R * np.vstack([np.eye(3), -np.eye(3)]), name=f"octahedron(R={R:g} m)")
 
     @classmethod
     def cube(cls, radius=1.0):
-        """Eight triads at the vertices of a cube with circumradius ``R``."""
+        """Eight triads at the vertices of a cube with circumradius ``R``.
+
+        Parameters
+        ----------
+        radius : float
+            R, m.
+        """
         R = as_positive(radius, "radius", "m")
         v = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) / np.sqrt(3)
         return cls.triads(R * v, name=f"cube(R={R:g} m)")
@@ -402,7 +424,14 @@ class Array:
 
     @classmethod
     def from_dict(cls, d):
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        d : dict
+            ``positions``, ``directions`` (lists of rows), optional ``sensor``, ``name``,
+            ``nonlinear``.
+        """
         return cls(d["positions"], d["directions"], np.asarray(d.get("sensor")) if d.get("sensor") is not None else None,
                    d.get("name", "array"), bool(d.get("nonlinear", False)))
 

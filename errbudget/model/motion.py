@@ -18,7 +18,7 @@ from scipy.interpolate import CubicSpline
 from .._validate import as_array, as_int, as_positive, as_vector
 
 __all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory", "load_trajectory",
-           "TRAJECTORIES"]
+           "load_paper_omega", "TRAJECTORIES"]
 
 
 class Motion:
@@ -49,7 +49,13 @@ class Motion:
         raise NotImplementedError
 
     def check_duration(self, duration):
-        """Raise ValueError if the motion is not defined up to ``duration`` s."""
+        """Raise ValueError if the motion is not defined up to ``duration``.
+
+        Parameters
+        ----------
+        duration : float
+            s.
+        """
         if duration > self.duration * (1 + 1e-12):
             raise ValueError(
                 f"duration: {duration:g} s is longer than the motion {self!r}, defined for {self.duration:g} s"
@@ -80,12 +86,31 @@ class ConstantRotation(Motion):
 
     @classmethod
     def paper(cls, w):
-        """``omega = w (1, 1, 1)/sqrt(3)``, the paper's Fig. 3a motion (w in rad/s)."""
+        """``omega = w (1, 1, 1)/sqrt(3)``, the paper's Fig. 3a motion.
+
+        Parameters
+        ----------
+        w : float
+            |omega|, rad/s.
+        """
         w = as_array(w, "w", shape=())
         return cls(float(w) * np.ones(3) / np.sqrt(3))
 
     def sample(self, t):
-        """See :meth:`Motion.sample`; returns read-only broadcast views (no copy)."""
+        """Angular velocity and acceleration at times ``t``, as read-only broadcast views (no copy).
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times, s.
+
+        Returns
+        -------
+        omega : ndarray, shape (n, 3)
+            rad/s, body frame.
+        alpha : ndarray, shape (n, 3)
+            rad/s^2, ``d omega / dt``.
+        """
         n = len(t)
         return np.broadcast_to(self.omega, (n, 3)), np.broadcast_to(np.zeros(3), (n, 3))
 
@@ -134,7 +159,20 @@ class RandomRotation(Motion):
         self._nu = np.abs(rng.standard_normal(K)) / self.timescale
 
     def sample(self, t):
-        """See :meth:`Motion.sample`."""
+        """Angular velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times, s.
+
+        Returns
+        -------
+        omega : ndarray, shape (n, 3)
+            rad/s, body frame.
+        alpha : ndarray, shape (n, 3)
+            rad/s^2, ``d omega / dt``.
+        """
         t = np.asarray(t, dtype=float)
         ph = t[:, None] * self._nu[None, :]
         c, s = np.cos(ph), np.sin(ph)
@@ -159,6 +197,8 @@ class SampledTrajectory(Motion):
         If given, ``omega`` is rescaled to this fixed ``|omega|`` (rad/s) after
         interpolation (``omega = m v/|v|``), so that a unit-norm trajectory keeps its
         norm between the samples.
+    name : str, optional
+        A label for summaries.
 
     Notes
     -----
@@ -181,7 +221,20 @@ class SampledTrajectory(Motion):
         self._dspline = self._spline.derivative()
 
     def sample(self, t):
-        """See :meth:`Motion.sample`. ``t`` is counted from the first sample."""
+        """Angular velocity and acceleration at times ``t``, counted from the first sample.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times, s.
+
+        Returns
+        -------
+        omega : ndarray, shape (n, 3)
+            rad/s, body frame.
+        alpha : ndarray, shape (n, 3)
+            rad/s^2, ``d omega / dt``.
+        """
         t = np.asarray(t, dtype=float)
         if t.size and (t.min() < -1e-9 or t.max() > self.duration * (1 + 1e-12) + 1e-9):
             raise ValueError(f"t: times must lie in [0, {self.duration:g}] s for {self!r}")

@@ -187,6 +187,13 @@ class ReadingModel:
 
         Call in time order (each process keeps its state); thread-safe with respect to
         :meth:`readings`, so it can run in a background thread.
+
+        Parameters
+        ----------
+        n0 : int
+            Index of the first sample.
+        m : int
+            Samples.
         """
         out = None
         for p in self._processes:

@@ -242,7 +242,17 @@ class BiasDrift:
         return isinstance(self.direction, str) and self.direction == "random"
 
     def signs(self, n_sensors):
-        """The pattern's signs: +1 for head 0, -1 for the others ('worst'), all +1 ('same'); shape (S,)."""
+        """The pattern's signs: +1 for head 0, -1 for the others ('worst'), all +1 ('same').
+
+        Parameters
+        ----------
+        n_sensors : int
+            S.
+
+        Returns
+        -------
+        ndarray, shape (S,)
+        """
         sign = np.ones(n_sensors)
         if isinstance(self.direction, str) and self.direction == "worst":
             sign[1:] = -1.0
@@ -407,7 +417,12 @@ class Source:
 
     # -- what is asked for
     def active(self, errors):
-        """True if ``errors`` switch this source on."""
+        """True if ``errors`` switch this source on.
+
+        Parameters
+        ----------
+        errors : SensorErrors
+        """
         raise NotImplementedError
 
     # -- drawing and the readings
@@ -434,7 +449,25 @@ class Source:
         return {}
 
     def apply_design(self, values, array, positions, directions, gain):
-        """Static sources: the true positions (..., E, 3), sensing directions (..., E, 3) and gains (..., E)."""
+        """Static sources: change the true positions, sensing directions and gains of the elements.
+
+        Parameters
+        ----------
+        values : dict of ndarray
+            The static draw (:meth:`realize`; stacked draws have a leading axis).
+        array : errbudget.Array
+        positions : ndarray, shape (..., E, 3)
+            m.
+        directions : ndarray, shape (..., E, 3)
+            Unit sensing directions.
+        gain : ndarray, shape (..., E)
+            Gain of each element (1 without scale-factor error).
+
+        Returns
+        -------
+        tuple of ndarray
+            The changed ``(positions, directions, gain)``.
+        """
         return positions, directions, gain
 
     def process(self, values, array, dt, rng):
@@ -459,7 +492,22 @@ class Source:
         return None
 
     def marginal(self, values, array, duration, rng):
-        """Processes: additive readings at time ``duration`` for stacked draws, shape (n, E) or None."""
+        """Processes: additive readings at time ``duration`` for stacked draws (an ensemble).
+
+        Parameters
+        ----------
+        values : dict of ndarray
+            Stacked static draws (leading axis n).
+        array : errbudget.Array
+        duration : float
+            s since the process started.
+        rng : numpy.random.Generator
+
+        Returns
+        -------
+        ndarray, shape (n, E), or None
+            m/s^2.
+        """
         return None
 
     # -- symbolic term
@@ -470,11 +518,25 @@ class Source:
         return list(sp.symbols(f"{self.name}_0:{self.dim}", real=True))
 
     def apply_symbolic(self, terms, sym):
-        """Change the reading's terms (dict ``r``, ``d``, ``s``, ``gain``, ``add``) by this source's symbols."""
+        """Change the reading's terms by this source's symbols (SymPy).
+
+        Parameters
+        ----------
+        terms : dict
+            ``r`` (position), ``d`` (sensing direction), ``d0`` (nominal direction),
+            ``s`` (specific force), ``gain``, ``add`` (additive part); changed in place.
+        sym : list of sympy.Symbol
+            :meth:`symbols`.
+        """
         raise NotImplementedError
 
     def block_size(self, array):
-        """Columns of the source's Jacobian block for an array."""
+        """Columns of the source's Jacobian block for an array.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        """
         n = {"element": array.n_elements, "head": array.n_sensors, "array": 1}[self.per]
         return n * self.dim
 
@@ -503,11 +565,30 @@ class Source:
 
     # -- configuration and text
     def from_config(self, table, array, where):
-        """SensorErrors keywords from a ``[sensors]`` table (keys of :attr:`config_keys`)."""
+        """SensorErrors keywords from a ``[sensors]`` table (keys of :attr:`config_keys`).
+
+        Parameters
+        ----------
+        table : dict
+            The table as parsed from TOML.
+        array : errbudget.Array
+            The configuration's array (per-element values are checked against it).
+        where : str
+            Prefix of error messages, ``'config [sensors]'``.
+
+        Returns
+        -------
+        dict
+        """
         return {}
 
     def describe(self, errors):
-        """A few words for a one-line description of ``errors``, or None when off."""
+        """A few words for a one-line description of ``errors``, or None when off.
+
+        Parameters
+        ----------
+        errors : SensorErrors
+        """
         return None
 
 

@@ -2,3 +2,5 @@
 
 Imports only from the layers below (model, estimation, analysis, experiments).
 """
+
+__all__ = []  # the modules of the layer are its public names
