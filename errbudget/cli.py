@@ -190,10 +190,29 @@ _OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_ty
                     show_default=True, help="Directory for the CSV, PNG and Markdown files.")
 _SEED = click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
 _QUIET = click.option("--no-progress", is_flag=True, help="No progress bars on stderr.")
+_PAPER_ALL = "errbudget.paper.command"  # ctx.meta key: the command line of ``paper all``, for its files
 
 
 def _wrote(paths):
     click.echo("written: " + ", ".join(str(p) for p in paths))
+
+
+def _command_line(name, **options):
+    """The command line the files of ``paper <name>`` record (their provenance).
+
+    Every option that changes what is written, defaults included; not ``--out`` or
+    ``--no-progress``. Under ``paper all`` the files record that command instead.
+    """
+    ctx = click.get_current_context(silent=True)
+    if ctx is not None and ctx.meta.get(_PAPER_ALL):
+        return ctx.meta[_PAPER_ALL]
+    parts = ["errbudget", "paper", name]
+    for key, value in options.items():
+        if value is True:
+            parts.append(f"--{key}")
+        elif value is not False and value is not None:
+            parts += [f"--{key}", repr(value) if isinstance(value, float) else str(value)]
+    return " ".join(parts)
 
 
 @main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b, directions, scaling).")
@@ -201,7 +220,8 @@ def paper_group():
     """The seed paper's experiments, at full scale unless told otherwise.
 
     Shettell & Dumke, Sec. "Long-term stability": the paper's layout (l = 1 m) and
-    sensors (noise 7.6e-5/sqrt(3) m/s^2, drift 5.9e-7 m/s^2/day, worst case).
+    sensors (noise 7.6e-5/sqrt(3) m/s^2, drift 5.9e-7 m/s^2/day, worst case). Every
+    file records the errbudget version, the code's git commit and this command line.
     """
 
 
@@ -216,10 +236,12 @@ def paper_group():
 def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress):
     """Fig. 3a: total Allan deviation for w = 0.05, 0.5, 5 rad/s and the datasheet table."""
     from .experiments import paper
+    from .report.paper import write_fig3a
 
     with _input_errors():
         res = paper.fig3a(duration=duration, dt=dt, seed=seed, axis=axis, progress=not no_progress)
-        paths = res.write(out_dir, "fig3a" if axis == "worst" else f"fig3a_{axis}")
+        paths = write_fig3a(res, out_dir, "fig3a" if axis == "worst" else f"fig3a_{axis}",
+                            command=_command_line("fig3a", duration=duration, dt=dt, axis=axis, seed=seed))
     click.echo(_fig3a_text(res))
     _wrote(paths)
 
@@ -243,9 +265,11 @@ def _fig3a_text(res):
 def fig3b_cmd(duration, dt, seed, out_dir, no_progress):
     """Fig. 3b: omega_x error against time, no white noise, constant vs random motion."""
     from .experiments import paper
+    from .report.paper import write_fig3b
 
     with _input_errors():
-        paths = paper.fig3b(duration=duration, dt=dt, seed=seed, progress=not no_progress).write(out_dir)
+        res = paper.fig3b(duration=duration, dt=dt, seed=seed, progress=not no_progress)
+        paths = write_fig3b(res, out_dir, command=_command_line("fig3b", duration=duration, dt=dt, seed=seed))
     _wrote(paths)
 
 
@@ -258,13 +282,16 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress):
 def directions_cmd(n_sets, w, seed, out_dir, no_progress):
     """Random drift directions against the worst case (the paper's sqrt(2))."""
     from .experiments import paper
+    from .report.paper import write_directions
 
     with _input_errors():
         res = paper.random_directions(n_sets=n_sets, w=w, seed=seed, progress=not no_progress)
-        paths = res.write(out_dir)
+        paths = write_directions(res, out_dir, command=_command_line("directions", **{"n-sets": n_sets}, w=w,
+                                                                     seed=seed))
     f = res.factors()
     click.echo(f"worst/mean random {f['worst_over_mean_random']:.3f}; pattern rms/random rms "
-               f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = 1.414); n = {f['n']}")
+               f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = {paper.PAPER_RANDOM_DIRECTIONS_FACTOR:.3f}); "
+               f"n = {f['n']}")
     _wrote(paths)
 
 
@@ -276,28 +303,15 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress):
 def scaling_cmd(duration, dt, seed, out_dir):
     """The scaling law: mean error x l x w / 7.6e-5 for w = 0.05, 0.5, 5 rad/s (noise only)."""
     from ._validate import as_positive
-    from .config import describe_errors
     from .experiments.scaling import paper_rows
-    from .model.geometry import Array
-    from .model.sources import SensorErrors
+    from .report.scaling import scaling_table, write_scaling
 
     with _input_errors():
         as_positive(duration, "option --duration", "s"), as_positive(dt, "option --dt", "s")
         rows = paper_rows(duration=duration, dt=dt, seed=seed)
-        out_dir.mkdir(parents=True, exist_ok=True)
-    head = f"{'w_rad_s':>8}  {'mean_err_rad_s':>14}  {'err*l*w/7.6e-5':>14}"
-    body = [f"{r['w']:>8g}  {_g(r['mean_error']):>14}  {r['scaling']:>14.4f}" for r in rows]
-    notes = [
-        f"# errbudget {__version__} paper scaling: {Array.paper(1.0)!r}, omega = w (1,1,1)/sqrt(3)",
-        f"# sensors: {describe_errors(SensorErrors.paper(bias=False))}",
-        f"# run: duration {duration:g} s, dt {dt:g} s ({rows[0]['samples']} samples), estimator rotated, "
-        f"prior self, seed {seed}",
-        "# err*l*w/7.6e-5: mean error norm x l x w / resolution (paper's scaling-law constant)",
-        "# " + head.lstrip(),
-    ]
-    (out_dir / "scaling.txt").write_text("\n".join(notes + body) + "\n")
-    click.echo("\n".join([head] + body))
-    _wrote([out_dir / "scaling.txt"])
+        paths = write_scaling(rows, out_dir, command=_command_line("scaling", duration=duration, dt=dt, seed=seed))
+    click.echo("\n".join(scaling_table(rows)))
+    _wrote(paths)
 
 
 @paper_group.command("fig4")
@@ -306,11 +320,13 @@ def scaling_cmd(duration, dt, seed, out_dir):
 @_QUIET
 def fig4_cmd(quick, out_dir, no_progress):
     """Fig. 4: error against l, delta_r and theta (and theta with gravity), MC and linearised."""
-    from .experiments import resolution
+    from .experiments.resolution import fig4_study
+    from .report.resolution import fig4_markdown, write_fig4
 
     with _input_errors():
-        paths = resolution.write_report(out_dir, quick=quick, progress=not no_progress)
-    click.echo((out_dir / "fig4.md").read_text())
+        study = fig4_study(quick=quick, progress=not no_progress)
+        paths = write_fig4(study, out_dir, command=_command_line("fig4", quick=quick))
+    click.echo(fig4_markdown(study))
     _wrote(paths)
 
 
@@ -322,6 +338,7 @@ def fig4_cmd(quick, out_dir, no_progress):
 @click.pass_context
 def all_cmd(ctx, quick, seed, out_dir, no_progress):
     """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4."""
+    ctx.meta[_PAPER_ALL] = _command_line("all", quick=quick, seed=seed)
     T = 2e5 if quick else 2e6
     for axis in ("worst", "along"):
         ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis=axis, seed=seed, out_dir=out_dir, no_progress=no_progress)

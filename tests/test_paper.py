@@ -3,6 +3,12 @@ import numpy as np
 import pytest
 
 from errbudget import paper
+from errbudget.analysis.sensitivity import worst_bias_axis
+from errbudget.analysis.simulation import simulate
+from errbudget.model.geometry import Array
+from errbudget.model.motion import ConstantRotation
+from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY, BiasDrift, SensorErrors
+from errbudget.report.paper import write_fig3a, write_fig3b
 
 T = 2e5  # s; the paper's T = 2e6 s is run by `make paper`
 
@@ -25,32 +31,71 @@ def test_fig3a_drift_scales_with_w(fig3a):
 
 def test_fig3a_matches_first_order_and_minimum_independent_of_w(fig3a):
     """The fitted drift equals the first-order drift of the worst axis, sqrt(3) beta_dot/(l w)
-    (5.9e-7 m/s^2/day), within 5 standard errors; the minimum falls at the same tau for every w
-    (paper: 'regardless of the values of omega')."""
+    (5.9e-7 m/s^2/day), within 5 standard errors; the axis along omega gives half of it; the
+    minimum falls at the same tau for every w (paper: 'regardless of the values of omega')."""
     for r in fig3a.rows():
         expect = np.sqrt(3) * 5.9e-7 / r["w_rad_s"]
         assert r["drift_first_order_this_axis"] == pytest.approx(expect, rel=1e-6)
+        assert r["drift_first_order_worst_axis"] == pytest.approx(expect, rel=1e-6)
+        assert r["drift_first_order_along_omega"] == pytest.approx(expect / 2, rel=1e-6)
         assert abs(r["drift_fit_rad_s_day"] - expect) < 5 * r["drift_fit_err"]
+        # tau of the minimum of N^2/tau + R^2 tau^2/2, R the first-order drift
+        R = expect / DAY
+        assert r["tau_min_first_order_worst_axis_s"] == pytest.approx((r["arw_rad_s_sqrtHz"] / R) ** (2 / 3))
     assert len({r["tau_min_s"] for r in fig3a.rows()}) == 1
 
 
 def test_fig3a_writes(fig3a, tmp_path):
-    paths = fig3a.write(tmp_path)
-    curves = np.loadtxt(paths[0], delimiter=",", skiprows=1)
+    paths = write_fig3a(fig3a, tmp_path)
+    assert [p.name for p in paths] == ["fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png"]
+    curves = np.loadtxt(paths[0], delimiter=",")  # provenance and column names are '# ' lines
     np.testing.assert_allclose(curves[:, 1], fig3a.runs[0].adev.total)
     assert "1.2e-07" in paths[2].read_text()  # the paper's value is quoted beside ours
+    table = np.genfromtxt(paths[1], delimiter=",", comments="#")
+    np.testing.assert_allclose(table[:, 0], fig3a.ws)
+
+
+def _noiseless_drift(array, omega, bias):
+    """The former measurement: drift of ||omega_hat - omega|| of a noiseless run (rad/s per s),
+    two samples 1e5 s apart, with the true prior (the self-contained prior extrapolates over the
+    1e5 s step and adds ~1e-2 relative)."""
+    r = simulate(array, ConstantRotation(omega), SensorErrors(bias=bias), duration=2e5, dt=1e5, prior="true")
+    return float(np.linalg.norm(r.error[-1]) / r.t[-1])
+
+
+@pytest.mark.parametrize("l, w", [(1.0, 5.0), (2.0, 0.5)])
+def test_first_order_drift_matches_noiseless_runs(l, w):
+    """The first-order drifts (readings Jacobian x drift of the readings) against noiseless
+    simulator runs: equal to second order (beta / (w^2 l) ~ 1e-8 relative here)."""
+    arr = Array.paper(l)
+    omega = ConstantRotation.paper(w).omega
+    rate = PAPER_DRIFT_PER_DAY / DAY
+    rng = np.random.default_rng(7)
+    u, b = rng.normal(size=3), rng.normal(size=(arr.n_sensors, 3))
+    cases = [(paper.pattern_directions(arr, u), BiasDrift(rate, axis=u)),
+             (b, BiasDrift(rate, direction=b)),
+             (paper.pattern_directions(arr, worst_bias_axis(arr, omega)[0]), BiasDrift(rate))]
+    for directions, bias in cases:
+        new = paper.first_order_drift(arr, omega, directions, rate)
+        assert new == pytest.approx(_noiseless_drift(arr, omega, bias), rel=1e-6)
+    # many sets at once give the same as one at a time
+    sets = rng.normal(size=(5, arr.n_sensors, 3))
+    many = paper.first_order_drift(arr, omega, sets, rate)
+    np.testing.assert_allclose(many, [paper.first_order_drift(arr, omega, s, rate) for s in sets], rtol=1e-12)
 
 
 def test_fig3b_constant_is_a_ramp_random_is_not(tmp_path):
     r = paper.fig3b(duration=T, dt=0.25, n_points=500)
     slope, icpt = np.polyfit(r.t, r.constant, 1)
     np.testing.assert_allclose(r.constant, slope * r.t + icpt, atol=1e-6 * np.abs(r.constant).max())
-    assert slope > 0
+    assert slope > 0 and r.slope() == pytest.approx(slope)
     # random motion: the error changes sign many times and its envelope grows with time
-    assert np.sum(np.diff(np.sign(r.random)) != 0) > 10
+    assert r.sign_changes() > 10
     half = len(r.t) // 2
     assert r.random_envelope[half:].max() > r.random_envelope[:half].max()
-    assert len(r.write(tmp_path)) == 3
+    paths = write_fig3b(r, tmp_path)
+    assert len(paths) == 3
+    assert f"changes sign {r.sign_changes()} times" in paths[2].read_text()
 
 
 def test_random_directions_rms_factor_is_sqrt2():
@@ -68,6 +113,8 @@ def test_random_directions_rms_factor_is_sqrt2():
     assert r.pattern_random_axis.max() <= r.worst * (1 + 1e-6)
     assert r.along == pytest.approx(r.worst / 2, rel=1e-5)
     assert f["worst_over_mean_random"] > np.sqrt(2)
+    assert r.pattern_sq_difference == pytest.approx(4.0)
+    assert r.random_sq_difference == pytest.approx(2.0, abs=0.15)
 
 
 def test_bad_input():
@@ -77,3 +124,5 @@ def test_bad_input():
         paper.fig3a(duration=-1.0)
     with pytest.raises(ValueError, match="n_sets"):
         paper.random_directions(n_sets=1)
+    with pytest.raises(ValueError, match="directions"):
+        paper.first_order_drift(Array.paper(1.0), [0, 0, 1.0], np.ones((3, 3)))

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from errbudget import resolution as R
+from errbudget.report.resolution import write_fig4_panel
 
 
 @pytest.mark.parametrize("panel, values", [("b", [1e-6, 3e-5, 3e-4]), ("c_gravity", [1e-7, 3e-6, 3e-5])])
@@ -13,7 +14,11 @@ def test_fig4_linear_matches_monte_carlo(panel, values, tmp_path):
     r = R.fig4(panel, values, magnitudes=(1.0,), runs=4, duration=250.0)
     assert np.all(np.abs(r.linear - r.mc) <= 4 * r.mc_err + 0.01 * r.mc), (r.linear, r.mc, r.mc_err)
     assert r.linear[0, -1] > 1.5 * r.linear[0, 0]  # the error leaves its noise-only level
-    assert len(r.write(tmp_path)) == 2
+    paths = write_fig4_panel(r, tmp_path)
+    assert len(paths) == 2
+    table = np.loadtxt(paths[0], delimiter=",")
+    np.testing.assert_allclose(table[:, 0], values)
+    np.testing.assert_allclose(table[:, 3], r.linear[0])
 
 
 def test_fig4_panel_a_scales_as_one_over_l():
@@ -28,13 +33,27 @@ def test_thresholds_linear_in_paper_range():
     reduced runs; the full-scale figures are in reports/paper/fig4.md)."""
     t = R.thresholds("b", runs=3, duration=250.0, values=np.geomspace(1e-6, 1e-3, 7))
     x10, x2 = t["linear"]
-    assert 1e-5 < x10 < 1e-4 and x10 < x2
+    lo, hi = R.PAPER_FIG4["threshold_range"]
+    assert lo < x10 < hi and x10 < x2
+    assert len(t["mc"]) == len(R.THRESHOLD_LEVELS)
 
 
 def test_linearisation_curve_holds_at_high_signal():
     mags, ratio = R.linearisation_curve(magnitudes=[0.01, 1.0], n=3000)
     assert np.all(np.abs(ratio[1] - 1) < 0.08)  # 3000 members: s.e. of a std ~1.3 %
     assert np.abs(ratio[0] - 1).max() > np.abs(ratio[1] - 1).max()
+
+
+def test_closed_forms_are_the_symbolic_ones():
+    """The coefficients the report quotes: sqrt(14)/4, sqrt(2)/4, 3 sqrt(2)/4 (noise rms per
+    res/(l |omega|)), sqrt(3)/2 (gravity), and the gravity factor at |omega| = 1, l = 1, g = 9.81."""
+    cf = R.closed_forms(1.0, 1.0, 9.81)
+    assert cf["position"]["value"] == pytest.approx(np.sqrt(14) / 4)
+    assert cf["misalignment"]["value"] == pytest.approx(np.sqrt(2) / 4)
+    assert cf["noise"]["value"] == pytest.approx(3 * np.sqrt(2) / 4)
+    assert cf["misalignment_gravity"]["value"] == pytest.approx(np.sqrt(3) / 2)
+    g = 9.81
+    assert cf["gravity_factor"] == pytest.approx(np.sqrt(12 * g**2 + 4 * g + 2) / np.sqrt(2))
 
 
 def test_bad_panel():

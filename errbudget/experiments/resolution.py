@@ -12,17 +12,20 @@ Monte Carlo, exactly as the paper: its random motion (the published trajectory a
 fixed ``|omega|``), 25 runs, T = 2e3 s, dt = 0.25 s, self-contained prior; run r uses
 seed r, so the noise and the directions of the static errors differ between runs.
 
-Linearised: the same trajectory, the Jacobians of :mod:`errbudget.compiled` at every
-``stride``-th sample, the same static errors as the simulator's run r
-(:func:`errbudget.simulate.static_errors`), white noise as a covariance; the mean norm
-of each sample's Gaussian by :func:`errbudget.budget.mean_norm`, then averaged like
-the Monte Carlo. The body-frame gravity along the trajectory is the simulator's (its
-attitude propagation).
+Linearised: the same trajectory, the Jacobians of :mod:`errbudget.analysis.compiled` at
+every ``stride``-th sample, the same static errors as the simulator's run r
+(:func:`errbudget.analysis.simulation.static_errors`), white noise as a covariance; the
+mean norm of each sample's Gaussian by :func:`errbudget.analysis.linear_budget.mean_norm`,
+then averaged like the Monte Carlo. The body-frame gravity along the trajectory is the
+simulator's (its attitude propagation).
+
+:func:`fig4_study` runs everything the Fig. 4 report shows (the panels, the thresholds,
+the linearisation curve, the closed forms of :mod:`errbudget.analysis.symbolic`) and
+returns it as one record; :mod:`errbudget.report.resolution` renders it.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -35,17 +38,46 @@ from ..analysis.simulation import simulate, static_errors
 from ..model.geometry import Array
 from ..model.motion import paper_trajectory
 from ..model.sources import PAPER_RESOLUTION, SensorErrors, noise_from_resolution
+from .paper import call_text
 
-__all__ = ["Fig4Result", "PANELS", "fig4", "thresholds", "linearisation_curve"]
+__all__ = [
+    "Fig4Result",
+    "Fig4Study",
+    "GRAVITY",
+    "LINEARISATION_TOLERANCE",
+    "L_PANELS",
+    "PANELS",
+    "PAPER_FIG4",
+    "SIGMA",
+    "THRESHOLD_LEVELS",
+    "closed_forms",
+    "fig4",
+    "fig4_study",
+    "linearisation_curve",
+    "thresholds",
+]
 
+#: panel -> (swept quantity, its unit, its description)
 PANELS = {
     "a": ("l", "m", "separation l"),
     "b": ("position_error", "m", "position error delta_r"),
     "c": ("misalignment", "rad", "misalignment theta"),
     "c_gravity": ("misalignment", "rad", "misalignment theta, with gravity"),
 }
-GRAVITY = np.array([0.0, 0.0, -9.81])  # m/s^2, world frame
+#: gravity of panel c_gravity, m/s^2, world frame
+GRAVITY = np.array([0.0, 0.0, -9.81])
+#: the paper's white noise per component, m/s^2
 SIGMA = noise_from_resolution(PAPER_RESOLUTION)
+#: separation of panels b and c (and of the thresholds, the linearisation curve), m
+L_PANELS = 1.0
+#: the thresholds: the mean error exceeds its noise-only value by these factors (+10 %, x 2)
+THRESHOLD_LEVELS = (1.1, 2.0)
+#: linearisation holds where MC std / linearised std is within this of 1
+LINEARISATION_TOLERANCE = 0.05
+#: what the paper states about its Fig. 4b and 4c: at ``l = l_m`` the thresholds of delta_r (m)
+#: and theta (rad) lie in ``threshold_range``
+PAPER_FIG4 = {"l_m": 1.0, "threshold_range": (1e-5, 1e-4)}
+_LIN_DIR = np.array([1.0, 2.0, 3.0])  # omega direction of the linearisation curve
 
 
 def _errors(panel, value):
@@ -60,7 +92,7 @@ def _errors(panel, value):
 
 
 def _mc(panel, value, mag, runs, duration, dt):
-    l = value if panel == "a" else 1.0
+    l = value if panel == "a" else L_PANELS
     arr, m, err = Array.paper(l), paper_trajectory(mag), _errors(panel, value if panel != "a" else 0.0)
     out = [np.linalg.norm(simulate(arr, m, err, duration, dt, prior="self", seed=r).error, axis=1).mean()
            for r in range(runs)]
@@ -116,6 +148,8 @@ class Fig4Result:
     linear : ndarray, shape (len(magnitudes), k)
         Linearised mean error, rad/s.
     settings : dict
+        ``runs``, ``duration``, ``dt`` (s), ``stride``, ``l`` (m, panels b and c),
+        ``call``.
     """
 
     panel: str
@@ -126,37 +160,14 @@ class Fig4Result:
     linear: np.ndarray
     settings: dict = field(default_factory=dict)
 
-    def write(self, out_dir):
-        """Write ``fig4<panel>.csv`` and ``fig4<panel>.png``; returns their paths."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        name = f"fig4{self.panel}"
-        cols, head = [self.values], [PANELS[self.panel][0]]
-        for i, w in enumerate(self.magnitudes):
-            cols += [self.mc[i], self.mc_err[i], self.linear[i]]
-            head += [f"mc_w{w:g}", f"mc_err_w{w:g}", f"linear_w{w:g}"]
-        np.savetxt(out / f"{name}.csv", np.column_stack(cols), delimiter=",", header=",".join(head), comments="")
-        from .paper import _plt
+    def deviation(self):
+        """Largest ``|linear/MC - 1|`` and largest relative MC standard error of the panel.
 
-        plt = _plt()
-        fig, ax = plt.subplots(figsize=(6, 4.2))
-        for i, w in enumerate(self.magnitudes):
-            line, = ax.plot(self.values, self.linear[i], lw=1.2, label=f"|omega| = {w:g} rad/s, linearised")
-            ax.errorbar(self.values, self.mc[i], yerr=self.mc_err[i], fmt="o", ms=4, color=line.get_color(),
-                        label=f"|omega| = {w:g} rad/s, Monte Carlo")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        key, unit, text = PANELS[self.panel]
-        ax.set_xlabel(f"{text} ({unit})")
-        ax.set_ylabel("mean ||omega_hat - omega|| (rad/s)")
-        ax.set_title(f"Fig. 4{self.panel}: paper layout, {self.settings['runs']} runs of "
-                     f"{self.settings['duration']:g} s", fontsize=9)
-        ax.grid(True, which="major", alpha=0.3)
-        ax.legend(fontsize=6)
-        fig.subplots_adjust(left=0.14, right=0.97, bottom=0.12, top=0.92)
-        fig.savefig(out / f"{name}.png", dpi=120)
-        plt.close(fig)
-        return [out / f"{name}.csv", out / f"{name}.png"]
+        Returns
+        -------
+        (float, float)
+        """
+        return float(np.max(np.abs(self.linear / self.mc - 1))), float(np.max(self.mc_err / self.mc))
 
 
 def fig4(panel, values=None, magnitudes=(0.5, 1.0, 2.0), runs=25, duration=2e3, dt=0.25, stride=8,
@@ -201,22 +212,33 @@ def fig4(panel, values=None, magnitudes=(0.5, 1.0, 2.0), runs=25, duration=2e3, 
     for i, j in items:
         mag, v = magnitudes[i], values[j]
         mc[i, j], mc_err[i, j] = _mc(panel, v, mag, runs, duration, dt)
-        key = (v if panel == "a" else 1.0, mag)
+        key = (v if panel == "a" else L_PANELS, mag)
         if key not in cache:
             cache = {key: _Linear(key[0], mag, duration, dt, stride, panel == "c_gravity")}
         lin[i, j] = cache[key].mean_error(panel, v, runs)
-    settings = {"runs": runs, "duration": duration, "dt": dt, "stride": stride}
-    return Fig4Result(panel, values, tuple(float(m) for m in magnitudes), mc, mc_err, lin, settings)
+    mags = tuple(float(m) for m in magnitudes)
+    settings = {"runs": runs, "duration": duration, "dt": dt, "stride": stride, "l": L_PANELS,
+                "call": call_text("errbudget.experiments.resolution.fig4", panel=panel, values=values, magnitudes=mags,
+                                  runs=runs, duration=duration, dt=dt, stride=stride)}
+    return Fig4Result(panel, values, mags, mc, mc_err, lin, settings)
 
 
 def thresholds(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, values=None):
-    """Where the error leaves its noise-only level: +10 % and x2, by both methods.
+    """Where the error leaves its noise-only level (:data:`THRESHOLD_LEVELS`), by both methods.
+
+    At l = :data:`L_PANELS`.
 
     Parameters
     ----------
     panel : {'b', 'c', 'c_gravity'}
     mag : float
         ``|omega|``, rad/s.
+    runs : int
+        Monte-Carlo runs per point.
+    duration, dt : float
+        s.
+    stride : int
+        The linearised route uses every stride-th sample.
     values : array_like, optional
         Grid of delta_r (m) or theta (rad) for the Monte Carlo (default 4 points a
         decade from 1e-7 to 1e-2 for b and c, 1e-9 to 1e-4 with gravity); the
@@ -225,8 +247,9 @@ def thresholds(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, values=
     Returns
     -------
     dict
-        ``{'linear': (x_10, x_2), 'mc': (x_10, x_2), 'noise_only': (lin, mc)}``; the
-        crossings are interpolated on log-log axes (None if not reached).
+        ``{'linear': (x_10, x_2), 'mc': (x_10, x_2), 'noise_only': (lin, mc)}``: the
+        crossings of each level of :data:`THRESHOLD_LEVELS` in m or rad, interpolated
+        on log-log axes (None if not reached), and the noise-only mean errors, rad/s.
     """
     if panel not in ("b", "c", "c_gravity"):
         raise ValueError(f"panel: expected 'b', 'c' or 'c_gravity', got {panel!r}")
@@ -234,7 +257,7 @@ def thresholds(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, values=
         values = np.geomspace(1e-9, 1e-4, 21) if panel == "c_gravity" else np.geomspace(1e-7, 1e-2, 21)
     values = np.asarray(values, float)
     fine = np.geomspace(values[0], values[-1], 4 * len(values) - 3)
-    L = _Linear(1.0, mag, duration, dt, stride, panel == "c_gravity")
+    L = _Linear(L_PANELS, mag, duration, dt, stride, panel == "c_gravity")
     lin0 = L.mean_error(panel, 0.0, runs)
     lin = np.array([L.mean_error(panel, v, runs) for v in fine])
     mc0 = _mc(panel, 0.0, mag, runs, duration, dt)[0]
@@ -252,8 +275,8 @@ def thresholds(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, values=
         return float(np.exp(np.log(x[k - 1]) + f * (np.log(x[k]) - np.log(x[k - 1]))))
 
     return {
-        "linear": (cross(fine, lin, lin0, 1.1), cross(fine, lin, lin0, 2.0)),
-        "mc": (cross(values, mc, mc0, 1.1), cross(values, mc, mc0, 2.0)),
+        "linear": tuple(cross(fine, lin, lin0, q) for q in THRESHOLD_LEVELS),
+        "mc": tuple(cross(values, mc, mc0, q) for q in THRESHOLD_LEVELS),
         "noise_only": (lin0, mc0),
     }
 
@@ -261,9 +284,19 @@ def thresholds(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, values=
 def linearisation_curve(magnitudes=None, n=4000, seed=0):
     """Where linearisation breaks down as |omega| falls: Monte-Carlo std over linearised std.
 
-    Paper layout, l = 1 m, paper white noise, omega along (1, 2, 3)/sqrt(14), for each
-    ``|omega|``: the std of each component of omega_hat from :func:`errbudget.simulate.ensemble`
-    (n members) against ``sqrt(diag(cov))`` of :func:`errbudget.budget`.
+    Paper layout, l = :data:`L_PANELS`, paper white noise, omega along (1, 2, 3)/sqrt(14),
+    for each ``|omega|``: the std of each component of omega_hat from
+    :func:`errbudget.analysis.ensemble.ensemble` (n members) against ``sqrt(diag(cov))``
+    of :func:`errbudget.analysis.linear_budget.budget`.
+
+    Parameters
+    ----------
+    magnitudes : array_like, optional
+        ``|omega|``, rad/s (default 13 points from 1e-3 to 3).
+    n : int
+        Ensemble members per magnitude.
+    seed : int
+        Member k of the grid uses seed ``seed + k``.
 
     Returns
     -------
@@ -273,92 +306,182 @@ def linearisation_curve(magnitudes=None, n=4000, seed=0):
         MC std / linearised std per component (1 where linearisation holds).
     """
     mags = np.geomspace(1e-3, 3.0, 13) if magnitudes is None else np.asarray(magnitudes, float)
-    u = np.array([1.0, 2.0, 3.0]) / np.sqrt(14)
+    u = _LIN_DIR / np.linalg.norm(_LIN_DIR)
     err = SensorErrors(noise=SIGMA)
     ratio = np.empty((len(mags), 3))
     for k, m in enumerate(mags):
-        b = budget(Array.paper(1.0), m * u, err)
-        e = ensemble(Array.paper(1.0), m * u, err, n, seed=seed + k)
+        b = budget(Array.paper(L_PANELS), m * u, err)
+        e = ensemble(Array.paper(L_PANELS), m * u, err, n, seed=seed + k)
         ratio[k] = e.error.std(axis=0, ddof=1) / np.sqrt(np.diag(b.random_covariance))
     return mags, ratio
 
 
-def write_report(out_dir, quick=False, progress=False):
-    """Every Fig. 4 panel, the thresholds and the linearisation curve, as files.
+def closed_forms(w=1.0, l=L_PANELS, g=None):
+    """First-order closed forms of the error terms on the paper's layout, omega along (1,1,1).
+
+    From :mod:`errbudget.analysis.symbolic`: the rms of the white-noise term,
+    ``sqrt(trace(paper_noise_covariance))`` with the paper's noise ``res/sqrt(3)`` per
+    component, per ``res/(l |omega|)``; the rms of the position-error term
+    (:func:`~errbudget.analysis.symbolic.paper_position_rms`) per ``|omega| delta_r / l``;
+    the rms of the misalignment term (:func:`~errbudget.analysis.symbolic.paper_misalignment_rms`)
+    per ``|omega| theta`` without gravity, and its leading coefficient per
+    ``g theta / (l |omega|)`` with gravity (g >> l |omega|^2).
 
     Parameters
     ----------
-    out_dir : path-like
-    quick : bool
-        Reduced scale (5 runs of 500 s, coarser grids): a check, not the paper.
-    progress : bool
+    w : float
+        ``|omega|`` at which the gravity factor is evaluated, rad/s.
+    l : float
+        Separation, m.
+    g : float, optional
+        Gravity, m/s^2 (default ``|GRAVITY|``).
 
     Returns
     -------
-    list of Path
+    dict
+        ``noise``, ``position``, ``misalignment``, ``misalignment_gravity``: each a dict
+        with ``expr`` (SymPy's text of the coefficient), ``value`` (float) and ``per``
+        (what it multiplies); ``misalignment_full`` (text of the whole rms with
+        gravity, in theta, w, l, g); ``gravity_factor``: rms of the misalignment term
+        with gravity over that without, at (w, l, g), dimensionless.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    kw = dict(runs=5, duration=500.0) if quick else dict(runs=25, duration=2e3)
-    paths, lines = [], ["# Fig. 4: resolution analysis, Monte Carlo and linearised", ""]
-    lines.append(f"Paper layout, paper white noise ({SIGMA:.4g} m/s^2 per component), the paper's random motion at "
-                 f"fixed |omega|, {kw['runs']} runs of T = {kw['duration']:g} s, dt = 0.25 s, self-contained prior "
-                 "(Monte Carlo); the linearised route uses the same trajectory and the same static errors.")
-    lines.append("")
-    grids = {"a": np.geomspace(0.1, 2.0, 4 if quick else 6),
-             "b": np.geomspace(1e-7, 1e-2, 6 if quick else 11),
-             "c": np.geomspace(1e-7, 1e-2, 6 if quick else 11),
-             "c_gravity": np.geomspace(1e-9, 1e-4, 6 if quick else 11)}
-    worst = 0.0
-    for panel, vals in grids.items():
-        r = fig4(panel, vals, magnitudes=(0.5, 1.0, 2.0) if not quick else (1.0,), progress=progress, **kw)
-        paths += r.write(out)
-        dev = np.abs(r.linear / r.mc - 1)
-        worst = max(worst, float(dev.max()))
-        lines.append(f"- panel {panel}: largest |linear/MC - 1| = {dev.max():.3f} (MC standard error up to "
-                     f"{np.max(r.mc_err / r.mc):.3f} relative)")
-    lines += ["", "Thresholds at l = 1 m, |omega| = 1 rad/s: where the mean error exceeds its noise-only value by "
-              "10 % and where it doubles (log-log interpolation).", "",
-              "| panel | method | +10 % | x 2 |", "|---|---|---|---|"]
-    th_rows = []
-    for panel in ("b", "c", "c_gravity"):
-        t = thresholds(panel, values=grids[panel] if quick else None, **kw)
-        unit = PANELS[panel][1]
-        for method in ("linear", "mc"):
-            a, b = t[method]
-            fa = "not reached" if a is None else f"{a:.3g} {unit}"
-            fb = "not reached" if b is None else f"{b:.3g} {unit}"
-            lines.append(f"| {panel} | {method} | {fa} | {fb} |")
-            th_rows.append((panel, method, a, b))
-    lines += ["", "The paper: for l = 1 m the thresholds of delta_r and theta lie between 1e-5 and 1e-4 (m, rad), "
-              "and larger |omega| makes the deviation worse. Closed forms of the first-order terms on this layout "
-              "(omega along (1,1,1)): rms sqrt(14)/4 |omega| delta_r / l and sqrt(2)/4 |omega| theta, against the "
-              "noise rms 1.06 res/(l |omega|) (errbudget.symbolic); with gravity the misalignment term is "
-              "~ sqrt(3)/2 g theta / (l |omega|), so the theta threshold falls by a factor of about 25.", ""]
-    mags, ratio = linearisation_curve(n=1000 if quick else 4000)
-    np.savetxt(out / "linearisation.csv", np.column_stack([mags, ratio]), delimiter=",",
-               header="omega_rad_s,ratio_x,ratio_y,ratio_z", comments="")
-    from .paper import _plt
+    import sympy as sp
 
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for c, name in enumerate("xyz"):
-        ax.plot(mags, ratio[:, c], "o-", ms=3, label=f"omega_{name}")
-    ax.axhline(1.0, color="k", lw=0.8)
-    ax.axhline(1.05, color="0.6", lw=0.8, ls="--")
-    ax.set_xscale("log")
-    ax.set_xlabel("|omega| (rad/s)")
-    ax.set_ylabel("Monte-Carlo std / linearised std")
-    ax.set_title("Where linearisation breaks down (paper layout, l = 1 m, paper noise)", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.subplots_adjust(left=0.13, right=0.97, bottom=0.13, top=0.92)
-    fig.savefig(out / "linearisation.png", dpi=120)
-    plt.close(fig)
-    ok = mags[np.all(np.abs(ratio - 1) <= 0.05, axis=1)]
-    lines += [f"Linearisation (ratio of standard deviations within 5 %) holds down to |omega| = {ok.min():.3g} rad/s "
-              "on this grid (linearisation.png); below, |omega|^2 l approaches the noise of W and the square "
-              "roots of the estimator are no longer linear." if ok.size else "Linearisation fails on the whole grid.",
-              ""]
-    (out / "fig4.md").write_text("\n".join(lines))
-    return paths + [out / "linearisation.csv", out / "linearisation.png", out / "fig4.md"]
+    from ..analysis import symbolic
+
+    g = float(np.linalg.norm(GRAVITY)) if g is None else as_positive(g, "g", "m/s^2")
+    cov, (sigma, ws, ls) = symbolic.paper_noise_covariance()
+    res = sp.Symbol("res", positive=True)
+    k_noise = sp.simplify(sp.sqrt(cov.trace()).subs(sigma, res / sp.sqrt(3)) * ls * ws / res)
+    e_pos, (dr, wp, lp) = symbolic.paper_position_rms()
+    k_pos = sp.simplify(e_pos * lp / (wp * dr))
+    e_mis, (th, wm, lm, gm) = symbolic.paper_misalignment_rms()
+    k_mis = sp.simplify(e_mis.subs(gm, 0) / (wm * th))
+    k_grav = sp.simplify(sp.limit(e_mis * lm * wm / (gm * th), gm, sp.oo))
+    factor = float((e_mis / e_mis.subs(gm, 0)).subs({wm: float(w), lm: float(l), gm: g, th: 1}))
+
+    def item(k, per):
+        return {"expr": sp.sstr(k), "value": float(k), "per": per}
+
+    return {
+        "noise": item(k_noise, "res/(l |omega|)"),
+        "position": item(k_pos, "|omega| delta_r / l"),
+        "misalignment": item(k_mis, "|omega| theta"),
+        "misalignment_gravity": item(k_grav, "g theta / (l |omega|)"),
+        "misalignment_full": sp.sstr(e_mis),
+        "gravity_factor": factor,
+        "w": float(w), "l": float(l), "g": g,
+    }
+
+
+@dataclass
+class Fig4Study:
+    """Everything the Fig. 4 report shows, as data (:func:`fig4_study`).
+
+    Attributes
+    ----------
+    panels : dict of str to Fig4Result
+        Panels a, b, c and c_gravity.
+    thresholds : dict of str to dict
+        Panels b, c, c_gravity: :func:`thresholds`.
+    linearisation : (ndarray, ndarray)
+        :func:`linearisation_curve`: ``|omega|`` (k,) in rad/s and the std ratio (k, 3).
+    linear_down_to : float or None
+        Smallest ``|omega|`` of the curve (rad/s) where every component's ratio is within
+        :data:`LINEARISATION_TOLERANCE` of 1 (None if none is).
+    gravity_factor : dict
+        ``{'linear': (f_10, f_2), 'mc': (f_10, f_2)}``: theta threshold without gravity
+        over that with gravity, per level (None where either is not reached).
+    closed_forms : dict
+        :func:`closed_forms` at the thresholds' ``|omega|``.
+    settings : dict
+        ``quick``, ``runs``, ``duration``, ``dt`` (s), ``stride``, ``magnitudes``
+        (rad/s), ``threshold_mag`` (rad/s), ``l`` (m), ``sigma`` (m/s^2),
+        ``resolution`` (m/s^2), ``gravity`` (m/s^2), ``levels``, ``tolerance``,
+        ``n_linearisation``, ``linearisation_direction`` (3,), ``call``.
+    """
+
+    panels: dict
+    thresholds: dict
+    linearisation: tuple
+    linear_down_to: float | None
+    gravity_factor: dict
+    closed_forms: dict
+    settings: dict = field(default_factory=dict)
+
+
+def fig4_study(quick=False, progress=False, runs=None, duration=None, dt=0.25, stride=8, magnitudes=None,
+               grids=None, threshold_mag=1.0, threshold_grids=None, linearisation_magnitudes=None,
+               n_linearisation=None):
+    """Every Fig. 4 panel, the thresholds, the linearisation curve and the closed forms.
+
+    Parameters
+    ----------
+    quick : bool
+        Reduced scale (5 runs of 500 s, coarser grids, the thresholds on the panels'
+        grids, 1000 ensemble members): a check, not the paper.
+    progress : bool
+        Progress bars on stderr.
+    runs : int, optional
+        Monte-Carlo runs per point (default 25, quick 5).
+    duration : float, optional
+        T of each run, s (default 2e3, quick 500).
+    dt : float
+        s.
+    stride : int
+        The linearised route uses every stride-th sample.
+    magnitudes : sequence of float, optional
+        ``|omega|`` of the panels' curves, rad/s (default 0.5, 1, 2; quick 1).
+    grids : dict, optional
+        Panel -> values (l in m, delta_r in m, theta in rad); missing panels get the
+        default grid.
+    threshold_mag : float
+        ``|omega|`` of the thresholds, rad/s.
+    threshold_grids : dict, optional
+        Panel -> Monte-Carlo grid of :func:`thresholds` (default: its own grid; quick:
+        the panel's grid).
+    linearisation_magnitudes : array_like, optional
+        ``|omega|`` of :func:`linearisation_curve`, rad/s.
+    n_linearisation : int, optional
+        Its ensemble members (default 4000, quick 1000).
+
+    Returns
+    -------
+    Fig4Study
+    """
+    given = {k: v for k, v in (("runs", runs), ("duration", duration), ("magnitudes", magnitudes),
+                               ("linearisation_magnitudes", linearisation_magnitudes),
+                               ("n_linearisation", n_linearisation)) if v is not None}
+    runs = (5 if quick else 25) if runs is None else as_int(runs, "runs", minimum=2)
+    duration = (500.0 if quick else 2e3) if duration is None else as_positive(duration, "duration", "s")
+    dt = as_positive(dt, "dt", "s")
+    mags = ((1.0,) if quick else (0.5, 1.0, 2.0)) if magnitudes is None else tuple(float(m) for m in magnitudes)
+    g = {"a": np.geomspace(0.1, 2.0, 4 if quick else 6),
+         "b": np.geomspace(1e-7, 1e-2, 6 if quick else 11),
+         "c": np.geomspace(1e-7, 1e-2, 6 if quick else 11),
+         "c_gravity": np.geomspace(1e-9, 1e-4, 6 if quick else 11)}
+    g.update({k: np.asarray(v, float) for k, v in (grids or {}).items()})
+    kw = dict(runs=runs, duration=duration, dt=dt, stride=stride)
+    panels = {p: fig4(p, vals, magnitudes=mags, progress=progress, **kw) for p, vals in g.items()}
+    tg = {p: (g[p] if quick else None) for p in ("b", "c", "c_gravity")}
+    tg.update(threshold_grids or {})
+    th = {p: thresholds(p, mag=threshold_mag, values=tg[p], **kw) for p in ("b", "c", "c_gravity")}
+    n_lin = (1000 if quick else 4000) if n_linearisation is None else as_int(n_linearisation, "n_linearisation",
+                                                                            minimum=2)
+    lm, ratio = linearisation_curve(linearisation_magnitudes, n=n_lin)
+    ok = lm[np.all(np.abs(ratio - 1) <= LINEARISATION_TOLERANCE, axis=1)]
+
+    def factor(method, i):
+        a, b = th["c"][method][i], th["c_gravity"][method][i]
+        return None if a is None or b is None else float(a / b)
+
+    gf = {m: tuple(factor(m, i) for i in range(len(THRESHOLD_LEVELS))) for m in ("linear", "mc")}
+    grav = float(np.linalg.norm(GRAVITY))
+    settings = {"quick": bool(quick), "runs": runs, "duration": duration, "dt": dt, "stride": stride,
+                "magnitudes": mags, "threshold_mag": float(threshold_mag), "l": L_PANELS, "sigma": SIGMA,
+                "resolution": PAPER_RESOLUTION, "gravity": grav, "levels": THRESHOLD_LEVELS,
+                "tolerance": LINEARISATION_TOLERANCE, "n_linearisation": n_lin,
+                "linearisation_direction": _LIN_DIR / np.linalg.norm(_LIN_DIR),
+                "call": call_text("errbudget.experiments.resolution.fig4_study", quick=bool(quick), **given)}
+    return Fig4Study(panels, th, (lm, ratio), float(ok.min()) if ok.size else None, gf,
+                     closed_forms(threshold_mag, L_PANELS, grav), settings)

@@ -5,15 +5,18 @@ The paper (Sec. "Resolution analysis") states that the error scales as
 (resolution ``res`` = 7.6e-5 m/s^2) and omega along (1,1,1) the constant is
 ``c = mean ||omega_hat - omega|| l |omega| / res``, whose first-order value
 :func:`errbudget.analysis.symbolic.paper_constant_c` gives in closed form.
+:func:`errbudget.report.scaling.write_scaling` renders the rows.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .._validate import as_positive
 from ..analysis.simulation import simulate
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation
-from ..model.sources import PAPER_RESOLUTION, SensorErrors
+from ..model.sources import PAPER_RESOLUTION, SOURCES, SensorErrors
+from .paper import call_text
 
 __all__ = ["PAPER_W", "paper_rows"]
 
@@ -40,16 +43,27 @@ def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
     Returns
     -------
     list of dict
-        Per w: ``w`` (rad/s), ``mean_error`` (mean ``|omega_hat - omega|``, rad/s) and
-        ``scaling`` (``mean_error * l * w / 7.6e-5``, with 7.6e-5 m/s^2 the
-        resolution: the paper's scaling-law constant, dimensionless).
+        Per w: ``w`` (rad/s), ``mean_error`` (mean ``|omega_hat - omega|``, rad/s),
+        ``scaling`` (``mean_error * l * w / resolution``: the paper's scaling-law
+        constant, dimensionless) and ``samples``; and the run that made it, the same
+        in every row: ``l`` (m), ``duration``, ``dt`` (s), ``seed``, ``resolution``
+        (m/s^2), ``estimator``, ``prior``, ``array`` and ``sensors`` (descriptions),
+        ``call`` (this call, as text).
     """
+    duration = as_positive(duration, "duration", "s")
+    dt = as_positive(dt, "dt", "s")
     array = Array.paper(l)
     errors = SensorErrors.paper(bias=False)
+    sensors = ", ".join(d for d in (src.describe(errors) for src in SOURCES) if d)
+    call = call_text("errbudget.experiments.scaling.paper_rows", duration=duration, dt=dt, seed=seed, l=float(l),
+                     ws=tuple(float(w) for w in ws))
     rows = []
     for w in ws:
         r = simulate(array, ConstantRotation.paper(w), errors, duration=duration, dt=dt, prior="self", seed=seed)
         en = np.linalg.norm(r.error, axis=1)
         rows.append({"w": float(w), "mean_error": float(en.mean()),
-                     "scaling": float(en.mean() * l * w / PAPER_RESOLUTION), "samples": len(en)})
+                     "scaling": float(en.mean() * l * w / PAPER_RESOLUTION), "samples": len(en),
+                     "l": float(l), "duration": duration, "dt": dt, "seed": seed, "resolution": PAPER_RESOLUTION,
+                     "estimator": "rotated", "prior": "self", "array": repr(array), "sensors": sensors,
+                     "call": call})
     return rows

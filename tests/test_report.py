@@ -1,0 +1,210 @@
+"""Reports are rendered from results: their numbers follow the inputs, every file records
+its provenance, and the same result (or the same seed) gives byte-identical text files."""
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+from errbudget import paper
+from errbudget.analysis.sensitivity import worst_bias_axis
+from errbudget.cli import main
+from errbudget.experiments import resolution
+from errbudget.experiments.scaling import paper_rows
+from errbudget.model.geometry import Array
+from errbudget.model.motion import ConstantRotation
+from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY
+from errbudget.report import paper as rp
+from errbudget.report import resolution as rr
+from errbudget.report.provenance import Provenance, code_commit, provenance
+from errbudget.report.scaling import write_scaling
+
+PACKAGE = Path(__file__).resolve().parents[1] / "errbudget"
+CMD = "test: the same command"
+
+
+@pytest.fixture(scope="module")
+def fig3a_l2():
+    """A short Fig. 3a at l = 2 m, w = 5 rad/s (the minimum is not reached: only the text matters)."""
+    return paper.fig3a(duration=2e4, dt=0.25, ws=(0.5, 5.0), l=2.0, seed=2)
+
+
+@pytest.fixture(scope="module")
+def small():
+    """Small runs of every paper experiment except Fig. 4."""
+    return {"fig3b": paper.fig3b(duration=2e4, dt=0.25, n_points=200, seed=1),
+            "directions": paper.random_directions(n_sets=30, seed=1),
+            "scaling": paper_rows(duration=100.0, dt=0.25, seed=1)}
+
+
+@pytest.fixture(scope="module")
+def study():
+    """A Fig. 4 study at toy scale (2 runs of 50 s, two-point grids)."""
+    grids = {"a": [0.5, 1.0], "b": [1e-6, 1e-3], "c": [1e-6, 1e-3], "c_gravity": [1e-8, 1e-4]}
+    return resolution.fig4_study(runs=2, duration=50.0, magnitudes=(1.0,), grids=grids, threshold_grids=grids,
+                                 linearisation_magnitudes=[0.05, 1.0], n_linearisation=200)
+
+
+def _render(fig3a, small, out, command=CMD):
+    paths = rp.write_fig3a(fig3a, out, command=command)
+    paths += rp.write_fig3b(small["fig3b"], out, command=command)
+    paths += rp.write_directions(small["directions"], out, command=command)
+    paths += write_scaling(small["scaling"], out, command=command)
+    return paths
+
+
+def _text_files(paths):
+    return sorted(p for p in paths if p.suffix in (".csv", ".md", ".txt"))
+
+
+def _same_bytes(a, b):
+    assert [p.name for p in a] == [p.name for p in b]
+    for p, q in zip(a, b):
+        assert p.read_bytes() == q.read_bytes(), p.name
+
+
+# ------------------------------------------------------------ numbers follow the data
+def test_fig3a_text_and_title_follow_l(fig3a_l2, tmp_path):
+    paths = rp.write_fig3a(fig3a_l2, tmp_path)
+    md = paths[2].read_text()
+    title = Image.open(paths[3]).text["Title"]
+    assert "l = 2 m" in md and "l = 2 m" in title
+    assert "l = 1 m" not in title
+    # the first-order drifts and taus of the minimum, computed here from the result's run
+    arr, rate = Array.paper(2.0), PAPER_DRIFT_PER_DAY
+    for w, row, run in zip(fig3a_l2.ws, fig3a_l2.rows(), fig3a_l2.runs):
+        sv = worst_bias_axis(arr, ConstantRotation.paper(w).omega)[1]
+        worst = sv[0] * rate
+        assert worst == pytest.approx(np.sqrt(3) * rate / (2.0 * w), rel=1e-6)
+        assert f"{worst:.4e}" in md and f"{worst / 2:.4e}" in md  # table: worst u, u along omega
+        tau = (run.sheet.arw**2 / (worst / DAY) ** 2) ** (1 / 3)
+        assert row["tau_min_first_order_worst_axis_s"] == pytest.approx(tau)
+    # the comparison at the w nearest the paper's (5 rad/s), this run's l
+    k = fig3a_l2.ws.index(5.0)
+    d_worst = fig3a_l2.gains[k, 1] * rate
+    d_along = fig3a_l2.gains[k, 2] * rate
+    assert f"that is {d_worst:.3g} against {d_along:.3g} rad/s/day" in md
+    assert "the paper's value is for w = 5 rad/s, l = 1 m" in md
+    # no number left from the former template
+    for stale in ("2.04e-7", "1.02e-7", "2.3e4", "3.6e4"):
+        assert stale not in md
+
+
+def test_fig3a_quotes_paper_constants(fig3a_l2):
+    md = rp.fig3a_markdown(fig3a_l2)
+    p = paper.PAPER_FIG3A
+    assert f"{p['drift_per_day']:.1e}" in md and f"{p['tau_bias_limit_s']:.0e}" in md
+
+
+def test_directions_text_follows_l_and_states_first_order(tmp_path):
+    r = paper.random_directions(n_sets=20, l=2.0, seed=0)
+    md = rp.directions_markdown(r)
+    assert "l = 2 m" in md and "first-order sensitivity" in md and "noiseless run" not in md
+    assert f"{r.worst:.4e}" in md and f"{r.factors()['worst_over_along']:.3g}" in md
+
+
+def test_fig4_report_numbers_come_from_the_study(study, tmp_path):
+    paths = rr.write_fig4(study, tmp_path, command=CMD)
+    md = (tmp_path / "fig4.md").read_text()
+    assert md == provenance(CMD).markdown_comment() + rr.fig4_markdown(study)
+    st = study.settings
+    assert f"{st['runs']} runs of T = {st['duration']:g} s" in md
+    cf = study.closed_forms
+    for key in ("noise", "position", "misalignment", "misalignment_gravity"):
+        assert cf[key]["expr"] in md and f"({cf[key]['value']:.4g})" in md
+    assert f"{cf['gravity_factor']:.3g} times the term without gravity" in md
+    t = study.thresholds
+    for panel in ("b", "c", "c_gravity"):
+        for x in t[panel]["linear"] + t[panel]["mc"]:
+            assert (f"{x:.3g}" if x is not None else "not reached") in md
+    f10 = study.gravity_factor["linear"][0]
+    if f10 is not None:
+        assert f"{f10:.3g} linearised" in md
+    for stale in ("1.06 res", "about 25"):
+        assert stale not in md
+    assert {p.name for p in paths} >= {"fig4a.csv", "fig4c_gravity.png", "linearisation.csv", "fig4.md"}
+    lin = np.loadtxt(tmp_path / "linearisation.csv", delimiter=",")
+    np.testing.assert_allclose(lin[:, 1:], study.linearisation[1])
+
+
+def test_scaling_file_is_a_table_with_its_run(small, tmp_path):
+    rows = small["scaling"]
+    path, = write_scaling(rows, tmp_path)
+    table = np.loadtxt(path)
+    np.testing.assert_allclose(table[:, 0], [r["w"] for r in rows])
+    text = path.read_text()
+    assert f"duration {rows[0]['duration']:g} s" in text and f"err*l*w/{rows[0]['resolution']:g}" in text
+    assert "command: Python: errbudget.report.scaling.write_scaling(errbudget.experiments.scaling.paper_rows(" \
+           in text
+
+
+# ------------------------------------------------------------ provenance
+def test_provenance_in_every_file_type(fig3a_l2, small, study, tmp_path):
+    paths = _render(fig3a_l2, small, tmp_path) + rr.write_fig4(study, tmp_path, command=CMD)
+    prov = provenance(CMD)
+    for p in paths:
+        if p.suffix in (".csv", ".txt"):
+            lines = p.read_text().splitlines()
+            assert lines[:2] == [f"# {x}" for x in prov.lines()], p.name
+        elif p.suffix == ".md":
+            assert p.read_text().splitlines()[0] == prov.markdown_comment().strip(), p.name
+        else:
+            meta = Image.open(p).text
+            assert meta["Software"] == prov.code and meta["Description"] == f"command: {CMD}", p.name
+            assert meta["Title"]
+    assert {p.suffix for p in paths} == {".csv", ".md", ".png", ".txt"}
+    assert prov.version in prov.code
+
+
+def test_provenance_is_the_code_commit():
+    commit, dirty = code_commit()
+    if commit is not None:  # a git checkout: the last commit that touched the code
+        assert re.fullmatch(r"[0-9a-f]{40}", commit) and isinstance(dirty, bool)
+    p = Provenance("9.9", None, False, "x")
+    assert "not from a git checkout" in p.code and "9.9" in p.code
+
+
+def test_provenance_outside_a_checkout(tmp_path):
+    assert code_commit(tmp_path) == (None, False)
+    assert code_commit(tmp_path / "missing") == (None, False)
+
+
+def test_cli_records_its_command_line(tmp_path):
+    res = CliRunner().invoke(main, ["paper", "directions", "--n-sets", "20", "--no-progress", "--out",
+                                    str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    for name in ("directions.csv", "directions.md"):
+        assert "command: errbudget paper directions --n-sets 20 --w 5.0 --seed 0" in (tmp_path / name).read_text()
+
+
+# ------------------------------------------------------------ byte identity
+def test_same_result_renders_to_the_same_bytes(fig3a_l2, small, study, tmp_path):
+    a = _render(fig3a_l2, small, tmp_path / "a") + rr.write_fig4(study, tmp_path / "a")
+    b = _render(fig3a_l2, small, tmp_path / "b") + rr.write_fig4(study, tmp_path / "b")
+    _same_bytes(_text_files(a), _text_files(b))
+
+
+def test_same_seed_renders_to_the_same_bytes(tmp_path):
+    def run(out):
+        r3a = paper.fig3a(duration=5e3, dt=0.25, ws=(0.5, 5.0), seed=4)
+        sm = {"fig3b": paper.fig3b(duration=5e3, dt=0.25, n_points=100, seed=4),
+              "directions": paper.random_directions(n_sets=20, seed=4),
+              "scaling": paper_rows(duration=50.0, dt=0.25, seed=4)}
+        return _render(r3a, sm, out, command=None)  # the default: a description of the call
+
+    a, b = run(tmp_path / "a"), run(tmp_path / "b")
+    _same_bytes(_text_files(a), _text_files(b))
+    assert "errbudget.experiments.paper.fig3a(duration=5000.0" in (tmp_path / "a" / "fig3a.md").read_text()
+
+
+# ------------------------------------------------------------ no pyplot in the library
+def test_library_leaves_the_matplotlib_backend_alone():
+    """No ``matplotlib.use`` and no pyplot import anywhere in the package (Figure has its own canvas)."""
+    use = re.compile(r"matplotlib\.use\s*\(|\buse\s*\(\s*['\"]agg", re.I)
+    imp = re.compile(r"^\s*(import\s+matplotlib\.pyplot|from\s+matplotlib\s+import\s+.*\bpyplot\b|"
+                     r"from\s+matplotlib\.pyplot\s+import)", re.M)
+    for path in PACKAGE.rglob("*.py"):
+        text = path.read_text()
+        assert not use.search(text) and not imp.search(text), path
