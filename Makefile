@@ -1,10 +1,11 @@
 # errbudget: the two commands of the README.
-#   make paper  -- create .venv if missing, install, run the main job
-#   make test   -- same environment, run the whole test suite
+#   make paper  -- create .venv if missing, install errbudget (runtime dependencies only), run the main job
+#   make test   -- same environment plus the test tools, run the whole test suite
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
-STAMP  := $(VENV)/.installed
+RUN    := $(VENV)/.installed-run
+TEST   := $(VENV)/.installed-test
 
 .PHONY: paper test install bench clean
 
@@ -12,19 +13,23 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --upgrade pip
 
-$(STAMP): $(PY) pyproject.toml
+$(RUN): $(PY) pyproject.toml
+	$(PY) -m pip install -e .
+	touch $(RUN)
+
+$(TEST): $(RUN)
 	$(PY) -m pip install -e '.[test]'
-	touch $(STAMP)
+	touch $(TEST)
 
-install: $(STAMP)
+install: $(RUN)
 
-paper: $(STAMP)
+paper: $(RUN)
 	$(VENV)/bin/errbudget paper all
 
-test: $(STAMP)
+test: $(TEST)
 	$(PY) -m pytest -q
 
-bench: $(STAMP)
+bench: $(TEST)
 	$(PY) benchmarks/bench_estimator.py
 	$(PY) benchmarks/bench_simulate.py
 	$(PY) benchmarks/bench_stability.py

@@ -98,6 +98,8 @@ _NAMES = {
     "Fig3bResult": "errbudget.experiments.paper",
     "DirectionsResult": "errbudget.experiments.paper",
     "Fig4Result": "errbudget.experiments.resolution",
+    "budget_text": "errbudget.report.tables",
+    "budget_markdown": "errbudget.report.tables",
     "load_config": "errbudget.config",
 }
 #: module names reachable as attributes (``eb.design``, ...)
@@ -108,6 +110,7 @@ _MODULES = {
     "experiments": "errbudget.experiments",
     "report": "errbudget.report",
     "config": "errbudget.config",
+    "tables": "errbudget.report.tables",
     "kinematics": "errbudget.model.kinematics",
     "geometry": "errbudget.model.geometry",
     "motion": "errbudget.model.motion",

@@ -17,9 +17,8 @@ import contextlib
 from pathlib import Path
 
 import click
-import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .estimation.priors import PRIORS
 from .estimation.protocol import METHODS
 
@@ -27,7 +26,13 @@ __all__ = ["InputError", "main"]
 
 
 class InputError(click.ClickException):
-    """A bad input reported as ``Error: <message>`` on one line, exit code 2."""
+    """A bad input reported as ``Error: <message>`` on one line, exit code 2.
+
+    Parameters
+    ----------
+    message : str
+        Whitespace is collapsed to single spaces (one line).
+    """
 
     exit_code = 2
 
@@ -47,6 +52,21 @@ def _input_errors():
         raise InputError(f"{where}{exc.strerror or exc}") from None
 
 
+def _invocation():
+    """The current command and the options given to it, ``errbudget simulate CONFIG --duration 50 ...``
+    (the provenance of the file it writes; options left at None are not shown)."""
+    import shlex
+
+    ctx = click.get_current_context()
+    parts = ["errbudget", ctx.info_name]
+    for key, value in ctx.params.items():
+        if value is None or value is False:
+            continue
+        parts.append(shlex.quote(str(value)) if key == "config" else
+                     f"--{key.replace('_', '-')}" + ("" if value is True else f" {shlex.quote(str(value))}"))
+    return " ".join(parts)
+
+
 def _g(x):
     """4 significant digits, exponent form: ``7.215e-05``."""
     return f"{x:.3e}"
@@ -56,22 +76,16 @@ def _vec(v):
     return "[" + ", ".join(_g(x) for x in v) + "]"
 
 
-def _npz_path(out):
-    """The file ``numpy.savez`` writes for ``out`` (it appends ``.npz`` when missing)."""
-    out = Path(out)
-    return out if out.suffix == ".npz" else out.with_name(out.name + ".npz")
-
-
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, "--version", prog_name="errbudget")
 def main():
     """Error budgets for accelerometer arrays used as gyroscopes (after Shettell & Dumke)."""
 
 
-@main.command("simulate", short_help="One run from a TOML config, saved to .npz.")
+@main.command("simulate", short_help="One run from a TOML config, saved to .npz or .csv.")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default="errbudget-run.npz",
-              show_default=True, help="Result file (.npz).")
+              show_default=True, help="Result file: .npz or .csv (by its extension).")
 @click.option("--duration", type=float, default=None, help="Run length T, s (overrides [run] duration).")
 @click.option("--dt", type=float, default=None, help="Sample interval, s (overrides [run] dt).")
 @click.option("--seed", type=int, default=None, help="Random seed (overrides [run] seed).")
@@ -87,15 +101,17 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
     rms and mean per component, and the number of samples with omega_hat . omega < 0
     (sign flips).
     """
+    from .analysis.simulation import check_result_path
     from .config import load_config
 
     with _input_errors():
+        path = Path(out)
+        check_result_path(path, "option --out")  # before the run, not after it
         overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
         cfg = load_config(config, overrides=overrides)
         result = cfg.simulate(progress=not no_progress)
-        path = _npz_path(out)
         path.parent.mkdir(parents=True, exist_ok=True)
-        result.save(path)
+        result.save(path, metadata={"command": _invocation()})
     s = result.summary()
     d = cfg.describe()
     lines = [
@@ -132,7 +148,7 @@ def budget_cmd(config, duration, average, markdown):
 
     with _input_errors():
         cfg = load_config(config)
-        w, a = cfg.motion.sample(np.zeros(1))
+        w, a = cfg.motion.sample([0.0])
         from ._validate import as_positive
 
         T = cfg.run["duration"] if duration is None else as_positive(duration, "option --duration", "s")

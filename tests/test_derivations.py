@@ -79,7 +79,7 @@ def test_d4_paper_layout():
 
 
 def test_paper_constant_against_monte_carlo():
-    """Closed-form c (0.96431) against the Monte-Carlo constant of the core issue:
+    """Closed-form c (0.96431) against the Monte-Carlo scaling-law constant:
     mean ||omega_hat - omega|| l |omega| / 7.6e-5 at w = 5 rad/s, l = 1 m, 4e5 samples;
     tolerance 4 standard errors of that mean."""
     r = eb.simulate(eb.Array.paper(1.0), eb.ConstantRotation.paper(5.0), eb.SensorErrors.paper(bias=False),

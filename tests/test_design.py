@@ -144,6 +144,16 @@ def test_optimize_bad_input():
         optimize(4, omega="sideways")
     with pytest.raises(ValueError, match="n_candidates"):
         optimize(6, n_candidates=5)
+    with pytest.raises(ValueError, match="sigma"):
+        optimize(4, sigma=-1.0)
+    with pytest.raises(TypeError, match="n_candidates"):
+        optimize(4, n_candidates="many")
+    with pytest.raises(ValueError, match="n_sensors"):
+        optimize("4")
+    with pytest.raises(ValueError, match="roundings"):
+        optimize(4, roundings=-1)
+    with pytest.raises(TypeError, match="refine"):
+        optimize(4, refine="yes")
 
 
 def test_design_cli_writes_a_config_that_simulate_reads(tmp_path):

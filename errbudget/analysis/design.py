@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_array, as_nonnegative, as_vector
+from .._validate import as_array, as_int, as_nonnegative, as_positive, as_vector
 from ..model.geometry import Array, check_array, design_rows, model_rows
 from .sensitivity import estimator_jacobian
 
@@ -335,9 +335,15 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     """
     import cvxpy as cp
 
-    if isinstance(n_sensors, bool) or not float(n_sensors).is_integer():
-        raise ValueError(f"n_sensors: expected a whole number of triads, got {n_sensors!r}")
+    if isinstance(n_sensors, bool) or not isinstance(n_sensors, (int, float, np.integer, np.floating)) \
+            or not float(n_sensors).is_integer():
+        raise ValueError(f"n_sensors: expected a whole number of sensors, got {n_sensors!r}")
     N = int(n_sensors)
+    sigma = as_positive(sigma, "sigma", "m/s^2")
+    n_candidates = as_int(n_candidates, "n_candidates", minimum=1)
+    roundings = as_int(roundings, "roundings", minimum=0)
+    if not isinstance(refine, (bool, np.bool_)):
+        raise TypeError(f"refine: expected True or False, got {refine!r}")
     if kind not in ("triads", "single"):
         raise ValueError(f"kind: expected 'triads' or 'single', got {kind!r}")
     if criterion not in ("fisher", "budget"):

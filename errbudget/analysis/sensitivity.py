@@ -125,8 +125,12 @@ def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
     """The axis u of the paper's drift pattern (+u on head 0, -u on the others) that
     makes the first-order drift of omega_hat largest.
 
-    The top right singular vector of :func:`drift_gain_matrix` (sign fixed by
-    ``u . (1,1,1) >= 0``).
+    The top right singular vector of :func:`drift_gain_matrix`. When the largest
+    singular value is repeated (on the paper's layout with omega along (1,1,1) every
+    axis perpendicular to omega is equally bad), the axis is made canonical, so that it
+    does not depend on the LAPACK build: the projection onto the worst subspace of the
+    first body axis with the largest projection. The sign makes ``u . (1,1,1) > 0``, or
+    the first non-zero component positive when that sum is zero.
 
     Parameters
     ----------
@@ -142,8 +146,25 @@ def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
         per m/s^2, for the worst, middle and best axes.
     """
     _, sv, Vt = np.linalg.svd(drift_gain_matrix(array, omega, estimator, sigma))
-    u = Vt[0]
-    return (u if u.sum() >= 0 else -u), sv
+    return _canonical_axis(sv, Vt), sv
+
+
+def _canonical_axis(sv, Vt, rtol=1e-9):
+    """The worst axis from an SVD (see :func:`worst_bias_axis`): unique up to repeated singular values."""
+    k = int(np.sum(sv >= sv[0] * (1 - rtol)))  # dimension of the worst subspace
+    if k == 1:
+        u = Vt[0]
+    else:
+        V = Vt[:k]  # (k, 3) orthonormal rows
+        proj = np.linalg.norm(V, axis=0)  # |projection of e_i| for each body axis i
+        i = int(np.flatnonzero(proj >= proj.max() * (1 - rtol))[0])
+        u = V.T @ V[:, i]
+        u = u / np.linalg.norm(u)
+    total = u.sum()
+    if abs(total) > rtol:
+        return u if total > 0 else -u
+    first = u[np.flatnonzero(np.abs(u) > rtol)[0]]
+    return u if first > 0 else -u
 
 
 def worst_axis_for(errors, array, omega, estimator="rotated"):
@@ -170,6 +191,5 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
         return worst_bias_axis(array, w, estimator, sigma)[0]
     sign = np.where(array.sensor == 0, 1.0, -1.0)
     G = readings_jacobian(array, w, estimator, sigma) @ (array.directions * sign[:, None])  # (n, 3, 3)
-    _, _, Vt = np.linalg.svd(G)
-    u = Vt[:, 0]
-    return np.where(u.sum(axis=1, keepdims=True) >= 0, u, -u)
+    _, sv, Vt = np.linalg.svd(G)
+    return np.stack([_canonical_axis(sv[i], Vt[i]) for i in range(len(G))])

@@ -1,0 +1,68 @@
+"""The README's examples run and print what the README says.
+
+Every ```pycon block is run as a doctest (the blocks share one namespace, in order);
+every ```console block is a list of ``$ errbudget ...`` commands, each followed by the
+output it must print (run through click's test runner in a temporary directory that
+holds a copy of ``examples/``; ``...`` matches anything, as in doctest).
+"""
+import doctest
+import re
+import shlex
+import shutil
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from errbudget.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+
+def blocks(kind):
+    """The contents of the fenced blocks of a kind (``pycon``, ``console``), in order."""
+    return re.findall(rf"```{kind}\n(.*?)```", README, flags=re.S)
+
+
+def test_readme_has_examples():
+    assert len(blocks("pycon")) >= 5 and len(blocks("console")) >= 2
+
+
+def test_python_tour():
+    parser, runner = doctest.DocTestParser(), doctest.DocTestRunner(optionflags=FLAGS)
+    globs = {}
+    for i, text in enumerate(blocks("pycon")):
+        test = parser.get_doctest(text, globs, f"README.md pycon block {i}", "README.md", 0)
+        runner.run(test, clear_globs=False)
+        globs = test.globs
+    result = runner.summarize(verbose=False)
+    assert result.attempted > 10 and result.failed == 0, f"{result.failed} README examples failed (see above)"
+
+
+def _commands(text):
+    out, cmd, expected = [], None, []
+    for line in text.splitlines():
+        if line.startswith("$ "):
+            if cmd is not None:
+                out.append((cmd, "\n".join(expected)))
+            cmd, expected = line[2:], []
+        else:
+            expected.append(line)
+    if cmd is not None:
+        out.append((cmd, "\n".join(expected)))
+    return out
+
+
+@pytest.mark.parametrize("cmd, expected", [c for b in blocks("console") for c in _commands(b)],
+                         ids=lambda v: v[:40] if isinstance(v, str) else None)
+def test_console_examples(cmd, expected, tmp_path, monkeypatch):
+    args = shlex.split(cmd)
+    assert args[0] == "errbudget"
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(main, args[1:])
+    checker = doctest.OutputChecker()
+    assert checker.check_output(expected.strip() + "\n", res.output.strip() + "\n", FLAGS), (
+        f"$ {cmd}\n--- expected\n{expected}\n--- got (exit {res.exit_code})\n{res.output}")
