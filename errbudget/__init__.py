@@ -98,6 +98,7 @@ _NAMES = {
     "Fig3bResult": "errbudget.experiments.paper",
     "DirectionsResult": "errbudget.experiments.paper",
     "Fig4Result": "errbudget.experiments.resolution",
+    "Fig4Study": "errbudget.experiments.resolution",
     "budget_text": "errbudget.report.tables",
     "budget_markdown": "errbudget.report.tables",
     "load_config": "errbudget.config",

@@ -103,6 +103,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
     """
     from .analysis.simulation import check_result_path
     from .config import load_config
+    from .report.provenance import provenance
 
     with _input_errors():
         path = Path(out)
@@ -111,7 +112,8 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress)
         cfg = load_config(config, overrides=overrides)
         result = cfg.simulate(progress=not no_progress)
         path.parent.mkdir(parents=True, exist_ok=True)
-        result.save(path, metadata={"command": _invocation()})
+        prov = provenance(_invocation())
+        result.save(path, metadata={"made_by": prov.code, "command": prov.command})
     s = result.summary()
     d = cfg.describe()
     lines = [

@@ -92,10 +92,10 @@ def test_simulate_output_format_follows_the_extension(tmp_path):
     assert out.exists() and not (tmp_path / "sub" / "run.csv.npz").exists()
     lines = out.read_text().splitlines()
     meta = [ln for ln in lines if ln.startswith("# ")]
-    assert any(ln.startswith("# errbudget: ") for ln in meta) and any("errbudget simulate" in ln for ln in meta)
-    head = lines[len(meta)]
-    assert head.split(",")[:4] == ["t_s", "omega_x", "omega_y", "omega_z"]
-    data = np.array([[float(v) for v in ln.split(",")] for ln in lines[len(meta) + 1:]])
+    assert any(ln.startswith("# made_by: \"errbudget ") for ln in meta)
+    assert any(ln.startswith("# command: \"errbudget simulate") for ln in meta)
+    assert meta[-1][2:].split(",")[:4] == ["t_s", "omega_x", "omega_y", "omega_z"]
+    data = np.loadtxt(out, delimiter=",")
     assert data.shape == (20, 13) and data[-1, 0] == pytest.approx(4.75)
     assert "estimator naive" in res.output and "seed 1" in res.output and str(out) in res.output
     for bad in ("run", "run.nc", "run.txt"):

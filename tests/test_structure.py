@@ -242,3 +242,55 @@ def test_the_docstring_check_catches_a_mismatch():
     assert "f: parameter 'c' is not documented" in probs and "f: parameter 'kw' is not documented" in probs
     assert "f: documents 'z', which is not a parameter" in probs
     assert not any("'a'" in p or "'b'" in p or "'args'" in p for p in probs)
+
+
+# ----------------------------------------------------------------------------- API traps
+def test_no_module_is_shadowed_by_a_public_name():
+    """``errbudget.budget`` and ``errbudget.simulate`` used to be both a module and the function that
+    hid it (``import errbudget.simulate as s`` gave the function): in every package, the attribute
+    named like a submodule is that submodule."""
+    import sys
+
+    clash = []
+    for name in MODULES:
+        if "." not in name or name.endswith("__main__"):
+            continue
+        importlib.import_module(name)
+        parent, child = name.rsplit(".", 1)
+        if getattr(sys.modules[parent], child, None) is not sys.modules[name]:
+            clash.append(name)
+    from errbudget import _MODULES, _NAMES
+
+    clash += [n for n in _NAMES if f"errbudget.{n}" in MODULES or n in _MODULES]
+    assert not clash, clash
+
+
+def test_no_backend_switch_and_no_pyplot():
+    """``paper._plt()`` used to call ``matplotlib.use('Agg')`` on every write (a notebook's backend
+    switched); figures are ``matplotlib.figure.Figure`` objects with their own canvas."""
+    bad = []
+    for name, path in MODULES.items():
+        if name == "errbudget.cli":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "use" \
+                    and isinstance(node.func.value, ast.Name) and node.func.value.id == "matplotlib":
+                bad.append(f"{name}:{node.lineno}: matplotlib.use")
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+                names = [a.name for a in node.names] if isinstance(node, ast.ImportFrom) else []
+                if any(m == "matplotlib.pyplot" for m in mods) or (mods == ["matplotlib"] and "pyplot" in names):
+                    bad.append(f"{name}:{node.lineno}: pyplot")
+    assert not bad, bad
+
+
+def test_compiled_cache_is_bounded():
+    """``budget._CACHE`` used to grow without bound over a sweep of geometries."""
+    import numpy as np
+
+    from errbudget.analysis import compiled
+
+    rng = np.random.default_rng(0)
+    for _ in range(compiled._COMPILED_MAX + 8):
+        compiled.compiled_for(errbudget.Array.random_triads(rng))
+    assert len(compiled._COMPILED) == compiled._COMPILED_MAX

@@ -132,7 +132,7 @@ class SimulationResult:
         ``s_hat``), the settings as JSON text in ``meta_json``. ``.csv``: one row per
         sample (``t_s``, then ``omega_x..z`` rad/s, ``alpha_x..z`` rad/s^2,
         ``omega_hat_x..z``, ``alpha_hat_x..z``), the settings as leading ``# key: value``
-        lines.
+        lines and the column names as the last ``# `` line.
 
         Parameters
         ----------
@@ -163,9 +163,9 @@ class SimulationResult:
             return
         cols = [self.t[:, None], np.asarray(self.omega), np.asarray(self.alpha), self.omega_hat, self.alpha_hat]
         names = ["t_s"] + [f"{q}_{c}" for q in ("omega", "alpha", "omega_hat", "alpha_hat") for c in "xyz"]
-        header = "\n".join(f"# {k}: {json.dumps(v, default=str)}" for k, v in meta.items())
-        np.savetxt(path, np.hstack(cols), delimiter=",", header=header + "\n" + ",".join(names), comments="",
-                   fmt="%.17g")
+        header = "\n".join(f"{k}: {json.dumps(v, default=str)}" for k, v in meta.items())
+        np.savetxt(path, np.hstack(cols), delimiter=",", header=header + "\n" + ",".join(names), comments="# ",
+                   fmt="%.17g")  # the column names are the last '# ' line: numpy.loadtxt reads the numbers
 
 
 #: the formats :meth:`SimulationResult.save` writes, by extension
