@@ -56,8 +56,10 @@ import numpy as np  # noqa: E402
 
 import errbudget as eb  # noqa: E402
 from _machine import machine_facts  # noqa: E402
-from errbudget.estimators import W_METHODS, _estimate_stack  # noqa: E402  (kernel, for information only)
-from errbudget.sensors import PAPER_RESOLUTION, noise_from_resolution  # noqa: E402
+from errbudget.estimation.priors import KIND_SELF  # noqa: E402
+from errbudget.estimation.protocol import ESTIMATORS, W_METHODS  # noqa: E402
+from errbudget.estimation.w_estimators import N_STATE, _estimate_stack  # noqa: E402  (kernel, for information only)
+from errbudget.model.sources import PAPER_RESOLUTION, noise_from_resolution  # noqa: E402
 
 GOAL_RATE = 1.5e7  # samples/s, one core
 DT = 0.25  # s
@@ -170,13 +172,14 @@ def main(argv=None):
         est(method, W=W[:1000])
     est("rotated", prior_true[:1000], W=W[:1000])
     X = W.reshape(n, 9)
-    state, out_w, out_a = np.zeros(7), np.empty((n, 3)), np.empty((n, 3))
+    state, out_w, out_a = np.zeros(N_STATE), np.empty((n, 3)), np.empty((n, 3))
     p0 = OMEGA.reshape(1, 3).copy()
-    _estimate_stack(X[:1000], 1, False, 1, p0, DT, state, out_w, out_a)
+    code = ESTIMATORS["rotated"].code  # the kernel's method argument
+    _estimate_stack(X[:1000], code, False, KIND_SELF, p0, DT, state, out_w, out_a)
 
     def kernel_only():  # the compiled loop into preallocated outputs: no validation, no allocation
         state[:] = 0.0
-        _estimate_stack(X, 1, False, 1, p0, DT, state, out_w, out_a)
+        _estimate_stack(X, code, False, KIND_SELF, p0, DT, state, out_w, out_a)
 
     rows = []  # (label, seconds, samples)
     t_main = best_time(lambda: est("rotated"), repeat)

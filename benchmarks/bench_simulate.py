@@ -11,15 +11,17 @@ sensors (white noise 7.6e-5/sqrt(3) m/s^2 per element and the worst-case bias dr
 1. Wall-time ratio: simulate's wall time divided by the time numpy takes to draw the
    same number of standard normals (8e6 samples x 12 elements = 9.6e7) with
    ``numpy.random.default_rng(seed).standard_normal((m, 12))`` in chunks of
-   ``m = errbudget.simulate.DEFAULT_CHUNK`` samples, as simulate draws them. Numba is
-   warmed up first (a short simulate call); the two timings are interleaved and the
-   best (minimum) of several repeats of each is kept, so both see the same machine.
+   ``m = errbudget.analysis.simulation.DEFAULT_CHUNK`` samples, as simulate draws
+   them. Numba is warmed up first (a short simulate call); the two timings are
+   interleaved and the best (minimum) of several repeats of each is kept, so both see
+   the same machine.
 2. Peak memory: the same run in a fresh child process (``sys.executable`` on this
    script with a hidden ``--child`` flag). Reported, with nothing subtracted: the
    ``VmHWM`` line of the child's ``/proc/self/status`` read at its end, and the
    child's ``ru_maxrss`` (``resource.getrusage(RUSAGE_CHILDREN)`` in a tiny launcher
    process, see ``_LAUNCHER`` for why not directly); the goal is judged on the larger
-   of the two. For reference, the same for a child that only imports errbudget.
+   of the two. For reference, the same for a child that only imports the modules the
+   run uses (``import errbudget`` alone is lazy and loads none of them).
 3. For information (no goal): the same ratio and peak memory for a random motion,
    ``errbudget.paper_trajectory(1.0, duration=2e6)`` (the paper's Fig. 2 trajectory,
    spline-interpolated), at the same size.
@@ -32,7 +34,7 @@ time of numpy's normal draws.
 Usage::
 
     .venv/bin/python benchmarks/bench_simulate.py            # full size, T = 2e6 s
-    .venv/bin/python benchmarks/bench_simulate.py --quick    # smoke test, T = 5e4 s
+    .venv/bin/python benchmarks/bench_simulate.py --quick    # smoke test, T = 2e4 s
 
 The script always exits 0 (timings are reported, never asserted).
 """
@@ -49,7 +51,7 @@ import numpy as np
 
 import errbudget as eb
 from _machine import machine_facts, usable_cores  # noqa: E402
-from errbudget.simulate import DEFAULT_CHUNK
+from errbudget.analysis.simulation import DEFAULT_CHUNK
 
 GOAL_RATIO = 1.5  # simulate wall time / numpy normal draws
 GOAL_MEMORY = 1e9  # bytes
@@ -101,8 +103,18 @@ def vm_hwm():
     return None
 
 
+def import_run_modules():
+    """Import the modules a simulate run uses (``import errbudget`` alone loads nothing: it is lazy)."""
+    import errbudget.analysis.simulation  # noqa: F401
+    import errbudget.estimation.w_estimators  # noqa: F401
+    import errbudget.model.motion  # noqa: F401
+    import errbudget.model.readings  # noqa: F401
+    import errbudget.model.sources  # noqa: F401
+
+
 def child_main(kind, duration):
-    """Body of a fresh child: import only, or one full simulate; prints one JSON line."""
+    """Body of a fresh child: imports only, or one full simulate; prints one JSON line."""
+    import_run_modules()
     t0 = time.perf_counter()
     n = 0
     if kind != "import":
@@ -156,13 +168,13 @@ def yes(ok):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="reduced size (smoke test): T = 5e4 s (2e5 samples)")
-    ap.add_argument("--duration", type=float, default=None, help="T, s (default 2e6, --quick 5e4)")
+    ap.add_argument("--quick", action="store_true", help="reduced size (smoke test): T = 2e4 s (8e4 samples)")
+    ap.add_argument("--duration", type=float, default=None, help="T, s (default 2e6, --quick 2e4)")
     ap.add_argument("--repeat", type=int, default=None, help="repeats per timing, best kept (default 3, --quick 2)")
     ap.add_argument("--no-random", action="store_true", help="skip the random-motion run (information only)")
     ap.add_argument("--child", choices=["import", "constant", "random"], help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    duration = args.duration or (5e4 if args.quick else 2e6)
+    duration = args.duration or (2e4 if args.quick else 2e6)
     if args.child:
         return child_main(args.child, duration)
     repeat = max(1, args.repeat or (2 if args.quick else 3))
@@ -210,7 +222,7 @@ def main(argv=None):
     print()
     print(f"{'peak memory of a fresh child process':<52}  {'ru_maxrss MB':>12}  {'VmHWM MB':>9}  {'wall s':>7}")
     print("-" * 86)
-    for key, label in (("import", "import errbudget only (reference)"),
+    for key, label in (("import", "imports only (reference)"),
                        ("constant", "simulate, constant omega"), ("random", "simulate, random motion")):
         if key not in mem:
             continue

@@ -19,6 +19,7 @@ import sys
 import numpy as np
 
 import errbudget as eb
+from errbudget.estimation.protocol import W_METHODS
 
 QUICK = "--quick" in sys.argv
 RES = 7.6e-5
@@ -32,7 +33,7 @@ def main():
     rng = np.random.default_rng(2024)
     n_cfg = 20 if QUICK else 200
     print(f"1. noiseless recovery, prior 'true', {n_cfg} configurations (every 5th nine single-axis)")
-    worst = {m: 0.0 for m in eb.estimators.W_METHODS}
+    worst = {m: 0.0 for m in W_METHODS}
     for k in range(n_cfg):
         arr = random_array(rng) if k % 5 else eb.Array.nine_single_axis(rng.uniform(0.2, 2.0))
         mag = 10 ** rng.uniform(-2, 1)
@@ -45,7 +46,7 @@ def main():
         print(f"   {m:10s} worst relative error {v:.3g}")
 
     print("2. omega = (0.8, 0, -0.6) rad/s, paper layout l = 1 m, paper noise: mean |omega_y error| (rad/s)")
-    for m in eb.estimators.W_METHODS:
+    for m in W_METHODS:
         r = eb.simulate(eb.Array.paper(1.0), eb.ConstantRotation([0.8, 0.0, -0.6]), eb.SensorErrors.paper(bias=False),
                         duration=1000.0 if QUICK else 1e4, estimator=m, seed=1)
         print(f"   {m:10s} {np.abs(r.omega_hat[:, 1]).mean():.4g}")

@@ -12,7 +12,10 @@
    maximum-likelihood estimators.
 4. Solve time for N = 24 with 1000 candidates (goal < 30 s).
 
-Usage: ``python benchmarks/design_figures.py [--quick]``.
+Usage: ``python benchmarks/design_figures.py [--quick] [--candidates N]`` (``--quick``:
+100 candidates, 5000 samples for the efficiencies, D and E only for N = 4 in 2, 2 seeds
+of T = 500 s for the Monte Carlo, N = 8 and objective A only for the solve times; a
+smoke test, the figures are not the benchmark's).
 """
 import argparse
 import time
@@ -21,8 +24,8 @@ import warnings
 import numpy as np
 
 import errbudget as eb
-from errbudget.design import _directions, crb, design_objective, fisher_information, optimize
-from errbudget.estimators import estimate_ml
+from errbudget.analysis.design import _directions, crb, design_objective, fisher_information, optimize
+from errbudget.estimation.ml import estimate_ml
 
 SIG = 7.6e-5 / np.sqrt(3)
 
@@ -33,10 +36,12 @@ def value(arr, objective):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="reduced sizes (smoke test)")
+    ap.add_argument("--candidates", type=int, default=None, help="candidate positions (default 1000, --quick 100)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    nc = 300 if args.quick else 1000
+    nc = args.candidates or (100 if args.quick else 1000)
+    seeds, T_mc, N_solve = (2, 500.0, 8) if args.quick else (5, 2000.0, 24)
     rng = np.random.default_rng(0)
 
     print("1. the bound")
@@ -69,7 +74,7 @@ def main():
     designs = {}
     print(f"   {'N':>2} {'obj':>3} {'relaxed':>10} {'optimised':>10} {'polyhedron':>11} {'ratio':>7} {'paper layout (N=4)':>19}")
     for N, poly in ((4, eb.Array.tetrahedron(1.0)), (6, eb.Array.octahedron(1.0)), (8, eb.Array.cube(1.0))):
-        for obj in ("A", "D", "E"):
+        for obj in ("A", "D", "E") if N == 4 or not args.quick else ("A",):
             d = optimize(N, ("sphere", 1.0), obj, n_candidates=nc)
             if obj == "A":
                 designs[N] = d.array
@@ -79,7 +84,7 @@ def main():
             print(f"   {N:>2} {obj:>3} {d.relaxed:>10.4f} {d.refined:>10.4f} {ref:>11.4f} {ratio:>7.4f} {extra}")
     print("   (ratio: A optimised/polyhedron; D det(polyhedron)/det(optimised) ... 1 = equal; E lambda_min ratio)")
 
-    print("3. Monte Carlo on the paper's trajectory, |omega| = 1 rad/s, T = 2e3 s, paper noise, 5 seeds")
+    print(f"3. Monte Carlo on the paper's trajectory, |omega| = 1 rad/s, T = {T_mc:g} s, paper noise, {seeds} seeds")
     rows = [("paper layout, fit in R = 1", paper_fit), ("tetrahedron R = 1", eb.Array.tetrahedron(1.0)),
             ("optimised 4 (A)", designs[4]), ("octahedron R = 1", eb.Array.octahedron(1.0)),
             ("optimised 6 (A)", designs[6]), ("cube R = 1", eb.Array.cube(1.0)), ("optimised 8 (A)", designs[8])]
@@ -88,24 +93,25 @@ def main():
     for name, arr in rows:
         res = {}
         for est in ("rotated", "ml"):
-            res[est] = np.mean([np.linalg.norm(eb.simulate(arr, m, eb.SensorErrors(noise=SIG), 2000.0, 0.25,
+            res[est] = np.mean([np.linalg.norm(eb.simulate(arr, m, eb.SensorErrors(noise=SIG), T_mc, 0.25,
                                                            estimator=est, prior="self", seed=s).error, axis=1).mean()
-                                for s in range(5)])
-        ts = np.linspace(0, 2000, 200)
+                                for s in range(seeds)])
+        ts = np.linspace(0, T_mc, 200)
         bound = np.mean([crb(arr, w_, SIG).rms_omega for w_ in m.sample(ts)[0]])
         print(f"   {name:<28} {res['rotated']:>16.4e} {res['ml']:>12.4e} {bound:>18.4e}")
 
-    print(f"4. solve time, N = 24, {nc} candidates, sphere R = 1 m")
-    for obj in ("A", "D", "E"):
+    note = "" if N_solve == 24 else " (--quick; the goal is for N = 24)"
+    print(f"4. solve time, N = {N_solve}, {nc} candidates, sphere R = 1 m{note}")
+    for obj in ("A",) if args.quick else ("A", "D", "E"):
         t = time.perf_counter()
-        d = optimize(24, ("sphere", 1.0), obj, n_candidates=nc)
+        d = optimize(N_solve, ("sphere", 1.0), obj, n_candidates=nc)
         print(f"   {obj}: {time.perf_counter() - t:.1f} s (relaxed {d.relaxed:.4f}, optimised {d.refined:.4f})")
     t = time.perf_counter()
-    d = optimize(24, ("sphere", 1.0), "A", n_candidates=nc, criterion="budget")
+    d = optimize(N_solve, ("sphere", 1.0), "A", n_candidates=nc, criterion="budget")
     print(f"   A on the linearised budget: {time.perf_counter() - t:.1f} s")
     t = time.perf_counter()
-    d = optimize(24, ("sphere", 1.0), "A", n_candidates=nc, kind="single")
-    print(f"   A, 24 single-axis elements with free directions ({d.settings['n_candidates']} candidates): "
+    d = optimize(max(N_solve, 9), ("sphere", 1.0), "A", n_candidates=nc, kind="single")
+    print(f"   A, {max(N_solve, 9)} single-axis elements with free directions ({d.settings['n_candidates']} candidates): "
           f"{time.perf_counter() - t:.1f} s")
 
 
