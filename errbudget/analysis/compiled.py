@@ -45,17 +45,20 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 from .._validate import as_array, as_vectors
 from ..estimation.protocol import W_METHODS
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
 
-__all__ = ["BLOCKS", "CompiledArray", "cache_dir", "cached_function", "compiled_for", "element_function",
+__all__ = ["BLOCKS", "ELEMENT_BATCH", "CompiledArray", "cache_dir", "cached_function", "compiled_for", "element_function",
            "estimator_function", "evaluate", "to_casadi"]
 
 #: the Jacobian blocks, in order: the records of SOURCES that have symbols
 BLOCKS = tuple(s.name for s in SOURCES if s.symbols())
+#: elements per call of :func:`element_function`
+ELEMENT_BATCH = 64
 
 
 def to_casadi(args, expr):
@@ -289,7 +292,9 @@ def element_function():
     Returns
     -------
     casadi.Function
-        ``(omega (3), alpha (3), s (3), r (3), d (3)) -> dy/dz (n_z)``: the derivative of
+        ``(omega (3), alpha (3), s (3), r (3), d (3)) -> dy/dz (n_z)`` for
+        :data:`ELEMENT_BATCH` elements at once (each input 3 x ELEMENT_BATCH, the
+        output n_z x ELEMENT_BATCH; :func:`evaluate` with ``batch``): the derivative of
         the reading of an element at position r (m) sensing along d, in the
         configuration (omega rad/s, alpha rad/s^2, s m/s^2), with respect to the symbols
         of every block of :data:`BLOCKS` in order (its own entries: one element's, or
@@ -304,10 +309,15 @@ def element_function():
         y = _reading_fun()(w, a, s, r, d, z)
         zz = ca.vertcat(*z)
         J = ca.substitute(ca.jacobian(y, zz), zz, ca.DM.zeros(zz.shape[0]))
-        return ca.Function("element_jacobian", [w, a, s, r, d], [ca.vec(ca.densify(J))],
-                           ["omega", "alpha", "s", "r", "d"], ["dy_dz"])
+        one = ca.Function("element_jacobian_1", [w, a, s, r, d], [ca.cse(ca.vec(ca.densify(J)))])
+        # ELEMENT_BATCH elements per call: the compiled loop, not a call per element (CasADi's cost of
+        # one call, ~0.5 us, is ten times the arithmetic)
+        many = one.map(ELEMENT_BATCH, "serial")
+        ins = [ca.SX.sym(n, 3, ELEMENT_BATCH) for n in ("w", "a", "s", "r", "d")]
+        return ca.Function("element_jacobian", ins, [many(*ins)], ["omega", "alpha", "s", "r", "d"], ["dy_dz"])
 
-    return cached_function(b"element|" + "|".join(BLOCKS).encode(), "element_jacobian", build)
+    return cached_function(f"element|{ELEMENT_BATCH}|".encode() + "|".join(BLOCKS).encode(), "element_jacobian",
+                           build)
 
 
 class CompiledArray:
@@ -352,7 +362,18 @@ class CompiledArray:
         self.slices = {name: slice(int(lo), int(hi)) for name, lo, hi in zip(BLOCKS, edges[:-1], edges[1:])}
         self.n_inputs = int(edges[-1])
         self._P9 = np.ascontiguousarray(array.pinv[:9])
-        self._heads = np.eye(array.n_sensors)[array.sensor]  # (E, S) one-hot
+        # every entry of every block: which columns of dy/dz, which elements (a head's, the array's, one)
+        col, rows = 0, []
+        for src in self._blocks:
+            for members in _groups(array, src.per):
+                for j in range(src.dim):
+                    rows.append((col + j, members))
+            col += src.dim
+        self._entry_col = np.array([r[0] for r in rows], dtype=np.int64)
+        self._entry_count = np.array([len(r[1]) for r in rows], dtype=np.int64)
+        self._entry_elems = np.zeros((len(rows), int(self._entry_count.max())), dtype=np.int64)
+        for k, (_, members) in enumerate(rows):
+            self._entry_elems[k, :len(members)] = members
         self._estimator = estimator_function(estimator, array.mode == "offdiag")
         self._element = element_function()
         self._maps = {}
@@ -407,27 +428,52 @@ class CompiledArray:
         arr = self.array
         E = arr.n_elements
         est = evaluate(self._estimator, (W_matrix(w).reshape(n, 9), w), 30, self._maps)
-        FW = est[:, 3:].reshape(n, 9, 3).transpose(0, 2, 1)
-        Jy = FW @ self._P9  # d omega_hat / d y, (n, 3, E)
         rep = lambda v: np.repeat(v, E, axis=0)  # noqa: E731  (configuration-major, element-minor)
         til = lambda v: np.tile(v, (n, 1))  # noqa: E731
         Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,
-                      self._maps).reshape(n, E, -1)
-        J, col = {}, 0
-        for src in self._blocks:
-            D = Dy[:, :, col:col + src.dim]  # (n, E, dim)
-            col += src.dim
-            if src.per == "element":
-                J[src.name] = np.einsum("nie,nej->niej", Jy, D).reshape(n, 3, E * src.dim)
-            elif src.per == "head":
-                JD = np.einsum("nie,nej->nije", Jy, D) @ self._heads  # (n, 3, dim, S)
-                J[src.name] = JD.transpose(0, 1, 3, 2).reshape(n, 3, -1)
-            else:
-                J[src.name] = np.einsum("nie,nej->nij", Jy, D)
-        return est[:, :3], J
+                      self._maps, batch=ELEMENT_BATCH).reshape(n, E, -1)
+        out = np.empty((n, 3, self.n_inputs))
+        _chain(est, self._P9, Dy, self._entry_col, self._entry_count, self._entry_elems, out)
+        return est[:, :3], {k: out[:, :, sl] for k, sl in self.slices.items()}
 
 
-def evaluate(fun, inputs, size, maps=None):
+def _groups(array, per):
+    """The elements that share each entry of a block (a list of element indices per entry)."""
+    if per == "element":
+        return [[e] for e in range(array.n_elements)]
+    if per == "array":
+        return [list(range(array.n_elements))]
+    return [list(np.flatnonzero(array.sensor == k)) for k in range(array.n_sensors)]
+
+
+@njit(cache=True, nogil=True)
+def _chain(est, P9, Dy, entry_col, entry_count, entry_elems, out):
+    """The chain rule, one configuration at a time (its numbers stay in cache).
+
+    ``Jy = FW P9`` (d omega_hat / d y, 3 x E, with FW = d omega_hat / d vec W from
+    ``est[c, 3:]``, column-major) and for every entry k of the blocks
+    ``out[c, i, k] = sum over its elements e of Jy[i, e] Dy[c, e, entry_col[k]]``.
+    """
+    n, E = Dy.shape[0], Dy.shape[1]
+    Jy = np.empty((3, E))
+    for c in range(n):
+        for i in range(3):
+            for e in range(E):
+                acc = 0.0
+                for q in range(9):
+                    acc += est[c, 3 + 3 * q + i] * P9[q, e]
+                Jy[i, e] = acc
+        for k in range(entry_col.shape[0]):
+            col = entry_col[k]
+            for i in range(3):
+                acc = 0.0
+                for m in range(entry_count[k]):
+                    e = entry_elems[k, m]
+                    acc += Jy[i, e] * Dy[c, e, col]
+                out[c, i, k] = acc
+
+
+def evaluate(fun, inputs, size, maps=None, batch=1):
     """Evaluate a CasADi function on n stacked inputs through a zero-copy buffer.
 
     Parameters
@@ -439,6 +485,9 @@ def evaluate(fun, inputs, size, maps=None):
         Rows of the output (None: from the function).
     maps : dict, optional
         Cache of ``fun.map(n)`` by (function, n) (a few are kept).
+    batch : int
+        Rows ``fun`` takes per call (a function mapped over ``batch`` columns inside); the
+        rows are padded to a multiple of it.
 
     Returns
     -------
@@ -446,8 +495,11 @@ def evaluate(fun, inputs, size, maps=None):
         CasADi's column-major (size, n) result is numpy's C-ordered (n, size);
         converting a DM would cost ten times the evaluation.
     """
-    n = len(inputs[0])
-    size = fun.size1_out(0) * fun.size2_out(0) if size is None else size
+    n_rows = len(inputs[0])
+    size = fun.size1_out(0) * fun.size2_out(0) // batch if size is None else size
+    n = -(-n_rows // batch)  # calls
+    if n * batch != n_rows:  # pad with copies of the first row (any valid input)
+        inputs = [np.concatenate([v, np.broadcast_to(v[:1], (n * batch - n_rows,) + v.shape[1:])]) for v in inputs]
     key = (id(fun), n)
     maps = {} if maps is None else maps
     f = maps.get(key)
@@ -456,13 +508,13 @@ def evaluate(fun, inputs, size, maps=None):
         if len(maps) < 16:
             maps[key] = f
     ins = [np.ascontiguousarray(v, dtype=float) for v in inputs]
-    out = np.empty((n, size))
+    out = np.empty((n * batch, size))
     buf, run = f.buffer()
     for i, v in enumerate(ins):
         buf.set_arg(i, memoryview(v))
     buf.set_res(0, memoryview(out))
     run()
-    return out
+    return out[:n_rows]
 
 
 _COMPILED = {}

@@ -13,9 +13,9 @@ Randomness. ``seed`` feeds ``numpy.random.SeedSequence(seed).spawn(...)``: strea
 for the static errors (directions, axes, scale factors; each source its own child),
 stream 3 for the external-gyro prior, and one stream per process (white noise 1,
 bias random walk 2). Each stream is drawn in time order, so the numbers depend only
-on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The processes
-of the next chunk are drawn in a background thread while the compiled loop runs on
-the current one (numpy's generators and the numba loop release the GIL).
+on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The random
+numbers of the next chunk are drawn in a background thread while the compiled loops
+run on the current one (numpy's generators and the numba loops release the GIL).
 
 Times are ``t_n = n dt`` for ``n = 0 .. round(duration/dt) - 1``.
 """
@@ -262,20 +262,19 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     starts = list(range(0, n, chunk))
 
     def draw(n0):
-        m = min(chunk, n - n0)
-        return model.additive(n0, m)
+        return model.draw(n0, min(chunk, n - n0))
 
     def chunks():
         with ThreadPoolExecutor(max_workers=1) as pool:  # the next chunk's draws while this one is estimated
             fut = pool.submit(draw, 0)
             for c, n0 in enumerate(starts):
                 m = min(chunk, n - n0)
-                add = fut.result()
+                drawn = fut.result()
                 if c + 1 < len(starts):
                     fut = pool.submit(draw, starts[c + 1])
                 t = (n0 + np.arange(m)) * dt
                 om, al = motion.sample(t)
-                Y = model.readings(om, al, add)
+                Y = model.readings(om, al, n0, drawn)
                 w_hat, a_hat, x_hat = runner.step(Y, rprior.directions(om, rng_prior), t)
                 yield Chunk(n0, t, om, al, w_hat, a_hat, x_hat if keep_W else None)
 

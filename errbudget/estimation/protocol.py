@@ -114,13 +114,12 @@ class _WRun(EstimatorRun):
     def step(self, Y, prior, t):
         import numpy as np
 
-        from ..model.readings import row_products
         from .priors import check_directions
-        from .w_estimators import _estimate_stack
+        from .w_estimators import _estimate_stack, least_squares
 
         m = len(Y)
         X = np.empty((m, 12))
-        row_products(np.ascontiguousarray(Y), self.P, X)  # least squares, the same rounding in every chunk
+        least_squares(np.ascontiguousarray(Y), self.P, X)  # the same rounding in every chunk
         if self.needs_direction:
             check_directions(np.asarray(prior), "prior" if self.prior.name != "true" else "omega", t)
         w, a = np.empty((m, 3)), np.empty((m, 3))

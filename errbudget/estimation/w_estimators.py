@@ -54,7 +54,7 @@ from .._validate import as_array, as_vector
 from .priors import parse_prior
 from .protocol import WEstimator, get_estimator
 
-__all__ = ["estimate", "rotation_to_equal_components"]
+__all__ = ["estimate", "least_squares", "rotation_to_equal_components"]
 
 N_STATE = 7  # the state of _estimate_stack between chunks
 _R3 = 1.0 / np.sqrt(3.0)
@@ -186,6 +186,46 @@ def _omega_from_x(x, u0, u1, u2, method, offdiag, out, i):
     out[i, 0] = w0
     out[i, 1] = w1
     out[i, 2] = w2
+
+
+@njit(cache=True, nogil=True)
+def least_squares(Y, P, X):
+    """``X[i] = P @ Y[i]``: the least-squares ``x = [vec W; s]`` of each sample's readings.
+
+    Twelve accumulators per row, summed over the elements in order: the same numbers
+    for a row whatever the number of rows (unlike a BLAS product), so the simulator's
+    results do not depend on the chunk size.
+
+    Parameters
+    ----------
+    Y : ndarray, shape (m, E)
+        Readings, m/s^2.
+    P : ndarray, shape (12, E)
+        The array's least-squares map (:attr:`errbudget.Array.pinv`).
+    X : ndarray, shape (m, 12)
+        Output.
+    """
+    m, E = Y.shape
+    PT = np.ascontiguousarray(P.T)  # (E, 12): one element's twelve weights side by side
+    for i in range(m):
+        x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = x9 = x10 = x11 = 0.0
+        for e in range(E):
+            y = Y[i, e]
+            r = PT[e]
+            x0 += r[0] * y
+            x1 += r[1] * y
+            x2 += r[2] * y
+            x3 += r[3] * y
+            x4 += r[4] * y
+            x5 += r[5] * y
+            x6 += r[6] * y
+            x7 += r[7] * y
+            x8 += r[8] * y
+            x9 += r[9] * y
+            x10 += r[10] * y
+            x11 += r[11] * y
+        X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5] = x0, x1, x2, x3, x4, x5
+        X[i, 6], X[i, 7], X[i, 8], X[i, 9], X[i, 10], X[i, 11] = x6, x7, x8, x9, x10, x11
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)

@@ -24,7 +24,7 @@ from numba import njit
 from .geometry import design_rows
 from .sources import SOURCES
 
-__all__ = ["ReadingModel", "fill_x_true", "row_products", "true_design"]
+__all__ = ["ReadingModel", "apply_design", "fill_x_true", "true_design"]
 
 
 def true_design(array, real):
@@ -51,28 +51,29 @@ def true_design(array, real):
 
 
 @njit(cache=True, nogil=True)
-def row_products(A, B, out):
-    """``out[i] = B @ A[i]`` row by row, in a fixed order of summation.
+def apply_design(X, G, Y):
+    """``Y[i] = G @ X[i]``: the readings of each sample from its ``x = [vec W; s]``.
 
-    The same numbers for a row whatever the number of rows (a BLAS product chooses its
-    kernel, and so its rounding, by the matrix sizes): the simulator's results do not
-    depend on the chunk size.
+    Row by row in a fixed order of summation, so that a row's numbers do not depend on
+    the number of rows (a BLAS product chooses its kernel, and so its rounding, by the
+    matrix sizes): the simulator's results do not depend on the chunk size.
 
     Parameters
     ----------
-    A : ndarray, shape (m, k)
-    B : ndarray, shape (p, k)
-    out : ndarray, shape (m, p)
+    X : ndarray, shape (m, 12)
+    G : ndarray, shape (E, 12)
+        Design rows.
+    Y : ndarray, shape (m, E)
         Output.
     """
-    m, k = A.shape
-    p = B.shape[0]
+    m, E = Y.shape
     for i in range(m):
-        for j in range(p):
-            acc = 0.0
-            for c in range(k):
-                acc += B[j, c] * A[i, c]
-            out[i, j] = acc
+        x0, x1, x2, x3, x4, x5 = X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5]
+        x6, x7, x8, x9, x10, x11 = X[i, 6], X[i, 7], X[i, 8], X[i, 9], X[i, 10], X[i, 11]
+        for e in range(E):
+            g = G[e]
+            Y[i, e] = (g[0] * x0 + g[1] * x1 + g[2] * x2 + g[3] * x3 + g[4] * x4 + g[5] * x5 + g[6] * x6
+                       + g[7] * x7 + g[8] * x8 + g[9] * x9 + g[10] * x10 + g[11] * x11)
 
 
 @njit(cache=True, nogil=True)
@@ -168,7 +169,7 @@ class ReadingModel:
             x0 = np.empty((1, 12))
             fill_x_true(np.reshape(constant_omega, (1, 3)), np.zeros((1, 3)), self._sf, self._gb, self.dt, x0)
             self._y0 = np.empty((1, array.n_elements))
-            row_products(x0, self.design, self._y0)
+            apply_design(x0, self.design, self._y0)
             self._y0 = self._y0[0]
         self._processes = []
         for s in SOURCES:
@@ -182,11 +183,11 @@ class ReadingModel:
         """True if anything is added to the readings over time (noise, bias)."""
         return bool(self._processes)
 
-    def additive(self, n0, m):
-        """The processes' sum for samples ``n0 .. n0 + m - 1``, shape (m, E), or None.
+    def draw(self, n0, m):
+        """The random numbers of samples ``n0 .. n0 + m - 1``, for :meth:`readings`.
 
-        Call in time order (each process keeps its state); thread-safe with respect to
-        :meth:`readings`, so it can run in a background thread.
+        Call in time order; it touches only the processes' own streams, so it may run in
+        a background thread while the previous chunk is being estimated.
 
         Parameters
         ----------
@@ -194,22 +195,25 @@ class ReadingModel:
             Index of the first sample.
         m : int
             Samples.
-        """
-        out = None
-        for p in self._processes:
-            v = p(n0, m)
-            out = v if out is None else out + v
-        return out
 
-    def readings(self, omega, alpha, additive=None):
+        Returns
+        -------
+        tuple
+            One entry per process (opaque).
+        """
+        return tuple(draw(n0, m) for draw, _ in self._processes)
+
+    def readings(self, omega, alpha, n0=0, drawn=None):
         """The readings of a chunk of samples, in time order.
 
         Parameters
         ----------
         omega, alpha : ndarray, shape (m, 3)
             True angular velocity and acceleration, rad/s and rad/s^2.
-        additive : ndarray, shape (m, E), optional
-            :meth:`additive` for the same samples.
+        n0 : int
+            Index of the chunk's first sample.
+        drawn : tuple, optional
+            :meth:`draw` for the same samples (default: drawn now).
 
         Returns
         -------
@@ -217,14 +221,23 @@ class ReadingModel:
             m/s^2.
         """
         m = len(omega)
+        drawn = self.draw(n0, m) if drawn is None else drawn
+        add = None
+        for (_, value), z in zip(self._processes, drawn):
+            v = value(n0, m, z)
+            if add is None:
+                add = v  # a fresh array of the process's: added to in place
+            else:
+                add += v
         if self._y0 is not None:
-            Y = np.broadcast_to(self._y0, (m, len(self._y0)))
-            return Y + additive if additive is not None else Y.copy()
+            if add is None:
+                return np.broadcast_to(self._y0, (m, len(self._y0))).copy()
+            add += self._y0
+            return add
         X = np.empty((m, 12))
         fill_x_true(np.ascontiguousarray(omega), np.ascontiguousarray(alpha), self._sf, self._gb, self.dt, X)
         Y = np.empty((m, self.array.n_elements))
-        row_products(X, self.design, Y)
-        if additive is not None:
-            Y += additive
+        apply_design(X, self.design, Y)
+        if add is not None:
+            Y += add
         return Y
-

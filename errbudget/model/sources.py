@@ -471,7 +471,7 @@ class Source:
         return positions, directions, gain
 
     def process(self, values, array, dt, rng):
-        """Processes: the draw function of one run, or None when the draw does nothing.
+        """Processes: the two steps of one run's additive readings, or None when they are zero.
 
         Parameters
         ----------
@@ -485,9 +485,11 @@ class Source:
 
         Returns
         -------
-        callable or None
-            ``draw(n0, m) -> ndarray (m, E)``: the additive readings of samples
-            ``n0 .. n0 + m - 1`` (m/s^2), called in time order.
+        (draw, value) or None
+            ``draw(n0, m)`` draws the random numbers of samples ``n0 .. n0 + m - 1``
+            (only from ``rng``: the simulator runs it in a background thread, ahead of
+            the estimator); ``value(n0, m, drawn)`` turns them into the additive
+            readings, ndarray (m, E), m/s^2. Both are called in time order.
         """
         return None
 
@@ -599,7 +601,7 @@ def _row(source, label, size, unit, kind, cov, offset):
 
 def _random_cov(scale2, J):
     """``scale2 * J J^T`` for a stack J (n, 3, k)."""
-    return scale2 * np.einsum("nik,njk->nij", J, J)
+    return scale2 * (J @ np.swapaxes(J, 1, 2))
 
 
 def _systematic(J, v):
@@ -636,9 +638,13 @@ class _Noise(Source):
             return None
 
         def draw(n0, m):
-            return rng.standard_normal((m, len(sigma))) * sigma
+            return rng.standard_normal((m, len(sigma)))
 
-        return draw
+        def value(n0, m, z):
+            z *= sigma
+            return z
+
+        return draw, value
 
     def marginal(self, values, array, duration, rng):
         sigma = values["sigma"]  # (n, E)
@@ -649,7 +655,7 @@ class _Noise(Source):
 
     def moments(self, errors, values, J, ctx):
         sigma, average = values["sigma"], ctx["average"]
-        cov = np.einsum("nie,e,nje->nij", J, sigma**2 / average, J)
+        cov = (J * (sigma**2 / average)) @ np.swapaxes(J, 1, 2)
         label = "white noise" + (f" (mean of {average} samples)" if average > 1 else " (one sample)")
         return [_row("noise", label, float(np.sqrt(np.mean(sigma**2))), "m/s^2", "random", cov,
                      np.zeros(J.shape[:1] + (3,)))]
@@ -719,25 +725,31 @@ class _Bias(Source):
     def process(self, values, array, dt, rng):
         if not (np.any(values["bias_rate"] > 0) or np.any(values["bias_walk"] > 0)):
             return None
-        B = self.bias_map(values, array)
+        k = array.sensor
+        proj = np.sum(array.directions * values["bias_directions"][k], axis=1)  # d_e . b_k(e), (E,)
         rate = values["bias_rate"]
         wstep = values["bias_walk"] * np.sqrt(dt)
         has_walk = bool(np.any(wstep > 0))
         state = np.zeros(len(rate))
 
+        ramp = rate[k] * proj  # the ramp each element reads, per second
+
         def draw(n0, m):
-            t = (n0 + np.arange(m)) * dt
-            beta = rate[None, :] * t[:, None]
+            return rng.standard_normal((m, len(rate))) if has_walk else None
+
+        def value(n0, m, z):
+            # beta_k(t) (d_e . b_k) for the head k of each element e; no BLAS (its threads would spin)
+            out = np.multiply.outer((n0 + np.arange(m)) * dt, ramp)
             if has_walk:
-                steps = wstep * rng.standard_normal((m, len(rate)))
+                steps = wstep * z
                 if n0 == 0:
                     steps[0] = 0.0  # beta(t_0) = 0
                 walk = state + np.cumsum(steps, axis=0)
                 state[:] = walk[-1]
-                beta += walk
-            return beta @ B.T
+                out += walk[:, k] * proj
+            return out
 
-        return draw
+        return draw, value
 
     def marginal(self, values, array, duration, rng):
         rate, walk = values["bias_rate"], values["bias_walk"]  # (n, S)
