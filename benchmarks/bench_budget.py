@@ -1,4 +1,4 @@
-"""Speed of the linearised budget (issue 4), as ratios in one run.
+"""Speed of the linearised budget, as ratios in one run.
 
 - Linearised budgets per second, vectorised, on one core: the compiled Jacobians of
   every error input (``CompiledArray.jacobians_many``, CasADi ``Function.map``) and

@@ -28,7 +28,7 @@ Every timing is the best (minimum) of several repeats. Everything runs on ONE co
 NUMBA_NUM_THREADS, OMP/OPENBLAS/MKL threads are set to 1 before numpy is imported
 (the kernel is single-threaded anyway).
 
-Goal (from the project's issue)
+Goal (the project's goals)
 -------------------------------
 estimator >= 1.5e7 samples/s on one core (the public ``estimate`` call). The
 speed-up over the baseline is the machine-independent figure of merit: on a noisy

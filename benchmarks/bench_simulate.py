@@ -26,7 +26,7 @@ sensors (white noise 7.6e-5/sqrt(3) m/s^2 per element and the worst-case bias dr
    ``errbudget.paper_trajectory(1.0, duration=2e6)`` (the paper's Fig. 2 trajectory,
    spline-interpolated), at the same size.
 
-Goals (from the project's issue)
+Goals (the project's goals)
 --------------------------------
 simulate at 8e6 samples: peak memory < 1 GB (10^9 bytes) and wall time <= 1.5 x the
 time of numpy's normal draws.

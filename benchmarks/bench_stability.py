@@ -1,4 +1,4 @@
-"""Speed and memory of the long-term stability work (issue 3), as ratios in one run.
+"""Speed and memory of the long-term stability work, as ratios in one run.
 
 1. ``errbudget.analysis.allan.oadev`` against ``allantools.oadev`` (data_type='freq',
    octave taus) on the same 8e6 samples: goal >= 5x faster.

@@ -1,4 +1,4 @@
-"""Accuracy figures of the linearised budget (issue 4), printed for the closing notes.
+"""Accuracy figures of the linearised budget, printed as tables.
 
 Linearised against Monte Carlo over 24 configurations: random arrays of 4 to 12
 triads (well off any plane), random omega with |omega| in [0.5, 3] rad/s (so that

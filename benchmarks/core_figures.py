@@ -1,4 +1,4 @@
-"""Accuracy figures of the core (issue 2), printed as a table for the closing notes.
+"""Accuracy figures of the core, printed as a table.
 
 The tests assert these properties; this script prints the measured numbers:
 

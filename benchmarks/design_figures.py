@@ -1,4 +1,4 @@
-"""Figures of the geometry-design issue (issue 5), printed for the closing notes.
+"""Figures of the geometry design (bound, estimators, known optima, solve times), printed as tables.
 
 1. The bound checked two ways: the analytic Fisher information against central
    differences of the readings model; the Monte-Carlo variance of each estimator over

@@ -4,7 +4,7 @@
     One run from a TOML configuration (:mod:`errbudget.config`; no file = the
     paper's run), written to an ``.npz`` file, with a summary on stdout.
 ``errbudget paper fig3a|fig3b|directions|scaling|all``
-    The seed paper's experiments (:mod:`errbudget.paper`), written as CSV, PNG and
+    The seed paper's experiments (:mod:`errbudget.experiments.paper`), written as CSV, PNG and
     Markdown to ``reports/paper`` (``make paper`` runs ``all`` at full scale).
 ``errbudget --version``
 

@@ -326,7 +326,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
         ``'fisher'``: the criterion on the omega Fisher information (the bound);
         ``'budget'``: the white-noise row of the linearised budget of the rotated-frame
         estimator, ``trace(F_W [(G^T G)^-1]_WW F_W^T) sigma^2`` (F_W the estimator's
-        sensitivity to W at omega, :mod:`errbudget.compiled`; G the design rows), with
+        sensitivity to W at omega, :mod:`errbudget.analysis.compiled`; G the design rows), with
         objective 'A' only: it is ``sum_j matrix_frac(f_j, G^T G)``, convex in the weights.
 
     Returns

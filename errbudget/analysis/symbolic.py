@@ -2,7 +2,7 @@
 
 Everything here follows the package convention (:mod:`errbudget`): body frame,
 ``a(r) = s + W r``, ``W = [alpha]x + [omega]x^2``. The functions return SymPy objects;
-:mod:`errbudget.compiled` turns them into CasADi functions (they are not written a
+:mod:`errbudget.analysis.compiled` turns them into CasADi functions (they are not written a
 second time by hand), and the tests check each one against an independent route.
 
 Results

@@ -100,7 +100,7 @@ def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
     """Maximum-likelihood (Gauss-Newton) estimate of omega and alpha from raw readings.
 
     Minimises ``sum_e (y_e - h_e(omega, alpha, s))^2 / sigma_e^2`` per sample
-    (:mod:`errbudget.design` gives h and the bound it attains), for any array that
+    (:mod:`errbudget.analysis.design` gives h and the bound it attains), for any array that
     observes omega, including single-axis arrays whose W is not linearly observable.
     The quadratic model has two minima, ``+-omega``; the prior picks one.
 

@@ -24,7 +24,7 @@ Two kinds of array are accepted:
     ``G`` has rank 9 and only the diagonal of W is unobserved, as in the nine
     single-axis layout of Padgaonkar et al. (1975): the off-diagonal entries give
     ``omega_i omega_j`` and alpha, the diagonal of ``omega omega^T`` follows by rank-one
-    completion (:mod:`errbudget.estimators`).
+    completion (:mod:`errbudget.estimation.w_estimators`).
 
 Any other rank raises a ValueError that names the rank found and the rank needed.
 """
@@ -65,7 +65,7 @@ def model_rows(positions, directions, omega):
     ``y_e = d_e^T [omega]x^2 r_e + alpha . (r_e x d_e) + d_e . s`` (package convention),
     so ``J_e = (omega . r_e) d_e + (d_e . omega) r_e - 2 (d_e . r_e) omega`` and
     ``H_e = [(r_e x d_e)^T, d_e^T]``: the rows of the Fisher information in
-    :mod:`errbudget.design` (Skog et al. 2016).
+    :mod:`errbudget.analysis.design` (Skog et al. 2016).
 
     Parameters
     ----------
