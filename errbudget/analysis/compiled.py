@@ -455,22 +455,26 @@ def _chain(est, P9, Dy, entry_col, entry_count, entry_elems, out):
     ``out[c, i, k] = sum over its elements e of Jy[i, e] Dy[c, e, entry_col[k]]``.
     """
     n, E = Dy.shape[0], Dy.shape[1]
-    Jy = np.empty((3, E))
+    Jy = np.empty((E, 3))
     for c in range(n):
-        for i in range(3):
-            for e in range(E):
-                acc = 0.0
-                for q in range(9):
-                    acc += est[c, 3 + 3 * q + i] * P9[q, e]
-                Jy[i, e] = acc
+        for e in range(E):  # three accumulators side by side: the sums do not wait on each other
+            j0 = j1 = j2 = 0.0
+            for q in range(9):
+                p = P9[q, e]
+                j0 += est[c, 3 + 3 * q] * p
+                j1 += est[c, 4 + 3 * q] * p
+                j2 += est[c, 5 + 3 * q] * p
+            Jy[e, 0], Jy[e, 1], Jy[e, 2] = j0, j1, j2
         for k in range(entry_col.shape[0]):
             col = entry_col[k]
-            for i in range(3):
-                acc = 0.0
-                for m in range(entry_count[k]):
-                    e = entry_elems[k, m]
-                    acc += Jy[i, e] * Dy[c, e, col]
-                out[c, i, k] = acc
+            a0 = a1 = a2 = 0.0
+            for m in range(entry_count[k]):
+                e = entry_elems[k, m]
+                d = Dy[c, e, col]
+                a0 += Jy[e, 0] * d
+                a1 += Jy[e, 1] * d
+                a2 += Jy[e, 2] * d
+            out[c, 0, k], out[c, 1, k], out[c, 2, k] = a0, a1, a2
 
 
 def evaluate(fun, inputs, size, maps=None, batch=1):

@@ -54,6 +54,7 @@ import numbers
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .._validate import as_array, as_nonnegative, as_vector
 
@@ -599,9 +600,31 @@ def _row(source, label, size, unit, kind, cov, offset):
             "covariance": cov, "offset": offset}
 
 
+def _gram(J, weights=None):
+    """``J diag(weights) J^T`` for a stack J (n, 3, k), shape (n, 3, 3) (numpy's batched product loops
+    over the n tiny matrices; this is one compiled pass)."""
+    w = np.ones(J.shape[2]) if weights is None else np.ascontiguousarray(np.broadcast_to(weights, J.shape[2:]))
+    out = np.empty((J.shape[0], 3, 3))
+    _gram_kernel(J, w, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _gram_kernel(J, w, out):
+    n, _, k = J.shape
+    for c in range(n):
+        for i in range(3):
+            for j in range(i, 3):
+                acc = 0.0
+                for q in range(k):
+                    acc += J[c, i, q] * w[q] * J[c, j, q]
+                out[c, i, j] = acc
+                out[c, j, i] = acc
+
+
 def _random_cov(scale2, J):
     """``scale2 * J J^T`` for a stack J (n, 3, k)."""
-    return scale2 * (J @ np.swapaxes(J, 1, 2))
+    return scale2 * _gram(J)
 
 
 def _systematic(J, v):
@@ -655,7 +678,7 @@ class _Noise(Source):
 
     def moments(self, errors, values, J, ctx):
         sigma, average = values["sigma"], ctx["average"]
-        cov = (J * (sigma**2 / average)) @ np.swapaxes(J, 1, 2)
+        cov = _gram(J, sigma**2 / average)
         label = "white noise" + (f" (mean of {average} samples)" if average > 1 else " (one sample)")
         return [_row("noise", label, float(np.sqrt(np.mean(sigma**2))), "m/s^2", "random", cov,
                      np.zeros(J.shape[:1] + (3,)))]
