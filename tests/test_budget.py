@@ -147,3 +147,28 @@ def test_budget_bad_sizes_and_geometry():
         eb.budget(eb.Array.paper(1.0), [1, 1, 1], eb.SensorErrors(position_error=-1e-6))
     with pytest.raises(ValueError, match="array"):
         eb.budget(eb.Array.triads([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]), [1, 1, 1], eb.SensorErrors())
+
+
+def test_small_and_large_stacks_assemble_alike():
+    """jacobians_many and the covariances use numpy up to errbudget.analysis.compiled.SMALL configurations
+    (start-up) and compiled passes beyond (throughput): the two agree to rounding."""
+    from errbudget.analysis.compiled import SMALL
+    from errbudget.analysis.linear_budget import covariances_many
+
+    rng = np.random.default_rng(9)
+    arr = eb.Array.random_triads(rng)
+    w = rng.normal(size=(SMALL + 7, 3))
+    err = eb.SensorErrors(noise=1e-5, position_error=1e-5, misalignment=1e-5, scale_factor=1e-5,
+                          bias=eb.BiasDrift(1e-9, walk=1e-9, direction="random"), specific_force=[0, 0, 9.81])
+    comp = compiled_for(arr)
+    _, big = comp.jacobians_many(w)
+    _, small = comp.jacobians_many(w[:5])
+    many, few = covariances_many(arr, w, err, duration=1e3), covariances_many(arr, w[:5], err, duration=1e3)
+    # rounding is relative to the largest terms that are summed, so the absolute tolerance is too
+    jmax = max(np.abs(v).max() for v in big.values())
+    for k in big:
+        np.testing.assert_allclose(small[k], big[k][:5], rtol=1e-12, atol=1e-13 * jmax)
+    cmax = np.abs(many["total"]).max()
+    for k in few:
+        scale = np.sqrt(cmax) if k == "offset" else cmax
+        np.testing.assert_allclose(few[k], many[k][:5], rtol=1e-12, atol=1e-13 * scale)

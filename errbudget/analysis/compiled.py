@@ -52,13 +52,16 @@ from ..estimation.protocol import W_METHODS
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
 
-__all__ = ["BLOCKS", "ELEMENT_BATCH", "CompiledArray", "cache_dir", "cached_function", "compiled_for", "element_function",
+__all__ = ["BLOCKS", "ELEMENT_BATCH", "SMALL", "CompiledArray", "cache_dir", "cached_function", "compiled_for", "element_function",
            "estimator_function", "evaluate", "to_casadi"]
 
 #: the Jacobian blocks, in order: the records of SOURCES that have symbols
-BLOCKS = tuple(s.name for s in SOURCES if s.symbols())
+BLOCKS = tuple(s.name for s in SOURCES if s.has_block)
 #: elements per call of :func:`element_function`
 ELEMENT_BATCH = 64
+#: up to this many configurations, :meth:`CompiledArray.jacobians_many` assembles with numpy (start-up),
+#: beyond with its compiled pass (throughput); tests/test_budget.py checks that the two agree
+SMALL = 256
 
 
 def to_casadi(args, expr):
@@ -433,7 +436,14 @@ class CompiledArray:
         Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,
                       self._maps, batch=ELEMENT_BATCH).reshape(n, E, -1)
         out = np.empty((n, 3, self.n_inputs))
-        _chain(est, self._P9, Dy, self._entry_col, self._entry_count, self._entry_elems, out)
+        if n <= SMALL:  # numpy: a first budget in a new process does not pay numba's start-up (~0.7 s)
+            FW = est[:, 3:].reshape(n, 9, 3).transpose(0, 2, 1)
+            Jy = FW @ self._P9
+            for k, (col, cnt) in enumerate(zip(self._entry_col, self._entry_count)):
+                e = self._entry_elems[k, :cnt]
+                out[:, :, k] = np.einsum("nie,ne->ni", Jy[:, :, e], Dy[:, e, col])
+        else:
+            _chain(est, self._P9, Dy, self._entry_col, self._entry_count, self._entry_elems, out)
         return est[:, :3], {k: out[:, :, sl] for k, sl in self.slices.items()}
 
 

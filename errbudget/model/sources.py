@@ -392,6 +392,8 @@ class Source:
     kind : {'static', 'process', 'condition'}
         Static sources are drawn once and change the true design rows; processes add
         to the readings over time; conditions set the specific force.
+    has_block : bool
+        The source has symbols of its own, hence a Jacobian block.
     per : {'element', 'head', 'array'}
         What one block entry belongs to (its Jacobian block has ``dim`` entries per
         element, per head, or ``dim`` for the array).
@@ -411,6 +413,7 @@ class Source:
     kind = "static"
     per = "head"
     dim = 3
+    has_block = True
     stream = -1
     process_stream = -1
     params = ()
@@ -604,6 +607,8 @@ def _gram(J, weights=None):
     """``J diag(weights) J^T`` for a stack J (n, 3, k), shape (n, 3, 3) (numpy's batched product loops
     over the n tiny matrices; this is one compiled pass)."""
     w = np.ones(J.shape[2]) if weights is None else np.ascontiguousarray(np.broadcast_to(weights, J.shape[2:]))
+    if J.shape[0] <= 256:  # a few configurations: numpy (no numba start-up for a single budget)
+        return (J * w) @ np.swapaxes(J, 1, 2)
     out = np.empty((J.shape[0], 3, 3))
     _gram_kernel(J, w, out)
     return out
@@ -985,6 +990,7 @@ class _SpecificForce(Source):
 
 class _Gravity(Source):
     name, kind, per, dim, stream = "gravity", "condition", "array", 3, 5
+    has_block = False
     params = (Param("gravity", None, "array_like, shape (3,), optional",
                     "Gravitational acceleration in the world frame, m/s^2, e.g. ``(0, 0, -9.81)``. The sensors "
                     "feel ``-R(t)^T g``, with the attitude ``R(0) = I`` following the motion (exact for a constant "
