@@ -117,8 +117,13 @@ def drift_gain_matrix(array, omega, estimator="rotated", sigma=None):
     w = as_vector(omega, "omega")
     if np.linalg.norm(w) == 0:
         raise ValueError("omega: |omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
+    return _pattern_gain(array, w, estimator, sigma)
+
+
+def _pattern_gain(array, omega, estimator, sigma):
+    """The drift gain of the paper's pattern, for omega (3,) or a stack (n, 3): shape (3, 3) or (n, 3, 3)."""
     sign = np.where(array.sensor == 0, 1.0, -1.0)
-    return readings_jacobian(array, w, estimator, sigma) @ (array.directions * sign[:, None])
+    return readings_jacobian(array, omega, estimator, sigma) @ (array.directions * sign[:, None])
 
 
 def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
@@ -189,7 +194,5 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
     sigma = errors.noise if errors.noise is not None and np.all(np.asarray(errors.noise) > 0) else None
     if w.ndim == 1:
         return worst_bias_axis(array, w, estimator, sigma)[0]
-    sign = np.where(array.sensor == 0, 1.0, -1.0)
-    G = readings_jacobian(array, w, estimator, sigma) @ (array.directions * sign[:, None])  # (n, 3, 3)
-    _, sv, Vt = np.linalg.svd(G)
-    return np.stack([_canonical_axis(sv[i], Vt[i]) for i in range(len(G))])
+    _, sv, Vt = np.linalg.svd(_pattern_gain(array, w, estimator, sigma))  # (n, 3, 3)
+    return np.stack([_canonical_axis(sv[i], Vt[i]) for i in range(len(sv))])

@@ -178,11 +178,6 @@ class ReadingModel:
                 if p is not None:
                     self._processes.append(p)
 
-    @property
-    def has_processes(self):
-        """True if anything is added to the readings over time (noise, bias)."""
-        return bool(self._processes)
-
     def draw(self, n0, m):
         """The random numbers of samples ``n0 .. n0 + m - 1``, for :meth:`readings`.
 

@@ -782,7 +782,8 @@ class _Bias(Source):
     def marginal(self, values, array, duration, rng):
         rate, walk = values["bias_rate"], values["bias_walk"]  # (n, S)
         beta = rate * duration + walk * np.sqrt(duration) * rng.standard_normal(rate.shape)
-        return np.einsum("nes,ns->ne", self.bias_map(values, array), beta)
+        k = array.sensor
+        return beta[:, k] * np.sum(array.directions * values["bias_directions"][:, k], axis=-1)  # d_e . b_k(e)
 
     def apply_symbolic(self, terms, sym):
         terms["add"] = terms["add"] + sum(di * bi for di, bi in zip(terms["d0"], sym))
@@ -1208,17 +1209,6 @@ class RealizedErrors:
             return self.__dict__["values"][name]
         except KeyError:
             raise AttributeError(name) from None
-
-    def true_design(self, array):
-        """Design rows of the real (displaced, misaligned, scaled) elements, shape (E, 12).
-
-        Parameters
-        ----------
-        array : errbudget.Array
-        """
-        from .readings import true_design
-
-        return true_design(array, self)
 
     def bias_map(self, array):
         """``B[e, k] = d_e . b_k`` for the head k of element e, else 0; shape (E, S).
