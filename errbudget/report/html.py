@@ -1,0 +1,270 @@
+"""HTML rendering of reports: Jinja2 templates shipped in the package, figures embedded.
+
+Every page is one self-contained file: no script, no stylesheet or font fetched, no
+external URL; figures are embedded as ``data:`` URIs (:func:`png_data_uri`) or inline
+SVG (:func:`svg_inline`). Pages extend ``base.html`` (``errbudget/report/templates``),
+which has
+
+- the blocks ``title`` (the ``<title>``), ``style`` (extra CSS, empty by default) and
+  ``content`` (the page's body; ``base.html`` renders no heading, so a page's content
+  starts with its own ``<h1>``);
+- a footer with the provenance lines of the context variable ``prov``
+  (:class:`errbudget.report.provenance.Provenance`, ``prov.lines()``);
+- CSS classes ``num`` (right-aligned numbers in tables), ``warning`` (a warning box),
+  ``note`` (small print), and ``figure``/``figcaption`` styles; a print layout.
+
+:func:`write_html` writes a page atomically with the provenance as an HTML comment on
+its first line (the same comment as a Markdown file's first line), and no date: the
+same code and inputs give the same bytes.
+
+Filters of :func:`environment`:
+
+``sig(x, digits=4)``
+    A number with ``digits`` significant digits: fixed notation when its rounded
+    decimal exponent lies in [-3, 3] (``0.001234``, ``10.03``, ``1.000``, ``9999``),
+    else exponent form ``7.215e-05``; trailing zeros are kept so that the precision
+    shown is always ``digits``. Python integers (not bool) with fewer than 5 digits are
+    shown as they are (``25``). None and NaN give ``–`` (en dash), +-inf ``∞``/``−∞``.
+``pct(x, digits=3)``
+    A fraction as a percentage with ``digits`` significant digits, ``0.05 -> '5 %'``;
+    None and NaN give ``–``.
+"""
+from __future__ import annotations
+
+import base64
+import io
+import math
+import re
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .._io import atomic_write
+from .provenance import Provenance
+
+__all__ = ["environment", "pct", "png_bytes", "png_data_uri", "render", "sig", "svg_inline", "write_html"]
+
+DASH = "\u2013"
+
+
+def _number(x, name):
+    """``x`` as a float (None stays None); a TypeError naming ``name`` for anything else."""
+    if x is None:
+        return None
+    if isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name}: expected a number or None, got a bool")
+    if isinstance(x, np.ndarray) and x.shape == ():
+        x = x.item()
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number or None, got {type(x).__name__} {x!r:.40}") from None
+
+
+def sig(x, digits=4):
+    """A number as text with ``digits`` significant digits (the ``sig`` filter).
+
+    Parameters
+    ----------
+    x : float, int or None
+    digits : int
+        Significant digits (>= 1).
+
+    Returns
+    -------
+    str
+        Fixed notation when the rounded decimal exponent is in [-3, 3], else
+        ``d.ddde±XX``; ``–`` for None or NaN; ``∞``/``−∞``; small Python integers as
+        they are.
+
+    Examples
+    --------
+    >>> sig(7.2154e-05), sig(10.0312), sig(1.0), sig(0.00123456), sig(12346.0), sig(None), sig(25)
+    ('7.215e-05', '10.03', '1.000', '0.001235', '1.235e+04', '–', '25')
+    """
+    if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or digits < 1:
+        raise ValueError(f"digits: expected an integer >= 1, got {digits!r}")
+    digits = int(digits)
+    if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and abs(int(x)) < 10**4:
+        return str(int(x))
+    v = _number(x, "x")
+    if v is None or math.isnan(v):
+        return DASH
+    if math.isinf(v):
+        return "\u221e" if v > 0 else "\u2212\u221e"
+    if v == 0:
+        return "0" if digits == 1 else "0." + "0" * (digits - 1)
+    e_form = f"{v:.{digits - 1}e}"
+    exp = int(e_form.split("e")[1])
+    if -3 <= exp <= 3:
+        return f"{v:.{max(0, digits - 1 - exp)}f}"
+    return e_form
+
+
+def pct(x, digits=3):
+    """A fraction as a percentage (the ``pct`` filter): ``0.05 -> '5 %'``.
+
+    Parameters
+    ----------
+    x : float or None
+        The fraction (1 = 100 %).
+    digits : int
+        Significant digits (>= 1).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> pct(0.05), pct(0.12345), pct(None)
+    ('5 %', '12.3 %', '–')
+    """
+    if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or digits < 1:
+        raise ValueError(f"digits: expected an integer >= 1, got {digits!r}")
+    v = _number(x, "x")
+    if v is None or math.isnan(v):
+        return DASH
+    return f"{100 * v:.{int(digits)}g} %"
+
+
+@lru_cache(maxsize=1)
+def environment():
+    """The Jinja2 environment of the package's templates (one, cached).
+
+    Returns
+    -------
+    jinja2.Environment
+        ``PackageLoader('errbudget', 'report/templates')``, HTML autoescaping,
+        ``StrictUndefined`` (an undefined variable is an error, not an empty string),
+        ``trim_blocks`` and ``lstrip_blocks``; the filters ``sig`` and ``pct``.
+    """
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("errbudget", "report/templates"),
+                             autoescape=jinja2.select_autoescape(["html"]), undefined=jinja2.StrictUndefined,
+                             trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+    env.filters["sig"] = sig
+    env.filters["pct"] = pct
+    return env
+
+
+def render(template, **context):
+    """Render one of the package's templates.
+
+    Parameters
+    ----------
+    template : str
+        Its name (``'paper.html'``).
+    **context
+        The template's variables (pages extending ``base.html`` need ``prov``).
+
+    Returns
+    -------
+    str
+    """
+    if not isinstance(template, str):
+        raise TypeError(f"template: expected a template name (str), got {type(template).__name__}")
+    return environment().get_template(template).render(**context)
+
+
+def _figure(fig):
+    from matplotlib.figure import Figure
+
+    if not isinstance(fig, Figure):
+        raise TypeError(f"fig: expected a matplotlib Figure, got {type(fig).__name__}")
+    return fig
+
+
+def png_bytes(fig, dpi=110):
+    """A figure as PNG bytes, without metadata (the same figure gives the same bytes).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    dpi : int
+        Dots per inch (the figure's size is in inches).
+
+    Returns
+    -------
+    bytes
+    """
+    fig = _figure(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    return buf.getvalue()
+
+
+def png_data_uri(fig, dpi=110):
+    """A figure as a ``data:image/png;base64,...`` URI, for ``<img src=...>``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    dpi : int
+
+    Returns
+    -------
+    str
+    """
+    return "data:image/png;base64," + base64.b64encode(png_bytes(fig, dpi)).decode("ascii")
+
+
+_SVG_DROP = (re.compile(r"<metadata>.*?</metadata>\s*", re.S), re.compile(r'\s+xmlns(:xlink)?="[^"]*"'))
+
+
+def svg_inline(fig):
+    """A figure as an ``<svg ...>...</svg>`` element to embed in an HTML page.
+
+    The XML declaration, the DOCTYPE, the ``<metadata>`` block and the ``xmlns``
+    attributes are removed (an HTML parser puts ``<svg>`` in the SVG namespace and reads
+    ``xlink:href`` itself), so the element names no URL; the ids are made with a fixed
+    ``svg.hashsalt`` (the same figure gives the same text). Not a standalone SVG file.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    str
+    """
+    import matplotlib
+
+    fig = _figure(fig)
+    buf = io.StringIO()
+    with matplotlib.rc_context({"svg.hashsalt": "errbudget"}):
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
+    text = buf.getvalue()
+    text = text[text.index("<svg"):]
+    for pattern in _SVG_DROP:
+        text = pattern.sub("", text)
+    return text.strip()
+
+
+def write_html(path, text, prov, overwrite=False):
+    """Write an HTML page with the provenance as an HTML comment on its first line (atomically).
+
+    Parameters
+    ----------
+    path : path-like
+    text : str
+        The page (``<!doctype html>...``, e.g. from :func:`render`).
+    prov : errbudget.report.provenance.Provenance
+    overwrite : bool
+        Replace an existing file (else it is refused with a ValueError).
+
+    Returns
+    -------
+    Path
+    """
+    if not isinstance(prov, Provenance):
+        raise TypeError(f"prov: expected a Provenance, got {type(prov).__name__}")
+    if not isinstance(text, str):
+        raise TypeError(f"text: expected str, got {type(text).__name__}")
+    path = Path(path)
+    with atomic_write(path, "w", overwrite, "path") as fh:
+        fh.write(prov.markdown_comment())
+        fh.write(text)
+    return path
