@@ -102,6 +102,7 @@ __all__ = [
     "config_from_dict",
     "describe_errors",
     "load_config",
+    "report",
 ]
 
 #: array layouts and the keys each one uses (besides ``layout``)
@@ -466,6 +467,9 @@ class RunConfig:
         which ``run`` is built; :meth:`with_run` overrides them.
     source : pathlib.Path or None
         The file read, or None for the built-in defaults.
+    given : dict
+        The document as read (its tables; empty for the built-in defaults), for reports
+        that show the values as written.
     """
 
     array: Array
@@ -474,6 +478,7 @@ class RunConfig:
     run: dict
     settings: dict = field(default_factory=dict)
     source: Path | None = None
+    given: dict = field(default_factory=dict)
 
     @property
     def n_samples(self):
@@ -532,6 +537,118 @@ class RunConfig:
                     raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
             raise
 
+    def sensor_inputs(self):
+        """The ``[sensors]`` keys as written and in SI, one dict per key.
+
+        Returns
+        -------
+        list of dict
+            ``key``, ``given`` (the TOML value as written, a str), ``si_text`` (the value
+            in SI with its unit, or the parsed record for a table value), ``unit`` (SI).
+            The paper's defaults when the document has no ``[sensors]`` table.
+        """
+        from .model.sources import SOURCES
+        from .units import DIMENSIONS, kind_of_unit, to_si
+
+        keys = {k.key: k for src in SOURCES for k in src.config_keys}
+        table = self.given.get("sensors")
+        if table is None:  # the defaults: the paper's sensors
+            table = {k: keys[k].default for k in ("resolution", "drift_per_day")}
+        rows = []
+        for key, value in table.items():
+            ck = keys[key]
+            kind = kind_of_unit(ck.unit) if ck.unit else None
+            row = {"key": key, "given": _toml_text(value), "unit": DIMENSIONS[kind].si if kind else ck.unit}
+            if kind and isinstance(value, (int, float, str, list)) and not isinstance(value, bool):
+                try:
+                    si = to_si(value, kind, key, plain_unit=ck.unit)
+                    row["si_text"] = (", ".join(f"{x:.6g}" for x in np.ravel(si)) if np.ndim(si)
+                                      else f"{float(si):.6g}")
+                except (ValueError, TypeError):
+                    row["si_text"] = _toml_text(value)
+            else:
+                param = getattr(self.errors, key, None)
+                row["si_text"] = repr(param) if param is not None and not isinstance(param, str) else _toml_text(value)
+            rows.append(row)
+        return rows
+
+    def assess(self, mc=False, **kwargs):
+        """Assess the configuration: the numbers of the error-budget report.
+
+        Parameters
+        ----------
+        mc : bool
+            Also simulate the run and compare its Allan deviation with the budget.
+        **kwargs
+            Passed to :func:`errbudget.experiments.assessment.assess` (``rates``,
+            ``members``, ``optimise``).
+
+        Returns
+        -------
+        errbudget.experiments.assessment.Assessment
+
+        Raises
+        ------
+        ValueError
+            ``config [motion]: ...`` for a configuration the report cannot serve
+            (``|omega| = 0``), ``config [array]: ...`` for an array that does not observe
+            omega.
+        """
+        from .experiments.assessment import assess
+
+        r = self.run
+        try:
+            return assess(self.array, self.motion, self.errors, duration=r["duration"], dt=r["dt"],
+                          estimator=r["estimator"], prior=r["prior"], seed=r["seed"], mc=mc,
+                          full_scale=getattr(self.errors, "full_scale", None), **kwargs)
+        except ValueError as exc:
+            msg = str(exc)
+            for name, sec in (("motion:", "motion"), ("errors:", "sensors"), ("omega:", "array"),
+                              ("array:", "array")):
+                if msg.startswith(name):
+                    raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+            raise
+
+    def report(self, out, mc=False, force=False, command=None, date=None, **kwargs):
+        """Write the error-budget report of the configuration into the directory ``out``.
+
+        Parameters
+        ----------
+        out : str or os.PathLike
+            The directory (``index.html``, ``report.md``, ``report.json``, the figures
+            as PNG); an existing non-empty one is refused unless ``force``.
+        mc : bool
+            Add the Monte-Carlo run (see :meth:`assess`).
+        force : bool
+            Replace an existing directory (only once the new one is complete).
+        command : str, optional
+            The command line or call recorded as the report's provenance (default: a
+            description of this call).
+        date : str, optional
+            The date shown (default: today, ISO 8601, UTC).
+        **kwargs
+            As for :meth:`assess`.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written.
+        """
+        import datetime
+
+        from .report.assessment import check_report_dir, write_report
+        from .report.provenance import provenance
+
+        check_report_dir(out, force)  # before the work
+        a = self.assess(mc=mc, **kwargs)
+        if command is None:
+            command = f"errbudget.report({str(self.source) if self.source else None!r}, mc={mc})"
+        if date is None:
+            date = datetime.datetime.now(datetime.timezone.utc).date().isoformat()
+        inputs = {"source": None if self.source is None else str(self.source), "sensors": self.sensor_inputs(),
+                  "motion": repr(self.motion)}
+        return write_report(a, out, inputs, provenance(command), date=date, force=force)
+
     def describe(self):
         """One line of text each for the array, motion, sensors and run settings.
 
@@ -569,6 +686,41 @@ def describe_errors(errors):
         return "none (noiseless)"
     parts = [src.describe(errors) for src in SOURCES]
     return ", ".join(p for p in parts if p)
+
+
+def _toml_text(value):
+    """A TOML value as written: ``"25 ug/sqrt(Hz)"``, ``5.9e-07``, ``{ size = "15 ug", tau_min = "1 s" }``."""
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_text(v)}" for k, v in value.items()) + " }"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_text(v) for v in value) + "]"
+    return repr(value)
+
+
+def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs):
+    """Write the error-budget report of a configuration (``errbudget report``).
+
+    Parameters
+    ----------
+    config : str or path-like or RunConfig or None
+        A TOML file, a parsed configuration, or None for the paper's run.
+    out : str or os.PathLike
+        The report's directory (see :meth:`RunConfig.report`).
+    mc : bool
+    force : bool
+    **kwargs
+        As for :meth:`RunConfig.report`.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    cfg = config if isinstance(config, RunConfig) else load_config(config)
+    return cfg.report(out, mc=mc, force=force, **kwargs)
 
 
 # ---------------------------------------------------------------------- loading
@@ -638,7 +790,7 @@ def config_from_dict(data, source=None, overrides=None):
 
     settings = {**_parse_run(data.get("run", {}), label), **_parse_run(given, label)}
     run = _run_kwargs(settings, motion, label)
-    return RunConfig(array, motion, errors, run, settings, source)
+    return RunConfig(array, motion, errors, run, settings, source, given=data)
 
 
 def load_config(path=None, overrides=None):

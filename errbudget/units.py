@@ -107,7 +107,7 @@ import numpy as np
 from ._validate import as_array, as_choice
 
 __all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "from_si", "convert", "format_quantity",
-           "white_sigma", "white_density", "unit_registry"]
+           "kind_of_unit", "white_sigma", "white_density", "unit_registry"]
 
 
 @dataclass(frozen=True)
@@ -648,6 +648,33 @@ def _unit_arg(unit, name):
     if not isinstance(unit, str):
         raise TypeError(f"{name}: expected a unit string, got {type(unit).__name__} {unit!r:.60}")
     return _factor(unit, name, unit)
+
+
+def kind_of_unit(unit):
+    """The kind of quantity (a key of :data:`DIMENSIONS`) whose dimension ``unit`` has, or None.
+
+    Parameters
+    ----------
+    unit : str
+        A unit (``'m/s^2/day'``, ``'ug/sqrt(Hz)'``, ``''`` for a plain number).
+
+    Returns
+    -------
+    str or None
+
+    Examples
+    --------
+    >>> kind_of_unit("m/s^2/day"), kind_of_unit("deg/h"), kind_of_unit("m*s")
+    ('drift_rate', 'angular_rate', None)
+    """
+    if not isinstance(unit, str):
+        raise TypeError(f"unit: expected a str, got {type(unit).__name__}")
+    try:
+        dims = _unit(unit)[1]
+    except Exception:
+        return None
+    kind = _kind_dimensionalities().get(dims)
+    return None if kind is None else next(k for k, v in DIMENSIONS.items() if v is kind)
 
 
 def from_si(value, unit):

@@ -23,61 +23,14 @@ import numpy as np
 import errbudget as eb
 from errbudget.experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, ATOMIC_GYRO_RECORDS
 from errbudget.model.sources import PAPER_DRIFT_PER_DAY
+from errbudget.report.datasheet import GYRO_GRADES
+from errbudget.report.datasheet import grade_of as place
 from errbudget.units import from_si
 
 RATES = (1.0, 10.0)  # rad/s, |omega|
 DIRECTION = np.ones(3) / np.sqrt(3.0)
 SIDE = 0.05  # m, side of the cube
 DT = 0.01  # s, an assumed 100 Hz sampling of the MS1000's analog output
-
-#: Gyroscope grades, quoted from N. El-Sheimy and A. Youssef, "Inertial sensors technologies
-#: for navigation applications: state of the art and future trends", Satellite Navigation 1, 2
-#: (2020), Table 1 "A summary of IMUs classification as per performance" (itself "from [1]"),
-#: https://doi.org/10.1186/s43020-019-0001-5 ; the table:
-#: https://satellite-navigation.springeropen.com/articles/10.1186/s43020-019-0001-5/tables/1
-#: (by its key, very likely the paper's reference el2020inertial; the paper's bibliography is not at hand).
-#: Per grade: the table's text, then (lo, hi) as this script reads it (None: no bound given).
-#: "Gyroscope drift" in deg/h; "Gyroscope random walk" in deg/sqrt(h). Readings that are ours:
-#: navigation drift "< 0.01" has no lower bound; the navigation random walk is printed
-#: "0.05- < 0.02", read here as at most 0.05; "Several deg/sqrt(h)" (tactical) is read as
-#: 1..10; the commercial drift 0.1 deg/s (= 360 deg/h) is one typical value, and the table
-#: gives no commercial random walk.
-GYRO_GRADES = (
-    # grade,       drift text,          drift (lo, hi) deg/h,  random-walk text,        ARW (lo, hi) deg/sqrt(h)
-    ("strategic",  "0.0001-0.001 deg/h", (1e-4, 1e-3),          "< 0.002 deg/sqrt(h)",   (None, 0.002)),
-    ("navigation", "< 0.01 deg/h",       (None, 1e-2),          "0.05- < 0.02 deg/sqrt(h)", (None, 0.05)),
-    ("tactical",   "1-10 deg/h",         (1.0, 10.0),           "Several deg/sqrt(h)",   (1.0, 10.0)),
-    ("commercial", "0.1 deg/s",          (360.0, 360.0),        "(not given)",           (None, None)),
-)
-
-
-def place(value, column):
-    """Where ``value`` falls among the grades' ranges (column 2: drift, 4: random walk), best first.
-
-    Parameters
-    ----------
-    value : float
-        deg/h (drift) or deg/sqrt(h) (random walk).
-    column : int
-        2 or 4, the column of :data:`GYRO_GRADES`.
-
-    Returns
-    -------
-    str
-        ``'tactical'``, ``'between navigation and tactical'``, ``'beyond commercial'`` ...
-    """
-    grades = [(g[0], g[column]) for g in GYRO_GRADES if g[column][1] is not None]
-    lo0 = grades[0][1][0]
-    if lo0 is not None and value < lo0:
-        return f"better than {grades[0][0]}"
-    for name, (lo, hi) in grades:
-        if (lo is None or value >= lo) and value <= hi:
-            return name
-    for (n1, (_, hi1)), (n2, (lo2, _)) in zip(grades, grades[1:]):
-        if lo2 is not None and hi1 < value < lo2:
-            return f"between {n1} and {n2}"
-    return f"beyond {grades[-1][0]}"
-
 
 def main():
     array = eb.Array.cube(radius=SIDE * np.sqrt(3.0) / 2.0)  # errbudget's cube: circumradius s sqrt(3)/2

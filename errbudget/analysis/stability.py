@@ -401,12 +401,17 @@ class StabilityRun:
         Figures from both.
     mean_error_norm : float
         Mean ``||omega_hat - omega||`` over the run, rad/s.
+    sign_flips : int
+        Samples with ``omega_hat . omega < 0``.
+    samples : int
     """
 
     adev: AllanDeviation
     fit: LineFit
     sheet: Datasheet
     mean_error_norm: float
+    sign_flips: int = 0
+    samples: int = 0
 
 
 def stability_run(array, motion, errors, duration, dt, taus="octave", progress=False, phase_buffer=None,
@@ -457,9 +462,11 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
     _check_phase_room(n, 6, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
     acc = StreamingAllan(dt, n, taus=taus, n_components=3, phase_buffer=phase_buffer)
     fit = LineFit(3)
+    flips = 0
     try:
         with tqdm(total=n, unit="sample", unit_scale=True, desc="stability", disable=not progress) as bar:
             for ch in chunks:
+                flips += int(np.count_nonzero(np.einsum("ij,ij->i", ch.omega_hat, ch.omega) < 0))
                 e = np.subtract(ch.omega_hat, ch.omega, out=ch.omega_hat)  # the chunk is ours
                 acc.update(e)
                 fit.update(ch.t, e)
@@ -467,4 +474,4 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
         adev = acc.result()
     finally:
         acc.close()
-    return StabilityRun(adev, fit, datasheet(adev, fit), fit.mean_norm)
+    return StabilityRun(adev, fit, datasheet(adev, fit), fit.mean_norm, flips, n)

@@ -1,0 +1,644 @@
+"""The error-budget report's numbers: one design assessed from every side (results as data).
+
+:func:`assess` takes an array, its motion, its sensors' errors and the run's settings
+and returns an :class:`Assessment`, the data of ``errbudget report``
+(:mod:`errbudget.report.assessment` renders it as HTML, Markdown and JSON):
+
+``budget``
+    The linearised budget (:func:`errbudget.analysis.linear_budget.budget`) at the
+    motion's omega and alpha at t = 0, over the run's duration.
+``gyroscope``
+    The analytic Allan budget (:func:`errbudget.analysis.allan_budget.allan_budget`)
+    and its datasheet, per axis and total; with ``mc=True`` a simulated run's Allan
+    deviation (:func:`errbudget.analysis.stability.stability_run`) compared with it
+    (:func:`~errbudget.analysis.allan_budget.compare_with_run`).
+``window``
+    The error against ``|omega|``: linearised against Monte Carlo
+    (:func:`errbudget.analysis.ensemble.ensemble`, one instant, every error redrawn,
+    the true omega as prior) along the configured direction, the motion scaled in time
+    (``omega`` by ``k``, ``alpha`` by ``k^2``). The linearisation fails below the
+    largest rate at which the two differ by more than :data:`AGREE` (5 %); the
+    accelerometers leave their range above the rate at which the largest reading,
+    ``|d . (omega x (omega x r) + s)|`` with gravity turning about omega, reaches
+    ``full_scale``. The usable window is the rates between the two.
+``tolerances``
+    For position error, misalignment, scale factor and drift rate, the size at which
+    the total rms error grows by 10 % and by a factor 2 over the total without that
+    source (linearised: the root of the budget's total), each checked by a paired Monte
+    Carlo (the same seed with and without the source).
+``geometry``
+    The estimator's efficiency against the Cramer-Rao bound (white noise;
+    :func:`errbudget.analysis.design.crb`), linearised and by Monte Carlo, and the
+    optimal array of the same number of sensors in the same bounding sphere
+    (:func:`errbudget.analysis.design.optimal_like`) with the gain it would bring.
+``warnings``
+    Every warning raised while the numbers were computed, and the report's own
+    (linearisation invalid at the configured rate, an empty window, a tolerance
+    exceeded, sign flips of the simulated run, a drift given as a stability floor),
+    each with its reason.
+
+Every Monte Carlo is seeded from ``seed`` (:class:`numpy.random.SeedSequence`, one child
+per study), so the same inputs give the same numbers.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validate import as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
+from ..analysis.allan_budget import allan_budget, compare_with_run
+from ..analysis.ensemble import ensemble
+from ..analysis.linear_budget import DOUBTFUL, budget
+from ..model.geometry import Array, check_array
+from ..model.motion import Motion
+from ..model.sources import DAY, BiasDrift, SensorErrors
+
+__all__ = ["AGREE", "GROWTH", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow", "Tolerance",
+           "RUN_SAMPLES", "assess", "per_sample", "range_limit"]
+
+#: the linearisation holds where the Monte Carlo's rms error is within this fraction of the linearised one
+AGREE = 0.05
+#: the growth factors of the total at which the tolerances are given
+GROWTH = (1.1, 2.0)
+#: the sources whose tolerances are reported: name -> (label, unit, SensorErrors keyword, how a size enters)
+TOLERANCE_SOURCES = {
+    "position_error": ("position error", "m", "position_error"),
+    "misalignment": ("misalignment", "rad", "misalignment"),
+    "scale_factor": ("scale factor", "1", "scale_factor"),
+    "drift": ("drift rate", "m/s^2/day", "bias"),
+}
+_RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
+_MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
+#: without ``mc``, the simulated run (for its sign flips and error) is the configured run's first samples, at most
+RUN_SAMPLES = 1 << 15
+
+
+@dataclass
+class GyroscopeSection:
+    """The emulated gyroscope.
+
+    Attributes
+    ----------
+    allan : errbudget.analysis.allan_budget.AllanBudget
+        At the configured omega (the given direction) and dt.
+    axis, total : errbudget.analysis.allan_budget.GyroDatasheet
+        Its datasheet per axis (the mean of the components' Allan variances) and of the
+        paper's total deviation.
+    run : errbudget.analysis.stability.StabilityRun or None
+        With ``mc``: the simulated run of the configured duration.
+    comparison : errbudget.analysis.allan_budget.AllanComparison or None
+        The run's total Allan deviation against the budget (99 % intervals).
+    """
+
+    allan: object
+    axis: object
+    total: object
+    run: object = None
+    comparison: object = None
+
+
+@dataclass
+class RateWindow:
+    """The error against ``|omega|`` and the usable window.
+
+    Attributes
+    ----------
+    rates : ndarray, shape (k,)
+        ``|omega|``, rad/s (the grid and the configured rate).
+    linear, mc : ndarray, shape (k,)
+        rms of ``||omega_hat - omega||``, rad/s: linearised, Monte Carlo.
+    mc_sd : ndarray, shape (k,)
+        Standard error of ``mc`` (rad/s, from the members' spread).
+    members : int
+    linear_below : float
+        The linearisation fails below this rate (rad/s; interpolated in log between grid
+        points); ``rates[0]`` when it holds over the whole grid, ``inf`` when it fails
+        at the top.
+    linear_holds_everywhere : bool
+        No grid point differs by more than :data:`AGREE`.
+    full_scale : float or None
+        The accelerometers' range, m/s^2 (None: not given).
+    range_above : float
+        The accelerometers leave their range above this rate (rad/s; ``inf`` without a
+        range, 0 when even ``|omega| = 0`` is out of range).
+    peak_reading : ndarray, shape (k,)
+        The largest ideal reading at each rate, m/s^2.
+    configured : float
+        The configured ``|omega|``, rad/s.
+    """
+
+    rates: np.ndarray
+    linear: np.ndarray
+    mc: np.ndarray
+    mc_sd: np.ndarray
+    members: int
+    linear_below: float
+    linear_holds_everywhere: bool
+    full_scale: float | None
+    range_above: float
+    peak_reading: np.ndarray
+    configured: float
+
+    @property
+    def ratio(self):
+        """``mc / linear`` per rate."""
+        return self.mc / self.linear
+
+    @property
+    def window(self):
+        """``(lo, hi)`` rad/s where the array is both accurate and in range, or None when empty."""
+        lo, hi = self.linear_below, self.range_above
+        return (lo, hi) if lo < hi else None
+
+    @property
+    def configured_in_window(self):
+        """The configured rate lies in :attr:`window`."""
+        w = self.window
+        return w is not None and w[0] <= self.configured <= w[1]
+
+
+@dataclass
+class Tolerance:
+    """How large one source may be.
+
+    Attributes
+    ----------
+    source : str
+        A key of :data:`TOLERANCE_SOURCES`.
+    label, unit : str
+    current : float
+        Its size in the configuration (unit).
+    base_total : float
+        The linearised total rms error without it, rad/s.
+    current_growth : float
+        The linearised total with its configured size over ``base_total``.
+    sizes : dict
+        Growth factor (of :data:`GROWTH`) -> linearised size (unit), or None when no
+        size up to the search bound reaches it.
+    mc_growth : dict
+        Growth factor -> ``(growth, sd)``: the Monte Carlo's total at the linearised
+        size over its total without the source (paired, the same seed), and its standard
+        error.
+    mc_sizes : dict
+        Growth factor -> the size the Monte Carlo implies (unit): the linearised size
+        scaled by ``sqrt((g^2 - 1) / (g_mc^2 - 1))`` (variance grows as size^2).
+    """
+
+    source: str
+    label: str
+    unit: str
+    current: float
+    base_total: float
+    current_growth: float
+    sizes: dict
+    mc_growth: dict
+    mc_sizes: dict
+
+    @property
+    def exceeded(self):
+        """The configured size is above the 10 % size."""
+        s = self.sizes.get(GROWTH[0])
+        return s is not None and self.current > s
+
+    def ratio(self, g):
+        """Monte-Carlo size over linearised size at growth ``g`` (nan when either is missing)."""
+        a, b = self.mc_sizes.get(g), self.sizes.get(g)
+        return float("nan") if a is None or b is None else a / b
+
+
+@dataclass
+class Assessment:
+    """Everything the report shows (see the module docstring); SI units.
+
+    Attributes
+    ----------
+    array : errbudget.Array
+    motion : errbudget.motion.Motion
+    errors : errbudget.SensorErrors
+    settings : dict
+        ``duration``, ``dt`` (s), ``estimator``, ``prior``, ``seed``, ``mc``,
+        ``full_scale`` (m/s^2 or None).
+    omega, alpha : ndarray, shape (3,)
+        At t = 0 (rad/s, rad/s^2).
+    budget : errbudget.analysis.linear_budget.Budget
+    relative_error : float
+        ``budget.total_rms / |omega|``.
+    run_summary : dict
+        The simulated run with the configured prior: ``samples`` (simulated), ``of_samples``
+        (the configured run's), ``mean_error_norm`` (rad/s), ``rms_error`` ((3,) rad/s, or
+        None with ``mc``), ``sign_flips``. Without ``mc`` the first :data:`RUN_SAMPLES`
+        samples of the run, with ``mc`` all of them.
+    gyroscope : GyroscopeSection
+    window : RateWindow
+    tolerances : list of Tolerance
+    geometry : dict
+        At the configured omega: ``crb_rms`` (rad/s), ``linear_rms`` and ``mc_rms``
+        (white noise only, rad/s), ``efficiency_linear``, ``efficiency_mc`` (CRB variance
+        over the estimator's, traces). Over the 12 spread omega directions of
+        :func:`errbudget.analysis.design.optimize` at the configured ``|omega|``:
+        ``layouts`` (:func:`~errbudget.analysis.design.compare_layouts` rows as dicts),
+        ``optimal`` (a Design or None), ``rms_average`` and ``optimal_rms_average`` (the
+        bounds of the array and of the optimum, rad/s), ``gain`` (their ratio),
+        ``sphere_radius`` (m); ``note``.
+    warnings : list of (str, str)
+        ``(kind, message)``: what was raised while computing, and the report's own.
+    """
+
+    array: Array
+    motion: Motion
+    errors: SensorErrors
+    settings: dict
+    omega: np.ndarray
+    alpha: np.ndarray
+    budget: object
+    relative_error: float
+    run_summary: dict
+    gyroscope: GyroscopeSection
+    window: RateWindow
+    tolerances: list
+    geometry: dict
+    warnings: list = field(default_factory=list)
+
+
+# ------------------------------------------------------------------------------------------------ window
+def _gravity_part(d, u, g):
+    """``max_t |d . R(t)^T g|`` for a constant rotation about ``u`` (over a full turn), per element."""
+    if g is None or not np.any(g):
+        return np.zeros(len(d))
+    g = np.asarray(g, float)
+    du = d @ u
+    d_perp = np.linalg.norm(d - du[:, None] * u, axis=1)
+    return np.abs(du * (g @ u)) + d_perp * np.linalg.norm(g - (g @ u) * u)
+
+
+def _reading_terms(array, errors, u):
+    """Per element: ``a`` with the centripetal reading ``w^2 a``, the constant part ``b = d . s`` and the
+    turning gravity's bound ``c`` (m/s^2), for a constant rotation about the unit ``u``."""
+    r = np.asarray(array.positions, float)
+    d = np.asarray(array.directions, float)
+    a = np.einsum("ij,ij->i", d, u[None, :] * (r @ u)[:, None] - r)
+    f = np.zeros(3) if errors.specific_force is None else np.asarray(errors.specific_force, float)
+    return a, d @ f, _gravity_part(d, u, errors.gravity)
+
+
+def range_limit(array, errors, direction, full_scale):
+    """The largest ``|omega|`` along ``direction`` at which every ideal reading stays within ``full_scale``.
+
+    The reading of element e (direction ``d_e`` at ``r_e``) under a constant rotation
+    ``w u`` is ``d_e . (w^2 (u (u . r_e) - r_e) + s + R(t)^T g)``: the centripetal term,
+    the specific force ``s`` (constant in the body frame) and gravity turning about
+    ``u`` (its largest projection over a turn). Errors are not counted (a few
+    sigma of noise are far below any range).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    errors : errbudget.SensorErrors
+        For ``specific_force`` and ``gravity``.
+    direction : array_like, shape (3,)
+        Of omega (normalised here).
+    full_scale : float
+        The range, m/s^2 (> 0): ``|reading| <= full_scale``.
+
+    Returns
+    -------
+    float
+        rad/s; 0 when the readings at rest are already out of range, ``inf`` when no
+        reading grows with the rate.
+    """
+    check_array(array)
+    fs = as_positive(full_scale, "full_scale", "m/s^2")
+    u = as_vector(direction, "direction")
+    if not np.any(u):
+        raise ValueError("direction: expected a non-zero vector")
+    u = u / np.linalg.norm(u)
+    a, b, c = _reading_terms(array, errors, u)
+    if np.any(np.abs(b) + c > fs):
+        return 0.0
+    grows = np.abs(a) > 0
+    if not np.any(grows):
+        return math.inf
+    # |w^2 a + b| + c <= fs for each element: w^2 <= (fs - c - b sign(a)) / |a|
+    lim = (fs - c[grows] - b[grows] * np.sign(a[grows])) / np.abs(a[grows])
+    return float(np.sqrt(np.min(lim)))
+
+
+def _peak(array, errors, u, rates):
+    a, b, c = _reading_terms(array, errors, u)
+    return np.max(np.abs(np.outer(rates**2, a) + b) + c, axis=1)
+
+
+def _crossing(x, y, level):
+    """Log-log interpolated x where ``y`` crosses ``level`` between two grid points (y > 0)."""
+    (x0, x1), (y0, y1) = x, y
+    if y0 == y1:
+        return float(np.sqrt(x0 * x1))
+    f = (np.log(level) - np.log(y0)) / (np.log(y1) - np.log(y0))
+    return float(np.exp(np.log(x0) + min(max(f, 0.0), 1.0) * (np.log(x1) - np.log(x0))))
+
+
+def _rms_and_sd(err):
+    """rms of ``||e||`` over the members and its standard error (delta method on the mean square)."""
+    q = np.sum(err**2, axis=1)
+    m = float(q.mean())
+    sd_m = float(q.std(ddof=1) / np.sqrt(len(q)))
+    rms = math.sqrt(m)
+    return rms, sd_m / (2 * rms) if rms > 0 else 0.0
+
+
+def _window(array, errors, omega, alpha, est, T, dt, full_scale, seed, members, rates=None):
+    w0 = float(np.linalg.norm(omega))
+    u = omega / w0
+    grid = np.geomspace(*_RATE_GRID[:2], _RATE_GRID[2]) if rates is None else np.asarray(rates, float)
+    grid = np.unique(np.append(grid, w0))
+    lin, mc, sd = (np.empty(len(grid)) for _ in range(3))
+    seeds = seed.spawn(len(grid))
+    for k, w in enumerate(grid):
+        s = w / w0
+        a = alpha * s**2
+        lin[k] = budget(array, w * u, errors, alpha=a, estimator=est, duration=T, dt=dt).total_rms
+        e = ensemble(array, w * u, errors, members, alpha=a, duration=T, estimator=est, seed=seeds[k])
+        mc[k], sd[k] = _rms_and_sd(e.error)
+    bad = np.abs(mc / lin - 1.0) > AGREE
+    if not bad.any():
+        below, everywhere = float(grid[0]), True
+    elif bad[-1]:
+        below, everywhere = math.inf, False
+    else:
+        k = int(np.flatnonzero(bad)[-1])
+        dev = np.abs(np.log(mc / lin))[k:k + 2]
+        below, everywhere = _crossing(grid[k:k + 2], dev, math.log1p(AGREE)), False
+    top = math.inf if full_scale is None else range_limit(array, errors, u, full_scale)
+    return RateWindow(grid, lin, mc, sd, members, below, everywhere, full_scale, top, _peak(array, errors, u, grid),
+                      w0)
+
+
+# -------------------------------------------------------------------------------------------- tolerances
+def _with_size(errors, source, size):
+    """``errors`` with one tolerance source at ``size`` (its unit in :data:`TOLERANCE_SOURCES`)."""
+    if source == "drift":
+        old = errors.bias
+        if old is None:
+            return errors.replace(bias=BiasDrift(size / DAY) if size > 0 else None)
+        return errors.replace(bias=BiasDrift(size / DAY, walk=old.walk, direction=old.direction, axis=old.axis))
+    return errors.replace(**{TOLERANCE_SOURCES[source][2]: size})
+
+
+def _current(errors, source):
+    if source == "drift":
+        return 0.0 if errors.bias is None else float(errors.bias.rate * DAY)
+    return float(getattr(errors, TOLERANCE_SOURCES[source][2]))
+
+
+#: the search range of a tolerance, per unit of |omega| scale: sizes from 1e-15 to these (unit)
+_SEARCH_MAX = {"position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3}
+
+
+def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
+    label, unit, _ = TOLERANCE_SOURCES[source]
+    base_err = _with_size(errors, source, 0.0)
+
+    def total(s):
+        return budget(array, omega, _with_size(errors, source, s), alpha=alpha, estimator=est, duration=T,
+                      dt=dt).total_rms
+
+    base = total(0.0)
+    cur = _current(errors, source)
+    grid = np.geomspace(1e-15, _SEARCH_MAX[source], 61)
+    vals = np.array([total(s) for s in grid]) / base
+    sizes = {}
+    for g in GROWTH:
+        hit = np.flatnonzero(vals >= g)
+        if not hit.size:
+            sizes[g] = None
+            continue
+        k = int(hit[0])
+        lo, hi = (grid[k - 1], grid[k]) if k > 0 else (grid[0] * 1e-3, grid[0])
+        from scipy.optimize import brentq
+
+        sizes[g] = math.exp(brentq(lambda ls: total(math.exp(ls)) / base - g, math.log(lo), math.log(hi), xtol=1e-10))
+    mc_growth, mc_sizes = {}, {}
+    ss = seed  # a SeedSequence: ensemble does not change it, so both runs draw the same numbers
+    e0 = ensemble(array, omega, base_err, members, alpha=alpha, duration=T, estimator=est, seed=ss).error
+    q0 = np.sum(e0**2, axis=1)
+    for g in GROWTH:
+        if sizes[g] is None:
+            continue
+        e1 = ensemble(array, omega, _with_size(errors, source, sizes[g]), members, alpha=alpha, duration=T,
+                      estimator=est, seed=ss).error
+        q1 = np.sum(e1**2, axis=1)
+        r2 = q1.mean() / q0.mean()
+        # paired delta method for the ratio of the two mean squares, then for its square root
+        z = q1 / q1.mean() - q0 / q0.mean()
+        sd = float(math.sqrt(r2) * 0.5 * z.std(ddof=1) / math.sqrt(members))
+        mc_growth[g] = (float(math.sqrt(r2)), sd)
+        mc_sizes[g] = float(sizes[g] * math.sqrt((g**2 - 1) / (r2 - 1))) if r2 > 1 else None
+    return Tolerance(source, label, unit, cur, base, total(cur) / base, sizes, mc_growth, mc_sizes)
+
+
+# ---------------------------------------------------------------------------------------------- geometry
+def _white_sigma(errors, array, dt):
+    """White noise per element and sample, m/s^2, shape (E,) (from ``noise`` or ``noise_density`` at ``dt``)."""
+    from ..model.sources import source, white_sigma_of
+
+    return white_sigma_of(source("noise").realize(errors, array, np.random.default_rng(0)), dt)
+
+
+def per_sample(errors, array, dt):
+    """``errors`` with a white-noise density replaced by its per-sample sigma at ``dt`` (the ensemble's form).
+
+    Parameters
+    ----------
+    errors : errbudget.SensorErrors
+    array : errbudget.Array
+    dt : float
+        s.
+
+    Returns
+    -------
+    errbudget.SensorErrors
+    """
+    if errors.noise_density is None:
+        return errors
+    return errors.replace(noise=_white_sigma(errors, array, dt), noise_density=None, noise_convention="ieee952")
+
+
+def _geometry(array, errors, omega, est, dt, seed, members, optimise):
+    from ..analysis.design import crb
+
+    out = {"crb_rms": None, "linear_rms": None, "mc_rms": None, "efficiency_linear": None, "efficiency_mc": None,
+           "layouts": [], "optimal": None, "rms_average": None, "optimal_rms_average": None, "gain": None,
+           "sphere_radius": None, "note": ""}
+    if errors.noise is None or not np.any(np.asarray(errors.noise) > 0):
+        out["note"] = "no white noise: the Cramer-Rao bound is for white noise only"
+        return out
+    noise_only = SensorErrors(noise=errors.noise)
+    sigma = np.broadcast_to(np.asarray(errors.noise, float), (array.n_elements,))
+    b = crb(array, omega, sigma)
+    lin = budget(array, omega, noise_only, estimator=est, dt=dt)
+    e = ensemble(array, omega, noise_only, members, estimator=est, seed=seed).error
+    mc_rms = float(np.sqrt(np.trace(np.cov(e.T))))
+    out.update(crb_rms=b.rms_omega, linear_rms=lin.total_rms, mc_rms=mc_rms,
+               efficiency_linear=(b.rms_omega / lin.total_rms) ** 2, efficiency_mc=(b.rms_omega / mc_rms) ** 2)
+    sig1 = float(np.sqrt(np.mean(sigma**2)))  # the design's sigma (one per element; their rms if they differ)
+    if not np.allclose(sigma, sig1, rtol=1e-12):
+        out["note"] = (f"the elements' white noise differs ({sigma.min():.3g} to {sigma.max():.3g} m/s^2): the layouts "
+                       f"and the optimal array are compared at their rms, {sig1:.3g} m/s^2")
+    from ..analysis.design import compare_layouts
+
+    rows = compare_layouts(array, sigma=sig1, w=float(np.linalg.norm(omega)), omega="average")
+    out["layouts"] = [{"name": r.name, "n_sensors": r.n_sensors, "n_elements": r.n_elements,
+                       "rms_bound_rad_s": r.rms_bound_rad_s, "ratio_to_array": r.gain} for r in rows]
+    if optimise:
+        from ..analysis.design import optimal_like
+
+        o = optimal_like(array, sig1, w=float(np.linalg.norm(omega)), omega="average", seed=0)
+        out.update(optimal=o.design, gain=o.gain, rms_average=o.rms_array, optimal_rms_average=o.rms_design,
+                   sphere_radius=o.radius)
+    return out
+
+
+# ------------------------------------------------------------------------------------------------ assess
+def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0, mc=False,
+           full_scale=None, rates=None, members=_MEMBERS, optimise=True, progress=False):
+    """Assess a design: every section of the error-budget report (see the module docstring).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    motion : errbudget.motion.Motion
+        Its omega and alpha at t = 0 set the configured point (``|omega| > 0``).
+    errors : errbudget.SensorErrors
+    duration, dt : float
+        The run, s: the bias rows of the budget are taken at ``duration``; the Allan
+        budget and the simulated run use ``dt``.
+    estimator : str
+        A name of :data:`errbudget.estimation.protocol.METHODS`.
+    prior : str or errbudget.estimation.priors.GyroPrior
+        The simulated run's prior.
+    seed : int
+        Fixes every Monte Carlo (:func:`errbudget._validate.as_seed`).
+    mc : bool
+        Also simulate the configured run and compare its Allan deviation with the budget.
+    full_scale : float, optional
+        The accelerometers' range, m/s^2 (``|reading| <= full_scale``).
+    rates : array_like, optional
+        The ``|omega|`` grid of the window, rad/s (default 25 points from 1e-4 to 1e2).
+    members : int
+        Monte-Carlo members per point (>= 100).
+    optimise : bool
+        Also find the optimal array (cvxpy; about 1-3 s).
+    progress : bool
+        Print nothing (reserved: the parts are short).
+
+    Returns
+    -------
+    Assessment
+
+    Raises
+    ------
+    ValueError
+        ``motion``: ``|omega| = 0`` at t = 0 (no rate to assess); ``array``: not
+        observable (the budget's reason); the other parameters as their functions.
+    """
+    from ..analysis.simulation import simulate
+
+    check_array(array)
+    if not isinstance(motion, Motion):
+        raise TypeError(f"motion: expected a Motion, got {type(motion).__name__}")
+    if not isinstance(errors, SensorErrors):
+        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
+    T = as_nonnegative(duration, "duration", "s")
+    dt = as_positive(dt, "dt", "s")
+    mc = as_bool(mc, "mc")
+    optimise = as_bool(optimise, "optimise")
+    as_bool(progress, "progress")
+    members = as_int(members, "members", minimum=100)
+    as_seed(seed)
+    fs = None if full_scale is None else as_positive(full_scale, "full_scale", "m/s^2")
+    w, a = motion.sample([0.0])
+    omega, alpha = np.asarray(w[0], float), np.asarray(a[0], float)
+    w0 = float(np.linalg.norm(omega))
+    if not w0 > 0:
+        raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
+                         "estimators do not observe omega at rest): give a rate")
+    errors_1 = per_sample(errors, array, dt)  # the ensemble's form of a density (budgets agree: same sigma)
+    ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
+    s_window, s_tol, s_geo, s_run = ss.spawn(4)
+    caught = []
+    with warnings.catch_warnings(record=True) as rec:  # the configured point's warnings are the report's
+        warnings.simplefilter("always")
+        b = budget(array, omega, errors, alpha=alpha, estimator=estimator, duration=T, dt=dt)
+        rel = b.total_rms / w0
+        allan = allan_budget(array, errors, omega, estimator=estimator, dt=dt)
+        gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
+        seed_run = int(s_run.generate_state(1)[0])
+        if mc:
+            from ..analysis.stability import stability_run
+
+            st = stability_run(array, motion, errors, max(T, 3 * dt), dt, estimator=estimator, prior=prior,
+                               seed=seed_run)
+            gyro.run = st
+            gyro.comparison = compare_with_run(allan, st.adev, which="total")
+            summary = {"samples": st.samples, "of_samples": st.samples, "mean_error_norm": st.mean_error_norm,
+                       "rms_error": None, "sign_flips": st.sign_flips}
+        else:  # the run's first RUN_SAMPLES samples (the whole run with mc)
+            n_all = max(int(round(T / dt)), 3)
+            n = min(n_all, RUN_SAMPLES)
+            s = simulate(array, motion, errors, duration=n * dt, dt=dt, estimator=estimator, prior=prior,
+                         seed=seed_run).summary()
+            summary = {"samples": n, "of_samples": n_all, "mean_error_norm": s["mean_error_norm"],
+                       "rms_error": s["rms_error"], "sign_flips": s["sign_flips"]}
+    with warnings.catch_warnings():  # the studies go past validity on purpose: what they find is their result
+        warnings.simplefilter("ignore")
+        win = _window(array, errors_1, omega, alpha, estimator, T, dt, fs, s_window, members, rates)
+        tols = [_tolerance(array, errors_1, omega, alpha, estimator, T, dt, src, child, members)
+                for src, child in zip(TOLERANCE_SOURCES, s_tol.spawn(len(TOLERANCE_SOURCES)))]
+        geo = _geometry(array, errors_1, omega, estimator, dt, s_geo, members, optimise)
+    seen = set()
+    for r in rec:
+        msg = " ".join(str(r.message).split())
+        if msg not in seen:
+            seen.add(msg)
+            caught.append((r.category.__name__, msg))
+    own = _own_warnings(rel, win, tols, summary, errors, gyro, w0)
+    settings = {"duration": T, "dt": dt, "estimator": estimator if isinstance(estimator, str) else repr(estimator),
+                "prior": prior if isinstance(prior, str) else f"gyro (sigma {prior.sigma:g} rad/s)", "seed": seed,
+                "mc": mc, "full_scale": fs}
+    return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
+                      own + caught)
+
+
+def _own_warnings(rel, win, tols, summary, errors, gyro, w0):
+    out = []
+    k = int(np.argmin(np.abs(win.rates - w0)))
+    r = win.ratio[k]
+    if rel > DOUBTFUL or abs(r - 1) > AGREE:
+        out.append(("linearisation", f"linearisation invalid at the configured |omega| = {w0:.3g} rad/s: the "
+                    f"linearised rms error is {100 * rel:.3g} % of |omega| and the Monte Carlo's is {r:.3g} times "
+                    f"the linearised one (first order needs < {100 * DOUBTFUL:g} % and agreement within "
+                    f"{100 * AGREE:g} %); the budget's numbers do not describe the array there"))
+    if win.window is None:
+        why = (f"the linearisation fails below {win.linear_below:.3g} rad/s and the accelerometers leave their "
+               f"range ({win.full_scale:.3g} m/s^2) above {win.range_above:.3g} rad/s" if win.full_scale else
+               "the linearisation fails over the whole grid")
+        out.append(("window", f"the usable window is empty: {why}; no rate is both in range and accurate"))
+    elif not win.configured_in_window:
+        out.append(("window", f"the configured |omega| = {w0:.3g} rad/s is outside the usable window "
+                    f"{win.window[0]:.3g} to {win.window[1]:.3g} rad/s"))
+    for t in tols:
+        if t.exceeded:
+            out.append(("tolerance", f"{t.label} {t.current:.3g} {t.unit} exceeds its 10 % tolerance "
+                        f"{t.sizes[GROWTH[0]]:.3g} {t.unit}: it alone raises the total by a factor "
+                        f"{t.current_growth:.3g}"))
+    if summary.get("sign_flips", 0):
+        out.append(("sign flips", f"the simulated run has {summary['sign_flips']} sign flips in "
+                    f"{summary['samples']} samples (omega_hat . omega < 0): the estimator lost track of omega's sign"))
+    if errors.bias_instability is not None and (errors.bias is None or errors.bias.rate == 0):
+        out.append(("drift", "the accelerometers' bias is given as a stability floor (bias instability, "
+                    "flicker), not as a drift rate: the gyroscope's bias instability below is a floor that does not "
+                    "grow with time, and no drift per day can be quoted from it"))
+    return out

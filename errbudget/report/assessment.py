@@ -1,0 +1,533 @@
+"""The error-budget report: an :class:`~errbudget.experiments.assessment.Assessment` rendered.
+
+:func:`report_view`
+    Every number the report shows, as plain data (JSON-ready: floats, strings, lists);
+    ``report.json`` is this view, and the HTML and Markdown pages are rendered from it
+    alone (so each number on a page is one of the view's).
+:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`
+    The report's figures (matplotlib Figures).
+:func:`write_report`
+    ``index.html`` (self-contained: inline CSS, figures as base64 PNG), ``report.md``,
+    ``report.json`` and the figures as PNG files, written into a temporary directory
+    beside ``out`` and renamed to it when complete: an error or an interrupt leaves no
+    partial directory.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..units import from_si
+from .datasheet import GYRO_GRADES
+
+__all__ = ["FIGURES", "array_figure", "gyroscope_figure", "report_view", "tolerance_figure", "window_figure",
+           "write_report"]
+
+#: the report's figures: file stem -> caption
+FIGURES = {
+    "array": "The array: each sensing element (dot) and its sensing direction (arrow), in three orthogonal "
+             "projections of the body frame (m). Heads are numbered.",
+    "gyroscope": "The emulated gyroscope: analytic Allan deviation per axis of omega_hat for each error source "
+                 "(dashed) and their total (black), at the configured omega and dt; shaded: the bias-instability "
+                 "bands of the gyroscope grades (El-Sheimy & Youssef 2020, Table 1); dotted: the rate ramps of "
+                 "atomic gyroscopes' drifts quoted in the paper's introduction.",
+    "window": "Error against |omega| along the configured direction: rms of ||omega_hat - omega|| linearised "
+              "(line) and by Monte Carlo (dots, one instant, every error redrawn). Shaded: the usable window "
+              "(linearisation within 5 % and readings within range).",
+    "tolerances": "Tolerances: the linearised total rms error against the size of each source (the others as "
+                  "configured, this one alone varied), relative to the total without it; circles: the Monte-Carlo "
+                  "check at the 10 % and 2x sizes.",
+}
+_FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >= 9 pt
+
+
+def _f(x):
+    """A float for JSON (None for None, nan/inf as None/str)."""
+    if x is None:
+        return None
+    x = float(x)
+    if math.isnan(x):
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
+
+
+def _heads(array):
+    """The heads of an array: index and position (m)."""
+    return [{"head": k, "position_m": _fl(p)} for k, p in enumerate(array.sensor_positions)]
+
+
+def _fl(a):
+    return [_f(v) for v in np.asarray(a, float).ravel()]
+
+
+# --------------------------------------------------------------------------------------------- the view
+def report_view(assessment, inputs, prov, date=None):
+    """Every number and text of the report, as JSON-ready data.
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+    inputs : dict
+        What the configuration gave: ``source`` (str or None), ``sensors`` (list of
+        dicts ``key``, ``given`` (as written), ``si`` (float or list), ``unit``),
+        ``motion`` (str).
+    prov : errbudget.report.provenance.Provenance
+    date : str, optional
+        ISO date of the run (the report's only time stamp).
+
+    Returns
+    -------
+    dict
+    """
+    from ..experiments.assessment import GROWTH
+    from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
+
+    A = assessment
+    arr = A.array
+    pos = np.asarray(arr.positions, float)
+    centre = pos.mean(axis=0)
+    b = A.budget
+    rate = float(np.linalg.norm(A.omega))
+    view = {
+        "title": f"Error budget: {arr.name}",
+        "provenance": {"version": prov.version, "commit": prov.commit, "dirty": prov.dirty, "command": prov.command,
+                       "date": date, "code": prov.code},
+        "inputs": {
+            "config": inputs.get("source"),
+            "array": {"name": arr.name, "n_sensors": int(len(arr.sensor_positions)),
+                      "n_elements": int(arr.n_elements),
+                      "radius_m": _f(np.max(np.linalg.norm(pos - centre, axis=1))),
+                      "heads": _heads(arr)},
+            "sensors": inputs.get("sensors", []),
+            "motion": inputs.get("motion", ""),
+            "omega_rad_s": _fl(A.omega), "alpha_rad_s2": _fl(A.alpha), "rate_rad_s": rate,
+            "estimator": A.settings["estimator"], "prior": A.settings["prior"],
+            "duration_s": A.settings["duration"], "dt_s": A.settings["dt"], "seed": A.settings["seed"],
+            "full_scale_m_s2": _f(A.settings["full_scale"]), "mc": A.settings["mc"],
+        },
+        "budget": {
+            "rate_rad_s": rate,
+            "rows": [{"source": r.source, "label": r.label, "size": _f(r.size), "unit": r.unit, "kind": r.kind,
+                      "rms_rad_s": _f(r.rms_norm), "share": _f(r.share)} for r in b.rows],
+            "total_rms_rad_s": _f(b.total_rms),
+            "random_rms_rad_s": _f(np.sqrt(np.trace(b.random_covariance))),
+            "systematic_rad_s": _f(np.linalg.norm(b.offset)),
+            "relative_error": _f(A.relative_error),
+            "assumptions": list(b.assumptions),
+            "run": {"samples": int(A.run_summary["samples"]), "of_samples": int(A.run_summary["of_samples"]),
+                    "mean_error_norm_rad_s": _f(A.run_summary["mean_error_norm"]),
+                    "rms_error_rad_s": None if A.run_summary["rms_error"] is None else _fl(A.run_summary["rms_error"]),
+                    "sign_flips": int(A.run_summary["sign_flips"])},
+        },
+        "gyroscope": _gyro_view(A.gyroscope),
+        "window": _window_view(A.window),
+        "tolerances": [_tolerance_view(t, GROWTH) for t in A.tolerances],
+        "growth": list(GROWTH),
+        "geometry": _geometry_view(A.geometry),
+        "warnings": [{"kind": k, "message": m} for k, m in A.warnings],
+        "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
+                       "atomic_source": "the paper's introduction",
+                       "grades": [{"grade": g[0], "drift": g[1], "random_walk": g[3]} for g in GYRO_GRADES],
+                       "atomic_drifts_rad_s_day": list(ATOMIC_GYRO_DRIFTS_PER_DAY),
+                       "atomic_limit_rad_s_day": ATOMIC_GYRO_LIMIT_PER_DAY},
+        "figures": [{"name": k, "file": f"{k}.png", "caption": c} for k, c in FIGURES.items()],
+    }
+    return view
+
+
+_SHEET = (("angle_random_walk", "angle random walk N", "rad/s/sqrt(Hz)", "deg/sqrt(h)"),
+          ("bias_instability", "bias instability B (flicker)", "rad/s", "deg/h"),
+          ("rate_random_walk", "rate random walk K", "rad/s^2/sqrt(Hz)", "deg/h/sqrt(h)"),
+          ("rate_ramp", "rate ramp R", "rad/s^2", "deg/h^2"),
+          ("quantisation", "angle quantisation Q", "rad", "urad"),
+          ("sigma_min", "minimum of the Allan deviation", "rad/s", "deg/h"))
+
+
+def _sheet_view(ds):
+    rows = []
+    for key, label, unit, gunit in _SHEET:
+        v = float(getattr(ds, key))
+        if v > 0 or key == "sigma_min":
+            rows.append({"key": key, "label": label, "si": v, "unit": unit, "gyro": from_si(v, gunit),
+                         "gyro_unit": gunit})
+    rows.append({"key": "tau_min", "label": "at tau", "si": float(ds.tau_min), "unit": "s", "gyro": None,
+                 "gyro_unit": ""})
+    if ds.rate_ramp > 0:
+        rows.append({"key": "drift_per_day", "label": "drift (rate ramp)", "si": from_si(ds.rate_ramp, "rad/s/day"),
+                     "unit": "rad/s/day", "gyro": from_si(ds.rate_ramp, "deg/h^2"), "gyro_unit": "deg/h^2"})
+    return {"rate_rad_s": float(ds.rate), "which": ds.which, "rows": rows, "minimum_at_edge": bool(ds.minimum_at_edge),
+            "per_source": [{"key": k, "process": p, "label": lab, "coefficient_si": _f(c)}
+                           for k, (p, lab, c) in ds.per_source.items()]}
+
+
+def _gyro_view(g):
+    out = {"axis": _sheet_view(g.axis), "total": _sheet_view(g.total), "mc": None}
+    if g.comparison is not None:
+        c = g.comparison
+        out["mc"] = {"tau_s": _fl(c.tau), "measured_rad_s": _fl(c.measured), "analytic_rad_s": _fl(c.analytic),
+                     "lo_rad_s": _fl(c.lo), "hi_rad_s": _fl(c.hi), "ci": c.ci, "n_used": c.n_used,
+                     "n_outside": c.n_outside, "expected_outside": _f(c.expected_outside),
+                     "worst_ratio": _f(c.worst_ratio()), "mean_error_norm_rad_s": _f(g.run.mean_error_norm)}
+    return out
+
+
+def _window_view(w):
+    from ..experiments.assessment import AGREE
+
+    win = w.window
+    return {"rates_rad_s": _fl(w.rates), "linear_rad_s": _fl(w.linear), "mc_rad_s": _fl(w.mc),
+            "mc_sd_rad_s": _fl(w.mc_sd), "ratio": _fl(w.ratio), "members": w.members,
+            "linear_below_rad_s": _f(w.linear_below), "linear_holds_everywhere": w.linear_holds_everywhere,
+            "full_scale_m_s2": _f(w.full_scale), "range_above_rad_s": _f(w.range_above),
+            "peak_reading_m_s2": _fl(w.peak_reading), "configured_rad_s": _f(w.configured),
+            "window_rad_s": None if win is None else [_f(win[0]), _f(win[1])], "agree": AGREE,
+            "configured_in_window": w.configured_in_window}
+
+
+def _tolerance_view(t, growth):
+    row = {"source": t.source, "label": t.label, "unit": t.unit, "current": _f(t.current),
+           "base_total_rad_s": _f(t.base_total), "current_growth": _f(t.current_growth), "exceeded": t.exceeded}
+    for g, name in zip(growth, ("10pct", "2x")):
+        mc = t.mc_growth.get(g)
+        row[f"size_{name}"] = _f(t.sizes.get(g))
+        row[f"mc_growth_{name}"] = None if mc is None else _f(mc[0])
+        row[f"mc_growth_sd_{name}"] = None if mc is None else _f(mc[1])
+        row[f"mc_size_{name}"] = _f(t.mc_sizes.get(g))
+        row[f"ratio_{name}"] = _f(t.ratio(g))
+    return row
+
+
+def _geometry_view(geo):
+    d = geo.get("optimal")
+    out = {k: _f(geo.get(k)) for k in ("crb_rms", "linear_rms", "mc_rms", "efficiency_linear", "efficiency_mc",
+                                        "rms_average", "optimal_rms_average", "gain", "sphere_radius")}
+    out["note"] = geo.get("note", "")
+    out["layouts"] = [{**r, "rms_bound_rad_s": _f(r["rms_bound_rad_s"]), "ratio_to_array": _f(r["ratio_to_array"])}
+                      for r in geo.get("layouts", [])]
+    out["optimal"] = None
+    if d is not None:
+        out["optimal"] = {"name": d.array.name, "status": getattr(d, "status", None),
+                          "solver": getattr(d, "solver", None),
+                          "heads": _heads(d.array)}
+    return out
+
+
+# ------------------------------------------------------------------------------------------------ figures
+def _figure(size=_FIG_SIZE):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, layout="constrained")
+    return fig
+
+
+def array_figure(array):
+    """Three orthogonal projections of the array: elements, their sensing directions, head numbers.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    pos = np.asarray(array.positions, float)
+    d = np.asarray(array.directions, float)
+    heads = np.asarray(array.sensor_positions, float)
+    span = float(np.max(np.ptp(pos, axis=0))) or 1.0
+    fig = _figure((9.0, 3.4))
+    axes = fig.subplots(1, 3)
+    for ax, (i, j) in zip(axes, ((0, 1), (0, 2), (1, 2))):
+        ax.quiver(pos[:, i], pos[:, j], d[:, i], d[:, j], angles="xy", scale_units="xy", scale=4 / span,
+                  color="tab:blue", width=0.006)
+        ax.plot(pos[:, i], pos[:, j], "o", color="k", ms=4)
+        for k, h in enumerate(heads):
+            ax.annotate(str(k), (h[i], h[j]), textcoords="offset points", xytext=(4, 4), fontsize=9)
+        ax.set_xlabel(f"{'xyz'[i]} (m)", fontsize=10)
+        ax.set_ylabel(f"{'xyz'[j]} (m)", fontsize=10)
+        ax.set_aspect("equal", adjustable="box")
+        m = 0.35 * span
+        ax.set_xlim(pos[:, i].min() - m, pos[:, i].max() + m)
+        ax.set_ylim(pos[:, j].min() - m, pos[:, j].max() + m)
+        ax.tick_params(labelsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.set_title(f"{'xyz'[i]}-{'xyz'[j]} projection", fontsize=10)
+    fig.suptitle(f"{array.name}: {len(heads)} heads, {len(pos)} elements", fontsize=11)
+    return fig
+
+
+def gyroscope_figure(assessment):
+    """The emulated gyroscope's Allan deviation per axis: each source, the total, the grade bands, the atomic
+    gyroscopes' drifts, and with a Monte-Carlo run its curve and 99 % interval.
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..experiments.paper import ATOMIC_GYRO_LIMIT_PER_DAY
+
+    g = assessment.gyroscope
+    b = g.allan
+    taus = b.taus(None)
+    fig = _figure((7.5, 5.2))
+    ax = fig.add_subplot()
+    for t in b.terms:
+        ax.loglog(taus, b.adev(taus, t.key, "given", "axis")[0], lw=1.3, ls="--", label=f"{t.key} ({t.process})")
+    tot = b.adev(taus, None, "given", "axis")[0]
+    ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
+    if g.comparison is not None:
+        c = g.comparison
+        s3 = math.sqrt(3.0)  # per axis = total / sqrt(3) exactly (the mean of the three variances)
+        ax.fill_between(c.tau, c.lo / s3, c.hi / s3, color="tab:red", alpha=0.25, lw=0,
+                        label=f"Monte Carlo {100 * c.ci:g} % interval")
+        ax.loglog(c.tau, c.measured / s3, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
+    deg_h = from_si(1.0, "deg/h") ** -1  # rad/s per deg/h
+    colors = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange", "commercial": "tab:gray"}
+    for name, _, (lo, hi), _, _ in GYRO_GRADES:
+        lo_v = (lo if lo is not None else hi / 10) * deg_h * 0.664
+        hi_v = hi * deg_h * 0.664
+        if lo_v == hi_v:
+            lo_v, hi_v = lo_v / 1.5, hi_v * 1.5
+        ax.axhspan(lo_v, hi_v, color=colors[name], alpha=0.12, lw=0)
+        ax.text(taus[0] * 1.3, math.sqrt(lo_v * hi_v), f"{name} grade B", fontsize=8.5, va="center",
+                color=colors[name])
+    R = ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0  # rad/s^2
+    ax.loglog(taus, R * taus / math.sqrt(2), ":", color="tab:purple", lw=1.5,
+              label=f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (ramp)")
+    lo = min(np.min(tot), np.min(R * taus / math.sqrt(2))) / 3
+    ax.set_ylim(max(lo, np.min(tot) / 1e3), np.max(tot) * 30)
+    ax.set_xlim(taus[0], taus[-1])
+    ax.set_xlabel("averaging time tau (s)", fontsize=10)
+    ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
+    ax.set_title(f"Emulated gyroscope at |omega| = {b.rates[0]:.3g} rad/s, dt = {b.dt:g} s", fontsize=11)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
+    return fig
+
+
+def window_figure(window):
+    """Error against ``|omega|``: linearised and Monte Carlo, the breakdown, the range limit, the window.
+
+    Parameters
+    ----------
+    window : errbudget.experiments.assessment.RateWindow
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    w = window
+    fig = _figure()
+    ax = fig.add_subplot()
+    ax.loglog(w.rates, w.linear, "-", color="tab:blue", lw=2, label="linearised rms error")
+    ax.errorbar(w.rates, w.mc, yerr=2 * w.mc_sd, fmt="o", color="tab:red", ms=4,
+                label=f"Monte Carlo ({w.members} members, 2 s.e.)")
+    ax.loglog(w.rates, 0.1 * w.rates, ":", color="gray", lw=1.2, label="10 % of |omega| (rad/s)")
+    if w.window is not None:
+        lo, hi = w.window
+        ax.axvspan(max(lo, w.rates[0]), min(hi, w.rates[-1]), color="tab:green", alpha=0.12,
+                   label=f"usable window {lo:.3g}..{hi:.3g} rad/s")
+    if math.isfinite(w.linear_below) and w.linear_below > w.rates[0]:
+        ax.axvline(w.linear_below, color="tab:blue", ls="--", lw=1.2,
+                   label=f"linearisation fails below {w.linear_below:.3g} rad/s")
+    if w.full_scale is not None and math.isfinite(w.range_above) and w.range_above > 0:
+        ax.axvline(w.range_above, color="tab:orange", ls="--", lw=1.2,
+                   label=f"range {w.full_scale:.3g} m/s^2 left above {w.range_above:.3g} rad/s")
+    ax.axvline(w.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {w.configured:.3g} rad/s")
+    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
+    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
+    ax.set_title("Error against |omega| and the usable window", fontsize=11)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
+    return fig
+
+
+def tolerance_figure(assessment, n=60):
+    """Growth of the linearised total with each tolerance source's size, with the Monte-Carlo checks.
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+    n : int
+        Points per curve.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..analysis.linear_budget import budget
+    from ..experiments.assessment import GROWTH, _with_size, per_sample
+
+    import warnings
+
+    A = assessment
+    errors = per_sample(A.errors, A.array, A.settings["dt"])
+    tols = [t for t in A.tolerances if t.sizes.get(GROWTH[-1]) is not None]
+    fig = _figure((7.5, 2.6 * max(1, math.ceil(len(tols) / 2))))
+    axes = np.atleast_1d(fig.subplots(max(1, math.ceil(len(tols) / 2)), 2, squeeze=False)).ravel()
+    for ax, t in zip(axes, tols):
+        s2 = t.sizes[GROWTH[-1]]
+        sizes = np.geomspace(s2 / 1e3, s2 * 10, n)
+        with warnings.catch_warnings():  # the curve goes past validity on purpose (as the study it draws)
+            warnings.simplefilter("ignore")
+            growth = [budget(A.array, A.omega, _with_size(errors, t.source, s), alpha=A.alpha,
+                             estimator=A.settings["estimator"], duration=A.settings["duration"],
+                             dt=A.settings["dt"]).total_rms / t.base_total for s in sizes]
+        ax.semilogx(sizes, growth, color="tab:blue", lw=1.8, label="linearised")
+        for g in GROWTH:
+            ax.axhline(g, color="gray", ls=":", lw=1)
+            if g in t.mc_growth:
+                m, sd = t.mc_growth[g]
+                ax.errorbar([t.sizes[g]], [m], yerr=[2 * sd], fmt="o", color="tab:red", ms=5,
+                            label="Monte Carlo" if g == GROWTH[0] else None)
+        if t.current > 0:
+            ax.axvline(t.current, color="k", lw=0.9, label=f"configured {t.current:.3g} {t.unit}")
+        ax.set_xlabel(f"{t.label} ({t.unit})", fontsize=9.5)
+        ax.set_ylabel("total / total without it", fontsize=9)
+        ax.set_ylim(0.9, 4)
+        ax.tick_params(labelsize=8.5)
+        ax.grid(True, which="both", alpha=0.25)
+        ax.legend(fontsize=8, loc="upper left")
+    for ax in axes[len(tols):]:
+        ax.set_visible(False)
+    fig.suptitle("Tolerances: growth of the total rms error of omega_hat", fontsize=11)
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------ writers
+def _figures(assessment):
+    return {"array": array_figure(assessment.array), "gyroscope": gyroscope_figure(assessment),
+            "window": window_figure(assessment.window), "tolerances": tolerance_figure(assessment)}
+
+
+def _png(fig, prov, dpi=110):
+    """A figure as PNG bytes with the provenance in its metadata (as :func:`errbudget.report.provenance.save_png`)."""
+    import io
+
+    title = fig.get_suptitle() or (fig.axes[0].get_title() if fig.axes else "")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata=prov.png_metadata(title))
+    return buf.getvalue()
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON: {type(o).__name__}")
+
+
+def write_report(assessment, out, inputs, prov, date=None, force=False):
+    """Write the report into the directory ``out``: index.html, report.md, report.json and the figures.
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+    out : str or os.PathLike
+        The directory: created; an existing non-empty one is refused unless ``force``
+        (then replaced whole, only once the new one is complete).
+    inputs : dict
+        See :func:`report_view`.
+    prov : errbudget.report.provenance.Provenance
+    date : str, optional
+    force : bool
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written (in ``out``).
+
+    Raises
+    ------
+    ValueError
+        ``out``: an existing non-empty directory without ``force``, or a file.
+    OSError
+        ``out``: its parent is not writable.
+    """
+    import base64
+
+    from .html import render
+
+    out = check_report_dir(out, force)
+    view = report_view(assessment, inputs, prov, date)
+    figs = _figures(assessment)
+    parent = out.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
+    try:
+        images = {}
+        for name, fig in figs.items():  # rendered once: the file and the page's image are the same bytes
+            data = _png(fig, prov)
+            (tmp / f"{name}.png").write_bytes(data)
+            images[name] = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+        text = json.dumps(view, indent=1, default=_json_default, allow_nan=False)
+        (tmp / "report.json").write_text(text + "\n", encoding="utf-8")
+        head = prov.markdown_comment()  # the provenance as the first line, as every Markdown file of errbudget
+        (tmp / "report.md").write_text(head + render("report.md", v=view, prov=prov), encoding="utf-8")
+        (tmp / "index.html").write_text(head + render("report.html", v=view, images=images, prov=prov),
+                                        encoding="utf-8")
+        for f in tmp.iterdir():
+            os.chmod(f, 0o644)
+        os.chmod(tmp, 0o755)
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=parent))
+            os.replace(out, old / out.name)
+            os.replace(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return sorted(out.iterdir())
+
+
+def check_report_dir(out, force, name="out"):
+    """Refuse a report directory that cannot be written, before the work.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+    force : bool
+        Accept an existing non-empty directory (it will be replaced).
+    name : str
+        The parameter's name in messages.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        A file at ``out``, or a non-empty directory without ``force``.
+    OSError
+        The parent directory is missing parts that cannot be created or is not writable.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{name}: {out} is a file, not a directory")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces it)")
+    parent = out.resolve().parent
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise PermissionError(13, "not writable", str(probe))
+    return out

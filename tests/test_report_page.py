@@ -1,0 +1,292 @@
+"""The error-budget report (``errbudget report``, ``eb.report``): its files, its numbers, its page in a browser.
+
+One report of the paper's configuration and one of the README's worked example
+(examples/datasheet_cube.toml) are made once per module; the tests read them.
+"""
+import json
+import math
+import re
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import errbudget as eb
+from errbudget.cli import main
+from errbudget.config import load_config
+from errbudget.experiments.assessment import AGREE, GROWTH, assess, range_limit
+from errbudget.report.html import pct, sig
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _browser import browser  # noqa: E402,F401  (the fixture)
+
+ROOT = Path(__file__).resolve().parent.parent
+CUBE = ROOT / "examples" / "datasheet_cube.toml"
+SECTIONS = ("Warnings", "Inputs", "Budget at the configured rate", "The emulated gyroscope",
+            "Error against |omega|, and the usable window", "Tolerances", "Geometry")
+
+
+@pytest.fixture(scope="module")
+def reports(tmp_path_factory):
+    """(directory, RunConfig) of the paper's report and of the worked example's, made through the CLI."""
+    base = tmp_path_factory.mktemp("reports")
+    out = {}
+    for name, cfg in (("paper", None), ("cube", CUBE)):
+        args = ["report"] + ([str(cfg)] if cfg else []) + ["--out", str(base / name)]
+        r = CliRunner().invoke(main, args)
+        assert r.exit_code == 0, r.output
+        out[name] = (base / name, load_config(cfg))
+    return out
+
+
+def _view(d):
+    return json.loads((d / "report.json").read_text())
+
+
+# ------------------------------------------------------------------------------------------------ the files
+@pytest.mark.parametrize("name", ["paper", "cube"])
+def test_the_report_writes_its_files_self_contained(reports, name):
+    d, _ = reports[name]
+    names = sorted(p.name for p in d.iterdir())
+    assert names == ["array.png", "gyroscope.png", "index.html", "report.json", "report.md", "tolerances.png",
+                     "window.png"]
+    html = (d / "index.html").read_text()
+    first, rest = html.split("\n", 1)
+    assert first.startswith("<!-- made by errbudget") and rest.startswith("<!doctype html>")
+    # self-contained: every src/href is a data: URI or an in-page anchor; no script, no stylesheet link
+    for attr in re.findall(r'(?:src|href)="([^"]*)"', html):
+        assert attr.startswith(("data:", "#")), attr
+    assert "<script" not in html and "<link" not in html and "@import" not in html and "url(" not in html
+    assert html.count('<img src="data:image/png;base64,') == 4
+    v = _view(d)
+    assert v["provenance"]["version"] == eb.__version__ and v["provenance"]["command"].startswith("errbudget report")
+    assert re.fullmatch(r"\d{4}-\d\d-\d\d", v["provenance"]["date"])
+    for s in SECTIONS:
+        assert f"<h2>{s.replace('|', '|')}</h2>" in html
+    md = (d / "report.md").read_text()
+    assert md.split("\n", 1)[0] == first and "## Tolerances" in md
+
+
+def _numbers_of_json(v):
+    """Every number of the view as the page may show it (sig with 1-4 digits, pct), and every digit run of its
+    strings (messages, labels, captions, provenance)."""
+    shown = set()
+
+    def walk(x):
+        if isinstance(x, bool) or x is None:
+            return
+        if isinstance(x, (int, float)):
+            for d in (1, 2, 3, 4):
+                shown.add(sig(x, d))
+            shown.add(str(x))
+            shown.add(pct(x).split(" ")[0])
+            return
+        if isinstance(x, str):
+            shown.update(_tokens(x))
+            return
+        for y in (x.values() if isinstance(x, dict) else x):
+            walk(y)
+
+    walk(v)
+    return shown
+
+
+_NUM = re.compile(r"(?<![\w^.])[−-]?\d+(?:\.\d+)?(?:e[-+]\d+)?(?![\w.]\d)")
+
+
+def _tokens(text):
+    return {t.replace("−", "-") for t in _NUM.findall(text)}
+
+
+def _page_text(html):
+    body = html[html.index("<body>"):]
+    body = re.sub(r'src="data:[^"]*"', "", body)
+    body = re.sub(r"<[^>]+>", " ", body)
+    return body.replace("&amp;", "&").replace("&#39;", "'").replace("&quot;", '"')
+
+
+@pytest.mark.parametrize("name", ["paper", "cube"])
+def test_every_number_on_the_page_is_one_of_report_json(reports, name):
+    d, _ = reports[name]
+    v = _view(d)
+    allowed = _numbers_of_json(v)
+    for fname in ("index.html", "report.md"):
+        page = (d / fname).read_text()
+        text = _page_text(page) if fname.endswith(".html") else page
+        missing = sorted(t for t in _tokens(text) if t not in allowed and t.lstrip("-") not in allowed)
+        assert not missing, f"{fname}: numbers not in report.json: {missing[:20]}"
+    # the check can fail: a number that is not in the view is found
+    assert "123.456" not in allowed and "123.456" in _tokens(_page_text("<body>x 123.456 m</body>"))
+
+
+def test_the_json_numbers_are_those_of_the_api(reports):
+    d, cfg = reports["paper"]
+    v = _view(d)
+    r = cfg.run
+    w, a = cfg.motion.sample([0.0])
+    b = eb.budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=r["estimator"], duration=r["duration"],
+                  dt=r["dt"])
+    assert v["budget"]["total_rms_rad_s"] == b.total_rms
+    assert [row["rms_rad_s"] for row in v["budget"]["rows"]] == [row.rms_norm for row in b.rows]
+    assert [row["share"] for row in v["budget"]["rows"]] == [row.share for row in b.rows]
+    ds = eb.allan_budget(cfg.array, cfg.errors, w[0], estimator=r["estimator"], dt=r["dt"]).datasheet(0, "given",
+                                                                                                     "axis")
+    rows = {x["key"]: x["si"] for x in v["gyroscope"]["axis"]["rows"]}
+    assert rows["angle_random_walk"] == ds.angle_random_walk and rows["sigma_min"] == ds.sigma_min
+    assert rows["tau_min"] == ds.tau_min and rows["rate_ramp"] == ds.rate_ramp
+    # the window's linearised column: the budget at each rate along the configured direction
+    u = w[0] / np.linalg.norm(w[0])
+    win = v["window"]
+    for rate, lin in zip(win["rates_rad_s"][::6], win["linear_rad_s"][::6]):
+        s = rate / np.linalg.norm(w[0])
+        with warnings.catch_warnings():  # the low rates are past the linearisation: that is the window's point
+            warnings.simplefilter("ignore", eb.LinearisationWarning)
+            lin_api = eb.budget(cfg.array, rate * u, cfg.errors, alpha=a[0] * s**2, estimator=r["estimator"],
+                                duration=r["duration"], dt=r["dt"]).total_rms
+        assert lin == lin_api
+    # a tolerance's linearised size: there the total is 1.1 times the total without the source
+    t = next(t for t in v["tolerances"] if t["source"] == "position_error")
+    grown = eb.budget(cfg.array, w[0], cfg.errors.replace(position_error=t["size_10pct"]), alpha=a[0],
+                      duration=r["duration"], dt=r["dt"]).total_rms
+    assert grown / t["base_total_rad_s"] == pytest.approx(GROWTH[0], rel=1e-8)
+    crb = eb.crb(cfg.array, w[0], np.full(12, cfg.errors.noise))
+    assert v["geometry"]["crb_rms"] == crb.rms_omega
+    # the Monte Carlo numbers: the same call again gives the same ones (seeded)
+    again = cfg.assess(optimise=False)
+    assert list(again.window.mc) == win["mc_rad_s"]
+    assert again.tolerances[0].mc_growth[GROWTH[0]][0] == v["tolerances"][0]["mc_growth_10pct"]
+
+
+# -------------------------------------------------------------------------------------------- the numbers
+def test_the_papers_window_is_nearly_empty_at_the_atomic_range():
+    """The paper's sensors at l = 1 m: the linearisation fails below ~0.02 rad/s and a range of 1e-3 m/s^2 is
+    left at sqrt(1e-3 / 1 m)... the window is a factor < 2 wide (the issue's point)."""
+    cfg = load_config(None)
+    A = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=1e-3, optimise=False, members=2000)
+    W = A.window
+    # range: the radial heads read |omega|^2 l (1 - (u.e_i)^2) at most: 2/3 w^2 for u = (1,1,1)/sqrt(3)
+    assert W.range_above == pytest.approx(math.sqrt(1e-3 / (2.0 / 3.0)), rel=1e-12)
+    assert 0.01 < W.linear_below < W.range_above < 2 * W.linear_below
+    assert W.window is not None and not W.configured_in_window
+    assert any(k == "window" for k, _ in A.warnings)
+    # with a narrower range the window is empty, and the report says so
+    A2 = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=2e-4, optimise=False, members=2000)
+    assert A2.window.window is None
+    assert any("window is empty" in m for _, m in A2.warnings)
+
+
+def test_range_limit_counts_the_specific_force_and_turning_gravity():
+    arr = eb.Array.paper(1.0)
+    u = np.array([0.0, 0.0, 1.0])
+    e = eb.SensorErrors()
+    # about z: heads at x and y read w^2 * 1 m along their radial element
+    assert range_limit(arr, e, u, 4.0) == pytest.approx(2.0)
+    # a specific force of 1 m/s^2 along -x: the x head's radial reading is -w^2 - 1
+    assert range_limit(arr, e.replace(specific_force=[-1.0, 0, 0]), u, 4.0) == pytest.approx(math.sqrt(3.0))
+    # gravity perpendicular to u turns through every element's direction in the plane: |g| always lost
+    assert range_limit(arr, e.replace(gravity=[9.0, 0, 0]), u, 13.0) == pytest.approx(2.0)
+    assert range_limit(arr, e.replace(gravity=[9.0, 0, 0]), u, 8.0) == 0.0
+
+
+def test_tolerances_agree_with_the_monte_carlo(reports):
+    """The Monte Carlo's growth at each linearised size is the size's growth within 4 of its standard errors."""
+    for name in ("paper", "cube"):
+        v = _view(reports[name][0])
+        for t in v["tolerances"]:
+            for g, key in zip(GROWTH, ("10pct", "2x")):
+                if t[f"size_{key}"] is None:
+                    continue
+                m, sd = t[f"mc_growth_{key}"], t[f"mc_growth_sd_{key}"]
+                assert abs(m - g) < 4 * sd + 1e-3 * g, (name, t["source"], g, m, sd)
+
+
+def test_the_window_breakdown_is_where_mc_and_linear_part():
+    cfg = load_config(None)
+    A = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, optimise=False, members=2000,
+               rates=np.geomspace(1e-3, 1.0, 10))
+    W = A.window
+    r = W.ratio
+    above = W.rates > W.linear_below
+    assert np.all(np.abs(r[above] - 1) <= AGREE)
+    assert np.abs(r[~above] - 1).max() > AGREE
+
+
+# --------------------------------------------------------------------------------------------- bad input
+def test_an_existing_non_empty_out_is_refused_unless_force(tmp_path):
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    r = CliRunner().invoke(main, ["report", "--out", str(out), "--no-optimise"])
+    assert r.exit_code == 2 and r.output.count("\n") == 1 and r.output.startswith("Error: option --out:")
+    assert (out / "keep.txt").read_text() == "mine"
+    f = tmp_path / "file"
+    f.write_text("x")
+    r = CliRunner().invoke(main, ["report", "--out", str(f)])
+    assert r.exit_code == 2 and "is a file" in r.output
+    r = CliRunner().invoke(main, ["report", "--out", str(f / "sub")])
+    assert r.exit_code == 2 and r.output.startswith("Error:") and r.output.count("\n") == 1
+    r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])
+    assert r.exit_code == 0, r.output
+    assert not (out / "keep.txt").exists() and (out / "index.html").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "r"]  # no temporary directory left
+
+
+def test_a_config_the_report_cannot_serve_is_one_error_line_and_no_directory(tmp_path):
+    still = tmp_path / "still.toml"
+    still.write_text('[motion]\nkind = "constant"\nomega = [0.0, 0.0, 0.0]\n')
+    out = tmp_path / "r"
+    r = CliRunner().invoke(main, ["report", str(still), "--out", str(out)])
+    assert r.exit_code == 2 and r.output.count("\n") == 1 and "|omega| = 0" in r.output, r.output
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["still.toml"]
+    # a single-axis array that does not observe omega (three collinear elements)
+    flat = tmp_path / "flat.toml"
+    flat.write_text('[array]\nlayout = "elements"\npositions = [[0,0,0],[1,0,0],[2,0,0]]\n'
+                    'directions = [[1,0,0],[1,0,0],[1,0,0]]\n')
+    r = CliRunner().invoke(main, ["report", str(flat), "--out", str(out)])
+    assert r.exit_code == 2 and r.output.startswith("Error:") and r.output.count("\n") == 1, r.output
+    assert not out.exists()
+
+
+def test_an_error_while_writing_leaves_no_partial_directory(tmp_path, monkeypatch):
+    import errbudget.report.html as html
+
+    def boom(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(html, "render", boom)
+    out = tmp_path / "r"
+    with pytest.raises(OSError):
+        load_config(None).report(out, optimise=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_eb_report_is_the_package_and_the_entry_point(tmp_path):
+    import errbudget.report.tables  # noqa: F401  (a submodule import keeps eb.report callable)
+
+    assert callable(eb.report) and eb.report.tables.budget_text is eb.budget_text
+    files = eb.report(None, tmp_path / "r", optimise=False)
+    assert (tmp_path / "r" / "index.html") in files
+
+
+# ------------------------------------------------------------------------------------------- the browser
+@pytest.mark.parametrize("name", ["paper", "cube"])
+def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: F811
+    d, _ = reports[name]
+    v = _view(d)
+    page = browser.inspect(d / "index.html", screenshot=tmp_path / f"{name}.png")
+    assert page.console_errors == []
+    assert page.requests == []
+    assert len(page.images) == 4 and all(w > 0 and h > 0 and done for _, w, h, done in page.images)
+    assert not page.blank
+    for s in SECTIONS:
+        assert s in page.text
+    assert sig(v["budget"]["total_rms_rad_s"]) in page.text
+    assert sig(v["gyroscope"]["axis"]["rows"][0]["si"]) in page.text
+    if v["window"]["linear_below_rad_s"] not in (None, "inf"):
+        assert sig(v["window"]["linear_below_rad_s"], 3) in page.text
+    for t in v["tolerances"]:
+        if t["size_10pct"] is not None:
+            assert sig(t["size_10pct"]) in page.text
