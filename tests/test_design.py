@@ -197,3 +197,182 @@ def test_single_axis_design_is_observable_by_ml():
     assert np.abs(r.error).mean() < 1e-3
     with pytest.raises(ValueError, match="n_sensors"):
         optimize(8, kind="single")
+
+
+# ----------------------------------------------------------------------------- physical units
+def test_rms_bound_is_the_crb():
+    """rms_bound in rad/s: one direction is crb's rms_omega at omega = w u; 'average' and 'worst' are the root
+    mean and the largest of crb's traces over the design's 12 directions, and 'average' is sqrt(A) / |omega|
+    with A the design criterion at the same sigma (the conversion of optimize's criteria)."""
+    from errbudget.analysis.design import _directions, design_objective, rms_bound
+
+    arr = eb.Array.paper(0.3)
+    u = np.array([0.3, -0.4, 0.5])
+    assert rms_bound(arr, SIG, w=2.0, omega=u) == pytest.approx(crb(arr, 2.0 * u / np.linalg.norm(u), SIG).rms_omega,
+                                                                rel=1e-12)
+    traces = [np.trace(crb(arr, 2.0 * v, SIG).omega) for v in _directions("average")]
+    assert rms_bound(arr, SIG, 2.0) == pytest.approx(np.sqrt(np.mean(traces)), rel=1e-12)
+    assert rms_bound(arr, SIG, 2.0, "worst") == pytest.approx(np.sqrt(np.max(traces)), rel=1e-12)
+    A = design_objective(arr.positions, arr.directions, _directions("average"), "A", sigma=SIG)
+    assert rms_bound(arr, SIG, 2.0) == pytest.approx(np.sqrt(A) / 2.0, rel=1e-9)
+    with pytest.raises(ValueError, match="^w"):
+        rms_bound(arr, SIG, w=0.0)
+    with pytest.raises(ValueError, match="^omega"):
+        rms_bound(arr, SIG, omega="sideways")
+
+
+def test_bounding_sphere():
+    """Exact for the paper's layout (centre (l/3)(1,1,1), radius l sqrt(2/3)); on random sets it holds every
+    point and matches the smallest ball found by SLSQP on the convex problem min t, |p_i - c|^2 <= t."""
+    from scipy.optimize import minimize
+
+    from errbudget.analysis.design import bounding_sphere
+
+    c, r = bounding_sphere(eb.Array.paper(0.2).sensor_positions)
+    np.testing.assert_allclose(c, np.full(3, 0.2 / 3), atol=1e-15)
+    assert r == pytest.approx(0.2 * np.sqrt(2 / 3), rel=1e-14)
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 3, 5, 12, 40):
+        P = rng.normal(size=(n, 3)) * [1.0, 0.5, 2.0]
+        c, r = bounding_sphere(P)
+        assert np.all(np.linalg.norm(P - c, axis=1) <= r * (1 + 1e-12) + 1e-15)
+        x0 = np.append(P.mean(axis=0), np.max(np.sum((P - P.mean(axis=0)) ** 2, axis=1)))
+        ref = minimize(lambda x: x[3], x0, method="SLSQP", options={"ftol": 1e-14, "maxiter": 500},
+                       constraints=[{"type": "ineq", "fun": lambda x: x[3] - np.sum((P - x[:3]) ** 2, axis=1)}])
+        assert r == pytest.approx(np.sqrt(ref.x[3]), rel=1e-6, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def design4():
+    """4 triads in a sphere of radius 0.5 m (the relaxation's status warning is tested below)."""
+    import warnings
+
+    from errbudget.analysis.design import RelaxationWarning, optimize
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RelaxationWarning)
+        return optimize(4, ("sphere", 0.5), "A", n_candidates=200, roundings=50)
+
+
+def test_design_in_physical_units_and_the_comparison(design4):
+    """The design carries its solver's status; its rms bound is sqrt(refined) sigma / |omega| (refined at unit
+    noise, in the region's size); against the standard layouts in the same sphere it is at least as good as
+    the tetrahedron (gain >= 1), and the paper's layout is the largest that fits (l = R sqrt(3/2))."""
+    from errbudget.analysis.design import compare_layouts, rms_bound
+
+    d = design4
+    assert d.status in ("optimal", "optimal_inaccurate") and d.status == d.settings["status"]
+    assert d.solver == "CLARABEL" and d.settings["sigma"] == 1.0
+    assert d.rms_bound(SIG, 3.0) == pytest.approx(np.sqrt(d.refined) * SIG / 3.0, rel=1e-9)
+    rows = compare_layouts(d, sigma=SIG, w=3.0)
+    names = [r.name for r in rows]
+    assert names[0] == d.array.name and [n.split("(")[0] for n in names[1:]] == ["tetrahedron", "octahedron", "cube",
+                                                                                  "paper"]
+    assert rows[0].gain == 1.0 and rows[0].rms_bound_rad_s == pytest.approx(d.rms_bound(SIG, 3.0), rel=1e-12)
+    assert [(r.n_sensors, r.n_elements) for r in rows[1:]] == [(4, 12), (6, 18), (8, 24), (4, 12)]
+    assert rows[1].gain >= 1.0, rows[1].gain  # the design is no worse than the regular tetrahedron
+    assert rows[1].gain < 1.0 + 1e-4  # ... which is optimal for 4 triads (to the optimiser's tolerance)
+    for r in rows[1:]:
+        radii = np.linalg.norm(r.array.sensor_positions, axis=1)
+        assert radii.max() == pytest.approx(0.5, rel=1e-12)
+        assert r.rms_bound_rad_s == pytest.approx(rms_bound(r.array, SIG, 3.0), rel=1e-12)
+        assert r.gain == pytest.approx(r.rms_bound_rad_s / rows[0].rms_bound_rad_s, rel=1e-12)
+    # the paper row: l = R sqrt(3/2), re-centred; the bound does not depend on where the array sits
+    l = 0.5 * np.sqrt(1.5)
+    assert rows[4].rms_bound_rad_s == pytest.approx(rms_bound(eb.Array.paper(l), SIG, 3.0), rel=1e-9)
+    # the tetrahedron's A criterion is 27/32 / R^2 (unit noise, |omega| = 1) over these directions
+    assert rows[1].rms_bound_rad_s == pytest.approx(np.sqrt(27 / 32) / 0.5 * SIG / 3.0, rel=1e-9)
+    with pytest.raises(ValueError, match="^radius"):
+        compare_layouts(d, radius=0.4)
+    with pytest.raises(TypeError, match="^design_or_array"):
+        compare_layouts(np.eye(3))
+
+
+def test_relaxation_status_warns_unless_optimal(monkeypatch):
+    """A status other than 'optimal' warns (RelaxationWarning, a ValidityWarning) and names the status; an
+    'optimal' one does not. The status is mocked: CLARABEL ends this relaxation either way depending on the
+    candidates (the real status is checked in the test above)."""
+    import warnings
+
+    import errbudget.analysis.design as design
+
+    kw = dict(n_candidates=60, roundings=5, refine=False)
+    monkeypatch.setattr(design, "_solver_report", lambda prob: ("optimal", "CLARABEL", 11))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", design.RelaxationWarning)
+        d = design.optimize(4, **kw)
+    assert (d.status, d.solver, d.settings["iterations"]) == ("optimal", "CLARABEL", 11)
+    monkeypatch.setattr(design, "_solver_report", lambda prob: ("optimal_inaccurate", "CLARABEL", 14))
+    with pytest.warns(design.RelaxationWarning, match="status 'optimal_inaccurate'"):
+        d = design.optimize(4, **kw)
+    assert d.status == "optimal_inaccurate"
+    assert issubclass(design.RelaxationWarning, eb.ValidityWarning)
+
+
+def test_optimal_like_the_paper_layout():
+    """The optimum of 4 triads in the paper layout's bounding sphere (radius l sqrt(2/3), not the centroid's
+    l sqrt(11)/4) is the tetrahedron: the gain is the paper row's of compare_layouts, 1.203."""
+    import warnings
+
+    from errbudget.analysis.design import RelaxationWarning, compare_layouts, optimal_like
+
+    l = 0.1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RelaxationWarning)
+        o = optimal_like(eb.Array.paper(l), SIG, w=0.5)
+    assert o.radius == pytest.approx(l * np.sqrt(2 / 3), rel=1e-12)
+    np.testing.assert_allclose(o.centre, np.full(3, l / 3), atol=1e-15)
+    assert o.design.array.n_sensors == 4 and o.design.settings["kind"] == "triads"
+    assert o.rms_design == pytest.approx(o.design.rms_bound(SIG, 0.5), rel=1e-12)
+    paper_row = compare_layouts(eb.Array.tetrahedron(o.radius), sigma=SIG, w=0.5)[4]
+    assert o.gain == pytest.approx(paper_row.gain, rel=1e-4)
+    assert 1.2 < o.gain < 1.21
+
+
+def test_design_cli_prints_the_bound_in_rad_s(tmp_path):
+    """The CLI prints (and writes as comments) the rms bound at --sigma and --w, the layouts' table and the
+    solver's status; a bad --sigma is refused before the optimisation."""
+    import re
+
+    from click.testing import CliRunner
+
+    from errbudget.analysis.design import rms_bound
+    from errbudget.cli import main
+    from errbudget.config import load_config
+
+    out = tmp_path / "d.toml"
+    res = CliRunner().invoke(main, ["design", "--n", "4", "--radius", "0.5", "--candidates", "200", "--sigma", "1e-4",
+                                    "--w", "2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    m = re.search(r"rms bound on omega: (\S+) rad/s \(Cramer-Rao, per sample; the average of 12 omega directions, "
+                  r"at sigma = 0.0001 m/s\^2 per element and \|omega\| = 2 rad/s\)", res.output)
+    assert m, res.output
+    arr = load_config(out).array
+    assert float(m.group(1)) == pytest.approx(rms_bound(arr, 1e-4, 2.0), rel=1e-4)
+    table = re.findall(r"^  (tetrahedron|octahedron|cube|paper)\(.*?\)\s+(\d+)\s+(\d+)\s+(\S+)\s+(\S+)$", res.output,
+                       re.M)
+    assert [t[0] for t in table] == ["tetrahedron", "octahedron", "cube", "paper"]
+    assert float(table[0][3]) == pytest.approx(np.sqrt(27 / 32) / 0.5 * 1e-4 / 2, rel=1e-4)
+    assert float(table[0][4]) >= 1.0
+    assert re.search(r"^solver: CLARABEL, relaxation status optimal", res.output, re.M)
+    text = out.read_text()
+    assert "# rms bound on omega: " + m.group(1) + " rad/s" in text and "#   tetrahedron(R=0.5 m)" in text
+    assert "# solver: CLARABEL, relaxation status" in text
+    bad = CliRunner().invoke(main, ["design", "--n", "4", "--radius", "0.5", "--sigma", "-1",
+                                    "--out", str(tmp_path / "e.toml")])
+    assert bad.exit_code == 2 and "option --sigma" in bad.output
+
+
+def test_criterion_is_inf_for_a_singular_information():
+    """Radial single-axis elements (d = r/|r|) carry no information on alpha (r x d = 0): the Fisher
+    information is singular (rank < 9) and errbudget.Array refuses them. The design criterion is inf (it was
+    finite, 8.6, when only the Schur complement of the singular (alpha, s) block was tested; optimize's
+    single-axis designs on 200 candidates were then refused as arrays)."""
+    from errbudget.analysis.design import _directions, design_objective
+    from errbudget.model.geometry import model_rows
+
+    P = np.random.default_rng(0).normal(size=(10, 3))
+    assert np.linalg.matrix_rank(model_rows(P, P / np.linalg.norm(P, axis=1, keepdims=True), [0.3, -0.5, 0.8])) < 9
+    with pytest.raises(ValueError, match="nonlinearly either"):
+        eb.Array(P, P, nonlinear=True)
+    assert design_objective(P, P, _directions("average")) == np.inf

@@ -26,6 +26,20 @@ not depend on the units of (omega, alpha, s) or on the size of the array.
 :func:`optimize` solves on a region of unit size with unit noise and scales the
 design and its criteria back (the design is invariant: positions scale with the
 region, the criteria by known powers of its size and of sigma).
+
+Physical units: the omega bound scales as ``sigma^2 / (|omega|^2 L^2)`` (J is linear in
+omega and in the positions, H's columns only rescale), so the A criterion of a design
+on a region of size L at noise sigma, ``A = mean_j trace(CRB_omega(u_j))`` over the
+unit omega directions u_j, gives the bound on the rms error of omega_hat
+
+.. math:: \\mathrm{rms} = \\sqrt{A_1}\\, \\sigma / (|\\omega|\\, L)
+          = \\sqrt{A(\\sigma, L)} / |\\omega|   \\quad \\mathrm{rad/s},
+
+with A_1 the criterion at unit noise, unit size and unit |omega| (:attr:`Design.refined`
+is ``A(sigma, L)`` for the sigma given to :func:`optimize`). :func:`rms_bound` computes
+it from :func:`crb` for any array; :func:`compare_layouts` sets a design against the
+standard layouts in the same sphere; :func:`optimal_like` designs the optimum of an
+array's sensor count in its bounding sphere.
 """
 from __future__ import annotations
 
@@ -33,12 +47,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import (as_array, as_bool, as_choice, as_int, as_nonnegative, as_positive, as_seed, as_vector,
-                         as_vectors, check_memory)
+from .._validate import (ValidityWarning, as_array, as_bool, as_choice, as_int, as_nonnegative, as_positive, as_seed,
+                         as_vector, as_vectors, check_memory, warn_validity)
 from ..model.geometry import COND_MAX, Array, check_array, design_rows, model_rows
+from ..model.sources import PAPER_RESOLUTION
 from .sensitivity import estimator_jacobian
 
-__all__ = ["CRB", "Design", "MAX_CANDIDATES", "MAX_ROUNDINGS", "OBJECTIVES", "crb", "design_objective", "fisher_information", "model_jacobian", "optimize"]
+__all__ = ["CRB", "Design", "LayoutRow", "LIKE_CANDIDATES", "MAX_CANDIDATES", "MAX_ROUNDINGS", "OBJECTIVES",
+           "OptimalLike", "PAPER_SIGMA", "RelaxationWarning", "bounding_sphere", "compare_layouts", "crb",
+           "design_objective", "fisher_information", "layouts_text", "model_jacobian", "optimal_like", "optimize",
+           "rms_bound"]
 
 
 def model_jacobian(array, omega):
@@ -286,12 +304,6 @@ def _directions(spec, n=12):
     return (u / np.linalg.norm(u))[None, :]
 
 
-def _schur_omega(F):
-    """The omega block of F^-1 inverted: F_ww - F_wp F_pp^-1 F_pw (..., 3, 3)."""
-    Fww, Fwp, Fpp = F[..., :3, :3], F[..., :3, 3:], F[..., 3:, 3:]
-    return Fww - Fwp @ np.linalg.solve(Fpp, np.swapaxes(Fwp, -1, -2))
-
-
 def design_objective(positions, directions, omegas, objective="A", worst=False, sigma=1.0):
     """The design criterion of an array (smaller is better), on the omega information.
 
@@ -372,8 +384,22 @@ def _objective(positions, directions, omegas, objective, worst, sigma):
         F = np.swapaxes(A, 1, 2) @ A
         if not np.all(np.isfinite(F)):
             return np.inf
+        # F is positive definite iff its (alpha, s) block and the Schur complement are: the block is tested
+        # after Jacobi scaling (condition 1e12, as crb tests F), since solving a singular block need not raise
+        # LinAlgError and would leave a finite, meaningless complement (a design that observes nothing)
+        Fww, Fwp, Fpp = F[:, :3, :3], F[:, :3, 3:], F[:, 3:, 3:]
+        dg = np.sqrt(np.einsum("kii->ki", Fpp))
+        if not np.all(dg > 0):
+            return np.inf
         try:
-            ev = np.linalg.eigvalsh(_schur_omega(F))  # (k, 3)
+            ev_p, V = np.linalg.eigh(Fpp / dg[:, :, None] / dg[:, None, :])
+        except np.linalg.LinAlgError:
+            return np.inf
+        if not np.all(np.isfinite(ev_p)) or np.any(ev_p[:, 0] <= 1e-12 * ev_p[:, -1]):
+            return np.inf
+        B = (Fwp / dg[:, None, :]) @ V  # (k, 3, 6)
+        try:
+            ev = np.linalg.eigvalsh(Fww - (B / ev_p[:, None, :]) @ np.swapaxes(B, 1, 2))  # (k, 3)
         except np.linalg.LinAlgError:
             return np.inf
     if not np.all(np.isfinite(ev)) or np.any(ev[:, 0] <= 1e-12 * np.maximum(ev[:, -1], 1e-300)):
@@ -399,6 +425,25 @@ class Design:
     refined : float
         After local refinement of the positions (the value of :attr:`array`).
     settings : dict
+        The call's settings: ``region``, ``n_candidates``, ``kind``, ``omega``,
+        ``criterion``, ``sigma`` (m/s^2, the noise the criteria are in), ``status``,
+        ``solver``, ``iterations``.
+    status : str
+        The cvxpy status of the convex relaxation: ``'optimal'``, or
+        ``'optimal_inaccurate'`` (the solver met only its reduced tolerances: then
+        :attr:`relaxed` is a lower bound only to that accuracy, and :func:`optimize`
+        warns, :class:`RelaxationWarning`). Empty for a Design built by hand.
+    solver : str
+        The solver that solved the relaxation (``'CLARABEL'``).
+
+    Notes
+    -----
+    The criteria are at the noise ``settings['sigma']`` and for the region's size, per
+    unit ``|omega|``: objective A (criterion 'fisher') is the mean over the omega
+    directions of ``trace(CRB_omega)``, rad^2/s^2 at |omega| = 1 rad/s, so the rms bound
+    on ``||omega_hat - omega||`` at noise sigma and speed ``|omega|`` is
+    ``sqrt(refined) * (sigma / settings['sigma']) / |omega|`` (:meth:`rms_bound`
+    computes it from :func:`crb` for any objective).
     """
 
     array: Array
@@ -407,6 +452,27 @@ class Design:
     rounded: float
     refined: float
     settings: dict
+    status: str = ""
+    solver: str = ""
+
+    def rms_bound(self, sigma, w=1.0):
+        """The design's bound on the rms error of omega_hat, rad/s (:func:`rms_bound`).
+
+        Over the omega directions the design was made for (``settings['omega']``).
+
+        Parameters
+        ----------
+        sigma : float or array_like, shape (E,)
+            White noise per element, m/s^2.
+        w : float
+            ``|omega|``, rad/s (> 0).
+
+        Returns
+        -------
+        float
+            rad/s.
+        """
+        return rms_bound(self.array, sigma, w, self.settings.get("omega", "average"))
 
 
 def _region(region):
@@ -655,7 +721,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
                          "line?): no choice of sensors among them has a finite criterion")
     import warnings
 
-    with warnings.catch_warnings():  # an 'optimal_inaccurate' relaxation is still a good start; its status is kept
+    with warnings.catch_warnings():  # cvxpy's own warning of an inaccurate solution: ours below says what it means
         warnings.simplefilter("ignore", UserWarning)
         try:
             prob.solve(solver=cp.CLARABEL)
@@ -667,6 +733,12 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
                              "widen the region or give more candidates") from None
     if wvar.value is None:
         raise RuntimeError(f"the relaxation did not solve: {prob.status}")
+    status, solver, iterations = _solver_report(prob)
+    if status != "optimal":
+        warn_validity(f"optimize: the convex relaxation over {len(cand)} candidates ended with status {status!r} "
+                      f"({solver}, {iterations} iterations): {_STATUS_MEANING.get(status, 'not solved to tolerance')}; "
+                      f"its value 'relaxed' is a lower bound on the criterion only to that accuracy (the rounded "
+                      f"and refined designs are evaluated exactly)", RelaxationWarning)
     weights = np.clip(wvar.value, 0, 1)
 
     best = np.argsort(-weights)[:N]
@@ -731,6 +803,376 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
                          f"({exc})") from None
     named = isinstance(region, (tuple, list)) and len(region) == 2 and isinstance(region[0], str)
     settings = {"region": tuple(region) if named else "list", "n_candidates": len(cand), "kind": kind,
-                "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": prob.status,
-                "criterion": criterion}
-    return Design(arr, objective, relaxed, rounded, refined, settings)
+                "omega": omega if isinstance(omega, str) else list(map(float, omega)), "status": status,
+                "criterion": criterion, "sigma": sigma_in, "solver": solver, "iterations": iterations}
+    return Design(arr, objective, relaxed, rounded, refined, settings, status, solver)
+
+
+class RelaxationWarning(ValidityWarning):
+    """The convex relaxation of :func:`optimize` was not solved to the solver's full tolerance.
+
+    Its status (``Design.status``) is not ``'optimal'``: with ``'optimal_inaccurate'``
+    CLARABEL met only its reduced tolerances (relative gap 5e-5 and feasibility 1e-4
+    instead of 1e-8), so ``Design.relaxed`` is a lower bound on the criterion only to
+    that accuracy. The rounded and refined designs are evaluated exactly, whatever the
+    status.
+    """
+
+
+_STATUS_MEANING = {"optimal_inaccurate": "the solver met only its reduced tolerances (CLARABEL 'AlmostSolved': "
+                                         "relative gap 5e-5 and feasibility 1e-4 instead of 1e-8)"}
+
+
+def _solver_report(prob):
+    """(status, solver name, iterations) of a solved cvxpy problem."""
+    stats = getattr(prob, "solver_stats", None)
+    solver = str(getattr(stats, "solver_name", "") or "CLARABEL")
+    iters = getattr(stats, "num_iters", None)
+    return str(prob.status), solver, (int(iters) if iters is not None else -1)
+
+
+# --------------------------------------------------------------------------- physical units, comparisons
+#: the paper's white noise per element, m/s^2: its single-shot norm resolution 7.6e-5 m/s^2 over sqrt(3)
+#: (:func:`errbudget.noise_from_resolution`)
+PAPER_SIGMA = PAPER_RESOLUTION / np.sqrt(3)
+#: the candidates :func:`optimal_like` uses: its optimisation takes 1.2-1.8 s for 4-8 triads (2 cores; 7-10 s
+#: at optimize's default of 1000), its criterion within 2e-6 of the 1000-candidate one
+LIKE_CANDIDATES = 200
+
+
+def rms_bound(array, sigma, w=1.0, omega="average"):
+    """The Cramer-Rao bound on the rms error of omega_hat, rad/s, over omega directions.
+
+    The rms of ``||omega_hat - omega||`` that no unbiased estimator beats per sample,
+    ``sqrt(mean_j trace(crb(array, w u_j, sigma).omega))`` over the unit directions u_j
+    :func:`optimize` designs for (the 12 spread directions for ``'average'``, their
+    largest trace for ``'worst'``, or one direction). It scales as
+    ``sigma / (|omega| L)`` for an array of size L; for a design of objective A,
+    ``rms_bound(d.array, sigma, w) = sqrt(d.refined) * (sigma / d.settings['sigma']) / w``.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    sigma : float or array_like, shape (E,)
+        White noise per element, m/s^2 (> 0; sigma^2 and 1/sigma^2 finite).
+    w : float
+        ``|omega|``, rad/s (> 0).
+    omega : {'average', 'worst'} or array_like, shape (3,)
+        The omega directions (a vector: its direction only; its length is ``w``).
+
+    Returns
+    -------
+    float
+        rad/s.
+
+    Raises
+    ------
+    ValueError
+        ``w`` not > 0; ``omega`` not a direction; ``sigma``, ``omega``, ``array`` as
+        :func:`crb` (an array that does not observe omega, a bound beyond the float
+        range).
+
+    Examples
+    --------
+    >>> b = rms_bound(Array.paper(1.0), 7.6e-5 / 3**0.5, w=0.866, omega=[1, 1, 1])
+    >>> round(b * 0.866 / 7.6e-5, 3)  # as crb's example: omega = (0.5, 0.5, 0.5) rad/s
+    0.935
+    """
+    check_array(array)
+    w = as_positive(w, "w", "rad/s")
+    worst = isinstance(omega, str) and omega == "worst"
+    dirs = _directions(omega)
+    sig = _check_sigma(sigma, array.n_elements)
+    traces = np.array([np.trace(crb(array, w * u, sig).omega) for u in dirs])
+    return float(np.sqrt(traces.max() if worst else traces.mean()))
+
+
+def bounding_sphere(points):
+    """The smallest sphere that holds a set of points (exact, Welzl's algorithm).
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        m (n >= 1).
+
+    Returns
+    -------
+    centre : ndarray, shape (3,)
+        m.
+    radius : float
+        m (0 for one point).
+
+    Examples
+    --------
+    >>> c, r = bounding_sphere(Array.paper(1.0).sensor_positions)  # origin and l on each axis
+    >>> np.round(c, 4).tolist(), round(r**2, 6)  # centre (l/3)(1, 1, 1), radius l sqrt(2/3)
+    ([0.3333, 0.3333, 0.3333], 0.666667)
+    """
+    P = as_array(points, "points", ndim=2)
+    if P.shape[1] != 3 or len(P) == 0:
+        raise ValueError(f"points: expected shape (n, 3) with n >= 1, got {P.shape}")
+    P = np.unique(P, axis=0)
+    P = P[np.random.default_rng(0).permutation(len(P))]  # the expected linear time; the ball is unique
+    scale = float(np.max(np.abs(P - P[0]))) if len(P) > 1 else 0.0
+    tol = 1e-12 * scale
+
+    def out(c, r, x):
+        return np.linalg.norm(x - c) > r + tol
+
+    def ball2(a, b):
+        return (a + b) / 2, float(np.linalg.norm(a - b)) / 2
+
+    def ball3(a, b, c):
+        u, v = b - a, c - a
+        n = np.cross(u, v)
+        nn = float(n @ n)
+        if nn <= 1e-24 * float(u @ u) * float(v @ v):  # (nearly) collinear: the farthest pair's ball holds all three
+            return max((ball2(a, b), ball2(a, c), ball2(b, c)), key=lambda cr: cr[1])
+        centre = a + np.cross(float(u @ u) * v - float(v @ v) * u, n) / (2 * nn)
+        return centre, float(np.linalg.norm(centre - a))
+
+    def ball4(a, b, c, d):
+        M = 2 * np.array([b - a, c - a, d - a])
+        rhs = np.array([b @ b - a @ a, c @ c - a @ a, d @ d - a @ a])
+        if abs(np.linalg.det(M)) <= 1e-12 * np.prod(np.linalg.norm(M, axis=1)):  # coplanar: a circle's ball
+            cands = [ball3(*t) for t in ((a, b, d), (a, c, d), (b, c, d), (a, b, c))]
+            ok = [cr for cr in cands if not any(out(*cr, x) for x in (a, b, c, d))]
+            return min(ok or cands, key=lambda cr: cr[1])
+        centre = np.linalg.solve(M, rhs)
+        return centre, float(np.linalg.norm(centre - a))
+
+    c, r = P[0], 0.0
+    for i in range(1, len(P)):
+        if out(c, r, P[i]):
+            c, r = P[i], 0.0
+            for j in range(i):
+                if out(c, r, P[j]):
+                    c, r = ball2(P[i], P[j])
+                    for k in range(j):
+                        if out(c, r, P[k]):
+                            c, r = ball3(P[i], P[j], P[k])
+                            for m in range(k):
+                                if out(c, r, P[m]):
+                                    c, r = ball4(P[i], P[j], P[k], P[m])
+    return np.array(c, dtype=float) + 0.0, float(r)  # + 0.0: no -0.0 in the centre
+
+
+@dataclass
+class LayoutRow:
+    """One row of :func:`compare_layouts`.
+
+    Attributes
+    ----------
+    name : str
+        The layout's name (the array's).
+    n_sensors : int
+        Sensor heads.
+    n_elements : int
+        Single-axis elements.
+    rms_bound_rad_s : float
+        Its :func:`rms_bound`, rad/s.
+    gain : float
+        ``rms_bound_rad_s`` over the design's: how many times larger this layout's
+        bound is than the design's (> 1: the design is better; the design's row is 1).
+    array : errbudget.Array
+        The layout, its sensors within the sphere of the comparison (centred on the
+        origin).
+    """
+
+    name: str
+    n_sensors: int
+    n_elements: int
+    rms_bound_rad_s: float
+    gain: float
+    array: Array = None
+
+
+def _paper_in_sphere(R):
+    """The largest paper layout in a sphere of radius R, re-centred on its bounding sphere's centre."""
+    l = R * np.sqrt(1.5)  # its smallest bounding sphere: centre (l/3)(1, 1, 1), radius l sqrt(2/3)
+    P = np.vstack([np.zeros(3), l * np.eye(3)]) - l / 3
+    return Array.triads(P, name=f"paper(l={l:.4g} m)")
+
+
+def compare_layouts(design_or_array, radius=None, sigma=PAPER_SIGMA, w=1.0, omega=None):
+    """A design (or any array) against the standard layouts in the same sphere, in rad/s.
+
+    Rows: the design itself; :meth:`Array.tetrahedron`, :meth:`Array.octahedron` and
+    :meth:`Array.cube` of circumradius R (their sensors on the sphere of radius R);
+    and the paper's layout (a triad at the origin and one at l on each axis) of the
+    largest ``l`` that fits in that sphere: its smallest bounding sphere has centre
+    ``(l/3)(1, 1, 1)`` and radius ``l sqrt(2/3)``, so ``l = R sqrt(3/2)`` (1.22 R), the
+    array re-centred on that centre (not on its centroid, which would need
+    ``R = l sqrt(11)/4``, a smaller l). The bound on omega does not depend on where the
+    array sits (a shift c of the array is absorbed by the free specific force,
+    ``s -> s + W c``), so only the sphere's size matters. Each row's figure is the
+    :func:`rms_bound` at the same ``sigma`` per element and ``|omega|``, over the same
+    omega directions; the layouts have their own sensor counts (the bound falls about
+    as ``1/sqrt(N)`` with N sensors of one geometry).
+
+    Parameters
+    ----------
+    design_or_array : Design or errbudget.Array
+    radius : float, optional
+        R, m (> 0). Default: a design's sphere (``settings['region']``), else the
+        smallest sphere that bounds the array's sensors (:func:`bounding_sphere`).
+        The array's sensors must fit in a sphere of radius R.
+    sigma : float
+        White noise per element, m/s^2 (default :data:`PAPER_SIGMA`, the paper's
+        7.6e-5/sqrt(3)).
+    w : float
+        ``|omega|``, rad/s (> 0).
+    omega : {'average', 'worst'} or array_like (3,), optional
+        Default: the design's (``settings['omega']``), else ``'average'``.
+
+    Returns
+    -------
+    list of LayoutRow
+        The design first (gain 1), then tetrahedron, octahedron, cube, paper.
+
+    Raises
+    ------
+    TypeError
+        ``design_or_array`` neither a Design nor an Array.
+    ValueError
+        ``radius`` not > 0, or smaller than the array's bounding sphere; ``sigma``,
+        ``w``, ``omega`` as :func:`rms_bound`.
+    """
+    if isinstance(design_or_array, Design):
+        arr, settings = design_or_array.array, design_or_array.settings
+    elif isinstance(design_or_array, Array):
+        arr, settings = design_or_array, {}
+    else:
+        raise TypeError(f"design_or_array: expected a Design or an errbudget.Array, got "
+                        f"{type(design_or_array).__name__}")
+    sig = float(_check_sigma(as_positive(sigma, "sigma", "m/s^2"), 1)[0])
+    w = as_positive(w, "w", "rad/s")
+    if omega is None:
+        omega = settings.get("omega", "average")
+    _directions(omega)  # checked before the work
+    _, r_arr = bounding_sphere(arr.sensor_positions)
+    if radius is None:
+        region = settings.get("region")
+        named = isinstance(region, tuple) and len(region) == 2 and region[0] == "sphere"
+        R = float(region[1]) if named else r_arr
+    else:
+        R = as_positive(radius, "radius", "m")
+        if r_arr > R * (1 + 1e-9):
+            raise ValueError(f"radius: the array's sensors need a sphere of radius {r_arr:.6g} m (their smallest "
+                             f"bounding sphere), more than the {R:.6g} m given")
+    try:
+        layouts = [Array.tetrahedron(R), Array.octahedron(R), Array.cube(R), _paper_in_sphere(R)]
+    except ValueError as exc:
+        raise ValueError(f"radius: the standard layouts of radius {R:.3g} m are no arrays ({exc})") from None
+    ref = rms_bound(arr, sig, w, omega)
+    rows = []
+    for a in [arr] + layouts:
+        b = ref if a is arr else rms_bound(a, sig, w, omega)
+        rows.append(LayoutRow(a.name, a.n_sensors, a.n_elements, b, b / ref, a))
+    return rows
+
+
+def layouts_text(rows):
+    """The rows of :func:`compare_layouts` as a table, one line each (with a header).
+
+    Parameters
+    ----------
+    rows : list of LayoutRow
+
+    Returns
+    -------
+    list of str
+        Columns: layout, sensors, elements, rms bound (rad/s), gain.
+    """
+    names = [str(r.name) for r in rows]
+    width = max([len("layout")] + [len(n) for n in names])
+    out = [f"  {'layout':<{width}}  sensors  elements  rms bound rad/s    gain"]
+    for n, r in zip(names, rows):
+        out.append(f"  {n:<{width}}  {r.n_sensors:7d}  {r.n_elements:8d}  {r.rms_bound_rad_s:15.4e}  {r.gain:6.3f}")
+    return out
+
+
+@dataclass
+class OptimalLike:
+    """The result of :func:`optimal_like`.
+
+    Attributes
+    ----------
+    design : Design
+        The optimum (objective A) of the array's sensor count in its bounding sphere
+        (centred on the origin).
+    gain : float
+        ``rms_array / rms_design``: how many times the optimum lowers the bound (>= 1
+        up to the optimiser's tolerance, about 1e-5, when the array is itself optimal).
+    radius : float
+        The sphere's radius R, m: that of the smallest sphere that bounds the array's
+        sensors.
+    centre : ndarray, shape (3,)
+        That sphere's centre in the array's frame, m.
+    rms_array : float
+        The array's :func:`rms_bound`, rad/s.
+    rms_design : float
+        The design's, rad/s.
+    """
+
+    design: Design
+    gain: float
+    radius: float
+    centre: np.ndarray
+    rms_array: float
+    rms_design: float
+
+
+def optimal_like(array, sigma, w=1.0, omega="average", n_candidates=LIKE_CANDIDATES, roundings=200, seed=0):
+    """The optimal array like a given one: as many sensors, in the same sphere.
+
+    Runs :func:`optimize` (objective A, criterion 'fisher') for the array's sensor
+    count: N triads if every head of ``array`` has three elements, else N single-axis
+    elements (``kind='single'``, N its element count), in a sphere of the radius of the
+    smallest sphere that bounds the array's sensors (:func:`bounding_sphere`: not the
+    largest distance from their centroid, which is larger for an array such as the
+    paper's, whose origin triad is off-centre). The bound does not depend on where an
+    array sits (:func:`compare_layouts`), so the design, centred on the origin, is
+    compared with the array where it is.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    sigma : float
+        White noise per element, m/s^2 (> 0).
+    w : float
+        ``|omega|``, rad/s (> 0).
+    omega : {'average', 'worst'} or array_like (3,)
+        The omega directions of the design and of the bounds (:func:`rms_bound`).
+    n_candidates : int
+        Candidate positions (:func:`optimize`); default :data:`LIKE_CANDIDATES` (200),
+        1.2-1.8 s for 4-8 triads on two cores.
+    roundings : int
+        Random roundings (:func:`optimize`).
+    seed : int or sequence of int or numpy.random.SeedSequence
+
+    Returns
+    -------
+    OptimalLike
+
+    Raises
+    ------
+    TypeError, ValueError
+        As :func:`optimize` and :func:`rms_bound`.
+
+    Warns
+    -----
+    RelaxationWarning
+        As :func:`optimize`.
+    """
+    check_array(array)
+    sig = float(_check_sigma(as_positive(sigma, "sigma", "m/s^2"), 1)[0])
+    w = as_positive(w, "w", "rad/s")
+    rms_array = rms_bound(array, sig, w, omega)  # also checks omega, before the optimisation
+    counts = np.bincount(array.sensor)
+    kind, N = ("triads", array.n_sensors) if np.all(counts == 3) else ("single", array.n_elements)
+    centre, R = bounding_sphere(array.sensor_positions)
+    d = optimize(N, ("sphere", R), "A", omega, sigma=sig, n_candidates=n_candidates, seed=seed,
+                 roundings=roundings, kind=kind)
+    rms_design = d.rms_bound(sig, w)
+    return OptimalLike(d, rms_array / rms_design, R, centre, rms_array, rms_design)
