@@ -3,6 +3,13 @@
 Every error names the parameter, what was expected and what was found, and is a
 :class:`ValueError` (or :class:`TypeError` for a wrong type), so that a user never
 sees a bare traceback from inside numpy.
+
+Validity warnings (one home): a figure that is computed but not valid for its input
+is returned with a warning of a subclass of :class:`ValidityWarning`
+(:class:`LinearisationWarning`, :class:`SignFlipWarning`,
+:class:`ImplausibleInputWarning`, :class:`ShortRunWarning`), emitted by
+:func:`warn_validity` at the user's line, its message one line with the reason and
+the figures (3 significant digits). :data:`DOUBTFUL` is the one threshold of first order.
 """
 from __future__ import annotations
 
@@ -12,7 +19,8 @@ import os
 import numpy as np
 
 __all__ = ["as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
-           "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes"]
+           "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes", "DOUBTFUL", "ValidityWarning",
+           "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity"]
 
 
 def as_array(x, name, shape=None, ndim=None):
@@ -316,3 +324,93 @@ def check_memory(nbytes, name, what, hint=""):
     if not nbytes <= limit:  # also NaN
         raise ValueError(f"{name}: {what} needs {format_bytes(nbytes)} (limit {format_bytes(limit)}; "
                          f"ERRBUDGET_MEMORY_LIMIT sets it){'; ' + hint if hint else ''}")
+
+
+# ------------------------------------------------------------------------ validity warnings
+#: the fraction of ``|omega|`` beyond which an error of omega_hat makes first order doubtful: the estimator's
+#: second-order terms are of relative size (error / |omega|), so at 10 % they bias the result by about 1 %
+#: of |omega| and the linearised figures stop describing it (the one home of this threshold)
+DOUBTFUL = 0.1
+
+
+class ValidityWarning(UserWarning):
+    """A figure errbudget prints or returns that is not valid for the given input.
+
+    The base of every validity warning: the number is still computed (and returned),
+    but the model behind it does not hold there. The message gives the reason and
+    the figures on one line. ``warnings.simplefilter('error', ValidityWarning)`` makes
+    every one of them an error; ``warnings.catch_warnings(record=True)`` collects them
+    (as the reports do).
+    """
+
+
+class LinearisationWarning(ValidityWarning):
+    """The error of omega_hat is not small against ``|omega|``: first order does not hold.
+
+    Emitted when the rms error of omega_hat exceeds :data:`DOUBTFUL` (10 %) of
+    ``|omega|``: by :func:`errbudget.budget` (the linearised rms error), by
+    :func:`errbudget.simulate` (the rms error of the run's samples) and, as
+    :class:`errbudget.analysis.allan_budget.FirstOrderWarning`, by the analytic
+    Allan budget.
+    """
+
+
+class SignFlipWarning(ValidityWarning):
+    """A run whose omega_hat has the wrong sign (``omega_hat . omega < 0``) on too many samples.
+
+    The prior has lost the sign of omega, so those samples are off by about
+    ``2 |omega|`` and the run's figures measure the lost sign rather than the array
+    (emitted by :func:`errbudget.simulate` above
+    :data:`errbudget.analysis.simulation.SIGN_FLIP_LIMIT`).
+    """
+
+
+class ImplausibleInputWarning(ValidityWarning):
+    """An input far outside the range of real sensors: most likely a unit slip.
+
+    The value is kept (it may be meant: a stress test), but the message says how far it
+    is beyond the plausible bound of its kind and what the number would be in the usual
+    unit (emitted when :class:`errbudget.SensorErrors` is built; the bounds are
+    :data:`errbudget.model.sources.PLAUSIBLE`).
+    """
+
+
+class ShortRunWarning(ValidityWarning):
+    """A reported figure rests on too few samples or averaging times to mean what it says.
+
+    For example the drift fitted to the Allan deviation's ramp region when that region
+    holds only a point or two (:func:`errbudget.experiments.paper.fig3a`).
+    """
+
+
+def _package_dir():
+    return os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def warn_validity(message, category=ValidityWarning):
+    """Emit a validity warning attributed to the first caller outside errbudget.
+
+    Parameters
+    ----------
+    message : str
+        One line: the reason and the figures.
+    category : type
+        A subclass of :class:`ValidityWarning`.
+
+    Notes
+    -----
+    The stack level is that of the first frame whose code is not in the errbudget
+    package, so that the warning points at the user's line (and Python's default
+    filter shows it once per line of the user's code and message).
+    """
+    import sys
+    import warnings
+
+    if not (isinstance(category, type) and issubclass(category, ValidityWarning)):
+        raise TypeError(f"category: expected a subclass of ValidityWarning, got {category!r:.60}")
+    pkg = _package_dir()
+    level, f = 1, sys._getframe(0)
+    while f is not None and os.path.abspath(f.f_code.co_filename).startswith(pkg):
+        f = f.f_back
+        level += 1
+    warnings.warn(" ".join(str(message).split()), category, stacklevel=level)

@@ -74,7 +74,8 @@ def test_budget_beyond_the_float_range_is_refused(kwargs, pattern):
 
 def test_budget_far_from_first_order_says_so():
     """A budget whose rms error is a large part of |omega| states that first order is doubtful there."""
-    b = eb.budget(P, [1e-3, 1e-3, 1e-3], eb.SensorErrors(noise=1e-5))
+    with pytest.warns(eb.LinearisationWarning, match="first order is doubtful"):
+        b = eb.budget(P, [1e-3, 1e-3, 1e-3], eb.SensorErrors(noise=1e-5))
     assert any("first order is doubtful" in a for a in b.assumptions)
     b = eb.budget(P, [1.0, 1.0, 1.0], eb.SensorErrors(noise=1e-5))
     assert not any("doubtful" in a for a in b.assumptions)

@@ -246,14 +246,17 @@ def test_sign_flips_warn_when_the_prior_has_lost_the_sign():
     near 1/2 whatever the seed); at 1 rad/s none does. The summary says so and simulate warns."""
     arr, err = Array.paper(1.0), SensorErrors.paper()
     slow = ConstantRotation(0.01 * np.ones(3) / np.sqrt(3))
-    with pytest.warns(sim.SignFlipWarning, match=r"sign flips: \d+ of 8000 samples .* more than 1 %"):
+    # the noise against |omega| that loses the sign also puts the estimator outside first order (75 % rms error)
+    with pytest.warns(eb.LinearisationWarning, match=r"linearisation invalid over this run"), \
+            pytest.warns(sim.SignFlipWarning, match=r"sign flips: \d+ of 8000 samples .* more than 1 %"):
         r = simulate(arr, slow, err, duration=2000.0, dt=0.25, seed=0)
     s = r.summary()
     assert s["sign_flips"] == int(np.sum(np.einsum("ij,ij->i", r.omega_hat, r.omega) < 0))
     assert s["sign_flip_fraction"] == s["sign_flips"] / s["samples"]
     assert 0.3 < s["sign_flip_fraction"] < 0.7
     assert s["sign_flip_limit"] == sim.SIGN_FLIP_LIMIT == 0.01
-    assert len(s["warnings"]) == 1 and s["warnings"][0].startswith("sign flips: ")
+    assert len(s["warnings"]) == 2 and s["warnings"][0].startswith("sign flips: ")
+    assert s["warnings"][1].startswith("linearisation invalid") and s["relative_error"] > 0.1
     with warnings.catch_warnings():
         warnings.simplefilter("error", sim.SignFlipWarning)
         fast = simulate(arr, ConstantRotation(np.ones(3) / np.sqrt(3)), err, duration=2000.0, dt=0.25, seed=0)

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_choice, as_int, as_positive, as_seed, as_vector, check_memory
+from .._validate import LinearisationWarning, as_array, as_choice, as_int, as_positive, as_seed, as_vector, check_memory
 from ..model.geometry import check_array
 from ..model.sources import SensorErrors
 from .linear_budget import DOUBTFUL
@@ -54,10 +54,11 @@ __all__ = ["AllanBudget", "AllanComparison", "AllanTerm", "EXACT_PARTS", "DT_RAN
            "compare_with_run", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
            "trajectory_allan"]
 
-class FirstOrderWarning(UserWarning):
+class FirstOrderWarning(LinearisationWarning):
     """An analytic Allan budget where one sample of omega_hat errs by more than :data:`DOUBTFUL` of
     ``|omega|`` (:meth:`AllanBudget.sample_rms`): first order is doubtful (emitted by :func:`allan_budget`,
-    also in its assumptions)."""
+    also in its assumptions). A :class:`errbudget.LinearisationWarning` (hence a
+    :class:`errbudget.ValidityWarning`)."""
 
 
 #: the longest averaging time the datasheet searches by default, s

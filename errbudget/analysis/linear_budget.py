@@ -44,16 +44,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_array, as_int, as_positive, as_seed, as_vector, as_vectors, check_memory
+from .._validate import (DOUBTFUL, LinearisationWarning, as_array, as_int, as_positive, as_seed, as_vector, as_vectors,
+                         check_memory, warn_validity)
 from ..model.geometry import check_array
 from ..model.sources import SensorErrors
 from .compiled import compiled_for
 from .sensitivity import worst_axis_for
 
-__all__ = ["DOUBTFUL", "Budget", "BudgetRow", "NoSuchRow", "budget", "cov_factor", "covariances_many", "mean_norm"]
+__all__ = ["DOUBTFUL", "Budget", "BudgetRow", "NoSuchRow", "budget", "cov_factor", "covariances_many",
+           "linearisation_text", "mean_norm"]
 
-#: a budget whose rms error exceeds this fraction of |omega| says in its assumptions that first order is doubtful
-DOUBTFUL = 0.1
+# DOUBTFUL (errbudget._validate, its one home): a budget whose rms error exceeds this fraction of |omega|
+# warns (LinearisationWarning) and says in its assumptions that first order is doubtful
 
 
 def mean_norm(mean, cov, n=1 << 14, seed=20261213):
@@ -194,9 +196,15 @@ class Budget:
     offset : ndarray, shape (3,)
         Sum of the systematic offsets, rad/s.
     total_rms : float
-        ``sqrt(trace(covariance))``, rad/s.
+        ``sqrt(trace(covariance))``, rad/s: the rms of ``||omega_hat - omega||``, random
+        and systematic parts together.
     omega : ndarray, shape (3,)
     assumptions : list of str
+
+    Notes
+    -----
+    :attr:`relative_error` (``total_rms / |omega|``) and :attr:`linear_valid` give the
+    validity of the linearisation as data (:func:`budget` warns with the same figure).
     """
 
     rows: list
@@ -205,6 +213,16 @@ class Budget:
     total_rms: float
     omega: np.ndarray
     assumptions: list
+
+    @property
+    def relative_error(self):
+        """``total_rms / |omega|``: the rms error of omega_hat as a fraction of ``|omega|`` (float, >= 0)."""
+        return float(self.total_rms / np.hypot.reduce(self.omega))
+
+    @property
+    def linear_valid(self):
+        """True when first order holds here: :attr:`relative_error` <= :data:`DOUBTFUL` (10 %)."""
+        return bool(self.relative_error <= DOUBTFUL)
 
     @property
     def random_covariance(self):
@@ -426,10 +444,14 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
         ``estimator`` not a string, ``errors`` not a SensorErrors, a parameter of the
         wrong type.
 
-    Notes
+    Warns
     -----
-    When the total rms error exceeds :data:`DOUBTFUL` (10 %) of ``|omega|`` the
-    budget's :attr:`~Budget.assumptions` say that first order is doubtful there.
+    LinearisationWarning
+        When the total rms error (:attr:`Budget.total_rms`, random and systematic
+        parts) exceeds :data:`DOUBTFUL` (10 %) of ``|omega|``: the estimator's
+        second-order terms are then no longer small and the figures are not the
+        estimator's; the budget's :attr:`~Budget.assumptions` carry the same line and
+        :attr:`Budget.linear_valid` is False.
 
     Examples
     --------
@@ -455,11 +477,31 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
                        "mean squares (systematic offsets add as vectors in the total)")
     total = float(np.sqrt(np.trace(cov[0])))
     speed = float(np.hypot.reduce(w[0]))
-    if total > DOUBTFUL * speed:
-        assumptions.append(f"first order is doubtful here: the rms error {total:.3g} rad/s is {total / speed:.3g} "
-                           f"times |omega| = {speed:.3g} rad/s (more than {DOUBTFUL:g}); errbudget.ensemble (the "
-                           "Monte Carlo) gives the error there")
+    if not total <= DOUBTFUL * speed:
+        text = linearisation_text(total, speed)
+        assumptions.append(text)
+        warn_validity(text, LinearisationWarning)
     return Budget(out, cov[0], offset[0], total, w[0], assumptions)
+
+
+def linearisation_text(rms, speed):
+    """The line of a :class:`~errbudget.LinearisationWarning` of a budget: the rms error against ``|omega|``.
+
+    Parameters
+    ----------
+    rms : float
+        The linearised rms error of omega_hat, rad/s.
+    speed : float
+        ``|omega|``, rad/s (> 0).
+
+    Returns
+    -------
+    str
+    """
+    return (f"linearisation invalid (first order is doubtful) at |omega| = {speed:.3g} rad/s: the linearised rms "
+            f"error of omega_hat {rms:.3g} rad/s is {100 * rms / speed:.3g} % of |omega| (first order needs it << "
+            f"{100 * DOUBTFUL:g} %): the budget's figures are not the estimator's, and a run may lose the sign of "
+            "omega; errbudget.ensemble (the Monte Carlo) gives the error there")
 
 
 def covariances_many(array, omega, errors, alpha=None, estimator="rotated", average=1, duration=None, dt=None):

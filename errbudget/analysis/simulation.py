@@ -38,17 +38,27 @@ half the samples of the paper's layout and sensors at 0.01 rad/s), a flipped sam
 off by about ``2 |omega|``. :meth:`SimulationResult.summary` reports the fraction of
 samples with ``omega_hat . omega < 0`` and a warning text above
 :data:`SIGN_FLIP_LIMIT`; :func:`simulate` then also emits a :class:`SignFlipWarning`.
+
+Linearisation. When the rms error of a sample (the sign flips aside: ``omega_hat``
+against ``+omega`` or ``-omega``, whichever is nearer) exceeds
+:data:`errbudget._validate.DOUBTFUL` (10 %) of the run's mean ``|omega|``, the
+estimator works outside its linear regime: the linearised budget does not describe
+the run, and the self-contained prior, which rotates the frame by the previous
+estimate, may lose track. :meth:`SimulationResult.summary` gives the figure
+(``relative_error``) and :func:`simulate` emits a
+:class:`errbudget.LinearisationWarning`. Both warnings are emitted once per run,
+after its last chunk.
 """
 from __future__ import annotations
 
-import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._io import atomic_write
-from .._validate import as_bool, as_int, as_positive, as_seed, as_vector, check_memory, format_bytes
+from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
+                         as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
 from ..model.geometry import check_array
 from ..model.motion import Motion
@@ -75,10 +85,8 @@ N_STREAMS = 16  # streams of a run: SeedSequence(seed).spawn(N_STREAMS); indices
 STATIC_STREAM, PRIOR_STREAM = 0, 3
 
 
-class SignFlipWarning(UserWarning):
-    """A run whose omega_hat has the wrong sign (``omega_hat . omega < 0``) on more than
-    :data:`SIGN_FLIP_LIMIT` of its samples: the prior has lost the sign of omega (emitted by
-    :func:`simulate`; :meth:`SimulationResult.summary` carries the same text)."""
+# SignFlipWarning (errbudget._validate, with every validity warning; re-exported here): a run whose omega_hat has
+# the wrong sign on more than SIGN_FLIP_LIMIT of its samples (emitted by simulate; summary() carries the same text)
 
 
 @dataclass
@@ -158,13 +166,19 @@ class SimulationResult:
             (3 floats), ``mean_error`` (3 floats), ``max_error_norm`` (rad/s);
             ``sign_flips`` (int, samples with ``omega_hat . omega < 0``),
             ``sign_flip_fraction`` (float, of all samples), ``sign_flip_limit`` (float,
-            :data:`SIGN_FLIP_LIMIT`) and ``warnings`` (list of str: one line when the
-            fraction exceeds the limit, else empty).
+            :data:`SIGN_FLIP_LIMIT`); ``relative_error`` (float: the rms of
+            ``||omega_hat - omega||`` per sample with the flipped samples taken against
+            ``-omega``, over the mean ``|omega|``; ``inf`` for an error at ``|omega| = 0``)
+            and ``relative_error_limit`` (:data:`errbudget._validate.DOUBTFUL`); and
+            ``warnings`` (list of str: the lines :func:`simulate` warns with, the sign
+            flips' when their fraction exceeds its limit and the linearisation's when
+            ``relative_error`` exceeds its limit, else empty).
         """
         e = self.error
         en = np.linalg.norm(e, axis=1)
-        flips = int(np.count_nonzero(np.einsum("ij,ij->i", self.omega_hat, self.omega) < 0))
-        text = _sign_flip_text(flips, len(e))
+        flips, sq, speed = _validity_sums(self.omega_hat, self.omega)  # in blocks: no more (n, 3) arrays
+        n = len(e)
+        texts = [_sign_flip_text(flips, n, _prior_of(self.meta)), _linearisation_text(sq, speed, n)]
         return {
             "samples": len(e),
             "duration_s": len(e) * self.dt,
@@ -175,7 +189,9 @@ class SimulationResult:
             "sign_flips": flips,
             "sign_flip_fraction": flips / len(e),
             "sign_flip_limit": SIGN_FLIP_LIMIT,
-            "warnings": [text] if text else [],
+            "relative_error": _relative_error(sq, speed, n),
+            "relative_error_limit": DOUBTFUL,
+            "warnings": [t for t in texts if t],
         }
 
     def save(self, path, metadata=None, overwrite=False):
@@ -268,15 +284,71 @@ def check_result_path(path, name="path"):
                          f"{', '.join(RESULT_FORMATS)}")
 
 
-def _sign_flip_text(flips, n):
-    """The warning line of a run with ``flips`` of ``n`` samples sign-flipped, or ``''`` within the limit."""
+def _validity_sums(omega_hat, omega):
+    """The sums the validity checks of a run need, for samples ``omega_hat``, ``omega`` (m, 3) rad/s.
+
+    Returns
+    -------
+    flips : int
+        Samples with ``omega_hat . omega < 0``.
+    sq : float
+        Sum over the samples of ``||omega_hat - s omega||^2`` with ``s = -1`` on a flipped sample, else +1
+        (the error the sign flips aside), rad^2/s^2.
+    speed : float
+        Sum of ``|omega|``, rad/s.
+    """
+    flips, sq, speed = 0, 0.0, 0.0
+    for i in range(0, len(omega_hat), _SUM_BLOCK):  # in blocks: a few (block, 3) temporaries whatever m
+        wh, w = omega_hat[i:i + _SUM_BLOCK], omega[i:i + _SUM_BLOCK]
+        flipped = np.einsum("ij,ij->i", wh, w) < 0
+        d = wh - np.where(flipped[:, None], -w, w)
+        flips += int(np.count_nonzero(flipped))
+        sq += float(np.einsum("ij,ij->", d, d))
+        speed += float(np.linalg.norm(w, axis=1).sum())
+    return flips, sq, speed
+
+
+_SUM_BLOCK = 1 << 16  #: samples per block of :func:`_validity_sums`
+
+
+def _relative_error(sq, speed, n):
+    """``sqrt(sq / n) / (speed / n)``: the rms error per sample over the mean |omega| (inf at |omega| = 0)."""
+    rms, mean_speed = np.sqrt(sq / n), speed / n
+    if mean_speed > 0:
+        return float(rms / mean_speed)
+    return float("inf") if rms > 0 else 0.0
+
+
+def _prior_of(meta):
+    """The prior of a run from its recorded settings: ``'self'``, ``'true'``, or None (a GyroPrior, unknown)."""
+    p = meta.get("prior") if isinstance(meta, dict) else None
+    return {"'self'": "self", "'true'": "true"}.get(p)
+
+
+def _sign_flip_text(flips, n, prior=None):
+    """The warning line of a run with ``flips`` of ``n`` samples sign-flipped, or ``''`` within the limit
+    (``prior='self'``: the self-contained prior is named as the one that lost track)."""
     frac = flips / n
     if not frac > SIGN_FLIP_LIMIT:
         return ""
+    who = ("the self-contained prior lost track of the sign of omega (it needs |omega| l well above the noise)"
+           if prior == "self" else "the prior has lost the sign of omega")
     return (f"sign flips: {flips} of {n} samples ({100 * frac:.3g} %) have omega_hat . omega < 0, more than "
-            f"{100 * SIGN_FLIP_LIMIT:g} %: the prior has lost the sign of omega and those samples are off by about "
-            "2 |omega|, so the run measures the lost sign rather than the array (the self-contained prior needs "
-            "|omega| l well above the noise; prior='true' or a GyroPrior keeps the sign)")
+            f"{100 * SIGN_FLIP_LIMIT:g} %: {who} and those samples are off by about 2 |omega|, so the run measures "
+            "the lost sign rather than the array (prior='true' or a GyroPrior keeps the sign)")
+
+
+def _linearisation_text(sq, speed, n):
+    """The warning line of a run whose rms error per sample (sign flips aside) exceeds DOUBTFUL of its mean
+    |omega|, or ``''``."""
+    rel = _relative_error(sq, speed, n)
+    if not rel > DOUBTFUL:
+        return ""
+    rms, mean_speed = np.sqrt(sq / n), speed / n
+    return (f"linearisation invalid over this run: the rms error of omega_hat per sample, the sign flips aside, "
+            f"{rms:.3g} rad/s is {100 * rel:.3g} % of the mean |omega| = {mean_speed:.3g} rad/s (first order needs "
+            f"it << {100 * DOUBTFUL:g} %): the estimator works outside its linear regime, the linearised budget "
+            "(errbudget.budget) does not describe this run, and the self-contained prior may lose track")
 
 
 def _seed_repr(seed):
@@ -587,6 +659,11 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     SignFlipWarning
         More than :data:`SIGN_FLIP_LIMIT` of the samples have ``omega_hat . omega < 0``
         (also in :meth:`SimulationResult.summary`).
+    LinearisationWarning
+        The rms error of a sample, the sign flips aside, exceeds
+        :data:`errbudget._validate.DOUBTFUL` (10 %) of the mean ``|omega|`` (also in
+        :meth:`SimulationResult.summary`, ``relative_error``). Each warning is emitted
+        at most once per run, after its last chunk.
 
     Examples
     --------
@@ -615,7 +692,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
         omega, alpha = np.empty((n, 3)), np.empty((n, 3))
     from tqdm import tqdm
 
-    flips = 0
+    flips, sq, speed = 0, 0.0, 0.0
     with tqdm(total=n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
         for ch in it:
             sl = slice(ch.start, ch.start + len(ch.t))
@@ -624,11 +701,14 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
                 omega[sl], alpha[sl] = ch.omega, ch.alpha
             if keep_W:
                 X[sl] = ch.x_hat
-            flips += int(np.count_nonzero(np.einsum("ij,ij->i", ch.omega_hat, ch.omega) < 0))
+            f_, s_, v_ = _validity_sums(ch.omega_hat, ch.omega)
+            flips, sq, speed = flips + f_, sq + s_, speed + v_
             bar.update(len(ch.t))
-    text = _sign_flip_text(flips, n)
-    if text:
-        warnings.warn(text, SignFlipWarning, stacklevel=2)
+    prior_name = prior if isinstance(prior, str) else None
+    for text, category in ((_sign_flip_text(flips, n, prior_name), SignFlipWarning),
+                           (_linearisation_text(sq, speed, n), LinearisationWarning)):
+        if text:  # once per run, after its last chunk
+            warn_validity(text, category)
     from .._version import __version__
 
     meta = {

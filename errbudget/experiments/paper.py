@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_int, as_positive
+from .._validate import ShortRunWarning, as_int, as_positive, warn_validity
 from ..analysis.allan_budget import allan_budget
 from ..analysis.sensitivity import drift_gain_matrix, readings_jacobian, worst_bias_axis
 from ..analysis.simulation import iter_simulate
-from ..analysis.stability import stability_run
+from ..analysis.stability import drift_from_allan, stability_run
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, load_paper_omega, paper_trajectory
 from ..model.sources import (DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, RealizedErrors, SensorErrors,
@@ -38,6 +38,8 @@ __all__ = [
     "ATOMIC_GYRO_DRIFTS_PER_DAY",
     "ATOMIC_GYRO_LIMIT_PER_DAY",
     "ATOMIC_GYRO_RECORDS",
+    "DRIFT_MIN_POINTS",
+    "DRIFT_MIN_SPAN",
     "DirectionsResult",
     "Fig3aResult",
     "Fig3bResult",
@@ -69,6 +71,18 @@ PAPER_FIG3A = {"tau_bias_limit_s": 3e4, "drift_per_day": 1.2e-7, "drift_w_rad_s"
 PAPER_RANDOM_DIRECTIONS_FACTOR = float(np.sqrt(2.0))
 #: percentiles of worst/random that :meth:`DirectionsResult.factors` gives (``..._p5``, ``..._p95``)
 RATIO_PERCENTILES = (5.0, 95.0)
+#: the fewest averaging times the drift fitted to the Allan ramp (at and beyond the curve's minimum,
+#: :func:`errbudget.analysis.stability.drift_from_allan`) may rest on: one parameter (R) fitted to 4 points
+#: leaves 3 to check it against; fewer, and a single long-tau point of few degrees of freedom (the last octave
+#: of a run has 1 to 3) sets the figure. Below it (or :data:`DRIFT_MIN_SPAN`) :func:`fig3a` warns
+#: (:class:`errbudget.ShortRunWarning`).
+DRIFT_MIN_POINTS = 4
+#: the least span (longest over shortest tau) of that region: a decade. At the minimum tau_m of
+#: ``N^2/tau + R^2 tau^2/2`` the ramp is half the white part; at ``x tau_m`` it is ``x^3/2`` times it, so
+#: only a decade past the minimum (500 times) does the fit measure the drift rather than the white noise
+#: the fit subtracts with its own estimate of N. With octave taus it takes a run of about 40 tau_m (the
+#: longest tau of a run of T is T/4 to T/2): 1e6 s for the paper's tau_m = 2.3e4 s (the paper's 2e6 s passes).
+DRIFT_MIN_SPAN = 10.0
 
 
 def call_text(func, **kwargs):
@@ -235,6 +249,29 @@ class Fig3aResult:
             })
         return out
 
+    def drift_support(self):
+        """What each run's Allan drift (``drift_allan_rad_s_day`` of :meth:`rows`) rests on.
+
+        Returns
+        -------
+        list of dict
+            One per w: ``w_rad_s``; ``points`` (int), the averaging times of the ramp
+            region the drift is fitted to (at and beyond the curve's minimum,
+            :func:`errbudget.analysis.stability.drift_from_allan`); ``tau_first_s`` and
+            ``tau_last_s``, its shortest and longest tau, s; ``span``, their ratio;
+            ``valid`` (bool), at least :data:`DRIFT_MIN_POINTS` points spanning at least
+            :data:`DRIFT_MIN_SPAN`.
+        """
+        out = []
+        for w, r in zip(self.ws, self.runs):
+            lo, hi = drift_from_allan(r.adev, arw=r.sheet.arw)[2]
+            tau = np.asarray(r.adev.tau, float)
+            k = int(np.count_nonzero((tau >= lo) & (tau <= hi)))
+            span = hi / lo
+            out.append({"w_rad_s": w, "points": k, "tau_first_s": lo, "tau_last_s": hi, "span": span,
+                        "valid": bool(k >= DRIFT_MIN_POINTS and span >= DRIFT_MIN_SPAN)})
+        return out
+
     def ramp_edf(self):
         """Range of the equivalent degrees of freedom of the points the Allan drift uses.
 
@@ -345,6 +382,14 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
     Returns
     -------
     Fig3aResult
+
+    Warns
+    -----
+    ShortRunWarning
+        When the drift fitted to the Allan ramp of a run rests on fewer than
+        :data:`DRIFT_MIN_POINTS` averaging times, or on a region spanning less than
+        :data:`DRIFT_MIN_SPAN` in tau (:meth:`Fig3aResult.drift_support`): runs shorter
+        than about 1e6 s (the minimum is near 2.3e4 s whatever w and l).
     """
     duration = as_positive(duration, "duration", "s")
     dt = as_positive(dt, "dt", "s")
@@ -376,7 +421,39 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
                 np.asarray(axis, float) / np.linalg.norm(axis),
                 "call": call_text("errbudget.experiments.paper.fig3a", duration=duration, dt=dt, ws=ws, l=float(l),
                                   seed=seed, axis=ax_arg, taus=tau_arg)}
-    return Fig3aResult(ws, runs, np.array(gains), settings, analytic)
+    out = Fig3aResult(ws, runs, np.array(gains), settings, analytic)
+    text = _short_run_text(out)
+    if text:
+        warn_validity(text, ShortRunWarning)
+    return out
+
+
+def _g3(x):
+    """A number to 3 significant digits, without an exponent below 1e6 (``2000``, ``32800``, ``1.31e+06``)."""
+    return f"{float(f'{x:.3g}'):g}"
+
+
+def _short_run_text(result):
+    """The :class:`~errbudget.ShortRunWarning` line of a Fig. 3a whose Allan drifts rest on too few averaging
+    times (:meth:`Fig3aResult.drift_support`), or ``''``."""
+    bad = [(s, r) for s, r in zip(result.drift_support(), result.rows()) if not s["valid"]]
+    if not bad:
+        return ""
+    tau_m = max(max(r["tau_min_first_order_this_axis_s"], s["tau_first_s"]) for s, r in bad)
+    groups = {}  # runs on the same averaging times (the minimum's tau does not depend on w): one entry
+    for s, r in bad:
+        groups.setdefault((s["points"], s["tau_first_s"], s["tau_last_s"]), []).append((s, r))
+    each = []
+    for (k, lo, hi), runs in groups.items():
+        ws = ", ".join(_g3(s["w_rad_s"]) for s, _ in runs)
+        drifts = ", ".join(f"{r['drift_allan_rad_s_day']:.3g}" for _, r in runs)
+        each.append(f"w = {ws} rad/s: {k} point{'s' if k != 1 else ''}, tau {_g3(lo)} to {_g3(hi)} s "
+                    f"({_g3(hi / lo)}x), drift{'s' if len(runs) > 1 else ''} {drifts} rad/s/day")
+    return (f"short run: the Allan-ramp drift of Fig. 3a at T = {_g3(result.settings['duration'])} s rests on too "
+            f"few averaging times beyond the curve's minimum ({'; '.join(each)}); a fit of the ramp needs at least "
+            f"{DRIFT_MIN_POINTS} spanning {DRIFT_MIN_SPAN:g}x, a decade past the minimum: run about "
+            f"{_g3(4 * DRIFT_MIN_SPAN * tau_m)} s (40 times the tau of the minimum, {_g3(tau_m)} s), or read the "
+            "line-fit drift")
 
 
 # ------------------------------------------------------------------- Fig. 3b

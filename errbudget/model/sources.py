@@ -57,13 +57,16 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_array, as_bool, as_choice, as_nonnegative, as_vector
+from .._validate import ImplausibleInputWarning, as_array, as_bool, as_choice, as_nonnegative, as_vector, warn_validity
 
 __all__ = [
     "DAY",
     "SOURCE_MAX",
     "PAPER_RESOLUTION",
     "PAPER_DRIFT_PER_DAY",
+    "PLAUSIBLE",
+    "Plausible",
+    "STANDARD_GRAVITY",
     "BiasDrift",
     "BiasInstability",
     "ConfigKey",
@@ -86,6 +89,7 @@ __all__ = [
 ]
 
 DAY = 86400.0  #: seconds per day, for drift rates given per day
+STANDARD_GRAVITY = 9.80665  #: g, m/s^2 (the 'g' of accelerometer datasheets; the plausibility bounds use it)
 PAPER_RESOLUTION = 7.6e-5  #: single-shot norm resolution of the paper's sensors, m/s^2
 PAPER_DRIFT_PER_DAY = 5.9e-7  #: the paper's bias drift rate, m/s^2/day
 
@@ -335,6 +339,10 @@ class Param:
         Meaning and unit.
     check : callable
         ``value -> validated value``; raises ValueError/TypeError naming the keyword.
+    plausible : tuple of Plausible
+        The plausible range of each figure of the keyword's value (its entry of
+        :data:`PLAUSIBLE`; empty: no bound): :class:`SensorErrors` warns
+        (:class:`errbudget.ImplausibleInputWarning`) for a value beyond it.
     """
 
     name: str
@@ -342,6 +350,7 @@ class Param:
     type: str
     doc: str
     check: object
+    plausible: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -374,6 +383,160 @@ class ConfigKey:
         else:
             value = repr(self.default)
         return f"{self.key} = {value}"
+
+
+@dataclass(frozen=True)
+class Plausible:
+    """The plausible range of one figure of a :class:`SensorErrors` keyword.
+
+    A value above ``limit`` is kept (it may be meant, e.g. a stress test) and warned
+    about with an :class:`errbudget.ImplausibleInputWarning`: most such values are a
+    unit slip (micro-g given as m/s^2, a rate per day given per second, ppm given as
+    a fraction).
+
+    Attributes
+    ----------
+    figure : str
+        The figure, as named in the message (the keyword, or ``keyword.attribute``).
+    limit : float
+        The largest plausible value, in ``unit`` (SI).
+    unit : str
+        SI unit of the figure (``''``: dimensionless).
+    shown : tuple of (str, float)
+        The unit the figure is also shown in and its size in ``unit``
+        (``('g', 9.80665)``).
+    what : str
+        What the value would be implausible for (``"an accelerometer's white noise per
+        sample"``).
+    reason : str
+        Why the bound: the range of real sensors.
+    hint : callable
+        ``value -> text`` after "did you mean": the value the number probably meant.
+    get : str
+        The attribute of the keyword's value that holds the figure (``'rate'`` of a
+        :class:`BiasDrift`, ``'size'`` of a process); ``''``: the value itself.
+    note : callable, optional
+        ``value -> text`` added after the figure (e.g. the single-shot resolution of
+        a noise).
+    """
+
+    figure: str
+    limit: float
+    unit: str
+    shown: tuple
+    what: str
+    reason: str
+    hint: object
+    get: str = ""
+    note: object = None
+
+    def value_of(self, value):
+        """The figure of a keyword's checked value: a float (the largest entry of an array), or None.
+
+        Parameters
+        ----------
+        value : object
+            The keyword's value after its check (a number, an array, a BiasDrift, a process).
+        """
+        v = getattr(value, self.get) if self.get else value
+        if v is None:
+            return None
+        a = np.asarray(v, dtype=float)
+        return float(np.max(a)) if a.size else None
+
+    def message(self, value):
+        """The warning line for ``value`` (its figure), or ``''`` within the bound.
+
+        Parameters
+        ----------
+        value : object
+            The keyword's value after its check.
+
+        Returns
+        -------
+        str
+        """
+        v = self.value_of(value)
+        if v is None or not v > self.limit:
+            return ""
+        name, size = self.shown
+        unit = f" {self.unit}" if self.unit else ""
+        raw = getattr(value, self.get) if self.get else value
+        many = np.size(raw) > 1
+        note = self.note(v) if self.note is not None else ""
+        also = f" is {v / size:.3g} {name}" if name != self.unit else ""
+        return (f"{self.figure} {v:.3g}{unit}{' (the largest of ' + str(np.size(raw)) + ' values)' if many else ''}"
+                f"{note}{also}: implausible for {self.what} (above {self.limit / size:.3g} {name}: "
+                f"{self.reason}); kept as given; did you mean {self.hint(v)}?"
+                + (f" A plain number is read in {self.unit}." if self.unit else ""))
+
+
+_SQRT3 = float(np.sqrt(3.0))
+_UG = STANDARD_GRAVITY * 1e-6  # one micro-g, m/s^2
+
+
+def _in_ug(per=""):
+    """A hint that reads the number in micro-g (``per``: the rest of the unit)."""
+    return lambda v: f"{v:.3g} ug{per} ({v * _UG:.3g} m/s^2{per})"
+
+
+#: the plausible range of each keyword of :class:`SensorErrors` with a size, by keyword (a tuple of
+#: :class:`Plausible`, one per figure); each record's :class:`Param` declares its entry
+#: (``Param.plausible``). A value beyond its bound is kept and warned about
+#: (:class:`errbudget.ImplausibleInputWarning`), never refused (:data:`SOURCE_MAX` refuses).
+PLAUSIBLE = {
+    "noise": (Plausible(
+        "noise", STANDARD_GRAVITY, "m/s^2", ("g", STANDARD_GRAVITY), "an accelerometer's white noise per sample",
+        "accelerometers read micro-g to milli-g of white noise per sample; at 1 g the sensor reads noise, not motion",
+        lambda v: f"{v:.3g} ug ({v * _UG:.3g} m/s^2; a resolution of {_SQRT3 * v:.3g} ug)",
+        note=lambda v: f" per element and sample (a single-shot resolution of {_SQRT3 * v:.3g} m/s^2, "
+                       f"{_SQRT3 * v / STANDARD_GRAVITY:.3g} g)"),),
+    "noise_density": (Plausible(
+        "noise_density", STANDARD_GRAVITY, "m/s^2/sqrt(Hz)", ("g/sqrt(Hz)", STANDARD_GRAVITY),
+        "an accelerometer's white-noise density",
+        "MEMS accelerometers have 10 ug to 1 mg/sqrt(Hz), navigation-grade ones less than 10 ug/sqrt(Hz)",
+        lambda v: f"'{v:.3g} ug/sqrt(Hz)' ({v * _UG:.3g} m/s^2/sqrt(Hz))"),),
+    "bias": (Plausible(
+        "bias.rate", STANDARD_GRAVITY / DAY, "m/s^2/s", ("g/day", STANDARD_GRAVITY / DAY),
+        "an accelerometer's bias drift",
+        "biases drift by micro-g to milli-g a day; 1 g a day is a sensor off its range within a day",
+        lambda v: f"BiasDrift.per_day({v:.3g}), {v:.3g} m/s^2 per day (BiasDrift's rate is per second)",
+        get="rate"),
+        Plausible(
+        "bias.walk", STANDARD_GRAVITY / np.sqrt(DAY), "m/s^2/sqrt(s)",
+        ("g/sqrt(day)", STANDARD_GRAVITY / np.sqrt(DAY)),
+        "an accelerometer's bias random walk",
+        "a walk that reaches 1 g rms within a day is a sensor off its range; real ones walk by micro-g/sqrt(s)",
+        _in_ug("/sqrt(s)"), get="walk")),
+    "position_error": (Plausible(
+        "position_error", 1.0, "m", ("m", 1.0), "a sensor head's position error",
+        "heads are placed to a millimetre or better; an error of a metre is another array, not an error of this one",
+        lambda v: f"{v:.3g} mm ({v * 1e-3:.3g} m)"),),
+    "misalignment": (Plausible(
+        "misalignment", 0.1, "rad", ("deg", np.pi / 180.0), "a sensor head's misalignment",
+        "heads are aligned to milliradians; beyond 0.1 rad the small-angle model of the budget fails too",
+        lambda v: f"{v:.3g} mrad ({v * 1e-3:.3g} rad) or {v:.3g} deg ({np.radians(v):.3g} rad)"),),
+    "scale_factor": (Plausible(
+        "scale_factor", 0.1, "", ("%", 0.01), "an accelerometer's scale-factor error",
+        "calibrated accelerometers err by 10 to 1000 ppm; 10 % is an uncalibrated or broken sensor",
+        lambda v: f"{v:.3g} ppm ({v * 1e-6:.3g})"),),
+    "bias_instability": (Plausible(
+        "bias_instability", STANDARD_GRAVITY, "m/s^2", ("g", STANDARD_GRAVITY), "an accelerometer's bias instability",
+        "bias instabilities are of micro-g to milli-g", _in_ug(), get="size"),),
+    "random_walk": (Plausible(
+        "random_walk", STANDARD_GRAVITY / np.sqrt(DAY), "m/s^2/sqrt(s)",
+        ("g/sqrt(day)", STANDARD_GRAVITY / np.sqrt(DAY)),
+        "an accelerometer's random walk",
+        "a walk that reaches 1 g rms within a day is a sensor off its range; real ones walk by micro-g/sqrt(s)",
+        _in_ug("/sqrt(s)"), get="size"),),
+    "gauss_markov": (Plausible(
+        "gauss_markov", STANDARD_GRAVITY, "m/s^2", ("g", STANDARD_GRAVITY), "an accelerometer's correlated bias",
+        "correlated biases are of micro-g to milli-g", _in_ug(), get="size"),),
+    "quantisation": (Plausible(
+        "quantisation", 1.0, "m/s", ("m/s", 1.0), "an accelerometer's velocity quantum",
+        "velocity increments are quantised to micrometres to millimetres per second; a step of 1 m/s is 1 g over "
+        "0.1 s", lambda v: f"{v:.3g} mm/s ({v * 1e-3:.3g} m/s)", get="size"),),
+}
 
 
 #: the largest size of an error source (SI: m/s^2, m, rad, relative): far beyond any sensor, and small
@@ -794,12 +957,12 @@ class _Noise(Source):
                     "White-noise standard deviation of each element per sample, m/s^2 (>= 0). A float applies "
                     "to every element. See :func:`noise_from_resolution`; ``noise_density`` instead gives it "
                     "independent of the sample interval.",
-                    lambda v: None if v is None else _check_noise(v)),
+                    lambda v: None if v is None else _check_noise(v), PLAUSIBLE["noise"]),
               Param("noise_density", None, "float or str or array_like, shape (E,), optional",
                     "White-noise density of each element, m/s^2/sqrt(Hz) (or a quantity, ``'25 ug/sqrt(Hz)'``), "
                     "read with ``noise_convention`` (instead of ``noise``): the per-sample sigma is "
                     "``N / sqrt(dt)`` (:func:`errbudget.units.white_sigma`).",
-                    lambda v: None if v is None else _check_density(v)),
+                    lambda v: None if v is None else _check_density(v), PLAUSIBLE["noise_density"]),
               Param("noise_convention", "ieee952", "{'ieee952', 'asd_one_sided'}, optional",
                     "How ``noise_density`` is read: IEEE Std 952's N (``sigma_Allan(tau) = N / sqrt(tau)``), or "
                     "a one-sided amplitude spectral density (``N = ASD / sqrt(2)``).", _check_convention))
@@ -928,7 +1091,8 @@ def _check_bias(value):
 
 class _Bias(Source):
     name, kind, per, dim, stream, process_stream = "bias", "process", "head", 3, 2, 2
-    params = (Param("bias", None, "BiasDrift, optional", "Bias drift per sensor head.", _check_bias),)
+    params = (Param("bias", None, "BiasDrift, optional", "Bias drift per sensor head.", _check_bias,
+                    PLAUSIBLE["bias"]),)
     config_keys = (ConfigKey("drift_per_day", "m/s^2/day", PAPER_DRIFT_PER_DAY, "bias drift rate, 0 = off"),
                    ConfigKey("walk", "m/s^2/sqrt(s)", 0.0, "bias random walk"),
                    ConfigKey("drift_direction", "", "worst", "worst | random | same"),
@@ -1084,7 +1248,7 @@ class _Position(Source):
     name, kind, per, dim, stream = "position", "static", "head", 3, 0
     params = (Param("position_error", 0.0, "float, optional",
                     "``delta_r``, m (>= 0): each head's true position is off by this distance.",
-                    _nonneg("position_error", "m", "length")),
+                    _nonneg("position_error", "m", "length"), PLAUSIBLE["position_error"]),
               Param("position_directions", "random", "'random' or array_like, shape (S, 3)",
                     "Directions ``u_k`` of the position errors (default random unit vectors).",
                     lambda v: _check_directions(v, "position_directions")))
@@ -1124,7 +1288,8 @@ class _Position(Source):
 class _Misalignment(Source):
     name, kind, per, dim, stream = "misalignment", "static", "head", 3, 1
     params = (Param("misalignment", 0.0, "float, optional",
-                    "``theta``, rad (>= 0): each head is rotated by this angle.", _nonneg("misalignment", "rad", "angle")),
+                    "``theta``, rad (>= 0): each head is rotated by this angle.", _nonneg("misalignment", "rad", "angle"),
+                    PLAUSIBLE["misalignment"]),
               Param("misalignment_axes", "random", "'random' or array_like, shape (S, 3)",
                     "Rotation axes (default random unit vectors).",
                     lambda v: _check_directions(v, "misalignment_axes")))
@@ -1172,7 +1337,7 @@ class _ScaleFactor(Source):
     params = (Param("scale_factor", 0.0, "float, optional",
                     "rms scale-factor error of each element, dimensionless (>= 0; 1e-4 = 100 ppm): element e "
                     "reads ``(1 + kappa_e)`` times its input, ``kappa_e ~ N(0, scale_factor^2)`` drawn once.",
-                    _nonneg("scale_factor", "", "dimensionless")),)
+                    _nonneg("scale_factor", "", "dimensionless"), PLAUSIBLE["scale_factor"]),)
     config_keys = (ConfigKey("scale_factor", "1", 0.0, "rms scale-factor error per element (1e-4 = 100 ppm)"),)
 
     def active(self, errors):
@@ -1622,7 +1787,7 @@ class _ProcessRecord(Source):
                 raise type(exc)(f"{name}: {str(exc).removeprefix('size: ')}") from None
 
         self.params = (Param(name, None, f"{spec.__name__}{' or float or str' if plain else ''}, optional", doc,
-                             check),)
+                             check, PLAUSIBLE.get(name, ())),)
 
     def _keys(self):
         n = self.name
@@ -1824,6 +1989,14 @@ class SensorErrors:
     ValueError
         For a bad value (named).
 
+    Warns
+    -----
+    ImplausibleInputWarning
+        For a value beyond the plausible range of its kind (:data:`PLAUSIBLE`, e.g.
+        white noise above 1 g per sample): kept as given, most likely a unit slip;
+        :meth:`implausible` gives the same lines. :meth:`replace` warns about the
+        changed keywords only.
+
     Examples
     --------
     The paper's sensors (Sec. "Long-term stability"):
@@ -1834,6 +2007,10 @@ class SensorErrors:
     """
 
     def __init__(self, **kw):
+        self._build(kw, None)
+
+    def _build(self, kw, changed):
+        """Check and set the keywords ``kw``; warn about implausible values of the keys ``changed`` (None: all)."""
         for key in kw:
             if key not in _PARAMS:
                 raise TypeError(f"{key}: unknown error parameter; expected one of {', '.join(_PARAMS)}")
@@ -1843,6 +2020,33 @@ class SensorErrors:
                                else None)
         for s in SOURCES:
             s.check(self)
+        for text in self.implausible(changed):
+            warn_validity(text, ImplausibleInputWarning)
+
+    def implausible(self, keys=None):
+        """The lines of the values beyond their plausible range (:data:`PLAUSIBLE`), one per figure.
+
+        :class:`SensorErrors` warns with each of them
+        (:class:`errbudget.ImplausibleInputWarning`) when it is built; this gives them
+        as data (for a report).
+
+        Parameters
+        ----------
+        keys : iterable of str, optional
+            Only these keywords (default: every one).
+
+        Returns
+        -------
+        list of str
+            Empty when every value is plausible.
+        """
+        out = []
+        for name, p in _PARAMS.items():
+            value = getattr(self, name)
+            if value is None or (keys is not None and name not in keys):
+                continue
+            out += [m for m in (b.message(value) for b in p.plausible) if m]
+        return out
 
     def __setattr__(self, name, value):
         raise AttributeError("SensorErrors is immutable; use replace(**changes)")
@@ -1859,7 +2063,9 @@ class SensorErrors:
         -------
         SensorErrors
         """
-        return SensorErrors(**{**self.as_dict(), **changes})
+        new = object.__new__(SensorErrors)
+        new._build({**self.as_dict(), **changes}, set(changes))  # the values kept are not warned about again
+        return new
 
     def as_dict(self):
         """The parameters as given (after their checks), as a dict of keyword -> value."""
