@@ -83,7 +83,11 @@ from ._version import __version__
 _NAMES = {
     "Array": "errbudget.model.geometry",
     "IllConditionedArrayWarning": "errbudget.model.geometry",
-    "SignFlipWarning": "errbudget.analysis.simulation",
+    "SignFlipWarning": "errbudget._validate",
+    "ValidityWarning": "errbudget._validate",
+    "LinearisationWarning": "errbudget._validate",
+    "ImplausibleInputWarning": "errbudget._validate",
+    "ShortRunWarning": "errbudget._validate",
     "W_matrix": "errbudget.model.kinematics",
     "W_paper": "errbudget.model.kinematics",
     "omega_squared": "errbudget.model.kinematics",
