@@ -52,8 +52,8 @@ def _number(x, name):
     """``x`` as a float (None stays None); a TypeError naming ``name`` for anything else."""
     if x is None:
         return None
-    if isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected a number or None, got a bool")
+    if isinstance(x, (bool, np.bool_, str, bytes)):
+        raise TypeError(f"{name}: expected a number or None, got {type(x).__name__} {x!r:.40}")
     if isinstance(x, np.ndarray) and x.shape == ():
         x = x.item()
     try:

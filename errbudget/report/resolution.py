@@ -19,7 +19,8 @@ from ..experiments.resolution import PANELS, PAPER_FIG4
 from .figures import fig4_figure, linearisation_figure
 from .provenance import check_outputs, provenance, save_png, write_csv, write_markdown
 
-__all__ = ["fig4_files", "fig4_markdown", "fig4_panel_files", "level_label", "write_fig4", "write_fig4_panel"]
+__all__ = ["fig4_figures", "fig4_files", "fig4_markdown", "fig4_panel_files", "level_label", "write_fig4",
+           "write_fig4_panel"]
 
 
 def _out(out_dir, names, overwrite):
@@ -81,7 +82,7 @@ def level_label(level):
     return f"x {level:g} (+{100 * (level - 1):g} %)"
 
 
-def write_fig4_panel(result, out_dir, command=None, prov=None, overwrite=False):
+def write_fig4_panel(result, out_dir, command=None, prov=None, overwrite=False, figure=None):
     """Write ``fig4<panel>.csv`` and ``fig4<panel>.png`` (each atomically).
 
     Parameters
@@ -95,6 +96,10 @@ def write_fig4_panel(result, out_dir, command=None, prov=None, overwrite=False):
     overwrite : bool
         Replace existing files; else, if either exists, nothing is written
         (ValueError naming ``out_dir``).
+    figure : matplotlib.figure.Figure, optional
+        The panel's figure (default: :func:`errbudget.report.figures.fig4_figure` of
+        ``result`` alone, without the study's thresholds; :func:`write_fig4` passes the
+        figure of :func:`fig4_figures`).
 
     Returns
     -------
@@ -110,7 +115,42 @@ def write_fig4_panel(result, out_dir, command=None, prov=None, overwrite=False):
         cols += [result.mc[i], result.mc_err[i], result.linear[i]]
         head += [f"mc_w{w:g}", f"mc_err_w{w:g}", f"linear_w{w:g}"]
     return [write_csv(out / f"{name}.csv", cols, head, prov, overwrite=overwrite),
-            save_png(fig4_figure(result), out / f"{name}.png", prov, overwrite=overwrite)]
+            save_png(fig4_figure(result) if figure is None else figure, out / f"{name}.png", prov,
+                     overwrite=overwrite)]
+
+
+def fig4_figures(study):
+    """Every figure of a Fig. 4 study, with the thresholds and the tolerance marked.
+
+    Panels b, c and c_gravity show the paper's threshold range and the Monte-Carlo
+    thresholds of :attr:`~errbudget.experiments.resolution.Fig4Study.thresholds`; panel a
+    the first-order law ``c res / (l |omega|)`` with c of
+    :func:`errbudget.analysis.symbolic.paper_constant_c`; the linearisation curve its
+    tolerance band and :attr:`~errbudget.experiments.resolution.Fig4Study.linear_down_to`.
+
+    Parameters
+    ----------
+    study : errbudget.experiments.resolution.Fig4Study
+
+    Returns
+    -------
+    dict of str to matplotlib.figure.Figure
+        ``fig4<panel>`` per panel, then ``linearisation`` (the stems of their PNG files).
+    """
+    from ..analysis.symbolic import paper_constant_c
+
+    st = study.settings
+    figs = {}
+    for panel, r in study.panels.items():
+        kw = {}
+        if panel in study.thresholds:
+            kw.update(thresholds=study.thresholds[panel], threshold_mag=st["threshold_mag"])
+        if panel == "a":
+            kw.update(scaling_constant=float(paper_constant_c()), resolution=st["resolution"])
+        figs[f"fig4{panel}"] = fig4_figure(r, **kw)
+    mags, ratio = study.linearisation
+    figs["linearisation"] = linearisation_figure(mags, ratio, st["tolerance"], st["l"], down_to=study.linear_down_to)
+    return figs
 
 
 def _x(value, unit):
@@ -208,13 +248,13 @@ def write_fig4(study, out_dir, command=None, overwrite=False):
     out = _out(out_dir, fig4_files(study.panels), overwrite)
     prov = provenance(command if command is not None else
                       f"Python: errbudget.report.resolution.write_fig4({study.settings['call']})")
+    figs = fig4_figures(study)
     paths = []
-    for r in study.panels.values():
-        paths += write_fig4_panel(r, out, prov=prov, overwrite=overwrite)
+    for panel, r in study.panels.items():
+        paths += write_fig4_panel(r, out, prov=prov, overwrite=overwrite, figure=figs[f"fig4{panel}"])
     mags, ratio = study.linearisation
     paths.append(write_csv(out / "linearisation.csv", [mags, *ratio.T],
                            ["omega_rad_s", "ratio_x", "ratio_y", "ratio_z"], prov, overwrite=overwrite))
-    paths.append(save_png(linearisation_figure(mags, ratio, study.settings["tolerance"], study.settings["l"]),
-                          out / "linearisation.png", prov, overwrite=overwrite))
+    paths.append(save_png(figs["linearisation"], out / "linearisation.png", prov, overwrite=overwrite))
     paths.append(write_markdown(out / "fig4.md", fig4_markdown(study), prov, overwrite=overwrite))
     return paths
