@@ -481,6 +481,11 @@ def _where(value, lo, hi):
     return "below" if value < lo else ("above" if value > hi else "inside")
 
 
+def _axis_words(name):
+    """The drift pattern's axis name of a Fig. 3a run in words ('along' -> 'along omega')."""
+    return {"along": "along omega"}.get(name, name)
+
+
 def _against(mc, err, analytic, k):
     """' Monte Carlo / analytic x (z standard errors).' or ''."""
     if not analytic or not err:
@@ -493,7 +498,7 @@ def _fig3a_rows(res):
     """Rows of the tau of the minimum, the minimum, the drift at the paper's w, the factor ten (one Fig. 3a run)."""
     st, rows, a = res.settings, res.rows(), res.analytic
     axis = st["axis_name"]
-    sec = f"Long-term stability, Fig. 3a (drift axis {axis})"
+    sec = f"Long-term stability, Fig. 3a (drift axis {_axis_words(axis)})"
     p = PAPER_FIG3A
     k = _reference_row(res)
     w = res.ws[k]
@@ -732,7 +737,7 @@ def _atomic_rows(res):
     rate = st["drift_per_day"]
     out = [_row(
         "atomic-limit", sec, f"hypothesised stability limit of atomic gyroscopes against our drift at w = {w:g} "
-        f"rad/s, l = {st['l']:g} m (axis {st['axis_name']})", "rad/s/day", lim, 1, "'~7e-8'",
+        f"rad/s, l = {st['l']:g} m (drift axis {_axis_words(st['axis_name'])})", "rad/s/day", lim, 1, "'~7e-8'",
         r["drift_fit_rad_s_day"], a["drift_per_day"][k] if a else None, "analytic Allan budget, first order",
         f"The paper's conclusion says the AAA's long-term stability surpasses this limit; its own {p5:.2g} rad/s/day "
         f"at w = 5 rad/s, l = 1 m is {p5 / lim:.2f} times it. To first order (drift c beta_dot/(l w)) the limit is "
@@ -744,7 +749,7 @@ def _atomic_rows(res):
         pos = _where(d, lo, hi)
         out.append(_row(
             f"atomic-range-w{wi:g}", sec, f"bias drifts of atomic gyroscopes against our drift at w = {wi:g} rad/s "
-            f"(axis {st['axis_name']})", "rad/s/day", (lo, hi), 1, "'~1e-5 - 1e-9'", d,
+            f"(drift axis {_axis_words(st['axis_name'])})", "rad/s/day", (lo, hi), 1, "'~1e-5 - 1e-9'", d,
             a["drift_per_day"][i] if a else None, "analytic Allan budget, first order",
             f"Ours lies {pos} the atomic gyroscopes' range"
             + (" (the paper: with l = 1 m the AAA is not suitable for small |omega| over a long time)."
@@ -931,7 +936,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
             continue
         st = res.settings
         out.append({"id": name, "file": f"{name}.png", "figure": fig3a_figure(res),
-                    "title": f"Fig. 3a, drift axis {st['axis_name']}",
+                    "title": f"Fig. 3a, drift axis {_axis_words(st['axis_name'])}",
                     "caption": f"Total Allan deviation of omega_hat for omega = w (1,1,1)/sqrt(3), w = "
                                f"{', '.join(f'{w:g}' for w in res.ws)} rad/s, l = {st['l']:g} m, T = "
                                f"{st['duration']:g} s, dt = {st['dt']:g} s; drift pattern axis: {st['axis_text']}. "
