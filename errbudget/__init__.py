@@ -75,9 +75,29 @@ Map (layers; each imports only from the layers above it in this list)
 ``eb.simulate``, ``eb.budget``, ``eb.Array``, ... and the modules ``eb.allan``,
 ``eb.design``, ``eb.paper``, ``eb.resolution``, ``eb.stability``, ``eb.symbolic``, ...
 """
+import types
 from importlib import import_module
 
+from . import report as _report_package  # light: the package's __init__ imports nothing
 from ._version import __version__
+
+
+class _ReportPackage(types.ModuleType):
+    """``errbudget.report``: the package of tables and figures, and callable as the report's entry point.
+
+    ``eb.report(config=None, out='errbudget-report', mc=False, force=False, **kwargs)``
+    writes the error-budget report of a configuration (a TOML path, a
+    :class:`errbudget.config.RunConfig` or None for the paper's run):
+    :func:`errbudget.config.report`.
+    """
+
+    def __call__(self, config=None, out="errbudget-report", mc=False, force=False, **kwargs):
+        from .config import report
+
+        return report(config, out, mc=mc, force=force, **kwargs)
+
+
+_report_package.__class__ = _ReportPackage  # submodule imports keep the attribute this same object
 
 #: public name -> module that defines it
 _NAMES = {

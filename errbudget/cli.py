@@ -3,6 +3,9 @@
 ``errbudget simulate [CONFIG.toml]``
     One run from a TOML configuration (:mod:`errbudget.config`; no file = the
     paper's run), written to an ``.npz`` file, with a summary on stdout.
+``errbudget report [CONFIG.toml] --out DIR``
+    The error-budget report of a configuration: ``DIR/index.html`` (self-contained),
+    ``report.md``, ``report.json`` and the figures (:mod:`errbudget.report.assessment`).
 ``errbudget paper fig3a|fig3b|directions|scaling|fig4|all``
     The seed paper's experiments (:mod:`errbudget.experiments.paper`), written as CSV, PNG and
     Markdown to ``reports/paper`` (``make paper`` runs ``all --force`` at full scale).
@@ -260,6 +263,37 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
         _wrote([plot])
 
 
+@main.command("report", short_help="The error-budget report: a self-contained web page, Markdown and JSON.")
+@click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="errbudget-report",
+              show_default=True, help="Directory: index.html, report.md, report.json and the figures (PNG).")
+@click.option("--mc", is_flag=True, help="Also simulate the configured run: its Allan deviation and interval on the "
+              "gyroscope's plot.")
+@click.option("--no-optimise", is_flag=True, help="Leave out the optimal array (cvxpy, about 1-3 s).")
+@_FORCE
+def report_cmd(config, out_dir, mc, no_optimise, force):
+    """The error-budget report of CONFIG (TOML; default: the paper's run), written into --out.
+
+    Inputs (the array drawn, the sensors as given and in SI), the budget at the
+    configured rate, the emulated gyroscope (analytic Allan deviation, datasheet, grade
+    bands), the error against |omega| with the usable window (linearised against Monte
+    Carlo; the accelerometers' range from [sensors] range), tolerances, geometry
+    (efficiency against the Cramer-Rao bound, the optimal array) and every warning.
+    An existing non-empty --out is refused (before the work) unless --force; the
+    directory is written whole or not at all.
+    """
+    from .config import load_config
+    from .report.assessment import check_report_dir
+
+    with _input_errors():
+        check_report_dir(out_dir, force, "option --out")
+        cfg = load_config(config)
+        paths = cfg.report(out_dir, mc=mc, force=force, command=_invocation(), optimise=not no_optimise)
+    a_index = Path(out_dir) / "index.html"
+    click.echo(f"report: {a_index} ({a_index.stat().st_size / 1024:.0f} KiB)")
+    _wrote(paths)
+
+
 @main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
 @click.option("--n", "n_sensors", type=int, required=True, help="Number of triads (>= 4).")
 @click.option("--radius", type=float, default=None, help="Region: a sphere of this radius, m.")
@@ -273,30 +307,69 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
               help="Three-axis sensors, or single-axis elements with free directions.")
 @click.option("--criterion", type=click.Choice(["fisher", "budget"]), default="fisher", show_default=True,
               help="On the omega Fisher information, or on the linearised noise budget (objective A).")
+@click.option("--sigma", type=float, default=None,
+              help="White noise per element for the bound in rad/s, m/s^2 [default: the paper's 7.6e-5/sqrt(3) "
+                   "= 4.388e-05].")
+@click.option("--w", "w", type=float, default=1.0, show_default=True, help="|omega| for the bound in rad/s, rad/s.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default="design.toml", show_default=True,
               help="Config file to write: [array] of the design (read by simulate and budget).")
 @_FORCE
-def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, criterion, seed, out, force):
+def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, criterion, sigma, w, seed, out,
+               force):
     """Choose the positions (and directions) of N sensors: convex relaxation, rounding, local refinement.
 
-    An existing --out file is refused (before the optimisation) unless --force.
+    The criteria are printed as computed (unit noise, the region's size, |omega| = 1),
+    then in physical units: the Cramer-Rao bound on the rms error of omega_hat in rad/s
+    at --sigma and --w (over the same omega directions), the standard layouts in the
+    same sphere (tetrahedron, octahedron, cube, the paper's; gain = their bound over
+    the design's) and the solver's status of the relaxation; the config's comment
+    lines repeat them. An existing --out file is refused (before the optimisation)
+    unless --force.
     """
     from ._io import check_writable, write_text
-    from .analysis.design import optimize
+    from ._validate import as_positive
+    from .analysis.design import PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
 
     with _input_errors():
         check_writable(out, force, "option --out")
         if (radius is None) == (box is None):
             raise ValueError("option --radius / --box: give exactly one region")
+        sigma = PAPER_SIGMA if sigma is None else as_positive(sigma, "option --sigma", "m/s^2")
+        w = as_positive(w, "option --w", "rad/s")
         region = ("sphere", radius) if radius is not None else ("box", box)
         d = optimize(n_sensors, region, objective, omega_dirs, n_candidates=candidates, seed=seed, kind=kind,
                      criterion=criterion)
         arr = d.array
+        try:
+            table = compare_layouts(d, radius, sigma, w, omega_dirs)
+        except ValueError as exc:  # sigma or w beyond the range where the bound is a float
+            raise ValueError(f"option --sigma / --w: {exc}") from None
+        rms = table[0].rms_bound_rad_s
+        over = f"{'the worst' if omega_dirs == 'worst' else 'the average'} of 12 omega directions"
+        R = radius if radius is not None else bounding_sphere(arr.sensor_positions)[1]  # compare_layouts' sphere
+        phys = [f"rms bound on omega: {rms:.4e} rad/s (Cramer-Rao, per sample; {over}, at sigma = {sigma:.4g} "
+                f"m/s^2 per element and |omega| = {w:g} rad/s)"]
+        if criterion == "fisher" and objective == "A":
+            phys.append(f"  = sqrt(refined) x sigma / |omega|: the criteria above are at sigma = 1 m/s^2 and "
+                        f"|omega| = 1 rad/s, for the region's size; the bound scales as sigma / (|omega| size)")
+        elif criterion == "budget":
+            phys.append(f"  the rotated-frame estimator's white-noise rms, sqrt(refined) x sigma / |omega| = "
+                        f"{np.sqrt(d.refined) * sigma / w:.4e} rad/s; both scale as sigma / (|omega| size)")
+        else:
+            phys.append(f"  (objective {objective} is a criterion on the omega information, not this bound; the "
+                        "bound scales as sigma / (|omega| size))")
+        where = f"the sphere of radius {R:g} m" + ("" if radius is not None else " that bounds the design")
+        phys.append(f"layouts in {where}, at the same sigma and |omega| (gain = a layout's rms bound / the design's; "
+                    "more sensors lower the bound, about as 1/sqrt(N)):")
+        phys += layouts_text(table)
+        phys.append(f"solver: {d.solver}, relaxation status {d.status}" +
+                    ("" if d.status == "optimal" else " (its 'relaxed' value is a lower bound only to the solver's "
+                                                      "reduced tolerance)"))
         rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
         text = [f"# errbudget design: {arr.name}",
                 f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
-                f"rounded {d.rounded:.6g}, refined {d.refined:.6g}",
+                f"rounded {d.rounded:.6g}, refined {d.refined:.6g}"] + ["# " + line for line in phys] + [
                 "[array]", 'layout = "elements"', f"positions = {rows(arr.positions)}",
                 f"directions = {rows(arr.directions)}", f"sensor = [{', '.join(map(str, arr.sensor))}]"]
         if arr.mode == "nonlinear":
@@ -307,6 +380,8 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
                f"refined {d.refined:.6g}")
     for p in arr.sensor_positions:
         click.echo("  " + " ".join(f"{v:+.4f}" for v in p))
+    for line in phys:
+        click.echo(line)
     _wrote([out])
 
 
@@ -371,6 +446,7 @@ def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress, force):
                             command=_command_line("fig3a", duration=duration, dt=dt, axis=axis, seed=seed))
     click.echo(_fig3a_text(res))
     _wrote(paths)
+    return res
 
 
 def _fig3a_name(axis):
@@ -406,6 +482,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress, force):
         paths = write_fig3b(res, out_dir, overwrite=force,
                             command=_command_line("fig3b", duration=duration, dt=dt, seed=seed))
     _wrote(paths)
+    return res
 
 
 @paper_group.command("directions")
@@ -430,6 +507,7 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
                f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = {paper.PAPER_RANDOM_DIRECTIONS_FACTOR:.3f}); "
                f"n = {f['n']}")
     _wrote(paths)
+    return res
 
 
 @paper_group.command("scaling")
@@ -452,6 +530,7 @@ def scaling_cmd(duration, dt, seed, out_dir, force):
                               command=_command_line("scaling", duration=duration, dt=dt, seed=seed))
     click.echo("\n".join(scaling_table(rows)))
     _wrote(paths)
+    return rows
 
 
 @paper_group.command("fig4")
@@ -470,6 +549,7 @@ def fig4_cmd(quick, out_dir, no_progress, force):
         paths = write_fig4(study, out_dir, overwrite=force, command=_command_line("fig4", quick=quick))
     click.echo(fig4_markdown(study))
     _wrote(paths)
+    return study
 
 
 @paper_group.command("all")
@@ -482,26 +562,41 @@ def fig4_cmd(quick, out_dir, no_progress, force):
 def all_cmd(ctx, quick, seed, out_dir, no_progress, force):
     """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4.
 
-    Existing files are refused (every file of every part checked before the first
-    run) unless --force, which is passed to each part.
+    Then, from the results of those parts, index.html (the reproduction table, one
+    row per number the paper states beside ours, and every figure, self-contained),
+    reproduction.csv and reproduction.md. Existing files are refused (every file of
+    every part checked before the first run) unless --force, which is passed to each
+    part.
     """
-    from .report.paper import directions_files, fig3a_files, fig3b_files
+    from .report.paper import directions_files, fig3a_files, fig3b_files, index_files, write_index
     from .report.resolution import fig4_files
     from .report.scaling import scaling_files
 
     with _input_errors():
         _check_outputs(out_dir, [*fig3a_files(_fig3a_name("worst")), *fig3a_files(_fig3a_name("along")),
-                                 *fig3b_files(), *directions_files(), *scaling_files(), *fig4_files()], force)
+                                 *fig3b_files(), *directions_files(), *scaling_files(), *fig4_files(),
+                                 *index_files()], force)
     ctx.meta[_PAPER_ALL] = _command_line("all", quick=quick, seed=seed)
     T = 2e5 if quick else 2e6
-    for axis in ("worst", "along"):
-        ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis=axis, seed=seed, out_dir=out_dir, no_progress=no_progress,
-                   force=force)
-    ctx.invoke(fig3b_cmd, duration=T, dt=0.25, seed=seed, out_dir=out_dir, no_progress=no_progress, force=force)
-    ctx.invoke(directions_cmd, n_sets=200 if quick else 1000, w=5.0, seed=seed, out_dir=out_dir,
-               no_progress=no_progress, force=force)
-    ctx.invoke(scaling_cmd, duration=2e4, dt=0.25, seed=seed, out_dir=out_dir, force=force)
-    ctx.invoke(fig4_cmd, quick=quick, out_dir=out_dir, no_progress=no_progress, force=force)
+    results = {}
+    for axis, key in (("worst", "fig3a"), ("along", "fig3a_along")):
+        results[key] = ctx.invoke(fig3a_cmd, duration=T, dt=0.25, axis=axis, seed=seed, out_dir=out_dir,
+                                  no_progress=no_progress, force=force)
+    results["fig3b"] = ctx.invoke(fig3b_cmd, duration=T, dt=0.25, seed=seed, out_dir=out_dir,
+                                  no_progress=no_progress, force=force)
+    results["directions"] = ctx.invoke(directions_cmd, n_sets=200 if quick else 1000, w=5.0, seed=seed,
+                                       out_dir=out_dir, no_progress=no_progress, force=force)
+    results["scaling"] = ctx.invoke(scaling_cmd, duration=2e4, dt=0.25, seed=seed, out_dir=out_dir, force=force)
+    results["fig4"] = ctx.invoke(fig4_cmd, quick=quick, out_dir=out_dir, no_progress=no_progress, force=force)
+    missing = [k for k, v in results.items() if v is None]
+    if missing:  # a part that returns no result (replaced, as in a test): no page from part of the run
+        warnings.warn(f"index.html, reproduction.csv and reproduction.md not written: no result from "
+                      f"{', '.join(missing)}")
+        return None
+    with _input_errors():
+        paths = write_index(out_dir, command=ctx.meta[_PAPER_ALL], overwrite=force, **results)
+    _wrote(paths)
+    return results
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,7 +21,6 @@ import signal
 import subprocess
 import sys
 import time
-import types
 from pathlib import Path
 
 import numpy as np
@@ -395,8 +394,10 @@ def test_design_refuses_an_existing_out_and_force_overwrites(tmp_path, monkeypat
     _one_error_line(res, "exists", "--force")
     assert out.read_text() == "# mine\n"
     arr = eb.Array.tetrahedron(0.5)
-    monkeypatch.setattr(design, "optimize", lambda *a, **k: types.SimpleNamespace(array=arr, relaxed=1.0,
-                                                                                   rounded=1.0, refined=1.0))
+    made = design.Design(arr, "A", 1.0, 1.0, 1.0, {"region": ("sphere", 1.0), "omega": "average", "sigma": 1.0,
+                                                   "n_candidates": 1, "kind": "triads", "criterion": "fisher"},
+                         status="optimal", solver="CLARABEL")
+    monkeypatch.setattr(design, "optimize", lambda *a, **k: made)
     res = CliRunner().invoke(main, ["design", "--n", "4", "--radius", "1", "--out", str(out), "--force"])
     assert res.exit_code == 0, res.output
     assert load_config(out).array.n_sensors == 4 and os.listdir(tmp_path) == ["design.toml"]

@@ -204,7 +204,18 @@ class Tolerance:
         return s is not None and self.current > s
 
     def ratio(self, g):
-        """Monte-Carlo size over linearised size at growth ``g`` (nan when either is missing)."""
+        """Monte-Carlo size over linearised size at a growth factor.
+
+        Parameters
+        ----------
+        g : float
+            One of :data:`GROWTH`.
+
+        Returns
+        -------
+        float
+            nan when either size is missing.
+        """
         a, b = self.mc_sizes.get(g), self.sizes.get(g)
         return float("nan") if a is None or b is None else a / b
 

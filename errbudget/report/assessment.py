@@ -26,7 +26,7 @@ import numpy as np
 from ..units import from_si
 from .datasheet import GYRO_GRADES
 
-__all__ = ["FIGURES", "array_figure", "gyroscope_figure", "report_view", "tolerance_figure", "window_figure",
+__all__ = ["FIGURES", "array_figure", "check_report_dir", "gyroscope_figure", "report_view", "tolerance_figure", "window_figure",
            "write_report"]
 
 #: the report's figures: file stem -> caption
@@ -34,9 +34,10 @@ FIGURES = {
     "array": "The array: each sensing element (dot) and its sensing direction (arrow), in three orthogonal "
              "projections of the body frame (m). Heads are numbered.",
     "gyroscope": "The emulated gyroscope: analytic Allan deviation per axis of omega_hat for each error source "
-                 "(dashed) and their total (black), at the configured omega and dt; shaded: the bias-instability "
-                 "bands of the gyroscope grades (El-Sheimy & Youssef 2020, Table 1); dotted: the rate ramps of "
-                 "atomic gyroscopes' drifts quoted in the paper's introduction.",
+                 "(dashed) and their total (black), at the configured omega and dt; shaded bands: the Allan plateau "
+                 "0.664 B of the gyroscope grades' drifts (El-Sheimy & Youssef 2020, Table 1); purple: the rate "
+                 "ramps R tau/sqrt(2) of the atomic gyroscopes' drifts quoted in the paper's introduction (shaded) "
+                 "and their hypothesised limit (dotted); with --mc, the simulated run and its 99 % interval.",
     "window": "Error against |omega| along the configured direction: rms of ||omega_hat - omega|| linearised "
               "(line) and by Monte Carlo (dots, one instant, every error redrawn). Shaded: the usable window "
               "(linearisation within 5 % and readings within range).",
@@ -265,8 +266,8 @@ def array_figure(array):
 
 
 def gyroscope_figure(assessment):
-    """The emulated gyroscope's Allan deviation per axis: each source, the total, the grade bands, the atomic
-    gyroscopes' drifts, and with a Monte-Carlo run its curve and 99 % interval.
+    """The emulated gyroscope's Allan deviation per axis (:func:`errbudget.report.datasheet.allan_figure`), with
+    the Monte-Carlo run and its 99 % interval when the assessment has one.
 
     Parameters
     ----------
@@ -276,46 +277,10 @@ def gyroscope_figure(assessment):
     -------
     matplotlib.figure.Figure
     """
-    from ..experiments.paper import ATOMIC_GYRO_LIMIT_PER_DAY
+    from .datasheet import allan_figure
 
     g = assessment.gyroscope
-    b = g.allan
-    taus = b.taus(None)
-    fig = _figure((7.5, 5.2))
-    ax = fig.add_subplot()
-    for t in b.terms:
-        ax.loglog(taus, b.adev(taus, t.key, "given", "axis")[0], lw=1.3, ls="--", label=f"{t.key} ({t.process})")
-    tot = b.adev(taus, None, "given", "axis")[0]
-    ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
-    if g.comparison is not None:
-        c = g.comparison
-        s3 = math.sqrt(3.0)  # per axis = total / sqrt(3) exactly (the mean of the three variances)
-        ax.fill_between(c.tau, c.lo / s3, c.hi / s3, color="tab:red", alpha=0.25, lw=0,
-                        label=f"Monte Carlo {100 * c.ci:g} % interval")
-        ax.loglog(c.tau, c.measured / s3, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
-    deg_h = from_si(1.0, "deg/h") ** -1  # rad/s per deg/h
-    colors = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange", "commercial": "tab:gray"}
-    for name, _, (lo, hi), _, _ in GYRO_GRADES:
-        lo_v = (lo if lo is not None else hi / 10) * deg_h * 0.664
-        hi_v = hi * deg_h * 0.664
-        if lo_v == hi_v:
-            lo_v, hi_v = lo_v / 1.5, hi_v * 1.5
-        ax.axhspan(lo_v, hi_v, color=colors[name], alpha=0.12, lw=0)
-        ax.text(taus[0] * 1.3, math.sqrt(lo_v * hi_v), f"{name} grade B", fontsize=8.5, va="center",
-                color=colors[name])
-    R = ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0  # rad/s^2
-    ax.loglog(taus, R * taus / math.sqrt(2), ":", color="tab:purple", lw=1.5,
-              label=f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (ramp)")
-    lo = min(np.min(tot), np.min(R * taus / math.sqrt(2))) / 3
-    ax.set_ylim(max(lo, np.min(tot) / 1e3), np.max(tot) * 30)
-    ax.set_xlim(taus[0], taus[-1])
-    ax.set_xlabel("averaging time tau (s)", fontsize=10)
-    ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
-    ax.set_title(f"Emulated gyroscope at |omega| = {b.rates[0]:.3g} rad/s, dt = {b.dt:g} s", fontsize=11)
-    ax.tick_params(labelsize=9)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
-    return fig
+    return allan_figure(g.allan, 0, "given", "axis", comparison=g.comparison)
 
 
 def window_figure(window):
@@ -338,8 +303,9 @@ def window_figure(window):
     ax.loglog(w.rates, 0.1 * w.rates, ":", color="gray", lw=1.2, label="10 % of |omega| (rad/s)")
     if w.window is not None:
         lo, hi = w.window
+        text = f"{lo:.3g}..{hi:.3g} rad/s" if math.isfinite(hi) else f"above {lo:.3g} rad/s (no range given)"
         ax.axvspan(max(lo, w.rates[0]), min(hi, w.rates[-1]), color="tab:green", alpha=0.12,
-                   label=f"usable window {lo:.3g}..{hi:.3g} rad/s")
+                   label=f"usable window: {text}")
     if math.isfinite(w.linear_below) and w.linear_below > w.rates[0]:
         ax.axvline(w.linear_below, color="tab:blue", ls="--", lw=1.2,
                    label=f"linearisation fails below {w.linear_below:.3g} rad/s")

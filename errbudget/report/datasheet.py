@@ -239,8 +239,8 @@ def datasheet_text(budget, datasheets, errors):
     return "\n".join(lines) + "\n"
 
 
-def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None):
-    """Log-log figure of the analytic Allan deviation of omega_hat: each term and the total.
+def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None, comparison=None, references=True):
+    """Log-log figure of the analytic Allan deviation of omega_hat: each term, the total, the references.
 
     Parameters
     ----------
@@ -248,24 +248,74 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     rate_index : int
     over : {'given', 'worst', 'mean'}
     which : {'total', 'axis'}
+        The paper's total deviation, or per axis (the mean of the three components'
+        Allan variances, ``total / sqrt(3)`` exactly).
     tau_max : float, optional
         s.
+    comparison : errbudget.analysis.allan_budget.AllanComparison, optional
+        A simulated run's total deviation against the budget: its points and interval
+        are drawn (scaled to ``which``).
+    references : bool
+        Shade the gyroscope grades' bias-instability plateaus (:data:`GYRO_GRADES`,
+        ``0.664 B``) and the rate ramps of the atomic gyroscopes of the paper's
+        introduction, where they fall within the plot.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    import math
+
     from matplotlib.figure import Figure
 
+    from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
+
     taus = budget.taus(tau_max)
-    fig = Figure(figsize=(7, 5))
+    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
     ax = fig.add_subplot()
     for t in budget.terms:
-        ax.loglog(taus, budget.adev(taus, t.key, over, which)[rate_index], lw=1.2, ls="--", label=t.key)
-    ax.loglog(taus, budget.adev(taus, None, over, which)[rate_index], color="k", lw=2, label="total")
-    ax.set_xlabel("averaging time tau (s)")
-    ax.set_ylabel("Allan deviation of omega_hat (rad/s)" + (" per axis" if which == "axis" else ", total"))
-    ax.set_title(f"{budget.array_name}: analytic Allan budget at |omega| = {budget.rates[rate_index]:g} rad/s ({over})")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+        ax.loglog(taus, budget.adev(taus, t.key, over, which)[rate_index], lw=1.3, ls="--",
+                  label=f"{t.key} ({t.process})")
+    tot = budget.adev(taus, None, over, which)[rate_index]
+    ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
+    if comparison is not None:
+        c = comparison
+        k = math.sqrt(3.0) if which == "axis" else 1.0
+        ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0,
+                        label=f"Monte Carlo {100 * c.ci:g} % interval")
+        ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
+    y_lo, y_hi = np.min(tot) / 30, np.max(tot) * 30
+    ax.set_ylim(y_lo, y_hi)
+    ax.set_xlim(taus[0], taus[-1])
+    if references:
+        lo_d, hi_d = min(ATOMIC_GYRO_DRIFTS_PER_DAY), max(ATOMIC_GYRO_DRIFTS_PER_DAY)
+        if hi_d / 86400.0 * taus[-1] / math.sqrt(2) > y_lo:  # the atomic gyroscopes' ramps, where they show
+            ax.fill_between(taus, lo_d / 86400.0 * taus / math.sqrt(2), hi_d / 86400.0 * taus / math.sqrt(2),
+                            color="tab:purple", alpha=0.08, lw=0,
+                            label=f"atomic gyroscopes' drifts, {lo_d:g}..{hi_d:g} rad/s/day (ramp)")
+            ax.loglog(taus, ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus / math.sqrt(2), ":", color="tab:purple",
+                      lw=1.5, label=f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (ramp)")
+        deg_h = 1.0 / from_si(1.0, "deg/h")  # rad/s per deg/h
+        colors = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange",
+                  "commercial": "tab:gray"}
+        for name, _, (lo, hi), _, _ in GYRO_GRADES:  # the Allan plateau 0.664 B of each grade's drift range
+            lo_v = (lo if lo is not None else hi / 10) * deg_h * 0.664
+            hi_v = hi * deg_h * 0.664
+            if lo_v == hi_v:
+                lo_v, hi_v = lo_v / 1.5, hi_v * 1.5
+            if hi_v < y_lo or lo_v > y_hi:
+                continue
+            ax.axhspan(lo_v, hi_v, color=colors[name], alpha=0.12, lw=0)
+            y_text = math.sqrt(max(lo_v, y_lo * 1.5) * min(hi_v, y_hi / 1.5))
+            ax.text(taus[0] * 1.3, y_text, f"{name} grade B", fontsize=8.5, va="center", color=colors[name],
+                    clip_on=True)
+    ax.set_xlabel("averaging time tau (s)", fontsize=10)
+    ax.set_ylabel("Allan deviation of omega_hat (rad/s), " + ("per axis" if which == "axis" else "total"),
+                  fontsize=10)
+    where = {"given": "", "worst": ", worst direction", "mean": ", mean over directions"}[over]
+    ax.set_title(f"{budget.array_name}: emulated gyroscope at |omega| = {budget.rates[rate_index]:.3g} rad/s"
+                 f"{where}, dt = {budget.dt:g} s", fontsize=10.5)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
     return fig
