@@ -190,7 +190,7 @@ def budget_cmd(config, duration, average, markdown):
 
         T = cfg.run["duration"] if duration is None else as_positive(duration, "option --duration", "s")
         b = budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=cfg.run["estimator"], average=average,
-                   duration=T)
+                   duration=T, dt=cfg.run["dt"])
     click.echo(budget_markdown(b) if markdown else budget_text(b))
 
 

@@ -285,7 +285,7 @@ def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: 
         assert s in page.text
     assert sig(v["budget"]["total_rms_rad_s"]) in page.text
     assert sig(v["gyroscope"]["axis"]["rows"][0]["si"]) in page.text
-    if v["window"]["linear_below_rad_s"] not in (None, "inf"):
+    if v["window"]["linear_below_rad_s"] is not None:
         assert sig(v["window"]["linear_below_rad_s"], 3) in page.text
     for t in v["tolerances"]:
         if t["size_10pct"] is not None:

@@ -25,12 +25,14 @@ returns it as one record; :mod:`errbudget.report.resolution` renders it.
 """
 from __future__ import annotations
 
+import warnings
+
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .._validate import as_int, as_positive
+from .._validate import LinearisationWarning, as_int, as_positive
 from ..analysis.compiled import compiled_for
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import budget, mean_norm
@@ -310,7 +312,9 @@ def linearisation_curve(magnitudes=None, n=4000, seed=0):
     err = SensorErrors(noise=SIGMA)
     ratio = np.empty((len(mags), 3))
     for k, m in enumerate(mags):
-        b = budget(Array.paper(L_PANELS), m * u, err)
+        with warnings.catch_warnings():  # the curve measures where the linearisation fails: below, it warns
+            warnings.simplefilter("ignore", LinearisationWarning)
+            b = budget(Array.paper(L_PANELS), m * u, err)
         e = ensemble(Array.paper(L_PANELS), m * u, err, n, seed=seed + k)
         ratio[k] = e.error.std(axis=0, ddof=1) / np.sqrt(np.diag(b.random_covariance))
     return mags, ratio

@@ -1428,6 +1428,58 @@ class _Gravity(Source):
         return f"gravity {np.array2string(errors.gravity, precision=4)} m/s^2 (world frame)"
 
 
+def _check_range(value):
+    """The accelerometers' range: None (unlimited) or a float > 0 (m/s^2; a quantity string allowed)."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        from ..units import to_si
+
+        value = to_si(value, "acceleration", "full_scale", strictly_positive=True)
+    x = as_nonnegative(value, "full_scale", "m/s^2")
+    if not x > 0:
+        raise ValueError(f"full_scale: expected a range > 0 m/s^2 (None: unlimited), got {value!r}")
+    return _bounded(x, "full_scale", "m/s^2")
+
+
+class _Range(Source):
+    """The accelerometers' measurement range: a property of the sensors, not an error.
+
+    Each element reads within ``+-full_scale``. The simulator does not clip (a reading
+    beyond the range is not modelled); the error-budget report finds the rate above
+    which the ideal readings leave it (:func:`errbudget.experiments.assessment.range_limit`).
+    """
+
+    name, kind, per, dim = "range", "condition", "array", 0
+    has_block = False
+    params = (Param("full_scale", None, "float or str, optional",
+                    "Measurement range of every element, m/s^2 (or a quantity, ``'10 g'``): it reads within "
+                    "``+-full_scale``; None (default) is unlimited. Not an error: the simulator does not clip; the "
+                    "report finds the rate above which the readings leave it.", _check_range),)
+    config_keys = (ConfigKey("range", "m/s^2", None, "measurement range of each element, +-range (not simulated: "
+                             "the report's upper rate limit)", '"10 g"'),)
+
+    def active(self, errors):
+        return False  # changes no reading
+
+    def symbols(self):
+        return []
+
+    def block_size(self, array):
+        return 0
+
+    def apply_symbolic(self, terms, sym):
+        pass
+
+    def from_config(self, table, array, where):
+        if "range" not in table:
+            return {}
+        return {"full_scale": _cfg_quantity(table["range"], f"{where} range", "acceleration")}
+
+    def describe(self, errors):
+        return None if errors.full_scale is None else f"range +-{errors.full_scale:.4g} m/s^2"
+
+
 # ---------------------------------------------------------------------------- noise processes of the elements
 #: the patterns of a bias-like process: independent per element, or the paper's per-head patterns
 PATTERNS = ("independent", "worst", "random", "same")
@@ -1918,7 +1970,7 @@ def _col(sym):
 
 
 #: every error source and reading condition, in block order
-SOURCES = (_Noise(), _Bias(), _Position(), _Misalignment(), _ScaleFactor(), _SpecificForce(), _Gravity(),
+SOURCES = (_Noise(), _Bias(), _Position(), _Misalignment(), _ScaleFactor(), _SpecificForce(), _Gravity(), _Range(),
            _ProcessRecord("bias_instability", BiasInstability, 8, 4,
                           "Bias instability (flicker) of the elements: a :class:`BiasInstability`, or its size B "
                           "(m/s^2 or a quantity; Allan plateau 0.664 B), independent per element.",

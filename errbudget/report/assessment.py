@@ -49,15 +49,12 @@ _FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >
 
 
 def _f(x):
-    """A float for JSON (None for None, nan/inf as None/str)."""
+    """A float for JSON: None for None, NaN and +-inf (JSON has no infinity; each such field's meaning of None is
+    stated where it is read: no bound, no value)."""
     if x is None:
         return None
     x = float(x)
-    if math.isnan(x):
-        return None
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return x
+    return None if not math.isfinite(x) else x
 
 
 def _heads(array):
