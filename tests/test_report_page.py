@@ -290,3 +290,34 @@ def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: 
     for t in v["tolerances"]:
         if t["size_10pct"] is not None:
             assert sig(t["size_10pct"]) in page.text
+
+
+PAPER_INDEX = ROOT / "reports" / "paper" / "index.html"
+
+
+def test_the_papers_reproduction_page_in_a_real_browser(browser, tmp_path):  # noqa: F811
+    """The committed reports/paper/index.html (make paper): every figure decoded, no error, no request, and the
+    reproduction table's numbers (reports/paper/reproduction.csv, the same run) in the rendered page."""
+    import csv
+
+    page = browser.inspect(PAPER_INDEX, screenshot=tmp_path / "paper.png")
+    assert page.console_errors == [] and page.requests == [] and not page.blank
+    figures = sorted(p.name for p in PAPER_INDEX.parent.glob("*.png"))
+    assert len(page.images) == len(figures) >= 9
+    assert all(w > 0 and h > 0 and done for _, w, h, done in page.images)
+    lines = [ln for ln in (PAPER_INDEX.parent / "reproduction.csv").read_text().splitlines()
+             if not ln.startswith("# ")]
+    rows = list(csv.DictReader(lines, fieldnames=(PAPER_INDEX.parent / "reproduction.csv").read_text()
+                               .splitlines()[2][2:].split(",")))
+    assert len(rows) >= 10
+    text = page.text
+    shown = 0
+    for r in rows:
+        for key in ("mc", "analytic"):
+            try:
+                x = float(r[key])
+            except ValueError:  # empty (no value), or a pair
+                continue
+            assert sig(x) in text, (r["id"], key, r[key])
+            shown += 1
+    assert shown >= 10
