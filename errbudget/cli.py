@@ -265,13 +265,13 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
 
 @main.command("report", short_help="The error-budget report: a self-contained web page, Markdown and JSON.")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="errbudget-report",
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), default="errbudget-report",
               show_default=True, help="Directory: index.html, report.md, report.json and the figures (PNG).")
 @click.option("--mc", is_flag=True, help="Also simulate the configured run: its Allan deviation and interval on the "
               "gyroscope's plot.")
 @click.option("--no-optimise", is_flag=True, help="Leave out the optimal array (cvxpy, about 1-3 s).")
 @_FORCE
-def report_cmd(config, out_dir, mc, no_optimise, force):
+def report_cmd(config, out, mc, no_optimise, force):
     """The error-budget report of CONFIG (TOML; default: the paper's run), written into --out.
 
     Inputs (the array drawn, the sensors as given and in SI), the budget at the
@@ -286,10 +286,10 @@ def report_cmd(config, out_dir, mc, no_optimise, force):
     from .report.assessment import check_report_dir
 
     with _input_errors():
-        check_report_dir(out_dir, force, "option --out")
+        check_report_dir(out, force, "option --out")
         cfg = load_config(config)
-        paths = cfg.report(out_dir, mc=mc, force=force, command=_invocation(), optimise=not no_optimise)
-    a_index = Path(out_dir) / "index.html"
+        paths = cfg.report(out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise)
+    a_index = Path(out) / "index.html"
     click.echo(f"report: {a_index} ({a_index.stat().st_size / 1024:.0f} KiB)")
     _wrote(paths)
 

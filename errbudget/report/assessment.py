@@ -247,8 +247,12 @@ def array_figure(array):
         ax.quiver(pos[:, i], pos[:, j], d[:, i], d[:, j], angles="xy", scale_units="xy", scale=4 / span,
                   color="tab:blue", width=0.006)
         ax.plot(pos[:, i], pos[:, j], "o", color="k", ms=4)
+        at = {}  # heads that project onto one point share one label
         for k, h in enumerate(heads):
-            ax.annotate(str(k), (h[i], h[j]), textcoords="offset points", xytext=(4, 4), fontsize=9)
+            at.setdefault((round(h[i] / span, 6), round(h[j] / span, 6)), []).append(k)
+        for (x, y), ks in at.items():
+            ax.annotate(",".join(map(str, ks)), (x * span, y * span), textcoords="offset points", xytext=(4, 4),
+                        fontsize=9)
         ax.set_xlabel(f"{'xyz'[i]} (m)", fontsize=10)
         ax.set_ylabel(f"{'xyz'[j]} (m)", fontsize=10)
         ax.set_aspect("equal", adjustable="box")
