@@ -321,3 +321,21 @@ def test_the_papers_reproduction_page_in_a_real_browser(browser, tmp_path):  # n
             assert sig(x) in text, (r["id"], key, r[key])
             shown += 1
     assert shown >= 10
+
+
+def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
+    """The issue's example: six MEMS triads of 25 mm radius (100 ug/sqrt(Hz) at 100 Hz) at 1 rad/s: the budget
+    gives 0.36 rad/s, 36 % of |omega|, and the self-contained prior loses the sign; the report says both."""
+    from errbudget.config import config_from_dict
+
+    cfg = config_from_dict({"array": {"layout": "octahedron", "radius": "25 mm"},
+                            "sensors": {"noise_density": "100 ug/sqrt(Hz)", "drift_per_day": 0.0},
+                            "run": {"dt": "10 ms", "duration": "600 s"}})
+    A = cfg.assess(optimise=False, members=1000)
+    kinds = [k for k, _ in A.warnings]
+    assert A.relative_error == pytest.approx(0.36, abs=0.005)
+    assert "linearisation" in kinds and "SignFlipWarning" in kinds and "window" in kinds
+    assert A.run_summary["sign_flips"] > 0.1 * A.run_summary["samples"]
+    # the paper's configuration at 1 rad/s: none of these
+    P = load_config(None).assess(optimise=False, members=1000)
+    assert not {"linearisation", "SignFlipWarning", "LinearisationWarning"} & {k for k, _ in P.warnings}

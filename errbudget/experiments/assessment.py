@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
+from .._validate import SignFlipWarning, as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import DOUBTFUL, budget
@@ -615,7 +615,8 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         if msg not in seen:
             seen.add(msg)
             caught.append((r.category.__name__, msg))
-    own = _own_warnings(rel, win, tols, summary, errors, gyro, w0)
+    own = _own_warnings(rel, win, tols, summary, errors, gyro, w0,
+                        flips_told=any(issubclass(r.category, SignFlipWarning) for r in rec))
     settings = {"duration": T, "dt": dt, "estimator": estimator if isinstance(estimator, str) else repr(estimator),
                 "prior": prior if isinstance(prior, str) else f"gyro (sigma {prior.sigma:g} rad/s)", "seed": seed,
                 "mc": mc, "full_scale": fs}
@@ -623,7 +624,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                       own + caught)
 
 
-def _own_warnings(rel, win, tols, summary, errors, gyro, w0):
+def _own_warnings(rel, win, tols, summary, errors, gyro, w0, flips_told=False):
     out = []
     k = int(np.argmin(np.abs(win.rates - w0)))
     r = win.ratio[k]
@@ -638,14 +639,15 @@ def _own_warnings(rel, win, tols, summary, errors, gyro, w0):
                "the linearisation fails over the whole grid")
         out.append(("window", f"the usable window is empty: {why}; no rate is both in range and accurate"))
     elif not win.configured_in_window:
-        out.append(("window", f"the configured |omega| = {w0:.3g} rad/s is outside the usable window "
-                    f"{win.window[0]:.3g} to {win.window[1]:.3g} rad/s"))
+        lo, hi = win.window
+        where = f"{lo:.3g} to {hi:.3g} rad/s" if math.isfinite(hi) else f"above {lo:.3g} rad/s (no range given)"
+        out.append(("window", f"the configured |omega| = {w0:.3g} rad/s is outside the usable window, {where}"))
     for t in tols:
         if t.exceeded:
             out.append(("tolerance", f"{t.label} {t.current:.3g} {t.unit} exceeds its 10 % tolerance "
                         f"{t.sizes[GROWTH[0]]:.3g} {t.unit}: it alone raises the total by a factor "
                         f"{t.current_growth:.3g}"))
-    if summary.get("sign_flips", 0):
+    if summary.get("sign_flips", 0) and not flips_told:  # (the simulator's own warning says it above 1 %)
         out.append(("sign flips", f"the simulated run has {summary['sign_flips']} sign flips in "
                     f"{summary['samples']} samples (omega_hat . omega < 0): the estimator lost track of omega's sign"))
     if errors.bias_instability is not None and (errors.bias is None or errors.bias.rate == 0):
