@@ -24,7 +24,6 @@ from errbudget.experiments import resolution
 from errbudget.experiments.scaling import paper_rows
 from errbudget.report import html as H
 from errbudget.report import paper as rp
-from errbudget.report.figures import FONT
 from errbudget.report.provenance import provenance
 from errbudget.report.resolution import fig4_files
 
