@@ -351,8 +351,8 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
         phys = [f"rms bound on omega: {rms:.4e} rad/s (Cramer-Rao, per sample; {over}, at sigma = {sigma:.4g} "
                 f"m/s^2 per element and |omega| = {w:g} rad/s)"]
         if criterion == "fisher" and objective == "A":
-            phys.append(f"  = sqrt(refined) x sigma / |omega|: the criteria above are at sigma = 1 m/s^2 and "
-                        f"|omega| = 1 rad/s, for the region's size; the bound scales as sigma / (|omega| size)")
+            phys.append("  = sqrt(refined) x sigma / |omega|: the criteria above are at sigma = 1 m/s^2 and "
+                        "|omega| = 1 rad/s, for the region's size; the bound scales as sigma / (|omega| size)")
         elif criterion == "budget":
             phys.append(f"  the rotated-frame estimator's white-noise rms, sqrt(refined) x sigma / |omega| = "
                         f"{np.sqrt(d.refined) * sigma / w:.4e} rad/s; both scale as sigma / (|omega| size)")

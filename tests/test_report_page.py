@@ -227,11 +227,27 @@ def test_an_existing_non_empty_out_is_refused_unless_force(tmp_path):
     r = CliRunner().invoke(main, ["report", "--out", str(f)])
     assert r.exit_code == 2 and "is a file" in r.output
     r = CliRunner().invoke(main, ["report", "--out", str(f / "sub")])
-    assert r.exit_code == 2 and r.output.startswith("Error:") and r.output.count("\n") == 1
+    assert r.exit_code == 2 and r.output.startswith("Error: option --out:") and r.output.count("\n") == 1
+    assert "cannot be written" in r.output
     r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])
     assert r.exit_code == 0, r.output
     assert not (out / "keep.txt").exists() and (out / "index.html").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "r"]  # no temporary directory left
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc, a file system where no directory "
+                    "can be made even by root (permission bits do not stop root)")
+def test_an_unwritable_out_is_refused_before_the_work(monkeypatch):
+    import errbudget.experiments.assessment as am
+
+    def never(*a, **k):
+        raise AssertionError("the assessment ran although --out cannot be written")
+
+    monkeypatch.setattr(am, "assess", never)
+    r = CliRunner().invoke(main, ["report", "--out", "/proc/errbudget-report"])
+    assert r.exit_code == 2 and r.output.count("\n") == 1, r.output
+    assert r.output.startswith("Error: option --out: /proc/errbudget-report cannot be written")
+    assert not Path("/proc/errbudget-report").exists()
 
 
 def test_a_config_the_report_cannot_serve_is_one_error_line_and_no_directory(tmp_path):

@@ -57,7 +57,7 @@ from ..model.motion import Motion
 from ..model.sources import DAY, BiasDrift, SensorErrors
 
 __all__ = ["AGREE", "GROWTH", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow", "Tolerance",
-           "RUN_SAMPLES", "assess", "per_sample", "range_limit"]
+           "CURVE_POINTS", "RUN_SAMPLES", "assess", "per_sample", "range_limit"]
 
 #: the linearisation holds where the Monte Carlo's rms error is within this fraction of the linearised one
 AGREE = 0.05
@@ -72,6 +72,8 @@ TOLERANCE_SOURCES = {
 }
 _RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
 _MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
+#: points of each tolerance's growth curve (:attr:`Tolerance.curve`)
+CURVE_POINTS = 60
 #: without ``mc``, the simulated run (for its sign flips and error) is the configured run's first samples, at most
 RUN_SAMPLES = 1 << 15
 
@@ -185,6 +187,10 @@ class Tolerance:
     mc_sizes : dict
         Growth factor -> the size the Monte Carlo implies (unit): the linearised size
         scaled by ``sqrt((g^2 - 1) / (g_mc^2 - 1))`` (variance grows as size^2).
+    curve : tuple of ndarray
+        ``(sizes, growth)``, shape (k,) each: the linearised total over ``base_total``
+        from a thousandth to ten times the 2x size (empty without a 2x size), for the
+        report's figure.
     """
 
     source: str
@@ -196,6 +202,7 @@ class Tolerance:
     sizes: dict
     mc_growth: dict
     mc_sizes: dict
+    curve: tuple = (np.empty(0), np.empty(0))
 
     @property
     def exceeded(self):
@@ -447,7 +454,11 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
         sd = float(math.sqrt(r2) * 0.5 * z.std(ddof=1) / math.sqrt(members))
         mc_growth[g] = (float(math.sqrt(r2)), sd)
         mc_sizes[g] = float(sizes[g] * math.sqrt((g**2 - 1) / (r2 - 1))) if r2 > 1 else None
-    return Tolerance(source, label, unit, cur, base, total(cur) / base, sizes, mc_growth, mc_sizes)
+    curve = (np.empty(0), np.empty(0))
+    if sizes[GROWTH[-1]] is not None:
+        xs = np.geomspace(sizes[GROWTH[-1]] / 1e3, sizes[GROWTH[-1]] * 10, CURVE_POINTS)
+        curve = (xs, np.array([total(x) for x in xs]) / base)
+    return Tolerance(source, label, unit, cur, base, total(cur) / base, sizes, mc_growth, mc_sizes, curve)
 
 
 # ---------------------------------------------------------------------------------------------- geometry

@@ -323,44 +323,32 @@ def window_figure(window):
     return fig
 
 
-def tolerance_figure(assessment, n=60):
-    """Growth of the linearised total with each tolerance source's size, with the Monte-Carlo checks.
+def tolerance_figure(assessment):
+    """Growth of the linearised total with each tolerance source's size (:attr:`Tolerance.curve`), with the
+    Monte-Carlo checks.
 
     Parameters
     ----------
     assessment : errbudget.experiments.assessment.Assessment
-    n : int
-        Points per curve.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    from ..analysis.linear_budget import budget
-    from ..experiments.assessment import GROWTH, _with_size, per_sample
+    from ..experiments.assessment import GROWTH
 
-    import warnings
-
-    A = assessment
-    errors = per_sample(A.errors, A.array, A.settings["dt"])
-    tols = [t for t in A.tolerances if t.sizes.get(GROWTH[-1]) is not None]
-    fig = _figure((7.5, 2.6 * max(1, math.ceil(len(tols) / 2))))
-    axes = np.atleast_1d(fig.subplots(max(1, math.ceil(len(tols) / 2)), 2, squeeze=False)).ravel()
+    tols = [t for t in assessment.tolerances if len(t.curve[0])]
+    rows = max(1, math.ceil(len(tols) / 2))
+    fig = _figure((7.5, 2.6 * rows))
+    axes = np.atleast_1d(fig.subplots(rows, 2, squeeze=False)).ravel()
     for ax, t in zip(axes, tols):
-        s2 = t.sizes[GROWTH[-1]]
-        sizes = np.geomspace(s2 / 1e3, s2 * 10, n)
-        with warnings.catch_warnings():  # the curve goes past validity on purpose (as the study it draws)
-            warnings.simplefilter("ignore")
-            growth = [budget(A.array, A.omega, _with_size(errors, t.source, s), alpha=A.alpha,
-                             estimator=A.settings["estimator"], duration=A.settings["duration"],
-                             dt=A.settings["dt"]).total_rms / t.base_total for s in sizes]
-        ax.semilogx(sizes, growth, color="tab:blue", lw=1.8, label="linearised")
+        ax.semilogx(*t.curve, color="tab:blue", lw=1.8, label="linearised")
         for g in GROWTH:
             ax.axhline(g, color="gray", ls=":", lw=1)
             if g in t.mc_growth:
                 m, sd = t.mc_growth[g]
                 ax.errorbar([t.sizes[g]], [m], yerr=[2 * sd], fmt="o", color="tab:red", ms=5,
-                            label="Monte Carlo" if g == GROWTH[0] else None)
+                            label="Monte Carlo (2 s.e.)" if g == GROWTH[0] else None)
         if t.current > 0:
             ax.axvline(t.current, color="k", lw=0.9, label=f"configured {t.current:.3g} {t.unit}")
         ax.set_xlabel(f"{t.label} ({t.unit})", fontsize=9.5)
@@ -482,19 +470,20 @@ def check_report_dir(out, force, name="out"):
     Raises
     ------
     ValueError
-        A file at ``out``, or a non-empty directory without ``force``.
-    OSError
-        The parent directory is missing parts that cannot be created or is not writable.
+        A file at ``out``, a non-empty directory without ``force``, or a place where no
+        directory can be made (tried: a temporary directory made and removed in the
+        nearest existing parent).
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{name}: {out} is a file, not a directory")
     if out.is_dir() and any(out.iterdir()) and not force:
         raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces it)")
-    parent = out.resolve().parent
-    probe = parent
+    probe = out.resolve().parent
     while not probe.exists():
         probe = probe.parent
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise PermissionError(13, "not writable", str(probe))
+    try:  # a real try (permission bits say nothing to root, nor about a read-only or virtual file system)
+        os.rmdir(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".probe", dir=probe))
+    except OSError as exc:
+        raise ValueError(f"{name}: {out} cannot be written ({exc.strerror or exc} in {probe})") from None
     return out
