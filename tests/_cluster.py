@@ -1,0 +1,629 @@
+"""A real Dask cluster on 127.0.0.1 for tests: ``dask scheduler`` and ``dask worker`` as separate processes.
+
+Nothing here runs in the test's own process except the :class:`distributed.Client`: the scheduler and
+every worker are child processes started from the ``dask`` command of the interpreter running the tests
+(``Path(sys.executable).parent / "dask"``, the console script of the ``dask`` package, whose
+``scheduler`` and ``worker`` subcommands come from ``distributed``).
+
+- :func:`find_dask` locates the command, or raises :class:`DaskMissing` with the reason. The environment
+  variable ``ERRBUDGET_DASK``, when set, is used instead of the search (a path that does not exist makes
+  the cluster "missing": this is how the skip path is exercised, e.g. ``ERRBUDGET_DASK=/nonexistent``).
+- :func:`require_dask` is for tests: it skips the test when the command is missing, except when the
+  environment variable ``CI`` is ``true`` (any case), where it fails the test instead (the rule of
+  ``tests/_browser.py``'s ``require_browser``).
+- :class:`Cluster` is the cluster as a context manager: ``with Cluster(n_workers=2) as c:`` starts the
+  scheduler, waits for its address, starts the workers, waits until the scheduler has them all, and on
+  leaving stops everything (workers, then scheduler), also when the body raised.
+- :func:`cluster` is a function-scoped pytest fixture yielding a started :class:`Cluster` (2 workers of 1
+  thread, or the keyword arguments of an indirect parametrisation).
+- :func:`unreachable_address` is a ``tcp://127.0.0.1:PORT`` where nothing listens.
+
+Workers run **without a nanny** (``--no-nanny``) by default: the process started is the worker itself,
+so its pid is the one the scheduler reports, and :meth:`Cluster.kill_worker` (SIGKILL) really removes a
+worker from the cluster. With a nanny (``nanny=True``) the nanny would restart a worker process that
+died, so the cluster would not lose a worker; ``kill_worker`` then kills the nanny and its worker together
+(the whole process group), which again removes the worker for good.
+
+Every process is started in a new session (its own process group), with ``PR_SET_PDEATHSIG`` = SIGKILL on
+Linux (so it dies if the test process dies without cleaning up, e.g. on SIGKILL: checked; note that the
+signal fires when the *thread* that started the cluster ends, so start it from a thread that outlives it,
+normally the main thread), and with ``cwd`` and
+``--local-directory`` in the cluster's own temporary directory, whose path is on every command line (see
+:meth:`Cluster.leftover_processes`). The environment of the children is :func:`cluster_env`: one thread
+for BLAS/OpenMP/Numba, and ``PYTHONPATH`` starting with the repository (so that ``errbudget`` is the one
+of this checkout) and ``tests/`` (so that functions defined in test modules, which cloudpickle pickles by
+reference, can be imported by the workers).
+
+Example (in a test)::
+
+    from _cluster import Cluster, cluster  # noqa: F401  (the fixture)
+
+    def test_map(cluster):
+        with cluster.client() as client:
+            assert client.gather(client.map(abs, [-1, -2])) == [1, 2]
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+__all__ = ["DaskMissing", "ClusterError", "Cluster", "find_dask", "require_dask", "cluster_env",
+           "unreachable_address", "cluster", "BLAS_THREAD_VARIABLES"]
+
+REPO = Path(__file__).resolve().parent.parent
+TESTS = Path(__file__).resolve().parent
+#: Environment variables set to ``"1"`` in every process of the cluster (one thread per library pool).
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "BLIS_NUM_THREADS",
+                         "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS", "NUMBA_NUM_THREADS")
+_INSTALL_HINT = "install the test dependencies dask and distributed in the interpreter running the tests"
+_TAIL = 4000  # characters of a process's stderr shown in an error message
+
+
+class DaskMissing(RuntimeError):
+    """The ``dask`` command or the ``distributed`` package is not available; the message says which."""
+
+
+class ClusterError(RuntimeError):
+    """The cluster did not start (a process exited, or a wait timed out); the message has its stderr."""
+
+
+def _executable(path):
+    return path is not None and os.path.isfile(path) and os.access(path, os.X_OK)
+
+
+def find_dask():
+    """Path of the ``dask`` command that starts schedulers and workers.
+
+    Looks at ``$ERRBUDGET_DASK`` (only, when set), else ``dask`` next to ``sys.executable`` (the
+    interpreter's own ``bin/``, not resolved through symlinks, so a virtual environment's), else ``dask``
+    on ``PATH``. The ``distributed`` package must be importable in this process too (for the Client).
+
+    Returns
+    -------
+    str
+        Path of the executable; ``[path, "scheduler", ...]`` and ``[path, "worker", ...]`` are the
+        commands.
+
+    Raises
+    ------
+    DaskMissing
+        When no executable is found or ``distributed`` cannot be imported; the message lists what was tried.
+    """
+    override = os.environ.get("ERRBUDGET_DASK")
+    missing = []
+    path = None
+    if override:
+        path = override if _executable(override) else None
+        tried = [f"$ERRBUDGET_DASK={override}"]
+    else:
+        local = os.path.join(os.path.dirname(os.path.abspath(sys.executable)), "dask")
+        tried = [local, "dask on PATH"]
+        path = local if _executable(local) else shutil.which("dask")
+        path = path if _executable(path) else None
+    if path is None:
+        missing.append("no dask command (tried " + ", ".join(tried) + ")")
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        missing.append("the Python package distributed is not installed")
+    if missing:
+        raise DaskMissing("; ".join(missing))
+    return path
+
+
+def _in_ci():
+    return os.environ.get("CI", "").strip().lower() == "true"
+
+
+def require_dask():
+    """Path of the ``dask`` command, or skip the calling test (fail it under CI).
+
+    Returns
+    -------
+    str
+        What :func:`find_dask` returns.
+
+    Notes
+    -----
+    When :func:`find_dask` raises, the test is skipped with ``"<why>: install the test dependencies ..."``;
+    when the environment variable ``CI`` is ``true`` (any case) it fails instead, so that CI cannot pass
+    with the cluster tests silently skipped.
+    """
+    try:
+        return find_dask()
+    except DaskMissing as err:
+        msg = f"{err}: {_INSTALL_HINT}"
+    # outside the except clause, so that the report is this one line, not a chained traceback
+    if _in_ci():
+        pytest.fail(f"CI=true and dask is missing: {msg}", pytrace=False)
+    pytest.skip(msg)
+
+
+def cluster_env(extra=None):
+    """Environment of the cluster's processes.
+
+    Parameters
+    ----------
+    extra : mapping of str to str or None
+        Variables set last (they win over everything below).
+
+    Returns
+    -------
+    dict of str to str
+        A copy of ``os.environ`` with every name of :data:`BLAS_THREAD_VARIABLES` set to ``"1"``,
+        ``PYTHONPATH`` = the repository, ``tests/``, then the inherited ``PYTHONPATH``;
+        ``PYTHONUNBUFFERED=1`` (stderr logs arrive as they are written) and ``MPLBACKEND=Agg``.
+    """
+    env = dict(os.environ)
+    for name in BLAS_THREAD_VARIABLES:
+        env[name] = "1"
+    parts = [str(REPO), str(TESTS)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    env["PYTHONPATH"] = os.pathsep.join(parts)
+    env["PYTHONUNBUFFERED"] = "1"
+    env["MPLBACKEND"] = "Agg"
+    if extra:
+        env.update({str(k): str(v) for k, v in extra.items()})
+    return env
+
+
+def unreachable_address():
+    """A TCP address on 127.0.0.1 where nothing listens.
+
+    Returns
+    -------
+    str
+        ``"tcp://127.0.0.1:PORT"``: a port the kernel handed out to a socket that was then closed without
+        listening, so a connection to it is refused (unless another process happens to bind it meanwhile).
+    """
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    return f"tcp://127.0.0.1:{port}"
+
+
+def _die_with_parent():
+    """``preexec_fn``: the child receives SIGKILL when the thread that started it ends (Linux only)."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # not Linux: the process groups of close() remain
+        pass
+
+
+def _tail(path, n=_TAIL):
+    try:
+        text = Path(path).read_text(errors="replace")
+    except OSError:
+        return "(no stderr file)"
+    text = text.strip()
+    return text if len(text) <= n else "..." + text[-n:]
+
+
+def _signal_group(proc, sig):
+    """Send ``sig`` to the process group of ``proc`` (its session, led by ``proc``); quiet if it is gone."""
+    with contextlib.suppress(ProcessLookupError, PermissionError):
+        os.killpg(proc.pid, sig)
+
+
+class Cluster:
+    """A Dask scheduler and ``n_workers`` workers on 127.0.0.1, each a separate process; a context manager.
+
+    Parameters
+    ----------
+    n_workers : int
+        Number of worker processes (>= 1).
+    nthreads : int
+        Threads per worker (``--nthreads``, >= 1).
+    nanny : bool
+        Start workers under a nanny (``--nanny``). Default False: ``--no-nanny``, so that the started
+        process is the worker and killing it removes the worker (a nanny restarts a dead worker).
+    timeout : float
+        Bound (s) on each wait of the start-up: the scheduler's address, then all workers registered.
+    directory : str or os.PathLike or None
+        Where the scheduler file, the worker directories and the logs go; a new temporary directory
+        (removed by :meth:`close`) when None.
+    env : mapping of str to str or None
+        Extra environment variables of every process (see :func:`cluster_env`).
+    scheduler_args, worker_args : sequence of str
+        Extra command-line arguments of ``dask scheduler`` and of each ``dask worker``.
+
+    Attributes
+    ----------
+    address : str or None
+        The scheduler's address, ``"tcp://127.0.0.1:PORT"``, once started.
+    scheduler : subprocess.Popen or None
+        The scheduler process.
+    workers : list of subprocess.Popen
+        The worker processes, in start order (with a nanny: the nannies).
+    directory : pathlib.Path
+        The cluster's directory (``scheduler.json``, ``scheduler.log``, ``worker-<i>/``, ``worker-<i>.log``).
+    startup_seconds : float or None
+        Wall time (s) of :meth:`start`, from the scheduler's launch to all workers registered.
+
+    Raises
+    ------
+    DaskMissing
+        On starting, when :func:`find_dask` does.
+    ClusterError
+        On starting, when a process exits or a wait times out; the message carries the process's stderr.
+        Everything started so far is stopped first.
+
+    Examples
+    --------
+    ::
+
+        with Cluster(n_workers=2) as c, c.client() as client:
+            client.submit(sum, [1, 2]).result()
+    """
+
+    def __init__(self, n_workers=2, nthreads=1, nanny=False, timeout=30.0, directory=None, env=None,
+                 scheduler_args=(), worker_args=()):
+        if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+            raise ValueError(f"n_workers: expected an integer >= 1, got {n_workers!r}")
+        if isinstance(nthreads, bool) or not isinstance(nthreads, int) or nthreads < 1:
+            raise ValueError(f"nthreads: expected an integer >= 1, got {nthreads!r}")
+        if not timeout > 0:
+            raise ValueError(f"timeout: expected a positive number of seconds, got {timeout!r}")
+        self.n_workers, self.nthreads, self.nanny, self.timeout = n_workers, nthreads, bool(nanny), float(timeout)
+        self._own_directory = directory is None
+        self._directory_arg = directory
+        self.directory = None
+        self.env = cluster_env(env)
+        self.scheduler_args, self.worker_args = list(scheduler_args), list(worker_args)
+        self.address = None
+        self.scheduler = None
+        self.workers = []
+        self.startup_seconds = None
+        self._clients = []
+        self._logs = {}
+
+    # ------------------------------------------------------------------ life cycle
+    def _spawn(self, argv, log):
+        fh = open(log, "wb")
+        try:
+            proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT,
+                                    cwd=self.directory, env=self.env, start_new_session=True,
+                                    preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None)
+        finally:
+            fh.close()
+        self._logs[proc.pid] = log
+        return proc
+
+    def log(self, proc):
+        """The output (stdout and stderr) of one of the cluster's processes so far.
+
+        Parameters
+        ----------
+        proc : subprocess.Popen
+            :attr:`scheduler` or one of :attr:`workers`.
+
+        Returns
+        -------
+        str
+            The log's last 4000 characters.
+        """
+        return _tail(self._logs.get(proc.pid, ""))
+
+    def _fail(self, what, proc):
+        status = "running" if proc.poll() is None else f"exited with code {proc.returncode}"
+        msg = f"{what} ({' '.join(map(str, proc.args))}; {status}); its output:\n{self.log(proc)}"
+        self.close()
+        raise ClusterError(msg)
+
+    def _wait_scheduler_file(self, path):
+        deadline = time.monotonic() + self.timeout
+        while time.monotonic() < deadline:
+            if self.scheduler.poll() is not None:
+                self._fail("the scheduler exited before writing its address", self.scheduler)
+            with contextlib.suppress(OSError, ValueError):
+                address = json.loads(path.read_text())["address"]
+                if address:
+                    return address
+            time.sleep(0.05)
+        self._fail(f"the scheduler wrote no address to {path} within {self.timeout:g} s", self.scheduler)
+
+    def start(self):
+        """Start the scheduler and the workers and wait until the scheduler has them all (done by ``with``).
+
+        Returns
+        -------
+        Cluster
+            ``self``.
+
+        Raises
+        ------
+        DaskMissing
+            When :func:`find_dask` does.
+        ClusterError
+            When a process exits early or a wait exceeds :attr:`timeout`.
+        """
+        if self.scheduler is not None:
+            return self
+        dask = find_dask()
+        t0 = time.perf_counter()
+        if self._own_directory:
+            self.directory = Path(tempfile.mkdtemp(prefix="errbudget-cluster-"))
+        else:
+            self.directory = Path(self._directory_arg).resolve()
+            self.directory.mkdir(parents=True, exist_ok=True)
+        try:
+            sfile = self.directory / "scheduler.json"
+            self.scheduler = self._spawn(
+                [dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                 "--dashboard-address", "127.0.0.1:0",
+                 "--scheduler-file", str(sfile), *self.scheduler_args], self.directory / "scheduler.log")
+            self.address = self._wait_scheduler_file(sfile)
+            for i in range(self.n_workers):
+                wdir = self.directory / f"worker-{i}"
+                wdir.mkdir(exist_ok=True)
+                self.workers.append(self._spawn(
+                    [dask, "worker", self.address, "--host", "127.0.0.1", "--nthreads", str(self.nthreads),
+                     "--nworkers", "1", "--nanny" if self.nanny else "--no-nanny", "--no-dashboard",
+                     "--dashboard-address", "127.0.0.1:0",
+                     "--name", f"worker-{i}", "--local-directory", str(wdir), *self.worker_args],
+                    self.directory / f"worker-{i}.log"))
+            self._wait_workers()
+        except BaseException:
+            self.close()
+            raise
+        self.startup_seconds = time.perf_counter() - t0
+        return self
+
+    def _wait_workers(self):
+        from distributed import Client
+
+        deadline = time.monotonic() + self.timeout
+        dead = None
+        # the client is closed before _fail stops the cluster (else it logs its lost connection)
+        with Client(self.address, timeout=f"{self.timeout}s") as client:
+            while dead is None:
+                dead = next((w for w in self.workers if w.poll() is not None), None)
+                if dead is not None:
+                    break
+                try:
+                    client.wait_for_workers(self.n_workers, timeout=min(1.0, max(deadline - time.monotonic(), 0.1)))
+                    return
+                except TimeoutError:
+                    if time.monotonic() >= deadline:
+                        break
+            have = len(client.scheduler_info(n_workers=-1)["workers"])
+        if dead is not None:
+            self._fail("a worker exited during start-up", dead)
+        self._fail(f"the scheduler has {have} of {self.n_workers} workers after {self.timeout:g} s; "
+                   f"the last worker", self.workers[-1])
+
+    def close(self, grace=10.0):
+        """Stop every process of the cluster: clients, workers, then the scheduler (done on leaving ``with``).
+
+        Parameters
+        ----------
+        grace : float
+            Seconds each group of processes (the workers together, then the scheduler) is given to exit after
+            SIGTERM before SIGKILL.
+
+        Returns
+        -------
+        None
+
+        Notes
+        -----
+        Each signal goes to the process's whole group (``os.killpg``), so children of a worker (a nanny's
+        worker, a process pool) go too; a last SIGKILL to every group follows, for what ignored SIGTERM.
+        The cluster's own temporary directory is removed. Safe to call twice.
+        """
+        clients, self._clients = self._clients, []
+        for c in clients:
+            with contextlib.suppress(Exception):
+                c.close(timeout=2)
+        groups = [[w for w in self.workers], [self.scheduler] if self.scheduler is not None else []]
+        for procs in groups:
+            for p in procs:
+                if p.poll() is None:
+                    _signal_group(p, signal.SIGTERM)
+            deadline = time.monotonic() + grace
+            for p in procs:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.wait(timeout=max(deadline - time.monotonic(), 0.01))
+            for p in procs:
+                # the leader may have exited while a child of it lives on in the group
+                _signal_group(p, signal.SIGKILL)
+                if p.poll() is None:
+                    p.wait()
+        if self._own_directory and self.directory is not None:
+            shutil.rmtree(self.directory, ignore_errors=True)
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    # ------------------------------------------------------------------ use
+    def client(self, **kwargs):
+        """A new :class:`distributed.Client` connected to the scheduler (closed by :meth:`close` at the latest).
+
+        Parameters
+        ----------
+        **kwargs
+            Passed to :class:`distributed.Client`; ``timeout`` defaults to :attr:`timeout` seconds.
+
+        Returns
+        -------
+        distributed.Client
+            Also a context manager (``with c.client() as client:``).
+        """
+        from distributed import Client
+
+        kwargs.setdefault("timeout", f"{self.timeout}s")
+        c = Client(self.address, **kwargs)
+        self._clients.append(c)
+        return c
+
+    def kill_worker(self, i):
+        """SIGKILL worker ``i`` and its children (its process group) and wait until it has exited.
+
+        Parameters
+        ----------
+        i : int
+            Index into :attr:`workers`.
+
+        Returns
+        -------
+        int
+            The pid of the killed process.
+
+        Notes
+        -----
+        The scheduler learns of the death when the worker's connection closes (at once on 127.0.0.1 after
+        SIGKILL: the kernel closes the sockets); use :meth:`wait_for_worker_count` to wait for it.
+        """
+        p = self.workers[i]
+        _signal_group(p, signal.SIGKILL)
+        p.wait()
+        return p.pid
+
+    def worker_info(self):
+        """The scheduler's view of its workers, with each worker's pid.
+
+        Returns
+        -------
+        dict of str to dict
+            Worker address to ``Client.scheduler_info(n_workers=-1)["workers"][address]`` (``"name"``,
+            ``"nthreads"``, ``"memory_limit"``...) plus ``"pid"``: the pid the worker registered with,
+            read from the scheduler's ``WorkerState`` (distributed 2026.11 leaves it out of
+            ``scheduler_info``).
+        """
+        from distributed import Client
+
+        def pids(dask_scheduler):  # nested, so that cloudpickle sends it by value
+            return {a: ws.pid for a, ws in dask_scheduler.workers.items()}
+
+        with Client(self.address, timeout=f"{self.timeout}s") as c:
+            info = {a: dict(w) for a, w in c.scheduler_info(n_workers=-1)["workers"].items()}
+            for a, pid in c.run_on_scheduler(pids).items():
+                info.setdefault(a, {})["pid"] = pid
+        return info
+
+    def wait_for_worker_count(self, n, timeout=None):
+        """Wait until the scheduler has exactly ``n`` workers.
+
+        Parameters
+        ----------
+        n : int
+            Number of workers.
+        timeout : float or None
+            Bound (s); :attr:`timeout` when None.
+
+        Returns
+        -------
+        float
+            Seconds waited.
+
+        Raises
+        ------
+        TimeoutError
+            When the count is still different after ``timeout``.
+        """
+        from distributed import Client
+
+        timeout = self.timeout if timeout is None else float(timeout)
+        t0 = time.monotonic()
+        with Client(self.address, timeout=f"{self.timeout}s") as c:
+            while True:
+                have = len(c.scheduler_info(n_workers=-1)["workers"])
+                if have == n:
+                    return time.monotonic() - t0
+                if time.monotonic() - t0 > timeout:
+                    raise TimeoutError(f"n: the scheduler has {have} workers, not {n}, after {timeout:g} s")
+                time.sleep(0.05)
+
+    def processes(self):
+        """Every live process of the cluster: the started ones and their descendants.
+
+        Returns
+        -------
+        list of int
+            Pids (needs ``psutil`` for descendants; without it, the started processes only).
+        """
+        pids = []
+        for p in [self.scheduler, *self.workers]:
+            if p is None or p.poll() is not None:
+                continue
+            pids.append(p.pid)
+            try:
+                import psutil
+
+                pids.extend(c.pid for c in psutil.Process(p.pid).children(recursive=True))
+            except ImportError:
+                pass
+            except Exception:  # psutil.NoSuchProcess: it exited meanwhile
+                pass
+        return pids
+
+    def leftover_processes(self):
+        """Live processes whose command line mentions the cluster's directory (every process it started does).
+
+        Returns
+        -------
+        list of tuple
+            ``(pid, command line)`` per process, zombies excluded; empty after a clean :meth:`close`.
+            Read from ``/proc`` (Linux), or with ``psutil`` when ``/proc`` is absent.
+        """
+        mark = str(self.directory)
+        found = []
+        proc = Path("/proc")
+        if proc.is_dir():
+            for d in proc.iterdir():
+                if not d.name.isdigit():
+                    continue
+                try:
+                    cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+                    state = (d / "stat").read_text().rsplit(")", 1)[1].split()[0]
+                except (OSError, IndexError):
+                    continue
+                if mark in cmd and state != "Z":
+                    found.append((int(d.name), cmd.strip()))
+            return found
+        import psutil
+
+        for p in psutil.process_iter(["pid", "cmdline", "status"]):
+            cmd = " ".join(p.info["cmdline"] or [])
+            if mark in cmd and p.info["status"] != psutil.STATUS_ZOMBIE:
+                found.append((p.info["pid"], cmd))
+        return found
+
+
+@pytest.fixture
+def cluster(request):
+    """A started :class:`Cluster` (2 workers of 1 thread, no nanny), stopped after the test.
+
+    Import it into a test module (``from _cluster import cluster``) and take ``cluster`` as an argument.
+    Other arguments come through an indirect parametrisation, a dict of :class:`Cluster`'s keywords::
+
+        @pytest.mark.parametrize("cluster", [{"n_workers": 3}], indirect=True)
+        def test_three(cluster): ...
+
+    Skipped (failed under ``CI=true``) when :func:`require_dask` does.
+
+    Yields
+    ------
+    Cluster
+        Started; every process is stopped after the test, whether it passed or not.
+    """
+    require_dask()
+    kwargs = dict(getattr(request, "param", None) or {})
+    with Cluster(**kwargs) as c:
+        yield c
