@@ -649,6 +649,108 @@ class RunConfig:
                   "motion": repr(self.motion)}
         return write_report(a, out, inputs, provenance(command), date=date, force=force)
 
+    def document(self):
+        """The configuration as a document (TOML-able tables) that rebuilds this run.
+
+        ``config_from_dict(cfg.document())`` gives a configuration whose
+        :meth:`simulate` reproduces this one's bit for bit: the document as read
+        (:attr:`given`: ``[array]``, ``[motion]``, ``[sensors]`` as written, units and
+        all), with ``[run]`` replaced by the settings actually used (the file's,
+        :meth:`with_run`'s and the command line's overrides, the defaults filled in:
+        ``duration``, ``dt`` in s, ``estimator``, ``prior``, ``gyro_noise`` in rad/s
+        with the 'gyro' prior or when given, ``seed``, ``chunk``). It stands alone: an
+        ``[array] file`` is inlined as ``layout = "elements"`` with the file's
+        ``positions``, ``directions`` (as written there, so that the normalisation
+        gives the same floats), ``sensor`` and ``nonlinear`` (its ``name`` is a label
+        only and is not kept). Every value is a str, bool, int, float, or a list or
+        table of them: ``json.dumps`` and a TOML writer take it as it is (the result
+        files store it as JSON: :func:`errbudget.results.load_config_of`).
+
+        Returns
+        -------
+        dict
+            Tables ``array``, ``motion``, ``sensors`` (those given) and ``run``; a new
+            object (changing it changes nothing here).
+
+        Raises
+        ------
+        ValueError
+            ``config [array] file: ...``: the array file cannot be read again, or no
+            longer holds the array of this configuration (edited since it was read);
+            ``config: ...``: the document does not rebuild this configuration (a
+            RunConfig built by hand from objects that no document describes, as far
+            as their descriptions show, or a ``[run]`` value that no document can
+            hold, such as a SeedSequence).
+
+        Examples
+        --------
+        >>> cfg = config_from_dict({"array": {"layout": "cube", "radius": "5 cm"}},
+        ...                        overrides={"duration": 10.0})
+        >>> doc = cfg.document()
+        >>> doc["array"], doc["run"]["duration"], doc["run"]["prior"]
+        ({'layout': 'cube', 'radius': '5 cm'}, 10.0, 'self')
+        >>> config_from_dict(doc).run == cfg.run
+        True
+        """
+        import copy
+
+        doc = {k: copy.deepcopy(v) for k, v in self.given.items() if k != "run"}
+        where = "config [array] file"
+        if isinstance(doc.get("array"), dict) and doc["array"].get("layout") == "file":
+            name = doc["array"].get("file")
+            path = Path(name)
+            if not path.is_absolute() and self.source is not None:
+                path = Path(self.source).parent / path
+            text = _read_text(path, f"{where}: {str(path)!r}")
+            try:
+                data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+            except (ValueError, RecursionError) as exc:
+                raise ValueError(f"{where}: {str(path)!r} is no longer valid ({exc})") from None
+            if not isinstance(data, dict):
+                raise ValueError(f"{where}: {str(path)!r} no longer holds a table")
+            doc["array"] = {"layout": "elements", **{k: copy.deepcopy(data[k]) for k in
+                                                     ("positions", "directions", "sensor", "nonlinear")
+                                                     if data.get(k) is not None}}
+        r = self.run
+        if not isinstance(r.get("seed"), int) or isinstance(r.get("seed"), bool):
+            raise ValueError(f"config: [run] seed {r.get('seed')!r} is not an integer: no document holds it")
+        prior = r["prior"]
+        run = {"duration": float(r["duration"]), "dt": float(r["dt"]), "estimator": r["estimator"],
+               "prior": "gyro" if isinstance(prior, GyroPrior) else prior, "seed": int(r["seed"]),
+               "chunk": int(r["chunk"])}
+        if isinstance(prior, GyroPrior):
+            run["gyro_noise"] = float(prior.sigma)
+        elif "gyro_noise" in self.settings:
+            run["gyro_noise"] = float(self.settings["gyro_noise"])
+        doc["run"] = run
+        # the document must rebuild this configuration: checked here, not found out when a run is rebuilt
+        try:
+            back = config_from_dict(doc)
+        except (ValueError, TypeError) as exc:
+            if doc.get("array", {}).get("layout") == "elements" and str(exc).startswith("config [array]"):
+                raise ValueError(f"{where}: no longer holds the array of this configuration ({exc})") from None
+            raise ValueError(f"config: the document does not rebuild this configuration ({exc})") from None
+        a, b = self.array, back.array
+        if not (a.positions.shape == b.positions.shape and np.array_equal(a.positions, b.positions)
+                and np.array_equal(a.directions, b.directions) and np.array_equal(a.sensor, b.sensor)
+                and a.nonlinear == b.nonlinear):
+            what = where if self.given.get("array", {}).get("layout") == "file" else "config [array]"
+            raise ValueError(f"{what}: the document gives another array than this configuration's "
+                             f"({b!r} against {a!r}): the file was edited since it was read, or the array was "
+                             "not read from a document")
+        for key, mine, theirs in (("motion", repr(self.motion), repr(back.motion)),
+                                  ("sensors", describe_errors(self.errors), describe_errors(back.errors))):
+            if mine != theirs:
+                raise ValueError(f"config: the document's [{key}] gives {theirs}, this configuration has {mine} "
+                                 "(a RunConfig built from objects that no document describes)")
+        rb = back.run
+        same_prior = (rb["prior"] == prior if isinstance(prior, str) else
+                      isinstance(rb["prior"], GyroPrior) and rb["prior"].sigma == prior.sigma)
+        if {k: v for k, v in rb.items() if k != "prior"} != {k: v for k, v in r.items() if k != "prior"} or (
+                not same_prior):
+            raise ValueError(f"config: the document's [run] gives {rb}, this configuration has {r}")
+        return doc
+
     def describe(self):
         """One line of text each for the array, motion, sensors and run settings.
 

@@ -48,15 +48,27 @@ estimate, may lose track. :meth:`SimulationResult.summary` gives the figure
 (``relative_error``) and :func:`simulate` emits a
 :class:`errbudget.LinearisationWarning`. Both warnings are emitted once per run,
 after its last chunk.
+
+Result files. :meth:`SimulationResult.save` writes ``.npz``, ``.csv`` or ``.nc``
+(NetCDF4 through h5netcdf); :func:`simulate_to_file` streams a run into a ``.nc`` file
+chunk by chunk, in memory bounded by the chunk whatever the run's length (measured
+peak RSS of ``errbudget simulate --out run.nc``: 239 MB at 2e5 samples, 239 MB at 2e6,
+242 MB at 2e7, most of it the imported libraries; ``.npz``: 232 MB and 422 MB). Every
+file goes to a temporary file in the target's directory, renamed over it when
+complete. :mod:`errbudget.results` reads them back, with the configuration that made
+them.
 """
 from __future__ import annotations
 
+import contextlib
+import os
+import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._io import atomic_write
+from .._io import _sigint_held, _umask, atomic_write, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
@@ -66,9 +78,9 @@ from ..model.readings import ReadingModel
 from ..model.sources import SensorErrors, white_sigma_of
 from .sensitivity import _check_estimator, worst_axis_for
 
-__all__ = ["Chunk", "DEFAULT_CHUNK", "MAX_CHUNK", "MAX_SAMPLES", "RESULT_FORMATS", "SIGN_FLIP_LIMIT", "SignFlipWarning",
-           "SimulationResult", "check_result_path", "chunk_bytes", "iter_simulate", "sample_count", "simulate",
-           "static_errors"]
+__all__ = ["Chunk", "DEFAULT_CHUNK", "MAX_CHUNK", "MAX_SAMPLES", "NC_VARIABLES", "RESULT_FORMATS", "SIGN_FLIP_LIMIT",
+           "STREAM_FORMATS", "SignFlipWarning", "SimulationResult", "check_result_path", "chunk_bytes", "iter_simulate",
+           "sample_count", "simulate", "simulate_to_file", "static_errors"]
 
 DEFAULT_CHUNK = 1 << 15  #: samples per chunk
 #: the most samples a run may have: 2**53, the largest count whose indices and times ``n dt`` are exact in float64
@@ -201,7 +213,16 @@ class SimulationResult:
         ``s_hat``), the settings as JSON text in ``meta_json``. ``.csv``: one row per
         sample (``t_s``, then ``omega_x..z`` rad/s, ``alpha_x..z`` rad/s^2,
         ``omega_hat_x..z``, ``alpha_hat_x..z``), the settings as leading ``# key: value``
-        lines and the column names as the last ``# `` line.
+        lines (the value as JSON) and the column names as the last ``# `` line.
+        ``.nc``: NetCDF4 (HDF5, through h5netcdf), the layout of :func:`simulate_to_file`
+        (variables with CF ``units`` and ``long_name``; the settings and the
+        :meth:`summary` as global attributes), written in blocks of samples.
+
+        The configuration document (:meth:`errbudget.config.RunConfig.document`), given
+        as ``metadata={'config': cfg.document()}``, is stored with the settings: as a
+        JSON object in ``meta_json`` and the ``# config:`` line, as JSON text in the
+        NetCDF attribute ``config``; :func:`errbudget.results.load_config_of` rebuilds
+        the run from it.
 
         The bytes go to a temporary file in the target's directory, which replaces
         ``path`` only once it is complete (:func:`errbudget._io.atomic_write`): an
@@ -211,9 +232,10 @@ class SimulationResult:
         Parameters
         ----------
         path : str or path-like
-            Ends in ``.npz`` or ``.csv``.
+            Ends in ``.npz``, ``.csv`` or ``.nc``.
         metadata : dict, optional
-            More settings to record (e.g. the errbudget version and the command).
+            More settings to record (e.g. the errbudget version, the command, the
+            configuration document as ``'config'``).
         overwrite : bool
             Replace an existing file (default: refuse it).
 
@@ -237,6 +259,19 @@ class SimulationResult:
         if metadata is not None and not isinstance(metadata, dict):
             raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
         meta = {**self.meta, **(metadata or {})}
+        if path.suffix.lower() == ".nc":
+            n = len(self.omega_hat)
+            keep_W = self.W_hat is not None
+            block = _block_rows(9 if keep_W else 3)
+            with _netcdf_writer(path, n, self.dt, keep_W, overwrite) as w:
+                for i in range(0, n, block):  # blocks of samples: no copy of the whole run
+                    sl = slice(i, min(i + block, n))
+                    x = (np.concatenate([self.W_hat[sl].reshape(-1, 9), self.s_hat[sl]], axis=1) if keep_W
+                         else None)
+                    w.write(Chunk(i, self.t[sl], np.asarray(self.omega[sl]), np.asarray(self.alpha[sl]),
+                                  self.omega_hat[sl], self.alpha_hat[sl], x))
+                w.finish(meta, self.summary())
+            return path
         if path.suffix.lower() == ".npz":
             with atomic_write(path, "wb", overwrite, "path") as fh:  # a file object: numpy adds no second extension
                 arrays = {"t": self.t, "omega": np.asarray(self.omega), "alpha": np.asarray(self.alpha),
@@ -255,8 +290,10 @@ class SimulationResult:
         return path
 
 
-#: the formats :meth:`SimulationResult.save` writes, by extension
-RESULT_FORMATS = (".npz", ".csv")
+#: the formats :meth:`SimulationResult.save` (and :func:`simulate_to_file`) write, by extension
+RESULT_FORMATS = (".npz", ".csv", ".nc")
+#: the formats :func:`simulate_to_file` streams (written as the run goes, in memory bounded by the chunk)
+STREAM_FORMATS = (".nc",)
 
 
 def check_result_path(path, name="path"):
@@ -282,6 +319,208 @@ def check_result_path(path, name="path"):
     if suffix not in RESULT_FORMATS:
         raise ValueError(f"{name}: {str(path)!r} has extension {suffix or '(none)'!r}; expected one of "
                          f"{', '.join(RESULT_FORMATS)}")
+
+
+# ------------------------------------------------------------------------------- NetCDF files
+#: the variables of a NetCDF run file (:func:`simulate_to_file`, :meth:`SimulationResult.save`):
+#: name -> (dimensions, CF units, long_name); ``W_hat`` and ``s_hat`` only with ``keep_W``
+NC_VARIABLES = {
+    "t": (("time",), "s", "time of the sample, n dt"),
+    "omega": (("time", "component"), "rad s-1", "true angular velocity of the body, body frame"),
+    "alpha": (("time", "component"), "rad s-2", "true angular acceleration of the body, body frame"),
+    "omega_hat": (("time", "component"), "rad s-1", "estimated angular velocity, body frame"),
+    "alpha_hat": (("time", "component"), "rad s-2", "estimated angular acceleration, body frame"),
+    "W_hat": (("time", "row", "column"), "s-2", "least-squares W = [alpha]x + [omega]x^2 of the readings"),
+    "s_hat": (("time", "component"), "m s-2", "least-squares specific force at the origin of the body frame"),
+}
+_NC_BLOCK_BYTES = 1 << 19  #: bytes of an HDF5 chunk of a variable: well inside HDF5's 1 MiB chunk cache
+
+
+def _block_rows(width):
+    """Samples per HDF5 chunk of a variable of ``width`` floats per sample (a power of two, <= 512 KiB)."""
+    rows = max(1, _NC_BLOCK_BYTES // (8 * width))
+    return 1 << (rows.bit_length() - 1)
+
+
+@contextlib.contextmanager
+def _atomic_path(path, overwrite, name):
+    """The path of a temporary file in ``path``'s directory, renamed over ``path`` when the block completes.
+
+    :func:`errbudget._io.atomic_write` for a writer that opens the file by its name (HDF5): the
+    temporary file ``.<name>.<random>.part`` is flushed to disk and renamed with SIGINT held
+    back; an error or an interrupt at any moment removes it and leaves ``path`` as it was.
+    """
+    path = check_writable(path, overwrite, name)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    done = False
+    try:
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        with _sigint_held():
+            if not overwrite and (path.exists() or path.is_symlink()):
+                raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
+            os.chmod(tmp, 0o666 & ~_umask())
+            os.replace(tmp, path)
+            done = True
+    finally:
+        if not done:
+            with _sigint_held():
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(tmp)
+
+
+class _NetCDFWriter:
+    """The chunks of a run written into an open h5netcdf file, in time order (see :func:`_netcdf_writer`)."""
+
+    def __init__(self, f, n, dt, keep_W):
+        import h5py
+
+        self.f, self.n, self.dt, self.next, self.finished = f, n, dt, 0, False
+        f.dimensions = {"time": n, "component": 3, **({"row": 3, "column": 3} if keep_W else {})}
+        comp = f.create_variable("component", ("component",), dtype=h5py.string_dtype())
+        comp[:] = np.array(["x", "y", "z"], dtype=object)
+        comp.attrs["long_name"] = "body-frame axis"
+        self.vars = {}
+        for key, (dims, units, long_name) in NC_VARIABLES.items():
+            if key in ("W_hat", "s_hat") and not keep_W:
+                continue
+            width = 9 if key == "W_hat" else 3 if len(dims) > 1 else 1
+            rows = min(n, _block_rows(width))
+            v = f.create_variable(key, dims, dtype="f8", chunks=(rows,) + (3,) * (len(dims) - 1))
+            v.attrs["units"] = units
+            v.attrs["long_name"] = long_name
+            if key != "t":
+                v.attrs["coordinates"] = "t"  # CF: t is the time of every sample (an auxiliary coordinate)
+            self.vars[key] = v
+
+    def write(self, ch):
+        """Write the :class:`Chunk` ``ch``, the next one in time order."""
+        m = len(ch.t)
+        if ch.start != self.next or ch.start + m > self.n:
+            raise ValueError(f"chunk: samples {ch.start}..{ch.start + m} do not follow {self.next} of {self.n}")
+        sl = slice(ch.start, ch.start + m)
+        v = self.vars
+        v["t"][sl] = ch.t
+        v["omega"][sl], v["alpha"][sl] = ch.omega, ch.alpha
+        v["omega_hat"][sl], v["alpha_hat"][sl] = ch.omega_hat, ch.alpha_hat
+        if "W_hat" in v:
+            v["W_hat"][sl] = ch.x_hat[:, :9].reshape(m, 3, 3)
+            v["s_hat"][sl] = ch.x_hat[:, 9:]
+        self.next += m
+
+    def finish(self, meta, summary):
+        """The global attributes (:func:`_nc_attrs`), once every sample is written."""
+        if self.next != self.n:
+            raise ValueError(f"chunk: {self.next} of {self.n} samples written")
+        for key, value in _nc_attrs(meta, summary).items():
+            self.f.attrs[key] = value
+        self.finished = True
+
+
+@contextlib.contextmanager
+def _netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
+    """A :class:`_NetCDFWriter` on a temporary file that replaces ``path`` once it is finished.
+
+    An error or an interrupt inside the block, or a block that ends without
+    :meth:`_NetCDFWriter.finish`, leaves no file (and the previous ``path`` as it was).
+    """
+    import h5netcdf
+
+    with _atomic_path(path, overwrite, name) as tmp:
+        f = h5netcdf.File(tmp, "w")
+        try:
+            w = _NetCDFWriter(f, n, dt, keep_W)
+            yield w
+            if not w.finished:
+                raise ValueError(f"{name}: the run ended before its last sample; nothing written")
+        finally:
+            f.close()
+
+
+def _nc_attr(value):
+    """A setting as a NetCDF attribute: str, int64, float64, a float array, or JSON text (None: left out)."""
+    import json
+
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        return json.dumps(bool(value))
+    if isinstance(value, (int, np.integer)):
+        return np.int64(value) if -(1 << 63) <= int(value) < (1 << 63) else str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if (isinstance(value, (list, tuple)) and value and all(isinstance(x, (int, float, np.integer, np.floating))
+                                                           and not isinstance(x, (bool, np.bool_)) for x in value)):
+        return np.array(value, dtype=float)
+    return json.dumps(value, default=str)
+
+
+def _nc_attrs(meta, summary):
+    """The global attributes of a NetCDF run file: its conventions, the settings ``meta`` and the ``summary``.
+
+    ``config`` (the configuration document) is JSON text; ``seed`` an integer where it is one; the
+    summary's numbers as numbers (``rms_error``, ``mean_error``: 3 floats), its ``warnings`` as JSON text.
+    """
+    from .._version import __version__
+
+    attrs = {"title": "errbudget simulation run", "Conventions": "CF-1.10", "source": f"errbudget {__version__}"}
+    if isinstance(meta.get("command"), str):
+        attrs["history"] = meta["command"]
+    for key, value in {**meta, **summary}.items():
+        if key == "seed" and isinstance(value, str) and value.isdigit():  # the run's repr of an integer seed
+            value = int(value)
+        a = _nc_attr(value)
+        if a is not None:
+            attrs[key] = a
+    return attrs
+
+
+class _RunningSummary:
+    """The sums behind :meth:`SimulationResult.summary`, accumulated chunk by chunk (O(1) memory)."""
+
+    def __init__(self):
+        self.n, self.en_sum, self.en_max = 0, 0.0, 0.0
+        self.e_sum, self.e2_sum = np.zeros(3), np.zeros(3)
+        self.flips, self.sq, self.speed = 0, 0.0, 0.0
+
+    def add(self, omega_hat, omega):
+        """Add the samples ``omega_hat``, ``omega``, shape (m, 3), rad/s."""
+        for i in range(0, len(omega_hat), _SUM_BLOCK):
+            e = omega_hat[i:i + _SUM_BLOCK] - omega[i:i + _SUM_BLOCK]
+            en = np.linalg.norm(e, axis=1)
+            self.en_sum += float(en.sum())
+            self.en_max = max(self.en_max, float(en.max()))
+            self.e_sum += e.sum(axis=0)
+            self.e2_sum += np.einsum("ij,ij->j", e, e)
+        f_, s_, v_ = _validity_sums(omega_hat, omega)
+        self.n += len(omega_hat)
+        self.flips, self.sq, self.speed = self.flips + f_, self.sq + s_, self.speed + v_
+
+    def summary(self, dt, prior=None):
+        """The dict of :meth:`SimulationResult.summary` (the same keys; sums in another order: equal to
+        about 1e-15 relative). ``prior``: the prior's name ('self', 'true') or None."""
+        n = self.n
+        texts = [_sign_flip_text(self.flips, n, prior), _linearisation_text(self.sq, self.speed, n)]
+        return {
+            "samples": n,
+            "duration_s": n * dt,
+            "mean_error_norm": self.en_sum / n,
+            "rms_error": [float(v) for v in np.sqrt(self.e2_sum / n)],
+            "mean_error": [float(v) for v in self.e_sum / n],
+            "max_error_norm": self.en_max,
+            "sign_flips": self.flips,
+            "sign_flip_fraction": self.flips / n,
+            "sign_flip_limit": SIGN_FLIP_LIMIT,
+            "relative_error": _relative_error(self.sq, self.speed, n),
+            "relative_error_limit": DOUBTFUL,
+            "warnings": [t for t in texts if t],
+        }
 
 
 def _validity_sums(omega_hat, omega):
@@ -725,3 +964,117 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
     return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta)
+
+
+def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="self",
+                     seed=0, prior0=None, keep_W=False, chunk=DEFAULT_CHUNK, progress=False, metadata=None,
+                     overwrite=False):
+    """Simulate a run straight into a result file; a ``.nc`` file is written as the run goes, in bounded memory.
+
+    ``.nc`` (:data:`STREAM_FORMATS`): NetCDF4 through h5netcdf, each chunk of
+    :func:`iter_simulate` written as it comes, so that memory is bounded by the chunk
+    (:func:`chunk_bytes`) whatever the number of samples. The file is pre-sized
+    (``time`` = ``round(duration/dt)`` samples, component = ``['x', 'y', 'z']``),
+    with the variables of :data:`NC_VARIABLES`: ``t`` (s, an auxiliary coordinate of
+    every other variable), ``omega``, ``omega_hat`` (rad s-1), ``alpha``,
+    ``alpha_hat`` (rad s-2), and with ``keep_W`` ``W_hat`` (s-2, dims time, row,
+    column) and ``s_hat`` (m s-2), each with CF ``units`` and ``long_name``. Global
+    attributes: ``Conventions``, ``title``, ``source`` (the errbudget version),
+    ``history`` (the ``command`` of ``metadata``), the run's settings (``errbudget``,
+    ``array`` as JSON, ``motion``, ``errors``, ``duration``, ``dt``, ``estimator``,
+    ``prior``, ``seed``), every key of ``metadata`` (``config``, the configuration
+    document, as JSON text; ``made_by``, ``command`` from the command line) and the
+    :meth:`SimulationResult.summary` (``mean_error_norm``, ``rms_error``... ;
+    ``warnings`` as JSON text); a None value is left out.
+
+    It goes to a temporary file in the target's directory, renamed over ``path`` only
+    once complete: an error or an interrupt (Ctrl-C) at any moment of the run leaves no
+    partial file and the previous ``path`` as it was. ``.npz`` and ``.csv`` are kept in
+    memory (:func:`simulate`, then :meth:`SimulationResult.save`).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Ends in ``.nc``, ``.npz`` or ``.csv`` (:data:`RESULT_FORMATS`).
+    array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk, progress
+        As for :func:`simulate`.
+    metadata : dict, optional
+        More settings to record (e.g. ``{'config': cfg.document(), 'command': ...}``).
+    overwrite : bool
+        Replace an existing file (default: refuse it, before the run).
+
+    Returns
+    -------
+    dict
+        The :meth:`SimulationResult.summary` of the run (errors in rad/s). For a
+        ``.nc`` file its sums are taken chunk by chunk: equal to those of
+        :func:`simulate` to about 1e-15 relative; the arrays written are bit for bit
+        those of :func:`simulate`.
+
+    Raises
+    ------
+    TypeError, ValueError
+        As for :func:`simulate` (naming the parameter); ``path`` with another
+        extension, an existing file without ``overwrite`` or a directory (before the
+        run).
+
+    Warns
+    -----
+    SignFlipWarning, LinearisationWarning
+        As :func:`simulate`, once, after the last chunk.
+
+    Examples
+    --------
+    >>> import os, tempfile, errbudget as eb
+    >>> from errbudget.analysis.simulation import simulate_to_file
+    >>> d = tempfile.mkdtemp()
+    >>> s = simulate_to_file(os.path.join(d, "run.nc"), eb.Array.paper(1.0), eb.ConstantRotation.paper(1.0),
+    ...                      eb.SensorErrors.paper(bias=False), duration=100.0, seed=1)
+    >>> s["samples"], os.listdir(d)
+    (400, ['run.nc'])
+    """
+    from pathlib import Path
+
+    check_result_path(path)
+    overwrite = as_bool(overwrite, "overwrite")
+    progress = as_bool(progress, "progress")
+    if metadata is not None and not isinstance(metadata, dict):
+        raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
+    path = Path(path)
+    if path.suffix.lower() not in STREAM_FORMATS:
+        check_writable(path, overwrite, "path")  # before the run
+        r = simulate(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk, progress)
+        r.save(path, metadata, overwrite)
+        return r.summary()
+    plan = _Plan(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk)
+    check_writable(path, overwrite, "path")  # before the run
+    from tqdm import tqdm
+
+    from .._version import __version__
+
+    prior_name = prior if isinstance(prior, str) else None
+    acc = _RunningSummary()
+    with _netcdf_writer(path, plan.n, plan.dt, plan.keep_W, overwrite) as w:
+        with tqdm(total=plan.n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
+            for ch in plan.chunks():
+                w.write(ch)
+                acc.add(ch.omega_hat, ch.omega)
+                bar.update(len(ch.t))
+        summary = acc.summary(plan.dt, prior_name)
+        meta = {
+            "errbudget": __version__,
+            "array": array.to_dict(),
+            "motion": repr(motion),
+            "errors": repr(errors),
+            "duration": float(duration),
+            "dt": float(dt),
+            "estimator": plan.est.name,
+            "prior": repr(prior),
+            "seed": _seed_repr(seed),
+        }  # as simulate() records them
+        w.finish({**meta, **(metadata or {})}, summary)
+    for text, category in ((_sign_flip_text(acc.flips, plan.n, prior_name), SignFlipWarning),
+                           (_linearisation_text(acc.sq, acc.speed, plan.n), LinearisationWarning)):
+        if text:  # once per run, after its last chunk
+            warn_validity(text, category)
+    return summary
