@@ -157,6 +157,9 @@ _NAMES = {
     "budget_text": "errbudget.report.tables",
     "budget_markdown": "errbudget.report.tables",
     "load_config": "errbudget.config",
+    "sweep": "errbudget.sweeps",
+    "load_sweep": "errbudget.sweeps",
+    "load": "errbudget.results",
     "datasheet_text": "errbudget.report.datasheet",
     "to_si": "errbudget.units",
     "from_si": "errbudget.units",
@@ -190,6 +193,7 @@ _MODULES = {
     "paper": "errbudget.experiments.paper",
     "resolution": "errbudget.experiments.resolution",
     "scaling": "errbudget.experiments.scaling",
+    "sweeps": "errbudget.sweeps",
 }
 
 __all__ = ["__version__"] + sorted(_NAMES) + sorted(_MODULES)

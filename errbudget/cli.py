@@ -6,6 +6,8 @@
 ``errbudget report [CONFIG.toml] --out DIR``
     The error-budget report of a configuration: ``DIR/index.html`` (self-contained),
     ``report.md``, ``report.json`` and the figures (:mod:`errbudget.report.assessment`).
+``errbudget sweep SWEEP.toml --out results.nc``
+    A parameter sweep on Dask (:mod:`errbudget.sweeps`), resumable, as NetCDF or Zarr.
 ``errbudget paper fig3a|fig3b|directions|scaling|fig4|all``
     The seed paper's experiments (:mod:`errbudget.experiments.paper`), written as CSV, PNG and
     Markdown to ``reports/paper`` (``make paper`` runs ``all --force`` at full scale).
@@ -114,10 +116,11 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     click.echo(f"Warning: {' '.join(str(message).split())}", err=True)
 
 
-@main.command("simulate", short_help="One run from a TOML config, saved to .npz or .csv.")
+@main.command("simulate", short_help="One run from a TOML config, saved to .npz, .csv or .nc (NetCDF).")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default="errbudget-run.npz",
-              show_default=True, help="Result file: .npz or .csv (by its extension).")
+              show_default=True, help="Result file, by its extension: .npz or .csv (the run kept in memory), or .nc "
+              "(NetCDF4, written chunk by chunk as the run goes: bounded memory for a run of any length).")
 @click.option("--duration", type=float, default=None, help="Run length T, s (overrides [run] duration).")
 @click.option("--dt", type=float, default=None, help="Sample interval, s (overrides [run] dt).")
 @click.option("--seed", type=int, default=None, help="Random seed (overrides [run] seed).")
@@ -133,9 +136,11 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
     The summary gives the error omega_hat - omega in rad/s: the mean of its norm, its
     rms and mean per component, and the number of samples with omega_hat . omega < 0
     (sign flips). An existing --out file is refused (before the run) unless --force.
+    The file records the configuration (errbudget.results.load_config_of rebuilds the
+    run from it) and the provenance (version, code commit, command).
     """
     from ._io import check_writable
-    from .analysis.simulation import check_result_path
+    from .analysis.simulation import STREAM_FORMATS, check_result_path, simulate_to_file
     from .config import load_config
     from .report.provenance import provenance
 
@@ -145,11 +150,24 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
         check_writable(path, force, "option --out")
         overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
         cfg = load_config(config, overrides=overrides)
-        result = cfg.simulate(progress=not no_progress)
         prov = provenance(_invocation())
+        meta = {"made_by": prov.code, "code_commit": prov.commit, "command": prov.command,
+                "config": cfg.document()}  # the document before the run: a file that cannot hold it fails now
         # atomic: a temporary file renamed over the target (errbudget._io.atomic_write)
-        result.save(path, metadata={"made_by": prov.code, "command": prov.command}, overwrite=force)
-    s = result.summary()
+        if path.suffix.lower() in STREAM_FORMATS:  # each chunk written as it comes
+            try:
+                s = simulate_to_file(path, cfg.array, cfg.motion, cfg.errors, **cfg.run, progress=not no_progress,
+                                     metadata=meta, overwrite=force)
+            except ValueError as exc:  # the motion and the errors are the configuration's (as RunConfig.simulate)
+                msg = str(exc)
+                for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
+                    if msg.startswith(name):
+                        raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+                raise
+        else:
+            result = cfg.simulate(progress=not no_progress)
+            result.save(path, metadata=meta, overwrite=force)
+            s = result.summary()
     d = cfg.describe()
     lines = [
         f"config:      {cfg.source if cfg.source is not None else '(none: the paper defaults)'}",
@@ -292,6 +310,43 @@ def report_cmd(config, out, mc, no_optimise, force):
     a_index = Path(out) / "index.html"
     click.echo(f"report: {a_index} ({a_index.stat().st_size / 1024:.0f} KiB)")
     _wrote(paths)
+
+
+@main.command("sweep", short_help="A parameter sweep on Dask, written as NetCDF or Zarr.")
+@click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--out", "out", type=click.Path(path_type=Path), required=True,
+              help="Result: .nc (NetCDF) or .zarr; an unfinished sweep of the same file resumes.")
+@click.option("--scheduler", default=None, help="Address of a running Dask scheduler (tcp://host:port); default: a "
+              "local cluster of one process per core.")
+@click.option("--workers", type=int, default=None, help="Worker processes of the local cluster (default: one per core).")
+@click.option("--overwrite", is_flag=True, help="Replace a result (or unfinished points) of another sweep.")
+@click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
+    """Run the sweep of SWEEP_FILE (TOML: a base config, [sweep], [task], [[axis]]; see errbudget.sweeps).
+
+    Each point is stored as it finishes; run the same command again after an
+    interruption and only the missing points are computed. A point that fails is
+    recorded with its message (variable 'error') and the sweep goes on.
+    """
+    from .sweeps import load_sweep, sweep
+
+    with _input_errors():
+        if workers is not None and workers < 1:
+            raise ValueError(f"option --workers: expected an integer >= 1, got {workers}")
+        spec = load_sweep(sweep_file)
+        try:
+            ds = sweep(spec, out, scheduler=scheduler, n_workers=workers, overwrite=overwrite,
+                       progress=not no_progress)
+        except ValueError as exc:  # the library names its parameters; here they are options
+            msg = str(exc)
+            for name in ("scheduler", "out"):
+                if msg.startswith(name + ":"):
+                    raise ValueError(f"option --{name}:{msg[len(name) + 1:]}") from None
+            raise
+    errors = int((ds["error"].values != "").sum())
+    click.echo(f"sweep {spec.task}: {ds['error'].size} points, {errors} with an error; dimensions "
+               + ", ".join(f"{k} {v}" for k, v in ds.sizes.items()))
+    _wrote([out])
 
 
 @main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")

@@ -101,6 +101,7 @@ __all__ = [
     "RunConfig",
     "config_from_dict",
     "describe_errors",
+    "key_unit",
     "load_config",
     "report",
 ]
@@ -788,6 +789,31 @@ def describe_errors(errors):
         return "none (noiseless)"
     parts = [src.describe(errors) for src in SOURCES]
     return ", ".join(p for p in parts if p)
+
+
+#: the plain unit of every configuration key with one (the unit of a plain number), by section; [sensors] from the
+#: source records
+_KEY_UNITS = {"array": {"l": "m", "radius": "m", "positions": "m"},
+              "motion": {"omega": "rad/s", "w": "rad/s", "timescale": "s", "span": "s"},
+              "run": {"duration": "s", "dt": "s", "gyro_noise": "rad/s"}}
+
+
+def key_unit(key):
+    """The unit of a configuration key's plain numbers (``'m'`` for ``'array.l'``; ``''`` for none).
+
+    Parameters
+    ----------
+    key : str
+        ``section.key``.
+
+    Returns
+    -------
+    str
+    """
+    section, _, name = str(key).partition(".")
+    if section == "sensors":
+        return next((k.unit for src in SOURCES for k in src.config_keys if k.key == name), "")
+    return _KEY_UNITS.get(section, {}).get(name, "")
 
 
 def _toml_text(value):

@@ -98,7 +98,7 @@ def test_simulate_output_format_follows_the_extension(tmp_path):
     data = np.loadtxt(out, delimiter=",")
     assert data.shape == (20, 13) and data[-1, 0] == pytest.approx(4.75)
     assert "estimator naive" in res.output and "seed 1" in res.output and str(out) in res.output
-    for bad in ("run", "run.nc", "run.txt"):
+    for bad in ("run", "run.zarr", "run.txt"):
         res = CliRunner().invoke(main, ["simulate", "--duration", "5", "--out", str(tmp_path / bad)])
         assert res.exit_code == 2 and "option --out" in res.output, res.output
         assert not (tmp_path / bad).exists() and not (tmp_path / (bad + ".npz")).exists()

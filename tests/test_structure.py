@@ -26,7 +26,8 @@ import errbudget
 
 ROOT = Path(errbudget.__file__).resolve().parent
 LAYERS = ["errbudget._version", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.model", "errbudget.estimation",
-          "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.config", "errbudget.cli",
+          "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.config", "errbudget.sweeps",
+          "errbudget.cli",
           "errbudget"]
 
 
