@@ -370,12 +370,16 @@ def load_sweep(path):
 
     Raises
     ------
+    TypeError
+        ``path`` not a str or path-like.
     ValueError
         The file cannot be read or is not TOML; a bad ``[sweep]``, ``[task]`` or
         ``[[axis]]`` (named: ``sweep axis 'array.foo': ...``); a point whose
         configuration the validation refuses (``sweep point 3 (array.l = -1): ...``).
     """
-    path = Path(path)
+    from .config import _as_path
+
+    path = _as_path(path, "path")
     try:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:

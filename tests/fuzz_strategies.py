@@ -1516,6 +1516,45 @@ def _s_config_simulate(draw):
                      files=files, extra_names=("config",))
 
 
+_SWEEP_OK = """[sweep]\ntask = "budget"\n[[axis]]\nkey = "motion.w"\nvalues = [0.5, 1.0]\n"""
+_SWEEP_DOCS = [
+    _SWEEP_OK,
+    _SWEEP_OK.replace('"budget"', '"nothing"'),
+    _SWEEP_OK.replace("motion.w", "motion.foo"),
+    _SWEEP_OK.replace("[0.5, 1.0]", "[]"),
+    _SWEEP_OK.replace("[0.5, 1.0]", "[0.5, -1.0]"),
+    _SWEEP_OK.replace("[0.5, 1.0]", "['x', 1.0]"),
+    _SWEEP_OK.replace("[0.5, 1.0]", "[1e400]"),
+    _SWEEP_OK.replace('task = "budget"', 'task = "budget"\nsampling = "sobol"\npoints = 0'),
+    _SWEEP_OK.replace('task = "budget"', 'task = "budget"\nseed = -1'),
+    _SWEEP_OK.replace('key = "motion.w"', 'key = "w"'),
+    _SWEEP_OK + "[bogus]\nx = 1\n",
+    "[sweep]\ntask = 'budget'\n",
+    "not toml [",
+    _SWEEP_OK.replace('task = "budget"', 'task = "budget"\nsampling = "random"\npoints = 3').replace(
+        "values = [0.5, 1.0]", "lo = 0.1\nhi = 1e400"),
+]
+
+
+@entry("load_sweep", 1.0)
+def _s_load_sweep(draw):
+    doc = draw(st.sampled_from(_SWEEP_DOCS))
+    m = Mode(draw, ["path"])
+    path = m.pick("path", st.just("TMP + '/sweep.toml'"),
+                  st.sampled_from(["TMP + '/missing.toml'", "TMP", "3", "''", "'/dev/null'"]))
+    return make_call("load_sweep", "eb.load_sweep", [path], {}, m.valid and doc == _SWEEP_OK,
+                     files={"/sweep.toml": doc.encode()}, extra_names=("sweep",))
+
+
+@entry("load", 1.0)
+def _s_load(draw):
+    # the result files a fuzz can write are text: a corrupt NetCDF, CSV that is not numbers, no file at all
+    files = {"/bad.nc": b"not a netcdf file", "/bad.csv": b"a,b\nc,d\n", "/run.txt": b"x"}
+    path = draw(st.sampled_from(["TMP + '/bad.nc'", "TMP + '/bad.csv'", "TMP + '/run.txt'", "TMP + '/missing.nc'",
+                                 "TMP + '/missing.zarr'", "TMP", "3", "None", "b'x.nc'", "''"]))
+    return make_call("load", "eb.load", [path], {}, False, files=files)
+
+
 # ======================================================================== classifier
 @functools.lru_cache(maxsize=None)
 def inspect_params(target_code):

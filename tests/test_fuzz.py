@@ -45,7 +45,9 @@ def test_entry_points_covered():
     records_like = {"AllanDeviation", "Budget", "DirectionsResult", "Ensemble", "Fig3aResult", "Fig3bResult",
                     "Fig4Result", "Fig4Study", "SimulationResult", "StabilityRun"}  # result records, not inputs
     covered = {n.split(".")[0] for n in F.ENTRIES} | {"budget_text", "budget_markdown"}
-    heavy = {"load_paper_omega"}  # experiments (fig3a, fig4, ...) are minutes long: the paper tests run them
+    # experiments (fig3a, fig4, ...) are minutes long: the paper tests run them; a sweep starts a Dask cluster (its
+    # input is load_sweep's, fuzzed; its engine's bad input is tests/test_sweep.py's)
+    heavy = {"load_paper_omega", "sweep"}
     missing = public - covered - records_like - heavy
     assert not missing, f"public callables without a fuzz strategy: {sorted(missing)}"
 
