@@ -4,14 +4,14 @@
   (goal >= 1.7x on 2 cores). The clusters are started and every worker warmed (one point
   run on each: imports, numba and CasADi functions loaded, about 1-2 s a worker) before
   the clock (``client=``), so the ratio is the engine's, not the start-up's (printed apart).
-- Overhead: the same points of about 1 s each (ensembles of ``--members`` members),
-  through the engine on 1 worker against the bare calls of ``run_point`` in this process
-  (goal: < 10 %). Both include the per-point work (configuration, task, result); the
+- Overhead: points of about 1 s each (ensembles of ``--slow-members`` members), through
+  the engine on 1 worker against the bare calls of ``run_point`` in a fresh process with
+  the workers' environment (one thread), both warmed by one point (goal: < 10 %). Both include the per-point work (configuration, task, result); the
   engine adds scheduling, serialisation and the atomic per-point store.
 - Same seed, same numbers: the 1- and 2-worker results are compared bit for bit.
 
-Usage: ``python benchmarks/bench_sweep.py [--points 200] [--members 2000] [--slow-points 12]
-[--slow-members 60000]``.
+Usage: ``python benchmarks/bench_sweep.py [--points 200] [--members 16000] [--slow-points 10]
+[--slow-members 200000]``.
 """
 import argparse
 import os
@@ -46,13 +46,14 @@ values = {[float(x) for x in np.round(np.geomspace(0.1, 10.0, points), 12)]}
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--points", type=int, default=200)
-    ap.add_argument("--members", type=int, default=2000, help="ensemble members per point of the speed-up sweep")
-    ap.add_argument("--slow-points", type=int, default=12)
-    ap.add_argument("--slow-members", type=int, default=60000, help="members per point of about 1 s")
+    ap.add_argument("--members", type=int, default=16000, help="ensemble members per point of the speed-up sweep "
+                    "(about 0.1 s a point)")
+    ap.add_argument("--slow-points", type=int, default=10)
+    ap.add_argument("--slow-members", type=int, default=200000, help="members per point of about 1 s")
     args = ap.parse_args()
     from distributed import Client, LocalCluster
 
-    from errbudget.sweeps import WORKER_ENV, _document_of, _spec_of, load_sweep, run_point, sweep
+    from errbudget.sweeps import WORKER_ENV, _document_of, load_sweep, run_point, sweep
 
     print("bench_sweep: the sweep engine on dask.distributed")
     for line in machine_facts():
@@ -79,14 +80,20 @@ def main():
                    for v in results[1].data_vars if v != "error")
         print(f"  speed-up 2 workers / 1: {times[1] / times[2]:.2f}x (goal >= 1.7); bit-identical: {same}")
 
-        slow = load_sweep(_spec(tmp, args.slow_points, args.slow_members, "slow.toml"))
+        slow_path = _spec(tmp, args.slow_points, args.slow_members, "slow.toml")
+        slow = load_sweep(slow_path)
         doc = {"data": _document_of(slow), "source": None}
-        _spec_of(doc)
-        run_point(doc, 0)  # warm-up (imports, compiled functions)
-        t = time.perf_counter()
-        for i in range(args.slow_points):
-            run_point(doc, i)
-        bare = time.perf_counter() - t
+        # the bare calls in a fresh process with the workers' environment (one thread), warmed by point 0 as the
+        # worker is: the same process state on both sides
+        code = ("import json, sys, time; from errbudget.sweeps import load_sweep, run_point, _document_of; "
+                f"s = load_sweep({str(slow_path)!r}); d = {{'data': _document_of(s), 'source': None}}; "
+                "run_point(d, 0); t = time.perf_counter(); "
+                f"[run_point(d, i) for i in range({args.slow_points})]; print(time.perf_counter() - t)")
+        import subprocess
+        import sys
+
+        bare = float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                    env={**os.environ, **WORKER_ENV}).stdout.split()[-1])
         cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
                                host="127.0.0.1", silence_logs=40, env=WORKER_ENV)
         client = Client(cluster)
