@@ -81,10 +81,6 @@ class Output:
     long_name: str
 
 
-def _components():
-    return {"component": ["x", "y", "z"]}
-
-
 def _task_budget(cfg, seed, opts):
     from .analysis.linear_budget import budget
 

@@ -525,7 +525,7 @@ def _geometry(array, errors, omega, est, dt, seed, members, optimise):
 
 # ------------------------------------------------------------------------------------------------ assess
 def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0, mc=False,
-           full_scale=None, rates=None, members=_MEMBERS, optimise=True, progress=False):
+           full_scale=None, rates=None, members=_MEMBERS, optimise=True):
     """Assess a design: every section of the error-budget report (see the module docstring).
 
     Parameters
@@ -553,8 +553,6 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         Monte-Carlo members per point (>= 100).
     optimise : bool
         Also find the optimal array (cvxpy; about 1-3 s).
-    progress : bool
-        Print nothing (reserved: the parts are short).
 
     Returns
     -------
@@ -577,7 +575,6 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     dt = as_positive(dt, "dt", "s")
     mc = as_bool(mc, "mc")
     optimise = as_bool(optimise, "optimise")
-    as_bool(progress, "progress")
     members = as_int(members, "members", minimum=100)
     as_seed(seed)
     fs = None if full_scale is None else as_positive(full_scale, "full_scale", "m/s^2")
