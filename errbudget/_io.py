@@ -21,7 +21,7 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["atomic_write", "check_writable", "write_bytes", "write_text"]
+__all__ = ["atomic_dir", "atomic_path", "atomic_write", "check_writable", "write_bytes", "write_text"]
 
 
 @contextlib.contextmanager
@@ -108,15 +108,50 @@ def atomic_write(path, mode="wb", overwrite=False, name="path"):
     """
     if mode not in ("wb", "w"):
         raise ValueError(f"mode: expected 'wb' or 'w', got {mode!r}")
+    with atomic_path(path, overwrite, name) as tmp:
+        with (open(tmp, mode) if mode == "wb" else open(tmp, mode, encoding="utf-8", newline="\n")) as fh:
+            yield fh
+
+
+@contextlib.contextmanager
+def atomic_path(path, overwrite=False, name="path"):
+    """The path of a temporary file in ``path``'s directory, renamed over ``path`` when the block completes.
+
+    The one mechanism of every file errbudget writes (:func:`atomic_write` opens it; a
+    writer that opens files by name, such as HDF5, takes the path itself): the temporary
+    file ``.<name>.<random>.part`` is flushed to disk (fsync) and renamed with SIGINT held
+    back; an error or an interrupt at any moment removes it and leaves ``path`` as it was.
+
+    Parameters
+    ----------
+    path : path-like
+    overwrite : bool
+        Replace an existing file (else it is refused, before and at the rename).
+    name : str
+        The parameter's name in error messages.
+
+    Yields
+    ------
+    str
+        The temporary file's path (created empty).
+
+    Raises
+    ------
+    ValueError
+        See :func:`check_writable`; or ``path`` appeared during the write without ``overwrite``.
+    """
     path = check_writable(path, overwrite, name)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
     done = False
     try:
-        with (os.fdopen(fd, mode) if mode == "wb" else os.fdopen(fd, mode, encoding="utf-8", newline="\n")) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
+        yield tmp
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         with _sigint_held():
             if not overwrite and (path.exists() or path.is_symlink()):
                 raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
@@ -128,6 +163,48 @@ def atomic_write(path, mode="wb", overwrite=False, name="path"):
             with _sigint_held():
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(tmp)
+
+
+@contextlib.contextmanager
+def atomic_dir(path):
+    """A temporary directory beside ``path``, put in its place when the block completes (whole or not at all).
+
+    For results that are directories (a report, a Zarr store): the block fills the
+    temporary ``.<name>.<random>.part`` directory; on success an existing ``path`` is moved
+    aside, the new one renamed into place (with SIGINT held back) and the old one removed;
+    an error or an interrupt removes the temporary directory and leaves ``path`` as it was.
+    The caller decides beforehand whether ``path`` may be replaced.
+
+    Parameters
+    ----------
+    path : path-like
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary directory (made with mode 0755 & ~umask).
+    """
+    import shutil
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent))
+    done = False
+    try:
+        yield tmp
+        os.chmod(tmp, 0o777 & ~_umask())
+        with _sigint_held():
+            old = None
+            if path.exists() or path.is_symlink():
+                old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
+                os.replace(path, old / path.name)
+            os.replace(tmp, path)
+            done = True
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    finally:
+        if not done:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _umask():

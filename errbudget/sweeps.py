@@ -795,20 +795,16 @@ def _coord(values):
 
 
 def _write(ds, out):
-    """Write the Dataset to ``out`` through a temporary sibling renamed over it."""
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.part{out.suffix}")
-    try:
-        if out.suffix == ".nc":
+    """Write the Dataset to ``out`` whole or not at all (:func:`errbudget._io.atomic_path` for NetCDF,
+    :func:`errbudget._io.atomic_dir` for a Zarr store); the caller has refused a file of another sweep already."""
+    from ._io import atomic_dir, atomic_path
+
+    if out.suffix == ".nc":
+        with atomic_path(out, overwrite=True, name="out") as tmp:
             ds.to_netcdf(tmp, engine="h5netcdf")
-        else:
-            ds.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)  # format 2: a settled specification
-        if out.exists():
-            shutil.rmtree(out) if out.is_dir() else out.unlink()
-        os.replace(tmp, out)
-    except BaseException:
-        if tmp.exists():
-            shutil.rmtree(tmp) if tmp.is_dir() else tmp.unlink()
-        raise
+        return
+    with atomic_dir(out) as tmp:
+        ds.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)  # format 2: a settled specification
 
 
 def _open(out):

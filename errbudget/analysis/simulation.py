@@ -61,14 +61,12 @@ them.
 from __future__ import annotations
 
 import contextlib
-import os
-import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._io import _sigint_held, _umask, atomic_write, check_writable
+from .._io import atomic_path, atomic_write, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
@@ -342,39 +340,6 @@ def _block_rows(width):
     return 1 << (rows.bit_length() - 1)
 
 
-@contextlib.contextmanager
-def _atomic_path(path, overwrite, name):
-    """The path of a temporary file in ``path``'s directory, renamed over ``path`` when the block completes.
-
-    :func:`errbudget._io.atomic_write` for a writer that opens the file by its name (HDF5): the
-    temporary file ``.<name>.<random>.part`` is flushed to disk and renamed with SIGINT held
-    back; an error or an interrupt at any moment removes it and leaves ``path`` as it was.
-    """
-    path = check_writable(path, overwrite, name)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    done = False
-    try:
-        yield tmp
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        with _sigint_held():
-            if not overwrite and (path.exists() or path.is_symlink()):
-                raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
-            os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, path)
-            done = True
-    finally:
-        if not done:
-            with _sigint_held():
-                with contextlib.suppress(FileNotFoundError):
-                    os.unlink(tmp)
-
-
 class _NetCDFWriter:
     """The chunks of a run written into an open h5netcdf file, in time order (see :func:`_netcdf_writer`)."""
 
@@ -432,7 +397,7 @@ def _netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
     """
     import h5netcdf
 
-    with _atomic_path(path, overwrite, name) as tmp:
+    with atomic_path(path, overwrite, name) as tmp:
         f = h5netcdf.File(tmp, "w")
         try:
             w = _NetCDFWriter(f, n, dt, keep_W)
@@ -840,6 +805,24 @@ def iter_simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimato
     return _Plan(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk).chunks()
 
 
+def _run_metadata(array, motion, errors, duration, dt, estimator, prior, seed):
+    """What a run records of how it was made (``SimulationResult.meta``)."""
+    from .._version import __version__
+
+    return {"errbudget": __version__, "array": array.to_dict(), "motion": repr(motion), "errors": repr(errors),
+            "duration": float(duration), "dt": float(dt), "estimator": estimator, "prior": repr(prior),
+            "seed": _seed_repr(seed)}
+
+
+def _warn_run(flips, sq, speed, n, prior):
+    """The run's validity warnings (sign flips, linearisation), once per run, after its last chunk."""
+    prior_name = prior if isinstance(prior, str) else None
+    for text, category in ((_sign_flip_text(flips, n, prior_name), SignFlipWarning),
+                           (_linearisation_text(sq, speed, n), LinearisationWarning)):
+        if text:
+            warn_validity(text, category)
+
+
 def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0,
              prior0=None, keep_W=False, chunk=DEFAULT_CHUNK, progress=False):
     """Simulate an accelerometer array over time and estimate its angular velocity.
@@ -943,24 +926,8 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
             f_, s_, v_ = _validity_sums(ch.omega_hat, ch.omega)
             flips, sq, speed = flips + f_, sq + s_, speed + v_
             bar.update(len(ch.t))
-    prior_name = prior if isinstance(prior, str) else None
-    for text, category in ((_sign_flip_text(flips, n, prior_name), SignFlipWarning),
-                           (_linearisation_text(sq, speed, n), LinearisationWarning)):
-        if text:  # once per run, after its last chunk
-            warn_validity(text, category)
-    from .._version import __version__
-
-    meta = {
-        "errbudget": __version__,
-        "array": array.to_dict(),
-        "motion": repr(motion),
-        "errors": repr(errors),
-        "duration": float(duration),
-        "dt": float(dt),
-        "estimator": plan.est.name,
-        "prior": repr(prior),
-        "seed": _seed_repr(seed),
-    }
+    _warn_run(flips, sq, speed, n, prior)
+    meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
     return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta)
@@ -1050,8 +1017,6 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
     check_writable(path, overwrite, "path")  # before the run
     from tqdm import tqdm
 
-    from .._version import __version__
-
     prior_name = prior if isinstance(prior, str) else None
     acc = _RunningSummary()
     with _netcdf_writer(path, plan.n, plan.dt, plan.keep_W, overwrite) as w:
@@ -1061,20 +1026,7 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
                 acc.add(ch.omega_hat, ch.omega)
                 bar.update(len(ch.t))
         summary = acc.summary(plan.dt, prior_name)
-        meta = {
-            "errbudget": __version__,
-            "array": array.to_dict(),
-            "motion": repr(motion),
-            "errors": repr(errors),
-            "duration": float(duration),
-            "dt": float(dt),
-            "estimator": plan.est.name,
-            "prior": repr(prior),
-            "seed": _seed_repr(seed),
-        }  # as simulate() records them
+        meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)  # as simulate()'s
         w.finish({**meta, **(metadata or {})}, summary)
-    for text, category in ((_sign_flip_text(acc.flips, plan.n, prior_name), SignFlipWarning),
-                           (_linearisation_text(acc.sq, acc.speed, plan.n), LinearisationWarning)):
-        if text:  # once per run, after its last chunk
-            warn_validity(text, category)
+    _warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior)
     return summary

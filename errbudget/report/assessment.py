@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import tempfile
 from pathlib import Path
 
@@ -416,15 +415,13 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     """
     import base64
 
+    from .._io import atomic_dir
     from .html import render
 
     out = check_report_dir(out, force)
     view = report_view(assessment, inputs, prov, date)
     figs = _figures(assessment)
-    parent = out.parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
-    try:
+    with atomic_dir(out) as tmp:
         images = {}
         for name, fig in figs.items():  # rendered once: the file and the page's image are the same bytes
             data = _png(fig, prov)
@@ -436,19 +433,6 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
         (tmp / "report.md").write_text(head + render("report.md", v=view, prov=prov), encoding="utf-8")
         (tmp / "index.html").write_text(head + render("report.html", v=view, images=images, prov=prov),
                                         encoding="utf-8")
-        for f in tmp.iterdir():
-            os.chmod(f, 0o644)
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=parent))
-            os.replace(out, old / out.name)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return sorted(out.iterdir())
 
 
