@@ -1,6 +1,6 @@
 """Run configurations: a TOML file -> the arguments of :func:`errbudget.simulate`.
 
-A configuration has four optional sections; a missing section or key takes the
+A configuration has six optional sections; a missing section or key takes the
 paper's value (Shettell & Dumke, Sec. "Long-term stability"), so that no file at all
 is the paper's run: ``Array.paper(1.0)``, ``ConstantRotation.paper(1.0)``,
 ``SensorErrors.paper()`` (resolution 7.6e-5 m/s^2, drift 5.9e-7 m/s^2/day, worst
@@ -45,6 +45,13 @@ case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 
     rate_random_walk = 0.0  # rad/s/sqrt(s)
     drift = 0.0             # rad/s^2
     bias = 0.0              # rad/s
+
+    [report]                # optional: what errbudget report adds
+    estimators = ["rotated", "integrate", "fused"]  # or "all": compared on simulated
+                            # runs against |omega| (with "hybrid": and its Allan deviation);
+                            # the default for a filter estimator is "all"
+    runs = 8                # runs per estimator and rate
+    duration = 2000.0       # s, of each run (default the run's, at most 2000 s)
 
 Units: a plain number means the unit shown for its key (SI, or m/s^2/day for
 ``drift_per_day``); every key with a unit also takes a string with any unit of the same
@@ -131,7 +138,9 @@ MOTION_KINDS = {
     "paper": ("w", "span"),
 }
 
-_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope")
+_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope", "report")
+#: the ``[report]`` keys -> the keyword of :meth:`RunConfig.assess` they set
+_REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration"}
 _ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "nonlinear", "file")
 _MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
 _SENSOR_KEYS = tuple(k.key for src in SOURCES for k in src.config_keys)  # each source's own keys
@@ -449,6 +458,37 @@ def _parse_gyroscope(table):
         raise ValueError(f"config [gyroscope] {exc}") from None
 
 
+def _parse_report(table, run, motion):
+    """The ``[report]`` section: keyword arguments of :meth:`RunConfig.assess`, checked against the run."""
+    out = {}
+    for key, value in table.items():
+        lab = f"config [report] {key}"
+        if key == "estimators":
+            if value == "all":
+                out["compare"] = "all"
+            elif isinstance(value, list) and value and all(isinstance(v, str) for v in value):
+                out["compare"] = tuple(_string(v, lab, tuple(sorted(METHODS))) for v in value)
+            else:
+                raise ValueError(f"{lab}: expected \"all\" or a non-empty list of estimator names "
+                                 f"({_choices(tuple(sorted(METHODS)))}), got {value!r:.60}")
+            if "hybrid" in out["compare"] and isinstance(run["prior"], (str, GyroPrior)):
+                raise ValueError(f"{lab}: 'hybrid' fuses a classical gyroscope with the array; give a [gyroscope] "
+                                 "section and prior = \"gyro\"")
+        elif key == "runs":
+            out["compare_runs"] = _integer(value, lab, minimum=2)
+        elif key == "duration":
+            d = _number(value, lab, minimum=0.0, strict=True, unit="s")
+            if not d <= motion.duration * (1 + 1e-12):
+                raise ValueError(f"{lab}: {d:g} s is longer than the motion {motion!r}, defined for "
+                                 f"{motion.duration:g} s")
+            if d / run["dt"] < 4:
+                raise ValueError(f"{lab}: {d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
+            out["compare_duration"] = d
+        else:
+            raise ValueError(f"{lab}: unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
+    return out
+
+
 def _run_kwargs(settings, motion, label, gyroscope=None):
     """``simulate`` keyword arguments from validated settings; checks them against the motion."""
     s = {**_RUN_DEFAULTS, **settings}
@@ -506,6 +546,9 @@ class RunConfig:
     given : dict
         The document as read (its tables; empty for the built-in defaults), for reports
         that show the values as written.
+    report_options : dict
+        The ``[report]`` section as keyword arguments of :meth:`assess` (``compare``,
+        ``compare_runs``, ``compare_duration``; absent keys left out).
     """
 
     array: Array
@@ -515,6 +558,7 @@ class RunConfig:
     settings: dict = field(default_factory=dict)
     source: Path | None = None
     given: dict = field(default_factory=dict)
+    report_options: dict = field(default_factory=dict)
 
     @property
     def n_samples(self):
@@ -546,7 +590,12 @@ class RunConfig:
             return f"option --{key.replace('_', '-')}" if key in given else f"config [run] {key}"
 
         settings = {**self.settings, **_parse_run(given, label)}
-        return dataclasses.replace(self, run=_run_kwargs(settings, self.motion, label), settings=settings)
+        from .model.gyro import Gyroscope
+
+        gyro = self.run["prior"] if isinstance(self.run["prior"], Gyroscope) else None
+        run = _run_kwargs(settings, self.motion, label, gyro)
+        return dataclasses.replace(self, run=run, settings=settings,
+                                   report_options=_parse_report(self.given.get("report", {}), run, self.motion))
 
     def simulate(self, progress=False, **kwargs):
         """Run :func:`errbudget.simulate` with this configuration.
@@ -617,7 +666,7 @@ class RunConfig:
             Also simulate the run and compare its Allan deviation with the budget.
         **kwargs
             Passed to :func:`errbudget.experiments.assessment.assess` (``rates``,
-            ``members``, ``optimise``).
+            ``members``, ``optimise``, ``compare``, ...), over :attr:`report_options`.
 
         Returns
         -------
@@ -636,7 +685,8 @@ class RunConfig:
         try:
             return assess(self.array, self.motion, self.errors, duration=r["duration"], dt=r["dt"],
                           estimator=r["estimator"], prior=r["prior"], seed=r["seed"], mc=mc,
-                          full_scale=getattr(self.errors, "full_scale", None), **kwargs)
+                          full_scale=getattr(self.errors, "full_scale", None),
+                          **{**self.report_options, **kwargs})
         except ValueError as exc:
             msg = str(exc)
             for name, sec in (("motion:", "motion"), ("errors:", "sensors"), ("omega:", "array"),
@@ -839,6 +889,7 @@ def describe_errors(errors):
 _KEY_UNITS = {"array": {"l": "m", "radius": "m", "positions": "m"},
               "motion": {"omega": "rad/s", "w": "rad/s", "timescale": "s", "span": "s"},
               "run": {"duration": "s", "dt": "s", "gyro_noise": "rad/s"},
+              "report": {"duration": "s"},
               "gyroscope": {"arw": "rad/sqrt(s)", "bias_instability": "rad/s", "rate_random_walk": "rad/s/sqrt(s)",
                             "drift": "rad/s^2", "bias": "rad/s"}}
 
@@ -964,7 +1015,8 @@ def config_from_dict(data, source=None, overrides=None):
     settings = {**_parse_run(data.get("run", {}), label), **_parse_run(given, label)}
     gyroscope = _parse_gyroscope(data["gyroscope"]) if "gyroscope" in data else None
     run = _run_kwargs(settings, motion, label, gyroscope)
-    return RunConfig(array, motion, errors, run, settings, source, given=data)
+    report_options = _parse_report(data.get("report", {}), run, motion)
+    return RunConfig(array, motion, errors, run, settings, source, given=data, report_options=report_options)
 
 
 def load_config(path=None, overrides=None):

@@ -29,12 +29,30 @@ SECTIONS = ("Warnings", "Inputs", "Budget at the configured rate", "The emulated
             "Error against |omega|, and the usable window", "Tolerances", "Geometry")
 
 
+HYBRID_TOML = """
+[run]
+estimator = "hybrid"
+prior = "gyro"
+duration = 400.0
+[gyroscope]
+arw = "0.125 deg/sqrt(h)"
+bias_instability = "1 deg/h"
+[report]
+estimators = "all"
+runs = 2
+duration = "100 s"
+"""
+
+
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
-    """(directory, RunConfig) of the paper's report and of the worked example's, made through the CLI."""
+    """(directory, RunConfig) of the paper's report, of the worked example's and of a hybrid run that compares the
+    estimators, made through the CLI."""
     base = tmp_path_factory.mktemp("reports")
+    hybrid = base / "hybrid.toml"
+    hybrid.write_text(HYBRID_TOML)
     out = {}
-    for name, cfg in (("paper", None), ("cube", CUBE)):
+    for name, cfg in (("paper", None), ("cube", CUBE), ("hybrid", hybrid)):
         args = ["report"] + ([str(cfg)] if cfg else []) + ["--out", str(base / name)]
         r = CliRunner().invoke(main, args)
         assert r.exit_code == 0, r.output
@@ -108,7 +126,7 @@ def _page_text(html):
     return body.replace("&amp;", "&").replace("&#39;", "'").replace("&quot;", '"')
 
 
-@pytest.mark.parametrize("name", ["paper", "cube"])
+@pytest.mark.parametrize("name", ["paper", "cube", "hybrid"])
 def test_every_number_on_the_page_is_one_of_report_json(reports, name):
     d, _ = reports[name]
     v = _view(d)
@@ -158,6 +176,74 @@ def test_the_json_numbers_are_those_of_the_api(reports):
     again = cfg.assess(optimise=False)
     assert list(again.window.mc) == win["mc_rad_s"]
     assert again.tolerances[0].mc_growth[GROWTH[0]][0] == v["tolerances"][0]["mc_growth_10pct"]
+
+
+def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
+    """A config that asks for it ([report] estimators, a [gyroscope]): the error against |omega| of every
+    estimator on simulated runs, the hybrid's Allan deviation; the numbers are those of the API's calls."""
+    from errbudget.experiments.estimators import hybrid_allan, mean_errors
+
+    d, cfg = reports["hybrid"]
+    names = sorted(p.name for p in d.iterdir())
+    assert names == ["array.png", "estimators.png", "gyroscope.png", "hybrid.png", "index.html", "report.json",
+                     "report.md", "tolerances.png", "window.png"]
+    v = _view(d)
+    html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
+    assert html.count('<img src="data:image/png;base64,') == 6
+    assert "<h2>Estimators compared</h2>" in html and "<h2>The hybrid: Allan deviation</h2>" in html
+    assert "## Estimators compared" in md and "## The hybrid: Allan deviation" in md
+    assert v["inputs"]["estimator"] == "hybrid" and v["inputs"]["linear_estimator"] == "rotated"
+    assert v["warnings"][0]["kind"] == "filter"
+    e = v["estimators"]
+    assert e["names"] == ["hybrid", "rotated", "nullspace", "integrate", "fused"]
+    assert len(e["rates_rad_s"]) == 11 and e["rates_rad_s"][0] == pytest.approx(1e-4)  # 1 rad/s is on the grid
+    assert e["runs"] == 2 and e["duration_s"] == 100.0
+    # the numbers: a row recomputed by the API with the view's seed
+    k = 4  # 0.01 rad/s
+    for row in e["estimators"]:
+        prior = cfg.run["prior"]
+        runs = mean_errors(cfg.array, cfg.motion.at_rate(e["rates_rad_s"][k]), cfg.errors, row["name"], prior, 2,
+                           100.0, 0.25, e["seed"])
+        assert row["mean_rad_s"][k] == runs[:, 0].mean(), row["name"]
+    h = v["hybrid"]
+    again = hybrid_allan(cfg.array, cfg.motion, cfg.errors, cfg.run["prior"], 400.0, 0.25, seed=e["seed"])
+    assert h["hybrid_rad_s"] == list(again.hybrid) and h["gyro_rad_s"] == list(again.gyro)
+    assert h["worst_ratio"] == max(again.ratio)
+    # on these runs the fused filter beats the paper's estimator at every rate, and where the array's information
+    # is weak (<= 0.1 rad/s) the hybrid, which has the gyroscope, is the best of all
+    assert all(f > 1 for f in e["factors"]["fused"])
+    assert all(b == "hybrid" for r, b in zip(e["rates_rad_s"], e["best"]) if r <= 0.1)
+
+
+def test_a_filter_without_a_report_section_compares_all_but_the_hybrid():
+    from errbudget.experiments.assessment import COMPARE_ALL, _compare_names
+
+    assert _compare_names(None, "fused", True, None) == ("fused",) + tuple(n for n in COMPARE_ALL if n != "fused")
+    assert _compare_names(None, "rotated", False, None) == ()
+    assert _compare_names(["fused"], "rotated", False, None) == ("rotated", "fused")
+    with pytest.raises(ValueError, match="^compare: 'hybrid'"):
+        _compare_names(["hybrid"], "rotated", False, None)
+    with pytest.raises(ValueError, match="^compare: expected 'all'"):
+        _compare_names("some", "rotated", False, None)
+
+
+@pytest.mark.parametrize("table, match", [
+    ({"estimators": "x"}, "^config \\[report\\] estimators: expected \"all\""),
+    ({"estimators": ["fused", "bogus"]}, "^config \\[report\\] estimators: expected one of"),
+    ({"estimators": ["hybrid"]}, "^config \\[report\\] estimators: 'hybrid' fuses"),
+    ({"runs": 1}, "^config \\[report\\] runs:"),
+    ({"duration": 0.5}, "^config \\[report\\] duration: .*fewer than 4 samples"),
+    ({"duration": "1 h"}, None),
+    ({"colour": 1}, "^config \\[report\\] colour: unknown key"),
+])
+def test_the_report_section_is_checked(table, match):
+    from errbudget.config import config_from_dict
+
+    if match is None:
+        assert config_from_dict({"report": table}).report_options == {"compare_duration": 3600.0}
+        return
+    with pytest.raises(ValueError, match=match):
+        config_from_dict({"report": table})
 
 
 # -------------------------------------------------------------------------------------------- the numbers
@@ -288,17 +374,22 @@ def test_eb_report_is_the_package_and_the_entry_point(tmp_path):
 
 
 # ------------------------------------------------------------------------------------------- the browser
-@pytest.mark.parametrize("name", ["paper", "cube"])
+@pytest.mark.parametrize("name", ["paper", "cube", "hybrid"])
 def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: F811
     d, _ = reports[name]
     v = _view(d)
     page = browser.inspect(d / "index.html", screenshot=tmp_path / f"{name}.png")
     assert page.console_errors == []
     assert page.requests == []
-    assert len(page.images) == 4 and all(w > 0 and h > 0 and done for _, w, h, done in page.images)
+    assert len(page.images) == (6 if name == "hybrid" else 4)
+    assert all(w > 0 and h > 0 and done for _, w, h, done in page.images)
     assert not page.blank
-    for s in SECTIONS:
+    for s in SECTIONS + (("Estimators compared", "The hybrid: Allan deviation") if name == "hybrid" else ()):
         assert s in page.text
+    if name == "hybrid":
+        e, h = v["estimators"], v["hybrid"]
+        assert sig(e["estimators"][0]["mean_rad_s"][0], 3) in page.text
+        assert sig(h["worst_ratio"], 3) in page.text
     assert sig(v["budget"]["total_rms_rad_s"]) in page.text
     assert sig(v["gyroscope"]["axis"]["rows"][0]["si"]) in page.text
     if v["window"]["linear_below_rad_s"] is not None:

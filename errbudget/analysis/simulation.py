@@ -70,6 +70,7 @@ from .._io import atomic_path, atomic_write, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
+from ..estimation.protocol import ESTIMATORS
 from ..model.geometry import check_array
 from ..model.motion import Motion
 from ..model.readings import ReadingModel
@@ -196,7 +197,8 @@ class SimulationResult:
         en = np.linalg.norm(e, axis=1)
         flips, sq, speed = _validity_sums(self.omega_hat, self.omega)  # in blocks: no more (n, 3) arrays
         n = len(e)
-        texts = [_sign_flip_text(flips, n, _prior_of(self.meta)), _linearisation_text(sq, speed, n)]
+        texts = [_sign_flip_text(flips, n, _prior_of(self.meta)),
+                 _linearisation_text(sq, speed, n, (self.meta or {}).get("estimator"))]
         return {
             "samples": len(e),
             "duration_s": len(e) * self.dt,
@@ -475,11 +477,11 @@ class _RunningSummary:
         self.n += len(omega_hat)
         self.flips, self.sq, self.speed = self.flips + f_, self.sq + s_, self.speed + v_
 
-    def summary(self, dt, prior=None):
+    def summary(self, dt, prior=None, estimator=None):
         """The dict of :meth:`SimulationResult.summary` (the same keys; sums in another order: equal to
-        about 1e-15 relative). ``prior``: the prior's name ('self', 'true') or None."""
+        about 1e-15 relative). ``prior``: the prior's name ('self', 'true') or None; ``estimator``: its name."""
         n = self.n
-        texts = [_sign_flip_text(self.flips, n, prior), _linearisation_text(self.sq, self.speed, n)]
+        texts = [_sign_flip_text(self.flips, n, prior), _linearisation_text(self.sq, self.speed, n, estimator)]
         return {
             "samples": n,
             "duration_s": n * dt,
@@ -550,17 +552,26 @@ def _sign_flip_text(flips, n, prior=None):
             "the lost sign rather than the array (prior='true' or a GyroPrior keeps the sign)")
 
 
-def _linearisation_text(sq, speed, n):
+def _linearisation_text(sq, speed, n, estimator=None):
     """The warning line of a run whose rms error per sample (sign flips aside) exceeds DOUBTFUL of its mean
-    |omega|, or ``''``."""
+    |omega|, or ``''``; ``estimator`` (its name) words it for a filter."""
     rel = _relative_error(sq, speed, n)
     if not rel > DOUBTFUL:
         return ""
     rms, mean_speed = np.sqrt(sq / n), speed / n
-    return (f"linearisation invalid over this run: the rms error of omega_hat per sample, the sign flips aside, "
+    head = (f"linearisation invalid over this run: the rms error of omega_hat per sample, the sign flips aside, "
             f"{rms:.3g} rad/s is {100 * rel:.3g} % of the mean |omega| = {mean_speed:.3g} rad/s (first order needs "
-            f"it << {100 * DOUBTFUL:g} %): the estimator works outside its linear regime, the linearised budget "
-            "(errbudget.budget) does not describe this run, and the self-contained prior may lose track")
+            f"it << {100 * DOUBTFUL:g} %): ")
+    if estimator in _FILTERS:
+        return head + (f"the {estimator!r} filter works where its measurement of W is not linear in its error, and "
+                       "its own covariance (omega_std) does not describe that error (on the paper's array it is 0.1 "
+                       "to 1.3 times the Monte-Carlo error below 0.03 rad/s: benchmarks/low_rate.py)")
+    return head + ("the estimator works outside its linear regime, the linearised budget (errbudget.budget) does not "
+                   "describe this run, and the self-contained prior may lose track")
+
+
+#: the estimators that filter a time series (their own covariance is SimulationResult.omega_std)
+_FILTERS = tuple(name for name, est in ESTIMATORS.items() if getattr(est, "is_filter", False))
 
 
 def _seed_repr(seed):
@@ -851,11 +862,11 @@ def _run_metadata(array, motion, errors, duration, dt, estimator, prior, seed):
             "seed": _seed_repr(seed)}
 
 
-def _warn_run(flips, sq, speed, n, prior):
+def _warn_run(flips, sq, speed, n, prior, estimator=None):
     """The run's validity warnings (sign flips, linearisation), once per run, after its last chunk."""
     prior_name = prior if isinstance(prior, str) else None
     for text, category in ((_sign_flip_text(flips, n, prior_name), SignFlipWarning),
-                           (_linearisation_text(sq, speed, n), LinearisationWarning)):
+                           (_linearisation_text(sq, speed, n, estimator), LinearisationWarning)):
         if text:
             warn_validity(text, category)
 
@@ -967,7 +978,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
             f_, s_, v_ = _validity_sums(ch.omega_hat, ch.omega)
             flips, sq, speed = flips + f_, sq + s_, speed + v_
             bar.update(len(ch.t))
-    _warn_run(flips, sq, speed, n, prior)
+    _warn_run(flips, sq, speed, n, prior, plan.est.name)
     meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
@@ -1066,8 +1077,8 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
                 w.write(ch)
                 acc.add(ch.omega_hat, ch.omega)
                 bar.update(len(ch.t))
-        summary = acc.summary(plan.dt, prior_name)
+        summary = acc.summary(plan.dt, prior_name, plan.est.name)
         meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)  # as simulate()'s
         w.finish({**meta, **(metadata or {})}, summary)
-    _warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior)
+    _warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior, plan.est.name)
     return summary

@@ -27,9 +27,15 @@ update
     ``R = diag(R_S, N^2/dt I)``, the standard (Joseph-form) Kalman update.
 
 Every covariance comes from the sensors' figures; nothing is tuned. The start is the
-fused filter's (the first sample's null-space estimate, ``P_0 = (|omega_0|^2 + sqrt(tr R_S)) I``
-for omega) and zero bias states, with the variances of their stationary processes, and
-``(10 B + |b_0|)^2`` for the random walk (``b_0``: the first gyro reading's difference to omega_0).
+first gyro reading: ``omega_0 = g_0`` and zero bias states, with the variances of their
+stationary processes, ``(10 B + |b|)^2 + N^2/dt`` for the random walk (it carries the
+unknown turn-on bias; ``b`` the datasheet's constant bias), ``cov(omega_0, bias state) =
+-var(bias state)`` and ``var(omega_0) = N^2/dt + sum of the bias states' variances``
+(``g_0 = omega + b + n`` with no prior on omega). The first sample's null-space estimate
+of the array (the fused filter's start) is not used: below about 0.03 rad/s it is off by
+far more than the gyro, and a start from it made the hybrid 12 times worse than its
+gyroscope alone at 1e-3 rad/s (mean error 7.9e-4 against 6.7e-5 rad/s from the gyro's
+reading, HG1700 and the paper's array, 2000 s).
 """
 from __future__ import annotations
 

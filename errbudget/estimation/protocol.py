@@ -431,21 +431,20 @@ class _HybridRun(EstimatorRun):
         self.prev_a, self.started = np.zeros(3), np.zeros(1)
         self.first, self.std, self.n0 = True, None, 0
 
-    def _start(self, x0, g0):
+    def _start(self, g0):
+        """The state given the first gyro reading ``g0 = omega + b + n``: omega = g0, the bias states at zero with
+        their prior variances, and their correlation with omega (``cov(omega, b) = -var(b)``)."""
         import numpy as np
 
-        from .fusion import initial_state
-
-        st = initial_state(x0, g0, self.model["R"][:6, :6])
-        w0 = st[0:3]
-        self.x[:3] = w0
-        self.Pk[:3, :3] = st[3:12].reshape(3, 3)
-        b0 = float(np.max(np.abs(g0 - w0)))
+        self.x[:3] = g0
+        var = np.array(self.model["stationary"], float)
         for a in range(3):
             base = 3 + a * self.per_axis
-            self.Pk[base, base] = (10.0 * self.gyro.bias_instability + b0) ** 2 + self.gyro.arw**2 / self.dt
-            for j in range(1, self.per_axis):
-                self.Pk[base + j, base + j] = self.model["stationary"][base + j]
+            var[base] = (10.0 * self.gyro.bias_instability + abs(self.gyro.bias)) ** 2 + self.gyro.arw**2 / self.dt
+            block = slice(base, base + self.per_axis)
+            self.Pk[block, block] = np.diag(var[block])
+            self.Pk[a, block] = self.Pk[block, a] = -var[block]
+            self.Pk[a, a] = self.gyro.arw**2 / self.dt + var[block].sum()
 
     def step(self, Y, prior, t):
         import numpy as np
@@ -456,7 +455,7 @@ class _HybridRun(EstimatorRun):
         X = _filter_rows(Y, self.P)
         G = np.ascontiguousarray(prior, dtype=float)
         if self.first and m:
-            self._start(X[0], G[0])
+            self._start(G[0])
             self.first = False
         w, a, std = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         md = self.model

@@ -31,11 +31,24 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
     :func:`errbudget.analysis.design.crb`), linearised and by Monte Carlo, and the
     optimal array of the same number of sensors in the same bounding sphere
     (:func:`errbudget.analysis.design.optimal_like`) with the gain it would bring.
+``estimators`` (when asked for, or when the configured estimator is a filter)
+    The estimators compared on simulated runs of the design against ``|omega|``
+    (:func:`errbudget.experiments.estimators.compare_estimators`): the mean error of each,
+    the fused filter's Riccati steady state.
+``hybrid`` (when ``'hybrid'`` is compared)
+    The Allan deviation of the classical gyroscope alone, of the array alone (``'fused'``)
+    and of the hybrid (:func:`errbudget.experiments.estimators.hybrid_allan`).
 ``warnings``
     Every warning raised while the numbers were computed, and the report's own
     (linearisation invalid at the configured rate, an empty window, a tolerance
     exceeded, sign flips of the simulated run, a drift given as a stability floor),
     each with its reason.
+
+The linearised budget, the Allan budget, the ensembles of the window and the tolerances,
+and the efficiency describe one sample's estimate from W: for a filter (``'fused'``,
+``'integrate'``, ``'hybrid'``), whose error is that of a time series, they are those of
+the paper's estimator :data:`LINEAR_ESTIMATOR` on the same readings, and the filter itself
+is in ``estimators`` (and the simulated run).
 
 Every Monte Carlo is seeded from ``seed`` (:class:`numpy.random.SeedSequence`, one child
 per study), so the same inputs give the same numbers.
@@ -52,12 +65,16 @@ from .._validate import SignFlipWarning, as_bool, as_int, as_nonnegative, as_pos
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import DOUBTFUL, budget
+from ..estimation.protocol import get_estimator
 from ..model.geometry import Array, check_array
+from ..model.gyro import Gyroscope
 from ..model.motion import Motion
-from ..model.sources import DAY, BiasDrift, SensorErrors
+from ..model.sources import DAY, BiasDrift, SensorErrors, white_sigma
+from .estimators import compare_estimators, hybrid_allan
 
-__all__ = ["AGREE", "GROWTH", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow", "Tolerance",
-           "CURVE_POINTS", "RUN_SAMPLES", "assess", "per_sample", "range_limit"]
+__all__ = ["AGREE", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUNS", "CURVE_POINTS", "GROWTH", "HYBRID_LIMIT",
+           "LINEAR_ESTIMATOR", "RUN_SAMPLES", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow",
+           "Tolerance", "assess", "per_sample", "range_limit"]
 
 #: the linearisation holds where the Monte Carlo's rms error is within this fraction of the linearised one
 AGREE = 0.05
@@ -72,6 +89,16 @@ TOLERANCE_SOURCES = {
 }
 _RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
 _MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
+#: the W-estimator of the linearised sections when the configured estimator is a filter
+LINEAR_ESTIMATOR = "rotated"
+#: ``compare="all"``: these estimators (and ``'hybrid'`` when a gyroscope is given)
+COMPARE_ALL = ("rotated", "nullspace", "integrate", "fused")
+#: the report warns where the hybrid's Allan deviation exceeds this multiple of the lower of its two sources
+HYBRID_LIMIT = 1.1
+#: runs per estimator and rate of the comparison, by default
+COMPARE_RUNS = 8
+#: the comparison's runs last the configured duration, at most this long by default, s
+COMPARE_DURATION = 2000.0
 #: points of each tolerance's growth curve (:attr:`Tolerance.curve`)
 CURVE_POINTS = 60
 #: without ``mc``, the simulated run (for its sign flips and error) is the configured run's first samples, at most
@@ -261,6 +288,8 @@ class Assessment:
         ``optimal`` (a Design or None), ``rms_average`` and ``optimal_rms_average`` (the
         bounds of the array and of the optimum, rad/s), ``gain`` (their ratio),
         ``sphere_radius`` (m); ``note``.
+    estimators : errbudget.experiments.estimators.EstimatorComparison or None
+    hybrid : errbudget.experiments.estimators.HybridAllan or None
     warnings : list of (str, str)
         ``(kind, message)``: what was raised while computing, and the report's own.
     """
@@ -278,6 +307,8 @@ class Assessment:
     window: RateWindow
     tolerances: list
     geometry: dict
+    estimators: object = None
+    hybrid: object = None
     warnings: list = field(default_factory=list)
 
 
@@ -462,13 +493,6 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
 
 
 # ---------------------------------------------------------------------------------------------- geometry
-def _white_sigma(errors, array, dt):
-    """White noise per element and sample, m/s^2, shape (E,) (from ``noise`` or ``noise_density`` at ``dt``)."""
-    from ..model.sources import source, white_sigma_of
-
-    return white_sigma_of(source("noise").realize(errors, array, np.random.default_rng(0)), dt)
-
-
 def per_sample(errors, array, dt):
     """``errors`` with a white-noise density replaced by its per-sample sigma at ``dt`` (the ensemble's form).
 
@@ -485,7 +509,7 @@ def per_sample(errors, array, dt):
     """
     if errors.noise_density is None:
         return errors
-    return errors.replace(noise=_white_sigma(errors, array, dt), noise_density=None, noise_convention="ieee952")
+    return errors.replace(noise=white_sigma(errors, array, dt), noise_density=None, noise_convention="ieee952")
 
 
 def _geometry(array, errors, omega, est, dt, seed, members, optimise):
@@ -525,7 +549,8 @@ def _geometry(array, errors, omega, est, dt, seed, members, optimise):
 
 # ------------------------------------------------------------------------------------------------ assess
 def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0, mc=False,
-           full_scale=None, rates=None, members=_MEMBERS, optimise=True):
+           full_scale=None, rates=None, members=_MEMBERS, optimise=True, compare=None, compare_runs=COMPARE_RUNS,
+           compare_duration=None, progress=False):
     """Assess a design: every section of the error-budget report (see the module docstring).
 
     Parameters
@@ -539,8 +564,8 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         budget and the simulated run use ``dt``.
     estimator : str
         A name of :data:`errbudget.estimation.protocol.METHODS`.
-    prior : str or errbudget.estimation.priors.GyroPrior
-        The simulated run's prior.
+    prior : str or errbudget.estimation.priors.GyroPrior or errbudget.model.gyro.Gyroscope
+        The simulated run's prior (a Gyroscope: the ``'hybrid'`` estimator's).
     seed : int
         Fixes every Monte Carlo (:func:`errbudget._validate.as_seed`).
     mc : bool
@@ -553,6 +578,17 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         Monte-Carlo members per point (>= 100).
     optimise : bool
         Also find the optimal array (cvxpy; about 1-3 s).
+    compare : sequence of str or 'all', optional
+        Estimators to compare on simulated runs (``estimators``); ``'all'`` is
+        :data:`COMPARE_ALL` and ``'hybrid'`` with a Gyroscope prior. The configured
+        estimator is always among them. Default: none for a W-estimator, ``'all'`` for a
+        filter.
+    compare_runs : int
+        Runs per estimator and rate (>= 2).
+    compare_duration : float, optional
+        Of each run, s (default the configured duration, at most :data:`COMPARE_DURATION`).
+    progress : bool
+        A progress bar over the comparison's runs.
 
     Returns
     -------
@@ -584,39 +620,54 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     if not w0 > 0:
         raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
                          "estimators do not observe omega at rest): give a rate")
+    est_obj = get_estimator(estimator)
+    filt = bool(getattr(est_obj, "is_filter", False))
+    lin_est = LINEAR_ESTIMATOR if filt else estimator
+    gyroscope = prior if isinstance(prior, Gyroscope) else None
+    names = _compare_names(compare, est_obj.name, filt, gyroscope)
+    compare_runs = as_int(compare_runs, "compare_runs", minimum=2)
+    c_dur = min(T, COMPARE_DURATION) if compare_duration is None else as_positive(compare_duration,
+                                                                                   "compare_duration", "s")
     errors_1 = per_sample(errors, array, dt)  # the ensemble's form of a density (budgets agree: same sigma)
     ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
     s_window, s_tol, s_geo, s_run = ss.spawn(4)
     caught = []
     with warnings.catch_warnings(record=True) as rec:  # the configured point's warnings are the report's
         warnings.simplefilter("always")
-        b = budget(array, omega, errors, alpha=alpha, estimator=estimator, duration=T, dt=dt)
+        b = budget(array, omega, errors, alpha=alpha, estimator=lin_est, duration=T, dt=dt)
         rel = b.total_rms / w0
-        allan = allan_budget(array, errors, omega, estimator=estimator, dt=dt)
+        allan = allan_budget(array, errors, omega, estimator=lin_est, dt=dt)
         gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
         seed_run = int(s_run.generate_state(1)[0])
-        if mc:
+        if mc:  # the Allan budget's check: a run of its estimator (the configured one, or LINEAR_ESTIMATOR)
             from ..analysis.stability import stability_run
 
-            st = stability_run(array, motion, errors, max(T, 3 * dt), dt, estimator=estimator, prior=prior,
+            st = stability_run(array, motion, errors, max(T, 3 * dt), dt, estimator=lin_est, prior=prior,
                                seed=seed_run)
             gyro.run = st
             gyro.comparison = compare_with_run(allan, st.adev, which="total")
             summary = {"samples": st.samples, "of_samples": st.samples, "mean_error_norm": st.mean_error_norm,
                        "rms_error": None, "sign_flips": st.sign_flips}
-        else:  # the run's first RUN_SAMPLES samples (the whole run with mc)
+        if not mc or filt:  # the configured run: its first RUN_SAMPLES samples (the whole run with mc)
             n_all = max(int(round(T / dt)), 3)
-            n = min(n_all, RUN_SAMPLES)
+            n = n_all if mc else min(n_all, RUN_SAMPLES)
             s = simulate(array, motion, errors, duration=n * dt, dt=dt, estimator=estimator, prior=prior,
                          seed=seed_run).summary()
             summary = {"samples": n, "of_samples": n_all, "mean_error_norm": s["mean_error_norm"],
                        "rms_error": s["rms_error"], "sign_flips": s["sign_flips"]}
     with warnings.catch_warnings():  # the studies go past validity on purpose: what they find is their result
         warnings.simplefilter("ignore")
-        win = _window(array, errors_1, omega, alpha, estimator, T, dt, fs, s_window, members, rates)
-        tols = [_tolerance(array, errors_1, omega, alpha, estimator, T, dt, src, child, members)
+        win = _window(array, errors_1, omega, alpha, lin_est, T, dt, fs, s_window, members, rates)
+        tols = [_tolerance(array, errors_1, omega, alpha, lin_est, T, dt, src, child, members)
                 for src, child in zip(TOLERANCE_SOURCES, s_tol.spawn(len(TOLERANCE_SOURCES)))]
-        geo = _geometry(array, errors_1, omega, estimator, dt, s_geo, members, optimise)
+        geo = _geometry(array, errors_1, omega, lin_est, dt, s_geo, members, optimise)
+    comparison = hybrid = None
+    if names:
+        seed_cmp = int(s_run.spawn(1)[0].generate_state(1)[0])
+        comparison = compare_estimators(array, motion, errors, names, runs=compare_runs, duration=c_dur, dt=dt,
+                                        prior=prior, gyroscope=gyroscope, seed=seed_cmp, progress=progress)
+        if "hybrid" in names:
+            hybrid = hybrid_allan(array, motion, errors, gyroscope, max(T, 16 * dt), dt, seed=seed_cmp)
     seen = set()
     for r in rec:
         msg = " ".join(str(r.message).split())
@@ -625,11 +676,56 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
             caught.append((r.category.__name__, msg))
     own = _own_warnings(rel, win, tols, summary, errors, gyro, w0,
                         flips_told=any(issubclass(r.category, SignFlipWarning) for r in rec))
-    settings = {"duration": T, "dt": dt, "estimator": estimator if isinstance(estimator, str) else repr(estimator),
-                "prior": prior if isinstance(prior, str) else f"gyro (sigma {prior.sigma:g} rad/s)", "seed": seed,
-                "mc": mc, "full_scale": fs}
+    if hybrid is not None and np.any(hybrid.ratio > HYBRID_LIMIT):
+        k = int(np.argmax(hybrid.ratio))
+        own.append(("hybrid", f"the hybrid's Allan deviation exceeds {HYBRID_LIMIT:g} times the lower of the "
+                    f"gyroscope's and the array's alone at {int(np.sum(hybrid.ratio > HYBRID_LIMIT))} of "
+                    f"{len(hybrid.tau)} taus (worst {hybrid.ratio[k]:.3g} at tau = {hybrid.tau[k]:g} s): where the "
+                    "array's information is weak the filter keeps refining its estimate of the gyroscope's constant "
+                    "bias, and the Allan deviation sees those changes but not the constant bias of the gyroscope "
+                    "alone, which the hybrid removes; and the filter's blend of the gyroscope with the integrated "
+                    "angular acceleration, best sample by sample, adds to the error at long tau (their mean errors "
+                    "are in 'Estimators compared')"))
+    if filt:
+        own.insert(0, ("filter", f"the configured estimator {est_obj.name!r} is a filter, whose error is that of a "
+                       "time series: the budget, the emulated gyroscope's Allan budget, the error against |omega|, "
+                       f"the tolerances and the geometry are those of the paper's estimator {lin_est!r} on the same "
+                       "readings; the filter itself is in the simulated run and in 'Estimators compared'"))
+    settings = {"duration": T, "dt": dt, "estimator": est_obj.name, "linear_estimator": lin_est,
+                "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
     return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
-                      own + caught)
+                      comparison, hybrid, own + caught)
+
+
+def _prior_text(prior):
+    if isinstance(prior, str):
+        return prior
+    if isinstance(prior, Gyroscope):
+        return prior.describe()
+    return f"gyro (sigma {prior.sigma:g} rad/s)"
+
+
+def _compare_names(compare, configured, filt, gyroscope):
+    """The estimators of the comparison (see :func:`assess`), the configured one first."""
+    if compare is None:
+        if not filt:
+            return ()
+        compare = "all"
+    if isinstance(compare, str):
+        if compare != "all":
+            raise ValueError(f"compare: expected 'all' or a list of estimator names, got {compare!r}")
+        compare = COMPARE_ALL + (("hybrid",) if gyroscope is not None else ())
+    names = [configured]
+    for n in compare:
+        if not isinstance(n, str):
+            raise TypeError(f"compare: expected estimator names, got {type(n).__name__}")
+        n = get_estimator(n).name
+        if n not in names:
+            names.append(n)
+    if "hybrid" in names and gyroscope is None:
+        raise ValueError("compare: 'hybrid' fuses a classical gyroscope with the array; give the run a "
+                         "Gyroscope as its prior ([gyroscope] section and prior = \"gyro\")")
+    return tuple(names)
 
 
 def _own_warnings(rel, win, tols, summary, errors, gyro, w0, flips_told=False):

@@ -32,6 +32,7 @@ from ..estimation.fusion import steady_state
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, paper_trajectory
 from ..model.sources import SensorErrors
+from .estimators import mean_errors
 from .paper import call_text
 from .plan import Call, Plan
 from .resolution import SIGMA
@@ -51,17 +52,10 @@ def _motion(kind, rate):
 
 
 def _mean_errors(kind, rate, estimator, runs, duration, seed):
-    """Mean |error| over the second half of each run, one per run, rad/s."""
+    """Mean |error| over the second half of each run, one per run, rad/s (:func:`.estimators.mean_errors`)."""
     est, prior = ESTIMATORS[estimator]
-    arr, m, err = Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA)
-    out = np.empty(runs)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # at low rates the paper's estimator is outside its linear regime: measured
-        for r in range(runs):
-            res = simulate(arr, m, err, duration, DT, estimator=est, prior=prior, seed=seed + r)
-            e = np.linalg.norm(res.error, axis=1)
-            out[r] = e[len(e) // 2:].mean()
-    return out
+    return mean_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA), est, prior, runs, duration,
+                       DT, seed)[:, 0]
 
 
 def _own_against_mc(rate, runs, duration, seed):

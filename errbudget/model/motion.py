@@ -22,6 +22,7 @@ of :class:`SampledTrajectory` stay finite), and the samples of a
 """
 from __future__ import annotations
 
+import copy
 import functools
 from importlib import resources
 
@@ -87,6 +88,25 @@ class Motion:
             rad/s^2, ``d omega / dt``.
         """
         raise NotImplementedError
+
+    def at_rate(self, w):
+        """The same motion at ``|omega| = w``: its direction as a function of time kept, its magnitude set.
+
+        Parameters
+        ----------
+        w : float
+            rad/s, > 0 (in :data:`OMEGA_RANGE`).
+
+        Returns
+        -------
+        Motion
+
+        Raises
+        ------
+        ValueError
+            ``w`` out of range; a motion without a rate to set (named ``motion``).
+        """
+        raise ValueError(f"motion: {self!r} has no |omega| to set")
 
     def check_duration(self, duration):
         """Raise ValueError if the motion is not defined up to ``duration`` (or it exceeds :data:`TIME_MAX`).
@@ -158,6 +178,25 @@ class ConstantRotation(Motion):
         """
         n = len(t)
         return np.broadcast_to(self.omega, (n, 3)), np.broadcast_to(np.zeros(3), (n, 3))
+
+    def at_rate(self, w):
+        """``ConstantRotation(w u)``, ``u`` this rotation's axis (see :meth:`Motion.at_rate`).
+
+        Parameters
+        ----------
+        w : float
+            ``|omega|``, rad/s (> 0).
+
+        Returns
+        -------
+        ConstantRotation
+        """
+        w = as_positive(w, "w", "rad/s")
+        _check_magnitude(w, "w")
+        norm = float(_norms(self.omega)[0])
+        if not norm > 0:
+            raise ValueError(f"motion: {self!r} is at rest; it has no axis to rotate about at {w:g} rad/s")
+        return ConstantRotation(self.omega / norm * w)
 
     def __repr__(self):
         return f"ConstantRotation(omega={np.array2string(self.omega, precision=4)} rad/s)"
@@ -299,6 +338,26 @@ class RandomRotation(Motion):
                              "undefined there")
         return w, a
 
+    def at_rate(self, w):
+        """The same random direction at ``|omega| = w`` (see :meth:`Motion.at_rate`); alpha scales with ``w``.
+
+        Parameters
+        ----------
+        w : float
+            ``|omega|``, rad/s (> 0).
+
+        Returns
+        -------
+        RandomRotation
+        """
+        w = as_positive(w, "w", "rad/s")
+        _check_magnitude(w, "w")
+        if not w / self.timescale <= ALPHA_MAX:
+            raise ValueError(f"w: |omega|/timescale = {w / self.timescale:.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
+        out = copy.copy(self)
+        out.magnitude = w
+        return out
+
     def __repr__(self):
         return f"RandomRotation(|omega|={self.magnitude:g} rad/s, timescale={self.timescale:g} s)"
 
@@ -395,6 +454,35 @@ class SampledTrajectory(Motion):
         if self.magnitude is None:
             return v, dv
         return _normalised(v, dv, self.magnitude, t)
+
+    def at_rate(self, w):
+        """The same trajectory at ``|omega| = w`` (see :meth:`Motion.at_rate`).
+
+        With ``magnitude`` the magnitude is replaced; without, omega and alpha are scaled
+        by ``w / max |omega|`` over the samples (the shape of ``|omega(t)|`` kept).
+
+        Parameters
+        ----------
+        w : float
+            ``|omega|``, rad/s (> 0).
+
+        Returns
+        -------
+        SampledTrajectory
+        """
+        w = as_positive(w, "w", "rad/s")
+        _check_magnitude(w, "w")
+        out = copy.copy(self)
+        if self.magnitude is not None:
+            out.magnitude = w
+            return out
+        samples = self._spline(self._spline.x)
+        peak = float(np.max(_norms(samples)))
+        if not peak > 0:
+            raise ValueError(f"motion: {self!r} is at rest at every sample; it has no rate to scale")
+        out._spline = CubicSpline(self._spline.x, samples * (w / peak), axis=0)
+        out._dspline = out._spline.derivative()
+        return out
 
     def __repr__(self):
         m = "" if self.magnitude is None else f", |omega|={self.magnitude:g} rad/s"

@@ -85,6 +85,7 @@ __all__ = [
     "process_gains",
     "random_head_gains",
     "source",
+    "white_sigma",
     "white_sigma_of",
 ]
 
@@ -930,6 +931,24 @@ def white_sigma_of(values, dt):
     if not np.any(dens > 0):
         return values["sigma"]
     return values["sigma"] + dens / np.sqrt(dt)
+
+
+def white_sigma(errors, array, dt):
+    """The white noise per element and sample of a design, m/s^2, shape (E,): its ``noise`` or ``noise_density`` at
+    ``dt`` (what the fused filters' noise covariances are built from, :func:`white_sigma_of` of its static draw).
+
+    Parameters
+    ----------
+    errors : SensorErrors
+    array : errbudget.Array
+    dt : float
+        s.
+
+    Returns
+    -------
+    ndarray, shape (E,)
+    """
+    return white_sigma_of(source("noise").realize(errors, array, np.random.default_rng(0)), dt)
 
 
 def _check_density(value):

@@ -4,8 +4,10 @@
     Every number the report shows, as plain data (JSON-ready: floats, strings, lists);
     ``report.json`` is this view, and the HTML and Markdown pages are rendered from it
     alone (so each number on a page is one of the view's).
-:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`
-    The report's figures (matplotlib Figures).
+:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`,
+:func:`estimators_figure`, :func:`hybrid_figure`
+    The report's figures (matplotlib Figures; the last two when the assessment compares
+    estimators).
 :func:`write_report`
     ``index.html`` (self-contained: inline CSS, figures as base64 PNG), ``report.md``,
     ``report.json`` and the figures as PNG files, written into a temporary directory
@@ -25,8 +27,8 @@ import numpy as np
 from ..units import from_si
 from .datasheet import GYRO_GRADES
 
-__all__ = ["FIGURES", "array_figure", "check_report_dir", "gyroscope_figure", "report_view", "tolerance_figure", "window_figure",
-           "write_report"]
+__all__ = ["FIGURES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure", "hybrid_figure",
+           "report_view", "tolerance_figure", "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
 FIGURES = {
@@ -43,6 +45,12 @@ FIGURES = {
     "tolerances": "Tolerances: the linearised total rms error against the size of each source (the others as "
                   "configured, this one alone varied), relative to the total without it; circles: the Monte-Carlo "
                   "check at the 10 % and 2x sizes.",
+    "estimators": "Estimators compared on simulated runs against |omega| (the motion set to each rate): rms of "
+                  "||omega_hat - omega|| over the second half of each run, averaged over the runs (dots joined); "
+                  "dashed: the fused filter's Riccati steady state sqrt(tr P) for a constant rotation about the "
+                  "motion's axis.",
+    "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
+              "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
 }
 _FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >= 9 pt
 
@@ -107,6 +115,7 @@ def report_view(assessment, inputs, prov, date=None):
             "motion": inputs.get("motion", ""),
             "omega_rad_s": _fl(A.omega), "alpha_rad_s2": _fl(A.alpha), "rate_rad_s": rate,
             "estimator": A.settings["estimator"], "prior": A.settings["prior"],
+            "linear_estimator": A.settings.get("linear_estimator", A.settings["estimator"]),
             "duration_s": A.settings["duration"], "dt_s": A.settings["dt"], "seed": A.settings["seed"],
             "full_scale_m_s2": _f(A.settings["full_scale"]), "mc": A.settings["mc"],
         },
@@ -129,13 +138,16 @@ def report_view(assessment, inputs, prov, date=None):
         "tolerances": [_tolerance_view(t, GROWTH) for t in A.tolerances],
         "growth": list(GROWTH),
         "geometry": _geometry_view(A.geometry),
+        "estimators": _estimators_view(A.estimators),
+        "hybrid": _hybrid_view(A.hybrid),
         "warnings": [{"kind": k, "message": m} for k, m in A.warnings],
         "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
                        "atomic_source": "the paper's introduction",
                        "grades": [{"grade": g[0], "drift": g[1], "random_walk": g[3]} for g in GYRO_GRADES],
                        "atomic_drifts_rad_s_day": list(ATOMIC_GYRO_DRIFTS_PER_DAY),
                        "atomic_limit_rad_s_day": ATOMIC_GYRO_LIMIT_PER_DAY},
-        "figures": [{"name": k, "file": f"{k}.png", "caption": c} for k, c in FIGURES.items()],
+        "figures": [{"name": k, "file": f"{k}.png", "caption": c} for k, c in FIGURES.items()
+                    if getattr(A, k, True) is not None],
     }
     return view
 
@@ -187,6 +199,35 @@ def _window_view(w):
             "peak_reading_m_s2": _fl(w.peak_reading), "configured_rad_s": _f(w.configured),
             "window_rad_s": None if win is None else [_f(win[0]), _f(win[1])], "agree": AGREE,
             "configured_in_window": w.configured_in_window}
+
+
+def _estimators_view(c):
+    if c is None:
+        return None
+    rows = []
+    for n in c.estimators:
+        rows.append({"name": n, "mean_rad_s": _fl(c.mean_error[n]), "mean_se_rad_s": _fl(c.mean_error_se[n]),
+                     "rms_rad_s": _fl(c.rms_error[n])})
+    ref = "rotated" if "rotated" in c.estimators else None
+    factors = {} if ref is None else {n: _fl(c.factor(n, ref)) for n in c.estimators if n != ref}
+    k = int(np.argmin(np.abs(c.rates - c.configured)))
+    return {"rates_rad_s": _fl(c.rates), "estimators": rows, "names": list(c.estimators),
+            "riccati_rms_rad_s": None if c.riccati_rms is None else _fl(c.riccati_rms),
+            "configured_rad_s": _f(c.configured), "configured_index": k, "best": c.best(),
+            "reference": ref, "factors": factors, "runs": c.settings["runs"], "duration_s": c.settings["duration"],
+            "dt_s": c.settings["dt"], "prior": c.settings["prior"], "seed": c.settings["seed"]}
+
+
+def _hybrid_view(h):
+    if h is None:
+        return None
+    below = h.below_both_at_crossings()
+    return {"tau_s": _fl(h.tau), "gyro_rad_s": _fl(h.gyro), "array_rad_s": _fl(h.array),
+            "hybrid_rad_s": _fl(h.hybrid), "ratio": _fl(h.ratio), "worst_ratio": _f(np.max(h.ratio)),
+            "worst_tau_s": _f(h.tau[int(np.argmax(h.ratio))]),
+            "crossings_s": [[_f(h.tau[i]), _f(h.tau[i + 1])] for i in h.crossings],
+            "below_both_at_crossings": below, "gyroscope": h.gyroscope.describe(), "rate_rad_s": _f(h.rate),
+            "samples": int(h.settings["samples"]), "duration_s": h.settings["duration"]}
 
 
 def _tolerance_view(t, growth):
@@ -362,10 +403,70 @@ def tolerance_figure(assessment):
     return fig
 
 
+def estimators_figure(comparison):
+    """The estimators' error against ``|omega|`` on simulated runs, with the fused filter's Riccati steady state.
+
+    Parameters
+    ----------
+    comparison : errbudget.experiments.estimators.EstimatorComparison
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    c = comparison
+    fig = _figure()
+    ax = fig.add_subplot()
+    for n in c.estimators:
+        ax.loglog(c.rates, c.rms_error[n], "o-", ms=4, lw=1.4, label=n)
+    if c.riccati_rms is not None:
+        ax.loglog(c.rates, c.riccati_rms, "--", color="k", lw=1.2, label="fused: Riccati steady state")
+    ax.axvline(c.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {c.configured:.3g} rad/s")
+    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
+    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
+    ax.set_title(f"Estimators on simulated runs ({c.settings['runs']} runs of {c.settings['duration']:g} s a point)",
+                 fontsize=11)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, framealpha=0.9)
+    return fig
+
+
+def hybrid_figure(hybrid):
+    """Allan deviation of the gyroscope alone, the array alone and the hybrid.
+
+    Parameters
+    ----------
+    hybrid : errbudget.experiments.estimators.HybridAllan
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    h = hybrid
+    fig = _figure()
+    ax = fig.add_subplot()
+    ax.loglog(h.tau, h.gyro, "s-", ms=4, color="tab:orange", label="gyroscope alone")
+    ax.loglog(h.tau, h.array, "o-", ms=4, color="tab:blue", label="array alone (fused)")
+    ax.loglog(h.tau, h.hybrid, "D-", ms=4, color="k", label="hybrid")
+    ax.set_xlabel("tau (s)", fontsize=10)
+    ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
+    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s: {h.gyroscope.describe()}", fontsize=9.5)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, framealpha=0.9)
+    return fig
+
+
 # ------------------------------------------------------------------------------------------------ writers
 def _figures(assessment):
-    return {"array": array_figure(assessment.array), "gyroscope": gyroscope_figure(assessment),
+    figs = {"array": array_figure(assessment.array), "gyroscope": gyroscope_figure(assessment),
             "window": window_figure(assessment.window), "tolerances": tolerance_figure(assessment)}
+    if assessment.estimators is not None:
+        figs["estimators"] = estimators_figure(assessment.estimators)
+    if assessment.hybrid is not None:
+        figs["hybrid"] = hybrid_figure(assessment.hybrid)
+    return figs
 
 
 def _png(fig, prov, dpi=110):
