@@ -13,7 +13,11 @@ three components' Allan variances), the hybrid over the lower of the other two, 
 relative standard error of an ADEV at that tau (``1/sqrt(T/tau)``, about); then whether the
 hybrid stays within 10 % of the lower at every tau and is below both where the curves cross.
 
-Usage: ``python benchmarks/hybrid_allan.py [--w 1.0 0.01] [--duration 40000] [--quick]``.
+``--turn-on-bias 0`` tells the hybrid the gyroscope's constant bias (zero here) from the
+start, instead of the default prior ``10 B``: at low rates most of the hybrid's excess over
+the gyroscope alone at long tau is its estimate of that bias still converging.
+
+Usage: ``python benchmarks/hybrid_allan.py [--w 1.0 0.01] [--duration 40000] [--quick] [--turn-on-bias S]``.
 """
 import argparse
 import time
@@ -34,6 +38,9 @@ def main():
     ap.add_argument("--w", type=float, nargs="+", default=[1.0, 0.01])
     ap.add_argument("--duration", type=float, default=40000.0)
     ap.add_argument("--quick", action="store_true", help="2000 s at 1 rad/s")
+    ap.add_argument("--turn-on-bias", type=float, default=None,
+                    help="the hybrid's initial std of the gyro's constant bias, rad/s (0: known; default from its "
+                         "figures)")
     args = ap.parse_args()
     if args.quick:
         args.w, args.duration = [1.0], 2000.0
@@ -41,11 +48,13 @@ def main():
     for line in machine_facts():
         print("  " + line)
     g = Gyroscope.tactical()
-    print(f"  {g.describe()} (Honeywell HG1700); array: the paper's, its sensors with drift; T = {args.duration:g} s")
+    print(f"  {g.describe()} (Honeywell HG1700); array: the paper's, its sensors with drift; T = {args.duration:g} s; "
+          f"turn-on bias prior: {'from the figures' if args.turn_on_bias is None else f'{args.turn_on_bias:g} rad/s'}")
     arr, err = eb.Array.paper(1.0), eb.SensorErrors.paper()
     for w in args.w:
         t0 = time.perf_counter()
-        h = hybrid_allan(arr, eb.ConstantRotation.paper(w), err, g, args.duration, DT, seed=1)
+        h = hybrid_allan(arr, eb.ConstantRotation.paper(w), err, g, args.duration, DT, seed=1,
+                         turn_on_bias=args.turn_on_bias)
         took = time.perf_counter() - t0
         n = h.settings["samples"]
         print(f"\n  |omega| = {w:g} rad/s ({n} samples; the three runs took {took:.1f} s)")

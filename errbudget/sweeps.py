@@ -67,7 +67,7 @@ CONNECT_TIMEOUT = 10.0
 #: freed memory is kept.
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
               "MALLOC_TRIM_THRESHOLD_": str(1 << 30), "MALLOC_MMAP_THRESHOLD_": str(1 << 25)}
-_CONFIG_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope")
+_CONFIG_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope")  # config._SECTIONS but [report] (no run setting)
 
 
 # -------------------------------------------------------------------------------------------------- tasks

@@ -153,8 +153,8 @@ def test_hybrid_allan_is_the_runs_allan_deviation():
 
 @pytest.mark.parametrize("w", [1e-3, 1e-2])
 def test_the_hybrid_at_low_rates_is_better_than_its_gyroscope_alone(w):
-    """It starts from the gyro's first reading: started from the array's first estimate, its error at 1e-3 rad/s
-    was 7.9e-4 rad/s, twelve times its gyroscope's."""
+    """It starts from the gyro's first reading: started from the array's first estimate, its mean error at 1e-3
+    rad/s was 7.9e-4 rad/s, 6.8 times its gyroscope's alone."""
     g = Gyroscope.tactical()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -163,3 +163,30 @@ def test_the_hybrid_at_low_rates_is_better_than_its_gyroscope_alone(w):
     rms = np.sqrt(np.mean(res.error**2, axis=0))
     white = g.arw / np.sqrt(0.25)  # the gyro's own error per sample and axis
     assert np.all(rms < white), (rms, white)
+
+
+def test_the_hybrids_turn_on_bias_prior():
+    from errbudget.estimation.protocol import HybridEstimator
+
+    with pytest.raises(ValueError, match="^turn_on_bias:"):
+        HybridEstimator(turn_on_bias=-1e-6)
+    with pytest.raises(TypeError, match="^turn_on_bias:"):
+        HybridEstimator(turn_on_bias="1 deg/h")
+    g = Gyroscope.tactical()
+    m, err = eb.ConstantRotation.paper(0.01), eb.SensorErrors.paper()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        known = eb.simulate(ARR, m, err, 500.0, 0.25, estimator=HybridEstimator(turn_on_bias=0.0), prior=g, seed=2)
+        default = eb.simulate(ARR, m, err, 500.0, 0.25, estimator=HybridEstimator(), prior=g, seed=2)
+        named = eb.simulate(ARR, m, err, 500.0, 0.25, estimator="hybrid", prior=g, seed=2)
+    assert np.array_equal(default.omega_hat, named.omega_hat)  # the default is the figures' prior
+    assert np.all(np.isfinite(known.omega_hat)) and not np.array_equal(known.omega_hat, default.omega_hat)
+    # a known bias starts omega's variance from the gyro's white noise alone
+    assert known.omega_std[0, 0] == pytest.approx(g.arw / np.sqrt(0.25), rel=0.05)
+    # by default the bias states' prior adds to it: (10 B)^2 + N^2/dt for the random walk, and the flicker terms'
+    from errbudget.estimation.hybrid import hybrid_model
+
+    md = hybrid_model(ARR, white_sigma(err, ARR, 0.25), g, 0.25)
+    per_axis = 1 + md["n_gm"]
+    extra = (10 * g.bias_instability) ** 2 + g.arw**2 / 0.25 + float(np.sum(md["stationary"][4:3 + per_axis]))
+    assert default.omega_std[0, 0] ** 2 == pytest.approx(known.omega_std[0, 0] ** 2 + extra, rel=0.05)

@@ -66,3 +66,19 @@ def test_console_examples(cmd, expected, tmp_path, monkeypatch):
     checker = doctest.OutputChecker()
     assert checker.check_output(expected.strip() + "\n", res.output.strip() + "\n", FLAGS), (
         f"$ {cmd}\n--- expected\n{expected}\n--- got (exit {res.exit_code})\n{res.output}")
+    if "low_rate_hybrid" in cmd:  # the rows the README quotes from this report are the report's
+        md = (tmp_path / args[args.index("--out") + 1] / "report.md").read_text()
+        rows = _quoted_rows("Its `report.md` then has")
+        assert len(rows) == 3 and all(r in md for r in rows), [r for r in rows if r not in md]
+
+
+def _quoted_rows(lead):
+    """The table rows (``| number ...``) of the README that follow the paragraph starting with ``lead``."""
+    text = README[README.index(lead):]
+    rows = []
+    for line in text.splitlines()[1:]:
+        if rows and not line.startswith("|"):
+            break
+        if re.match(r"\| [0-9]", line):
+            rows.append(line)
+    return rows

@@ -27,15 +27,17 @@ update
     ``R = diag(R_S, N^2/dt I)``, the standard (Joseph-form) Kalman update.
 
 Every covariance comes from the sensors' figures; nothing is tuned. The start is the
-first gyro reading: ``omega_0 = g_0`` and zero bias states, with the variances of their
+first gyro reading ``g_0``: ``omega = g_0`` with a variance 1e6 times the reading's (the
+first update, which reads ``g_0`` and the array's first sample, then makes the posterior
+without counting ``g_0`` twice), and zero bias states with the variances of their
 stationary processes, ``(10 B + |b|)^2 + N^2/dt`` for the random walk (it carries the
-unknown turn-on bias; ``b`` the datasheet's constant bias), ``cov(omega_0, bias state) =
--var(bias state)`` and ``var(omega_0) = N^2/dt + sum of the bias states' variances``
-(``g_0 = omega + b + n`` with no prior on omega). The first sample's null-space estimate
-of the array (the fused filter's start) is not used: below about 0.03 rad/s it is off by
-far more than the gyro, and a start from it made the hybrid 12 times worse than its
-gyroscope alone at 1e-3 rad/s (mean error 7.9e-4 against 6.7e-5 rad/s from the gyro's
-reading, HG1700 and the paper's array, 2000 s).
+unknown turn-on bias; ``b`` the datasheet's constant bias; ``turn_on_bias`` of
+:class:`~errbudget.estimation.protocol.HybridEstimator` replaces it). The first sample's
+null-space estimate of the array (the fused filter's start) is not used: below about
+0.03 rad/s it is off by far more than the gyro, and a start from it left the hybrid at
+1e-3 rad/s with a mean error of 7.9e-4 rad/s, 6.8 times its gyroscope's alone and 12
+times its error from the gyro's reading (6.7e-5 rad/s; HG1700 and the paper's array,
+2000 s).
 """
 from __future__ import annotations
 
@@ -180,8 +182,8 @@ def run_hybrid_chunk(X, G, phi, Q, R, per_axis, dt, x, P, prev_a, started, out_w
         KR = np.dot(K, R)
         P += np.dot(KR, K.T)
         ok = True
-        for i in range(n):
-            if not np.isfinite(x[i]) or not P[i, i] > 0.0:
+        for i in range(n):  # omega's variances > 0; a bias state's may be 0 (known: turn_on_bias = 0, K = 0)
+            if not np.isfinite(x[i]) or not (P[i, i] > 0.0 if i < 3 else P[i, i] >= 0.0):
                 ok = False
         if not ok:
             bad = k

@@ -414,7 +414,7 @@ class IntegrateEstimator(FusedEstimator):
 
 
 class _HybridRun(EstimatorRun):
-    def __init__(self, array, prior, dt, sigma):
+    def __init__(self, array, prior, dt, sigma, turn_on_bias=None):
         import numpy as np
 
         from .hybrid import hybrid_model
@@ -422,7 +422,7 @@ class _HybridRun(EstimatorRun):
         if prior.gyroscope is None:
             raise ValueError("prior: the 'hybrid' estimator fuses a gyroscope with the array; give "
                              "prior=Gyroscope(...)")
-        self.gyro, self.dt = prior.gyroscope, float(dt)
+        self.gyro, self.dt, self.turn_on_bias = prior.gyroscope, float(dt), turn_on_bias
         self.P = np.ascontiguousarray(array.pinv)
         self.model = hybrid_model(array, sigma, self.gyro, self.dt)
         self.per_axis = 1 + self.model["n_gm"]
@@ -432,19 +432,20 @@ class _HybridRun(EstimatorRun):
         self.first, self.std, self.n0 = True, None, 0
 
     def _start(self, g0):
-        """The state given the first gyro reading ``g0 = omega + b + n``: omega = g0, the bias states at zero with
-        their prior variances, and their correlation with omega (``cov(omega, b) = -var(b)``)."""
+        """The state before the first update: omega at the first gyro reading ``g0`` with a variance far larger
+        than the reading's (so that the first update, which reads ``g0`` and the array's first sample, makes the
+        posterior; ``g0`` is not counted twice), the bias states at zero with their prior variances."""
         import numpy as np
 
         self.x[:3] = g0
         var = np.array(self.model["stationary"], float)
         for a in range(3):
             base = 3 + a * self.per_axis
-            var[base] = (10.0 * self.gyro.bias_instability + abs(self.gyro.bias)) ** 2 + self.gyro.arw**2 / self.dt
-            block = slice(base, base + self.per_axis)
-            self.Pk[block, block] = np.diag(var[block])
-            self.Pk[a, block] = self.Pk[block, a] = -var[block]
-            self.Pk[a, a] = self.gyro.arw**2 / self.dt + var[block].sum()
+            var[base] = ((10.0 * self.gyro.bias_instability + abs(self.gyro.bias)) ** 2 + self.gyro.arw**2 / self.dt
+                         if self.turn_on_bias is None else self.turn_on_bias**2)
+        self.Pk[:, :] = np.diag(var)
+        broad = 1e6 * (self.gyro.arw**2 / self.dt + float(var[3:].max(initial=0.0)))
+        self.Pk[:3, :3] = broad * np.eye(3)
 
     def step(self, Y, prior, t):
         import numpy as np
@@ -474,12 +475,25 @@ class HybridEstimator(Estimator):
 
     The gyroscope is the run's prior (``prior=Gyroscope(...)``: its readings are simulated
     in the time loop); the array's noise comes from the run's errors.
+
+    Parameters
+    ----------
+    turn_on_bias : float, optional
+        The standard deviation of the gyroscope's unknown constant (turn-on) bias that the
+        filter starts with, rad/s (>= 0; 0: the bias is known to be the datasheet's, e.g.
+        after a calibration). Default ``sqrt((10 B + |b|)^2 + N^2/dt)`` from the gyroscope's
+        figures (:mod:`.hybrid`).
     """
 
     name = "hybrid"
     consumes = "W"
     needs_noise = True
     is_filter = True
+
+    def __init__(self, turn_on_bias=None):
+        from .._validate import as_nonnegative
+
+        self.turn_on_bias = None if turn_on_bias is None else as_nonnegative(turn_on_bias, "turn_on_bias", "rad/s")
 
     def check(self, array, sigma=None):
         """See :meth:`Estimator.check`: as the fused filter's.
@@ -496,7 +510,7 @@ class HybridEstimator(Estimator):
         if sigma is None:
             raise _noise_needed(self.name)
         self.check(array, sigma)
-        return _HybridRun(array, prior, dt, sigma)
+        return _HybridRun(array, prior, dt, sigma, self.turn_on_bias)
 
 
 #: every estimator, by name

@@ -33,7 +33,7 @@ import numpy as np
 
 from .._validate import as_int, as_positive
 from ..analysis.simulation import simulate
-from ..estimation.protocol import METHODS, get_estimator
+from ..estimation.protocol import METHODS, HybridEstimator, get_estimator
 from ..model.geometry import check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import Motion
@@ -321,7 +321,7 @@ def _axis_adev(err, dt, m):
     return a.tau, np.sqrt(np.mean(np.asarray(a.dev, float) ** 2, axis=1))
 
 
-def hybrid_allan(array, motion, errors, gyroscope, duration, dt, seed=0):
+def hybrid_allan(array, motion, errors, gyroscope, duration, dt, seed=0, turn_on_bias=None):
     """Allan deviation of the gyroscope alone, the array alone (``'fused'``) and the hybrid, over one run.
 
     The hybrid and the array alone are simulated with the same seed (the same array
@@ -337,6 +337,10 @@ def hybrid_allan(array, motion, errors, gyroscope, duration, dt, seed=0):
     duration, dt : float
         s (at least 16 samples).
     seed : int
+    turn_on_bias : float, optional
+        The hybrid filter's initial standard deviation of the gyroscope's constant bias,
+        rad/s (:class:`~errbudget.estimation.protocol.HybridEstimator`; default from the
+        gyroscope's figures).
 
     Returns
     -------
@@ -351,7 +355,8 @@ def hybrid_allan(array, motion, errors, gyroscope, duration, dt, seed=0):
         raise ValueError(f"duration: {duration:g} s is {n} samples at dt = {dt:g} s; the Allan deviation needs 16")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        hyb = simulate(array, motion, errors, duration, dt, estimator="hybrid", prior=gyroscope, seed=seed)
+        hyb = simulate(array, motion, errors, duration, dt, estimator=HybridEstimator(turn_on_bias), prior=gyroscope,
+                       seed=seed)
         fus = simulate(array, motion, errors, duration, dt, estimator="fused", seed=seed)
     n = len(fus.t)
     m = 2 ** np.arange(0, int(np.log2(n / 4)) + 1)
