@@ -26,6 +26,7 @@ parts).
 from __future__ import annotations
 
 import contextlib
+import sys
 import warnings
 from pathlib import Path
 
@@ -288,8 +289,9 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
 @click.option("--mc", is_flag=True, help="Also simulate the configured run: its Allan deviation and interval on the "
               "gyroscope's plot.")
 @click.option("--no-optimise", is_flag=True, help="Leave out the optimal array (cvxpy, about 1-3 s).")
+@click.option("--no-progress", is_flag=True, help="No progress bar over the estimators' runs (shown on a terminal).")
 @_FORCE
-def report_cmd(config, out, mc, no_optimise, force):
+def report_cmd(config, out, mc, no_optimise, no_progress, force):
     """The error-budget report of CONFIG (TOML; default: the paper's run), written into --out.
 
     Inputs (the array drawn, the sensors as given and in SI), the budget at the
@@ -297,8 +299,10 @@ def report_cmd(config, out, mc, no_optimise, force):
     bands), the error against |omega| with the usable window (linearised against Monte
     Carlo; the accelerometers' range from [sensors] range), tolerances, geometry
     (efficiency against the Cramer-Rao bound, the optimal array) and every warning.
-    An existing non-empty --out is refused (before the work) unless --force; the
-    directory is written whole or not at all.
+    With [report] estimators (or a filter estimator): the estimators compared on
+    simulated runs against |omega|, and with 'hybrid' its Allan deviation beside the
+    gyroscope's and the array's. An existing non-empty --out is refused (before the
+    work) unless --force; the directory is written whole or not at all.
     """
     from .config import load_config
     from .report.assessment import check_report_dir
@@ -306,7 +310,8 @@ def report_cmd(config, out, mc, no_optimise, force):
     with _input_errors():
         check_report_dir(out, force, "option --out")
         cfg = load_config(config)
-        paths = cfg.report(out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise)
+        paths = cfg.report(out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise,
+                           progress=not no_progress and sys.stderr.isatty())
     a_index = Path(out) / "index.html"
     click.echo(f"report: {a_index} ({a_index.stat().st_size / 1024:.0f} KiB)")
     _wrote(paths)

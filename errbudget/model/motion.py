@@ -62,6 +62,13 @@ def _check_magnitude(value, name, what="|omega|"):
                          "(its square, in W, would underflow or overflow)")
 
 
+def _rate(w):
+    """``w`` checked as the ``|omega|`` of :meth:`Motion.at_rate` (rad/s, > 0, in :data:`OMEGA_RANGE`)."""
+    w = as_positive(w, "w", "rad/s")
+    _check_magnitude(w, "w")
+    return w
+
+
 class Motion:
     """Base class of motions.
 
@@ -191,8 +198,7 @@ class ConstantRotation(Motion):
         -------
         ConstantRotation
         """
-        w = as_positive(w, "w", "rad/s")
-        _check_magnitude(w, "w")
+        w = _rate(w)
         norm = float(_norms(self.omega)[0])
         if not norm > 0:
             raise ValueError(f"motion: {self!r} is at rest; it has no axis to rotate about at {w:g} rad/s")
@@ -350,8 +356,7 @@ class RandomRotation(Motion):
         -------
         RandomRotation
         """
-        w = as_positive(w, "w", "rad/s")
-        _check_magnitude(w, "w")
+        w = _rate(w)
         if not w / self.timescale <= ALPHA_MAX:
             raise ValueError(f"w: |omega|/timescale = {w / self.timescale:.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
         out = copy.copy(self)
@@ -470,8 +475,7 @@ class SampledTrajectory(Motion):
         -------
         SampledTrajectory
         """
-        w = as_positive(w, "w", "rad/s")
-        _check_magnitude(w, "w")
+        w = _rate(w)
         out = copy.copy(self)
         if self.magnitude is not None:
             out.magnitude = w
