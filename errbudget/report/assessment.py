@@ -428,7 +428,7 @@ def estimators_figure(comparison):
                  fontsize=11)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, framealpha=0.9)
+    ax.legend(fontsize=8.5, framealpha=0.9, loc="best")
     return fig
 
 
@@ -451,7 +451,7 @@ def hybrid_figure(hybrid):
     ax.loglog(h.tau, h.hybrid, "D-", ms=4, color="k", label="hybrid")
     ax.set_xlabel("tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
-    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s: {h.gyroscope.describe()}", fontsize=9.5)
+    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{h.gyroscope.describe()}", fontsize=10)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8.5, framealpha=0.9)
