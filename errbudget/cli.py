@@ -57,14 +57,32 @@ class InputError(click.ClickException):
 
 @contextlib.contextmanager
 def _input_errors():
-    """Turn the library's ValueError/TypeError (and file errors) into :class:`InputError`."""
+    """Turn the library's ValueError/TypeError (and file errors) into :class:`InputError`; an error raised while a
+    Ctrl-C was being handled stays the interrupt (click's ``Aborted!``, exit code 1)."""
     try:
         yield
     except (ValueError, TypeError) as exc:
+        if _interrupted(exc):
+            raise KeyboardInterrupt from exc
         raise InputError(str(exc)) from None
     except OSError as exc:
+        if _interrupted(exc):
+            raise KeyboardInterrupt from exc
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         raise InputError(f"{where}{exc.strerror or exc}") from None
+
+
+def _interrupted(exc):
+    """Whether ``exc`` was raised while a KeyboardInterrupt was handled (its context chain holds one): e.g. zipfile's
+    ``Can't close the ZIP file while there is an open writing handle`` after Ctrl-C inside an entry's close."""
+    seen = set()
+    e = exc.__context__
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__context__
+    return False
 
 
 def _invocation():

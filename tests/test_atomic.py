@@ -205,7 +205,9 @@ def test_sigint_never_leaves_a_partial_or_lost_result(tmp_path):
     # Ctrl-C is click's "Aborted!" (exit 1), or Python's own before the command starts
     codes = (0, 1, -signal.SIGINT, 128 + signal.SIGINT)
     bad = [r for r in results if r["partial"] or r["lost"] or r["stray"] or r["hung"] or r["code"] not in codes]
-    assert not bad, [{k: r.get(k) for k in ("i", "phase", "overwrite", "code", "stray", "err")} for r in bad[:3]]
+    if bad:  # the whole record, stderr included (an assertion's message would be cut short)
+        pytest.fail("\n".join(repr({k: r.get(k) for k in ("i", "phase", "overwrite", "code", "stray", "err")})
+                               for r in bad[:3]))
     assert counts["runs"] >= 50
     # the moments did reach the write and both sides of it
     assert counts["interrupted during the write"] >= 3, counts
@@ -466,3 +468,31 @@ def test_paper_rerun_with_force_is_byte_identical(tmp_path):
     res = CliRunner().invoke(main, args + ["--force"])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "scaling.txt").read_bytes() == first and os.listdir(tmp_path) == ["scaling.txt"]
+
+
+def test_an_error_raised_while_ctrl_c_is_handled_is_still_the_interrupt(tmp_path, monkeypatch):
+    """Ctrl-C inside a zip entry's close makes numpy's savez raise zipfile's ValueError ("Can't close the ZIP file
+    while there is an open writing handle"): the command still ends as interrupted (exit 1, "Aborted!"), not with a
+    one-line input error (exit 2), and leaves no file (the rare CI failure of the SIGINT test, code 2 'during')."""
+    import zipfile
+
+    orig = zipfile._ZipWriteFile.close
+    calls = [0]
+
+    def close(self):
+        calls[0] += 1
+        if calls[0] == 2:
+            raise KeyboardInterrupt
+        return orig(self)
+
+    monkeypatch.setattr(zipfile._ZipWriteFile, "close", close)
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(main, ["simulate", "--duration", "10", "--out", "run.npz", "--no-progress"])
+    assert calls[0] >= 2 and res.exit_code == 1 and "Aborted!" in res.output, (res.exit_code, res.output)
+    assert list(tmp_path.iterdir()) == []
+    # the mechanism is zipfile's: without the interrupt's context the same ValueError is an input error
+    from errbudget.cli import InputError, _input_errors
+
+    with pytest.raises(InputError):
+        with _input_errors():
+            raise ValueError("Can't close the ZIP file")
