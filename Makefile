@@ -1,13 +1,15 @@
 # errbudget: the two commands of the README.
 #   make paper  -- create .venv if missing, install errbudget (runtime dependencies only), run the main job
 #   make test   -- same environment plus the test tools, run the whole test suite
+#   make docs   -- same environment plus Sphinx: the documentation into docs/_build/html (warnings are errors)
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 RUN    := $(VENV)/.installed-run
 TEST   := $(VENV)/.installed-test
+DOCS   := $(VENV)/.installed-docs
 
-.PHONY: paper test install bench fuzz clean
+.PHONY: paper test docs install bench fuzz clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +23,10 @@ $(TEST): $(RUN)
 	$(PY) -m pip install -e '.[test]'
 	touch $(TEST)
 
+$(DOCS): $(RUN)
+	$(PY) -m pip install -e '.[docs]'
+	touch $(DOCS)
+
 install: $(RUN)
 
 paper: $(RUN)
@@ -28,6 +34,10 @@ paper: $(RUN)
 
 test: $(TEST)
 	$(PY) -m pytest -q
+
+docs: $(DOCS)
+	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+	$(PY) docs/check_links.py docs/_build/html
 
 bench: $(TEST)
 	$(PY) benchmarks/bench_estimator.py
@@ -39,4 +49,4 @@ fuzz: $(TEST)
 	$(PY) benchmarks/fuzz.py --examples 12000 --cli 60
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info docs/_build docs/generated

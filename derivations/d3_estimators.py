@@ -1,6 +1,10 @@
-"""(c) The estimators from W and their first-order sensitivity to W.
+"""
+d3: the estimators from W and their first-order sensitivity
+===========================================================
 
-With M = W_S - tr(W_S)/2 I = omega omega^T (W_S = omega omega^T - |omega|^2 I):
+(c) The estimators from W and their first-order sensitivity to W.
+
+With ``M = W_S - tr(W_S)/2 I = omega omega^T`` (``W_S = omega omega^T - |omega|^2 I``):
 
 - rotated frame (the paper, after Cardou & Angeles 2008): Q u/|u| = e = (1,1,1)/sqrt(3),
   omega = Q^T sqrt(diag(Q M Q^T)); with u = omega every rotated component is

@@ -1,4 +1,8 @@
-"""(d) Closed forms for the paper's layout: the noise constant c, position error, misalignment.
+"""
+d4: closed forms for the paper's layout
+=======================================
+
+(d) Closed forms for the paper's layout: the noise constant c, position error, misalignment.
 
 Paper layout (heads at 0 and l e_k), omega = w (1,1,1)/sqrt(3), alpha = 0, rotated-frame
 estimator with prior omega, so Q = I and d omega_i = dM_ii sqrt(3)/(2 w).
@@ -16,8 +20,10 @@ for variances (a^2, b^2, b^2):
     mean ||omega_hat - omega|| = c res / (l |omega|),   c = (9 + 4 sqrt(3) pi)/(18 sqrt(pi)) = 0.96431.
 
 Position error dr (random unit directions): rms ||d omega|| = sqrt(14)/4 |omega| dr / l.
-Misalignment theta (random axes), specific force g along z:
+Misalignment theta (random axes), specific force g along z::
+
     rms ||d omega|| = theta sqrt(12 g^2 + 4 g l w^2 + 2 l^2 w^4) / (4 l w),
+
 i.e. sqrt(2)/4 |omega| theta without gravity (independent of l) and ~ sqrt(3)/2 g theta/(l w)
 when gravity dominates.
 

@@ -12,6 +12,7 @@
     The seed paper's experiments (:mod:`errbudget.experiments.paper`), written as CSV, PNG and
     Markdown to ``reports/paper`` (``make paper`` runs ``all --force`` at full scale).
 ``errbudget --version``
+    The version.
 
 Errors in the input (ValueError, TypeError, OSError from the library or the
 configuration) are shown as one line ``Error: ...`` with exit code 2.

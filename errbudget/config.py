@@ -7,52 +7,9 @@ is the paper's run: ``Array.paper(1.0)``, ``ConstantRotation.paper(1.0)``,
 case), T = 2000 s, dt = 0.25 s, estimator ``'rotated'``, prior ``'self'``, seed 0.
 
 .. code-block:: toml
+   :force:
 
-    [array]
-    layout = "paper"        # paper | tetrahedron | octahedron | cube | nine_single_axis
-                            # | triads | elements | file
-    l = 1.0                 # m, paper / nine_single_axis
-    radius = 1.0            # m, tetrahedron / octahedron / cube
-    positions = [[0, 0, 0], ...]   # m, triads (S, 3) or elements (E, 3)
-    directions = [[1, 0, 0], ...]  # elements (E, 3), unit vectors (normalised)
-    sensor = [0, 0, ...]           # elements, optional head index per element
-    nonlinear = false              # elements: accept an array observable only nonlinearly (estimator "ml")
-    file = "array.toml"            # file: TOML or JSON with Array.to_dict() keys
-
-    [motion]
-    kind = "constant"       # constant | random | paper
-    omega = [0.577, 0.577, 0.577]  # rad/s, constant
-    w = 1.0                 # rad/s: constant omega = w (1,1,1)/sqrt(3) when omega is
-                            # absent; |omega| for random / paper
-    timescale = 50.0        # s, random
-    seed = 0                # random
-    span = 2000.0           # s, paper: time spanned by the published rows
-
-    [sensors]
-{sensors}
-    [run]
-    duration = 2000.0       # s
-    dt = 0.25               # s
-    estimator = "rotated"   # rotated | naive | nullspace | nullspace_trace | ml | fused | integrate | hybrid
-    prior = "self"          # true | self | gyro
-    gyro_noise = 1e-3       # rad/s, used with prior = "gyro" (GyroPrior(sigma)) without [gyroscope]
-    seed = 0
-    chunk = 32768
-
-    [gyroscope]             # optional: with prior = "gyro", a classical gyroscope simulated in the
-    arw = "0.125 deg/sqrt(h)"       # time loop (errbudget.model.gyro.Gyroscope); the 'hybrid'
-    bias_instability = "1 deg/h"    # estimator fuses it with the array
-    rate_random_walk = 0.0  # rad/s/sqrt(s)
-    drift = 0.0             # rad/s^2
-    bias = 0.0              # rad/s
-
-    [report]                # optional: what errbudget report adds
-    estimators = ["rotated", "integrate", "fused"]  # or "all": compared on simulated
-                            # runs against |omega| (with "hybrid": and its Allan deviation);
-                            # the default for a filter estimator is "all"
-    runs = 8                # runs per estimator and rate
-    duration = 2000.0       # s, of each run (default the run's, at most 2000 s)
-
+{keys}
 Units: a plain number means the unit shown for its key (SI, or m/s^2/day for
 ``drift_per_day``); every key with a unit also takes a string with any unit of the same
 dimension (``noise_density = "25 ug/sqrt(Hz)"``, ``dt = "10 ms"``, ``radius = "2.5 cm"``,
@@ -94,26 +51,98 @@ from .estimation.priors import PRIORS, GyroPrior
 from .estimation.protocol import METHODS
 from .model.geometry import Array
 from .model.motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
-from .model.sources import SOURCES, SensorErrors
+from .model.sources import SOURCES, ConfigKey, SensorErrors
 
-def _sensor_keys_doc():
-    """The ``[sensors]`` lines of the module docstring, from the source records."""
+_K = ConfigKey
+#: every configuration key, by section: its plain unit ('' for none), its default (None: none, or set by another
+#: key), what it means and a TOML example; ``[sensors]`` from the source records. The one home of the keys: the
+#: checks, the units, the run's defaults, this module's docstring and the documentation's page read it.
+CONFIG_KEYS = {
+    "array": (
+        _K("layout", "", "paper", "paper | tetrahedron | octahedron | cube | nine_single_axis | triads | elements | "
+           "file"),
+        _K("l", "m", 1.0, "the separation of the triads: paper / nine_single_axis"),
+        _K("radius", "m", 1.0, "tetrahedron / octahedron / cube"),
+        _K("positions", "m", None, "triads (S, 3) or elements (E, 3)", "[[0, 0, 0], ...]"),
+        _K("directions", "", None, "elements (E, 3), unit vectors (normalised)", "[[1, 0, 0], ...]"),
+        _K("sensor", "", None, "elements: optional head index per element", "[0, 0, ...]"),
+        _K("nonlinear", "", False, "elements: accept an array observable only nonlinearly (estimator \"ml\")",
+           "false"),
+        _K("file", "", None, "file: TOML or JSON with Array.to_dict() keys", '"array.toml"'),
+    ),
+    "motion": (
+        _K("kind", "", "constant", "constant | random | paper"),
+        _K("omega", "rad/s", None, "constant: the vector itself (instead of w)", "[0.577, 0.577, 0.577]"),
+        _K("w", "rad/s", 1.0, "constant: omega = w (1,1,1)/sqrt(3) when omega is absent; |omega| for random / "
+           "paper"),
+        _K("timescale", "s", 50.0, "random: the direction turns by about one radian per timescale"),
+        _K("seed", "", 0, "random: the trajectory's seed"),
+        _K("span", "s", 2000.0, "paper: time spanned by the published rows"),
+    ),
+    "sensors": tuple(k for src in SOURCES for k in src.config_keys),
+    "run": (
+        _K("duration", "s", 2000.0, "the run's length"),
+        _K("dt", "s", 0.25, "the sample interval"),
+        _K("estimator", "", "rotated", " | ".join(METHODS)),
+        _K("prior", "", "self", "true | self | gyro"),
+        _K("gyro_noise", "rad/s", 1e-3, "with prior = \"gyro\" and no [gyroscope]: GyroPrior(sigma)"),
+        _K("seed", "", 0, "the run's seed"),
+        _K("chunk", "", DEFAULT_CHUNK, "samples per chunk (the numbers do not depend on it)"),
+    ),
+    "gyroscope": (  # optional: with prior = "gyro", a classical gyroscope simulated in the time loop
+        _K("arw", "rad/sqrt(s)", 0.0, "angle random walk N (errbudget.model.gyro.Gyroscope)", '"0.125 deg/sqrt(h)"'),
+        _K("bias_instability", "rad/s", 0.0, "bias instability B (flicker)", '"1 deg/h"'),
+        _K("rate_random_walk", "rad/s/sqrt(s)", 0.0, "rate random walk K"),
+        _K("drift", "rad/s^2", 0.0, "rate ramp R"),
+        _K("bias", "rad/s", 0.0, "constant bias of every axis"),
+    ),
+    "report": (  # optional: what errbudget report adds
+        _K("estimators", "", None, "a list of estimator names, or \"all\": compared on simulated runs against "
+           "|omega| (with \"hybrid\": and its Allan deviation); \"all\" for a filter estimator",
+           '["rotated", "integrate", "fused"]'),
+        _K("runs", "", 8, "runs per estimator and rate"),
+        _K("duration", "s", None, "of each run (default: the run's, at most 2000 s)", "2000.0"),
+    ),
+}
+del _K
+
+
+def config_keys():
+    """Every configuration key: section, key, plain unit, default and meaning (:data:`CONFIG_KEYS`).
+
+    Returns
+    -------
+    list of dict
+        ``section``, ``key``, ``unit`` (the unit of a plain number, ``''`` for none),
+        ``default`` (the value when the key is absent, None when there is none or another
+        key sets it), ``doc``, ``example`` (a TOML value), in the order of the sections.
+    """
+    return [{"section": sec, "key": k.key, "unit": k.unit, "default": k.default, "doc": k.doc,
+             "example": k.toml_example().split(" = ", 1)[1]} for sec, keys in CONFIG_KEYS.items() for k in keys]
+
+
+def _keys_doc():
+    """The TOML block of the module docstring, from :data:`CONFIG_KEYS`."""
     lines = []
-    for src in SOURCES:
-        for k in src.config_keys:
+    for sec, keys in CONFIG_KEYS.items():
+        lines.append(f"    [{sec}]")
+        for k in keys:
             lines.append(f"    {k.toml_example():<27} # {k.unit + ', ' if k.unit else ''}{k.doc}")
-    return "\n".join(lines) + "\n\n"
+        lines.append("")
+    return "\n".join(lines) + "\n"
 
 
-__doc__ = __doc__.replace("{sensors}\n", _sensor_keys_doc())
+__doc__ = __doc__.replace("{keys}\n", _keys_doc())
 
 __all__ = [
+    "CONFIG_KEYS",
     "LAYOUTS",
     "MAX_FILE_BYTES",
     "MOTION_KINDS",
     "PRIORS",
     "RunConfig",
     "config_from_dict",
+    "config_keys",
     "describe_errors",
     "key_unit",
     "load_config",
@@ -141,17 +170,16 @@ MOTION_KINDS = {
 _SECTIONS = ("array", "motion", "sensors", "run", "gyroscope", "report")
 #: the ``[report]`` keys -> the keyword of :meth:`RunConfig.assess` they set
 _REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration"}
-_ARRAY_KEYS = ("layout", "l", "radius", "positions", "directions", "sensor", "nonlinear", "file")
-_MOTION_KEYS = ("kind", "omega", "w", "timescale", "seed", "span")
-_SENSOR_KEYS = tuple(k.key for src in SOURCES for k in src.config_keys)  # each source's own keys
-_RUN_KEYS = ("duration", "dt", "estimator", "prior", "gyro_noise", "seed", "chunk")
+_ARRAY_KEYS = tuple(k.key for k in CONFIG_KEYS["array"])
+_MOTION_KEYS = tuple(k.key for k in CONFIG_KEYS["motion"])
+_SENSOR_KEYS = tuple(k.key for k in CONFIG_KEYS["sensors"])  # each source's own keys
+_RUN_KEYS = tuple(k.key for k in CONFIG_KEYS["run"])
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor", "nonlinear")
 
 #: the largest configuration or ``[array] file`` read, bytes (64 MiB)
 MAX_FILE_BYTES = 64 << 20
 
-_RUN_DEFAULTS = {"duration": 2000.0, "dt": 0.25, "estimator": "rotated", "prior": "self", "gyro_noise": 1e-3,
-                 "seed": 0, "chunk": DEFAULT_CHUNK}
+_RUN_DEFAULTS = {k.key: k.default for k in CONFIG_KEYS["run"]}
 
 
 # ----------------------------------------------------------------- value checks
@@ -886,12 +914,8 @@ def describe_errors(errors):
 
 #: the plain unit of every configuration key with one (the unit of a plain number), by section; [sensors] from the
 #: source records
-_KEY_UNITS = {"array": {"l": "m", "radius": "m", "positions": "m"},
-              "motion": {"omega": "rad/s", "w": "rad/s", "timescale": "s", "span": "s"},
-              "run": {"duration": "s", "dt": "s", "gyro_noise": "rad/s"},
-              "report": {"duration": "s"},
-              "gyroscope": {"arw": "rad/sqrt(s)", "bias_instability": "rad/s", "rate_random_walk": "rad/s/sqrt(s)",
-                            "drift": "rad/s^2", "bias": "rad/s"}}
+_KEY_UNITS = {sec: {k.key: k.unit for k in keys if k.unit} for sec, keys in CONFIG_KEYS.items() if sec != "sensors"}
+_KEY_UNITS["gyroscope"] = {k.key: k.unit for k in CONFIG_KEYS["gyroscope"]}  # every key of the section (its check)
 
 
 def key_unit(key):

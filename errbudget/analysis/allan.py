@@ -233,16 +233,15 @@ def edf_simple(n_phase, m, alpha=0):
     Barnes 1981 and Stein 1985), with ``N`` the number of **phase** points
     (``n_phase``, N + 1 for N rate samples) and ``m`` the averaging factor:
 
-    ========  =====  ==========================================================
-    noise     alpha  edf
-    ========  =====  ==========================================================
-    white PM   2     ``(N + 1)(N - 2m) / (2 (N - m))``
-    flicker PM 1     ``exp(sqrt(ln((N - 1)/(2m)) ln((2m + 1)(N - 1)/4)))``
-    white FM   0     ``(3 (N - 1)/(2m) - 2 (N - 2)/N) 4m^2 / (4m^2 + 5)``
-    flicker FM -1    ``2 (N - 2)^2 / (2.3 N - 4.9)`` at m = 1,
-                     ``5 N^2 / (4m (N + 3m))`` for m >= 2
-    RW FM      -2    ``(N - 2) / (m (N - 3)^2) ((N - 1)^2 - 3m (N - 1) + 4m^2)``
-    ========  =====  ==========================================================
+    ==========  =====  ================================================================================
+    noise       alpha  edf
+    ==========  =====  ================================================================================
+    white PM    2      ``(N + 1)(N - 2m) / (2 (N - m))``
+    flicker PM  1      ``exp(sqrt(ln((N - 1)/(2m)) ln((2m + 1)(N - 1)/4)))``
+    white FM    0      ``(3 (N - 1)/(2m) - 2 (N - 2)/N) 4m^2 / (4m^2 + 5)``
+    flicker FM  -1     ``2 (N - 2)^2 / (2.3 N - 4.9)`` at m = 1, ``5 N^2 / (4m (N + 3m))`` for m >= 2
+    RW FM       -2     ``(N - 2) / (m (N - 3)^2) ((N - 1)^2 - 3m (N - 1) + 4m^2)``
+    ==========  =====  ================================================================================
 
     N counts phase points: so read, a single second difference (N = 2m + 1) gets
     1 from the white-PM, flicker-PM and flicker-FM rows and 1.04 from the white-FM

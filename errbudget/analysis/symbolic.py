@@ -13,11 +13,9 @@ Results
 :func:`reading_expr`
     One single-axis element's reading with every error source, to first order in
     the misalignment.
-:func:`M_expr`, :func:`rotated_estimator_expr`, :func:`nullspace_first_order`,
-:func:`completion_expr`
+:func:`M_expr`, :func:`rotated_estimator_expr`, :func:`nullspace_first_order`, :func:`completion_expr`
     The estimators from W (``derivations/d3_estimators.py``).
-:func:`paper_noise_covariance`, :func:`paper_constant_c`, :func:`paper_position_rms`,
-:func:`paper_misalignment_rms`
+:func:`paper_noise_covariance`, :func:`paper_constant_c`, :func:`paper_position_rms`, :func:`paper_misalignment_rms`
     Closed forms for the paper's layout (``derivations/d4_paper_layout.py``).
 """
 from __future__ import annotations

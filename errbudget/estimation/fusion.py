@@ -14,11 +14,13 @@ prediction
     the paper's self-contained prior), ``P^- = P + Q`` with ``Q = dt^2 cov(alpha_hat)``:
     the growth per sample of the integral of alpha_hat's white noise. Two things are
     left out, measured instead:
+
     - the prediction's noise is correlated from one sample to the next (they share
       alpha_hat_k), and with the update's (the same readings);
     - for the paper's trajectory at |omega| = 1 rad/s, the previous sample's alpha alone
       (Euler) left an integration error that made the filter 4.7 times worse than the
       paper's estimator.
+
     The filter's own covariance agrees with its Monte-Carlo error within 6 % from 0.03 to
     10 rad/s (benchmarks/low_rate.py).
 update

@@ -5,12 +5,16 @@ dt = 0.25 s), for each rate of a grid and each motion (a constant rotation along
 (1,1,1)/sqrt(3), and the paper's random trajectory at that fixed |omega|), ``runs`` runs
 of ``duration`` s each (run r: seed ``seed + r``) of each estimator:
 
-``rotated``       the paper's, with its self-contained prior (which loses the sign of
-                  omega at low rates, and then errs by about 2 |omega|);
-``rotated_true``  the same given the true direction for its sign (prior ``'true'``): the
-                  paper's estimator at its best;
-``integrate``     alpha integrated alone from the first sample's estimate;
-``fused``         the extended Kalman filter (:mod:`errbudget.estimation.fusion`).
+``rotated``
+    the paper's, with its self-contained prior (which loses the sign of omega at low
+    rates, and then errs by about 2 |omega|);
+``rotated_true``
+    the same given the true direction for its sign (prior ``'true'``): the paper's
+    estimator at its best;
+``integrate``
+    alpha integrated alone from the first sample's estimate;
+``fused``
+    the extended Kalman filter (:mod:`errbudget.estimation.fusion`).
 
 The figure of merit is the mean of ``|omega_hat - omega|`` over the second half of each
 run (the first half lets the filters settle), averaged over the runs, with its standard

@@ -2,11 +2,13 @@
 
 Panels, each the mean of ``||omega_hat - omega||`` over a run, averaged over runs:
 
-``a``  against the separation l, for several ``|omega|`` (white noise only);
-``b``  against the position error delta_r at l = 1 m;
-``c``  against the misalignment theta at l = 1 m; ``c_gravity`` the same with
-       gravity (9.81 m/s^2, world frame, turning with the body), which the paper
-       leaves out.
+``a``
+    against the separation l, for several ``|omega|`` (white noise only);
+``b``
+    against the position error delta_r at l = 1 m;
+``c``
+    against the misalignment theta at l = 1 m; ``c_gravity`` the same with gravity
+    (9.81 m/s^2, world frame, turning with the body), which the paper leaves out.
 
 Monte Carlo, exactly as the paper: its random motion (the published trajectory at
 fixed ``|omega|``), 25 runs, T = 2e3 s, dt = 0.25 s, self-contained prior; run r uses

@@ -4,8 +4,7 @@
     Every number the report shows, as plain data (JSON-ready: floats, strings, lists);
     ``report.json`` is this view, and the HTML and Markdown pages are rendered from it
     alone (so each number on a page is one of the view's).
-:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`,
-:func:`estimators_figure`, :func:`hybrid_figure`
+:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`, :func:`estimators_figure`, :func:`hybrid_figure`
     The report's figures (matplotlib Figures; the last two when the assessment compares
     estimators).
 :func:`write_report`

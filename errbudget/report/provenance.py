@@ -12,8 +12,8 @@ Every file ``errbudget.report`` writes records which code made it and how:
   Python, a description of the call).
 
 No dates or times: the same code and the same command give byte-identical CSV,
-Markdown and text files. CSV and text files carry it as leading ``# `` lines (the
-column names are the last ``# `` line, so ``numpy.loadtxt`` reads the numbers
+Markdown and text files. CSV and text files carry it as leading ``#`` lines (the
+column names are the last ``#`` line, so ``numpy.loadtxt`` reads the numbers
 directly), Markdown as an HTML comment on its first line, PNG in its text metadata
 (``Software``, ``Description``, ``Title``).
 
@@ -85,7 +85,7 @@ class Provenance:
         return [f"made by {self.code}", f"command: {self.command}"]
 
     def comment_lines(self):
-        """The provenance as ``# `` lines (CSV, text files), newline-terminated.
+        """The provenance as ``#`` lines (CSV, text files), newline-terminated.
 
         Returns
         -------
@@ -225,7 +225,7 @@ def check_outputs(out_dir, names, overwrite=False, name="out_dir"):
 
 
 def write_csv(path, columns, names, prov, overwrite=False):
-    """Write columns of numbers as CSV with the provenance as leading ``# `` lines.
+    """Write columns of numbers as CSV with the provenance as leading ``#`` lines.
 
     Written atomically (:func:`errbudget._io.atomic_write`: a temporary file in the same
     directory, renamed over ``path`` when complete).
@@ -236,7 +236,7 @@ def write_csv(path, columns, names, prov, overwrite=False):
     columns : sequence of array_like, each shape (n,)
         The columns (same length).
     names : sequence of str
-        Column names (with units), written as the last ``# `` line.
+        Column names (with units), written as the last ``#`` line.
     prov : Provenance
     overwrite : bool
         Replace an existing file (else it is refused with a ValueError).

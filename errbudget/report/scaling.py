@@ -1,7 +1,7 @@
 """Report of the paper's scaling law (``scaling.txt``), from :func:`errbudget.experiments.scaling.paper_rows`.
 
 The file is text that ``numpy.loadtxt`` reads as a table: its provenance and the run's
-description are ``# `` lines, then one row per w (w in rad/s, the mean error in rad/s,
+description are ``#`` lines, then one row per w (w in rad/s, the mean error in rad/s,
 the scaling-law constant).
 """
 from __future__ import annotations
