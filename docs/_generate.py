@@ -60,3 +60,15 @@ def config_page(path):
                       f"     - {doc} (e.g. ``{r['example']}``)"]
         lines.append("")
     _write(path, "\n".join(lines))
+
+
+def sources_table(path):
+    """The error sources (:data:`errbudget.model.sources.SOURCES`): kind (process, static, condition) and keys."""
+    from errbudget.model.sources import SOURCES
+
+    lines = [".. list-table::", "   :header-rows: 1", "   :widths: 16 12 72", "",
+             "   * - source", "     - kind", "     - configuration keys"]
+    for src in SOURCES:
+        keys = "; ".join(f"``{k.key}`` ({k.unit + ', ' if k.unit else ''}{k.doc})" for k in src.config_keys)
+        lines += [f"   * - ``{src.name}``", f"     - {src.kind}", f"     - {keys.replace('|', chr(92) + '|')}"]
+    _write(path, "\n".join(lines) + "\n")

@@ -123,6 +123,7 @@ def _generated_pages(app):
 
     _generate.cli_pages(HERE / "generated" / "cli")
     _generate.config_page(HERE / "generated" / "config.rst")
+    _generate.sources_table(HERE / "generated" / "sources_table.inc")
 
 
 def setup(app):
