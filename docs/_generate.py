@@ -11,9 +11,11 @@ def _write(path, text):
 
 def cli_pages(out):
     """One page per command of ``errbudget`` (sphinx-click), and their index."""
+    import errbudget.cli as cli
     from errbudget.cli import main
 
     names = sorted(main.commands)
+    attr = {id(v): k for k, v in vars(cli).items()}  # the module attribute of each command object
     index = ["Command line", "============", "",
              "``errbudget`` is installed with the package (``pip install -e .``, or ``make paper``).",
              "Every command prints one ``Error:`` line and exits with code 2 on bad input;",
@@ -22,8 +24,8 @@ def cli_pages(out):
     _write(Path(out) / "index.rst", "\n".join(index) + "\n")
     for n in names:
         title = f"errbudget {n}"
-        page = [title, "=" * len(title), "", f".. click:: errbudget.cli:main", "   :prog: errbudget",
-                f"   :commands: {n}", "   :nested: full", ""]
+        page = [title, "=" * len(title), "", f".. click:: errbudget.cli:{attr[id(main.commands[n])]}",
+                f"   :prog: errbudget {n}", "   :nested: full", ""]
         _write(Path(out) / f"{n}.rst", "\n".join(page))
 
 
@@ -56,8 +58,9 @@ def config_page(path):
             if r["section"] != sec:
                 continue
             doc = r["doc"].replace("*", "\\*").replace("|", "\\|")
+            example = "" if _cell(r["default"]) == f"``{r['example']}``" else f" (e.g. ``{r['example']}``)"
             lines += [f"   * - ``{r['key']}``", f"     - {r['unit'] or '–'}", f"     - {_cell(r['default'])}",
-                      f"     - {doc} (e.g. ``{r['example']}``)"]
+                      f"     - {doc}{example}"]
         lines.append("")
     _write(path, "\n".join(lines))
 

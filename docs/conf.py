@@ -36,6 +36,7 @@ extensions = [
     "sphinx_click",
     "sphinx_gallery.gen_gallery",
     "mathml",
+    "plain_pipes",
 ]
 html_math_renderer = "mathml"  # MathML made at build time (docs/_ext/mathml.py): no MathJax from a CDN
 
@@ -92,31 +93,6 @@ sphinx_gallery_conf = {
 }
 
 
-def _plain_pipes(text):
-    """``|`` of the plain-text formulas of the docstrings (``|omega|``) escaped for reST, outside inline literals,
-    literal blocks and tables (lines that start with ``|`` or ``+``)."""
-    import re
-
-    out, literal, indent = [], False, 0
-    for line in text:
-        stripped = line.lstrip()
-        ind = len(line) - len(stripped)
-        if literal and stripped and ind <= indent:
-            literal = False
-        if literal or stripped.startswith(("|", "+")) or "|" not in line:
-            out.append(line)
-        else:
-            parts = re.split(r"(``.*?``)", line)
-            out.append("".join(p if p.startswith("``") else p.replace("|", "\\|") for p in parts))
-        if stripped.endswith("::") and not literal:
-            literal, indent = True, ind
-    return out
-
-
-def _escape_docstring(app, what, name, obj, options, lines):
-    lines[:] = _plain_pipes(lines)
-
-
 def _generated_pages(app):
     """The pages made from the code: one per CLI command, and the configuration keys."""
     import _generate
@@ -128,4 +104,3 @@ def _generated_pages(app):
 
 def setup(app):
     app.connect("builder-inited", _generated_pages)
-    app.connect("autodoc-process-docstring", _escape_docstring)
