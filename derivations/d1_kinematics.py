@@ -2,7 +2,7 @@
 d1: W from rigid-body kinematics, the paper's sign and ours
 ===========================================================
 
-(a) W from rigid-body kinematics, in the paper's sign convention and in ours.
+W from rigid-body kinematics, in the paper's sign convention and in ours.
 
 A rigid body: R(t) takes body to world coordinates; a body point fixed at r is at
 p(t) = p0(t) + R(t) r in the world. Here R(t) is *parametrised*, not postulated: a

@@ -2,7 +2,7 @@
 d2: the least-squares map from the readings to W and s
 ======================================================
 
-(b) The least-squares map from an array's readings to W and s.
+The least-squares map from an array's readings to W and s.
 
 Element e at r_e with sensing direction d_e reads y_e = d_e . (s + W r_e) = G_e x with
 x = [vec W (row-major); s] and G_e = [d_e (x) r_e, d_e]. For triads (d along the body

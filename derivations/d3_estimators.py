@@ -2,7 +2,7 @@
 d3: the estimators from W and their first-order sensitivity
 ===========================================================
 
-(c) The estimators from W and their first-order sensitivity to W.
+The estimators from W and their first-order sensitivity to W.
 
 With ``M = W_S - tr(W_S)/2 I = omega omega^T`` (``W_S = omega omega^T - |omega|^2 I``):
 
@@ -13,7 +13,7 @@ With ``M = W_S - tr(W_S)/2 I = omega omega^T`` (``W_S = omega omega^T - |omega|^
       d omega = sqrt(3)/(2 |omega|) sum_i (q_i^T dM q_i) q_i      (q_i: rows of Q)
 
 - null space: the top eigenvector h of M (eigenvalue lambda_max), scaled to
-  sqrt((lambda_max + tr M)/2) (``'nullspace'``) or to sqrt(tr M) (``'nullspace_trace'``):
+  sqrt((lambda_max + tr M)/2) (``'nullspace'``) or to sqrt(tr M) (``'nullspace_trace'``)::
 
       d omega = (I - h h^T) dM h / |omega| + h (h^T dM h + tr dM) / (4 |omega|)    ('nullspace')
       d omega = (I - h h^T) dM h / |omega| + h tr(dM) / (2 |omega|)                ('nullspace_trace')

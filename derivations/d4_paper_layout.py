@@ -2,7 +2,7 @@
 d4: closed forms for the paper's layout
 =======================================
 
-(d) Closed forms for the paper's layout: the noise constant c, position error, misalignment.
+Closed forms for the paper's layout: the noise constant c, position error, misalignment.
 
 Paper layout (heads at 0 and l e_k), omega = w (1,1,1)/sqrt(3), alpha = 0, rotated-frame
 estimator with prior omega, so Q = I and d omega_i = dM_ii sqrt(3)/(2 w).

@@ -87,7 +87,7 @@ sphinx_gallery_conf = {
     "min_reported_time": 0,
     "capture_repr": ("_repr_html_", "__repr__"),
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", "figure_scraper"),
+    "image_scrapers": ("figure_scraper", "matplotlib"),
     "reset_modules": ("matplotlib",),
     "write_computation_times": False,  # its page loads DataTables from a CDN
 }

@@ -54,23 +54,26 @@ Files
 
 Map (layers; each imports only from the layers above it in this list)
 -----------------------------------------------------------------------
-``model``        what the sensors read: ``kinematics`` (W), ``geometry`` (``Array``),
-                 ``motion``, ``noise`` (the noise processes, their Allan variances),
-                 ``sources`` (one record per error source, ``SensorErrors``),
-                 ``readings`` (the reading model, written once)
-``estimation``   from readings or W to omega: ``protocol`` (the estimator protocol
-                 and registry), ``w_estimators`` (naive, rotated, null space),
-                 ``ml`` (maximum likelihood), ``priors``
-``analysis``     ``simulation`` (the chunked Monte-Carlo loop), ``ensemble``,
-                 ``sensitivity`` (every first-order sensitivity), ``symbolic``
-                 (SymPy), ``compiled`` (CasADi), ``linear_budget``, ``allan``,
-                 ``allan_budget`` (the analytic Allan budget and the gyroscope's
-                 datasheet), ``stability``, ``design`` (Cramer-Rao bound, cvxpy placement),
-                 ``frames`` (the free rotation of the rotated frame)
-``experiments``  the seed paper's experiments by name (``paper``, ``resolution``,
-                 ``scaling``)
-``report``       every table and figure, rendered from results, with provenance
-``config``, ``cli``  TOML run configurations and the ``errbudget`` command
+====================  ================================================================
+``model``             what the sensors read: ``kinematics`` (W), ``geometry`` (``Array``),
+                      ``motion``, ``noise`` (the noise processes, their Allan variances),
+                      ``sources`` (one record per error source, ``SensorErrors``),
+                      ``readings`` (the reading model, written once), ``gyro`` (a classical gyroscope)
+``estimation``        from readings or W to omega: ``protocol`` (the estimator protocol
+                      and registry), ``w_estimators`` (naive, rotated, null space),
+                      ``ml`` (maximum likelihood), ``priors``, ``fusion`` and ``hybrid`` (the filters)
+``analysis``          ``simulation`` (the chunked Monte-Carlo loop), ``ensemble``,
+                      ``sensitivity`` (every first-order sensitivity), ``symbolic``
+                      (SymPy), ``compiled`` (CasADi), ``linear_budget``, ``allan``,
+                      ``allan_budget`` (the analytic Allan budget and the gyroscope's
+                      datasheet), ``stability``, ``design`` (Cramer-Rao bound, cvxpy placement),
+                      ``frames`` (the free rotation of the rotated frame)
+``experiments``       the seed paper's experiments by name (``paper``, ``resolution``,
+                      ``scaling``), ``assessment`` (the report's numbers), ``estimators`` and
+                      ``low_rate`` (estimators compared on simulated runs), ``plan`` (studies as calls)
+``report``            every table and figure, rendered from results, with provenance
+``config``, ``cli``   TOML run configurations and the ``errbudget`` command; ``sweeps`` (Dask)
+====================  ================================================================
 
 ``import errbudget as eb`` loads none of these until a name is used (PEP 562):
 ``eb.simulate``, ``eb.budget``, ``eb.Array``, ... and the modules ``eb.allan``,

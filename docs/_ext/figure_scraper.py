@@ -5,7 +5,7 @@ errbudget's figure functions (``report.assessment.estimators_figure``, ``report.
 user's backend alone; sphinx-gallery's own scraper sees only pyplot's figures. This one saves every
 Figure that a code block left in the example's variables, that no earlier block showed and that
 pyplot does not manage.
-Named in ``sphinx_gallery_conf["image_scrapers"]`` as ``"figure_scraper"``.
+Named in ``sphinx_gallery_conf["image_scrapers"]`` as ``"figure_scraper"``, before ``"matplotlib"``.
 """
 from matplotlib.figure import Figure
 
@@ -26,9 +26,11 @@ def scraper(block, block_vars, gallery_conf, **kwargs):
     paths = []
     for value in list(block_vars["example_globals"].values()):
         for fig in _figures(value):
-            if id(fig) in shown or getattr(fig.canvas, "manager", None) is not None:
-                continue  # shown before, or a pyplot figure (sphinx-gallery's own scraper saves those)
+            if id(fig) in shown:
+                continue
             shown.add(id(fig))
+            if getattr(fig.canvas, "manager", None) is not None:
+                continue  # a pyplot figure: sphinx-gallery's own scraper (after this one) saves it
             path = next(block_vars["image_path_iterator"])
             fig.savefig(path, dpi=100)
             paths.append(path)
