@@ -8,6 +8,11 @@ error at any moment leaves either the previous file or the new one, whole, and n
 temporary file: the clean-up and the rename run with SIGINT held back, so a Ctrl-C
 cannot land between them (SIGINT is recorded there and delivered after).
 
+A Ctrl-C can also land where Python drops exceptions (a weakref callback, a ``__del__``:
+"Exception ignored in ..."), and a long run would then go on as if nothing had been pressed.
+:func:`sticky_sigint` (installed by the command line) records the interrupt as well as raising
+it, and :func:`check_interrupt`, called between the chunks of a run, raises it again there.
+
 An existing target is refused unless ``overwrite=True`` (``--force`` on the
 command line), before anything is computed where the caller checks it early with
 :func:`check_writable`.
@@ -21,7 +26,33 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["atomic_dir", "atomic_path", "atomic_write", "check_writable", "write_bytes", "write_text"]
+__all__ = ["atomic_dir", "atomic_path", "atomic_write", "check_interrupt", "check_writable", "sticky_sigint",
+           "write_bytes", "write_text"]
+
+_PENDING = [False]  # a Ctrl-C received by sticky_sigint's handler (and maybe swallowed where it landed)
+
+
+def _sticky_handler(signum, frame):
+    _PENDING[0] = True
+    raise KeyboardInterrupt
+
+
+def sticky_sigint():
+    """Make SIGINT sticky for this process: its handler records it and raises KeyboardInterrupt.
+
+    Installed only over Python's default handler, in the main thread (a handler the
+    caller chose, or an ignored SIGINT, stays); clears a recorded interrupt.
+    """
+    _PENDING[0] = False
+    if threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _sticky_handler)
+
+
+def check_interrupt():
+    """Raise KeyboardInterrupt if a sticky SIGINT was received (see :func:`sticky_sigint`)."""
+    if _PENDING[0]:
+        raise KeyboardInterrupt
 
 
 @contextlib.contextmanager

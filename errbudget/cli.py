@@ -129,6 +129,9 @@ def main(ctx):
         click.echo(ctx.get_help())
     ctx.with_resource(warnings.catch_warnings())  # restored when the command ends
     warnings.showwarning = _show_warning
+    from ._io import sticky_sigint
+
+    sticky_sigint()  # a Ctrl-C that lands in a weakref callback still stops the run at its next chunk
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):

@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._io import atomic_path, atomic_write, check_writable
+from .._io import atomic_path, atomic_write, check_interrupt, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
@@ -797,6 +797,7 @@ class _Plan:
                     submit = _ready
                 fut = submit(model.draw, 0, min(chunk, n))
                 for n0 in range(0, n, chunk):
+                    check_interrupt()  # a Ctrl-C swallowed where it landed (errbudget._io.sticky_sigint)
                     m = min(chunk, n - n0)
                     drawn = fut.result()
                     if n0 + chunk < n:
