@@ -67,7 +67,12 @@ CONNECT_TIMEOUT = 10.0
 #: freed memory is kept.
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
               "MALLOC_TRIM_THRESHOLD_": str(1 << 30), "MALLOC_MMAP_THRESHOLD_": str(1 << 25)}
-_CONFIG_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope")  # config._SECTIONS but [report] (no run setting)
+def _config_sections():
+    """The configuration's sections a sweep may set (:data:`errbudget.config` has them; not ``[report]``, which
+    sets no run)."""
+    from .config import _SECTIONS
+
+    return tuple(s for s in _SECTIONS if s != "report")
 
 
 # -------------------------------------------------------------------------------------------------- tasks
@@ -410,11 +415,12 @@ def sweep_from_dict(data, source=None):
     """
     if not isinstance(data, dict):
         raise TypeError(f"sweep: expected a table, got {type(data).__name__}")
-    known = {"sweep", "task", "axis", *_CONFIG_SECTIONS}
+    sections = _config_sections()
+    known = {"sweep", "task", "axis", *sections}
     for k in data:
         if k not in known:
             raise ValueError(f"sweep [{k}]: unknown section; expected [sweep], [task], [[axis]] or a config section "
-                             f"({', '.join('[' + s + ']' for s in _CONFIG_SECTIONS)})")
+                             f"({', '.join('[' + s + ']' for s in sections)})")
     head = data.get("sweep", {})
     for k in head:
         if k not in ("task", "seed", "sampling", "points", "base"):
@@ -445,7 +451,7 @@ def sweep_from_dict(data, source=None):
             base = tomllib.loads(bpath.read_text(encoding="utf-8-sig"))
         except (OSError, tomllib.TOMLDecodeError) as exc:
             raise ValueError(f"sweep [sweep] base: {bpath}: {getattr(exc, 'strerror', None) or exc}") from None
-    for s in _CONFIG_SECTIONS:
+    for s in sections:
         if s in data:
             base.setdefault(s, {}).update(data[s])
     options = data.get("task", {})
@@ -461,7 +467,7 @@ def sweep_from_dict(data, source=None):
     if len(set(keys)) != len(keys):
         raise ValueError(f"sweep [[axis]]: a key appears twice: {keys}")
     spec = SweepSpec(task, seed, sampling, n_points, options, axes, base, source,
-                     document={k: v for k, v in data.items() if k not in _CONFIG_SECTIONS})
+                     document={k: v for k, v in data.items() if k not in sections})
     n = int(np.prod(spec.shape()))
     if n > MAX_POINTS:
         raise ValueError(f"sweep [[axis]]: {n} points, more than {MAX_POINTS}")
@@ -490,9 +496,9 @@ def _axis(ax, i, sampling):
         if k not in ("key", "values", "lo", "hi", "scale"):
             raise ValueError(f"{where} {k}: unknown key; expected key, values, lo, hi or scale")
     key = ax.get("key")
-    if not isinstance(key, str) or "." not in key or key.split(".", 1)[0] not in _CONFIG_SECTIONS:
+    if not isinstance(key, str) or "." not in key or key.split(".", 1)[0] not in _config_sections():
         raise ValueError(f"{where} key: expected 'section.key' with a section of "
-                         f"{', '.join(_CONFIG_SECTIONS)}, got {key!r}")
+                         f"{', '.join(_config_sections())}, got {key!r}")
     where = f"sweep axis {key!r}"
     if sampling == "grid":
         values = ax.get("values")

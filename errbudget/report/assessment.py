@@ -145,8 +145,7 @@ def report_view(assessment, inputs, prov, date=None):
                        "grades": [{"grade": g[0], "drift": g[1], "random_walk": g[3]} for g in GYRO_GRADES],
                        "atomic_drifts_rad_s_day": list(ATOMIC_GYRO_DRIFTS_PER_DAY),
                        "atomic_limit_rad_s_day": ATOMIC_GYRO_LIMIT_PER_DAY},
-        "figures": [{"name": k, "file": f"{k}.png", "caption": c} for k, c in FIGURES.items()
-                    if getattr(A, k, True) is not None],
+        "figures": [{"name": k, "file": f"{k}.png", "caption": FIGURES[k]} for k in _figure_names(A)],
     }
     return view
 
@@ -458,14 +457,20 @@ def hybrid_figure(hybrid):
 
 
 # ------------------------------------------------------------------------------------------------ writers
+#: the figures only an assessment that compares estimators has: name -> its attribute of the Assessment
+_OPTIONAL_FIGURES = ("estimators", "hybrid")
+
+
+def _figure_names(assessment):
+    """The report's figures for this assessment, in :data:`FIGURES` order."""
+    return [k for k in FIGURES if k not in _OPTIONAL_FIGURES or getattr(assessment, k) is not None]
+
+
 def _figures(assessment):
-    figs = {"array": array_figure(assessment.array), "gyroscope": gyroscope_figure(assessment),
-            "window": window_figure(assessment.window), "tolerances": tolerance_figure(assessment)}
-    if assessment.estimators is not None:
-        figs["estimators"] = estimators_figure(assessment.estimators)
-    if assessment.hybrid is not None:
-        figs["hybrid"] = hybrid_figure(assessment.hybrid)
-    return figs
+    make = {"array": lambda a: array_figure(a.array), "gyroscope": gyroscope_figure,
+            "window": lambda a: window_figure(a.window), "tolerances": tolerance_figure,
+            "estimators": lambda a: estimators_figure(a.estimators), "hybrid": lambda a: hybrid_figure(a.hybrid)}
+    return {k: make[k](assessment) for k in _figure_names(assessment)}
 
 
 def _png(fig, prov, dpi=110):
