@@ -5,7 +5,7 @@
   (1,1,1)/sqrt(3) rad/s with its white noise, in samples per second (goal >= 1e6 on one
   core); and the compiled filter alone on the same rows.
 - The baseline: the same equations written straightforwardly, one sample at a time with
-  numpy (``np.linalg.inv`` of the 3x3 information, matrix products), on the first
+  numpy (``np.linalg.inv`` of R_e and of the 3x3 information, matrix products), on the first
   ``--baseline-n`` samples; its estimates are compared with the compiled filter's.
 
 Usage: ``python benchmarks/bench_fused.py [--n 4000000] [--baseline-n 20000] [--repeat 3] [--quick]``.
@@ -32,28 +32,34 @@ DT = 0.25
 SIGMA = 7.6e-5 / np.sqrt(3)
 
 
-def baseline(X, Q, R, state):
-    """The filter one sample at a time in numpy (the straightforward implementation)."""
-    Rinv = np.linalg.inv(R)
-    w = state[:3].copy()
+def baseline(X, Q, R, C, state):
+    """The filter one sample at a time in numpy (the straightforward implementation of the module's equations)."""
+    xi = state[:3].copy()
     P = state[3:12].reshape(3, 3).copy()
     out = np.empty((len(X), 3))
     prev = None
+    I3 = np.eye(3)
     for k, x in enumerate(X):
         W = x[:9].reshape(3, 3)
         a = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
         if prev is not None:  # the trapezoid of the previous and this sample's alpha
-            w = w + DT / 2 * (prev + a)
-            P = P + Q
+            xi = xi + DT / 2 * (prev + a)
         Ws = 0.5 * (W + W.T)
         z = np.array([Ws[i, j] for i, j in S_INDEX])
-        h_full = np.outer(w, w) - (w @ w) * np.eye(3)
+        h_full = np.outer(xi, xi) - (xi @ xi) * np.eye(3)
         h = np.array([h_full[i, j] for i, j in S_INDEX])
-        H = np.array([[0, -2 * w[1], -2 * w[2]], [-2 * w[0], 0, -2 * w[2]], [-2 * w[0], -2 * w[1], 0],
-                      [w[1], w[0], 0], [w[2], 0, w[0]], [0, w[2], w[1]]])
-        P = np.linalg.inv(np.linalg.inv(P) + H.T @ Rinv @ H)
-        w = w + P @ H.T @ Rinv @ (z - h)
-        out[k] = w
+        H = np.array([[0, -2 * xi[1], -2 * xi[2]], [-2 * xi[0], 0, -2 * xi[2]], [-2 * xi[0], -2 * xi[1], 0],
+                      [xi[1], xi[0], 0], [xi[2], 0, xi[0]], [0, xi[2], xi[1]]])
+        M = 0.5 * Q @ H.T - DT * C
+        Re = R - 0.5 * DT * (H @ C + C.T @ H.T) + 0.25 * H @ Q @ H.T
+        Rinv = np.linalg.inv(Re)
+        Pp = np.linalg.inv(np.linalg.inv(P) + H.T @ Rinv @ H)
+        dxi = Pp @ H.T @ Rinv @ (z - h)
+        e_hat = z - h - H @ dxi
+        J = M @ Rinv
+        out[k] = xi + dxi + 0.5 * J @ e_hat
+        xi = xi + dxi + J @ e_hat
+        P = (I3 - J @ H) @ Pp @ (I3 - J @ H).T + Q - J @ M.T
         prev = a
     return out
 
@@ -88,19 +94,18 @@ def main():
         w_hat, _, X = run.step(Y, start, t)
         best = min(best, time.perf_counter() - t0)
     rate = args.n / best
-    Q, R = fused_noise(arr, SIGMA, DT)
-    Rinv = np.linalg.inv(R)
+    Q, R, C = fused_noise(arr, SIGMA, DT)
     state0 = initial_state(X[0], w, R)
     out_w, out_a, out_std = np.empty((args.n, 3)), np.empty((args.n, 3)), np.empty((args.n, 3))
     best_k = np.inf
     for _ in range(args.repeat):
         s = state0.copy()
         t0 = time.perf_counter()
-        run_chunk(X, Q, Rinv, DT, s, out_w, out_a, out_std)
+        run_chunk(X, Q, R, C, DT, s, out_w, out_a, out_std)
         best_k = min(best_k, time.perf_counter() - t0)
     m = args.baseline_n
     t0 = time.perf_counter()
-    ref = baseline(X[:m], Q, R, state0)
+    ref = baseline(X[:m], Q, R, C, state0)
     tb = time.perf_counter() - t0
     diff = float(np.abs(ref - w_hat[:m]).max())
     print(f"  errbudget fused (least squares + filter): {rate:.3e} samples/s (goal >= 1e6 on one core), "

@@ -51,6 +51,24 @@ def test_the_filters_own_covariance_matches_its_monte_carlo_error():
     assert np.all(np.abs(ratio - 1) < 4 / np.sqrt(2 * R)), ratio
 
 
+def test_the_own_covariance_holds_for_a_direction_where_the_shared_readings_matter():
+    """alpha_hat and W_S are read from the same readings, and the trapezoid shares each alpha_hat between two
+    predictions: along (0.071, 0.94, -0.334) at 0.316 rad/s, the filter that left those correlations out (commit
+    930f434) gave the ratio below 0.891, 1.046, 1.074 on these runs, and failed; this one (0.973, 1.047, 1.013)
+    must be within 4 standard errors (1/sqrt(2R) relative for R runs, 0.089) on every component. Each run's own
+    std is its own (it depends on the estimate), so the ratio is sqrt(mean(err^2 / own^2)) over the runs."""
+    R = 1000
+    d = np.array([0.071, 0.94, -0.334])
+    m = eb.ConstantRotation(0.316 * d / np.linalg.norm(d))
+    z = np.empty((R, 3))
+    for k in range(R):
+        r = eb.simulate(eb.Array.paper(1.0), m, eb.SensorErrors(noise=SIGMA), duration=100.0, dt=0.25,
+                        estimator="fused", seed=2000 + k)
+        z[k] = r.error[-1] / r.omega_std[-1]
+    ratio = np.sqrt((z**2).mean(axis=0))
+    assert np.all(np.abs(ratio - 1) < 4 / np.sqrt(2 * R)), ratio
+
+
 def test_bad_input_is_refused_clearly():
     with pytest.raises(ValueError, match="^P0: expected a symmetric positive-definite"):
         FusedEstimator(P0=np.diag([1.0, 1.0, -1.0]))
@@ -93,11 +111,11 @@ def test_the_riccati_steady_state_is_the_settled_filters_covariance():
         b = eb.budget(arr, eb.ConstantRotation.paper(w).omega, eb.SensorErrors.paper(), estimator="fused", dt=0.25)
         np.testing.assert_allclose(b.covariance, ss.P, rtol=1e-12)  # the budget's row is the steady state
         assert [r.source for r in b.rows] == ["noise"] and "bias not propagated" in " ".join(b.assumptions)
-    Q, R = fused_noise(arr, SIGMA, 0.25)
+    Q, R, _ = fused_noise(arr, SIGMA, 0.25)
     integ = _run(1.0, duration=100.0, estimator="integrate")
     P0 = (1.0 + np.sqrt(np.trace(R))) * np.ones(3)  # the default start: (|omega_0|^2 + sqrt(tr R)) I, |omega_0| ~ 1
-    k = len(integ.t) - 1
-    assert np.all(np.abs(integ.omega_std[-1] ** 2 - np.diag(Q) * k - P0) < 1e-3 * P0)
+    k = len(integ.t) - 1  # k predictions, and omega = xi - dt/2 a of the last sample (Q/4)
+    assert np.all(np.abs(integ.omega_std[-1] ** 2 - np.diag(Q) * (k + 0.25) - P0) < 1e-3 * P0)
     with pytest.raises(ValueError, match="^omega: .omega. = 0"):
         steady_state(arr, np.zeros(3), SIGMA, 0.25)
 

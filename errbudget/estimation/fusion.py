@@ -7,34 +7,45 @@ the angular acceleration ``alpha = vee(W_A)`` at every rate, which integrates to
 with a random walk. The filter combines the two (P. He and P. Cardou, J. Dyn. Sys.
 Meas. Control 134, 2012, 061015):
 
+The readings of sample k give ``alpha_hat_k = alpha_k + a_k`` and ``z_k`` (the six entries
+``(W_00, W_11, W_22, W_01, W_02, W_12)`` of the symmetric part of the least-squares W),
+``z_k = h(omega_k) + v_k`` with ``h(omega) = omega omega^T - |omega|^2 I``. Both are linear
+in the same readings, so a_k and v_k are correlated: ``cov(a_k) = Q/dt^2``,
+``cov(v_k) = R``, ``cov(a_k, v_k) = C``, white from sample to sample (:func:`fused_noise`).
+
 state
-    ``omega`` (3), rad/s, with its covariance P (3, 3).
-prediction
-    ``omega_k^- = omega_{k-1} + dt (alpha_hat_{k-1} + alpha_hat_k)/2`` (the trapezoid, as
-    the paper's self-contained prior), ``P^- = P + Q`` with ``Q = dt^2 cov(alpha_hat)``:
-    the growth per sample of the integral of alpha_hat's white noise. Two things are
-    left out, measured instead:
-
-    - the prediction's noise is correlated from one sample to the next (they share
-      alpha_hat_k), and with the update's (the same readings);
-    - for the paper's trajectory at |omega| = 1 rad/s, the previous sample's alpha alone
-      (Euler) left an integration error that made the filter 4.7 times worse than the
-      paper's estimator.
-
-    The filter's own covariance agrees with its Monte-Carlo error within 6 % from 0.03 to
-    10 rad/s (benchmarks/low_rate.py).
+    ``xi_k = omega_k + dt/2 a_k`` (3), rad/s, with its covariance P (3, 3). The trapezoid
+    ``omega_k = omega_{k-1} + dt (alpha_k + alpha_{k-1})/2`` (as the paper's
+    self-contained prior) shares each a_k between two steps; in xi the step's noise is
+    ``w = -dt a_{k-1}``, white, of covariance Q:
+    ``xi_k = xi_{k-1} + dt (alpha_hat_{k-1} + alpha_hat_k)/2 + w``.
+    (The previous sample's alpha alone, Euler's rule, left an integration error on the
+    paper's trajectory at 1 rad/s that made the filter 4.7 times worse than the paper's
+    estimator.)
 update
-    with the six entries ``z = (W_00, W_11, W_22, W_01, W_02, W_12)`` of the symmetric
-    part of the least-squares W, ``h(omega) = omega omega^T - |omega|^2 I``, its
-    Jacobian H (6, 3) at ``omega^-`` and ``R = cov(z)``, in information form
-    (algebraically the EKF's; 3 x 3 inverses only):
-    ``P = (P^-^{-1} + H^T R^{-1} H)^{-1}``, ``omega = omega^- + P H^T R^{-1} (z - h(omega^-))``.
+    with ``z_k = h(xi_k) + e_k``, ``e_k = v_k - dt/2 H a_k`` (linearised, H = dh/domega
+    (6, 3) at the prediction), ``R_e = cov(e) = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T``,
+    in information form (3 x 3 inverses and a 6 x 6 Cholesky factor of R_e only):
+    ``P^+ = (P^-1 + H^T R_e^-1 H)^-1``, ``xi^+ = xi + P^+ H^T R_e^-1 r``, ``r = z - h(xi)``.
+correlations
+    the next step's noise w is correlated with e (``M = cov(w, e) = Q H^T/2 - dt C``), and
+    a_k with e (``cov(a_k, e) = -M/dt``). With ``J = M R_e^-1``, ``Q' = Q - J M^T`` and
+    ``e_hat = r - H (xi^+ - xi)``:
 
-Q and R are derived, not tuned: both parts of W are linear in the readings
+    - the estimate is ``omega_hat = xi^+ + J e_hat/2``, of covariance
+      ``(I - J H/2) P^+ (I - J H/2)^T + Q'/4`` (the filter's own, ``omega_std``);
+    - the next prediction starts from ``xi^+ + J e_hat``, of covariance
+      ``(I - J H) P^+ (I - J H)^T + Q'``.
+
+    Leaving these out (R and Q alone, omega as the state) made the filter's own std wrong
+    by up to 15 % (measured along (0.071, 0.94, -0.334) and (0.88, 0.176, -0.44), 0.03 to
+    10 rad/s; right along (1,1,1) only) and its error 5 to 10 % larger.
+
+Q, R and C are derived, not tuned: both parts of W are linear in the readings
 (``x = P_ls y``, :attr:`errbudget.Array.pinv`), so with white noise ``sigma_e`` per
-element, ``cov(alpha_hat) = J_a diag(sigma^2) J_a^T`` and ``R = J_S diag(sigma^2) J_S^T``
-(:func:`fused_noise`). Other error sources (bias, misalignment, ...) are not in them:
-the filter's own covariance is that of white noise.
+element, ``Q = dt^2 J_a diag(sigma^2) J_a^T``, ``R = J_S diag(sigma^2) J_S^T`` and
+``C = J_a diag(sigma^2) J_S^T``. Other error sources (bias, misalignment, ...) are not in
+them: the filter's own covariance is that of white noise.
 
 Start: the first sample's null-space estimate (direction of the eigenvector of W_S,
 magnitude ``sqrt((lambda_max - tr W_S)/2)``), with the sign of the run's prior
@@ -57,7 +68,8 @@ from numba import njit
 __all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "fused_noise", "initial_state",
            "measurement_jacobian", "run_chunk", "steady_state", "ws_jacobian", "ws_residual"]
 
-#: the state carried between chunks: omega (3), P (9, row-major), alpha_hat of the last sample (3), started flag
+#: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
+#: flag
 N_FUSED_STATE = 16
 #: the entries of W_S the update reads, as (row, column), in the order of z
 S_INDEX = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
@@ -71,16 +83,20 @@ def fused_noise(array, sigma, dt):
     array : errbudget.Array
         Mode ``'full'``.
     sigma : float or array_like, shape (E,)
-        White noise per element at the sample interval, m/s^2 (> 0).
+        White noise per element at the sample interval, m/s^2.
     dt : float
         Sample interval, s.
 
     Returns
     -------
     Q : ndarray, shape (3, 3)
-        Process noise of one prediction, ``dt^2 cov(alpha_hat)``, (rad/s)^2.
+        ``dt^2 cov(alpha_hat)``: the growth per sample of the integral of alpha_hat's
+        white noise, (rad/s)^2.
     R : ndarray, shape (6, 6)
         Covariance of z (the entries :data:`S_INDEX` of W_S), 1/s^4.
+    C : ndarray, shape (3, 6)
+        ``cov(alpha_hat, z)`` of the same sample (both are read from the same readings),
+        rad/s^2 per s^2.
     """
     P9 = np.asarray(array.pinv[:9], float)  # rows: vec(W) row-major
     sig2 = np.broadcast_to(np.asarray(sigma, float) ** 2, (array.n_elements,))
@@ -88,7 +104,8 @@ def fused_noise(array, sigma, dt):
     Js = np.stack([0.5 * (P9[3 * i + j] + P9[3 * j + i]) for i, j in S_INDEX])
     Q = dt**2 * (Ja * sig2) @ Ja.T
     R = (Js * sig2) @ Js.T
-    return 0.5 * (Q + Q.T), 0.5 * (R + R.T)
+    C = (Ja * sig2) @ Js.T
+    return 0.5 * (Q + Q.T), 0.5 * (R + R.T), C
 
 
 def measurement_jacobian(omega):
@@ -163,10 +180,11 @@ class SteadyState:
 def steady_state(array, omega, sigma, dt):
     """The fused filter's steady-state covariance for a constant omega: the discrete Riccati equation.
 
-    With ``A = I`` (omega is propagated by alpha), the prediction ``P^- = P + Q`` and the
-    update ``P = (P^-^{-1} + H^T R^{-1} H)^{-1}`` (H at the true omega) meet at the
-    stabilising solution of ``X = X - X H^T (H X H^T + R)^{-1} H X + Q`` for ``X = P^-``
-    (:func:`scipy.linalg.solve_discrete_are`, in its dual form).
+    The filter's equations (the module's) with H at the true omega meet, for ``X = P^-``
+    (the covariance of ``xi`` before an update), at the stabilising solution of
+    ``X = X + Q - (X H^T + M)(H X H^T + R_e)^{-1}(H X + M^T)``
+    (:func:`scipy.linalg.solve_discrete_are`, in its dual form with the cross term M).
+    The covariance of omega_hat is then ``(I - J H/2) P^+ (I - J H/2)^T + Q'/4`` (the module's).
 
     Parameters
     ----------
@@ -191,15 +209,22 @@ def steady_state(array, omega, sigma, dt):
         raise ValueError("omega: |omega| = 0: the update carries no information there (H = 0) and the filter's "
                          "covariance has no steady state (it grows as a random walk)")
     dt = as_positive(dt, "dt", "s")
-    Q, R = fused_noise(array, sigma, dt)
+    Q, R, C = fused_noise(array, sigma, dt)
     H = measurement_jacobian(w)
-    X = solve_discrete_are(np.eye(3), H.T, Q, R)
+    HC = H @ C
+    Re = R - 0.5 * dt * (HC + HC.T) + 0.25 * H @ Q @ H.T
+    M = 0.5 * Q @ H.T - dt * C
+    Re = 0.5 * (Re + Re.T)
+    X = solve_discrete_are(np.eye(3), H.T, Q, Re, s=M)
     X = 0.5 * (X + X.T)
-    Rinv = np.linalg.inv(R)
-    P = np.linalg.inv(np.linalg.inv(X) + H.T @ Rinv @ H)
+    Rinv_H, J = np.linalg.solve(Re, H), np.linalg.solve(Re, M.T).T
+    Pp = np.linalg.inv(np.linalg.inv(X) + H.T @ Rinv_H)  # after the update
+    Qp = Q - J @ M.T
+    A = np.eye(3) - 0.5 * J @ H
+    P = A @ Pp @ A.T + 0.25 * Qp
     P = 0.5 * (P + P.T)
-    K = P @ H.T @ Rinv
-    rho = float(np.max(np.abs(np.linalg.eigvals(np.eye(3) - K @ H))))
+    T = (np.eye(3) - J @ H) @ (np.eye(3) - Pp @ H.T @ Rinv_H)  # the error's transition from one prior to the next
+    rho = float(np.max(np.abs(np.linalg.eigvals(T))))
     return SteadyState(P, X, 1.0 / (1.0 - rho) if rho < 1 else float("inf"))
 
 
@@ -233,39 +258,72 @@ def initial_state(x0, u, R, P0=None):
     return state
 
 
-@njit(cache=True, nogil=True)
-def _inv3(a00, a01, a02, a11, a12, a22):  # pragma: no cover - compiled
-    """Inverse of a symmetric 3x3 matrix (its six entries), by the adjugate; returns the six entries and the
-    determinant (<= 0: not positive definite)."""
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    det = a00 * c00 + a01 * c01 + a02 * c02
+@njit(cache=True, nogil=True, inline="always")
+def _inv3(A, out):  # pragma: no cover - compiled
+    """``out = A^{-1}`` for a symmetric 3x3 ``A``, by the adjugate; returns the determinant (<= 0: not positive
+    definite, ``out`` then undefined)."""
+    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[1, 2]
+    c01 = A[0, 2] * A[1, 2] - A[0, 1] * A[2, 2]
+    c02 = A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]
+    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
+    if not det > 0.0:
+        return det
     inv = 1.0 / det
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    return c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv, det
+    out[0, 0], out[0, 1], out[0, 2] = c00 * inv, c01 * inv, c02 * inv
+    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[0, 2]) * inv
+    out[1, 2] = (A[0, 1] * A[0, 2] - A[0, 0] * A[1, 2]) * inv
+    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[0, 1]) * inv
+    out[1, 0], out[2, 0], out[2, 1] = out[0, 1], out[0, 2], out[1, 2]
+    return det
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _congruence(T, c, P, add, f, out, A):  # pragma: no cover - compiled
+    """``out = (I - c T) P (I - c T)^T + f add`` for 3x3 arrays, symmetrised (``A``: scratch, 3x3)."""
+    for i in range(3):
+        for j in range(3):
+            A[i, j] = (1.0 if i == j else 0.0) - c * T[i, j]
+    for i in range(3):
+        for j in range(i, 3):
+            acc = 0.0
+            for p in range(3):
+                acc += A[i, p] * (P[p, 0] * A[j, 0] + P[p, 1] * A[j, 1] + P[p, 2] * A[j, 2])
+            out[i, j] = acc + f * 0.5 * (add[i, j] + add[j, i])
+            out[j, i] = out[i, j]
 
 
 @njit(cache=True, nogil=True)
-def run_chunk(X, Q, Rinv, dt, state, out_w, out_a, out_std, update=True):  # pragma: no cover - compiled
+def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pragma: no cover - compiled
     """Filter a chunk of least-squares rows ``X`` (m, >= 9) in time order.
 
-    With ``update=False`` only the prediction runs: omega is the integral of alpha_hat
-    from the initial state (the ``'integrate'`` estimator), its covariance ``P_0 + k Q``.
+    The equations are the module's. With ``update=False`` only the prediction runs: omega
+    is the integral of alpha_hat from the initial state (the ``'integrate'`` estimator),
+    its covariance ``P_0 + k Q + Q/4``.
 
     ``state`` (:data:`N_FUSED_STATE`,) is read and written (the chunks of a run follow
-    each other). Returns the index of the first sample whose state is not finite or
-    whose covariance is not positive definite, or -1.
+    each other): ``xi`` and its covariance for the next sample (the correction ``J e_hat``
+    and ``Q'`` included, not yet the trapezoid), the last alpha_hat and whether the run
+    has started. Returns the index of the first sample whose state is not finite or whose
+    covariance is not positive definite, or -1.
     """
     n = X.shape[0]
-    w0, w1, w2 = state[0], state[1], state[2]
-    p00, p01, p02, p11, p12, p22 = state[3], state[4], state[5], state[7], state[8], state[11]
+    xi = state[0:3].copy()
+    P = state[3:12].copy().reshape(3, 3)
     pa0, pa1, pa2 = state[12], state[13], state[14]
     started = state[15] != 0.0
-    q00, q01, q02, q11, q12, q22 = Q[0, 0], Q[0, 1], Q[0, 2], Q[1, 1], Q[1, 2], Q[2, 2]
-    g = np.empty((3, 6))
+    H = np.empty((6, 3))
+    L = np.empty((6, 6))
+    Y = np.empty((6, 7))  # L^-1 [r, H, M^T], R_e = L L^T
+    M = np.empty((3, 6))
+    G = np.empty((3, 3))
+    Pp = np.empty((3, 3))
+    JH = np.empty((3, 3))
+    Qp = np.empty((3, 3))
+    Pw = np.empty((3, 3))
+    T3 = np.empty((3, 3))
+    g = np.empty(3)
+    d = np.empty(3)
+    e = np.empty(6)
     hdt = 0.5 * dt
     bad = -1
     for k in range(n):
@@ -273,78 +331,120 @@ def run_chunk(X, Q, Rinv, dt, state, out_w, out_a, out_std, update=True):  # pra
         a0, a1, a2 = alpha_of(x)
         out_a[k, 0], out_a[k, 1], out_a[k, 2] = a0, a1, a2
         if started:  # prediction: the trapezoid of the previous and this sample's alpha
-            w0 += hdt * (pa0 + a0)
-            w1 += hdt * (pa1 + a1)
-            w2 += hdt * (pa2 + a2)
-            p00 += q00
-            p01 += q01
-            p02 += q02
-            p11 += q11
-            p12 += q12
-            p22 += q22
+            xi[0] += hdt * (pa0 + a0)
+            xi[1] += hdt * (pa1 + a1)
+            xi[2] += hdt * (pa2 + a2)
+            if not update:
+                for i in range(3):
+                    for j in range(3):
+                        P[i, j] += Q[i, j]
         started = True
+        pa0, pa1, pa2 = a0, a1, a2
         if not update:
-            if not (np.isfinite(w0) and np.isfinite(w1) and np.isfinite(w2)):
+            if not (np.isfinite(xi[0]) and np.isfinite(xi[1]) and np.isfinite(xi[2])):
                 bad = k
                 break
-            out_w[k, 0], out_w[k, 1], out_w[k, 2] = w0, w1, w2
-            out_std[k, 0], out_std[k, 1], out_std[k, 2] = np.sqrt(p00), np.sqrt(p11), np.sqrt(p22)
-            pa0, pa1, pa2 = a0, a1, a2
+            for i in range(3):
+                out_w[k, i] = xi[i]
+                out_std[k, i] = np.sqrt(P[i, i] + 0.25 * Q[i, i])
             continue
-        r = ws_residual(x, w0, w1, w2)
-        H = ws_jacobian(w0, w1, w2)  # (6, 3) at the prediction
-        # G = H^T Rinv (3, 6)
-        for i in range(3):
-            for j in range(6):
-                acc = 0.0
-                for m in range(6):
-                    acc += H[m][i] * Rinv[m, j]
-                g[i, j] = acc
-        # information: Y = P^-1 + G H
-        i00, i01, i02, i11, i12, i22, det = _inv3(p00, p01, p02, p11, p12, p22)
-        if not det > 0.0:
-            bad = k
-            break
-        for i in range(3):
-            for j in range(i, 3):
-                acc = 0.0
-                for m in range(6):
-                    acc += g[i, m] * H[m][j]
-                if i == 0 and j == 0:
-                    i00 += acc
-                elif i == 0 and j == 1:
-                    i01 += acc
-                elif i == 0 and j == 2:
-                    i02 += acc
-                elif i == 1 and j == 1:
-                    i11 += acc
-                elif i == 1 and j == 2:
-                    i12 += acc
-                else:
-                    i22 += acc
-        p00, p01, p02, p11, p12, p22, det = _inv3(i00, i01, i02, i11, i12, i22)
-        if not det > 0.0:
-            bad = k
-            break
-        v0 = v1 = v2 = 0.0
+        r = ws_residual(x, xi[0], xi[1], xi[2])
+        Ht = ws_jacobian(xi[0], xi[1], xi[2])  # (6, 3) at the prediction
         for m in range(6):
-            v0 += g[0, m] * r[m]
-            v1 += g[1, m] * r[m]
-            v2 += g[2, m] * r[m]
-        w0 += p00 * v0 + p01 * v1 + p02 * v2
-        w1 += p01 * v0 + p11 * v1 + p12 * v2
-        w2 += p02 * v0 + p12 * v1 + p22 * v2
-        if not (np.isfinite(w0) and np.isfinite(w1) and np.isfinite(w2) and p00 > 0.0 and p11 > 0.0
-                and p22 > 0.0):
+            e[m] = r[m]
+            for i in range(3):
+                H[m, i] = Ht[m][i]
+        # M = (Q/2) H^T - dt C (3, 6); R_e = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T (6, 6)
+        for i in range(3):
+            for m in range(6):
+                acc = 0.0
+                for j in range(3):
+                    acc += Q[i, j] * H[m, j]
+                M[i, m] = 0.5 * acc - dt * C[i, m]
+        for m in range(6):
+            for q in range(m, 6):
+                acc = R[m, q]
+                for i in range(3):
+                    acc -= hdt * (H[m, i] * C[i, q] + H[q, i] * C[i, m]) - 0.5 * H[m, i] * (M[i, q] + dt * C[i, q])
+                L[m, q] = acc
+                L[q, m] = acc
+        ok = True  # Cholesky R_e = L L^T in place (lower triangle)
+        for j in range(6):
+            dj = L[j, j]
+            for p in range(j):
+                dj -= L[j, p] * L[j, p]
+            if not dj > 0.0:
+                ok = False
+                break
+            dj = np.sqrt(dj)
+            L[j, j] = dj
+            for i in range(j + 1, 6):
+                acc = L[i, j]
+                for p in range(j):
+                    acc -= L[i, p] * L[j, p]
+                L[i, j] = acc / dj
+        if not ok:
             bad = k
             break
-        out_w[k, 0], out_w[k, 1], out_w[k, 2] = w0, w1, w2
-        out_std[k, 0], out_std[k, 1], out_std[k, 2] = np.sqrt(p00), np.sqrt(p11), np.sqrt(p22)
-        pa0, pa1, pa2 = a0, a1, a2
-    state[0], state[1], state[2] = w0, w1, w2
-    state[3], state[4], state[5] = p00, p01, p02
-    state[6], state[7], state[8] = p01, p11, p12
-    state[9], state[10], state[11] = p02, p12, p22
+        for m in range(6):
+            Y[m, 0] = e[m]
+            for i in range(3):
+                Y[m, 1 + i] = H[m, i]
+                Y[m, 4 + i] = M[i, m]
+        for c in range(7):  # Y = L^-1 [r, H, M^T] (forward substitution): R_e^-1 = L^-T L^-1
+            for i in range(6):
+                acc = Y[i, c]
+                for p in range(i):
+                    acc -= L[i, p] * Y[p, c]
+                Y[i, c] = acc / L[i, i]
+        # information: P+ = (P^-1 + H^T R_e^-1 H)^-1, xi+ = xi + P+ H^T R_e^-1 r
+        if not _inv3(P, G) > 0.0:
+            bad = k
+            break
+        for i in range(3):
+            acc = 0.0
+            for m in range(6):
+                acc += Y[m, 1 + i] * Y[m, 0]
+            g[i] = acc
+            for j in range(3):
+                acc = 0.0
+                acc1 = 0.0
+                acc2 = 0.0
+                for m in range(6):
+                    acc += Y[m, 1 + i] * Y[m, 1 + j]
+                    acc1 += Y[m, 4 + i] * Y[m, 4 + j]
+                    acc2 += Y[m, 4 + i] * Y[m, 1 + j]
+                G[i, j] += acc
+                Qp[i, j] = Q[i, j] - acc1  # Q' = Q - M R_e^-1 M^T
+                JH[i, j] = acc2  # J H = M R_e^-1 H
+        if not _inv3(G, Pp) > 0.0:
+            bad = k
+            break
+        for i in range(3):
+            d[i] = Pp[i, 0] * g[0] + Pp[i, 1] * g[1] + Pp[i, 2] * g[2]
+            xi[i] += d[i]
+        for m in range(6):  # L^-1 e_hat, e_hat = r - H (xi+ - xi-)
+            e[m] = Y[m, 0] - (Y[m, 1] * d[0] + Y[m, 2] * d[1] + Y[m, 3] * d[2])
+        for i in range(3):
+            acc = 0.0
+            for m in range(6):
+                acc += Y[m, 4 + i] * e[m]
+            d[i] = acc  # J e_hat
+        # omega_hat = xi+ + J e_hat / 2, its covariance (I - JH/2) P+ (I - JH/2)^T + Q'/4
+        _congruence(JH, 0.5, Pp, Qp, 0.25, Pw, T3)
+        for i in range(3):
+            out_w[k, i] = xi[i] + 0.5 * d[i]
+            out_std[k, i] = np.sqrt(Pw[i, i]) if Pw[i, i] > 0.0 else -1.0
+            xi[i] += d[i]
+        # for the next sample: xi+ + J e_hat, (I - JH) P+ (I - JH)^T + Q'
+        _congruence(JH, 1.0, Pp, Qp, 1.0, P, T3)
+        if not (np.isfinite(xi[0]) and np.isfinite(xi[1]) and np.isfinite(xi[2]) and out_std[k, 0] > 0.0
+                and out_std[k, 1] > 0.0 and out_std[k, 2] > 0.0 and np.isfinite(out_std[k, 0] + out_std[k, 1]
+                                                                              + out_std[k, 2])):
+            bad = k
+            break
+    state[0:3] = xi
+    state[3:12] = P.reshape(9)
     state[12], state[13], state[14] = pa0, pa1, pa2
     state[15] = 1.0 if started else 0.0
     return bad

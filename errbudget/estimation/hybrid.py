@@ -76,7 +76,7 @@ def hybrid_model(array, sigma, gyroscope, dt):
     if not gyroscope.arw > 0:
         raise ValueError("prior: the 'hybrid' estimator weighs the gyroscope's readings by its white noise; give "
                          "the Gyroscope an arw > 0")
-    Qw, Rs = fused_noise(array, sigma, dt)
+    Qw, Rs, _ = fused_noise(array, sigma, dt)  # the cross-covariance is not modelled here
     if gyroscope.bias_instability > 0:
         fl = Flicker(per_decade=FLICKER_TERMS_PER_DECADE)
         tc, v = np.asarray(fl.tc, float), np.asarray(fl.variances, float) * gyroscope.bias_instability**2

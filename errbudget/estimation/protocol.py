@@ -305,8 +305,7 @@ class _FusedRun(EstimatorRun):
 
         self.prior, self.dt, self.P0, self.update = prior, float(dt), P0, bool(update)
         self.P = np.ascontiguousarray(array.pinv)
-        self.Q, self.R = fused_noise(array, sigma, self.dt)
-        self.Rinv = np.ascontiguousarray(np.linalg.inv(self.R))
+        self.Q, self.R, self.C = (np.ascontiguousarray(m) for m in fused_noise(array, sigma, self.dt))
         self.state = np.zeros(N_FUSED_STATE)
         self.started = False
         self.std = None
@@ -324,7 +323,7 @@ class _FusedRun(EstimatorRun):
             self.state = initial_state(X[0], np.where(np.isfinite(u), u, 0.0), self.R, self.P0)
             self.started = True
         w, a, std = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
-        bad = run_chunk(X, self.Q, self.Rinv, self.dt, self.state, w, a, std, self.update)
+        bad = run_chunk(X, self.Q, self.R, self.C, self.dt, self.state, w, a, std, self.update)
         if bad >= 0:
             what = "fused filter" if self.update else "integration"
             raise ValueError(f"readings: the {what}'s state became non-finite or its covariance lost positive "
