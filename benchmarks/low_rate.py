@@ -5,7 +5,7 @@ Runs :func:`errbudget.experiments.low_rate.low_rate` (on the sweep engine's loca
 per rate with its standard error, the factor paper/fused at every rate, whether the fused
 filter is never worse than the better of the others beyond 3 standard errors, and for the
 constant rotation the fused filter's own std against its Monte Carlo and the Riccati steady
-state (ratios per component).
+state (ratios per component), on both motions.
 
 Usage: ``python benchmarks/low_rate.py [--runs 20] [--mc-runs 400] [--quick]``.
 """
@@ -19,6 +19,10 @@ from _machine import machine_facts
 
 from errbudget.experiments.low_rate import ESTIMATORS, MOTIONS, low_rate_plan
 from errbudget.sweeps import run_plans
+
+
+def _sci(v):
+    return "[" + " ".join(f"{x:.3e}" for x in v) + "]"
 
 
 def main():
@@ -52,14 +56,24 @@ def main():
             print(f"  {w:>9.3g} " + " ".join(f"{c:>22}" for c in cells) + f" {f_self[i]:>12.2f} {f_true[i]:>11.2f}"
                   f" {str(bool(ok[i])):>12}")
         print(f"  never worse beyond 3 SE at every rate: {bool(ok.all())}")
-    print("\n  constant rotation: the fused filter's own std / Monte-Carlo std of its final error, per component; "
-          "Riccati / own")
-    for i, w in enumerate(res.rates):
-        r1 = res.own_std[i] / res.mc_std[i]
-        r2 = res.riccati_std[i] / res.own_std[i]
-        print(f"  {w:>9.3g}  own/MC {np.array2string(r1, precision=3)}  Riccati/own {np.array2string(r2, precision=4)}")
-    se = 1 / np.sqrt(2 * args.mc_runs)
-    print(f"  (standard error of a Monte-Carlo std from {args.mc_runs} runs: {se:.3f} relative)")
+    print("\n  the fused filter's own std against its Monte-Carlo error at the end of the run, per component: "
+          "1/sqrt(mean(e^2/own^2)) over the runs")
+    print("  (constant rotation: e against the nearer of +omega and -omega, whose readings are the same; 'flips' "
+          "is the fraction nearer -omega)")
+    se = 1.0 / np.sqrt(2 * args.mc_runs)
+    for motion in MOTIONS:
+        c = res.consistency[motion]
+        print(f"\n  motion: {motion}")
+        for i, w in enumerate(res.rates):
+            line = (f"  {w:>9.3g}  own/MC {np.array2string(c[i], precision=3)}  own rms {_sci(res.own_rms[motion][i])}"
+                    f"  MC rms {_sci(res.mc_rms[motion][i])}")
+            if motion == "constant":
+                line += (f"  flips {res.sign_flips[motion][i]:.3f}  Riccati/MC rms "
+                         f"{np.array2string(res.riccati_std[i] / res.mc_rms[motion][i], precision=3)}")
+            print(line)
+        ok = np.abs(c - 1) <= 0.1
+        print(f"  within 10 %: {int(ok.all(axis=1).sum())} of {len(res.rates)} rates (every component)")
+    print(f"  (standard error of such a ratio from {args.mc_runs} runs: {se:.3f} relative)")
 
 
 if __name__ == "__main__":

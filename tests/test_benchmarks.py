@@ -48,7 +48,7 @@ EXPECTED = {
                        "compiled filter alone", "baseline (per-sample numpy)", "speed-up (errbudget/baseline)",
                        "max |omega_hat difference| against the baseline"],
     "low_rate.py": ["low_rate: error against |omega|", "motion: constant", "motion: paper", "paper/fused",
-                    "never worse beyond 3 SE at every rate:", "own/MC", "Riccati/own"],
+                    "never worse beyond 3 SE at every rate:", "own/MC", "Riccati/MC rms", "within 10 %:"],
     "hybrid_allan.py": ["hybrid_allan: gyroscope alone", "Honeywell HG1700", "hyb/lower",
                         "hybrid within 10 % of the lower at every tau:"],
     "bench_paper.py": ["bench_paper: errbudget paper all", "--serial (one process):", "default (local cluster,",

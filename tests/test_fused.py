@@ -132,4 +132,8 @@ def test_low_rate_comparison_at_reduced_size():
         assert v.shape == (3,) and np.all(np.isfinite(v)) and np.all(res.mean_error_se[key] >= 0), key
     for m in MOTIONS:
         assert np.all(res.factors(m, "rotated_true")[:2] > 1.5), (m, res.factors(m, "rotated_true"))
-    assert res.own_std.shape == res.mc_std.shape == res.riccati_std.shape == (3, 3)
+    assert res.riccati_std.shape == (3, 3)
+    for m in MOTIONS:
+        assert res.consistency[m].shape == res.own_rms[m].shape == res.mc_rms[m].shape == (3, 3), m
+        assert res.sign_flips[m].shape == (3,) and np.all((res.sign_flips[m] >= 0) & (res.sign_flips[m] <= 1))
+        assert np.all(np.isfinite(res.consistency[m])) and np.all(res.own_rms[m] > 0), m

@@ -24,7 +24,15 @@ prediction
     ``dt^2 cov(alpha_hat)``, ``K^2 dt`` and ``B^2 v_j (1 - exp(-2 dt/tc_j))``.
 update
     ``z = [W_S entries (6); g (3)]``, ``h = [omega omega^T - |omega|^2 I; omega + r + sum_j u_j]``,
-    ``R = diag(R_S, N^2/dt I)``, the standard (Joseph-form) Kalman update.
+    ``R = diag(R_S, N^2/dt I)``, the Kalman update in Joseph form.
+correlations
+    as the fused filter's (:mod:`errbudget.estimation.fusion`): omega's part of the state
+    is ``xi = omega + dt/2 a`` (a the noise of alpha_hat), the measurement's noise
+    ``e = v - dt/2 H_omega a`` (the gyro's rows too) with covariance R_e and
+    cross-covariance ``M`` with the next step's noise of xi; ``omega_hat = xi^+ + J e_hat/2``
+    and the next prediction starts from ``xi^+ + J e_hat``, ``J = M R_e^-1``. Without them
+    the hybrid's Allan deviation at 0.25 s was 1.16 times the fused filter's alone (which
+    has them), on the paper's array and the HG1700 at 1 rad/s.
 
 Every covariance comes from the sensors' figures; nothing is tuned. The start is the
 first gyro reading ``g_0``: ``omega = g_0`` with a variance 1e6 times the reading's (the
@@ -69,14 +77,15 @@ def hybrid_model(array, sigma, gyroscope, dt):
     Returns
     -------
     dict
-        ``phi`` (n,) the diagonal of F; ``Q`` (n, n); ``R`` (9, 9); ``n_gm`` (Gauss-Markov
+        ``phi`` (n,) the diagonal of F; ``Q`` (n, n); ``R`` (9, 9); ``C`` (3, 9) the
+        cross-covariance of alpha_hat and the measurement (zero in the gyro's columns); ``n_gm`` (Gauss-Markov
         terms per axis); ``stationary`` (n,) the initial variances of the bias states
         (the random walk's set by :func:`run_hybrid_chunk`'s caller).
     """
     if not gyroscope.arw > 0:
         raise ValueError("prior: the 'hybrid' estimator weighs the gyroscope's readings by its white noise; give "
                          "the Gyroscope an arw > 0")
-    Qw, Rs, _ = fused_noise(array, sigma, dt)  # the cross-covariance is not modelled here
+    Qw, Rs, Cs = fused_noise(array, sigma, dt)
     if gyroscope.bias_instability > 0:
         fl = Flicker(per_decade=FLICKER_TERMS_PER_DECADE)
         tc, v = np.asarray(fl.tc, float), np.asarray(fl.variances, float) * gyroscope.bias_instability**2
@@ -100,16 +109,21 @@ def hybrid_model(array, sigma, gyroscope, dt):
     R = np.zeros((9, 9))
     R[:6, :6] = Rs
     R[6:, 6:] = np.eye(3) * gyroscope.arw**2 / dt
-    return {"phi": phi, "Q": Q, "R": R, "n_gm": J, "stationary": stationary}
+    C = np.zeros((3, 9))
+    C[:, :6] = Cs
+    return {"phi": phi, "Q": Q, "R": R, "C": C, "n_gm": J, "stationary": stationary}
 
 
 @njit(cache=True, nogil=True)
-def run_hybrid_chunk(X, G, phi, Q, R, per_axis, dt, x, P, prev_a, started, out_w, out_a, out_std):  # pragma: no cover
+def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, out_w, out_a,
+                     out_std):  # pragma: no cover - compiled
     """Filter a chunk: least-squares rows ``X`` (m, >= 9) and gyro readings ``G`` (m, 3), in time order.
 
     ``x`` (n,), ``P`` (n, n), ``prev_a`` (3,) and ``started`` (1,) are read and written (the
-    chunks of a run follow each other). Returns the index of the first sample whose state
-    is not finite, or -1.
+    chunks of a run follow each other): the state (omega's part is xi, as the fused
+    filter's) and its covariance before the next prediction (omega's ``Q'`` in it, the
+    bias states' Q not yet). Returns the index of the first sample whose state is not
+    finite, or -1.
     """
     n = x.shape[0]
     m = X.shape[0]
@@ -117,11 +131,18 @@ def run_hybrid_chunk(X, G, phi, Q, R, per_axis, dt, x, P, prev_a, started, out_w
     Ht = np.zeros((n, 9))
     PHt = np.zeros((n, 9))
     S = np.zeros((9, 9))
+    Re = np.zeros((9, 9))
     K = np.zeros((n, 9))
     r = np.zeros(9)
     KH = np.zeros((n, n))
     A = np.zeros((n, n))
     P2 = np.zeros((n, n))
+    Hw = np.zeros((9, 3))
+    Mw = np.zeros((3, 9))
+    JH = np.zeros((3, n))
+    Qw = Q[:3, :3].copy()
+    Qb = Q.copy()  # the prediction's noise but omega's: that one (Q') is added at the end of each update
+    Qb[:3, :3] = 0.0
     for a in range(3):  # the gyro's rows: omega + the sum of the axis's bias states
         H[6 + a, a] = 1.0
         base = 3 + a * per_axis
@@ -141,8 +162,9 @@ def run_hybrid_chunk(X, G, phi, Q, R, per_axis, dt, x, P, prev_a, started, out_w
                 x[i] *= phi[i]
             for i in range(n):
                 for j in range(n):
-                    P[i, j] = phi[i] * P[i, j] * phi[j] + Q[i, j]
+                    P[i, j] = phi[i] * P[i, j] * phi[j] + Qb[i, j]
         started[0] = 1.0
+        prev_a[0], prev_a[1], prev_a[2] = a0, a1, a2
         w0, w1, w2 = x[0], x[1], x[2]
         Hs = ws_jacobian(w0, w1, w2)  # the array's rows at the prediction
         rs = ws_residual(xr, w0, w1, w2)
@@ -158,37 +180,75 @@ def run_hybrid_chunk(X, G, phi, Q, R, per_axis, dt, x, P, prev_a, started, out_w
         for i in range(9):
             for j in range(n):
                 Ht[j, i] = H[i, j]
+            for j in range(3):
+                Hw[i, j] = H[i, j]
+        # R_e = R - dt/2 (Hw C + C^T Hw^T) + Hw (Qw/4) Hw^T; M = Qw Hw^T / 2 - dt C (omega's rows)
+        HwC = np.dot(Hw, C)
+        HQH = np.dot(np.dot(Hw, Qw), Hw.T)
+        for i in range(9):
+            for j in range(9):
+                Re[i, j] = R[i, j] - hdt * (HwC[i, j] + HwC[j, i]) + 0.25 * HQH[i, j]
+        QHt = np.dot(Qw, Hw.T)
+        for i in range(3):
+            for j in range(9):
+                Mw[i, j] = 0.5 * QHt[i, j] - dt * C[i, j]
         np.dot(P, Ht, PHt)
         np.dot(H, PHt, S)
         for i in range(9):
             for j in range(9):
-                S[i, j] += R[i, j]
+                S[i, j] += Re[i, j]
         # K = P H^T S^-1, by the Cholesky factor of S
         L = np.linalg.cholesky(S)
         Y = np.linalg.solve(L, PHt.T)  # L Y = (P H^T)^T
         K[:, :] = np.linalg.solve(L.T, Y).T
+        dx = np.dot(K, r)
         for i in range(n):
-            acc = 0.0
-            for j in range(9):
-                acc += K[i, j] * r[j]
-            x[i] += acc
-        # Joseph form: P = (I - K H) P (I - K H)^T + K R K^T
+            x[i] += dx[i]
+        # Joseph form: P+ = (I - K H) P (I - K H)^T + K R_e K^T
         np.dot(K, H, KH)
         for i in range(n):
             for j in range(n):
                 A[i, j] = (1.0 if i == j else 0.0) - KH[i, j]
         np.dot(A, P, P2)
         np.dot(P2, A.T, P)
-        KR = np.dot(K, R)
+        KR = np.dot(K, Re)
         P += np.dot(KR, K.T)
+        # the correlations: J = M R_e^-1 (omega's rows), e_hat = r - H dx
+        Lr = np.linalg.cholesky(Re)
+        Jw = np.linalg.solve(Lr.T, np.linalg.solve(Lr, Mw.T)).T  # (3, 9)
+        e_hat = r - np.dot(H, dx)
+        d = np.dot(Jw, e_hat)
+        np.dot(Jw, H, JH)
+        Qp = Qw - np.dot(Jw, Mw.T)  # Q' of omega
+        # omega_hat = xi+ + J e_hat / 2, its covariance (E - JH/2) P+ (E - JH/2)^T + Q'/4
+        Bw = -0.5 * JH
+        for i in range(3):
+            Bw[i, i] += 1.0
+        Pw = np.dot(np.dot(Bw, P), Bw.T)
         ok = True
-        for i in range(n):  # omega's variances > 0; a bias state's may be 0 (known: turn_on_bias = 0, K = 0)
-            if not np.isfinite(x[i]) or not (P[i, i] > 0.0 if i < 3 else P[i, i] >= 0.0):
+        for i in range(3):
+            v = Pw[i, i] + 0.25 * Qp[i, i]
+            out_w[k, i] = x[i] + 0.5 * d[i]
+            out_std[k, i] = np.sqrt(v) if v > 0.0 else -1.0
+            if not (np.isfinite(out_w[k, i]) and v > 0.0 and np.isfinite(v)):
+                ok = False
+        # before the next prediction: xi+ + J e_hat, (I - JH) P+ (I - JH)^T + Q' (the bias states' Q at the prediction)
+        for i in range(n):
+            for j in range(n):
+                A[i, j] = 1.0 if i == j else 0.0
+        for i in range(3):
+            x[i] += d[i]
+            for j in range(n):
+                A[i, j] -= JH[i, j]
+        np.dot(A, P, P2)
+        np.dot(P2, A.T, P)
+        for i in range(3):
+            for j in range(3):
+                P[i, j] += Qp[i, j]
+        for i in range(n):  # a bias state's variance may be 0 (known: turn_on_bias = 0, K = 0)
+            if not np.isfinite(x[i]) or not (P[i, i] >= 0.0):
                 ok = False
         if not ok:
             bad = k
             break
-        out_w[k, 0], out_w[k, 1], out_w[k, 2] = x[0], x[1], x[2]
-        out_std[k, 0], out_std[k, 1], out_std[k, 2] = np.sqrt(P[0, 0]), np.sqrt(P[1, 1]), np.sqrt(P[2, 2])
-        prev_a[0], prev_a[1], prev_a[2] = a0, a1, a2
     return bad

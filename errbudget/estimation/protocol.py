@@ -459,7 +459,7 @@ class _HybridRun(EstimatorRun):
             self.first = False
         w, a, std = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         md = self.model
-        bad = run_hybrid_chunk(X, G, md["phi"], md["Q"], md["R"], self.per_axis, self.dt, self.x, self.Pk,
+        bad = run_hybrid_chunk(X, G, md["phi"], md["Q"], md["R"], md["C"], self.per_axis, self.dt, self.x, self.Pk,
                                self.prev_a, self.started, w, a, std)
         if bad >= 0:
             raise ValueError(f"readings: the hybrid filter's state became non-finite at sample {self.n0 + bad} "

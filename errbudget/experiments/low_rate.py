@@ -18,10 +18,10 @@ of ``duration`` s each (run r: seed ``seed + r``) of each estimator:
 
 The figure of merit is the mean of ``|omega_hat - omega|`` over the second half of each
 run (the first half lets the filters settle), averaged over the runs, with its standard
-error over the runs. For the constant rotation :func:`low_rate_plan` also compares the
-fused filter's own standard deviation with its Monte-Carlo error (the final error of
-``mc_runs`` runs) and with the Riccati steady state
-(:func:`errbudget.estimation.fusion.steady_state`).
+error over the runs. :func:`low_rate_plan` also compares, on both motions, the fused
+filter's own standard deviation with its Monte-Carlo error (the final error of
+``mc_runs`` runs, :class:`LowRateResult`), and for the constant rotation with the Riccati
+steady state (:func:`errbudget.estimation.fusion.steady_state`).
 """
 from __future__ import annotations
 
@@ -62,19 +62,24 @@ def _mean_errors(kind, rate, estimator, runs, duration, seed):
                        DT, seed)[:, 0]
 
 
-def _own_against_mc(rate, runs, duration, seed):
-    """The fused filter at a constant rate: its own std at the end of the run and the std over runs of the final
-    error, per component, rad/s; and the Riccati steady state's std."""
-    arr, m, err = Array.paper(1.0), ConstantRotation.paper(rate), SensorErrors(noise=SIGMA)
-    final = np.empty((runs, 3))
-    own = None
+def _own_against_mc(kind, rate, runs, duration, seed):
+    """The fused filter's own std against its Monte-Carlo error at the end of ``runs`` runs (see
+    :class:`LowRateResult`): ``(consistency (3,), own_rms (3,), mc_rms (3,), sign_flips, riccati (3,))``, rad/s; the
+    Riccati steady state for the constant rotation only (NaN for the trajectory)."""
+    arr, m, err = Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA)
+    final, own = np.empty((runs, 3)), np.empty((runs, 3))
+    flips = 0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for r in range(runs):
             res = simulate(arr, m, err, duration, DT, estimator="fused", seed=seed + r)
-            final[r] = res.error[-1]
-            own = res.omega_std[-1]
-    return own, final.std(axis=0, ddof=1), steady_state(arr, m.omega, SIGMA, DT).std
+            e, w = res.error[-1], res.omega[-1]
+            if kind == "constant" and np.linalg.norm(e + 2 * w) < np.linalg.norm(e):
+                e, flips = e + 2 * w, flips + 1  # the nearer of +omega and -omega: the sign is not observable
+            final[r], own[r] = e, res.omega_std[-1]
+    ric = steady_state(arr, m.omega, SIGMA, DT).std if kind == "constant" else np.full(3, np.nan)
+    return (1.0 / np.sqrt(np.mean((final / own) ** 2, axis=0)), np.sqrt(np.mean(own**2, axis=0)),
+            np.sqrt(np.mean(final**2, axis=0)), flips / runs, ric)
 
 
 @dataclass
@@ -87,8 +92,22 @@ class LowRateResult:
         |omega|, rad/s.
     mean_error, mean_error_se : dict
         ``(motion, estimator) -> ndarray (k,)``: the mean error over the runs and its standard error, rad/s.
-    own_std, mc_std, riccati_std : ndarray, shape (k, 3)
-        The fused filter at a constant rate: its own std, the Monte Carlo's, the Riccati steady state's, rad/s.
+    consistency : dict
+        ``motion -> ndarray (k, 3)``: the fused filter's own std against its Monte-Carlo
+        error at the end of ``mc_runs`` runs, per component,
+        ``1 / sqrt(mean_runs(e_i^2 / own_i^2))`` (1 for a consistent filter; each run's own
+        std is its own, as it depends on the estimate; for a covariance the same in every
+        run and a zero-mean error, ``own / std(e)``). For the constant rotation e is taken
+        against the nearer of +omega and -omega: W is even in omega and alpha = 0, so no
+        reading tells them apart, and the filter's covariance is that of the sign it holds.
+    own_rms, mc_rms : dict
+        ``motion -> ndarray (k, 3)``: ``sqrt(mean_runs(own_i^2))`` and ``sqrt(mean_runs(e_i^2))``,
+        rad/s.
+    sign_flips : dict
+        ``motion -> ndarray (k,)``: the fraction of the constant rotation's runs whose final
+        estimate is nearer -omega (0 for the trajectory, where e is taken as it is).
+    riccati_std : ndarray, shape (k, 3)
+        The Riccati steady state's std at each constant rotation, rad/s.
     settings : dict
         ``runs``, ``mc_runs``, ``duration``, ``dt`` (s), ``sigma`` (m/s^2), ``seed``, ``call``.
     """
@@ -96,8 +115,10 @@ class LowRateResult:
     rates: np.ndarray
     mean_error: dict
     mean_error_se: dict
-    own_std: np.ndarray
-    mc_std: np.ndarray
+    consistency: dict
+    own_rms: dict
+    mc_rms: dict
+    sign_flips: dict
     riccati_std: np.ndarray
     settings: dict = field(default_factory=dict)
 
@@ -147,7 +168,7 @@ def low_rate_plan(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0):
     runs : int
         Runs per (motion, rate, estimator).
     mc_runs : int
-        Runs per rate of the fused filter's Monte-Carlo check of its own covariance.
+        Runs per (motion, rate) of the fused filter's Monte-Carlo check of its own covariance.
     duration : float
         s.
     seed : int
@@ -163,8 +184,8 @@ def low_rate_plan(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0):
     keys = [(m, e) for m in MOTIONS for e in ESTIMATORS]
     calls = [Call(_mean_errors, dict(kind=m, rate=float(w), estimator=e, runs=runs, duration=duration, seed=seed))
              for m, e in keys for w in rates]
-    calls += [Call(_own_against_mc, dict(rate=float(w), runs=mc_runs, duration=duration, seed=seed + 10_000))
-              for w in rates]
+    calls += [Call(_own_against_mc, dict(kind=m, rate=float(w), runs=mc_runs, duration=duration, seed=seed + 10_000))
+              for m in MOTIONS for w in rates]
     settings = {"runs": runs, "mc_runs": mc_runs, "duration": duration, "dt": DT, "sigma": SIGMA, "seed": seed,
                 "call": call_text("errbudget.experiments.low_rate.low_rate", rates=rates, runs=runs, mc_runs=mc_runs,
                                   duration=duration, seed=seed)}
@@ -176,8 +197,12 @@ def low_rate_plan(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0):
             block = np.array(results[i * k:(i + 1) * k])  # (k, runs)
             mean[key] = block.mean(axis=1)
             se[key] = block.std(axis=1, ddof=1) / np.sqrt(runs)
-        own, mc, ric = (np.array([r[j] for r in results[len(keys) * k:]]) for j in range(3))
-        return LowRateResult(rates, mean, se, own, mc, ric, settings)
+        checks = results[len(keys) * k:]
+        per = {m: checks[i * k:(i + 1) * k] for i, m in enumerate(MOTIONS)}
+        field_of = {name: {m: np.array([r[j] for r in per[m]]) for m in MOTIONS}
+                    for j, name in enumerate(("consistency", "own_rms", "mc_rms", "sign_flips"))}
+        ric = np.array([r[4] for r in per["constant"]])
+        return LowRateResult(rates, mean, se, settings=settings, riccati_std=ric, **field_of)
 
     return Plan("low rate", calls, assemble)
 
