@@ -65,7 +65,8 @@ def main():
         c = res.consistency[motion]
         print(f"\n  motion: {motion}")
         for i, w in enumerate(res.rates):
-            line = (f"  {w:>9.3g}  own/MC {np.array2string(c[i], precision=3)}  own rms {_sci(res.own_rms[motion][i])}"
+            line = (f"  {w:>9.3g}  own/MC {np.array2string(c[i], precision=3)} +- "
+                    f"{np.array2string(res.consistency_se[motion][i], precision=3)}  own rms {_sci(res.own_rms[motion][i])}"
                     f"  MC rms {_sci(res.mc_rms[motion][i])}")
             if motion == "constant":
                 line += (f"  flips {res.sign_flips[motion][i]:.3f}  Riccati/MC rms "
@@ -73,7 +74,7 @@ def main():
             print(line)
         ok = np.abs(c - 1) <= 0.1
         print(f"  within 10 %: {int(ok.all(axis=1).sum())} of {len(res.rates)} rates (every component)")
-    print(f"  (standard error of such a ratio from {args.mc_runs} runs: {se:.3f} relative)")
+    print(f"  (+- a bootstrap standard error over the runs; for Gaussian errors it would be {se:.3f})")
 
 
 if __name__ == "__main__":

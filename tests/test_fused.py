@@ -123,7 +123,7 @@ def test_the_riccati_steady_state_is_the_settled_filters_covariance():
 def test_low_rate_comparison_at_reduced_size():
     """The comparison of errbudget.experiments.low_rate on 3 rates, both motions, 3 runs each: its record is
     complete and finite, and the fused filter beats the paper's estimator (prior 'true') at 0.01 and 1 rad/s on
-    both motions (measured at full size: 19.7 and 2.45 times, constant; 22.2 and 2.68 times, trajectory)."""
+    both motions (measured at full size: 21.5 and 2.67 times, constant; 24.0 and 2.84 times, trajectory)."""
     from errbudget.experiments.low_rate import ESTIMATORS, MOTIONS, low_rate
 
     res = low_rate(rates=[0.01, 1.0, 10.0], runs=3, mc_runs=3, duration=500.0)

@@ -564,8 +564,9 @@ def _linearisation_text(sq, speed, n, estimator=None):
             f"it << {100 * DOUBTFUL:g} %): ")
     if estimator in _FILTERS:
         return head + (f"the {estimator!r} filter works where its measurement of W is not linear in its error, and "
-                       "its own covariance (omega_std) does not describe that error (on the paper's array it is 0.1 "
-                       "to 1.3 times the Monte-Carlo error below 0.03 rad/s: benchmarks/low_rate.py)")
+                       "its own covariance (omega_std) may not describe that error (on the paper's array, a constant "
+                       "rotation at 1e-3 rad/s: 0.79 to 0.83 times the Monte-Carlo error; and the sign of a constant "
+                       "rotation is not observable: benchmarks/low_rate.py)")
     return head + ("the estimator works outside its linear regime, the linearised budget (errbudget.budget) does not "
                    "describe this run, and the self-contained prior may lose track")
 

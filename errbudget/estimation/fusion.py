@@ -38,8 +38,11 @@ correlations
       ``(I - J H) P^+ (I - J H)^T + Q'``.
 
     Leaving these out (R and Q alone, omega as the state) made the filter's own std wrong
-    by up to 15 % (measured along (0.071, 0.94, -0.334) and (0.88, 0.176, -0.44), 0.03 to
-    10 rad/s; right along (1,1,1) only) and its error 5 to 10 % larger.
+    by up to 16 % (measured along (0.071, 0.94, -0.334) and (0.88, 0.176, -0.44), 0.03 to
+    10 rad/s; right along (1,1,1) only) and its error 5 to 10 % larger. With them, its own
+    std is within 7 % of its Monte-Carlo error (1000 runs, benchmarks/low_rate.py) at every
+    rate from 1e-4 to 10 rad/s on the paper's trajectory, and on a constant rotation (the
+    sign aside) at every rate but 1e-3 rad/s, where it is 0.79 to 0.83 times the error.
 
 Q, R and C are derived, not tuned: both parts of W are linear in the readings
 (``x = P_ls y``, :attr:`errbudget.Array.pinv`), so with white noise ``sigma_e`` per
@@ -54,9 +57,9 @@ direction (or, with none, ``omega . (1,1,1) >= 0``), and
 constant rotation the sign of omega is not observable by accelerometers at all (W is
 even in omega and alpha = 0), so some convention must set it.
 
-The compiled filter runs at 1.3e7 to 1.6e7 samples/s on one core, 2.9e6 to 4.7e6 with the least squares of the
-readings (benchmarks/bench_fused.py: 91 to 230 times a per-sample numpy implementation of the same equations,
-2e-16 rad/s apart).
+The compiled filter runs at 3.2e6 to 3.4e6 samples/s on one core, 1.2e6 to 2.1e6 with the least squares of the
+readings (benchmarks/bench_fused.py: 74 to 109 times a per-sample numpy implementation of the same equations,
+3.3e-16 rad/s apart).
 """
 from __future__ import annotations
 

@@ -41,7 +41,7 @@ from .paper import call_text
 from .plan import Call, Plan
 from .resolution import SIGMA
 
-__all__ = ["ESTIMATORS", "LowRateResult", "MOTIONS", "low_rate", "low_rate_plan"]
+__all__ = ["BOOTSTRAP", "ESTIMATORS", "LowRateResult", "MOTIONS", "low_rate", "low_rate_plan"]
 
 #: the estimators compared: name -> (estimator, prior)
 ESTIMATORS = {"rotated": ("rotated", "self"), "rotated_true": ("rotated", "true"), "integrate": ("integrate", "self"),
@@ -49,6 +49,8 @@ ESTIMATORS = {"rotated": ("rotated", "self"), "rotated_true": ("rotated", "true"
 #: the motions: a constant rotation along (1,1,1)/sqrt(3), the paper's trajectory at fixed |omega|
 MOTIONS = ("constant", "paper")
 DT = 0.25
+#: bootstrap resamples for the standard error of the own-covariance check (the errors are not Gaussian at low rates)
+BOOTSTRAP = 400
 
 
 def _motion(kind, rate):
@@ -64,8 +66,9 @@ def _mean_errors(kind, rate, estimator, runs, duration, seed):
 
 def _own_against_mc(kind, rate, runs, duration, seed):
     """The fused filter's own std against its Monte-Carlo error at the end of ``runs`` runs (see
-    :class:`LowRateResult`): ``(consistency (3,), own_rms (3,), mc_rms (3,), sign_flips, riccati (3,))``, rad/s; the
-    Riccati steady state for the constant rotation only (NaN for the trajectory)."""
+    :class:`LowRateResult`): ``(consistency (3,), own_rms (3,), mc_rms (3,), sign_flips, riccati (3,),
+    consistency_se (3,))``, rad/s; the Riccati steady state for the constant rotation only (NaN for the trajectory);
+    the standard error of the consistency by a bootstrap over the runs (:data:`BOOTSTRAP` resamples, seeded)."""
     arr, m, err = Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA)
     final, own = np.empty((runs, 3)), np.empty((runs, 3))
     flips = 0
@@ -78,8 +81,11 @@ def _own_against_mc(kind, rate, runs, duration, seed):
                 e, flips = e + 2 * w, flips + 1  # the nearer of +omega and -omega: the sign is not observable
             final[r], own[r] = e, res.omega_std[-1]
     ric = steady_state(arr, m.omega, SIGMA, DT).std if kind == "constant" else np.full(3, np.nan)
-    return (1.0 / np.sqrt(np.mean((final / own) ** 2, axis=0)), np.sqrt(np.mean(own**2, axis=0)),
-            np.sqrt(np.mean(final**2, axis=0)), flips / runs, ric)
+    z2 = (final / own) ** 2
+    idx = np.random.default_rng(seed).integers(0, runs, size=(BOOTSTRAP, runs))
+    boot = 1.0 / np.sqrt(z2[idx].mean(axis=1))  # (BOOTSTRAP, 3)
+    return (1.0 / np.sqrt(z2.mean(axis=0)), np.sqrt(np.mean(own**2, axis=0)), np.sqrt(np.mean(final**2, axis=0)),
+            flips / runs, ric, boot.std(axis=0, ddof=1))
 
 
 @dataclass
@@ -100,6 +106,8 @@ class LowRateResult:
         run and a zero-mean error, ``own / std(e)``). For the constant rotation e is taken
         against the nearer of +omega and -omega: W is even in omega and alpha = 0, so no
         reading tells them apart, and the filter's covariance is that of the sign it holds.
+    consistency_se : dict
+        ``motion -> ndarray (k, 3)``: its standard error, by a bootstrap over the runs.
     own_rms, mc_rms : dict
         ``motion -> ndarray (k, 3)``: ``sqrt(mean_runs(own_i^2))`` and ``sqrt(mean_runs(e_i^2))``,
         rad/s.
@@ -116,6 +124,7 @@ class LowRateResult:
     mean_error: dict
     mean_error_se: dict
     consistency: dict
+    consistency_se: dict
     own_rms: dict
     mc_rms: dict
     sign_flips: dict
@@ -200,7 +209,8 @@ def low_rate_plan(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0):
         checks = results[len(keys) * k:]
         per = {m: checks[i * k:(i + 1) * k] for i, m in enumerate(MOTIONS)}
         field_of = {name: {m: np.array([r[j] for r in per[m]]) for m in MOTIONS}
-                    for j, name in enumerate(("consistency", "own_rms", "mc_rms", "sign_flips"))}
+                    for j, name in ((0, "consistency"), (1, "own_rms"), (2, "mc_rms"), (3, "sign_flips"),
+                                    (5, "consistency_se"))}
         ric = np.array([r[4] for r in per["constant"]])
         return LowRateResult(rates, mean, se, settings=settings, riccati_std=ric, **field_of)
 
