@@ -7,7 +7,7 @@ filter is never worse than the better of the others beyond 3 standard errors, an
 constant rotation the fused filter's own std against its Monte Carlo and the Riccati steady
 state (ratios per component), on both motions.
 
-Usage: ``python benchmarks/low_rate.py [--runs 20] [--mc-runs 400] [--quick]``.
+Usage: ``python benchmarks/low_rate.py [--runs 20] [--mc-runs 1000] [--quick]``.
 """
 import argparse
 import time
@@ -28,7 +28,7 @@ def _sci(v):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=20)
-    ap.add_argument("--mc-runs", type=int, default=400)
+    ap.add_argument("--mc-runs", type=int, default=1000)
     ap.add_argument("--duration", type=float, default=2000.0)
     ap.add_argument("--quick", action="store_true", help="5 rates, 4 runs, 40 Monte-Carlo runs, 500 s")
     args = ap.parse_args()
