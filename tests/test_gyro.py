@@ -71,6 +71,18 @@ def test_the_hybrid_is_below_both_and_its_own_covariance_is_its_error():
     assert np.all(np.abs(ratio - 1) < 4 / np.sqrt(2 * n / (2 * 16))), ratio
 
 
+def test_the_filters_are_the_same_whatever_the_chunks():
+    """The hybrid, the fused filter and alpha integration carry their state (xi, its covariance with the
+    correlation's Q', the last alpha) from one chunk to the next: chunks of 97 samples give the same numbers, to
+    the bit, as one chunk."""
+    g = Gyroscope.tactical()
+    arr, err, m = eb.Array.paper(1.0), eb.SensorErrors.paper(bias=False), eb.ConstantRotation.paper(0.05)
+    for est, prior in (("hybrid", g), ("fused", "self"), ("integrate", "self")):
+        a = eb.simulate(arr, m, err, 100.0, 0.25, estimator=est, prior=prior, seed=4, chunk=97)
+        b = eb.simulate(arr, m, err, 100.0, 0.25, estimator=est, prior=prior, seed=4)
+        assert np.array_equal(a.omega_hat, b.omega_hat) and np.array_equal(a.omega_std, b.omega_std), est
+
+
 def test_the_hybrid_needs_a_gyroscope_with_white_noise():
     arr, err, m = eb.Array.paper(1.0), eb.SensorErrors.paper(bias=False), eb.ConstantRotation.paper(1.0)
     with pytest.raises(ValueError, match="^prior: the 'hybrid' estimator fuses a gyroscope"):
