@@ -340,8 +340,9 @@ class FusedEstimator(Estimator):
     Parameters
     ----------
     P0 : array_like, shape (3, 3), optional
-        The initial covariance of omega, (rad/s)^2, symmetric positive definite
-        (default: from the first sample, :func:`errbudget.estimation.fusion.initial_state`).
+        The initial covariance of the filter's state (``xi = omega + dt/2 a``, omega's to
+        ``Q/4``), (rad/s)^2, symmetric positive definite (default: from the first sample,
+        :func:`errbudget.estimation.fusion.initial_state`).
 
     Notes
     -----
