@@ -68,7 +68,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "fused_noise", "initial_state",
+__all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "correlated_noise", "fused_noise", "initial_state",
            "measurement_jacobian", "run_chunk", "steady_state", "ws_jacobian", "ws_residual"]
 
 #: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
@@ -214,10 +214,8 @@ def steady_state(array, omega, sigma, dt):
     dt = as_positive(dt, "dt", "s")
     Q, R, C = fused_noise(array, sigma, dt)
     H = measurement_jacobian(w)
-    HC = H @ C
-    Re = R - 0.5 * dt * (HC + HC.T) + 0.25 * H @ Q @ H.T
-    M = 0.5 * Q @ H.T - dt * C
-    Re = 0.5 * (Re + Re.T)
+    Re, M = np.empty((6, 6)), np.empty((3, 6))
+    correlated_noise(H, Q, R, C, dt, Re, M)
     X = solve_discrete_are(np.eye(3), H.T, Q, Re, s=M)
     X = 0.5 * (X + X.T)
     Rinv_H, J = np.linalg.solve(Re, H), np.linalg.solve(Re, M.T).T
@@ -259,6 +257,31 @@ def initial_state(x0, u, R, P0=None):
     state[0:3] = w0
     state[3:12] = np.asarray(P0, float).reshape(9)
     return state
+
+
+@njit(cache=True, nogil=True, inline="always")
+def correlated_noise(H, Q, R, C, dt, Re, M):  # pragma: no cover - compiled
+    """The update's noise and its cross-covariance with the next step's (the module's equations), in place.
+
+    ``Re = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T`` and ``M = Q H^T/2 - dt C``, for the
+    measurement's Jacobian in omega ``H`` (m, 3) (the fused filter's 6 rows of W_S; the
+    hybrid's 9, the gyro's too), ``Q`` (3, 3), ``R`` (m, m) and ``C = cov(alpha_hat, z)``
+    (3, m). ``Re`` (m, m) and ``M`` (3, m) are written.
+    """
+    m = H.shape[0]
+    for i in range(3):  # Q H^T / 2 first
+        for a in range(m):
+            M[i, a] = 0.5 * (Q[i, 0] * H[a, 0] + Q[i, 1] * H[a, 1] + Q[i, 2] * H[a, 2])
+    for a in range(m):
+        for b in range(a, m):
+            acc = R[a, b]
+            for i in range(3):
+                acc += 0.5 * H[a, i] * M[i, b] - 0.5 * dt * (H[a, i] * C[i, b] + H[b, i] * C[i, a])
+            Re[a, b] = acc
+            Re[b, a] = acc
+    for i in range(3):
+        for a in range(m):
+            M[i, a] -= dt * C[i, a]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -357,20 +380,7 @@ def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pra
             e[m] = r[m]
             for i in range(3):
                 H[m, i] = Ht[m][i]
-        # M = (Q/2) H^T - dt C (3, 6); R_e = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T (6, 6)
-        for i in range(3):
-            for m in range(6):
-                acc = 0.0
-                for j in range(3):
-                    acc += Q[i, j] * H[m, j]
-                M[i, m] = 0.5 * acc - dt * C[i, m]
-        for m in range(6):
-            for q in range(m, 6):
-                acc = R[m, q]
-                for i in range(3):
-                    acc -= hdt * (H[m, i] * C[i, q] + H[q, i] * C[i, m]) - 0.5 * H[m, i] * (M[i, q] + dt * C[i, q])
-                L[m, q] = acc
-                L[q, m] = acc
+        correlated_noise(H, Q, R, C, dt, L, M)  # R_e (into L, factored below) and M
         ok = True  # Cholesky R_e = L L^T in place (lower triangle)
         for j in range(6):
             dj = L[j, j]

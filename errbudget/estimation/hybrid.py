@@ -53,7 +53,7 @@ import numpy as np
 from numba import njit
 
 from ..model.noise import Flicker
-from .fusion import alpha_of, fused_noise, ws_jacobian, ws_residual
+from .fusion import alpha_of, correlated_noise, fused_noise, ws_jacobian, ws_residual
 
 __all__ = ["FLICKER_TERMS_PER_DECADE", "hybrid_model", "run_hybrid_chunk"]
 
@@ -182,16 +182,7 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
                 Ht[j, i] = H[i, j]
             for j in range(3):
                 Hw[i, j] = H[i, j]
-        # R_e = R - dt/2 (Hw C + C^T Hw^T) + Hw (Qw/4) Hw^T; M = Qw Hw^T / 2 - dt C (omega's rows)
-        HwC = np.dot(Hw, C)
-        HQH = np.dot(np.dot(Hw, Qw), Hw.T)
-        for i in range(9):
-            for j in range(9):
-                Re[i, j] = R[i, j] - hdt * (HwC[i, j] + HwC[j, i]) + 0.25 * HQH[i, j]
-        QHt = np.dot(Qw, Hw.T)
-        for i in range(3):
-            for j in range(9):
-                Mw[i, j] = 0.5 * QHt[i, j] - dt * C[i, j]
+        correlated_noise(Hw, Qw, R, C, dt, Re, Mw)  # R_e, and M (omega's rows; the bias states' are 0)
         np.dot(P, Ht, PHt)
         np.dot(H, PHt, S)
         for i in range(9):
