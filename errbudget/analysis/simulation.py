@@ -565,8 +565,9 @@ def _linearisation_text(sq, speed, n, estimator=None):
     if estimator in _FILTERS:
         return head + (f"the {estimator!r} filter works where its measurement of W is not linear in its error, and "
                        "its own covariance (omega_std) may not describe that error (on the paper's array, a constant "
-                       "rotation at 1e-3 rad/s: 0.79 to 0.83 times the Monte-Carlo error; and the sign of a constant "
-                       "rotation is not observable: benchmarks/low_rate.py)")
+                       "rotation at 1e-3 rad/s: 0.79 to 0.83 times the Monte-Carlo error, and the exact posterior 0.88 "
+                       "to 0.91: benchmarks/low_rate.py, low_rate_posterior.py; and the sign of a constant rotation is "
+                       "not observable)")
     return head + ("the estimator works outside its linear regime, the linearised budget (errbudget.budget) does not "
                    "describe this run, and the self-contained prior may lose track")
 

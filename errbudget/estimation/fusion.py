@@ -42,7 +42,11 @@ correlations
     10 rad/s; right along (1,1,1) only) and its error 5 to 10 % larger. With them, its own
     std is within 7 % of its Monte-Carlo error (1000 runs, benchmarks/low_rate.py) at every
     rate from 1e-4 to 10 rad/s on the paper's trajectory, and on a constant rotation (the
-    sign aside) at every rate but 1e-3 rad/s, where it is 0.79 to 0.83 times the error.
+    sign aside) at every rate but 1e-3 rad/s, where it is 0.79 to 0.83 times the error. There
+    the error is half of |omega|; the exact posterior of the same model (a particle filter on
+    the same readings, benchmarks/low_rate_posterior.py, 400 runs) is 0.88 to 0.91 times its
+    error, with the filter's mean error (9.38e-4 rad/s): at that signal-to-noise ratio a
+    posterior covariance is itself about 10 % too small.
 
 Q, R and C are derived, not tuned: both parts of W are linear in the readings
 (``x = P_ls y``, :attr:`errbudget.Array.pinv`), so with white noise ``sigma_e`` per
