@@ -55,7 +55,8 @@ from tqdm import tqdm
 from _machine import machine_facts
 
 from errbudget.analysis.simulation import simulate
-from errbudget.estimation.fusion import alpha_of, correlated_noise, fused_noise, initial_state, ws_jacobian, ws_residual
+from errbudget.estimation.fusion import (alpha_of, cholesky_in_place, correlated_noise, forward_substitute, fused_noise,
+                                        initial_state, ws_jacobian, ws_residual)
 from errbudget.experiments.resolution import SIGMA
 from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation
@@ -63,25 +64,6 @@ from errbudget.model.sources import SensorErrors
 
 DT = 0.25
 BOOTSTRAP = 2000
-
-
-@njit(cache=True)
-def _chol(A, L, m):  # pragma: no cover - compiled
-    """Lower Cholesky factor of the leading m x m block of A into L; False if not positive definite."""
-    for j in range(m):
-        d = A[j, j]
-        for p in range(j):
-            d -= L[j, p] * L[j, p]
-        if not d > 0.0:
-            return False
-        d = np.sqrt(d)
-        L[j, j] = d
-        for i in range(j + 1, m):
-            acc = A[i, j]
-            for p in range(j):
-                acc -= L[i, p] * L[j, p]
-            L[i, j] = acc / d
-    return True
 
 
 @njit(cache=True)
@@ -105,8 +87,7 @@ def particle_filter(X, Q, R, C, dt, m0, P0, n_first, k_first, n_particles, seed,
         for i in range(3):
             xi[p, i] = m0[i] + L0[i, 0] * z[0] + L0[i, 1] * z[1] + L0[i, 2] * z[2]
     H = np.empty((6, 3))
-    Re = np.empty((6, 6))
-    L = np.zeros((6, 6))
+    L = np.zeros((6, 6))  # R_e, then its Cholesky factor
     M = np.empty((3, 6))
     Y = np.empty((6, 4))
     Qp = np.empty((3, 3))
@@ -130,20 +111,15 @@ def particle_filter(X, Q, R, C, dt, m0, P0, n_first, k_first, n_particles, seed,
             for m in range(6):
                 for i in range(3):
                     H[m, i] = Ht[m][i]
-            correlated_noise(H, Q, R, C, dt, Re, M)
-            if not _chol(Re, L, 6):
+            correlated_noise(H, Q, R, C, dt, L, M)
+            if not cholesky_in_place(L, 6):
                 logw[p] = -np.inf
                 continue
-            for m in range(6):  # Y = L^-1 [r, M^T]
+            for m in range(6):
                 Y[m, 0] = r[m]
                 for i in range(3):
                     Y[m, 1 + i] = M[i, m]
-            for c in range(4):
-                for i in range(6):
-                    acc = Y[i, c]
-                    for q in range(i):
-                        acc -= L[i, q] * Y[q, c]
-                    Y[i, c] = acc / L[i, i]
+            forward_substitute(L, Y, 6, 4)  # Y = L^-1 [r, M^T]
             ll = 0.0
             for m in range(6):
                 ll += 0.5 * Y[m, 0] * Y[m, 0] + np.log(L[m, m])
@@ -164,14 +140,11 @@ def particle_filter(X, Q, R, C, dt, m0, P0, n_first, k_first, n_particles, seed,
                     qp4[p, i, j] = 0.25 * Qp[i, j]
             for i in range(3):
                 for j in range(3):
-                    LQp[i, j] = 0.0
-            if not _chol(Qp, LQp, 3):  # Q' is Q less a positive part: a rounding-level failure is left noiseless
-                for i in range(3):
-                    for j in range(3):
-                        LQp[i, j] = 0.0
+                    LQp[i, j] = Qp[i, j]
+            ok = cholesky_in_place(LQp, 3)  # Q' is Q less a positive part: a rounding-level failure is left noiseless
             for i in range(3):
                 for j in range(3):
-                    LQ[p, i, j] = LQp[i, j]
+                    LQ[p, i, j] = LQp[i, j] if ok and j <= i else 0.0
         mx = -np.inf
         for p in range(NP):
             mx = max(mx, logw[p])

@@ -72,8 +72,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "correlated_noise", "fused_noise", "initial_state",
-           "measurement_jacobian", "run_chunk", "steady_state", "ws_jacobian", "ws_residual"]
+__all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "cholesky_in_place", "correlated_noise",
+           "forward_substitute", "fused_noise", "initial_state", "measurement_jacobian", "run_chunk", "steady_state",
+           "ws_jacobian", "ws_residual"]
 
 #: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
 #: flag
@@ -289,6 +290,38 @@ def correlated_noise(H, Q, R, C, dt, Re, M):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
+def cholesky_in_place(L, m):  # pragma: no cover - compiled
+    """Factor the leading m x m block of the symmetric ``L`` as ``L L^T``, in place: its lower triangle becomes the
+    factor (the upper one is left as it was). Returns False, the factor then incomplete, if the block is not
+    positive definite."""
+    for j in range(m):
+        dj = L[j, j]
+        for p in range(j):
+            dj -= L[j, p] * L[j, p]
+        if not dj > 0.0:
+            return False
+        dj = np.sqrt(dj)
+        L[j, j] = dj
+        for i in range(j + 1, m):
+            acc = L[i, j]
+            for p in range(j):
+                acc -= L[i, p] * L[j, p]
+            L[i, j] = acc / dj
+    return True
+
+
+@njit(cache=True, nogil=True, inline="always")
+def forward_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
+    """``Y[:m, :ncols] = L^-1 Y[:m, :ncols]`` in place, for the lower-triangular factor of :func:`cholesky_in_place`."""
+    for c in range(ncols):
+        for i in range(m):
+            acc = Y[i, c]
+            for p in range(i):
+                acc -= L[i, p] * Y[p, c]
+            Y[i, c] = acc / L[i, i]
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _inv3(A, out):  # pragma: no cover - compiled
     """``out = A^{-1}`` for a symmetric 3x3 ``A``, by the adjugate; returns the determinant (<= 0: not positive
     definite, ``out`` then undefined)."""
@@ -385,22 +418,7 @@ def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pra
             for i in range(3):
                 H[m, i] = Ht[m][i]
         correlated_noise(H, Q, R, C, dt, L, M)  # R_e (into L, factored below) and M
-        ok = True  # Cholesky R_e = L L^T in place (lower triangle)
-        for j in range(6):
-            dj = L[j, j]
-            for p in range(j):
-                dj -= L[j, p] * L[j, p]
-            if not dj > 0.0:
-                ok = False
-                break
-            dj = np.sqrt(dj)
-            L[j, j] = dj
-            for i in range(j + 1, 6):
-                acc = L[i, j]
-                for p in range(j):
-                    acc -= L[i, p] * L[j, p]
-                L[i, j] = acc / dj
-        if not ok:
+        if not cholesky_in_place(L, 6):  # R_e = L L^T
             bad = k
             break
         for m in range(6):
@@ -408,12 +426,7 @@ def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pra
             for i in range(3):
                 Y[m, 1 + i] = H[m, i]
                 Y[m, 4 + i] = M[i, m]
-        for c in range(7):  # Y = L^-1 [r, H, M^T] (forward substitution): R_e^-1 = L^-T L^-1
-            for i in range(6):
-                acc = Y[i, c]
-                for p in range(i):
-                    acc -= L[i, p] * Y[p, c]
-                Y[i, c] = acc / L[i, i]
+        forward_substitute(L, Y, 6, 7)  # Y = L^-1 [r, H, M^T]: R_e^-1 = L^-T L^-1
         # information: P+ = (P^-1 + H^T R_e^-1 H)^-1, xi+ = xi + P+ H^T R_e^-1 r
         if not _inv3(P, G) > 0.0:
             bad = k
