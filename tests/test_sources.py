@@ -13,7 +13,7 @@ import pytest
 import errbudget as eb
 from errbudget.analysis.compiled import BLOCKS, compiled_for
 from errbudget.analysis.linear_budget import covariances_many
-from errbudget.model.sources import SOURCES, SensorErrors
+from errbudget.model.sources import ALIASES, SOURCES, SensorErrors
 
 
 def test_every_record_is_complete():
@@ -22,7 +22,8 @@ def test_every_record_is_complete():
     params = [p.name for s in SOURCES for p in s.params]
     assert len(set(params)) == len(params)
     sig = inspect.signature(SensorErrors)
-    assert list(sig.parameters) == params  # the keywords are the records' parameters, in order
+    # the keywords are the records' parameters, in order, then the datasheet names of some (ALIASES)
+    assert list(sig.parameters) == params + list(ALIASES)
     keys = [k.key for s in SOURCES for k in s.config_keys]
     assert len(set(keys)) == len(keys)
     assert set(BLOCKS) <= set(names)

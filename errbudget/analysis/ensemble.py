@@ -159,7 +159,8 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     for src in SOURCES:
         if src.kind != "process" or not src.active(errors):
             continue
-        add = src.marginal(real.values, array, T, np.random.default_rng(streams[src.process_stream]))
+        rng = None if src.process_stream < 0 else np.random.default_rng(streams[src.process_stream])  # < 0: draws none
+        add = src.marginal(real.values, array, T, rng)
         if add is not None:
             Y += add
     runner = est.start(array, run_prior("true", w), 1.0, sigma=real.sigma[0] if est.consumes == "readings" else None)

@@ -174,7 +174,8 @@ class ReadingModel:
         self._processes = []
         for s in SOURCES:
             if s.kind == "process":
-                p = s.process(real.values, array, dt, np.random.default_rng(streams[s.process_stream]))
+                rng = None if s.process_stream < 0 else np.random.default_rng(streams[s.process_stream])  # < 0: none
+                p = s.process(real.values, array, dt, rng)
                 if p is not None:
                     self._processes.append(p)
 

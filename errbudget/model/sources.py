@@ -60,6 +60,7 @@ from numba import njit
 from .._validate import ImplausibleInputWarning, as_array, as_bool, as_choice, as_nonnegative, as_vector, warn_validity
 
 __all__ = [
+    "ALIASES",
     "DAY",
     "SOURCE_MAX",
     "PAPER_RESOLUTION",
@@ -442,7 +443,7 @@ class Plausible:
         v = getattr(value, self.get) if self.get else value
         if v is None:
             return None
-        a = np.asarray(v, dtype=float)
+        a = np.abs(np.asarray(v, dtype=float))  # the largest magnitude (a signed vector of offsets)
         return float(np.max(a)) if a.size else None
 
     def message(self, value):
@@ -533,6 +534,9 @@ PLAUSIBLE = {
     "gauss_markov": (Plausible(
         "gauss_markov", STANDARD_GRAVITY, "m/s^2", ("g", STANDARD_GRAVITY), "an accelerometer's correlated bias",
         "correlated biases are of micro-g to milli-g", _in_ug(), get="size"),),
+    "turn_on_bias": (Plausible(
+        "turn_on_bias", STANDARD_GRAVITY, "m/s^2", ("g", STANDARD_GRAVITY), "an accelerometer's turn-on bias",
+        "turn-on biases (bias repeatability) are of micro-g to tens of milli-g", _in_ug()),),
     "quantisation": (Plausible(
         "quantisation", 1.0, "m/s", ("m/s", 1.0), "an accelerometer's velocity quantum",
         "velocity increments are quantised to micrometres to millimetres per second; a step of 1 m/s is 1 g over "
@@ -582,24 +586,24 @@ def _cfg_number(value, label, unit="", minimum=0.0):
     return float(value)
 
 
-def _cfg_quantity(value, label, kind, plain_unit=None, per=None, of=""):
-    """A TOML value in the key's plain unit (SI, or ``plain_unit``), >= 0: a plain number, or a string
-    with a unit of ``kind`` converted to the plain unit (:func:`errbudget.units.to_unit`, rounded to 15
-    significant digits), so that the same figure written either way takes the same code path and gives
-    the same float; with ``per``, also a list of ``per`` such values."""
+def _cfg_quantity(value, label, kind, plain_unit=None, per=None, of="", minimum=0.0):
+    """A TOML value in the key's plain unit (SI, or ``plain_unit``), >= ``minimum`` (None: any sign): a plain
+    number, or a string with a unit of ``kind`` converted to the plain unit (:func:`errbudget.units.to_unit`,
+    rounded to 15 significant digits), so that the same figure written either way takes the same code path and
+    gives the same float; with ``per``, also a list of ``per`` such values."""
     from ..units import DIMENSIONS, to_unit
 
     if per is not None and isinstance(value, (list, tuple)):
         if len(value) != per:
             raise ValueError(f"{label}: expected one value or {per} (one per element of {of}), got {len(value)}")
-        return np.array([_cfg_quantity(v, label, kind, plain_unit) for v in value])
+        return np.array([_cfg_quantity(v, label, kind, plain_unit, minimum=minimum) for v in value])
     if isinstance(value, str):
         try:
-            return float(to_unit(value, kind, label, plain_unit or DIMENSIONS[kind].si, minimum=0.0))
+            return float(to_unit(value, kind, label, plain_unit or DIMENSIONS[kind].si, minimum=minimum))
         except TypeError as exc:
             raise ValueError(str(exc)) from None
     unit = plain_unit or DIMENSIONS[kind].si
-    return _cfg_number(value, label, unit)
+    return _cfg_number(value, label, unit, minimum=minimum)
 
 
 def _cfg_vector(value, label):
@@ -636,7 +640,8 @@ class Source:
         per source, so adding a source changes no other source's numbers.
     process_stream : int
         Processes: index of the run's stream their draws in time come from (the
-        simulator's ``SeedSequence(seed).spawn``); fixed per source.
+        simulator's ``SeedSequence(seed).spawn``); fixed per source; -1 for a process
+        that draws nothing in time (a constant such as the turn-on bias).
     params : tuple of Param
     config_keys : tuple of ConfigKey
     """
@@ -1982,6 +1987,139 @@ class _ProcessRecord(Source):
         return f"{self.name.replace('_', ' ')} {p._size_repr()} {p.size_unit}{extra}{pattern}"
 
 
+def _check_turn_on(value):
+    """A turn-on bias: one rms (m/s^2 or a quantity, >= 0) or the offsets of the elements (shape (E,), any sign)."""
+    from ..units import to_si
+
+    if isinstance(value, bool):
+        raise TypeError("turn_on_bias: expected a number, a quantity or one offset per element, got a bool")
+    try:
+        scalar = np.ndim(value) == 0 or isinstance(value, str)
+    except ValueError:  # a ragged nested list
+        raise TypeError(f"turn_on_bias: expected a number or a flat list of numbers, got {value!r:.60}") from None
+    if scalar:
+        return float(_bounded(to_si(value, "acceleration", "turn_on_bias", minimum=0.0), "turn_on_bias", "m/s^2"))
+    a = np.asarray(to_si(list(value) if not isinstance(value, np.ndarray) else value, "acceleration",
+                         "turn_on_bias"), float)
+    if a.ndim != 1 or a.size == 0:
+        raise ValueError(f"turn_on_bias: expected one rms or one offset per element (shape (E,)), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError("turn_on_bias: expected finite offsets (m/s^2)")
+    _bounded(np.abs(a), "turn_on_bias", "m/s^2")
+    return a
+
+
+class _TurnOnBias(Source):
+    """The turn-on bias of every element: constant within a run, different from one turn-on to the next.
+
+    Datasheets give it as the *bias repeatability* (turn-on to turn-on, 1 sigma; e.g. the Colibrys MS1010's
+    1.2 mg). It is what calibration at start-up removes and what an uncalibrated array keeps: usually its
+    largest term. Element e reads ``b_e``, drawn once per run (``b_e ~ N(0, rms^2)``, independent per
+    element, from the source's own static stream), or the given offsets. It is additive, so it reaches
+    omega_hat through ``d omega_hat / d y`` (the white-noise block) as a constant offset: no Allan
+    variance, a constant bias of the emulated gyroscope (the datasheet's turn-on bias).
+    """
+
+    name, kind, per, dim, has_block, stream, process_stream = "turn_on_bias", "process", "element", 1, False, 12, -1
+    params = (Param("turn_on_bias", None, "float or str or array_like, shape (E,), optional",
+                    "Turn-on bias of the elements, m/s^2 (or a quantity, ``'1.2 mg'``): one number is the rms "
+                    "(the datasheet's bias repeatability, 1 sigma), each element's offset drawn once per run, "
+                    "independent per element; one value per element (any sign) is the offsets themselves "
+                    "(a given, e.g. measured, vector). Constant within a run.", _check_turn_on,
+                    PLAUSIBLE["turn_on_bias"]),)
+    config_keys = (ConfigKey("turn_on_bias", "m/s^2", None, "turn-on bias: rms per element (random each run), or "
+                             "one offset per element (fixed)", '"1.2 mg"'),
+                   ConfigKey("bias_repeatability", "m/s^2", None, "the datasheet's name of turn_on_bias (an rms, "
+                             "1 sigma, turn-on to turn-on)", '"1.2 mg"'))
+
+    def active(self, errors):
+        v = errors.turn_on_bias
+        return v is not None and bool(np.any(np.asarray(v) != 0))
+
+    @staticmethod
+    def fixed(errors):
+        """True if the offsets are given (a vector), False for an rms (random offsets)."""
+        return np.ndim(errors.turn_on_bias) == 1
+
+    def realize(self, errors, array, rng, worst_axis=None, members=None):
+        E, lead = array.n_elements, _lead(members)
+        v = errors.turn_on_bias
+        if v is None:
+            return {"turn_on_offsets": np.zeros(lead + (E,))}
+        if self.fixed(errors):
+            if v.shape != (E,):
+                raise ValueError(f"turn_on_bias: expected one rms or {E} offsets (one per element), got shape "
+                                 f"{v.shape}")
+            return {"turn_on_offsets": np.broadcast_to(v, lead + (E,)).copy()}
+        return {"turn_on_offsets": v * rng.standard_normal(lead + (E,))}
+
+    def process(self, values, array, dt, rng):
+        off = values["turn_on_offsets"]
+        if not np.any(off != 0):
+            return None
+
+        def draw(n0, m):
+            return None
+
+        def value(n0, m, z):
+            return np.broadcast_to(off, (m, len(off))).copy()  # a fresh array: the model adds to it in place
+
+        return draw, value
+
+    def marginal(self, values, array, duration, rng):
+        return values["turn_on_offsets"]
+
+    def symbols(self):
+        return []  # additive: through the white-noise block
+
+    def block_size(self, array):
+        return 0
+
+    def apply_symbolic(self, terms, sym):
+        pass
+
+    def moments(self, errors, values, J, ctx):
+        Jn = ctx["blocks"]["noise"]
+        zero = np.zeros(Jn.shape[:1] + (3,))
+        if self.fixed(errors):
+            cov, m = _systematic(Jn, values["turn_on_offsets"])
+            size = float(np.sqrt(np.mean(errors.turn_on_bias ** 2)))
+            return [_row(self.name, "turn-on bias, given offsets", size, "m/s^2", "systematic", cov, m)]
+        rms = float(errors.turn_on_bias)
+        return [_row(self.name, "turn-on bias (bias repeatability), random per element", rms, "m/s^2", "random",
+                     _random_cov(rms**2, Jn), zero)]
+
+    def offset_terms(self, errors, values, J, ctx):
+        return self.moments(errors, values, None, ctx)
+
+    def from_config(self, table, array, where):
+        given = [k for k in ("turn_on_bias", "bias_repeatability") if k in table]
+        if not given:
+            return {}
+        if len(given) > 1:
+            raise ValueError(f"{where} bias_repeatability: give either turn_on_bias or bias_repeatability (the "
+                             "datasheet's name of the same rms), not both")
+        key = given[0]
+        value = table[key]
+        if isinstance(value, (list, tuple)):
+            if key == "bias_repeatability":
+                raise ValueError(f"{where} bias_repeatability: expected one rms (a datasheet figure); give the "
+                                 "offsets of the elements as turn_on_bias")
+            if len(value) != array.n_elements:
+                raise ValueError(f"{where} turn_on_bias: expected one rms or {array.n_elements} offsets (one per "
+                                 f"element of {array.name}), got {len(value)}")
+            return {"turn_on_bias": _cfg_quantity(value, f"{where} turn_on_bias", "acceleration",
+                                                  per=array.n_elements, of=array.name, minimum=None)}
+        return {"turn_on_bias": _cfg_quantity(value, f"{where} {key}", "acceleration")}
+
+    def describe(self, errors):
+        if not self.active(errors):
+            return None
+        if self.fixed(errors):
+            return f"turn-on bias given per element (rms {np.sqrt(np.mean(errors.turn_on_bias**2)):.4g} m/s^2)"
+        return f"turn-on bias {float(errors.turn_on_bias):.4g} m/s^2 rms (bias repeatability)"
+
+
 def _col(sym):
     import sympy as sp
 
@@ -2008,7 +2146,7 @@ SOURCES = (_Noise(), _Bias(), _Position(), _Misalignment(), _ScaleFactor(), _Spe
                           "Velocity-increment quantisation of the elements: a :class:`Quantisation`, or its step q "
                           "(m/s or a quantity).",
                           (ConfigKey("quantisation", "m/s", None, "velocity-increment step q of every element",
-                                     '"1 um/s"'),)))
+                                     '"1 um/s"'),)), _TurnOnBias())
 _BY_NAME = {s.name: s for s in SOURCES}
 _PARAMS = {p.name: p for s in SOURCES for p in s.params}
 N_STATIC_STREAMS = 16  # static streams reserved (a source's stream index is fixed; spawn's first children do
@@ -2035,11 +2173,34 @@ def source(name):
         raise ValueError(f"name: expected one of {sorted(_BY_NAME)}, got {name!r:.60}") from None
 
 
+#: other names of keywords of :class:`SensorErrors`: a datasheet's name -> the keyword (the value is the same)
+ALIASES = {"bias_repeatability": "turn_on_bias"}
+
+
+def _resolve_aliases(kw):
+    """``kw`` with each alias (:data:`ALIASES`) renamed to its keyword (ValueError if both are given)."""
+    out = dict(kw)
+    for alias, key in ALIASES.items():
+        if alias in out:
+            if key in out:
+                raise ValueError(f"{alias}: give either {key} or {alias} (the datasheet's name of the same figure), "
+                                 "not both")
+            value = out.pop(alias)
+            if value is not None and not (np.ndim(value) == 0 or isinstance(value, str)):
+                raise ValueError(f"{alias}: expected one rms (a datasheet figure), got shape {np.shape(value)}; give "
+                                 f"the offsets of the elements as {key}")
+            out[key] = value
+    return out
+
+
 def _params_doc():
     lines = []
     for p in _PARAMS.values():
         lines.append(f"{p.name} : {p.type}")
         lines.append(f"    {p.doc}")
+    for alias, key in ALIASES.items():
+        lines.append(f"{alias} : float or str, optional")
+        lines.append(f"    The datasheet's name of ``{key}`` (one rms); give one of the two.")
     return "\n    ".join(lines)
 
 
@@ -2082,6 +2243,9 @@ class SensorErrors:
 
     def _build(self, kw, changed):
         """Check and set the keywords ``kw``; warn about implausible values of the keys ``changed`` (None: all)."""
+        kw = _resolve_aliases(kw)
+        if changed is not None:
+            changed = {ALIASES.get(k, k) for k in changed}
         for key in kw:
             if key not in _PARAMS:
                 raise TypeError(f"{key}: unknown error parameter; expected one of {', '.join(_PARAMS)}")
@@ -2148,7 +2312,9 @@ class SensorErrors:
             v = getattr(self, name)
             if v is None or (isinstance(v, (str, float)) and v == p.default):
                 continue
-            parts.append(f"{name}={np.array2string(v, precision=4) if isinstance(v, np.ndarray) else v!r}")
+            text = (np.array2string(v, precision=4, separator=", ", max_line_width=10**6) if isinstance(v, np.ndarray)
+                    else repr(v))
+            parts.append(f"{name}={text}")
         return f"SensorErrors({', '.join(parts)})"
 
     @classmethod
@@ -2209,7 +2375,8 @@ class SensorErrors:
 SensorErrors.__doc__ = SensorErrors.__doc__.replace("{params}", _params_doc())
 SensorErrors.__init__.__signature__ = inspect.Signature(
     [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD)]
-    + [inspect.Parameter(p.name, inspect.Parameter.KEYWORD_ONLY, default=p.default) for p in _PARAMS.values()])
+    + [inspect.Parameter(p.name, inspect.Parameter.KEYWORD_ONLY, default=p.default) for p in _PARAMS.values()]
+    + [inspect.Parameter(a, inspect.Parameter.KEYWORD_ONLY, default=None) for a in ALIASES])
 
 
 class RealizedErrors:
