@@ -331,6 +331,35 @@ def check_memory(nbytes, name, what, hint=""):
 #: second-order terms are of relative size (error / |omega|), so at 10 % they bias the result by about 1 %
 #: of |omega| and the linearised figures stop describing it (the one home of this threshold)
 DOUBTFUL = 0.1
+#: below :data:`DOUBTFUL`, the fraction of ``|omega|`` beyond which second-order terms, of relative size about
+#: ``(error / |omega|)^2``, reach a percent of an Allan deviation (measured: the white-noise Allan deviation of
+#: eight triads on a 10 cm cube is 1.1-1.5 % above first order at 7.6 %, 0.1 % at 1.9 %): figures are marked
+#: doubtful between the two
+CAUTION = 0.03
+
+
+def validity_of(relative):
+    """The validity of a first-order figure from the relative error of one sample of omega_hat.
+
+    Parameters
+    ----------
+    relative : float
+        rms error of one sample over ``|omega|``.
+
+    Returns
+    -------
+    (str, str)
+        ``('valid' | 'doubtful' | 'invalid', reason)``.
+    """
+    r = float(relative)
+    pct = f"{100 * r:.3g} %" if r < 10 else f"{r:.3g} times"
+    if not r <= DOUBTFUL:
+        return "invalid", (f"first order fails: one sample of omega_hat errs by {pct} of |omega| (more than "
+                           f"{100 * DOUBTFUL:g} %): these figures are not the estimator's; the simulator gives the error")
+    if r > CAUTION:
+        return "doubtful", (f"one sample of omega_hat errs by {pct} of |omega| (over {100 * CAUTION:g} %): "
+                            f"second-order terms of about {100 * r * r:.2g} % and more are left out")
+    return "valid", f"first order holds: one sample of omega_hat errs by {pct} of |omega|"
 
 
 class ValidityWarning(UserWarning):

@@ -232,7 +232,15 @@ def budget_cmd(config, duration, average, markdown):
         T = cfg.run["duration"] if duration is None else as_positive(duration, "option --duration", "s")
         b = budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=cfg.run["estimator"], average=average,
                    duration=T, dt=cfg.run["dt"])
+    defaults = cfg.defaults_for(("dt", "estimator") + (("duration",) if duration is None else ()))
     click.echo(budget_markdown(b) if markdown else budget_text(b))
+    if defaults:
+        click.echo(("- " if markdown else "") + _defaults_line(defaults))
+
+
+def _defaults_line(defaults):
+    """The one line that shows the values a result took from defaults (:attr:`errbudget.config.RunConfig.defaults`)."""
+    return "defaults (not in the config): " + "; ".join(defaults)
 
 
 def _parse_rates(text):
@@ -300,6 +308,8 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
             fig = allan_figure(b, 0, over, "total" if which == "total" else "axis", tau_max)
             save_png(fig, plot, provenance(_invocation()), overwrite=force)
     click.echo(text, nl=False)
+    if cfg.defaults_for(("dt", "estimator")):
+        click.echo(_defaults_line(cfg.defaults_for(("dt", "estimator"))))
     if plot is not None:
         _wrote([plot])
 

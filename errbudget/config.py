@@ -51,7 +51,7 @@ from .estimation.priors import PRIORS, GyroPrior
 from .estimation.protocol import METHODS
 from .model.geometry import Array
 from .model.motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
-from .model.sources import SOURCES, ConfigKey, SensorErrors
+from .model.sources import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, SOURCES, ConfigKey, SensorErrors
 
 _K = ConfigKey
 #: every configuration key, by section: its plain unit ('' for none), its default (None: none, or set by another
@@ -79,7 +79,10 @@ CONFIG_KEYS = {
         _K("seed", "", 0, "random: the trajectory's seed"),
         _K("span", "s", 2000.0, "paper: time spanned by the published rows"),
     ),
-    "sensors": tuple(k for src in SOURCES for k in src.config_keys),
+    "sensors": (_K("preset", "", None, "\"paper\": the paper's sensors (resolution 7.6e-5 m/s^2, drift 5.9e-7 "
+                   "m/s^2/day worst) for the keys not given; without it the table's keys alone (no [sensors] "
+                   "table at all: the paper's)", '"paper"'),)
+               + tuple(k for src in SOURCES for k in src.config_keys),
     "run": (
         _K("duration", "s", 2000.0, "the run's length"),
         _K("dt", "s", 0.25, "the sample interval"),
@@ -435,10 +438,34 @@ def _parse_motion(table):
         raise ValueError(f"{where}: {exc}") from None
 
 
+#: the ``[sensors] preset`` values: the keys each one adds where the table leaves them out
+PRESETS = {"paper": {"resolution": PAPER_RESOLUTION, "drift_per_day": PAPER_DRIFT_PER_DAY}}
+#: the keys that give the white noise (a preset's resolution applies only when none of them is given)
+_NOISE_KEYS = ("resolution", "noise", "noise_density")
+
+
+def _with_preset(table):
+    """The ``[sensors]`` table with its preset's keys added where it leaves them out (the preset key removed),
+    and the keys so added."""
+    where = "config [sensors]"
+    if "preset" not in table:
+        return dict(table), []
+    name = _string(table["preset"], f"{where} preset", tuple(PRESETS))
+    out = {k: v for k, v in table.items() if k != "preset"}
+    added = []
+    for key, value in PRESETS[name].items():
+        if key in out or (key in _NOISE_KEYS and any(k in out for k in _NOISE_KEYS)):
+            continue
+        out[key] = value
+        added.append(key)
+    return out, added
+
+
 def _parse_sensors(table, array):
     """SensorErrors from the ``[sensors]`` table: each source record reads its own keys."""
     where = "config [sensors]"
     _check_keys(table, _SENSOR_KEYS, where)
+    table, _ = _with_preset(table)
     kw = {}
     for src in SOURCES:
         kw.update(src.from_config(table, array, where))
@@ -577,6 +604,9 @@ class RunConfig:
     report_options : dict
         The ``[report]`` section as keyword arguments of :meth:`assess` (``compare``,
         ``compare_runs``, ``compare_duration``; absent keys left out).
+    defaults : list of str
+        The values taken from a default, not written in the configuration (``'[run] dt = 0.25 s'``):
+        shown beside every result made from it.
     """
 
     array: Array
@@ -587,6 +617,7 @@ class RunConfig:
     source: Path | None = None
     given: dict = field(default_factory=dict)
     report_options: dict = field(default_factory=dict)
+    defaults: list = field(default_factory=list)
 
     @property
     def n_samples(self):
@@ -650,6 +681,21 @@ class RunConfig:
                     raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
             raise
 
+    def defaults_for(self, run_keys):
+        """:attr:`defaults` without the ``[run]`` keys a result does not use.
+
+        Parameters
+        ----------
+        run_keys : iterable of str
+            The ``[run]`` keys the result uses (``('dt', 'estimator')`` for a datasheet).
+
+        Returns
+        -------
+        list of str
+        """
+        keep = {f"[run] {k} " for k in run_keys}
+        return [d for d in self.defaults if not d.startswith("[run] ") or any(d.startswith(k) for k in keep)]
+
     def sensor_inputs(self):
         """The ``[sensors]`` keys as written and in SI, one dict per key.
 
@@ -665,8 +711,10 @@ class RunConfig:
 
         keys = {k.key: k for src in SOURCES for k in src.config_keys}
         table = self.given.get("sensors")
-        if table is None:  # the defaults: the paper's sensors
-            table = {k: keys[k].default for k in ("resolution", "drift_per_day")}
+        if table is None:  # the defaults: the paper's preset
+            table = dict(PRESETS["paper"])
+        else:
+            table, _ = _with_preset(table)
         rows = []
         for key, value in table.items():
             ck = keys[key]
@@ -1029,7 +1077,7 @@ def config_from_dict(data, source=None, overrides=None):
     base_dir = source.parent if source is not None else None
     array = _parse_array(data.get("array", {}), base_dir)
     motion = _parse_motion(data.get("motion", {}))
-    errors = _parse_sensors(data.get("sensors", {}), array)
+    errors = _parse_sensors(data.get("sensors", {"preset": "paper"}), array)
 
     given = {k: v for k, v in _overrides(overrides).items() if v is not None}
 
@@ -1040,7 +1088,57 @@ def config_from_dict(data, source=None, overrides=None):
     gyroscope = _parse_gyroscope(data["gyroscope"]) if "gyroscope" in data else None
     run = _run_kwargs(settings, motion, label, gyroscope)
     report_options = _parse_report(data.get("report", {}), run, motion)
-    return RunConfig(array, motion, errors, run, settings, source, given=data, report_options=report_options)
+    return RunConfig(array, motion, errors, run, settings, source, given=data, report_options=report_options,
+                     defaults=_defaults_used(data, settings, errors))
+
+
+def _defaults_used(data, settings, errors):
+    """The values the configuration took from a default (not written in it), as ``'[section] key = value'``.
+
+    Only those the run uses: the layout's size, the motion's keys, the run's settings (not ``chunk``, which
+    changes no number), the ``[sensors]`` keys a preset added (a missing table: the paper's preset), and the
+    sensors' conventions and patterns that apply to what is given.
+    """
+    keys = {sec: {k.key: k for k in ks} for sec, ks in CONFIG_KEYS.items()}
+    out = []
+
+    def note(sec, key, value=None):
+        k = keys[sec][key]
+        v = k.default if value is None else value
+        unit = f" {k.unit}" if k.unit and not isinstance(v, str) else ""
+        out.append(f"[{sec}] {key} = {_toml_text(v)}{unit}")
+
+    arr = data.get("array", {})
+    layout = arr.get("layout", "paper")
+    if "layout" not in arr:
+        note("array", "layout")
+    for key in LAYOUTS[layout]:
+        if key not in arr and keys["array"][key].default is not None and key != "nonlinear":
+            note("array", key)
+    mot = data.get("motion", {})
+    kind = mot.get("kind", "constant")
+    if "kind" not in mot:
+        note("motion", "kind")
+    for key in MOTION_KINDS[kind]:
+        if key in mot or keys["motion"][key].default is None or (kind == "constant" and key == "w" and "omega" in mot):
+            continue
+        note("motion", key)
+    if "sensors" not in data:
+        out.append("[sensors] preset = \"paper\" (no [sensors] table)")
+    sens = data.get("sensors", {"preset": "paper"})
+    _, added = _with_preset(sens)
+    for key in added:
+        unit = keys["sensors"][key].unit
+        out.append(f"[sensors] {key} = {_toml_text(PRESETS[sens['preset']][key])} {unit} (preset "
+                   f"{sens['preset']!r})")
+    if "noise_density" in sens and "noise_convention" not in sens:
+        note("sensors", "noise_convention")
+    if errors.bias is not None and errors.bias.rate > 0 and "drift_direction" not in sens:
+        note("sensors", "drift_direction")
+    for key in ("duration", "dt", "estimator", "prior", "seed"):
+        if key not in settings:
+            note("run", key)
+    return out
 
 
 def load_config(path=None, overrides=None):

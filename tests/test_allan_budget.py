@@ -91,7 +91,10 @@ def test_the_check_can_fail():
     e = eb.SensorErrors(noise_density="25 ug/sqrt(Hz)")
     r = eb.simulate(arr, eb.ConstantRotation(w), e, duration=N_SAMPLES * DT, dt=DT, prior="true", seed=3)
     wrong = allan_budget(arr, eb.SensorErrors(noise_density="27.5 ug/sqrt(Hz)"), w, dt=DT, n_directions=1)
-    c = compare_with_run(wrong, oadev(r.omega_hat - r.omega, DT), ci=CI)
+    from errbudget.analysis.allan_budget import AllanMismatchWarning
+
+    with pytest.warns(AllanMismatchWarning, match="outside the analytic budget"):
+        c = compare_with_run(wrong, oadev(r.omega_hat - r.omega, DT), ci=CI)
     assert c.n_outside > _bound(c.n_used)
 
 

@@ -23,10 +23,27 @@ as vectors, so
 with the unit process's Allan variance in closed form (exact for the simulator's
 discrete series at ``tau = m dt``). Random head directions enter by their expectation
 ``E[b b^T] = I/3`` (as in :func:`errbudget.budget`), so a simulated run with one draw of
-directions scatters about it. Static errors (position, misalignment, scale factor,
-specific force) are constant offsets of omega_hat at a constant rotation: they have no
-Allan variance (:func:`errbudget.budget` gives them). The paper's total deviation is
-``sqrt(sum_i sigma_i^2)``.
+directions scatters about it. The paper's total deviation is ``sqrt(sum_i sigma_i^2)``.
+
+Static errors (turn-on bias, position, misalignment, scale factor) are fixed in the body
+frame, but what they multiply need not be: gravity, given in the world frame, turns in the
+body frame at a constant rotation about ``u = omega/|omega|``,
+
+.. math::
+
+    g_b(t) = (g \\cdot u)\\, u + \\cos(|\\omega| t)\\, p + \\sin(|\\omega| t)\\, (p \\times u),
+    \\qquad p = g - (g \\cdot u)\\, u,
+
+and the readings are linear in the specific force ``s(t) = s_0 - g_b(t)``, so the
+first-order error of a static error ``v`` is ``J_v(s(t)) v = m + a cos + b sin`` with
+``m = J_v(s_c) v``, ``a = (J_v(s_c - p) - J_v(s_c)) v``, ``b = (J_v(s_c - p x u) - J_v(s_c)) v``
+and ``s_c = s_0 - (g . u) u`` (exact: the Jacobian blocks are linear in s). The constant part
+``m`` is the emulated gyroscope's constant bias (:attr:`AllanBudget.offsets`, the datasheet's
+``constant_bias``: no Allan variance); the periodic part is a term of its own
+(``'<source>:periodic'``) with the gains ``G = E[a a^T + b b^T]`` over the static draw and the
+unit sinusoid's Allan variance in closed form (:class:`errbudget.model.noise.Periodic`). With
+``seed`` the terms are those of the draw a run with that seed makes (to compare with that run).
+Second-order terms (a static error times another) are left out.
 
 The gyroscope's noise scales as ``1/|omega|`` (W is quadratic in omega), so the budget
 is computed for a set of rates ``|omega|`` and, besides the given direction, on a grid
@@ -43,15 +60,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import LinearisationWarning, as_array, as_choice, as_int, as_positive, as_seed, as_vector, check_memory
+from .._validate import LinearisationWarning, ValidityWarning, validity_of, as_array, as_choice, as_int, as_positive, as_seed, as_vector, check_memory
 from ..model.geometry import check_array
-from ..model.sources import SensorErrors
+from ..model.sources import SensorErrors, source
 from .linear_budget import DOUBTFUL
 from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
 
-__all__ = ["AllanBudget", "AllanComparison", "AllanTerm", "EXACT_PARTS", "DT_RANGE", "FirstOrderWarning", "PROCESS_ALPHA",
+__all__ = ["AllanBudget", "AllanComparison", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "EXACT_PARTS", "DT_RANGE", "FirstOrderWarning", "PROCESS_ALPHA",
            "TAU_LIMIT", "TAU_MAX",
-           "compare_with_run", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
+           "compare_with_run", "mismatch_allowed", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
            "trajectory_allan"]
 
 class FirstOrderWarning(LinearisationWarning):
@@ -59,6 +76,12 @@ class FirstOrderWarning(LinearisationWarning):
     ``|omega|`` (:meth:`AllanBudget.sample_rms`): first order is doubtful (emitted by :func:`allan_budget`,
     also in its assumptions). A :class:`errbudget.LinearisationWarning` (hence a
     :class:`errbudget.ValidityWarning`)."""
+
+
+class AllanMismatchWarning(ValidityWarning):
+    """A simulated run's Allan deviation outside the analytic budget's intervals at more points than chance
+    allows (:func:`compare_with_run`): the budget leaves out what the run has (a second-order term, a
+    static error turning with a quantity the budget holds fixed, a process it does not model)."""
 
 
 #: the longest averaging time the datasheet searches by default, s
@@ -120,8 +143,31 @@ class AllanTerm:
 
     @property
     def key(self):
-        """``source`` for a source with one process, ``source:process`` otherwise (unique in a budget)."""
-        return self.source if self.source != "bias" else f"bias:{self.process}"
+        """``source`` for a source with one process, ``source:process`` otherwise (the bias drift's terms, the
+        periodic terms of static errors): unique in a budget."""
+        return self.source if self.source != "bias" and self.process != "periodic" else f"{self.source}:{self.process}"
+
+
+@dataclass
+class AllanOffset:
+    """The constant offset of omega_hat from one static source (its part that does not turn).
+
+    Attributes
+    ----------
+    source : str
+        The record of :data:`errbudget.model.sources.SOURCES`.
+    label : str
+    matrix : ndarray, shape (R, 3, 3)
+        Its second moment ``E[m m^T]`` at the given direction for each rate, (rad/s)^2 (over the
+        random static draw; ``m m^T`` for given or realised values).
+    grid : ndarray, shape (R, D, 3)
+        The diagonal of the same on the grid of directions.
+    """
+
+    source: str
+    label: str
+    matrix: np.ndarray
+    grid: np.ndarray
 
 
 @dataclass
@@ -163,6 +209,22 @@ class GyroDatasheet:
     per_source : dict
         Key of each term -> (process, label, its coefficient in the gyroscope's unit of
         that process, SI).
+    periodic : list of (str, float, float)
+        (key, amplitude in rad/s, frequency in Hz) of each periodic term (a static error
+        times gravity turning in the body frame): rms over the axes for ``'axis'``, the
+        root sum over them for ``'total'``.
+    constant_bias : float
+        The constant (turn-on) bias of the emulated gyroscope, rad/s: the root sum of the
+        static sources' constant offsets (rms over the axes, or over their sum for
+        ``'total'``); no Allan variance.
+    offsets : dict
+        Key of each static source -> (label, its constant offset, rad/s).
+    sample_error : float
+        The rms error of one sample of omega_hat over ``|omega|`` (:meth:`AllanBudget.sample_rms`):
+        what first order rests on.
+    validity : str
+        ``'valid'``, ``'doubtful'`` or ``'invalid'`` (:func:`errbudget._validate.validity_of`).
+    validity_reason : str
     """
 
     rate: float
@@ -181,6 +243,12 @@ class GyroDatasheet:
     taus: np.ndarray
     dominant: list
     per_source: dict = field(default_factory=dict)
+    periodic: list = field(default_factory=list)
+    constant_bias: float = 0.0
+    offsets: dict = field(default_factory=dict)
+    sample_error: float = 0.0
+    validity: str = "valid"
+    validity_reason: str = ""
 
     @property
     def bias_instability_from_minimum(self):
@@ -212,6 +280,10 @@ class AllanBudget:
         Sample interval, s (the discrete Allan variances are exact at ``tau = m dt``).
     terms : list of AllanTerm
     assumptions : list of str
+    offsets : list of AllanOffset
+        The static sources' constant offsets (no Allan variance).
+    duration : float or None
+        The run the budget stands for, s (the first-order check's random walk and ramp).
     """
 
     array_name: str
@@ -222,6 +294,8 @@ class AllanBudget:
     dt: float
     terms: list
     assumptions: list
+    offsets: list = field(default_factory=list)
+    duration: float | None = None
 
     # -- queries
     def sample_rms(self, duration=None):
@@ -230,7 +304,8 @@ class AllanBudget:
         ``sqrt(sum_terms tr(G) E[y^2])`` with each unit process's second moment
         (:meth:`errbudget.model.noise.NoiseProcess.second_moment`): white noise and the
         quantisation at ``dt``, the stationary processes at their full variance, the random
-        walk and the ramp after ``duration`` (left out without it).
+        walk and the ramp after ``duration`` (left out without it), the periodic terms at
+        half their squared amplitude, and the static errors' constant offsets.
 
         Parameters
         ----------
@@ -243,6 +318,8 @@ class AllanBudget:
             v = t.model.second_moment(T, self.dt)
             if v is not None:
                 ms += t.gains.sum(axis=1) * v
+        for o in self.offsets:  # the static errors' constant part
+            ms += np.trace(o.matrix, axis1=1, axis2=2)
         return np.sqrt(ms)
 
     def keys(self):
@@ -266,9 +343,12 @@ class AllanBudget:
             raise ValueError(f"tau: expected averaging times <= {TAU_LIMIT:g} s, got {float(np.max(tau)):g}")
         return tau
 
-    def _unit(self, terms, tau):
-        """The unit processes' Allan variances (T, k) at tau (multiples of dt)."""
-        return np.stack([t.model.avar(tau, self.dt) for t in terms])
+    def _unit(self, terms, tau, envelope=False):
+        """The unit processes' Allan variances (T, R, k) at tau (multiples of dt; a periodic term's
+        frequency is the rate's; ``envelope``: a periodic term's upper envelope, without its notches)."""
+        R = len(self.rates)
+        return np.stack([np.broadcast_to(t.model.envelope(tau, self.dt) if envelope and hasattr(t.model, "envelope")
+                                         else t.model.avar(tau, self.dt), (R, len(tau))) for t in terms])
 
     def _check_grid(self, over):
         if over != "given" and len(self.grid) == 0:
@@ -282,7 +362,7 @@ class AllanBudget:
                              "range")
         return v
 
-    def avar(self, tau, source=None, over="given", which="total"):
+    def avar(self, tau, source=None, over="given", which="total", envelope=False):
         """The Allan variance of omega_hat, rad^2/s^2.
 
         Parameters
@@ -299,6 +379,9 @@ class AllanBudget:
         which : {'total', 'axis', 0, 1, 2}
             The paper's total (sum of the three components), their mean (per axis), or
             one component.
+        envelope : bool
+            Periodic terms by their upper envelope (:meth:`errbudget.model.noise.Periodic.envelope`,
+            without the notches at whole periods), as the datasheet reads them.
 
         Returns
         -------
@@ -313,10 +396,10 @@ class AllanBudget:
         g = np.stack([t.gains if over == "given" else t.grid_gains for t in sel])  # (T, R, [D,] 3)
         g = _reduce_components(g, which)  # (T, R[, D])
         with np.errstate(over="ignore", invalid="ignore"):
-            unit = self._unit(sel, tau)  # (T, k)
+            unit = self._unit(sel, tau, envelope)  # (T, R, k)
             if over == "given":
-                return self._finite(np.einsum("tr,tk->rk", g, unit), tau)
-            per_dir = np.einsum("trd,tk->rdk", g, unit)
+                return self._finite(np.einsum("tr,trk->rk", g, unit), tau)
+            per_dir = np.einsum("trd,trk->rdk", g, unit)
             return self._finite(per_dir.max(axis=1) if over == "worst" else per_dir.mean(axis=1), tau)
 
     def adev(self, tau, source=None, over="given", which="total"):
@@ -371,7 +454,7 @@ class AllanBudget:
             R lists of k keys (:meth:`keys`).
         """
         tau = self._tau(tau)
-        per = np.stack([self.avar(tau, t.key, over, which) for t in self.terms])  # (T, R, k)
+        per = np.stack([self.avar(tau, t.key, over, which, envelope=True) for t in self.terms])  # (T, R, k)
         keys = self.keys()
         return [[keys[i] for i in row] for row in np.argmax(per, axis=0)]
 
@@ -404,8 +487,8 @@ class AllanBudget:
         taus = self.taus(tau_max)
         if not self.terms:
             raise ValueError("errors: no noise process given, so there is no datasheet")
-        with np.errstate(over="ignore", invalid="ignore"):
-            unit = self._finite(self._unit(self.terms, taus), taus)  # (T, k)
+        with np.errstate(over="ignore", invalid="ignore"):  # periodic terms by their envelope: no notch is a floor
+            unit = self._finite(self._unit(self.terms, taus, envelope=True)[:, r], taus)  # (T, k)
         if over == "given":
             g = np.array([float(_reduce_components(t.gains[r], which)) for t in self.terms])
         else:
@@ -420,22 +503,36 @@ class AllanBudget:
             total = np.sqrt(self._finite(per.sum(axis=0), taus))
         k = int(np.argmin(total))
         keys = self.keys()
-        coef, gm, flicker_taus = {}, [], None
+        coef, gm, periodic, flicker_taus = {}, [], [], None
         sums = dict.fromkeys(("white", "flicker", "random_walk", "ramp", "quantisation"), 0.0)
         for t, gt in zip(self.terms, g):
             coef[t.key] = (t.process, t.label, _coefficient(t.process, gt))
             if t.process == "gauss_markov":
                 gm.append((float(np.sqrt(gt)), float(t.model.tc)))
+            elif t.process == "periodic":
+                periodic.append((t.key, float(np.sqrt(gt)), float(self.rates[r] / (2 * np.pi))))
             else:
                 sums[t.process] += gt
             if t.process == "flicker":
                 flicker_taus = (float(t.model.tau_min), float(t.model.tau_max))
         dom = [keys[i] for i in np.argmax(per, axis=0)]
+        offsets = {}
+        for o in self.offsets:
+            if over == "given":
+                v = float(_reduce_components(np.diag(o.matrix[r]), which))
+            else:
+                gd = _reduce_components(o.grid[r], which)
+                v = float(gd.mean() if over == "mean" else gd[d])
+            offsets[o.source] = (o.label, float(np.sqrt(max(v, 0.0))))
+        constant = float(np.sqrt(sum(v**2 for _, v in offsets.values())))
+        rel = float(self.sample_rms(self.duration)[r] / self.rates[r])
+        validity, reason = validity_of(rel)
         return GyroDatasheet(float(self.rates[r]), over, which, _coefficient("white", sums["white"]),
                              _coefficient("flicker", sums["flicker"]), flicker_taus,
                              _coefficient("random_walk", sums["random_walk"]), _coefficient("ramp", sums["ramp"]), gm,
                              _coefficient("quantisation", sums["quantisation"]), float(taus[k]), float(total[k]),
-                             bool(k == len(taus) - 1), taus, list(zip(taus.tolist(), dom)), coef)
+                             bool(k == len(taus) - 1), taus, list(zip(taus.tolist(), dom)), coef, periodic, constant,
+                             offsets, rel, validity, reason)
 
 
 def _reduce_components(g, which):
@@ -448,8 +545,9 @@ def _reduce_components(g, which):
 
 
 #: the power-law noise type (alpha of the rate PSD, NIST SP 1065) whose edf a point dominated by a process takes
-#: (a ramp is deterministic: its points take random-walk FM's edf, the smallest, hence the widest interval)
-PROCESS_ALPHA = {"white": 0, "flicker": -1, "random_walk": -2, "ramp": -2, "quantisation": 2}
+#: (a ramp and a sinusoid are deterministic: their points take random-walk FM's edf, the smallest, hence the widest
+#: interval)
+PROCESS_ALPHA = {"white": 0, "flicker": -1, "random_walk": -2, "ramp": -2, "quantisation": 2, "periodic": -2}
 
 
 @dataclass
@@ -571,7 +669,7 @@ def compare_with_run(budget, adev, which="total", ci=0.99, min_edf=10.0, rate_in
         warnings.warn(f"first order is doubtful over this run: one sample of omega_hat errs by {rel:.3g} of |omega| "
                       f"= {budget.rates[r]:.3g} rad/s after {T:g} s (more than {DOUBTFUL:g}); the comparison measures "
                       "the nonlinearity", FirstOrderWarning, stacklevel=2)
-    unit = np.stack([t.model.avar(tau, budget.dt) for t in budget.terms])  # (T, k)
+    unit = budget._unit(budget.terms, tau)[:, r]  # (T, k)
     C = np.einsum("tij,tk->kij", np.stack([t.matrix[r] for t in budget.terms]), unit)  # (k, 3, 3)
     per = np.stack([np.trace(t.matrix[r]) * u for t, u in zip(budget.terms, unit)])  # (T, k)
     dom = np.argmax(per, axis=0)
@@ -589,7 +687,36 @@ def compare_with_run(budget, adev, which="total", ci=0.99, min_edf=10.0, rate_in
     lo = measured * np.sqrt(edf / chi2.ppf(0.5 + ci / 2, edf))
     hi = measured * np.sqrt(edf / chi2.ppf(0.5 - ci / 2, edf))
     keys = budget.keys()
-    return AllanComparison(tau, measured, analytic, edf, lo, hi, [keys[d] for d in dom], ci, float(min_edf))
+    out = AllanComparison(tau, measured, analytic, edf, lo, hi, [keys[d] for d in dom], ci, float(min_edf))
+    allowed = mismatch_allowed(out.n_used, ci)
+    if out.n_outside > allowed:
+        k = int(np.flatnonzero(out.used & ~out.inside)[np.argmax(np.abs(np.log(out.ratio[out.used & ~out.inside])))])
+        warnings.warn(f"the simulated run's Allan deviation lies outside the analytic budget's {ci:.0%} intervals at "
+                      f"{out.n_outside} of {out.n_used} points with edf >= {min_edf:g} (chance allows {allowed}); the "
+                      f"worst is {out.ratio[k]:.3g} times the budget at tau = {tau[k]:g} s (dominated there by "
+                      f"{out.dominant[k]!r}): the budget leaves out what the run has", AllanMismatchWarning,
+                      stacklevel=2)
+    return out
+
+
+def mismatch_allowed(n_used, ci):
+    """The most points outside their ``ci`` intervals that chance explains: the 99.9 % quantile of
+    ``Binomial(n_used, 1 - ci)`` (the points are taken as independent; neighbouring taus are correlated,
+    which widens the real spread, so this errs towards warning).
+
+    Parameters
+    ----------
+    n_used : int
+    ci : float
+        In (0, 1).
+
+    Returns
+    -------
+    int
+    """
+    from scipy.stats import binom
+
+    return int(binom.ppf(0.999, int(n_used), 1.0 - float(ci))) if n_used > 0 else 0
 
 
 def _alpha_of(term, tau):
@@ -599,7 +726,7 @@ def _alpha_of(term, tau):
 
 
 def allan_budget(array, errors, omega=None, rates=None, direction=None, estimator="rotated", dt=0.25,
-                 n_directions=200, duration=None):
+                 n_directions=200, duration=None, seed=None):
     """The analytic Allan budget of omega_hat at a constant rotation (see the module docstring).
 
     Parameters
@@ -626,6 +753,11 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         The length of the run the budget stands for, s: the first-order check
         (:meth:`AllanBudget.sample_rms`) then includes the random walk and the ramp
         after that time (without it they are left out of the check).
+    seed : int or sequence of int or numpy.random.SeedSequence, optional
+        The static errors' terms (constant offsets, periodic terms) for the draw that
+        :func:`errbudget.simulate` with this seed makes (to compare with that run); default
+        their expectation over the random draws (the design's budget). Processes with
+        random head directions keep their expectation either way.
 
     Returns
     -------
@@ -674,8 +806,9 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     R, D = len(rates_a), len(grid)
     dirs = np.concatenate([u[None], grid])  # (1 + D, 3)
     w_all = (rates_a[:, None, None] * dirs[None]).reshape(-1, 3)  # rate-major
-    assumptions = ["constant rotation, first order in every process; independent channels add in variance",
-                   "static errors (position, misalignment, scale factor) are constant offsets: no Allan variance"]
+    assumptions = ["constant rotation, first order in every process and static error; independent channels add "
+                   "in variance; not modelled: a rotation that changes (errbudget.trajectory_allan), the readings' "
+                   "range"]
     sigma = None
     if est.consumes == "readings":
         from ..model.sources import white_sigma_of
@@ -711,6 +844,9 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     with np.errstate(over="ignore", invalid="ignore"):  # gains beyond float range: refused or dropped below
         raw = [t for src in errors.active_sources() for t in src.allan_terms(errors, real.values, J.reshape(-1, 3, E),
                                                                              ctx)]
+        static_raw, offsets_raw = _static_terms(array, errors, est, rates_a, dirs, w_all, real, seed, u, ctx,
+                                                assumptions)
+    raw += static_raw
     for t in raw:
         diag = np.einsum("nii->ni", t["gains"]).reshape(R, 1 + D, 3)
         grid_g = diag[:, 1:][:, ok[1:]]
@@ -735,7 +871,14 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         grid_kept = grid[ok[1:]]
     if not terms:
         assumptions.append("no noise process given: the Allan deviation is zero")
-    out = AllanBudget(array.name, est.name, rates_a, u, grid_kept, dt, terms, assumptions)
+    offsets = []
+    for o in offsets_raw:
+        M = o["matrix"].reshape(R, 1 + D, 3, 3)
+        grid_o = np.einsum("rdii->rdi", M[:, 1:][:, ok[1:]])
+        if terms and not keep.all():
+            grid_o = grid_o[:, keep]
+        offsets.append(AllanOffset(o["source"], o["label"], M[:, 0].copy(), grid_o.copy()))
+    out = AllanBudget(array.name, est.name, rates_a, u, grid_kept, dt, terms, assumptions, offsets, T)
     rel = out.sample_rms(T) / rates_a
     if np.any(rel > DOUBTFUL):
         i = int(np.argmax(rel))
@@ -747,6 +890,106 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         assumptions.append(msg)
         warnings.warn(msg, FirstOrderWarning, stacklevel=2)
     return out
+
+
+def _static_terms(array, errors, est, rates, dirs, w_all, real, seed, u, ctx, assumptions):
+    """The static errors at a constant rotation: their periodic terms (a list of :func:`allan_budget`'s raw terms)
+    and their constant offsets (dicts with ``source``, ``label``, ``matrix`` (n, 3, 3)); see the module docstring.
+
+    ``w_all`` (n, 3) are the rows (rate-major over ``dirs``); ``seed`` None takes the expectation over the random
+    draw (each source's budget rows, :meth:`errbudget.model.sources.Source.moments`, with the blocks of the
+    periodic part in place of J: the rows are linear in J), a seed the draw of that run.
+    """
+    static = [src for src in errors.active_sources() if src.kind == "static" or src.name == "turn_on_bias"]
+    if not static:
+        assumptions.append("no static error given (turn-on bias, position, misalignment, scale factor): no constant "
+                           "bias, no periodic term")
+        return [], []
+    if est.consumes != "W":
+        assumptions.append(f"static errors left out: the {est.name!r} estimator has no compiled Jacobians of them "
+                           "(use the simulator)")
+        return [], []
+    from .compiled import compiled_for
+
+    comp = compiled_for(array, est.name)
+    n = len(w_all)
+    s0 = np.zeros(3) if errors.specific_force is None else np.asarray(errors.specific_force, float)
+    g = np.zeros(3) if errors.gravity is None else np.asarray(errors.gravity, float)
+    D1 = len(dirs)
+    ud = np.tile(dirs, (len(rates), 1))  # (n, 3): the direction of each row
+    g_par = (ud @ g)[:, None] * ud
+    p = g - g_par
+    q = np.cross(p, ud)
+    sc = s0 - g_par
+    _, Jc = comp.jacobians_many(w_all, None, sc)
+    turning = bool(np.any(np.abs(p) > 0))
+    if turning:
+        _, Ja = comp.jacobians_many(w_all, None, sc - p)
+        _, Jb = comp.jacobians_many(w_all, None, sc - q)
+    realised = None
+    if seed is not None:
+        from ..model.motion import ConstantRotation
+        from .simulation import static_errors
+
+        realised = static_errors(array, ConstantRotation(rates[0] * u), errors, seed, est.name).values
+    ctx = {**ctx, "average": 1, "duration": None, "dt": ctx["dt"], "s_force": sc, "assumptions": [],
+           "worst_axes": ctx["worst_axes"]}
+
+    from ..model.noise import Periodic
+
+    def outer(m):
+        return np.einsum("ni,nj->nij", m, m)
+
+    def second_moment(src, blk):
+        """E[m m^T] (n, 3, 3) of the offset ``blk @ v`` over the random draw."""
+        rows = src.moments(errors, real.values, blk, {**ctx, "blocks": {**Jc, "noise": blk}})
+        return sum((r["covariance"] + outer(r["offset"])) for r in rows)
+
+    def block(src, J):
+        return J["noise"] if src.name == "turn_on_bias" else J[src.name]
+
+    def turns(src):
+        """The source multiplies the specific force (not the position error, W r; not the turn-on bias)."""
+        if not turning or src.name == "turn_on_bias":
+            return False
+        d = np.max(np.abs(Ja[src.name] - Jc[src.name])) + np.max(np.abs(Jb[src.name] - Jc[src.name]))
+        return bool(d > 1e-12 * (np.max(np.abs(Jc[src.name])) + np.max(np.abs(Ja[src.name]))))
+
+    offsets, periodic = [], []
+    if realised is None:  # independent draws: each source's terms add in variance
+        for src in static:
+            label = src.describe(errors)
+            offsets.append({"source": src.name, "label": label, "matrix": second_moment(src, block(src, Jc))})
+            if turns(src):
+                G = (second_moment(src, Ja[src.name] - Jc[src.name])
+                     + second_moment(src, Jb[src.name] - Jc[src.name]))
+                periodic.append({"source": src.name, "process": "periodic",
+                                 "label": f"{label} x gravity turning at |omega|", "model": Periodic(rates),
+                                 "gains": G})
+    else:  # one draw: its offsets add as vectors, its sinusoids (one frequency) coherently
+        def v_of(src):
+            return realised["turn_on_offsets"] if src.name == "turn_on_bias" else src.block_vector(realised)
+
+        m = sum(np.einsum("nik,k->ni", block(src, Jc), v_of(src)) for src in static)
+        offsets.append({"source": "static", "label": "static errors, the run's draw", "matrix": outer(m)})
+        moving = [src for src in static if turns(src)]
+        if moving:
+            a = sum(np.einsum("nik,k->ni", Ja[src.name] - Jc[src.name], v_of(src)) for src in moving)
+            b = sum(np.einsum("nik,k->ni", Jb[src.name] - Jc[src.name], v_of(src)) for src in moving)
+            periodic.append({"source": "static", "process": "periodic",
+                             "label": f"{', '.join(src.name.replace('_', ' ') for src in moving)} x gravity turning "
+                                      "at |omega|, the run's draw", "model": Periodic(rates),
+                             "gains": outer(a) + outer(b)})
+    names = ", ".join(src.name.replace("_", " ") for src in static)
+    what = "the expectation over their random draw" if realised is None else "the draw of the run with this seed"
+    if turning:
+        assumptions.append(f"static errors ({names}): constant offsets (the constant bias, no Allan variance) and, "
+                           f"where they multiply gravity turning in the body frame, sinusoids at |omega|/(2 pi) "
+                           f"(closed form), {what}; static error x static error (second order) left out")
+    else:
+        assumptions.append(f"static errors ({names}): constant offsets (the constant bias, no Allan variance), "
+                           f"{what}; nothing turns in the body frame (no gravity)")
+    return periodic, offsets
 
 
 #: the sample intervals the analytic budget takes, s: far beyond any accelerometer, and such that 1/dt^2
@@ -843,7 +1086,9 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     """The Allan deviation of omega_hat along a trajectory, by the linearised route.
 
     ``omega_hat(t) - omega(t) = J(t) n(t) + J_static(t) v``, with ``J(t) = d omega_hat /
-    d y`` from the compiled Jacobians at the trajectory's ``omega(t), alpha(t)``
+    d y`` from the compiled Jacobians at the trajectory's ``omega(t), alpha(t)`` and specific
+    force ``s(t)`` (gravity turning with the body as in the simulator, so that the static
+    errors that multiply it are periodic here too)
     (:class:`errbudget.analysis.compiled.CompiledArray`), ``n(t)`` the sensors' additive
     processes drawn from the streams :func:`errbudget.simulate` draws them from (same
     seed, same numbers), and the static errors ``v`` through their own blocks.
@@ -892,8 +1137,12 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     streams = as_seed(seed).spawn(N_STREAMS)
     real = _realize(array, motion, errors, streams, est.name)
     model = ReadingModel(array, real, dt, streams)
+    from ..model.readings import fill_x_true
+
     comp = compiled_for(array, est.name)
-    s_force = np.asarray(real.specific_force, float) - np.asarray(real.gravity, float)  # held at t = 0
+    sf = np.asarray(real.specific_force, float)
+    g = np.asarray(real.gravity, float)
+    gb = g.copy() if np.any(g != 0) else np.zeros(0)  # gravity in the body frame, turned sample by sample
     vals = real.values
     k = array.sensor
     ramp = None
@@ -902,10 +1151,8 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     from ..model.sources import white_sigma_of
 
     sig2 = white_sigma_of(vals, dt) ** 2  # (E,)
-    static = [(name, vals[key].reshape(-1)) for name, key in (("position", "position_offsets"),
-                                                              ("misalignment", "misalignment_vectors"),
-                                                              ("scale_factor", "scale_factors"))
-              if np.any(vals[key] != 0)]
+    static = [(src.name, src.block_vector(vals)) for src in errors.active_sources()
+              if src.kind == "static" and src.block_vector(vals) is not None and np.any(src.block_vector(vals) != 0)]
     w0 = motion.sample(np.zeros(1))[0][0]
     worst = worst_axis_for(errors, array, w0, est.name)
     ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
@@ -918,8 +1165,11 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         m = min(chunk, n - n0)
         t = (n0 + np.arange(m)) * dt
         om, al = motion.sample(t)
+        om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
+        X = np.empty((m, 12))
+        fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
         with np.errstate(all="ignore"):  # a singular linearisation: refused just below
-            _, J = comp.jacobians_many(np.asarray(om, float), np.asarray(al, float), s_force)
+            _, J = comp.jacobians_many(om, al, X[:, 9:12])
         Jn = J["noise"]  # (m, 3, E)
         if not np.all(np.isfinite(Jn)):
             i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])

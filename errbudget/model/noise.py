@@ -157,6 +157,7 @@ __all__ = [
     "Ramp",
     "GaussMarkov",
     "Quantisation",
+    "Periodic",
     "PROCESSES",
     "avar_from_autocovariance",
     "gauss_markov_avar",
@@ -754,6 +755,110 @@ class GaussMarkov(NoiseProcess):
 
     def __repr__(self):
         return f"GaussMarkov(tc={self.tc!r})"
+
+
+@dataclass(frozen=True, repr=False)
+class Periodic(NoiseProcess):
+    """A sinusoid of unit amplitude at the angular frequency ``omega``, ``y_n = cos(omega t_n + phi)``.
+
+    Not a noise: a static error times a quantity that turns in the body frame (gravity under
+    a rotation at ``|omega|``) reads as a sinusoid at the rotation's frequency. Its Allan
+    variance, averaged over the phase ``phi`` (uniform; the overlapping estimator over many
+    periods averages it), is in closed form: the mean of ``m`` samples is
+    ``D cos(...)``, ``D = sin(m theta / 2) / (m sin(theta / 2))``, ``theta = omega dt``, and two
+    adjacent means differ in phase by ``m theta``, so
+
+    .. math::
+
+        \\sigma^2(\\tau = m\\,dt) = \\frac{\\sin^4(m\\theta/2)}{m^2 \\sin^2(\\theta/2)}
+        \\quad\\to\\quad \\frac{\\sin^4(\\omega\\tau/2)}{(\\omega\\tau/2)^2} \\ (dt \\to 0)
+
+    (the continuous form is NIST SP 1065's for a sinusoid, ``A^2 sin^4(pi f tau) / (pi f tau)^2``).
+    It peaks at ``tau ~ 0.37`` of the period (0.725 of ``A^2``) and falls as ``1/tau^2`` with zeros
+    at whole periods. The coefficient is the amplitude ``A`` (the unit of the readings). Several
+    frequencies at once (one per rate of a budget): ``omega`` of shape (R,), and :meth:`avar`
+    returns (R, k).
+
+    Attributes
+    ----------
+    omega : float or ndarray, shape (R,)
+        Angular frequency, rad/s (> 0).
+    """
+
+    omega: object
+    name = "periodic"
+    coefficient = "A"
+    unit = "m/s^2"
+    description = "a sinusoid (a static error times a quantity turning in the body frame)"
+    deterministic = True
+    draws_per_sample = 0
+
+    def __post_init__(self):
+        w = np.asarray(as_array(self.omega, "omega", ndim=(0, 1)), float)
+        if not np.all(w > 0):
+            raise ValueError(f"omega: expected angular frequencies > 0 rad/s, got {w!r}")
+        object.__setattr__(self, "omega", w)
+
+    def _avar(self, tau):
+        x = 0.5 * np.multiply.outer(self.omega, tau)
+        return np.sin(x) ** 4 / (x * x)
+
+    def _avar_discrete(self, m, dt):
+        th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
+        half = np.sin(0.5 * th)
+        return np.sin(0.5 * th * m) ** 4 / (m * m * half * half)
+
+    def _second_moment(self, t, dt):
+        return 0.5  # the mean of cos^2 over the phase
+
+    def envelope(self, tau, dt=None):
+        """The curve's upper envelope: :meth:`avar` up to its first half period, then its bound ``1/x^2``.
+
+        The Allan variance of a sinusoid has zeros at whole periods; a datasheet figure (the
+        minimum, the dominant term) read at a zero would be a notch of one frequency, not a
+        floor. With ``x = omega tau / 2`` the envelope is ``sin^4(x) / x^2`` for ``x < pi/2``
+        and ``1/x^2`` beyond (equal at ``pi/2``; the discrete form likewise with
+        ``m sin(theta/2)`` for ``x``).
+
+        Parameters
+        ----------
+        tau : array_like, shape (k,)
+            s.
+        dt : float, optional
+            As for :meth:`avar`.
+
+        Returns
+        -------
+        ndarray, shape (k,) or (R, k)
+        """
+        exact = self.avar(tau, dt)
+        if dt is None:
+            x = 0.5 * np.multiply.outer(self.omega, _check_tau(tau))
+            bound = 1.0 / (x * x)
+        else:
+            m = _factors(tau, as_positive(dt, "dt", "s"))
+            th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
+            x = 0.5 * th * m
+            bound = 1.0 / (m * np.sin(0.5 * th)) ** 2
+        return np.where(x < 0.5 * np.pi, exact, bound)
+
+    def _stream(self, scale, dt, rng):
+        if self.omega.ndim:
+            raise ValueError("omega: a stream has one frequency")
+        order = _Order()
+        w = float(self.omega)
+
+        def draw(n0, m):
+            return None
+
+        def value(n0, m, drawn):
+            order(n0, m)
+            return np.multiply.outer(np.cos(w * (n0 + np.arange(m)) * dt), scale)
+
+        return draw, value
+
+    def __repr__(self):
+        return f"Periodic(omega={np.array2string(np.atleast_1d(self.omega), precision=6, separator=', ')})"
 
 
 _FIT_PER_DECADE = 40  # fit points a decade

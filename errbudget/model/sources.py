@@ -364,7 +364,8 @@ class ConfigKey:
     key : str
     unit : str
     default : object
-        The value when the key is absent (the paper's sensors), or None.
+        The value when the key is absent, or None (no default: the source is off). No
+        ``[sensors]`` key defaults to a paper's value: those come with ``preset = "paper"``.
     doc : str
     example : str
         A TOML value for the documentation (default: the default's).
@@ -806,6 +807,18 @@ class Source:
         """
         return []
 
+    def block_vector(self, values):
+        """Static sources with a block: the block's values of one draw, shape (block size,), or None.
+
+        ``d omega_hat = J_block @ block_vector`` to first order (the realised error of one run).
+
+        Parameters
+        ----------
+        values : dict of ndarray
+            One static draw (:meth:`realize`).
+        """
+        return None
+
     def allan_terms(self, errors, values, J, ctx):
         """Processes: the terms of the analytic Allan budget (:mod:`errbudget.analysis.allan_budget`).
 
@@ -990,8 +1003,8 @@ class _Noise(Source):
               Param("noise_convention", "ieee952", "{'ieee952', 'asd_one_sided'}, optional",
                     "How ``noise_density`` is read: IEEE Std 952's N (``sigma_Allan(tau) = N / sqrt(tau)``), or "
                     "a one-sided amplitude spectral density (``N = ASD / sqrt(2)``).", _check_convention))
-    config_keys = (ConfigKey("resolution", "m/s^2", PAPER_RESOLUTION,
-                             "single-shot norm resolution: noise = resolution/sqrt(3)"),
+    config_keys = (ConfigKey("resolution", "m/s^2", None,
+                             "single-shot norm resolution: noise = resolution/sqrt(3)", "7.6e-5"),
                    ConfigKey("noise", "m/s^2", None, "white noise per element and sample (instead of resolution); "
                              "one number or one per element", "4.39e-5"),
                    ConfigKey("noise_density", "m/s^2/sqrt(Hz)", None, "white-noise density per element (instead "
@@ -1090,7 +1103,9 @@ class _Noise(Source):
                                      f"(one per element of {array.name}), got {len(value)}")
                 return {"noise": np.array([_cfg_quantity(v, f"{where} noise", "acceleration") for v in value])}
             return {"noise": _cfg_quantity(value, f"{where} noise", "acceleration")}
-        res = _cfg_quantity(table.get("resolution", PAPER_RESOLUTION), f"{where} resolution", "acceleration")
+        if "resolution" not in table:
+            return {}  # no white noise: a [sensors] table gives its own (preset = "paper" the paper's)
+        res = _cfg_quantity(table["resolution"], f"{where} resolution", "acceleration")
         return {"noise": noise_from_resolution(res)}
 
     def describe(self, errors):
@@ -1117,7 +1132,7 @@ class _Bias(Source):
     name, kind, per, dim, stream, process_stream = "bias", "process", "head", 3, 2, 2
     params = (Param("bias", None, "BiasDrift, optional", "Bias drift per sensor head.", _check_bias,
                     PLAUSIBLE["bias"]),)
-    config_keys = (ConfigKey("drift_per_day", "m/s^2/day", PAPER_DRIFT_PER_DAY, "bias drift rate, 0 = off"),
+    config_keys = (ConfigKey("drift_per_day", "m/s^2/day", 0.0, "bias drift rate, 0 = off", "5.9e-7"),
                    ConfigKey("walk", "m/s^2/sqrt(s)", 0.0, "bias random walk"),
                    ConfigKey("drift_direction", "", "worst", "worst | random | same"),
                    ConfigKey("drift_axis", "", None, "axis of worst / same (default: the worst axis for the run)",
@@ -1245,7 +1260,7 @@ class _Bias(Source):
         return terms
 
     def from_config(self, table, array, where):
-        drift = _cfg_quantity(table.get("drift_per_day", PAPER_DRIFT_PER_DAY), f"{where} drift_per_day", "drift_rate",
+        drift = _cfg_quantity(table.get("drift_per_day", 0.0), f"{where} drift_per_day", "drift_rate",
                               plain_unit="m/s^2/day")
         walk = _cfg_quantity(table.get("walk", 0.0), f"{where} walk", "accel_random_walk")
         direction = _cfg_choice(table.get("drift_direction", "worst"), f"{where} drift_direction",
@@ -1294,6 +1309,9 @@ class _Position(Source):
     def apply_symbolic(self, terms, sym):
         terms["r"] = terms["r"] + _col(sym)
 
+    def block_vector(self, values):
+        return values["position_offsets"].reshape(-1)
+
     def moments(self, errors, values, J, ctx):
         dr = errors.position_error
         if isinstance(errors.position_directions, str):
@@ -1339,6 +1357,9 @@ class _Misalignment(Source):
     def apply_symbolic(self, terms, sym):
         terms["d"] = terms["d"] - _col(sym).cross(terms["d"])
 
+    def block_vector(self, values):
+        return values["misalignment_vectors"].reshape(-1)
+
     def moments(self, errors, values, J, ctx):
         th = errors.misalignment
         s = ctx["s_force"]
@@ -1375,6 +1396,9 @@ class _ScaleFactor(Source):
 
     def apply_symbolic(self, terms, sym):
         terms["gain"] = terms["gain"] * (1 + sym[0])
+
+    def block_vector(self, values):
+        return values["scale_factors"].reshape(-1)
 
     def moments(self, errors, values, J, ctx):
         k = errors.scale_factor

@@ -80,7 +80,7 @@ def grade_of(value, column):
 
 
 _PROCESS_GYRO_UNIT = {"white": "deg/sqrt(h)", "flicker": "deg/h", "random_walk": "deg/h/sqrt(h)", "ramp": "deg/h^2",
-                      "gauss_markov": "deg/h", "quantisation": "urad"}
+                      "gauss_markov": "deg/h", "quantisation": "urad", "periodic": "deg/h"}
 
 
 def _fmt(x, unit=None, digits=3):
@@ -154,7 +154,8 @@ def datasheet_rows(ds):
     -------
     list of (str, str)
     """
-    rows = [("rate |omega|", f"{ds.rate:g} rad/s"),
+    rows = [("validity", f"{ds.validity.upper()}: {ds.validity_reason}"),
+            ("rate |omega|", f"{ds.rate:g} rad/s"),
             ("direction", {"given": "given", "worst": "worst of the grid", "mean": "mean over directions"}[ds.over]),
             ("curve", "per axis (mean of x, y, z)" if ds.which == "axis" else "the paper's total")]
     if ds.angle_random_walk > 0:
@@ -173,6 +174,14 @@ def datasheet_rows(ds):
         rows.append(("Gauss-Markov", f"{_fmt(s, 'deg/h')} deg/h, tc = {tc:g} s"))
     if ds.quantisation > 0:
         rows.append(("angle quantisation Q", f"{_fmt(ds.quantisation, 'urad')} urad"))
+    for key, amp, f in ds.periodic:
+        rows.append((f"periodic ({key.split(':')[0].replace('_', ' ')})",
+                     f"{_fmt(amp, 'deg/h')} deg/h = {_fmt(amp)} rad/s amplitude at {f:.4g} Hz (the rotation's)"))
+    if ds.offsets:
+        parts = ", ".join(f"{k.replace('turn_on', 'turn-on').replace('_', ' ')} {_fmt(v, 'deg/h')}"
+                          for k, (_, v) in ds.offsets.items())
+        rows.append(("constant (turn-on) bias", f"{_fmt(ds.constant_bias, 'deg/h')} deg/h = {_fmt(ds.constant_bias)} "
+                                                f"rad/s rms, no Allan variance ({parts} deg/h)"))
     edge = " (the longest tau searched: the curve still falls)" if ds.minimum_at_edge else ""
     rows.append(("minimum of the Allan deviation", f"{_fmt(ds.sigma_min, 'deg/h')} deg/h = {_fmt(ds.sigma_min)} rad/s "
                                                    f"at tau = {ds.tau_min:.4g} s{edge}"))
@@ -228,13 +237,15 @@ def datasheet_text(budget, datasheets, errors):
     for ds in datasheets:
         rows = datasheet_rows(ds)
         w = max(len(a) for a, _ in rows)
-        lines += ["", f"Emulated gyroscope at |omega| = {ds.rate:g} rad/s:"]
+        mark = {"valid": "", "doubtful": " [DOUBTFUL: see validity]",
+                "invalid": " [INVALID: these figures are not the estimator's]"}[ds.validity]
+        lines += ["", f"Emulated gyroscope at |omega| = {ds.rate:g} rad/s:{mark}"]
         lines += [f"  {a:<{w}}  {b}" for a, b in rows]
         per = [(k, v) for k, v in ds.per_source.items()]
         lines.append("  per source:")
         for key, (process, label, c) in per:
             unit = _PROCESS_GYRO_UNIT[process]
-            lines.append(f"    {key:<18} {process:<13} {_fmt(c, unit)} {unit}   ({label})")
+            lines.append(f"    {key:<22} {process:<13} {_fmt(c, unit)} {unit}   ({label})")
     lines += ["", "Assumptions: " + "; ".join(budget.assumptions)]
     return "\n".join(lines) + "\n"
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validate import validity_of
+
 __all__ = ["budget_markdown", "budget_text"]
 
 
@@ -43,7 +45,11 @@ def budget_text(budget):
     """
     b = _budget(budget)
     head = f"{'source':<50} {'size':>16} {'kind':>10} {'x':>10} {'y':>10} {'z':>10} {'||.||':>10} {'share':>7}"
-    lines = [f"error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rad/s, rms)", head, "-" * len(head)]
+    lines = [f"error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rad/s, rms)"]
+    validity, reason = validity_of(b.relative_error)
+    if validity != "valid":  # in the table's own head, not in a footnote
+        lines.append(f"{validity.upper()}: {reason.replace('one sample of omega_hat errs', 'the total errs')}")
+    lines += [head, "-" * len(head)]
     for r in b.rows:
         lines.append(f"{r.label:<50} {r.size:>9.3g} {_unit(r.unit):<6} {r.kind:>10} {r.rms[0]:>10.3e} "
                      f"{r.rms[1]:>10.3e} {r.rms[2]:>10.3e} {r.rms_norm:>10.3e} {100 * r.share:>6.1f}%")
@@ -71,8 +77,11 @@ def budget_markdown(budget):
         ``budget`` is not a Budget.
     """
     b = _budget(budget)
-    lines = [f"Error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rms, rad/s)", "",
-             "| source | size | kind | x | y | z | norm | share |", "|---|---|---|---|---|---|---|---|"]
+    lines = [f"Error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rms, rad/s)", ""]
+    validity, reason = validity_of(b.relative_error)
+    if validity != "valid":
+        lines += [f"**{validity.upper()}**: {reason.replace('one sample of omega_hat errs', 'the total errs')}", ""]
+    lines += ["| source | size | kind | x | y | z | norm | share |", "|---|---|---|---|---|---|---|---|"]
     for r in b.rows:
         lines.append(f"| {r.label} | {r.size:.3g} {_unit(r.unit)} | {r.kind} | {r.rms[0]:.3e} | {r.rms[1]:.3e} | "
                      f"{r.rms[2]:.3e} | {r.rms_norm:.3e} | {100 * r.share:.1f} % |")
