@@ -14,7 +14,12 @@ compared here on whole simulated runs of the design (its array, sensors and moti
     half of each run (the first half lets the filters settle): its mean and rms,
     averaged over the runs, with standard errors over the runs. For ``'fused'`` also the
     Riccati steady state at each rate (a constant rotation about the motion's axis at
-    t = 0, :func:`errbudget.estimation.fusion.steady_state`).
+    t = 0, :func:`errbudget.estimation.fusion.steady_state`), and the comparison at
+    equal memory (:class:`AveragedW`): on the same readings, W averaged over a trailing
+    window and inverted by the paper's estimator given the true direction
+    (:mod:`errbudget.experiments.averaging`), over the filter's time constant at each
+    rate and over the window that is best at the configured rate (chosen on other runs,
+    seeds ``seed + TUNE_OFFSET + r``, the same window then at every rate).
 :func:`hybrid_allan`
     The Allan deviation (per axis: the square root of the mean of the components'
     Allan variances) of the error of a classical gyroscope alone, of the array alone (the
@@ -38,9 +43,10 @@ from ..model.geometry import check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import Motion
 from ..model.sources import SensorErrors, white_sigma
+from .averaging import TUNE_OFFSET, averaging_errors, filter_memory, window_grid
 from .plan import Call, Plan
 
-__all__ = ["COMPARE_RATES", "EstimatorComparison", "HybridAllan", "compare_estimators", "compare_plan",
+__all__ = ["AveragedW", "COMPARE_RATES", "EstimatorComparison", "HybridAllan", "compare_estimators", "compare_plan",
            "hybrid_allan", "mean_errors"]
 
 #: the default rates of :func:`compare_estimators`, rad/s: 11 from 1e-4 to 10, half a decade apart
@@ -87,6 +93,61 @@ def _riccati(array, omega, errors, dt):
     return steady_state(array, omega, white_sigma(errors, array, dt), dt).std
 
 
+def _averaged_at_filter_window(array, motion, errors, omega, runs, duration, dt, seed, windows):
+    """The averaged W of ``runs`` runs over ``windows`` and over the fused filter's time constant at the constant
+    ``omega``: ``(time constant (s), errors (runs, len(windows) + 1, 2))`` (:func:`.averaging.averaging_errors`)."""
+    tau = filter_memory(array, omega, errors, dt).time_constant
+    return tau, averaging_errors(array, motion, errors, runs, duration, dt, seed, tuple(windows) + (tau,))[2]
+
+
+def _averaged_scan(array, motion, errors, runs, duration, dt, seed, windows):
+    """The averaged W of ``runs`` runs over ``windows``: errors (runs, len(windows), 2)."""
+    return averaging_errors(array, motion, errors, runs, duration, dt, seed, windows)[2]
+
+
+@dataclass
+class AveragedW:
+    """The fused filter's comparison at equal memory: W averaged over a trailing window, then inverted.
+
+    On the runs of the comparison (the same readings), W is averaged over the trailing
+    window (:func:`errbudget.experiments.averaging.moving_average`) and inverted by the
+    paper's ``'rotated'`` estimator given the true direction (prior ``'true'``: the
+    averaging at its best); mean and rms over each run's second half, as the estimators.
+
+    Attributes
+    ----------
+    filter_window : ndarray, shape (k,)
+        The fused filter's effective window at each rate, its steady-state time constant
+        ``dt / (1 - rho)`` at a constant rotation about the motion's axis
+        (:func:`errbudget.experiments.averaging.filter_memory`), s.
+    filter_mean, filter_se, filter_rms : ndarray, shape (k,)
+        W averaged over it: the mean error, its standard error over the runs, the rms, rad/s.
+    tuned_window : float
+        The window of least mean error at the configured rate, chosen on as many other
+        runs (seeds ``seed + TUNE_OFFSET + r``) among :attr:`scan_windows`, s.
+    tuned_mean, tuned_se, tuned_rms : ndarray, shape (k,)
+        W averaged over it at every rate (the same window), rad/s.
+    scan_windows : ndarray, shape (m,)
+        The windows scanned, s (:func:`errbudget.experiments.averaging.window_grid`).
+    scan_mean : ndarray, shape (m,)
+        Their mean errors on the tuning runs at the configured rate, rad/s.
+    tune_seed : int
+        The first tuning run's seed.
+    """
+
+    filter_window: np.ndarray
+    filter_mean: np.ndarray
+    filter_se: np.ndarray
+    filter_rms: np.ndarray
+    tuned_window: float
+    tuned_mean: np.ndarray
+    tuned_se: np.ndarray
+    tuned_rms: np.ndarray
+    scan_windows: np.ndarray
+    scan_mean: np.ndarray
+    tune_seed: int
+
+
 @dataclass
 class EstimatorComparison:
     """Estimators on simulated runs of one design, against ``|omega|`` (:func:`compare_estimators`).
@@ -109,6 +170,8 @@ class EstimatorComparison:
         The design's ``|omega|`` at t = 0, rad/s (one of ``rates``).
     settings : dict
         ``runs``, ``duration``, ``dt`` (s), ``prior`` (text), ``seed``, ``motion`` (text).
+    averaging : AveragedW or None
+        The comparison at equal memory; None when ``'fused'`` is not compared.
     """
 
     rates: np.ndarray
@@ -119,6 +182,7 @@ class EstimatorComparison:
     riccati_rms: np.ndarray | None
     configured: float
     settings: dict = field(default_factory=dict)
+    averaging: AveragedW | None = None
 
     def factor(self, name, against):
         """``against``'s mean error over ``name``'s, per rate (> 1: ``name`` is better).
@@ -196,8 +260,17 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
              for n in names for m in motions]
     axis = motion.sample([0.0])[0][0]
     axis = axis / w0 if w0 > 0 else np.ones(3) / np.sqrt(3)
+    scan = window_grid(duration, dt)
+    tune_seed = seed + TUNE_OFFSET
+    i0 = int(np.argmin(np.abs(grid - w0)))
     if "fused" in names:
         calls += [Call(_riccati, dict(array=array, omega=axis * float(w), errors=errors, dt=dt)) for w in grid]
+        calls += [Call(_averaged_at_filter_window, dict(array=array, motion=m, errors=errors, omega=axis * float(w),
+                                                        runs=runs, duration=duration, dt=dt, seed=seed,
+                                                        windows=tuple(scan)))
+                  for m, w in zip(motions, grid)]
+        calls.append(Call(_averaged_scan, dict(array=array, motion=motions[i0], errors=errors, runs=runs,
+                                               duration=duration, dt=dt, seed=tune_seed, windows=tuple(scan))))
     settings = {"runs": runs, "duration": duration, "dt": dt, "seed": seed, "motion": repr(motion),
                 "prior": prior if isinstance(prior, str) else repr(prior)}
 
@@ -209,10 +282,24 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
             mean[n] = block[:, :, 0].mean(axis=1)
             se[n] = block[:, :, 0].std(axis=1, ddof=1) / np.sqrt(runs)
             rms[n] = np.sqrt(block[:, :, 1].mean(axis=1))
-        ric = None
+        ric = avg = None
         if "fused" in names:
-            ric = np.array([float(np.sqrt(np.sum(s**2))) for s in results[len(names) * k:]])
-        return EstimatorComparison(grid, tuple(names), mean, se, rms, ric, w0, settings)
+            rest = results[len(names) * k:]
+            ric = np.array([float(np.sqrt(np.sum(s**2))) for s in rest[:k]])
+            taus = np.array([r[0] for r in rest[k:2 * k]])
+            block = np.array([r[1] for r in rest[k:2 * k]])  # (k, runs, m + 1, 2)
+            tuning = np.asarray(rest[2 * k])  # (runs, m, 2)
+            scan_mean = tuning[:, :, 0].mean(axis=0)
+            j = int(np.argmin(scan_mean))
+
+            def ms(b):
+                return b[:, :, 0].mean(axis=1), b[:, :, 0].std(axis=1, ddof=1) / np.sqrt(runs), \
+                    np.sqrt(b[:, :, 1].mean(axis=1))
+
+            fm, fs, fr = ms(block[:, :, -1])
+            tm, ts, tr = ms(block[:, :, j])
+            avg = AveragedW(taus, fm, fs, fr, float(scan[j]), tm, ts, tr, scan, scan_mean, tune_seed)
+        return EstimatorComparison(grid, tuple(names), mean, se, rms, ric, w0, settings, avg)
 
     return Plan("estimators", calls, assemble)
 

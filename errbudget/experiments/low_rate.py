@@ -22,6 +22,13 @@ error over the runs. :func:`low_rate_plan` also compares, on both motions, the f
 filter's own standard deviation with its Monte-Carlo error (the final error of
 ``mc_runs`` runs, :class:`LowRateResult`), and for the constant rotation with the Riccati
 steady state (:func:`errbudget.estimation.fusion.steady_state`).
+
+:func:`equal_memory_plan` compares the fused filter with averaging at equal memory
+(:mod:`errbudget.experiments.averaging`): on the same runs, the paper's per-sample
+estimator (prior ``'true'``) and W averaged over a window and then inverted by it
+(prior ``'true'``), at 100 s, at the filter's effective window (its time constant) and
+over a scan of windows; the best window of each motion and rate is chosen on other runs
+(:class:`EqualMemoryResult`).
 """
 from __future__ import annotations
 
@@ -36,12 +43,14 @@ from ..estimation.fusion import steady_state
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, paper_trajectory
 from ..model.sources import SensorErrors
+from .averaging import TUNE_OFFSET, averaging_errors, filter_memory, window_grid
 from .estimators import mean_errors
 from .paper import call_text
 from .plan import Call, Plan
 from .resolution import SIGMA
 
-__all__ = ["BOOTSTRAP", "ESTIMATORS", "LowRateResult", "MOTIONS", "low_rate", "low_rate_plan"]
+__all__ = ["BOOTSTRAP", "ESTIMATORS", "EqualMemoryResult", "FIXED_WINDOW", "LowRateResult", "MOTIONS",
+           "equal_memory", "equal_memory_plan", "low_rate", "low_rate_plan"]
 
 #: the estimators compared: name -> (estimator, prior)
 ESTIMATORS = {"rotated": ("rotated", "self"), "rotated_true": ("rotated", "true"), "integrate": ("integrate", "self"),
@@ -51,6 +60,8 @@ MOTIONS = ("constant", "paper")
 DT = 0.25
 #: bootstrap resamples for the standard error of the own-covariance check (the errors are not Gaussian at low rates)
 BOOTSTRAP = 400
+#: the fixed averaging window of the equal-memory comparison, s
+FIXED_WINDOW = 100.0
 
 
 def _motion(kind, rate):
@@ -232,3 +243,187 @@ def low_rate(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0, progress
     LowRateResult
     """
     return low_rate_plan(rates, runs, mc_runs, duration, seed).run(progress)
+
+
+#: the averages of the equal-memory comparison
+AVERAGES = ("trailing", "centred")
+
+
+@dataclass
+class EqualMemoryResult:
+    """The fused filter against averaged W at equal memory (:func:`equal_memory`).
+
+    Every figure is a mean over the runs of each run's mean ``|omega_hat - omega|`` over
+    its second half, rad/s, with its standard error over the runs.
+
+    Attributes
+    ----------
+    rates : ndarray, shape (k,)
+        |omega|, rad/s.
+    windows : ndarray, shape (m,)
+        The scanned windows, s (:func:`~errbudget.experiments.averaging.window_grid`).
+    memory : list of errbudget.experiments.averaging.FilterMemory
+        The filter's memory at each rate (a constant rotation along (1,1,1)/sqrt(3)).
+    fused, per_sample : dict
+        ``motion -> ndarray (k, runs)``: the fused filter (no prior) and the paper's
+        per-sample estimator (prior ``'true'``), per run.
+    averaged : dict
+        ``(motion, average) -> ndarray (k, runs, m + 3)``, average ``'trailing'`` or
+        ``'centred'``: W averaged over each scanned window, then over
+        :data:`FIXED_WINDOW`, the filter's time constant and its variance-equivalent
+        window at that rate, inverted by the paper's estimator (prior ``'true'``), per run.
+    tuning : dict
+        ``(motion, average) -> ndarray (k, runs, m)``: the scan on the tuning runs (seeds
+        ``seed + TUNE_OFFSET + r``), from which the best windows are chosen.
+    settings : dict
+        ``runs``, ``duration``, ``dt`` (s), ``sigma`` (m/s^2), ``seed``, ``tune_seed``, ``call``.
+    """
+
+    rates: np.ndarray
+    windows: np.ndarray
+    memory: list
+    fused: dict
+    per_sample: dict
+    averaged: dict
+    tuning: dict
+    settings: dict = field(default_factory=dict)
+
+    @staticmethod
+    def _ms(block):
+        block = np.asarray(block, float)
+        return block.mean(axis=1), block.std(axis=1, ddof=1) / np.sqrt(block.shape[1])
+
+    def estimator(self, motion, name):
+        """``(mean (k,), se (k,))`` of ``'fused'`` or ``'per_sample'`` on ``motion``, rad/s."""
+        return self._ms((self.fused if name == "fused" else self.per_sample)[motion])
+
+    def scan(self, motion, average="trailing"):
+        """``(mean (k, m), se (k, m))`` of the averaged W at every scanned window, on the evaluation runs, rad/s."""
+        m = len(self.windows)
+        return self._ms(self.averaged[(motion, average)][:, :, :m])
+
+    def fixed(self, motion, which, average="trailing"):
+        """``(mean (k,), se (k,))`` of the average over ``which``: ``'fixed'`` (:data:`FIXED_WINDOW`),
+        ``'tau'`` (the filter's time constant) or ``'variance'`` (its variance-equivalent window), rad/s."""
+        j = len(self.windows) + ("fixed", "tau", "variance").index(which)
+        return self._ms(self.averaged[(motion, average)][:, :, j])
+
+    def best_window(self, motion, average="trailing"):
+        """The index into :attr:`windows` of least mean error on the tuning runs, per rate: ndarray (k,) of int."""
+        return np.argmin(self.tuning[(motion, average)].mean(axis=1), axis=1)
+
+    def tuned(self, motion, tuned_on=None, average="trailing", rate_of=None):
+        """The averaged W at a window chosen on the tuning runs, measured on the evaluation runs.
+
+        Parameters
+        ----------
+        motion : {'constant', 'paper'}
+            Where it is measured.
+        tuned_on : {'constant', 'paper'}, optional
+            Where the window was chosen (default ``motion``).
+        average : {'trailing', 'centred'}
+        rate_of : array_like of int, shape (k,), optional
+            For each rate, the index of the rate whose best window is used (default its own:
+            e.g. ``[1, 0]`` swaps two rates, the window tuned at the other).
+
+        Returns
+        -------
+        window : ndarray, shape (k,)
+            s.
+        mean, se : ndarray, shape (k,)
+            rad/s.
+        """
+        best = self.best_window(motion if tuned_on is None else tuned_on, average)
+        if rate_of is not None:
+            best = best[np.asarray(rate_of, int)]
+        mean, se = self.scan(motion, average)
+        i = np.arange(len(self.rates))
+        return self.windows[best], mean[i, best], se[i, best]
+
+
+def _memory(rate):
+    return filter_memory(Array.paper(1.0), ConstantRotation.paper(rate).omega, SensorErrors(noise=SIGMA), DT)
+
+
+def _averaging(kind, rate, runs, duration, seed, windows, centred):
+    """:func:`.averaging.averaging_errors` on the paper's layout and white noise: the mean errors only,
+    ``(fused (runs,), per_sample (runs,), averaged (runs, len(windows)))``, rad/s."""
+    f, p, a = averaging_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA), runs, duration, DT,
+                               seed, windows, centred)
+    return f[:, 0], p[:, 0], a[:, :, 0]
+
+
+def equal_memory_plan(rates=(0.01, 0.1), runs=20, duration=2000.0, seed=0):
+    """:func:`equal_memory` as a :class:`~errbudget.experiments.plan.Plan`.
+
+    Parameters
+    ----------
+    rates : array_like
+        |omega|, rad/s.
+    runs : int
+        Evaluation runs per (motion, rate), and as many tuning runs.
+    duration : float
+        s.
+    seed : int
+        Evaluation run r is seeded ``seed + r``, tuning run r ``seed + TUNE_OFFSET + r``.
+
+    Returns
+    -------
+    Plan
+    """
+    rates = np.atleast_1d(np.asarray(rates, float))
+    if rates.ndim != 1 or not rates.size or not np.all(np.isfinite(rates)) or np.any(rates <= 0):
+        raise ValueError("rates: expected a non-empty list of positive rates (rad/s)")
+    runs = as_int(runs, "runs", minimum=2)
+    duration = as_positive(duration, "duration", "s")
+    if runs > TUNE_OFFSET:
+        raise ValueError(f"runs: at most {TUNE_OFFSET} (the tuning runs' seeds start {TUNE_OFFSET} after)")
+    grid = window_grid(duration, DT)
+    memory = [_memory(float(w)) for w in rates]
+    tune_seed = seed + TUNE_OFFSET
+    keys = [(m, a) for m in MOTIONS for a in AVERAGES]
+    calls = []
+    for m, a in keys:
+        for i, w in enumerate(rates):
+            extra = (FIXED_WINDOW, memory[i].time_constant, memory[i].variance_window)
+            calls.append(Call(_averaging, dict(kind=m, rate=float(w), runs=runs, duration=duration, seed=seed,
+                                               windows=tuple(grid) + extra, centred=a == "centred")))
+    for m, a in keys:
+        for w in rates:
+            calls.append(Call(_averaging, dict(kind=m, rate=float(w), runs=runs, duration=duration, seed=tune_seed,
+                                               windows=tuple(grid), centred=a == "centred")))
+    settings = {"runs": runs, "duration": duration, "dt": DT, "sigma": SIGMA, "seed": seed, "tune_seed": tune_seed,
+                "call": call_text("errbudget.experiments.low_rate.equal_memory", rates=rates, runs=runs,
+                                  duration=duration, seed=seed)}
+
+    def assemble(results):
+        k = len(rates)
+        ev, tu = results[:len(keys) * k], results[len(keys) * k:]
+        fused, per, avg, tune = {}, {}, {}, {}
+        for j, key in enumerate(keys):
+            block, tblock = ev[j * k:(j + 1) * k], tu[j * k:(j + 1) * k]
+            avg[key] = np.array([b[2] for b in block])
+            tune[key] = np.array([b[2] for b in tblock])
+            if key[1] == "trailing":  # the filter's and the per-sample runs are the same in both calls
+                fused[key[0]] = np.array([b[0] for b in block])
+                per[key[0]] = np.array([b[1] for b in block])
+        return EqualMemoryResult(rates, grid, memory, fused, per, avg, tune, settings)
+
+    return Plan("equal memory", calls, assemble)
+
+
+def equal_memory(rates=(0.01, 0.1), runs=20, duration=2000.0, seed=0, progress=False):
+    """The fused filter against averaged W at equal memory (see the module docstring).
+
+    Parameters
+    ----------
+    rates, runs, duration, seed
+        As :func:`equal_memory_plan`.
+    progress : bool
+        A progress bar over the calls.
+
+    Returns
+    -------
+    EqualMemoryResult
+    """
+    return equal_memory_plan(rates, runs, duration, seed).run(progress)

@@ -47,7 +47,9 @@ FIGURES = {
     "estimators": "Estimators compared on simulated runs against |omega| (the motion set to each rate): rms of "
                   "||omega_hat - omega|| over the second half of each run, averaged over the runs (dots joined); "
                   "dashed: the fused filter's Riccati steady state sqrt(tr P) for a constant rotation about the "
-                  "motion's axis.",
+                  "motion's axis; dotted: W averaged over a trailing window and inverted by the paper's estimator "
+                  "(true direction), over the fused filter's time constant and over the window best at the "
+                  "configured rate.",
     "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
               "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
 }
@@ -213,7 +215,24 @@ def _estimators_view(c):
             "riccati_rms_rad_s": None if c.riccati_rms is None else _fl(c.riccati_rms),
             "configured_rad_s": _f(c.configured), "configured_index": k, "best": c.best(),
             "reference": ref, "factors": factors, "runs": c.settings["runs"], "duration_s": c.settings["duration"],
-            "dt_s": c.settings["dt"], "prior": c.settings["prior"], "seed": c.settings["seed"]}
+            "dt_s": c.settings["dt"], "prior": c.settings["prior"], "seed": c.settings["seed"],
+            "averaging": _averaging_view(c, k)}
+
+
+def _averaging_view(c, k):
+    """The fused filter's comparison at equal memory (:class:`~errbudget.experiments.estimators.AveragedW`), with
+    each average's mean error over the fused filter's at every rate (> 1: the filter is better)."""
+    a = c.averaging
+    if a is None:
+        return None
+    fused = np.asarray(c.mean_error["fused"], float)
+    return {"filter_window_s": _fl(a.filter_window), "filter_mean_rad_s": _fl(a.filter_mean),
+            "filter_se_rad_s": _fl(a.filter_se), "filter_rms_rad_s": _fl(a.filter_rms),
+            "tuned_window_s": _f(a.tuned_window), "tuned_mean_rad_s": _fl(a.tuned_mean),
+            "tuned_se_rad_s": _fl(a.tuned_se), "tuned_rms_rad_s": _fl(a.tuned_rms),
+            "filter_over_fused": _fl(a.filter_mean / fused), "tuned_over_fused": _fl(a.tuned_mean / fused),
+            "scan_windows_s": _fl(a.scan_windows), "scan_mean_rad_s": _fl(a.scan_mean), "tune_seed": int(a.tune_seed),
+            "fused_mean_rad_s": _f(fused[k])}
 
 
 def _hybrid_view(h):
@@ -419,6 +438,12 @@ def estimators_figure(comparison):
         ax.loglog(c.rates, c.rms_error[n], "o-", ms=4, lw=1.4, label=n)
     if c.riccati_rms is not None:
         ax.loglog(c.rates, c.riccati_rms, "--", color="k", lw=1.2, label="fused: Riccati steady state")
+    a = c.averaging
+    if a is not None:
+        ax.loglog(c.rates, a.filter_rms, ":", marker="v", ms=4, color="tab:gray", lw=1.4,
+                  label="W averaged over the fused filter's time constant")
+        ax.loglog(c.rates, a.tuned_rms, ":", marker="^", ms=4, color="tab:brown", lw=1.4,
+                  label=f"W averaged over {a.tuned_window:g} s (best at the configured rate)")
     ax.axvline(c.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {c.configured:.3g} rad/s")
     ax.set_xlabel("|omega| (rad/s)", fontsize=10)
     ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
