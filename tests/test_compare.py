@@ -89,6 +89,39 @@ def test_the_comparison_is_its_runs(small):
     assert c.riccati_rms[2] == pytest.approx(np.sqrt(np.sum(ric.std**2)), rel=1e-12)
 
 
+def test_the_comparison_at_equal_memory_is_its_runs(small):
+    """W averaged over the fused filter's time constant at each rate, and over the window best at the configured rate
+    (chosen on the tuning runs, seeds seed + TUNE_OFFSET), on the comparison's runs."""
+    from errbudget.experiments.averaging import TUNE_OFFSET, averaging_errors, filter_memory, window_grid
+
+    c, a = small, small.averaging
+    errors, motion = eb.SensorErrors(noise=SIGMA), eb.ConstantRotation.paper(0.3)
+    scan = window_grid(50.0, 0.25)
+    assert list(a.scan_windows) == list(scan) and a.tune_seed == 7 + TUNE_OFFSET
+    tune = averaging_errors(ARR, motion.at_rate(0.3), errors, 3, 50.0, 0.25, 7 + TUNE_OFFSET, scan)[2]
+    assert np.array_equal(a.scan_mean, tune[:, :, 0].mean(axis=0))
+    assert a.tuned_window == scan[np.argmin(a.scan_mean)]
+    for i, w in enumerate(c.rates):
+        m = motion.at_rate(w)
+        axis = motion.omega / np.linalg.norm(motion.omega)
+        tau = filter_memory(ARR, axis * w, errors, 0.25).time_constant
+        assert a.filter_window[i] == tau
+        fused, _, avg = averaging_errors(ARR, m, errors, 3, 50.0, 0.25, 7, [tau, a.tuned_window])
+        assert fused[:, 0].mean() == c.mean_error["fused"][i]  # the same runs as the estimators'
+
+        assert a.filter_mean[i] == avg[:, 0, 0].mean() and a.filter_rms[i] == np.sqrt(avg[:, 0, 1].mean())
+        assert a.filter_se[i] == avg[:, 0, 0].std(ddof=1) / np.sqrt(3)
+        assert a.tuned_mean[i] == avg[:, 1, 0].mean() and a.tuned_rms[i] == np.sqrt(avg[:, 1, 1].mean())
+
+
+def test_without_the_fused_filter_there_is_no_comparison_at_equal_memory():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        c = compare_estimators(ARR, eb.ConstantRotation.paper(0.3), eb.SensorErrors(noise=SIGMA), ["rotated"],
+                               rates=[1.0], runs=2, duration=10.0)
+    assert c.averaging is None
+
+
 def test_factor_and_best_read_the_table(small):
     c = small
     assert np.array_equal(c.factor("fused", "rotated"), c.mean_error["rotated"] / c.mean_error["fused"])

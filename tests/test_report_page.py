@@ -205,6 +205,24 @@ def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
         runs = mean_errors(cfg.array, cfg.motion.at_rate(e["rates_rad_s"][k]), cfg.errors, row["name"], prior, 2,
                            100.0, 0.25, e["seed"])
         assert row["mean_rad_s"][k] == runs[:, 0].mean(), row["name"]
+    # the comparison at equal memory: W averaged over the fused filter's time constant, and over the window best at
+    # the configured rate (chosen on the tuning runs), recomputed at 0.01 rad/s
+    from errbudget.experiments.averaging import TUNE_OFFSET, averaging_errors, filter_memory
+
+    a = e["averaging"]
+    w0 = cfg.motion.sample([0.0])[0][0]
+    rate = e["rates_rad_s"][k]
+    tau = filter_memory(cfg.array, w0 / np.linalg.norm(w0) * rate, cfg.errors, 0.25).time_constant
+    assert a["filter_window_s"][k] == tau and a["tune_seed"] == e["seed"] + TUNE_OFFSET
+    assert a["tuned_window_s"] == a["scan_windows_s"][int(np.argmin(a["scan_mean_rad_s"]))]
+    _, _, avg = averaging_errors(cfg.array, cfg.motion.at_rate(rate), cfg.errors, 2, 100.0, 0.25, e["seed"],
+                                 [tau, a["tuned_window_s"]])
+    assert a["filter_mean_rad_s"][k] == avg[:, 0, 0].mean() and a["tuned_mean_rad_s"][k] == avg[:, 1, 0].mean()
+    fused = next(r for r in e["estimators"] if r["name"] == "fused")
+    assert a["filter_over_fused"][k] == avg[:, 0, 0].mean() / fused["mean_rad_s"][k]
+    for text in (html, md):
+        assert "At equal memory" in text and "W averaged over the fused filter's time constant (s)" in text
+        assert sig(a["filter_mean_rad_s"][k], 3) in text and sig(a["tuned_window_s"]) in text
     h = v["hybrid"]
     again = hybrid_allan(cfg.array, cfg.motion, cfg.errors, cfg.run["prior"], 400.0, 0.25, seed=e["seed"])
     assert h["hybrid_rad_s"] == list(again.hybrid) and h["gyro_rad_s"] == list(again.gyro)

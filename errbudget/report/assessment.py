@@ -231,7 +231,8 @@ def _averaging_view(c, k):
             "tuned_window_s": _f(a.tuned_window), "tuned_mean_rad_s": _fl(a.tuned_mean),
             "tuned_se_rad_s": _fl(a.tuned_se), "tuned_rms_rad_s": _fl(a.tuned_rms),
             "filter_over_fused": _fl(a.filter_mean / fused), "tuned_over_fused": _fl(a.tuned_mean / fused),
-            "scan_windows_s": _fl(a.scan_windows), "scan_mean_rad_s": _fl(a.scan_mean), "tune_seed": int(a.tune_seed),
+            "scan_windows_s": _fl(a.scan_windows), "scan_count": int(len(a.scan_windows)),
+            "scan_mean_rad_s": _fl(a.scan_mean), "tune_seed": int(a.tune_seed),
             "fused_mean_rad_s": _f(fused[k])}
 
 
