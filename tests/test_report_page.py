@@ -221,7 +221,7 @@ def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
     fused = next(r for r in e["estimators"] if r["name"] == "fused")
     assert a["filter_over_fused"][k] == avg[:, 0, 0].mean() / fused["mean_rad_s"][k]
     for text in (html, md):
-        assert "At equal memory" in text and "W averaged over the fused filter's time constant (s)" in text
+        assert "At equal memory: averaged W" in text and "the fused filter's time constant (s)" in text
         assert sig(a["filter_mean_rad_s"][k], 3) in text and sig(a["tuned_window_s"]) in text
     h = v["hybrid"]
     again = hybrid_allan(cfg.array, cfg.motion, cfg.errors, cfg.run["prior"], 400.0, 0.25, seed=e["seed"])

@@ -233,7 +233,7 @@ def _averaging_view(c, k):
             "filter_over_fused": _fl(a.filter_mean / fused), "tuned_over_fused": _fl(a.tuned_mean / fused),
             "scan_windows_s": _fl(a.scan_windows), "scan_count": int(len(a.scan_windows)),
             "scan_mean_rad_s": _fl(a.scan_mean), "tune_seed": int(a.tune_seed),
-            "fused_mean_rad_s": _f(fused[k])}
+            "fused_rad_s": _fl(fused), "fused_mean_rad_s": _f(fused[k])}
 
 
 def _hybrid_view(h):
