@@ -25,6 +25,7 @@ import numpy as np
 from _machine import machine_facts
 
 from errbudget.experiments.low_rate import FIXED_WINDOW, MOTIONS, equal_memory_plan
+from errbudget.model.motion import paper_trajectory
 from errbudget.sweeps import run_plans
 
 MOTION_TEXT = {"constant": "constant", "paper": "trajectory"}
@@ -70,6 +71,13 @@ def main():
         print(f"    |omega| {w:g} rad/s: tau {m.time_constant:.4g} s, T_var {m.variance_window:.4g} s, Riccati rms "
               f"{m.steady_rms:.3e} rad/s")
 
+    t = np.arange(int(round(args.duration / 0.25))) * 0.25
+    u = paper_trajectory(1.0).sample(t)[0]
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    turn = np.linalg.norm(np.diff(u, axis=0), axis=1).mean() / 0.25
+    print(f"  the trajectory's omega turns: its direction at {turn:.3g} rad/s on average over the run (mean "
+          "|d(omega/|omega|)/dt|, whatever |omega|)")
+
     cols = ("fused", "per-sample (true)", f"avg {FIXED_WINDOW:g} s", "avg filter's window (tau)",
             "best avg at constant (window)", "best avg on this motion (window)")
     print("\n  equal-memory table")
@@ -88,6 +96,13 @@ def main():
                      _cw(o[i], os_[i], wo[i])]
             print(f"  {w:>8g} {MOTION_TEXT[motion]:>10} " + " ".join(f"{x:>34}" for x in cells))
             factors.append((w, motion, p[i] / f[i], a[i] / f[i], t[i] / f[i], c[i] / f[i], o[i] / f[i]))
+    print("\n  W averaged over the filter's variance-equivalent window T_var (trailing):")
+    for i, w in enumerate(res.rates):
+        for motion in MOTIONS:
+            v, vs = res.fixed(motion, "variance")
+            f = res.estimator(motion, "fused")[0]
+            tv = float(f"{res.memory[i].variance_window:.3g}")
+            print(f"    {w:g} rad/s {MOTION_TEXT[motion]}: {_cw(v[i], vs[i], tv)}, {v[i] / f[i]:.3g} x the fused filter")
     print("\n  each over the fused filter's mean error (> 1: the filter is better)")
     print(f"  {'|omega|':>8} {'motion':>10} " + " ".join(f"{c:>34}" for c in cols[1:]))
     for w, motion, *r in factors:

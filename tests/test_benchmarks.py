@@ -51,7 +51,7 @@ EXPECTED = {
                     "never worse beyond 3 SE at every rate:", "own/MC", "Riccati/MC rms", "within 10 %:"],
     "fused_memory.py": ["fused_memory: the fused filter against averaged W at equal memory", "equal-memory table",
                         "filter's window: its time constant", "best avg at constant (window)",
-                        "each over the fused filter's mean error", "an unknown rate: on the trajectory",
+                        "each over the fused filter's mean error", "variance-equivalent window T_var", "an unknown rate: on the trajectory",
                         "a centred (non-causal) average", "the scan: averaged W (trailing) against the window"],
     "low_rate_posterior.py": ["low_rate_posterior: the fused filter (EKF) and a particle filter", "pooled",
                               "particle filter ", "fused (EKF) ", "samples/s per worker",

@@ -294,22 +294,68 @@ class EqualMemoryResult:
         return block.mean(axis=1), block.std(axis=1, ddof=1) / np.sqrt(block.shape[1])
 
     def estimator(self, motion, name):
-        """``(mean (k,), se (k,))`` of ``'fused'`` or ``'per_sample'`` on ``motion``, rad/s."""
+        """The mean error of an estimator over the evaluation runs.
+
+        Parameters
+        ----------
+        motion : {'constant', 'paper'}
+        name : {'fused', 'per_sample'}
+
+        Returns
+        -------
+        mean, se : ndarray, shape (k,)
+            rad/s.
+        """
         return self._ms((self.fused if name == "fused" else self.per_sample)[motion])
 
     def scan(self, motion, average="trailing"):
-        """``(mean (k, m), se (k, m))`` of the averaged W at every scanned window, on the evaluation runs, rad/s."""
+        """The averaged W's mean error at every scanned window, on the evaluation runs.
+
+        Parameters
+        ----------
+        motion : {'constant', 'paper'}
+        average : {'trailing', 'centred'}
+
+        Returns
+        -------
+        mean, se : ndarray, shape (k, m)
+            rad/s.
+        """
         m = len(self.windows)
         return self._ms(self.averaged[(motion, average)][:, :, :m])
 
     def fixed(self, motion, which, average="trailing"):
-        """``(mean (k,), se (k,))`` of the average over ``which``: ``'fixed'`` (:data:`FIXED_WINDOW`),
-        ``'tau'`` (the filter's time constant) or ``'variance'`` (its variance-equivalent window), rad/s."""
+        """The averaged W's mean error over a window that is not chosen by the scan, on the evaluation runs.
+
+        Parameters
+        ----------
+        motion : {'constant', 'paper'}
+        which : {'fixed', 'tau', 'variance'}
+            :data:`FIXED_WINDOW`, the filter's time constant or its variance-equivalent
+            window at each rate (:attr:`memory`).
+        average : {'trailing', 'centred'}
+
+        Returns
+        -------
+        mean, se : ndarray, shape (k,)
+            rad/s.
+        """
         j = len(self.windows) + ("fixed", "tau", "variance").index(which)
         return self._ms(self.averaged[(motion, average)][:, :, j])
 
     def best_window(self, motion, average="trailing"):
-        """The index into :attr:`windows` of least mean error on the tuning runs, per rate: ndarray (k,) of int."""
+        """The window of least mean error on the tuning runs, per rate.
+
+        Parameters
+        ----------
+        motion : {'constant', 'paper'}
+        average : {'trailing', 'centred'}
+
+        Returns
+        -------
+        ndarray of int, shape (k,)
+            Indices into :attr:`windows`.
+        """
         return np.argmin(self.tuning[(motion, average)].mean(axis=1), axis=1)
 
     def tuned(self, motion, tuned_on=None, average="trailing", rate_of=None):
