@@ -147,3 +147,34 @@ def test_window_grid_and_samples():
 def test_bad_inputs_are_refused_by_name(call, match):
     with pytest.raises((ValueError, TypeError), match=match):
         call()
+
+
+def test_the_equal_memory_study_at_reduced_size():
+    """errbudget.experiments.low_rate.equal_memory on 2 rates, both motions, 2 runs of 40 s: its record is its runs
+    (the fused filter's are mean_errors'), the best windows are chosen on the tuning runs and read on the others."""
+    from errbudget.experiments.averaging import TUNE_OFFSET
+    from errbudget.experiments.low_rate import FIXED_WINDOW, MOTIONS, _motion, equal_memory
+
+    res = equal_memory(rates=[0.02, 0.2], runs=2, duration=40.0, seed=3)
+    m = len(res.windows)
+    assert list(res.windows) == list(window_grid(40.0, DT)) and res.settings["tune_seed"] == 3 + TUNE_OFFSET
+    errors = eb.SensorErrors(noise=SIGMA)
+    for motion in MOTIONS:
+        for i, w in enumerate(res.rates):
+            fused = mean_errors(ARR, _motion(motion, w), errors, "fused", "self", 2, 40.0, DT, 3)[:, 0]
+            assert np.array_equal(res.fused[motion][i], fused)
+            mem = res.memory[i]
+            _, per, avg = averaging_errors(ARR, _motion(motion, w), errors, 2, 40.0, DT, 3,
+                                           [FIXED_WINDOW, mem.time_constant, mem.variance_window])
+            assert np.array_equal(res.per_sample[motion][i], per[:, 0])
+            assert np.array_equal(res.averaged[(motion, "trailing")][i, :, m:], avg[:, :, 0])
+        assert res.averaged[(motion, "centred")].shape == (2, 2, m + 3)
+        best = res.best_window(motion)
+        assert np.array_equal(best, np.argmin(res.tuning[(motion, "trailing")].mean(axis=1), axis=1))
+        win, mean, se = res.tuned(motion)
+        scan_mean, scan_se = res.scan(motion)
+        assert np.array_equal(win, res.windows[best]) and mean[1] == scan_mean[1, best[1]]
+        win, mean, _ = res.tuned(motion, rate_of=[1, 1])  # the window best at 0.2 rad/s, at both rates
+        assert win[0] == res.windows[best[1]] and mean[0] == scan_mean[0, best[1]]
+    v, _ = res.fixed("constant", "tau")
+    assert v[0] == res.averaged[("constant", "trailing")][0, :, m + 1].mean()
