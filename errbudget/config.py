@@ -105,6 +105,8 @@ CONFIG_KEYS = {
            '["rotated", "integrate", "fused"]'),
         _K("runs", "", 8, "runs per estimator and rate"),
         _K("duration", "s", None, "of each run (default: the run's, at most 2000 s)", "2000.0"),
+        _K("averaging", "s", 1.0, "the averaging time at which the usable window and the tolerances are judged "
+           "(white noise averaged over it, systematic errors not; at least dt)", "1.0"),
     ),
 }
 del _K
@@ -172,7 +174,8 @@ MOTION_KINDS = {
 
 _SECTIONS = ("array", "motion", "sensors", "run", "gyroscope", "report")
 #: the ``[report]`` keys -> the keyword of :meth:`RunConfig.assess` they set
-_REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration"}
+_REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration",
+                "averaging": "averaging"}
 _ARRAY_KEYS = tuple(k.key for k in CONFIG_KEYS["array"])
 _MOTION_KEYS = tuple(k.key for k in CONFIG_KEYS["motion"])
 _SENSOR_KEYS = tuple(k.key for k in CONFIG_KEYS["sensors"])  # each source's own keys
@@ -539,6 +542,11 @@ def _parse_report(table, run, motion):
             if d / run["dt"] < 4:
                 raise ValueError(f"{lab}: {d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
             out["compare_duration"] = d
+        elif key == "averaging":
+            a = _number(value, lab, minimum=0.0, strict=True, unit="s")
+            if a < run["dt"]:
+                raise ValueError(f"{lab}: {a:g} s is shorter than one sample (dt = {run['dt']:g} s)")
+            out["averaging"] = a
         else:
             raise ValueError(f"{lab}: unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
     return out

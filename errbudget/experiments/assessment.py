@@ -13,7 +13,7 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
     deviation (:func:`errbudget.analysis.stability.stability_run`) compared with it
     (:func:`~errbudget.analysis.allan_budget.compare_with_run`).
 ``window``
-    The error against ``|omega|``: linearised against Monte Carlo
+    The error against ``|omega|`` at the averaging time: linearised against Monte Carlo
     (:func:`errbudget.analysis.ensemble.ensemble`, one instant, every error redrawn,
     the true omega as prior) along the configured direction, the motion scaled in time
     (``omega`` by ``k``, ``alpha`` by ``k^2``). The linearisation fails below the
@@ -22,10 +22,16 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
     ``|d . (omega x (omega x r) + s)|`` with gravity turning about omega, reaches
     ``full_scale``. The usable window is the rates between the two.
 ``tolerances``
-    For position error, misalignment, scale factor and drift rate, the size at which
-    the total rms error grows by 10 % and by a factor 2 over the total without that
-    source (linearised: the root of the budget's total), each checked by a paired Monte
-    Carlo (the same seed with and without the source).
+    For position error, misalignment, scale factor, drift rate and turn-on bias, the size
+    at which the total rms error grows by 10 % and by a factor 2 over the total without
+    that source (linearised: the root of the budget's total), each checked by a paired
+    Monte Carlo (the same seed with and without the source).
+
+The window and the tolerances are judged at a stated averaging time (``averaging``,
+default :data:`AVERAGING` = 1 s): the white noise of W averaged over it before the
+inversion (:func:`averaged`), the systematic errors as they are. Judged on one sample
+instead they would depend on the sample rate (ten times the rate, sqrt(10) times the
+noise, so looser tolerances and a higher lower edge), which the systematic errors do not.
 ``geometry``
     The estimator's efficiency against the Cramer-Rao bound (white noise;
     :func:`errbudget.analysis.design.crb`), linearised and by Monte Carlo, and the
@@ -72,9 +78,9 @@ from ..model.motion import Motion
 from ..model.sources import DAY, BiasDrift, SensorErrors, white_sigma
 from .estimators import compare_estimators, hybrid_allan
 
-__all__ = ["AGREE", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUNS", "CURVE_POINTS", "GROWTH", "HYBRID_LIMIT",
+__all__ = ["AGREE", "AVERAGING", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUNS", "CURVE_POINTS", "GROWTH", "HYBRID_LIMIT",
            "LINEAR_ESTIMATOR", "RUN_SAMPLES", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow",
-           "Tolerance", "assess", "per_sample", "range_limit"]
+           "Tolerance", "assess", "averaged", "per_sample", "range_limit"]
 
 #: the linearisation holds where the Monte Carlo's rms error is within this fraction of the linearised one
 AGREE = 0.05
@@ -86,6 +92,7 @@ TOLERANCE_SOURCES = {
     "misalignment": ("misalignment", "rad", "misalignment"),
     "scale_factor": ("scale factor", "1", "scale_factor"),
     "drift": ("drift rate", "m/s^2/day", "bias"),
+    "turn_on_bias": ("turn-on bias (bias repeatability)", "m/s^2", "turn_on_bias"),
 }
 _RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
 _MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
@@ -101,6 +108,8 @@ COMPARE_RUNS = 8
 COMPARE_DURATION = 2000.0
 #: points of each tolerance's growth curve (:attr:`Tolerance.curve`)
 CURVE_POINTS = 60
+#: the averaging time at which the usable window and the tolerances are judged by default, s (a 0.5 Hz boxcar)
+AVERAGING = 1.0
 #: without ``mc``, the simulated run (for its sign flips and error) is the configured run's first samples, at most
 RUN_SAMPLES = 1 << 15
 
@@ -439,11 +448,12 @@ def _with_size(errors, source, size):
 def _current(errors, source):
     if source == "drift":
         return 0.0 if errors.bias is None else float(errors.bias.rate * DAY)
-    return float(getattr(errors, TOLERANCE_SOURCES[source][2]))
+    v = getattr(errors, TOLERANCE_SOURCES[source][2])
+    return 0.0 if v is None else float(np.sqrt(np.mean(np.square(v))))  # given offsets: their rms
 
 
 #: the search range of a tolerance, per unit of |omega| scale: sizes from 1e-15 to these (unit)
-_SEARCH_MAX = {"position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3}
+_SEARCH_MAX = {"position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3, "turn_on_bias": 1e3}
 
 
 def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
@@ -493,6 +503,37 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
 
 
 # ---------------------------------------------------------------------------------------------- geometry
+def averaged(errors, array, dt, tau):
+    """``errors`` as read after averaging over ``tau``: the white noise per element ``sigma(dt) sqrt(dt / tau)``.
+
+    W averaged over ``tau / dt`` samples before the inversion (a boxcar of bandwidth ``1/(2 tau)``) has the
+    white noise of one sample divided by ``sqrt(tau / dt)``: per element ``N / sqrt(tau)`` for IEEE 952's
+    density N, whatever ``dt``. The systematic errors (static errors, the drift at its time, the processes
+    at their one-sample variance) are kept: they do not average down. Exact for a constant rotation and
+    constant readings' errors; a rotation that turns within ``tau`` blurs W too (left out).
+
+    Parameters
+    ----------
+    errors : errbudget.SensorErrors
+    array : errbudget.Array
+    dt, tau : float
+        The sample interval and the averaging time, s (``tau >= dt``).
+
+    Returns
+    -------
+    errbudget.SensorErrors
+        With ``noise`` (per element, m/s^2) in place of a density.
+    """
+    dt = as_positive(dt, "dt", "s")
+    tau = as_positive(tau, "tau", "s")
+    if tau < dt:
+        raise ValueError(f"tau: expected an averaging time >= dt = {dt:g} s, got {tau:g}")
+    if errors.noise is None and errors.noise_density is None:
+        return errors
+    sigma = white_sigma(errors, array, dt) * math.sqrt(dt / tau)
+    return errors.replace(noise=sigma, noise_density=None, noise_convention="ieee952")
+
+
 def per_sample(errors, array, dt):
     """``errors`` with a white-noise density replaced by its per-sample sigma at ``dt`` (the ensemble's form).
 
@@ -550,7 +591,7 @@ def _geometry(array, errors, omega, est, dt, seed, members, optimise):
 # ------------------------------------------------------------------------------------------------ assess
 def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0, mc=False,
            full_scale=None, rates=None, members=_MEMBERS, optimise=True, compare=None, compare_runs=COMPARE_RUNS,
-           compare_duration=None, progress=False):
+           compare_duration=None, progress=False, averaging=None):
     """Assess a design: every section of the error-budget report (see the module docstring).
 
     Parameters
@@ -589,6 +630,11 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         Of each run, s (default the configured duration, at most :data:`COMPARE_DURATION`).
     progress : bool
         A progress bar over the comparison's runs.
+    averaging : float, optional
+        The averaging time at which the usable window and the tolerances are judged, s
+        (default :data:`AVERAGING`, 1 s; at least ``dt``): the readings' white noise
+        averaged over it (:func:`averaged`), the systematic errors not. So they do not
+        depend on the sample rate, only on the bandwidth (``1/(2 averaging)`` for a boxcar).
 
     Returns
     -------
@@ -629,6 +675,8 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     c_dur = min(T, COMPARE_DURATION) if compare_duration is None else as_positive(compare_duration,
                                                                                    "compare_duration", "s")
     errors_1 = per_sample(errors, array, dt)  # the ensemble's form of a density (budgets agree: same sigma)
+    tau = max(as_positive(averaging, "averaging", "s") if averaging is not None else AVERAGING, dt)
+    errors_tau = averaged(errors, array, dt, tau)  # the window and the tolerances: at the stated bandwidth
     ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
     s_window, s_tol, s_geo, s_run = ss.spawn(4)
     caught = []
@@ -657,8 +705,8 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                        "rms_error": s["rms_error"], "sign_flips": s["sign_flips"]}
     with warnings.catch_warnings():  # the studies go past validity on purpose: what they find is their result
         warnings.simplefilter("ignore")
-        win = _window(array, errors_1, omega, alpha, lin_est, T, dt, fs, s_window, members, rates)
-        tols = [_tolerance(array, errors_1, omega, alpha, lin_est, T, dt, src, child, members)
+        win = _window(array, errors_tau, omega, alpha, lin_est, T, tau, fs, s_window, members, rates)
+        tols = [_tolerance(array, errors_tau, omega, alpha, lin_est, T, tau, src, child, members)
                 for src, child in zip(TOLERANCE_SOURCES, s_tol.spawn(len(TOLERANCE_SOURCES)))]
         geo = _geometry(array, errors_1, omega, lin_est, dt, s_geo, members, optimise)
     comparison = hybrid = None
@@ -691,7 +739,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                        "time series: the budget, the emulated gyroscope's Allan budget, the error against |omega|, "
                        f"the tolerances and the geometry are those of the paper's estimator {lin_est!r} on the same "
                        "readings; the filter itself is in the simulated run and in 'Estimators compared'"))
-    settings = {"duration": T, "dt": dt, "estimator": est_obj.name, "linear_estimator": lin_est,
+    settings = {"duration": T, "dt": dt, "averaging": tau, "estimator": est_obj.name, "linear_estimator": lin_est,
                 "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
     return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
                       comparison, hybrid, own + caught)
