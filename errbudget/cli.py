@@ -286,7 +286,9 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
     the dominant term over tau, per source, beside the accelerometer's figures.
     """
     from ._io import check_writable
-    from .analysis.allan_budget import allan_budget
+    import warnings
+
+    from .analysis.allan_budget import FirstOrderWarning, allan_budget
     from .config import load_config
     from .report.datasheet import allan_figure, datasheet_text
     from .report.provenance import provenance, save_png
@@ -297,11 +299,13 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
         cfg = load_config(config)
         w0 = cfg.motion.sample([0.0])[0][0]
         kw = dict(estimator=cfg.run["estimator"], dt=cfg.run["dt"])
-        if rates is None:
-            b = allan_budget(cfg.array, cfg.errors, w0, **kw)
-        else:
-            b = allan_budget(cfg.array, cfg.errors, rates=_parse_rates(rates),
-                             direction=w0 if np.any(w0) else None, **kw)
+        with warnings.catch_warnings():  # the first-order check is each rate's validity line, in its own block
+            warnings.simplefilter("ignore", FirstOrderWarning)
+            if rates is None:
+                b = allan_budget(cfg.array, cfg.errors, w0, **kw)
+            else:
+                b = allan_budget(cfg.array, cfg.errors, rates=_parse_rates(rates),
+                                 direction=w0 if np.any(w0) else None, **kw)
         sheets = [b.datasheet(i, over, which, tau_max) for i in range(len(b.rates))]
         text = datasheet_text(b, sheets, cfg.errors)
         if plot is not None:

@@ -15,7 +15,8 @@ prints the same datasheet. Run from the repository root::
 
 Accelerometer: "MS1000 - DATASHEET, Single axis analog accelerometer", Colibrys SA
 (Safran), 2016/12/30, MS1010 (+-10 g): "In run bias stability 15 ug", "Low Noise:
-34 ug/sqrt(Hz)", "Resolution (1Hz) 34 ug rms"; copy at
+34 ug/sqrt(Hz)", "Resolution (1Hz) 34 ug rms", "Misalignment 10 mrad", "Residual Scale factor modeling
+error 120 ppm", "Long-term Bias repeatability 1.2 mg"; copy at
 https://vdocuments.net/ms1000-datasheet-20161230-ms1000-datasheet-colibrysacceleration-safran.html
 """
 import numpy as np
@@ -36,8 +37,11 @@ def main():
     array = eb.Array.cube(radius=SIDE * np.sqrt(3.0) / 2.0)  # errbudget's cube: circumradius s sqrt(3)/2
     errors = eb.SensorErrors(
         noise_density="34 ug/sqrt(Hz)", noise_convention="asd_one_sided",  # one-sided ASD: N = 24 ug/sqrt(Hz)
-        bias_instability=eb.BiasInstability("15 ug", tau_min="1 s", tau_max="1e7 s"))  # flat over the search
-    # no bias drift: the datasheet gives no drift rate (the config's drift_per_day = 0 is bias=None too)
+        bias_instability=eb.BiasInstability("15 ug", tau_min="1 s", tau_max="1e7 s"),  # flat over the search
+        bias_repeatability="1.2 mg",  # turn-on to turn-on: each element's turn-on bias
+        misalignment="10 mrad", scale_factor=1.2e-4,  # the datasheet's, uncalibrated
+        gravity=[0.0, 0.0, -9.80665])  # on the Earth: gravity turns in the body frame
+    # no bias drift: the datasheet gives no drift rate
     budget = eb.allan_budget(array, errors, rates=RATES, direction=DIRECTION, dt=DT)
     sheets = [budget.datasheet(i) for i in range(len(RATES))]
     print(eb.datasheet_text(budget, sheets, errors))
@@ -46,6 +50,9 @@ def main():
     # worst case)? Not an MS1000 figure: it shows the rate ramp the atomic gyroscopes are compared by.
     drifting = eb.SensorErrors(noise_density="34 ug/sqrt(Hz)", noise_convention="asd_one_sided",
                                bias=eb.BiasDrift.per_day(PAPER_DRIFT_PER_DAY))
+    # and the same array calibrated: misalignment down to 0.1 mrad, the turn-on bias removed at each start
+    calibrated = errors.replace(misalignment="0.1 mrad", turn_on_bias=None)
+    cal = eb.allan_budget(array, calibrated, rates=RATES, direction=DIRECTION, dt=DT)
     ramp = eb.allan_budget(array, drifting, rates=RATES, direction=DIRECTION, dt=DT)
 
     print("Where it sits (gyroscope grades: El-Sheimy & Youssef 2020, Table 1; atomic gyroscopes: the paper's")
@@ -57,6 +64,8 @@ def main():
     head = f"  {'':<46}" + "".join(f"{f'|omega| = {w:g} rad/s':<40}" for w in RATES)
     print(head.rstrip())
     rows = []
+    rows.append(("validity (first order)", [f"{ds.validity} ({100 * ds.sample_error:.3g} % of |omega|)"
+                                            for ds in sheets]))
     bi = [from_si(ds.bias_instability, "deg/h") for ds in sheets]
     arw = [from_si(ds.angle_random_walk, "deg/sqrt(h)") for ds in sheets]
     rows.append(("bias instability B, deg/h", [f"{v:.3g} ({place(v, 2)})" for v in bi]))
@@ -66,6 +75,15 @@ def main():
     rows.append(("  if 5.9e-7 m/s^2/day (paper), rad/s/day",
                  [f"{from_si(ramp.datasheet(i).rate_ramp, 'rad/s/day'):.3g}" for i in range(len(RATES))]))
     rows.append(("minimum Allan deviation, rad/s", [f"{ds.sigma_min:.3g} at {ds.tau_min:.2g} s" for ds in sheets]))
+    rows.append(("constant (turn-on) bias, deg/h", [f"{from_si(ds.constant_bias, 'deg/h'):.3g}" for ds in sheets]))
+    rows.append(("periodic (misalignment x g), deg/h",
+                 [f"{from_si(dict((k, a) for k, a, _ in ds.periodic)['misalignment:periodic'], 'deg/h'):.3g}"
+                  for ds in sheets]))
+    cs = [cal.datasheet(i) for i in range(len(RATES))]
+    rows.append(("  calibrated: constant bias, deg/h", [f"{from_si(ds.constant_bias, 'deg/h'):.3g}" for ds in cs]))
+    rows.append(("  calibrated: periodic (misalignment), deg/h",
+                 [f"{from_si(dict((k, a) for k, a, _ in ds.periodic)['misalignment:periodic'], 'deg/h'):.3g}"
+                  for ds in cs]))
     for label, cells in rows:
         print((f"  {label:<46}" + "".join(f"{c:<40}" for c in cells)).rstrip())
     lo, hi = min(ATOMIC_GYRO_DRIFTS_PER_DAY), max(ATOMIC_GYRO_DRIFTS_PER_DAY)

@@ -980,7 +980,7 @@ def _static_terms(array, errors, est, rates, dirs, w_all, real, seed, u, ctx, as
                              "label": f"{', '.join(src.name.replace('_', ' ') for src in moving)} x gravity turning "
                                       "at |omega|, the run's draw", "model": Periodic(rates),
                              "gains": outer(a) + outer(b)})
-    names = ", ".join(src.name.replace("_", " ") for src in static)
+    names = ", ".join(src.name.replace("turn_on", "turn-on").replace("_", " ") for src in static)
     what = "the expectation over their random draw" if realised is None else "the draw of the run with this seed"
     if turning:
         assumptions.append(f"static errors ({names}): constant offsets (the constant bias, no Allan variance) and, "
