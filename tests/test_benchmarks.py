@@ -61,6 +61,8 @@ EXPECTED = {
     "bench_paper.py": ["bench_paper: errbudget paper all", "--serial (one process):", "default (local cluster,",
                        "the serial route", "files of the two routes identical (provenance aside):"],
     "bench_budget.py": ["budgets/s", "MC/linear", "paper layout (4 triads)", "12 triads"],
+    "static_allan.py": ["cube 10 cm, dt 0.005 s", "own draw: out/used", "design: out", "no gravity: out",
+                        "sample err"],
     "budget_figures.py": ["linearised std / Monte-Carlo std", "worst |linear/MC - 1| ="],
     "core_figures.py": ["1. noiseless recovery", "worst relative error", "2. omega = (0.8, 0, -0.6)",
                         "3. scaling law", "spread max/min - 1 =", "4. self-contained prior",

@@ -128,7 +128,8 @@ class GyroscopeSection:
     run : errbudget.analysis.stability.StabilityRun or None
         With ``mc``: the simulated run of the configured duration.
     comparison : errbudget.analysis.allan_budget.AllanComparison or None
-        The run's total Allan deviation against the budget (99 % intervals).
+        The run's total Allan deviation against the budget of the run's own static draw
+        (``allan_budget(..., seed=)``; 99 % intervals).
     """
 
     allan: object
@@ -693,7 +694,10 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
             st = stability_run(array, motion, errors, max(T, 3 * dt), dt, estimator=lin_est, prior=prior,
                                seed=seed_run)
             gyro.run = st
-            gyro.comparison = compare_with_run(allan, st.adev, which="total")
+            # the run against the budget of its own static draw (the design's budget is their expectation)
+            own = allan if not _has_static(errors) else allan_budget(array, errors, omega, estimator=lin_est, dt=dt,
+                                                                      seed=seed_run, n_directions=1)
+            gyro.comparison = compare_with_run(own, st.adev, which="total")
             summary = {"samples": st.samples, "of_samples": st.samples, "mean_error_norm": st.mean_error_norm,
                        "rms_error": None, "sign_flips": st.sign_flips}
         if not mc or filt:  # the configured run: its first RUN_SAMPLES samples (the whole run with mc)
@@ -743,6 +747,11 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                 "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
     return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
                       comparison, hybrid, own + caught)
+
+
+def _has_static(errors):
+    """The errors have a static source (or a turn-on bias): a run's draw differs from the design's expectation."""
+    return any(src.kind == "static" or src.name == "turn_on_bias" for src in errors.active_sources())
 
 
 def _prior_text(prior):

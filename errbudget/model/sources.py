@@ -2336,8 +2336,9 @@ class SensorErrors:
             v = getattr(self, name)
             if v is None or (isinstance(v, (str, float)) and v == p.default):
                 continue
-            text = (np.array2string(v, precision=4, separator=", ", max_line_width=10**6) if isinstance(v, np.ndarray)
-                    else repr(v))
+            text = ("[" + ", ".join(f"{x:.6g}" for x in np.ravel(v)) + "]" if isinstance(v, np.ndarray) and v.ndim == 1
+                    else np.array2string(v, precision=4, separator=", ", max_line_width=10**6)
+                    if isinstance(v, np.ndarray) else repr(v))
             parts.append(f"{name}={text}")
         return f"SensorErrors({', '.join(parts)})"
 
