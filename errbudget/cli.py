@@ -93,11 +93,12 @@ def _invocation():
 
     ctx = click.get_current_context()
     parts = ["errbudget", ctx.info_name]
+    flags = {p.name: max(p.opts, key=len) for p in ctx.command.params if isinstance(p, click.Option)}
     for key, value in ctx.params.items():
         if value is None or value is False or key == "force":  # --force does not change what is written
             continue
         parts.append(shlex.quote(str(value)) if key == "config" else
-                     f"--{key.replace('_', '-')}" + ("" if value is True else f" {shlex.quote(str(value))}"))
+                     flags.get(key, f"--{key.replace('_', '-')}") + ("" if value is True else f" {shlex.quote(str(value))}"))
     return " ".join(parts)
 
 
@@ -278,7 +279,9 @@ def _parse_rates(text):
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the Allan deviation figure (analytic, per source and total) to this PNG.")
 @_FORCE
-def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write the datasheets as JSON (SI figures, each rate's validity).")
+def datasheet_cmd(config, rates, over, which, tau_max, plot, force, json_out):
     """The emulated gyroscope's datasheet for CONFIG (TOML; default: the paper's array and sensors).
 
     From the analytic Allan budget (first order, constant rotation): angle random walk,
@@ -296,6 +299,8 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
     with _input_errors():
         if plot is not None:
             check_writable(plot, force, "option --plot")
+        if json_out is not None:
+            check_writable(json_out, force, "option --json")
         cfg = load_config(config)
         w0 = cfg.motion.sample([0.0])[0][0]
         kw = dict(estimator=cfg.run["estimator"], dt=cfg.run["dt"])
@@ -311,11 +316,21 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
         if plot is not None:
             fig = allan_figure(b, 0, over, "total" if which == "total" else "axis", tau_max)
             save_png(fig, plot, provenance(_invocation()), overwrite=force)
+    if json_out is not None:
+        import json
+
+        from ._io import write_text
+        from .report.datasheet import datasheet_dict
+
+        data = {"provenance": provenance(_invocation()).lines(),
+                **datasheet_dict(b, sheets, cfg.errors, cfg.defaults_for(("dt", "estimator")))}
+        write_text(json_out, json.dumps(data, indent=1, allow_nan=False) + "\n", overwrite=force, name="option --json")
     click.echo(text, nl=False)
     if cfg.defaults_for(("dt", "estimator")):
         click.echo(_defaults_line(cfg.defaults_for(("dt", "estimator"))))
-    if plot is not None:
-        _wrote([plot])
+    written = [p for p in (plot, json_out) if p is not None]
+    if written:
+        _wrote(written)
 
 
 @main.command("report", short_help="The error-budget report: a self-contained web page, Markdown and JSON.")

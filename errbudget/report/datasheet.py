@@ -18,8 +18,8 @@ import numpy as np
 
 from ..units import from_si
 
-__all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_rows", "datasheet_text",
-           "grade_of"]
+__all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_dict", "datasheet_rows",
+           "datasheet_text", "grade_of"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
 GYRO_UNITS = {
@@ -191,8 +191,8 @@ def datasheet_rows(ds):
     return rows
 
 
-def _dominant_text(ds):
-    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (>100 s)``."""
+def _dominant_runs(ds):
+    """Runs of the dominant term over tau: ``[(key, from, to), ...]`` (s)."""
     parts, start, cur = [], None, None
     for tau, key in ds.dominant:
         if key != cur:
@@ -201,7 +201,12 @@ def _dominant_text(ds):
             cur, start = key, tau
         prev = tau
     parts.append((cur, start, prev))
-    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in parts)
+    return parts
+
+
+def _dominant_text(ds):
+    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (>100 s)``."""
+    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in _dominant_runs(ds))
 
 
 def datasheet_text(budget, datasheets, errors):
@@ -248,6 +253,47 @@ def datasheet_text(budget, datasheets, errors):
             lines.append(f"    {key:<22} {process:<13} {_fmt(c, unit)} {unit}   ({label})")
     lines += ["", "Assumptions: " + "; ".join(budget.assumptions)]
     return "\n".join(lines) + "\n"
+
+
+def datasheet_dict(budget, datasheets, errors, defaults=()):
+    """The datasheets as data for JSON: SI figures, each rate's validity in its own entry.
+
+    Parameters
+    ----------
+    budget : errbudget.analysis.allan_budget.AllanBudget
+    datasheets : list of GyroDatasheet
+    errors : errbudget.SensorErrors
+    defaults : sequence of str
+        The values taken from defaults (:attr:`errbudget.config.RunConfig.defaults`).
+
+    Returns
+    -------
+    dict
+        ``array``, ``estimator``, ``dt`` (s), ``accelerometer`` (figure -> text), ``rates`` (one dict per
+        rate: ``rate`` (rad/s), ``validity``, ``validity_reason``, ``sample_error`` (over |omega|), the
+        figures in SI with their unit in the key (``angle_random_walk_rad_per_sqrt_s``, ...), ``periodic``,
+        ``offsets``, ``dominant``), ``assumptions``, ``defaults``.
+    """
+    datasheet_text(budget, datasheets, errors)  # the same checks of the arguments
+    rates = []
+    for ds in datasheets:
+        rates.append({
+            "rate_rad_s": ds.rate, "validity": ds.validity, "validity_reason": ds.validity_reason,
+            "sample_error": ds.sample_error, "direction": ds.over, "curve": ds.which,
+            "angle_random_walk_rad_per_sqrt_s": ds.angle_random_walk, "bias_instability_rad_s": ds.bias_instability,
+            "flicker_taus_s": ds.flicker_taus, "rate_random_walk_rad_per_s_sqrt_s": ds.rate_random_walk,
+            "rate_ramp_rad_s2": ds.rate_ramp, "gauss_markov": [{"sigma_rad_s": a, "tc_s": b} for a, b in ds.gauss_markov],
+            "quantisation_rad": ds.quantisation, "minimum_rad_s": ds.sigma_min, "minimum_tau_s": ds.tau_min,
+            "minimum_at_edge": ds.minimum_at_edge,
+            "periodic": [{"term": k, "amplitude_rad_s": a, "frequency_hz": f} for k, a, f in ds.periodic],
+            "constant_bias_rad_s": ds.constant_bias,
+            "offsets_rad_s": {k: v for k, (_, v) in ds.offsets.items()},
+            "dominant": [{"from_s": a, "to_s": b, "term": k} for k, a, b in _dominant_runs(ds)],
+            "per_source": {k: {"process": p, "label": lab, "coefficient_si": c} for k, (p, lab, c) in
+                           ds.per_source.items()}})
+    return {"array": budget.array_name, "estimator": budget.estimator, "dt_s": budget.dt,
+            "accelerometer": dict(accelerometer_rows(errors, budget.dt)), "rates": rates,
+            "assumptions": list(budget.assumptions), "defaults": list(defaults)}
 
 
 def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None, comparison=None, references=True):
