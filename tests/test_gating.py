@@ -45,7 +45,7 @@ def test_datasheet_marks_the_invalid_rate_in_text_and_json(tmp_path):
     assert [r["validity"] for r in data["rates"]] == ["invalid", "doubtful", "valid"]
     assert np.isclose(data["rates"][0]["sample_error"], 7.65, rtol=1e-3)
     assert data["provenance"][1].startswith("command: errbudget datasheet --rates 0.1,1,10 --json cube.json")
-    assert data["defaults"] == ['[run] estimator = "rotated"']
+    assert data["defaults"] == ['[sensors] noise_convention = "ieee952"', '[run] estimator = "rotated"']
 
 
 def test_budget_text_marks_an_invalid_budget_in_its_head():
