@@ -172,3 +172,47 @@ def test_small_and_large_stacks_assemble_alike():
     for k in few:
         scale = np.sqrt(cmax) if k == "offset" else cmax
         np.testing.assert_allclose(few[k], many[k][:5], rtol=1e-12, atol=1e-13 * scale)
+
+
+_PROCESSES = {  # source: (its value, what one sample's variance needs besides it)
+    "bias_instability": ("20 ug", ()),
+    "random_walk": ("0.03 ug/sqrt(s)", ("duration",)),
+    "gauss_markov": (eb.GaussMarkov("10 ug", tc="300 s"), ()),
+    "quantisation": ("1 um/s", ("dt",)),
+}
+_GIVEN = {"duration": 400.0, "dt": 0.01}
+
+
+@pytest.mark.parametrize("name", list(_PROCESSES))
+@pytest.mark.parametrize("given", [(), ("duration",), ("dt",), ("duration", "dt")])
+def test_process_row_with_or_without_duration_and_dt(name, given):
+    """Issue 23.6: a process's row without ``duration`` or ``dt`` (was a TypeError from formatting None): the
+    row when what it needs is given (the same as with both), else left out with an assumption naming exactly
+    what it needs."""
+    value, needs = _PROCESSES[name]
+    arr, w, errors = eb.Array.paper(1.0), [0.5, 0.5, 0.5], eb.SensorErrors(**{name: value})
+    b = eb.budget(arr, w, errors, **{k: _GIVEN[k] for k in given})
+    missing = [k for k in needs if k not in given]
+    left_out = [a for a in b.assumptions if a.startswith(f"{name} left out")]
+    if missing:
+        assert name not in [r.source for r in b.rows]
+        assert len(left_out) == 1
+        for k in _GIVEN:
+            assert (f"{k} (s)" in left_out[0]) == (k in missing), left_out[0]
+        assert left_out[0] in budget_text(b)
+    else:
+        assert not left_out
+        full = eb.budget(arr, w, errors, **_GIVEN).row(name)
+        assert b.row(name).rms_norm > 0
+        assert b.row(name).rms_norm == full.rms_norm  # one sample's variance depends on nothing else given
+
+
+def test_process_rows_scale_with_duration_and_dt():
+    """The random walk's one-sample rms grows as sqrt(T), the quantisation's as 1/dt (var 1/(6 dt^2))."""
+    arr, w = eb.Array.paper(1.0), [0.5, 0.5, 0.5]
+    rw = eb.SensorErrors(random_walk="0.03 ug/sqrt(s)")
+    assert (eb.budget(arr, w, rw, duration=400.0).row("random_walk").rms_norm
+            == pytest.approx(2 * eb.budget(arr, w, rw, duration=100.0).row("random_walk").rms_norm, rel=1e-12))
+    q = eb.SensorErrors(quantisation="1 um/s")
+    assert (eb.budget(arr, w, q, dt=0.005).row("quantisation").rms_norm
+            == pytest.approx(2 * eb.budget(arr, w, q, dt=0.01).row("quantisation").rms_norm, rel=1e-12))

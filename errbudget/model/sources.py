@@ -1933,13 +1933,19 @@ class _ProcessRecord(Source):
         model = p.model()
         T, dt = ctx.get("duration"), ctx.get("dt")
         var = model.second_moment(T, dt)
-        if var is None:
-            need = "duration (s)" if T is None else "dt (s)"
-            ctx["assumptions"].append(f"{self.name} left out: its variance at one sample needs {need}")
+        if var is None:  # name only what is missing and needed (a probe value stands in for the other)
+            need = [n for n, miss in (("duration (s)", T is None and model.second_moment(None, 1.0) is None),
+                                      ("dt (s)", dt is None and model.second_moment(1.0, None) is None)) if miss]
+            ctx["assumptions"].append(f"{self.name} left out: its variance at one sample needs "
+                                      f"{' and '.join(need) or 'duration (s) and dt (s)'}")
             return []
         G = self.gains(errors, values, ctx["blocks"]["noise"], ctx)
-        when = {"random_walk": f"after T = {T:g} s from zero", "quantisation": f"at dt = {dt:g} s"}.get(
-            self.name, "at its full (stationary) variance") if var is not None else ""
+        if self.name == "random_walk":  # formatted only here: T or dt may be None for the others
+            when = f"after T = {T:g} s from zero"
+        elif self.name == "quantisation":
+            when = f"at dt = {dt:g} s"
+        else:
+            when = "at its full (stationary) variance"
         ctx["assumptions"].append(f"{self.name.replace('_', ' ')}: one sample {when}, not averaged")
         return [_row(self.name, self.describe(errors), float(np.sqrt(np.mean(np.asarray(p.size) ** 2))),
                      p.size_unit, "random", var * G, np.zeros(G.shape[:1] + (3,)))]
