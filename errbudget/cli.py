@@ -15,7 +15,8 @@
     The version.
 
 Errors in the input (ValueError, TypeError, OSError from the library or the
-configuration) are shown as one line ``Error: ...`` with exit code 2.
+configuration) are shown as one line ``Error: ...`` with exit code 2. A sweep whose
+every point failed is one line ``Error: ...`` too, with exit code 1.
 
 Every file is written atomically (a temporary file in the target's directory, renamed
 over it when complete): Ctrl-C (click's ``Aborted!``, exit code 1) or an error at any
@@ -353,7 +354,11 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
 
     Each point is stored as it finishes; run the same command again after an
     interruption and only the missing points are computed. A point that fails is
-    recorded with its message (variable 'error') and the sweep goes on.
+    recorded with its message (variable 'error') and the sweep goes on; the last
+    line says how many failed. When every point fails the result is still written
+    (with the messages), and the command prints one line, ``Error: ...`` with the
+    first message, and exits with code 1 (2 is for input refused before anything
+    runs).
     """
     from .sweeps import load_sweep, sweep
 
@@ -370,10 +375,19 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
                 if msg.startswith(name + ":"):
                     raise ValueError(f"option --{name}:{msg[len(name) + 1:]}") from None
             raise
-    errors = int((ds["error"].values != "").sum())
-    click.echo(f"sweep {spec.task}: {ds['error'].size} points, {errors} with an error; dimensions "
+    messages = ds["error"].values.ravel()
+    failed, n = int((messages != "").sum()), messages.size
+    if failed == n:
+        first = next(m for m in messages if m)
+        e = click.ClickException(f"sweep {spec.task}: all {n} points failed (written: {out}); the first: {first}")
+        e.exit_code = 1
+        raise e
+    click.echo(f"sweep {spec.task}: {n} points, {failed} with an error; dimensions "
                + ", ".join(f"{k} {v}" for k, v in ds.sizes.items()))
-    _wrote([out])
+    if failed:
+        click.echo(f"written: {out} ({failed} of {n} points failed: their messages are in variable 'error')")
+    else:
+        _wrote([out])
 
 
 @main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")

@@ -33,6 +33,11 @@ sweep computes only the missing points, and the numbers do not depend on the num
 workers, the order of completion or restarts. A point that raises is recorded with its
 message (``error``) and the sweep goes on; Dask retries the points of a worker that
 dies.
+
+The ``datasheet`` and ``stability`` tasks give the Allan deviation at the averaging times
+of the option ``taus`` (s; default: multiples of the first point's ``dt``, 10 a decade
+up to 1e6 dt for ``datasheet``, powers of two of dt up to half the run for
+``stability``), NaN at a time that is no multiple of the point's own ``dt``.
 """
 from __future__ import annotations
 
@@ -111,9 +116,20 @@ def _task_datasheet(cfg, seed, opts):
     b = allan_budget(cfg.array, cfg.errors, w, estimator=cfg.run["estimator"], dt=cfg.run["dt"])
     ds = b.datasheet(0, "given", opts.get("which", "axis"))
     taus = np.asarray(opts["taus"], float)
+    at = _multiples(taus, b.dt)  # the sampled series has no other averaging times: NaN at the others
+    if not at.any():
+        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {b.dt:g} s")
+    adev = np.full(len(taus), np.nan)
+    adev[at] = b.adev(taus[at], None, "given", opts.get("which", "axis"))[0]
     return {"angle_random_walk": ds.angle_random_walk, "bias_instability": ds.bias_instability,
             "rate_random_walk": ds.rate_random_walk, "rate_ramp": ds.rate_ramp, "sigma_min": ds.sigma_min,
-            "tau_min": ds.tau_min, "adev": b.adev(taus, None, "given", opts.get("which", "axis"))[0]}
+            "tau_min": ds.tau_min, "adev": adev}
+
+
+def _multiples(taus, dt):
+    """Which of ``taus`` are multiples ``m dt`` (m >= 1) of ``dt`` (to 1e-9 relative, as the Allan budget)."""
+    m = np.rint(taus / dt)
+    return (m >= 1) & (np.abs(taus / dt - m) <= 1e-9 * np.maximum(m, 1.0))
 
 
 def _task_ensemble(cfg, seed, opts):
@@ -346,8 +362,8 @@ class SweepSpec:
             if self.task == "stability":
                 n = int(round(T / dt))
                 opts["taus"] = [dt * 2**k for k in range(int(math.log2(max(n // 2, 1))) + 1)]
-            else:
-                opts["taus"] = list(np.geomspace(dt, dt * 1e6, 61))
+            else:  # multiples of dt (the Allan budget's only averaging times), 10 a decade up to 1e6 dt
+                opts["taus"] = (dt * np.unique(np.round(np.geomspace(1.0, 1e6, 61)))).tolist()
         return opts
 
 

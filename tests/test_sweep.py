@@ -130,6 +130,77 @@ values = [[0.6, 0.5, 0.4], [1.0, 0.0, 0.0], [0.3, 0.2, 0.9]]
     assert np.isfinite(ds["total_rms"].values[[0, 2]]).all() and np.isnan(ds["total_rms"].values[1])
 
 
+def _cli_sweep(tmp_path, text, name="c"):
+    out = tmp_path / f"{name}.nc"
+    r = CliRunner().invoke(main, ["sweep", str(_write(tmp_path, text, f"{name}.toml")), "--out", str(out),
+                                  "--workers", "1", "--no-progress"])
+    return r, out
+
+
+def test_the_datasheet_task_runs_on_the_default_config(tmp_path):
+    """Issue 23.6: its default taus were not multiples of dt, so every point failed (and the command said
+    'written', exit 0). Its figures and Allan deviation are the Allan budget's at each point; with dt swept,
+    NaN exactly at the taus that are no multiple of the point's dt."""
+    from errbudget.analysis.allan_budget import allan_budget
+
+    text = '[sweep]\ntask = "datasheet"\n[[axis]]\nkey = "array.l"\nvalues = [0.5, 1.0]\n'
+    r, out = _cli_sweep(tmp_path, text)
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[-1] == f"written: {out}"
+    spec = load_sweep(tmp_path / "c.toml")
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert np.all(ds["error"].values == "")
+        taus = ds["tau"].values
+        dt = spec.config(0).run["dt"]
+        assert taus[0] == dt and taus[-1] == pytest.approx(1e6 * dt) and np.all(np.diff(taus) > 0)
+        assert np.allclose(taus / dt, np.rint(taus / dt), rtol=0, atol=1e-9)
+        for i in range(2):
+            cfg = spec.config(i)
+            b = allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=dt)
+            assert ds["angle_random_walk"].values[i] == b.datasheet(0).angle_random_walk
+            assert ds["sigma_min"].values[i] == b.datasheet(0).sigma_min
+            assert np.array_equal(ds["adev"].values[i], b.adev(taus, which="axis")[0])
+    text = '[sweep]\ntask = "datasheet"\n[[axis]]\nkey = "run.dt"\nvalues = [0.25, 0.1]\n'
+    r, out = _cli_sweep(tmp_path, text, "dt")
+    assert r.exit_code == 0, r.output
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert np.all(ds["error"].values == "") and np.all(np.isfinite(ds["adev"].values[0]))
+        m = ds["tau"].values / 0.1
+        multiple = np.abs(m - np.rint(m)) <= 1e-9 * m
+        assert 0 < multiple.sum() < len(m)
+        assert np.array_equal(np.isfinite(ds["adev"].values[1]), multiple)
+
+
+_NAIVE = """
+[sweep]
+task = "budget"
+[run]
+estimator = "naive"
+[[axis]]
+key = "motion.omega"
+values = {values}
+"""
+
+
+def test_a_sweep_whose_every_point_fails_exits_1_on_one_line(tmp_path):
+    """Issue 23.6: it printed 'written' and exited 0. The naive estimator is refused where a component of omega is
+    zero: every point fails; one line, exit code 1, the file still written with the messages."""
+    r, out = _cli_sweep(tmp_path, _NAIVE.format(values="[[1.0, 0.0, 0.0], [0.0, 0.5, 0.5]]"))
+    assert r.exit_code == 1, r.output
+    assert r.output.count("\n") == 1 and r.output.startswith("Error: sweep budget: all 2 points failed"), r.output
+    assert "ValueError: omega" in r.output
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert np.all(np.char.startswith(ds["error"].values.astype(str), "ValueError: omega"))
+
+
+def test_a_sweep_with_some_failed_points_says_how_many_on_its_last_line(tmp_path):
+    r, out = _cli_sweep(tmp_path, _NAIVE.format(values="[[0.6, 0.5, 0.4], [1.0, 0.0, 0.0], [0.3, 0.2, 0.9]]"))
+    assert r.exit_code == 0, r.output
+    lines = r.output.splitlines()
+    assert lines[0].startswith("sweep budget: 3 points, 1 with an error")
+    assert lines[-1] == f"written: {out} (1 of 3 points failed: their messages are in variable 'error')"
+
+
 def test_sampled_designs(tmp_path):
     text = """
 [sweep]
