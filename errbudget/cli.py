@@ -259,6 +259,10 @@ def _parse_rates(text):
     return np.array([float(to_si(t, "angular_rate", label, strictly_positive=True)) for t in items])
 
 
+#: the most rates ``datasheet --plot`` draws (one panel each)
+MAX_PLOT_RATES = 12
+
+
 @main.command("datasheet", short_help="The emulated gyroscope's datasheet (analytic Allan budget).")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--rates", default=None, help="|omega| values, rad/s: '0.1,1,10' or a log range '0.1:10:5' (default: "
@@ -269,7 +273,8 @@ def _parse_rates(text):
               help="Per-axis figures, or the paper's total deviation.")
 @click.option("--tau-max", type=float, default=None, help="Longest averaging time searched, s (default 1e6 dt).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write the Allan deviation figure (analytic, per source and total) to this PNG.")
+              help="Write the Allan deviation figure (analytic, per source and total; one panel per rate, at "
+              f"most {MAX_PLOT_RATES}) to this PNG.")
 @_FORCE
 def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
     """The emulated gyroscope's datasheet for CONFIG (TOML; default: the paper's array and sensors).
@@ -293,12 +298,15 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
         if rates is None:
             b = allan_budget(cfg.array, cfg.errors, w0, **kw)
         else:
-            b = allan_budget(cfg.array, cfg.errors, rates=_parse_rates(rates),
-                             direction=w0 if np.any(w0) else None, **kw)
+            rates = _parse_rates(rates)
+            if plot is not None and len(rates) > MAX_PLOT_RATES:
+                raise ValueError(f"option --plot: draws at most {MAX_PLOT_RATES} rates (one panel each), got "
+                                 f"{len(rates)} from --rates")
+            b = allan_budget(cfg.array, cfg.errors, rates=rates, direction=w0 if np.any(w0) else None, **kw)
         sheets = [b.datasheet(i, over, which, tau_max) for i in range(len(b.rates))]
         text = datasheet_text(b, sheets, cfg.errors)
-        if plot is not None:
-            fig = allan_figure(b, 0, over, "total" if which == "total" else "axis", tau_max)
+        if plot is not None:  # one panel per rate
+            fig = allan_figure(b, None, over, "total" if which == "total" else "axis", tau_max)
             save_png(fig, plot, provenance(_invocation()), overwrite=force)
     click.echo(text, nl=False)
     if plot is not None:

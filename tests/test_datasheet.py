@@ -122,6 +122,38 @@ def test_datasheet_command(tmp_path):
     assert res.exit_code == 2 and res.output.count("\n") == 1 and "Error: option --plot" in res.output
 
 
+def test_datasheet_plot_draws_every_rate(tmp_path, monkeypatch):
+    """Issue 23.6: ``--plot`` with several rates drew only the first. Now one panel per rate, titled with its
+    |omega|, its total curve the budget's at that rate; at most 12 rates (one line, exit 2, beyond)."""
+    import errbudget.report.provenance as provenance
+    from errbudget.report.datasheet import allan_figure
+
+    figs = []
+    save = provenance.save_png
+    monkeypatch.setattr(provenance, "save_png", lambda fig, *a, **k: (figs.append(fig), save(fig, *a, **k))[1])
+    cfg = _write(tmp_path, "c.toml", UNITS)
+    res = CliRunner().invoke(main, ["datasheet", str(cfg), "--rates", "1,10,100", "--plot", str(tmp_path / "a.png")])
+    assert res.exit_code == 0, res.output
+    (fig,) = figs
+    c = load_config(cfg)
+    b = eb.allan_budget(c.array, c.errors, rates=[1.0, 10.0, 100.0], direction=c.motion.sample([0.0])[0][0],
+                        dt=0.01)
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in panels] == [f"|omega| = {w:g} rad/s" for w in (1, 10, 100)]
+    taus = b.taus()
+    for r, ax in enumerate(panels):
+        (total,) = [ln for ln in ax.get_lines() if ln.get_label() == "total (analytic)"]
+        assert np.allclose(total.get_ydata(), b.adev(taus, which="axis")[r], rtol=1e-12, atol=0)
+        assert len([ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]) == len(b.terms)
+    # one rate: the single figure as before
+    assert len(allan_figure(b, 1, which="axis").axes) == 1
+    with pytest.raises(ValueError, match="comparison"):
+        allan_figure(b, None, comparison=object())
+    res = CliRunner().invoke(main, ["datasheet", str(cfg), "--rates", "0.1:10:13", "--plot", str(tmp_path / "b.png")])
+    assert res.exit_code == 2 and res.output.count("\n") == 1 and "Error: option --plot: draws at most 12" in res.output
+    assert not (tmp_path / "b.png").exists()
+
+
 @pytest.mark.parametrize("line, expected", [
     ('noise_density = "25 ug"', "noise_density: expected a quantity of dimension"),
     ('noise_density = "25 flurbs/sqrt(Hz)"', "noise_density: unknown unit"),

@@ -8,7 +8,8 @@
     units (deg/sqrt(h), deg/h, deg/h/sqrt(h), deg/h^2, rad/s/day), beside the
     accelerometer's figures.
 :func:`allan_figure`
-    The analytic Allan deviation per source and the total (a matplotlib Figure).
+    The analytic Allan deviation per source and the total (a matplotlib Figure), one
+    panel per rate.
 
 Units are converted with :func:`errbudget.units.from_si`.
 """
@@ -245,7 +246,9 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     Parameters
     ----------
     budget : errbudget.analysis.allan_budget.AllanBudget
-    rate_index : int
+    rate_index : int or sequence of int or None
+        The rate (index into ``budget.rates``) drawn; several: one panel per rate,
+        each titled with its |omega| (two columns, a shared y range); None: every rate.
     over : {'given', 'worst', 'mean'}
     which : {'total', 'axis'}
         The paper's total deviation, or per axis (the mean of the three components'
@@ -254,7 +257,7 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
         s.
     comparison : errbudget.analysis.allan_budget.AllanComparison, optional
         A simulated run's total deviation against the budget: its points and interval
-        are drawn (scaled to ``which``).
+        are drawn (scaled to ``which``). One rate only.
     references : bool
         Shade the gyroscope grades' bias-instability plateaus (:data:`GYRO_GRADES`,
         ``0.664 B``) and the rate ramps of the atomic gyroscopes of the paper's
@@ -263,16 +266,60 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        ``rate_index`` out of range or empty; ``comparison`` with several rates.
     """
     import math
 
     from matplotlib.figure import Figure
 
+    from .._validate import as_int
+
+    n_rates = len(budget.rates)
+    if rate_index is None:
+        indices = list(range(n_rates))
+    elif isinstance(rate_index, (list, tuple, range, np.ndarray)):
+        indices = [as_int(r, "rate_index", minimum=0, maximum=n_rates - 1) for r in rate_index]
+        if not indices:
+            raise ValueError("rate_index: expected at least one rate index")
+    else:
+        indices = [as_int(rate_index, "rate_index", minimum=0, maximum=n_rates - 1)]
+    if comparison is not None and len(indices) > 1:
+        raise ValueError(f"comparison: one simulated run compares with one rate, got {len(indices)} rates")
+    taus = budget.taus(tau_max)
+    tot = budget.adev(taus, None, over, which)[indices]  # (k, n)
+    ylim = (np.min(tot) / 30, np.max(tot) * 30)  # shared: the panels compare at a glance
+    where = {"given": "", "worst": ", worst direction", "mean": ", mean over directions"}[over]
+    if len(indices) == 1:
+        fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+        ax = fig.add_subplot()
+        _allan_panel(ax, budget, indices[0], over, which, taus, comparison, references, ylim)
+        ax.set_title(f"{budget.array_name}: emulated gyroscope at |omega| = {budget.rates[indices[0]]:.3g} rad/s"
+                     f"{where}, dt = {budget.dt:g} s", fontsize=10.5)
+        return fig
+    cols = 2
+    rows = math.ceil(len(indices) / cols)
+    fig = Figure(figsize=(13.0, 4.6 * rows + 0.4), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False)  # the same limits in each (set there), every axis labelled
+    for ax, r in zip(axes.flat, indices):
+        _allan_panel(ax, budget, r, over, which, taus, None, references, ylim)
+        ax.set_title(f"|omega| = {budget.rates[r]:.3g} rad/s", fontsize=10.5)
+    for ax in axes.flat[len(indices):]:
+        ax.set_visible(False)
+    fig.suptitle(f"{budget.array_name}: emulated gyroscope at {len(indices)} rates (one panel each){where}, "
+                 f"dt = {budget.dt:g} s", fontsize=11.5)
+    return fig
+
+
+def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, references, ylim):
+    """One rate's curves on ``ax``: each term, the total, a run's comparison, the references, labels, legend."""
+    import math
+
     from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
-    taus = budget.taus(tau_max)
-    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
-    ax = fig.add_subplot()
     for t in budget.terms:
         ax.loglog(taus, budget.adev(taus, t.key, over, which)[rate_index], lw=1.3, ls="--",
                   label=f"{t.key} ({t.process})")
@@ -284,7 +331,7 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
         ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0,
                         label=f"Monte Carlo {100 * c.ci:g} % interval")
         ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
-    y_lo, y_hi = np.min(tot) / 30, np.max(tot) * 30
+    y_lo, y_hi = ylim
     ax.set_ylim(y_lo, y_hi)
     ax.set_xlim(taus[0], taus[-1])
     if references:
@@ -312,10 +359,6 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     ax.set_xlabel("averaging time tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation of omega_hat (rad/s), " + ("per axis" if which == "axis" else "total"),
                   fontsize=10)
-    where = {"given": "", "worst": ", worst direction", "mean": ", mean over directions"}[over]
-    ax.set_title(f"{budget.array_name}: emulated gyroscope at |omega| = {budget.rates[rate_index]:.3g} rad/s"
-                 f"{where}, dt = {budget.dt:g} s", fontsize=10.5)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
-    return fig
