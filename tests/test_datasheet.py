@@ -127,6 +127,7 @@ def test_datasheet_plot_draws_every_rate(tmp_path, monkeypatch):
     |omega|, its total curve the budget's at that rate; at most 12 rates (one line, exit 2, beyond)."""
     import errbudget.report.provenance as provenance
     from errbudget.report.datasheet import allan_figure
+    from errbudget.report.provenance import rounded
 
     figs = []
     save = provenance.save_png
@@ -143,7 +144,7 @@ def test_datasheet_plot_draws_every_rate(tmp_path, monkeypatch):
     taus = b.taus()
     for r, ax in enumerate(panels):
         (total,) = [ln for ln in ax.get_lines() if ln.get_label() == "total (analytic)"]
-        assert np.allclose(total.get_ydata(), b.adev(taus, which="axis")[r], rtol=1e-12, atol=0)
+        assert np.array_equal(total.get_ydata(), rounded(b.adev(taus, which="axis")[r]))  # as save_png draws it
         assert len([ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]) == len(b.terms)
     # one rate: the single figure as before
     assert len(allan_figure(b, 1, which="axis").axes) == 1

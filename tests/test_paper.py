@@ -9,6 +9,7 @@ from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation
 from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY, BiasDrift, SensorErrors
 from errbudget.report.paper import write_fig3a, write_fig3b
+from errbudget.report.provenance import rounded
 
 T = 2e5  # s; the paper's T = 2e6 s is run by `make paper`
 
@@ -49,7 +50,8 @@ def test_fig3a_writes(fig3a, tmp_path):
     paths = write_fig3a(fig3a, tmp_path)
     assert [p.name for p in paths] == ["fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png"]
     curves = np.loadtxt(paths[0], delimiter=",")  # provenance and column names are '# ' lines
-    np.testing.assert_allclose(curves[:, 1], fig3a.runs[0].adev.total)
+    # written to DIGITS significant digits (the BLAS kernel's last bits left out): the numbers, so rounded
+    np.testing.assert_array_equal(curves[:, 1], rounded(fig3a.runs[0].adev.total))
     assert "1.2e-07" in paths[2].read_text()  # the paper's value is quoted beside ours
     table = np.genfromtxt(paths[1], delimiter=",", comments="#")
     np.testing.assert_allclose(table[:, 0], fig3a.ws)
@@ -126,3 +128,50 @@ def test_bad_input():
         paper.random_directions(n_sets=1)
     with pytest.raises(ValueError, match="directions"):
         paper.first_order_drift(Array.paper(1.0), [0, 0, 1.0], np.ones((3, 3)))
+
+
+def test_csv_numbers_are_rounded_to_fixed_significant_digits(tmp_path):
+    """Issue 23.6: write_csv printed 19 digits ('%.18e'), so a regeneration on another BLAS kernel rewrote every
+    file. Now DIGITS significant digits: numbers a few ulps apart write the same bytes; -0.0 is 0.0; an absolute
+    step (an error whose precision is absolute) rounds a value near zero to 0."""
+    from errbudget.report.provenance import DIGITS, provenance, write_csv
+
+    x = np.array([1 / 3, 2.5e-3, -7.0, 0.25 * 2**19])
+    near = np.nextafter(np.nextafter(x, np.inf), np.inf)  # two ulps away
+    err = np.array([3e-16, -4e-16, 1.2345678e-6, 0.0])
+    prov = provenance("test")
+    a = write_csv(tmp_path / "a.csv", [x, err], ["x", "err"], prov, steps=(None, 1e-9))
+    b = write_csv(tmp_path / "b.csv", [near, -err[[1, 0, 2, 3]] * [1, 1, -1, 1]], ["x", "err"], prov,
+                  steps=(None, 1e-9))
+    assert DIGITS == 6
+    rows = [line.split(",") for line in a.read_text().splitlines() if not line.startswith("#")]
+    assert [r[0] for r in rows] == ["3.33333e-01", "2.50000e-03", "-7.00000e+00", "1.31072e+05"]
+    assert [r[1] for r in rows] == ["0.00000e+00", "0.00000e+00", "1.23500e-06", "0.00000e+00"]
+    assert a.read_bytes() == b.read_bytes()
+    np.testing.assert_array_equal(np.loadtxt(a, delimiter=",")[:, 0], rounded(x))
+
+
+def test_paper_files_do_not_depend_on_the_blas_kernel_or_the_cache(tmp_path):
+    """Issue 23.6: `make paper` in a fresh clone rewrote 12 tracked files. The cause: OpenBLAS's kernel (chosen by
+    CPU, or OPENBLAS_CORETYPE) changes the last bits of Array.pinv and of the linear algebra, hence of every
+    simulated omega_hat; printed to 19 digits and drawn unrounded, they changed the CSV and PNG bytes. Short runs
+    of Fig. 3a and 3b under two kernels, one with an empty compiled-function cache: the same bytes in every file.
+    (Where OpenBLAS does not know the kernel's name, or numpy does not use it, both runs are the same kernel.)"""
+    import os
+    import subprocess
+    import sys
+
+    outs = {}
+    for name, env in (("default", {}), ("prescott", {"OPENBLAS_CORETYPE": "Prescott",
+                                                      "ERRBUDGET_CACHE_DIR": str(tmp_path / "cache")})):
+        e = {k: v for k, v in os.environ.items() if not k.startswith("OPENBLAS_CORETYPE")} | env
+        out = tmp_path / name
+        for args in (["fig3a", "--duration", "2e4"], ["fig3b", "--duration", "2e4"]):
+            r = subprocess.run([sys.executable, "-m", "errbudget", "paper", *args, "--out", str(out), "--no-progress"],
+                               env=e, capture_output=True, text=True, timeout=300)
+            assert r.returncode == 0, r.stderr
+        outs[name] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+    assert sorted(outs["default"]) == ["fig3a.csv", "fig3a.md", "fig3a.png", "fig3a_table.csv", "fig3b.csv",
+                                       "fig3b.md", "fig3b.png"]
+    for f, data in outs["default"].items():
+        assert outs["prescott"][f] == data, f

@@ -18,7 +18,7 @@ from errbudget.model.motion import ConstantRotation
 from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY
 from errbudget.report import paper as rp
 from errbudget.report import resolution as rr
-from errbudget.report.provenance import Provenance, code_commit, provenance
+from errbudget.report.provenance import Provenance, code_commit, provenance, rounded
 from errbudget.report.scaling import write_scaling
 
 PACKAGE = Path(__file__).resolve().parents[1] / "errbudget"
@@ -126,7 +126,7 @@ def test_fig4_report_numbers_come_from_the_study(study, tmp_path):
         assert stale not in md
     assert {p.name for p in paths} >= {"fig4a.csv", "fig4c_gravity.png", "linearisation.csv", "fig4.md"}
     lin = np.loadtxt(tmp_path / "linearisation.csv", delimiter=",")
-    np.testing.assert_allclose(lin[:, 1:], study.linearisation[1])
+    np.testing.assert_array_equal(lin[:, 1:], rounded(study.linearisation[1]))  # to DIGITS significant digits
 
 
 def test_scaling_file_is_a_table_with_its_run(small, tmp_path):

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from errbudget import resolution as R
+from errbudget.report.provenance import rounded
 from errbudget.report.resolution import write_fig4_panel
 
 
@@ -18,7 +19,7 @@ def test_fig4_linear_matches_monte_carlo(panel, values, tmp_path):
     assert len(paths) == 2
     table = np.loadtxt(paths[0], delimiter=",")
     np.testing.assert_allclose(table[:, 0], values)
-    np.testing.assert_allclose(table[:, 3], r.linear[0])
+    np.testing.assert_array_equal(table[:, 3], rounded(r.linear[0]))  # written to DIGITS significant digits
 
 
 def test_fig4_panel_a_scales_as_one_over_l():

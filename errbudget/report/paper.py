@@ -20,9 +20,9 @@ from ..experiments.resolution import PANELS, PAPER_FIG4
 from ..model.sources import DAY
 from .figures import directions_figure, fig3a_figure, fig3b_figure
 from .html import DASH, sig
-from .provenance import check_outputs, provenance, save_png, write_csv, write_markdown, write_text
+from .provenance import check_outputs, provenance, save_png, snap_figure, write_csv, write_markdown, write_text
 
-__all__ = ["INDEX_FILES", "PAPER_FIG3_CAPTION_DRIFT", "PAPER_SINGLE_SHOT", "PAPER_SOURCE_ONLY_DRIFTS", "PARTS",
+__all__ = ["FIG3B_STEP", "INDEX_FILES", "PAPER_FIG3_CAPTION_DRIFT", "PAPER_SINGLE_SHOT", "PAPER_SOURCE_ONLY_DRIFTS", "PARTS",
            "REPRODUCTION_COLUMNS", "directions_files", "directions_markdown", "fig3a_files", "fig3a_markdown",
            "fig3b_files", "fig3b_markdown", "index_files", "paper_figures", "paper_html", "reproduction_cells",
            "reproduction_csv", "reproduction_markdown", "reproduction_rows", "write_directions", "write_fig3a",
@@ -35,6 +35,56 @@ def _command(command, writer, result, **kw):
         return command
     extra = "".join(f", {k}={v!r}" for k, v in kw.items())
     return f"Python: errbudget.report.paper.{writer}({result.settings['call']}{extra})"
+
+
+#: Fig. 3b's error series are written to multiples of this step times |omega| (rad/s): an error there is
+#: omega_hat - omega, whose last digits are omega_hat's rounding, a few 1e-16 |omega| that the BLAS kernel changes
+#: (measured: up to 3.4e-15 rad/s at |omega| = 1 rad/s); at 1e-9 |omega| a regeneration on another kernel changes
+#: one of its 12000 numbers with a chance of about 0.6 %. 1e-9 rad/s is 5 digits of the paper's largest error.
+FIG3B_STEP = 1e-9
+
+
+def _drawn(result):
+    """A copy of a result whose numbers are rounded to :data:`~errbudget.report.provenance.DIGITS` significant
+    digits (:func:`~errbudget.report.provenance.rounded`), for its figure.
+
+    A figure makes choices from its data (where a curve's label goes): drawn from the rounded
+    numbers, they do not depend on the data's last bits (the BLAS kernel's).
+    """
+    import copy
+    import dataclasses
+
+    from .provenance import rounded
+
+    def walk(v):
+        if isinstance(v, np.ndarray):
+            return rounded(v) if v.dtype.kind == "f" else v
+        if isinstance(v, float):
+            return float(rounded(v))
+        if isinstance(v, dict):
+            return {k: walk(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return type(v)(walk(x) for x in v)
+        if dataclasses.is_dataclass(v) and not isinstance(v, type):
+            c = copy.copy(v)
+            for f in dataclasses.fields(v):
+                object.__setattr__(c, f.name, walk(getattr(v, f.name)))
+            return c
+        return v
+
+    return walk(result)
+
+
+def _fig3b_rounded(result):
+    """Fig. 3b's result with its numbers as ``fig3b.csv`` writes them (the errors to :data:`FIG3B_STEP`)."""
+    import dataclasses
+
+    from .provenance import rounded
+
+    q = FIG3B_STEP * result.settings["w"]
+    return dataclasses.replace(result, t=rounded(result.t), constant=rounded(result.constant, step=q),
+                               random=rounded(result.random, step=q),
+                               random_envelope=rounded(result.random_envelope, step=q))
 
 
 def _out(out_dir, names, overwrite):
@@ -280,7 +330,7 @@ def write_fig3a(result, out_dir, name="fig3a", command=None, overwrite=False):
         ",".join(_fmt(r[k], ".6g") for k in keys) + "\n" for r in rows)
     paths.append(write_text(out / f"{name}_table.csv", body, prov, overwrite=overwrite))
     paths.append(write_markdown(out / f"{name}.md", fig3a_markdown(result), prov, overwrite=overwrite))
-    paths.append(save_png(fig3a_figure(result), out / f"{name}.png", prov, overwrite=overwrite))
+    paths.append(save_png(fig3a_figure(_drawn(result)), out / f"{name}.png", prov, overwrite=overwrite))
     return paths
 
 
@@ -339,11 +389,12 @@ def write_fig3b(result, out_dir, command=None, overwrite=False):
     """
     out = _out(out_dir, fig3b_files(), overwrite)
     prov = provenance(_command(command, "write_fig3b", result))
+    drawn = _fig3b_rounded(result)
     return [
-        write_csv(out / "fig3b.csv", [result.t, result.constant, result.random, result.random_envelope],
+        write_csv(out / "fig3b.csv", [drawn.t, drawn.constant, drawn.random, drawn.random_envelope],
                   ["t_s", "err_x_constant_rad_s", "err_x_random_rad_s", "envelope_random_rad_s"], prov,
                   overwrite=overwrite),
-        save_png(fig3b_figure(result), out / "fig3b.png", prov, overwrite=overwrite),
+        save_png(fig3b_figure(drawn), out / "fig3b.png", prov, overwrite=overwrite),
         write_markdown(out / "fig3b.md", fig3b_markdown(result), prov, overwrite=overwrite),
     ]
 
@@ -423,7 +474,7 @@ def write_directions(result, out_dir, command=None, overwrite=False):
         write_csv(out / "directions.csv", [result.pattern_random_axis, result.random_sets],
                   ["pattern_random_axis_rad_s_day", "random_sets_rad_s_day"], prov, overwrite=overwrite),
         write_markdown(out / "directions.md", directions_markdown(result), prov, overwrite=overwrite),
-        save_png(directions_figure(result), out / "directions.png", prov, overwrite=overwrite),
+        save_png(directions_figure(_drawn(result)), out / "directions.png", prov, overwrite=overwrite),
     ]
 
 
@@ -935,7 +986,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
         if res is None:
             continue
         st = res.settings
-        out.append({"id": name, "file": f"{name}.png", "figure": fig3a_figure(res),
+        out.append({"id": name, "file": f"{name}.png", "figure": fig3a_figure(_drawn(res)),
                     "title": f"Fig. 3a, drift axis {_axis_words(st['axis_name'])}",
                     "caption": f"Total Allan deviation of omega_hat for omega = w (1,1,1)/sqrt(3), w = "
                                f"{', '.join(f'{w:g}' for w in res.ws)} rad/s, l = {st['l']:g} m, T = "
@@ -946,7 +997,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                                "vertical: the paper's ~3e4 s after which the bias limits the accuracy."})
     if fig3b is not None:
         st = fig3b.settings
-        out.append({"id": "fig3b", "file": "fig3b.png", "figure": _f3b(fig3b), "title": "Fig. 3b",
+        out.append({"id": "fig3b", "file": "fig3b.png", "figure": _f3b(_fig3b_rounded(fig3b)), "title": "Fig. 3b",
                     "caption": f"Error of omega_x without white noise, l = {st['l']:g} m, |omega| = {st['w']:g} "
                                f"rad/s, T = {st['duration']:g} s: the constant rotation's error is a ramp; on the "
                                "paper's random motion (its Fig. 2 trajectory, spread over T) it changes sign "
@@ -954,7 +1005,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                                "with time."})
     if directions is not None:
         f = directions.factors()
-        out.append({"id": "directions", "file": "directions.png", "figure": directions_figure(directions),
+        out.append({"id": "directions", "file": "directions.png", "figure": directions_figure(_drawn(directions)),
                     "title": "Random drift directions",
                     "caption": f"First-order drift of omega_hat for {f['n']} random direction sets of each kind at "
                                f"|omega| = {directions.w:g} rad/s, l = {directions.l:g} m: independent random "
@@ -987,6 +1038,8 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                           "linearisation fails on the whole grid."))
                 title = "Where linearisation breaks down"
             out.append({"id": name, "file": f"{name}.png", "figure": fig, "title": title, "caption": cap})
+    for item in out:  # drawn from rounded data, as save_png draws the files
+        snap_figure(item["figure"])
     return out
 
 

@@ -17,6 +17,17 @@ column names are the last ``#`` line, so ``numpy.loadtxt`` reads the numbers
 directly), Markdown as an HTML comment on its first line, PNG in its text metadata
 (``Software``, ``Description``, ``Title``).
 
+Byte-identical on any machine state too: the lowest digits of the numbers are not
+the code's but the BLAS kernel's (OpenBLAS picks its kernel by CPU, or by
+``OPENBLAS_CORETYPE``; Haswell's and SkylakeX's differ in the last bits of a matrix
+product or of ``numpy.linalg.pinv``). In a quantity that is a difference of nearly
+equal numbers, as an estimate's error is, those bits reach its 10th significant
+digit (measured: up to 6e-10 relative in the Monte-Carlo figures of ``make paper``).
+So :func:`write_csv` writes every number to :data:`DIGITS` significant digits
+(:func:`rounded`), and :func:`save_png` draws a figure whose data are rounded the same
+way (:func:`snap_figure`): last-bit differences then change a file only where a
+number lies within them of a rounding boundary.
+
 Every writer goes through :func:`errbudget._io.atomic_write` (a temporary file in the
 target's directory, renamed over it when complete: an interrupt leaves the previous
 file or the new one, whole) and refuses an existing file unless ``overwrite=True``;
@@ -24,6 +35,7 @@ file or the new one, whole) and refuses an existing file unless ``overwrite=True
 """
 from __future__ import annotations
 
+import math
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,11 +45,19 @@ import numpy as np
 from .._io import atomic_write
 from .._io import write_text as _io_write_text
 
-__all__ = ["Provenance", "check_outputs", "code_commit", "provenance", "save_png", "write_csv", "write_markdown",
-           "write_text"]
+__all__ = ["DIGITS", "Provenance", "check_outputs", "code_commit", "provenance", "rounded", "save_png", "snap_figure",
+           "write_csv", "write_markdown", "write_text"]
 
 #: the paths whose last commit identifies the code (relative to the repository root)
 _CODE_PATHS = ("errbudget", "pyproject.toml")
+
+#: significant digits of every number :func:`write_csv` writes and :func:`snap_figure` draws. Chosen from the
+#: differences measured between three ``make paper`` runs (OpenBLAS Haswell, the CPU's own kernel, the committed
+#: files): the expected count of CSV numbers that a regeneration on another kernel changes (the sum over numbers
+#: of difference / rounding step) is 0.6 at 8 digits, 0.06 at 7 and 0.006 at 6, Fig. 3b's error series aside
+#: (absolute steps: :data:`errbudget.report.paper.FIG3B_STEP`). 6 is also what the reports' tables show
+#: (``%.6g``), and far below a pixel.
+DIGITS = 6
 
 
 def _one_line(text):
@@ -224,11 +244,40 @@ def check_outputs(out_dir, names, overwrite=False, name="out_dir"):
     return paths
 
 
-def write_csv(path, columns, names, prov, overwrite=False):
+def rounded(x, digits=DIGITS, step=None):
+    """Numbers rounded to ``digits`` significant digits: the values :func:`write_csv` writes.
+
+    Each number is rounded in decimal (its text ``%.{digits-1}e`` read back), so the
+    result is a function of the number alone, and ``-0.0`` becomes ``0.0``.
+
+    Parameters
+    ----------
+    x : array_like
+    digits : int
+        Significant digits, 1 to 17.
+    step : float, optional
+        First round to a multiple of this absolute step (in the unit of ``x``): for a
+        quantity whose precision is absolute, as an error ``omega_hat - omega`` whose low
+        digits are ``omega_hat``'s rounding whatever its own size.
+
+    Returns
+    -------
+    ndarray of float
+        Shape of ``x``.
+    """
+    x = np.array(x, dtype=float)
+    if step is not None:
+        x = np.round(x / step) * step
+    out = np.array([float(f"{v:.{digits - 1}e}") for v in x.ravel()]).reshape(x.shape)
+    return out + 0.0  # no negative zero
+
+
+def write_csv(path, columns, names, prov, overwrite=False, digits=DIGITS, steps=None):
     """Write columns of numbers as CSV with the provenance as leading ``#`` lines.
 
-    Written atomically (:func:`errbudget._io.atomic_write`: a temporary file in the same
-    directory, renamed over ``path`` when complete).
+    Every number is written to ``digits`` significant digits (:func:`rounded`; see the
+    module docstring for why). Written atomically (:func:`errbudget._io.atomic_write`:
+    a temporary file in the same directory, renamed over ``path`` when complete).
 
     Parameters
     ----------
@@ -240,18 +289,83 @@ def write_csv(path, columns, names, prov, overwrite=False):
     prov : Provenance
     overwrite : bool
         Replace an existing file (else it is refused with a ValueError).
+    digits : int
+        Significant digits (default :data:`DIGITS`).
+    steps : sequence of (float or None), optional
+        Per column, an absolute step to round to first (:func:`rounded`), or None.
 
     Returns
     -------
     Path
     """
     path = Path(path)
-    data = np.column_stack([np.asarray(c, float) for c in columns])
+    steps = [None] * len(columns) if steps is None else list(steps)
+    data = np.column_stack([rounded(c, digits, q) for c, q in zip(columns, steps, strict=True)])
     head = _prov(prov).comment_lines()
     with atomic_write(path, "w", overwrite, "path") as f:
         f.write(head)
-        np.savetxt(f, data, delimiter=",", header=",".join(names), comments="# ")
+        np.savetxt(f, data, fmt=f"%.{digits - 1}e", delimiter=",", header=",".join(names), comments="# ")
     return path
+
+
+def snap_figure(fig, digits=DIGITS):
+    """Round the data a figure draws to ``digits`` significant digits (:func:`rounded`), in place.
+
+    Lines, collections (error bars, shaded bands, markers), rectangles and polygons,
+    text positions and the axes' limits: last-bit differences of the data (another BLAS
+    kernel) then draw the same pixels. Artists of other kinds, and data that are not
+    numbers, are left as they are.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    digits : int
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``.
+    """
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Polygon, Rectangle
+
+    def r(v):
+        return rounded(v, digits)
+
+    for ax in fig.axes:
+        for line in ax.lines:
+            try:
+                line.set_data(r(line.get_xdata()), r(line.get_ydata()))
+            except (TypeError, ValueError):
+                pass
+        for c in ax.collections:
+            try:
+                if isinstance(c, LineCollection):
+                    c.set_segments([r(s) for s in c.get_segments()])
+                else:
+                    for path in c.get_paths():
+                        if not path.vertices.flags.writeable:
+                            continue
+                        path.vertices[...] = r(path.vertices)
+                off = c.get_offsets()
+                if np.size(off):
+                    c.set_offsets(r(off))
+            except (TypeError, ValueError, AttributeError):
+                pass
+        for patch in ax.patches:
+            if isinstance(patch, Rectangle):
+                x, y = r(patch.get_xy())
+                patch.set_bounds(x, y, *r([patch.get_width(), patch.get_height()]))
+            elif isinstance(patch, Polygon):
+                patch.set_xy(r(patch.get_xy()))
+        for t in ax.texts:
+            try:
+                t.set_position(tuple(r(t.get_position())))
+            except (TypeError, ValueError):
+                pass
+        ax.set_xlim(*r(ax.get_xlim()))
+        ax.set_ylim(*r(ax.get_ylim()))
+    return fig
 
 
 def write_text(path, text, prov, comment="# ", overwrite=False):
@@ -301,9 +415,10 @@ def write_markdown(path, text, prov, overwrite=False):
 def save_png(fig, path, prov, dpi=120, overwrite=False):
     """Save a :class:`matplotlib.figure.Figure` as PNG with the provenance in its metadata (atomically).
 
-    The title metadata is the first axes' title (or the figure's suptitle). The PNG is
-    rendered into the temporary file of :func:`errbudget._io.atomic_write`, renamed
-    over ``path`` when complete.
+    The title metadata is the first axes' title (or the figure's suptitle). The figure's
+    data are rounded first (:func:`snap_figure`, in place). The PNG is rendered into the
+    temporary file of :func:`errbudget._io.atomic_write`, renamed over ``path`` when
+    complete.
 
     Parameters
     ----------
@@ -323,6 +438,7 @@ def save_png(fig, path, prov, dpi=120, overwrite=False):
     if not title and fig.axes:
         title = fig.axes[0].get_title()
     meta = _prov(prov).png_metadata(title)
+    snap_figure(fig)
     with atomic_write(path, "wb", overwrite, "path") as fh:
         fig.savefig(fh, dpi=dpi, format="png", metadata=meta)
     return path
