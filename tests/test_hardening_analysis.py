@@ -541,7 +541,11 @@ def test_probe_table(call, exc, name, capfd):
 
 def test_optimize_names_region_when_its_optimum_is_no_array():
     """benchmarks/fuzz.py --seed 1: a thin box whose best single-axis elements are rank deficient ended in
-    Array's 'array:' message, a parameter optimize does not have."""
-    with pytest.raises(ValueError, match="^region: the best 9 single found in"):
+    Array's 'array:' message, a parameter optimize does not have. The error names region and says that no 9
+    sensors in it observe omega; which of optimize's two checks says it (no rounding of the relaxation has a
+    finite criterion, or the best one is no observable array) depends on the solver's path, which the BLAS
+    kernel changes (the first with OPENBLAS_CORETYPE=Haswell, the second with SkylakeX), so either holds."""
+    with pytest.raises(ValueError, match=r"^region: (no rounding of the relaxation to 9 sensors observes omega "
+                                         r"|the best 9 single found in .* do not make an observable array \()"):
         eb.design.optimize(9, region=("box", (1.0, 1.0, 0.00293056)), objective="A", omega=[1.3e154, 0.0, 0.0],
                            n_candidates=29, seed=7, refine=True, roundings=5, kind="single", criterion="fisher")
