@@ -8,6 +8,9 @@ Generated at build time, so that the pages cannot drift from the code:
 - the tutorials (``docs/tutorials``) and the derivations (``derivations/``), executed by sphinx-gallery:
   their printed numbers and figures are what the code produces at this commit.
 
+numpydoc's Python warnings (a docstring section it does not know) are Sphinx warnings here
+(``docs/_ext/python_warnings.py``), so that ``-W`` makes them errors too.
+
 Nothing is fetched: intersphinx reads the inventories stored in ``docs/_inventories`` (made by
 ``docs/_inventories/make_inventories.py`` from a table of the objects these pages link to).
 """
@@ -37,6 +40,7 @@ extensions = [
     "sphinx_gallery.gen_gallery",
     "mathml",
     "plain_pipes",
+    "python_warnings",  # numpydoc's Python warnings (an unknown section) as Sphinx's: -W makes them errors
 ]
 html_math_renderer = "mathml"  # MathML made at build time (docs/_ext/mathml.py): no MathJax from a CDN
 

@@ -70,3 +70,72 @@ def test_the_link_check_finds_a_broken_link_and_lists_external_ones(tmp_path):
     assert external == ["https://example.org/x"]
     (tmp_path / "b.html").write_text('<h1 id="there">B</h1>')
     assert [link for _, link in check.check(tmp_path)[2]] == ["b.html#here"]
+
+
+def _errbudget_objects():
+    """Every class, function, method and property errbudget defines (the docstrings numpydoc renders)."""
+    import inspect
+    import pkgutil
+
+    import errbudget
+
+    seen = set()
+    for info in pkgutil.walk_packages(errbudget.__path__, "errbudget."):
+        mod = importlib.import_module(info.name)  # its own docstring is prose: numpydoc does not parse it
+        for name, obj in vars(mod).items():
+            if (inspect.isclass(obj) or inspect.isfunction(obj)) and getattr(obj, "__module__", None) == info.name \
+                    and id(obj) not in seen:
+                seen.add(id(obj))
+                yield f"{info.name}.{name}", obj
+                if inspect.isclass(obj):
+                    for mname, m in vars(obj).items():
+                        if inspect.isfunction(m) or isinstance(m, property):
+                            yield f"{info.name}.{name}.{mname}", m
+
+
+def test_every_docstring_reads_whole_in_numpydoc():
+    """Issue 23.6: Source's docstring had a 'Class attributes' section, which numpydoc does not know (a
+    UserWarning, the section dropped from the page). Every docstring of the package parses without a warning."""
+    import inspect
+    import warnings
+
+    from numpydoc.docscrape import NumpyDocString
+
+    bad, n = [], 0
+    for name, obj in _errbudget_objects():
+        doc = inspect.getdoc(obj.fget if isinstance(obj, property) else obj)
+        if not doc:
+            continue
+        n += 1
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            NumpyDocString(doc)
+        bad += [f"{name}: {w.message}" for w in caught]
+    assert n > 500 and not bad, bad
+
+
+def test_a_numpydoc_warning_fails_the_docs_build(tmp_path):
+    """Issue 23.6: ``sphinx -W`` left numpydoc's Python warnings as warnings (exit 0); with docs/_ext/python_warnings
+    (in docs/conf.py) they are Sphinx warnings, so -W fails the build and names the docstring. The same mini
+    project without the extension builds, as the docs did."""
+    import subprocess
+    import sys
+
+    assert '"python_warnings"' in (DOCS / "conf.py").read_text()
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "badmod.py").write_text('class Bad:\n    """A class.\n\n    Class attributes\n    ----------------\n'
+                                   '    x : int\n        A number.\n    """\n')
+    (src / "index.rst").write_text("Bad\n===\n\n.. autoclass:: badmod.Bad\n")
+    results = {}
+    for ext in (True, False):
+        extensions = ["sphinx.ext.autodoc", "numpydoc"] + (["python_warnings"] if ext else [])
+        (src / "conf.py").write_text(f"import sys\nsys.path[:0] = [{str(src)!r}, {str(DOCS / '_ext')!r}]\n"
+                                     f"extensions = {extensions!r}\n")
+        r = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html", str(src),
+                            str(tmp_path / f"out{ext}")], capture_output=True, text=True, timeout=120)
+        results[ext] = r
+    assert results[False].returncode == 0, results[False].stderr
+    assert "Unknown section Class Attributes" in results[False].stderr  # a Python warning, not an error
+    assert results[True].returncode != 0
+    assert "UserWarning: Unknown section Class Attributes in the docstring of Bad" in results[True].stderr

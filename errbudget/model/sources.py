@@ -617,8 +617,10 @@ def _cfg_choice(value, label, names):
 class Source:
     """One error source (or reading condition): a row of :data:`SOURCES`.
 
-    Class attributes
-    ----------------
+    Its attributes are class attributes, set by each record.
+
+    Attributes
+    ----------
     name : str
         Key: budget rows, Jacobian blocks and random streams are named by it.
     kind : {'static', 'process', 'condition'}
