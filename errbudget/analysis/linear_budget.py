@@ -520,14 +520,13 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     average : int
         White noise averaged over this many samples (default 1: one sample).
     duration : float, optional
-        Time since the biases were zero, s (needed for a bias-drift and a
-        random-walk row).
+        Time since the biases were zero, s: needed for a bias-drift and a
+        random-walk row (without it they are left out, and
+        :attr:`Budget.assumptions` says so).
     dt : float, optional
         Sample interval, s: needed for white noise given as a density
-        (``noise_density``) and for quantisation.
-
-    A row whose ``duration`` or ``dt`` is not given is left out, and
-    :attr:`Budget.assumptions` says so and what it needs.
+        (``noise_density``) and for quantisation (left out without it, said
+        so in the assumptions).
 
     Returns
     -------
