@@ -15,7 +15,8 @@
     The version.
 
 Errors in the input (ValueError, TypeError, OSError from the library or the
-configuration) are shown as one line ``Error: ...`` with exit code 2.
+configuration) are shown as one line ``Error: ...`` with exit code 2. A sweep whose
+every point failed is one line ``Error: ...`` too, with exit code 1.
 
 Every file is written atomically (a temporary file in the target's directory, renamed
 over it when complete): Ctrl-C (click's ``Aborted!``, exit code 1) or an error at any
@@ -267,6 +268,10 @@ def _parse_rates(text):
     return np.array([float(to_si(t, "angular_rate", label, strictly_positive=True)) for t in items])
 
 
+#: the most rates ``datasheet --plot`` draws (one panel each)
+MAX_PLOT_RATES = 12
+
+
 @main.command("datasheet", short_help="The emulated gyroscope's datasheet (analytic Allan budget).")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--rates", default=None, help="|omega| values, rad/s: '0.1,1,10' or a log range '0.1:10:5' (default: "
@@ -277,7 +282,8 @@ def _parse_rates(text):
               help="Per-axis figures, or the paper's total deviation.")
 @click.option("--tau-max", type=float, default=None, help="Longest averaging time searched, s (default 1e6 dt).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Write the Allan deviation figure (analytic, per source and total) to this PNG.")
+              help="Write the Allan deviation figure (analytic, per source and total; one panel per rate, at "
+              f"most {MAX_PLOT_RATES}) to this PNG.")
 @_FORCE
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Also write the datasheets as JSON (SI figures, each rate's validity).")
@@ -288,9 +294,9 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force, json_out):
     bias instability, rate random walk, rate ramp, the minimum of the Allan deviation and
     the dominant term over tau, per source, beside the accelerometer's figures.
     """
-    from ._io import check_writable
     import warnings
 
+    from ._io import check_writable
     from .analysis.allan_budget import FirstOrderWarning, allan_budget
     from .config import load_config
     from .report.datasheet import allan_figure, datasheet_text
@@ -304,17 +310,21 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force, json_out):
         cfg = load_config(config)
         w0 = cfg.motion.sample([0.0])[0][0]
         kw = dict(estimator=cfg.run["estimator"], dt=cfg.run["dt"])
+        if rates is not None:
+            rates = _parse_rates(rates)
+            if plot is not None and len(rates) > MAX_PLOT_RATES:
+                raise ValueError(f"option --plot: draws at most {MAX_PLOT_RATES} rates (one panel each), got "
+                                 f"{len(rates)} from --rates")
         with warnings.catch_warnings():  # the first-order check is each rate's validity line, in its own block
             warnings.simplefilter("ignore", FirstOrderWarning)
             if rates is None:
                 b = allan_budget(cfg.array, cfg.errors, w0, **kw)
             else:
-                b = allan_budget(cfg.array, cfg.errors, rates=_parse_rates(rates),
-                                 direction=w0 if np.any(w0) else None, **kw)
+                b = allan_budget(cfg.array, cfg.errors, rates=rates, direction=w0 if np.any(w0) else None, **kw)
         sheets = [b.datasheet(i, over, which, tau_max) for i in range(len(b.rates))]
         text = datasheet_text(b, sheets, cfg.errors)
-        if plot is not None:
-            fig = allan_figure(b, 0, over, "total" if which == "total" else "axis", tau_max)
+        if plot is not None:  # one panel per rate
+            fig = allan_figure(b, None, over, "total" if which == "total" else "axis", tau_max)
             save_png(fig, plot, provenance(_invocation()), overwrite=force)
     if json_out is not None:
         import json
@@ -382,7 +392,11 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
 
     Each point is stored as it finishes; run the same command again after an
     interruption and only the missing points are computed. A point that fails is
-    recorded with its message (variable 'error') and the sweep goes on.
+    recorded with its message (variable 'error') and the sweep goes on; the last
+    line says how many failed. When every point fails the result is still written
+    (with the messages), and the command prints one line, ``Error: ...`` with the
+    first message, and exits with code 1 (2 is for input refused before anything
+    runs).
     """
     from .sweeps import load_sweep, sweep
 
@@ -399,10 +413,19 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
                 if msg.startswith(name + ":"):
                     raise ValueError(f"option --{name}:{msg[len(name) + 1:]}") from None
             raise
-    errors = int((ds["error"].values != "").sum())
-    click.echo(f"sweep {spec.task}: {ds['error'].size} points, {errors} with an error; dimensions "
+    messages = ds["error"].values.ravel()
+    failed, n = int((messages != "").sum()), messages.size
+    if failed == n:
+        first = next(m for m in messages if m)
+        e = click.ClickException(f"sweep {spec.task}: all {n} points failed (written: {out}); the first: {first}")
+        e.exit_code = 1
+        raise e
+    click.echo(f"sweep {spec.task}: {n} points, {failed} with an error; dimensions "
                + ", ".join(f"{k} {v}" for k, v in ds.sizes.items()))
-    _wrote([out])
+    if failed:
+        click.echo(f"written: {out} ({failed} of {n} points failed: their messages are in variable 'error')")
+    else:
+        _wrote([out])
 
 
 @main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
