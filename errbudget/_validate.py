@@ -20,7 +20,8 @@ import numpy as np
 
 __all__ = ["as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
            "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes", "DOUBTFUL", "ValidityWarning",
-           "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity"]
+           "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity",
+           "CAUTION", "validity_of"]
 
 
 def as_array(x, name, shape=None, ndim=None):

@@ -17,7 +17,7 @@ from click.testing import CliRunner
 import errbudget as eb
 from errbudget.cli import main
 from errbudget.config import load_config
-from errbudget.experiments.assessment import AGREE, GROWTH, assess, range_limit
+from errbudget.experiments.assessment import AGREE, GROWTH, assess, averaged, range_limit
 from errbudget.report.html import pct, sig
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -155,20 +155,23 @@ def test_the_json_numbers_are_those_of_the_api(reports):
     rows = {x["key"]: x["si"] for x in v["gyroscope"]["axis"]["rows"]}
     assert rows["angle_random_walk"] == ds.angle_random_walk and rows["sigma_min"] == ds.sigma_min
     assert rows["tau_min"] == ds.tau_min and rows["rate_ramp"] == ds.rate_ramp
-    # the window's linearised column: the budget at each rate along the configured direction
+    # the window's linearised column: the budget at each rate along the configured direction, of the readings
+    # averaged over the report's averaging time (1 s: the white noise over sqrt(1 s / dt), the rest as it is)
+    tau = 1.0
+    avg = averaged(cfg.errors, cfg.array, r["dt"], tau)
     u = w[0] / np.linalg.norm(w[0])
     win = v["window"]
     for rate, lin in zip(win["rates_rad_s"][::6], win["linear_rad_s"][::6]):
         s = rate / np.linalg.norm(w[0])
         with warnings.catch_warnings():  # the low rates are past the linearisation: that is the window's point
             warnings.simplefilter("ignore", eb.LinearisationWarning)
-            lin_api = eb.budget(cfg.array, rate * u, cfg.errors, alpha=a[0] * s**2, estimator=r["estimator"],
-                                duration=r["duration"], dt=r["dt"]).total_rms
+            lin_api = eb.budget(cfg.array, rate * u, avg, alpha=a[0] * s**2, estimator=r["estimator"],
+                                duration=r["duration"], dt=tau).total_rms
         assert lin == lin_api
     # a tolerance's linearised size: there the total is 1.1 times the total without the source
     t = next(t for t in v["tolerances"] if t["source"] == "position_error")
-    grown = eb.budget(cfg.array, w[0], cfg.errors.replace(position_error=t["size_10pct"]), alpha=a[0],
-                      duration=r["duration"], dt=r["dt"]).total_rms
+    grown = eb.budget(cfg.array, w[0], avg.replace(position_error=t["size_10pct"]), alpha=a[0],
+                      duration=r["duration"], dt=tau).total_rms
     assert grown / t["base_total_rad_s"] == pytest.approx(GROWTH[0], rel=1e-8)
     crb = eb.crb(cfg.array, w[0], np.full(12, cfg.errors.noise))
     assert v["geometry"]["crb_rms"] == crb.rms_omega
@@ -266,18 +269,24 @@ def test_the_report_section_is_checked(table, match):
 
 # -------------------------------------------------------------------------------------------- the numbers
 def test_the_papers_window_is_nearly_empty_at_the_atomic_range():
-    """The paper's sensors at l = 1 m: the linearisation fails below ~0.02 rad/s and a range of 1e-3 m/s^2 is
-    left at sqrt(1e-3 / 1 m)... the window is a factor < 2 wide (the issue's point)."""
+    """The paper's sensors at l = 1 m: a range of 1e-3 m/s^2 is left at sqrt(1e-3 / 1 m)...; judged on one sample
+    (averaging = dt) the linearisation fails below ~0.02 rad/s and the window is a factor < 2 wide (the issue's
+    point); averaged over 1 s (the default) the white noise halves and the lower edge falls by about 1/sqrt(2)."""
     cfg = load_config(None)
-    A = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=1e-3, optimise=False, members=2000)
-    W = A.window
+    one = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=1e-3, optimise=False, members=2000,
+                 averaging=0.25)
+    W = one.window
     # range: the radial heads read |omega|^2 l (1 - (u.e_i)^2) at most: 2/3 w^2 for u = (1,1,1)/sqrt(3)
     assert W.range_above == pytest.approx(math.sqrt(1e-3 / (2.0 / 3.0)), rel=1e-12)
     assert 0.01 < W.linear_below < W.range_above < 2 * W.linear_below
     assert W.window is not None and not W.configured_in_window
-    assert any(k == "window" for k, _ in A.warnings)
+    assert any(k == "window" for k, _ in one.warnings)
+    A = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=1e-3, optimise=False, members=2000)
+    assert A.settings["averaging"] == 1.0 and A.window.range_above == W.range_above
+    assert 0.5 < A.window.linear_below / W.linear_below < 0.85
     # with a narrower range the window is empty, and the report says so
-    A2 = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=2e-4, optimise=False, members=2000)
+    A2 = assess(cfg.array, cfg.motion, cfg.errors, duration=2000.0, full_scale=2e-4, optimise=False, members=2000,
+                averaging=0.25)
     assert A2.window.window is None
     assert any("window is empty" in m for _, m in A2.warnings)
 
@@ -456,11 +465,17 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     cfg = config_from_dict({"array": {"layout": "octahedron", "radius": "25 mm"},
                             "sensors": {"noise_density": "100 ug/sqrt(Hz)", "drift_per_day": 0.0},
                             "run": {"dt": "10 ms", "duration": "600 s"}})
-    A = cfg.assess(optimise=False, members=1000)
+    A = cfg.assess(optimise=False, members=1000, averaging=0.01)  # the window judged on one sample
     kinds = [k for k, _ in A.warnings]
     assert A.relative_error == pytest.approx(0.36, abs=0.005)
     assert "linearisation" in kinds and "SignFlipWarning" in kinds and "window" in kinds
     assert A.run_summary["sign_flips"] > 0.1 * A.run_summary["samples"]
+    # averaged over 1 s (the default) the white noise is 10 times smaller: 1 rad/s is inside the window, but one
+    # sample still errs by 36 % and the run still loses the sign
+    B = cfg.assess(optimise=False, members=1000)
+    kinds = [k for k, _ in B.warnings]
+    assert B.window.configured_in_window and "window" not in kinds
+    assert "linearisation" in kinds and "SignFlipWarning" in kinds
     # the paper's configuration at 1 rad/s: none of these
     P = load_config(None).assess(optimise=False, members=1000)
     assert not {"linearisation", "SignFlipWarning", "LinearisationWarning"} & {k for k, _ in P.warnings}
