@@ -27,11 +27,6 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
     that source (linearised: the root of the budget's total), each checked by a paired
     Monte Carlo (the same seed with and without the source).
 
-The window and the tolerances are judged at a stated averaging time (``averaging``,
-default :data:`AVERAGING` = 1 s): the white noise of W averaged over it before the
-inversion (:func:`averaged`), the systematic errors as they are. Judged on one sample
-instead they would depend on the sample rate (ten times the rate, sqrt(10) times the
-noise, so looser tolerances and a higher lower edge), which the systematic errors do not.
 ``geometry``
     The estimator's efficiency against the Cramer-Rao bound (white noise;
     :func:`errbudget.analysis.design.crb`), linearised and by Monte Carlo, and the
@@ -49,6 +44,12 @@ noise, so looser tolerances and a higher lower edge), which the systematic error
     (linearisation invalid at the configured rate, an empty window, a tolerance
     exceeded, sign flips of the simulated run, a drift given as a stability floor),
     each with its reason.
+
+The window and the tolerances are judged at a stated averaging time (``averaging``,
+default :data:`AVERAGING` = 1 s): the white noise of W averaged over it before the
+inversion (:func:`averaged`), the systematic errors as they are. Judged on one sample
+instead they would depend on the sample rate (ten times the rate, sqrt(10) times the
+noise, so looser tolerances and a higher lower edge), which the systematic errors do not.
 
 The linearised budget, the Allan budget, the ensembles of the window and the tolerances,
 and the efficiency describe one sample's estimate from W: for a filter (``'fused'``,
