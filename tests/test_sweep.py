@@ -113,17 +113,20 @@ def test_an_interrupted_sweep_resumes_and_gives_the_same_bits(tmp_path, sig):
         assert _same(resumed.load(), whole)
 
 
-def test_a_point_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path):
-    # the naive estimator's budget is refused where a component of omega is zero: that point's error, not the sweep's
-    text = """
+_NAIVE = """
 [sweep]
 task = "budget"
 [run]
 estimator = "naive"
 [[axis]]
 key = "motion.omega"
-values = [[0.6, 0.5, 0.4], [1.0, 0.0, 0.0], [0.3, 0.2, 0.9]]
+values = {values}
 """
+
+
+def test_a_point_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path):
+    # the naive estimator's budget is refused where a component of omega is zero: that point's error, not the sweep's
+    text = _NAIVE.format(values="[[0.6, 0.5, 0.4], [1.0, 0.0, 0.0], [0.3, 0.2, 0.9]]")
     ds = sweep(_write(tmp_path, text), tmp_path / "b.nc", n_workers=1, progress=False)
     err = ds["error"].values
     assert err[0] == "" and err[2] == "" and err[1].startswith("ValueError: omega")
@@ -171,15 +174,6 @@ def test_the_datasheet_task_runs_on_the_default_config(tmp_path):
         assert np.array_equal(np.isfinite(ds["adev"].values[1]), multiple)
 
 
-_NAIVE = """
-[sweep]
-task = "budget"
-[run]
-estimator = "naive"
-[[axis]]
-key = "motion.omega"
-values = {values}
-"""
 
 
 def test_a_sweep_whose_every_point_fails_exits_1_on_one_line(tmp_path):
