@@ -246,6 +246,82 @@ def test_the_report_section_is_checked(table, match):
         config_from_dict({"report": table})
 
 
+# -------------------------------------------------------------------------------------------- the verdict
+VERDICT_KEYS = ["gyroscope", "window", "dominant", "tolerance", "validity"]
+
+
+@pytest.mark.parametrize("name", ["paper", "cube", "hybrid"])
+def test_the_verdict_box_is_at_the_top_of_every_page(reports, name):
+    """Five lines before the warnings, the same in report.json (its first entry after the title), index.html and
+    report.md."""
+    d, _ = reports[name]
+    v = _view(d)
+    assert list(v)[:2] == ["title", "verdict"]
+    lines = v["verdict"]["lines"]
+    assert [x["key"] for x in lines] == VERDICT_KEYS
+    html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
+    box = html[html.index('<section id="verdict"'):html.index("</section>")]
+    assert html.index('<section id="verdict"') < html.index('<section id="warnings"')
+    assert md.index("## Verdict") < md.index("## Warnings") < md.index("## Inputs")
+    from html import escape
+
+    for x in lines:
+        assert f'<dd data-key="{x["key"]}">{escape(x["text"])}</dd>' in box
+        assert f"- **{x['label']}**: {x['text']}\n" in md
+
+
+def test_the_verdict_shows_the_datasheet_the_window_and_the_tightest_tolerance(reports):
+    from errbudget.report.datasheet import dominant_runs, grade_of
+
+    d, cfg = reports["cube"]
+    v = _view(d)
+    vd = v["verdict"]
+    w = cfg.motion.sample([0.0])[0][0]
+    ds = eb.allan_budget(cfg.array, cfg.errors, w, estimator=cfg.run["estimator"], dt=cfg.run["dt"]).datasheet()
+    g = vd["gyroscope"]
+    assert g["arw_deg_sqrt_h"] == eb.from_si(ds.angle_random_walk, "deg/sqrt(h)")
+    assert g["bias_instability_deg_h"] == eb.from_si(ds.bias_instability, "deg/h") and g["bias_instability_from"] == "flicker"
+    assert g["arw_grade"] == grade_of(g["arw_deg_sqrt_h"], 4) == "tactical"
+    assert g["bias_instability_grade"] == grade_of(g["bias_instability_deg_h"], 2) == "between tactical and commercial"
+    assert vd["window"]["rad_s"] == v["window"]["window_rad_s"] and vd["window"]["configured_inside"] is True
+    assert [(x["key"], x["from_s"], x["to_s"]) for x in vd["dominant"]] == dominant_runs(ds)
+    assert [x["key"] for x in vd["dominant"]] == ["noise", "bias_instability"]
+    # no tolerance source is configured on the cube: every source's 10 % size is listed
+    assert vd["tolerance"]["source"] is None and len(vd["tolerance"]["sizes"]) == len(v["tolerances"])
+    assert vd["validity"] == {"status": "valid", "counts": {"error": 0, "warning": 0, "note": 1}}
+    # the paper's sensors drift: the drift rate is the tightest (the only configured) tolerance
+    p = _view(reports["paper"][0])["verdict"]["tolerance"]
+    drift = next(t for t in _view(reports["paper"][0])["tolerances"] if t["source"] == "drift")
+    assert p["source"] == "drift" and p["current"] == 5.9e-7 and p["size_10pct"] == drift["size_10pct"]
+    assert p["fraction"] == 5.9e-7 / drift["size_10pct"] and not p["exceeded"]
+
+
+def test_the_verdict_picks_the_least_margin_and_counts_by_severity(reports):
+    """The tightest tolerance is the configured source nearest its 10 % size (or past it); an error makes the
+    status invalid, a warning 'valid with warnings'."""
+    import copy
+
+    from errbudget.report.assessment import verdict_lines, verdict_view
+
+    d, cfg = reports["paper"]
+    view = copy.deepcopy(_view(d))
+    A = cfg.assess(optimise=False, members=200)
+    tols = {t["source"]: t for t in view["tolerances"]}
+    tols["position_error"]["current"] = 0.5 * tols["position_error"]["size_10pct"]
+    tols["misalignment"]["current"] = 3.0 * tols["misalignment"]["size_10pct"]
+    tols["misalignment"]["exceeded"] = True
+    vd = verdict_view(A, view)
+    assert vd["tolerance"]["source"] == "misalignment" and vd["tolerance"]["fraction"] == pytest.approx(3.0)
+    assert "(exceeded)" in verdict_lines(vd)[3]["text"]
+    view["warnings"] = [{"kind": "tolerance", "message": "m"}, {"kind": "drift", "message": "m"}]
+    assert verdict_view(A, view)["validity"] == {"status": "valid with warnings",
+                                                 "counts": {"error": 0, "warning": 1, "note": 1}}
+    view["warnings"].append({"kind": "LinearisationWarning", "message": "m"})
+    vd = verdict_view(A, view)
+    assert vd["validity"]["status"] == "invalid at the configured rate"
+    assert verdict_lines(vd)[4]["text"] == "invalid at the configured rate (1 error, 1 warning, 1 note)"
+
+
 # -------------------------------------------------------------------------------------------- the numbers
 def test_the_papers_window_is_nearly_empty_at_the_atomic_range():
     """The paper's sensors at l = 1 m: the linearisation fails below ~0.02 rad/s and a range of 1e-3 m/s^2 is

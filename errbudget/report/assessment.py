@@ -26,8 +26,9 @@ import numpy as np
 from ..units import from_si
 from .datasheet import GYRO_GRADES
 
-__all__ = ["FIGURES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure", "hybrid_figure",
-           "report_view", "tolerance_figure", "window_figure", "write_report"]
+__all__ = ["FIGURES", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure",
+           "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
+           "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
 FIGURES = {
@@ -147,7 +148,163 @@ def report_view(assessment, inputs, prov, date=None):
                        "atomic_limit_rad_s_day": ATOMIC_GYRO_LIMIT_PER_DAY},
         "figures": [{"name": k, "file": f"{k}.png", "caption": FIGURES[k]} for k in _figure_names(A)],
     }
-    return view
+    verdict = verdict_view(A, view)
+    verdict["lines"] = verdict_lines(verdict)
+    return {"title": view.pop("title"), "verdict": verdict, **view}  # the verdict first, as on the pages
+
+
+# ------------------------------------------------------------------------------------------------ the verdict
+#: the severities of the report's warnings, most severe first: key -> how the pages name it
+SEVERITIES = {"error": "error: figure invalid", "warning": "warning", "note": "note"}
+#: the severity of each kind of warning: the report's own kinds, and the classes of the warnings caught while the
+#: numbers were computed (any other kind is a 'warning')
+_SEVERITY = {"linearisation": "error", "LinearisationWarning": "error", "FirstOrderWarning": "error",
+             "window": "error", "sign flips": "error", "SignFlipWarning": "error",
+             "tolerance": "warning", "hybrid": "warning",
+             "drift": "note", "filter": "note", "RelaxationWarning": "note"}
+
+
+def severity_of(kind):
+    """The severity of a warning of the report, a key of :data:`SEVERITIES`.
+
+    ``'error'`` (a figure of the report is invalid at the configured rate: the linearisation fails there, the rate
+    is outside the usable window, or the simulated run lost the sign of omega), ``'warning'`` (the figures hold,
+    but the design misses a target: a tolerance exceeded, the hybrid above both its sources) or ``'note'`` (how a
+    figure is to be read: a drift given as a floor, a filter's sections, an inaccurate relaxation).
+
+    Parameters
+    ----------
+    kind : str
+        The warning's kind: one of the report's own (``'linearisation'``, ``'window'``, ...) or a warning class's
+        name (``'LinearisationWarning'``).
+
+    Returns
+    -------
+    str
+    """
+    return _SEVERITY.get(kind, "warning")
+
+
+def _validity(warnings_view):
+    """The validity line's data: status and the count of the warnings by severity."""
+    counts = {k: 0 for k in SEVERITIES}
+    for w in warnings_view:
+        counts[w.get("severity") or severity_of(w["kind"])] += 1
+    status = ("invalid at the configured rate" if counts["error"] else "valid with warnings" if counts["warning"]
+              else "valid")
+    return {"status": status, "counts": counts}
+
+
+def verdict_view(assessment, view):
+    """The verdict at the top of the report: its five figures as data (:func:`verdict_lines` renders them).
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+    view : dict
+        Its :func:`report_view` (the window, tolerances and warnings are read from it, so the verdict shows the
+        page's numbers).
+
+    Returns
+    -------
+    dict
+        ``gyroscope``: the per-axis datasheet's headline figures in gyroscope units with their grades
+        (:func:`errbudget.report.datasheet.grade_of`): ``arw_deg_sqrt_h``, ``arw_grade``,
+        ``bias_instability_deg_h``, ``bias_instability_grade`` and ``bias_instability_from`` (``'flicker'``: the
+        flicker term's B; ``'minimum'``: the curve's minimum over 0.664; ``'bound'``: no minimum within the taus
+        searched, the lowest value over 0.664, an upper bound), ``rate_rad_s``; None for a figure that is zero.
+        ``window``: ``rad_s`` (``[lo, hi]``, hi None without a range; None when empty), ``configured_rad_s``,
+        ``configured_inside``. ``dominant``: ``{key, from_s, to_s}`` per range of tau. ``tolerance``: the source
+        with the least margin (its 10 % size over its configured size): ``source``, ``label``, ``unit``,
+        ``size_10pct``, ``current``, ``fraction`` (current over the 10 % size), ``exceeded``; with no source
+        configured, ``source`` None and ``sizes`` (every source's 10 % size). ``validity``: ``status`` (``'valid'``,
+        ``'valid with warnings'``, ``'invalid at the configured rate'``) and ``counts`` by severity
+        (:data:`SEVERITIES`).
+    """
+    from .datasheet import dominant_runs, grade_of
+
+    ds = assessment.gyroscope.axis
+    arw = from_si(ds.angle_random_walk, "deg/sqrt(h)") if ds.angle_random_walk > 0 else None
+    if ds.bias_instability > 0:
+        bi, bi_from = from_si(ds.bias_instability, "deg/h"), "flicker"
+    elif ds.sigma_min > 0:
+        bi = from_si(ds.bias_instability_from_minimum, "deg/h")
+        bi_from = "bound" if ds.minimum_at_edge else "minimum"
+    else:
+        bi, bi_from = None, None
+    gyro = {"rate_rad_s": _f(ds.rate), "arw_deg_sqrt_h": _f(arw), "arw_grade": None if arw is None else grade_of(arw, 4),
+            "bias_instability_deg_h": _f(bi), "bias_instability_from": bi_from,
+            "bias_instability_grade": None if bi is None else grade_of(bi, 2)}
+    w = view["window"]
+    window = {"rad_s": w["window_rad_s"], "configured_rad_s": w["configured_rad_s"],
+              "configured_inside": bool(w["configured_in_window"])}
+    dominant = [{"key": k, "from_s": _f(a), "to_s": _f(b)} for k, a, b in dominant_runs(ds)]
+    tol = {"source": None, "sizes": [{"source": t["source"], "label": t["label"], "unit": t["unit"],
+                                      "size_10pct": t["size_10pct"]} for t in view["tolerances"]]}
+    set_ = [t for t in view["tolerances"] if t["current"] and t["size_10pct"]]
+    if set_:
+        t = max(set_, key=lambda t: t["current"] / t["size_10pct"])
+        tol = {"source": t["source"], "label": t["label"], "unit": t["unit"], "size_10pct": t["size_10pct"],
+               "current": t["current"], "fraction": _f(t["current"] / t["size_10pct"]), "exceeded": t["exceeded"]}
+    return {"gyroscope": gyro, "window": window, "dominant": dominant, "tolerance": tol,
+            "validity": _validity(view["warnings"])}
+
+
+def _unit(unit):
+    """`` unit`` after a number; nothing for a dimensionless ``'1'``."""
+    return "" if unit in ("1", "") else f" {unit}"
+
+
+def verdict_lines(verdict):
+    """The verdict's five lines as text (the same on the HTML page, in the Markdown and in the JSON).
+
+    Parameters
+    ----------
+    verdict : dict
+        :func:`verdict_view`.
+
+    Returns
+    -------
+    list of dict
+        ``{key, label, text}``: ``gyroscope``, ``window``, ``dominant``, ``tolerance``, ``validity``.
+    """
+    from .html import sig
+
+    g, w, t, v = verdict["gyroscope"], verdict["window"], verdict["tolerance"], verdict["validity"]
+    parts = []
+    if g["arw_deg_sqrt_h"] is not None:
+        parts.append(f"angle random walk {sig(g['arw_deg_sqrt_h'], 3)} deg/sqrt(h): {g['arw_grade']}")
+    if g["bias_instability_deg_h"] is not None:
+        how = {"flicker": "", "minimum": " (from the Allan minimum)",
+               "bound": " at most (no Allan minimum within the taus searched)"}[g["bias_instability_from"]]
+        parts.append(f"bias instability {sig(g['bias_instability_deg_h'], 3)} deg/h{how}: "
+                     f"{g['bias_instability_grade']}")
+    gyro = ("; ".join(parts) or "no noise process") + (f" (per axis at |omega| = {sig(g['rate_rad_s'], 3)} rad/s; "
+                                                        "grades of El-Sheimy & Youssef 2020, Table 1)")
+    if w["rad_s"] is None:
+        win = "empty: no rate is both accurate and in range"
+    else:
+        lo, hi = w["rad_s"]
+        win = (f"{sig(lo, 3)} to {sig(hi, 3)} rad/s" if hi is not None else
+               f"above {sig(lo, 3)} rad/s (no upper limit: no range given)")
+        win += (f"; the configured {sig(w['configured_rad_s'], 3)} rad/s is "
+                + ("inside" if w["configured_inside"] else "outside"))
+    dom = ", ".join(f"{d['key']} ({sig(d['from_s'], 3)} to {sig(d['to_s'], 3)} s)" for d in verdict["dominant"])
+    if t["source"] is None:
+        tol = "none of these sources configured; the size of each that adds 10 %: " + ", ".join(
+            f"{s['label']} {sig(s['size_10pct'], 3)}{_unit(s['unit'])}" for s in t["sizes"]
+            if s["size_10pct"] is not None)
+    else:
+        u = _unit(t["unit"])
+        tol = (f"{t['label']}, which adds 10 % at {sig(t['size_10pct'], 3)}{u}; configured {sig(t['current'], 3)}{u}, "
+               f"{sig(100 * t['fraction'], 3)} % of that ({'exceeded' if t['exceeded'] else 'within'})")
+    c = v["counts"]
+    val = f"{v['status']} ({', '.join(f'{n} {k}' + ('s' if n != 1 else '') for k, n in c.items())})"
+    return [{"key": "gyroscope", "label": "Emulated gyroscope", "text": gyro},
+            {"key": "window", "label": "Usable window", "text": win},
+            {"key": "dominant", "label": "Dominant term", "text": dom or "none"},
+            {"key": "tolerance", "label": "Tightest tolerance", "text": tol},
+            {"key": "validity", "label": "Validity", "text": val}]
 
 
 _SHEET = (("angle_random_walk", "angle random walk N", "rad/s/sqrt(Hz)", "deg/sqrt(h)"),

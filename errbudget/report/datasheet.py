@@ -19,7 +19,7 @@ import numpy as np
 from ..units import from_si
 
 __all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_rows", "datasheet_text",
-           "grade_of"]
+           "dominant_runs", "grade_of"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
 GYRO_UNITS = {
@@ -182,17 +182,33 @@ def datasheet_rows(ds):
     return rows
 
 
-def _dominant_text(ds):
-    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (>100 s)``."""
-    parts, start, cur = [], None, None
+def dominant_runs(ds):
+    """The dominant term over tau as runs: the key of each term and the range of tau where it dominates.
+
+    Parameters
+    ----------
+    ds : errbudget.analysis.allan_budget.GyroDatasheet
+
+    Returns
+    -------
+    list of (str, float, float)
+        ``(key, first tau, last tau)`` (s) of each run, in order of tau.
+    """
+    parts, start, cur, prev = [], None, None, None
     for tau, key in ds.dominant:
         if key != cur:
             if cur is not None:
                 parts.append((cur, start, prev))
             cur, start = key, tau
         prev = tau
-    parts.append((cur, start, prev))
-    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in parts)
+    if cur is not None:
+        parts.append((cur, start, prev))
+    return parts
+
+
+def _dominant_text(ds):
+    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (100..1e+06 s)``."""
+    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in dominant_runs(ds))
 
 
 def datasheet_text(budget, datasheets, errors):
