@@ -322,6 +322,33 @@ def test_the_verdict_picks_the_least_margin_and_counts_by_severity(reports):
     assert verdict_lines(vd)[4]["text"] == "invalid at the configured rate (1 error, 1 warning, 1 note)"
 
 
+def test_warnings_of_one_cause_are_one_entry_with_the_highest_severity():
+    from errbudget.report.assessment import SEVERITIES, severity_of, warnings_view
+
+    got = warnings_view([("drift", "floor"), ("tolerance", "position error too large"),
+                         ("SignFlipWarning", "sign flips: 40 of 100"), ("UserWarning", "a"), ("UserWarning", "b"),
+                         ("sign flips", "the run has 40 sign flips"), ("RelaxationWarning", "inaccurate")])
+    # most severe first; the report's own statement leads its cause; distinct foreign warnings stay apart
+    assert [(w["cause"], w["severity"]) for w in got] == [
+        ("sign flips", "error"), ("tolerance", "warning"), ("UserWarning", "warning"), ("UserWarning", "warning"),
+        ("drift", "note"), ("RelaxationWarning", "note")]
+    flips = got[0]
+    assert flips["kind"] == "sign flips" and flips["message"] == "the run has 40 sign flips"
+    assert flips["raised_by"] == ["the report's simulated run", "errbudget.simulate, the simulated run"]
+    assert [x["kind"] for x in flips["also"]] == ["SignFlipWarning"]
+    assert list(SEVERITIES) == ["error", "warning", "note"] and severity_of("SomethingNew") == "warning"
+
+
+def test_the_pages_show_each_warnings_severity(reports):
+    d, _ = reports["cube"]
+    v = _view(d)
+    assert [(w["cause"], w["severity"], w["severity_label"]) for w in v["warnings"]] == [("drift", "note", "note")]
+    html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
+    assert '<div class="warning sev-note"><strong>note</strong> · <b>drift</b>:' in html
+    assert "Raised by 1 check: the report&#39;s reading of the sensors." in html
+    assert "- **note** (drift): the accelerometers' bias is given as a stability floor" in md
+
+
 # -------------------------------------------------------------------------------------------- the numbers
 def test_the_papers_window_is_nearly_empty_at_the_atomic_range():
     """The paper's sensors at l = 1 m: the linearisation fails below ~0.02 rad/s and a range of 1e-3 m/s^2 is
@@ -519,6 +546,20 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     assert A.relative_error == pytest.approx(0.36, abs=0.005)
     assert "linearisation" in kinds and "SignFlipWarning" in kinds and "window" in kinds
     assert A.run_summary["sign_flips"] > 0.1 * A.run_summary["samples"]
+    # the report shows the one linearisation problem once, listing the five places that found it (the report's
+    # check, the window, the budget, the Allan budget, the run), and the lost sign apart; both invalidate figures
+    from errbudget.report.assessment import warnings_view
+
+    assert {"LinearisationWarning", "FirstOrderWarning"} <= set(kinds)
+    shown = warnings_view(A.warnings, A.window)
+    assert [(w["cause"], w["severity"]) for w in shown] == [("linearisation", "error"), ("sign flips", "error")]
+    lin = shown[0]
+    assert lin["kind"] == "linearisation" and lin["severity_label"] == "error: figure invalid"
+    assert len(lin["raised_by"]) == 5 and sorted(x["kind"] for x in lin["also"]) == sorted(
+        k for k in kinds if k in ("window", "LinearisationWarning", "FirstOrderWarning"))
+    assert any(r.startswith("errbudget.budget") for r in lin["raised_by"])
+    assert any(r.startswith("errbudget.allan_budget") for r in lin["raised_by"])
+    assert any(r.startswith("errbudget.simulate") for r in lin["raised_by"])
     # the paper's configuration at 1 rad/s: none of these
     P = load_config(None).assess(optimise=False, members=1000)
     assert not {"linearisation", "SignFlipWarning", "LinearisationWarning"} & {k for k, _ in P.warnings}

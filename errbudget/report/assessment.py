@@ -28,7 +28,7 @@ from .datasheet import GYRO_GRADES
 
 __all__ = ["FIGURES", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure",
            "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
-           "window_figure", "write_report"]
+           "warnings_view", "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
 FIGURES = {
@@ -140,7 +140,7 @@ def report_view(assessment, inputs, prov, date=None):
         "geometry": _geometry_view(A.geometry),
         "estimators": _estimators_view(A.estimators),
         "hybrid": _hybrid_view(A.hybrid),
-        "warnings": [{"kind": k, "message": m} for k, m in A.warnings],
+        "warnings": warnings_view(A.warnings, A.window),
         "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
                        "atomic_source": "the paper's introduction",
                        "grades": [{"grade": g[0], "drift": g[1], "random_walk": g[3]} for g in GYRO_GRADES],
@@ -183,6 +183,71 @@ def severity_of(kind):
     str
     """
     return _SEVERITY.get(kind, "warning")
+
+
+#: warnings of one underlying cause, whatever raised them: kind -> cause (any other kind is a cause of its own)
+_CAUSE = {"linearisation": "linearisation", "LinearisationWarning": "linearisation",
+          "FirstOrderWarning": "linearisation", "sign flips": "sign flips", "SignFlipWarning": "sign flips"}
+#: where the report's own warnings come from: kind -> the check
+_OWN = {"linearisation": "the report's check of the linearised budget against Monte Carlo at the configured rate",
+        "window": "the report's error against |omega|", "tolerance": "the report's tolerances",
+        "sign flips": "the report's simulated run", "drift": "the report's reading of the sensors",
+        "filter": "the report's choice of estimator", "hybrid": "the report's hybrid Allan deviation"}
+
+
+def _raised_by(kind, message):
+    """Where a warning of the report was raised (a report check or the library function that warned)."""
+    if kind in _OWN:
+        return _OWN[kind]
+    if kind == "LinearisationWarning":
+        return ("errbudget.simulate, the simulated run" if message.startswith("linearisation invalid over this run")
+                else "errbudget.budget, the linearised budget")
+    return {"FirstOrderWarning": "errbudget.allan_budget, the analytic Allan budget",
+            "SignFlipWarning": "errbudget.simulate, the simulated run",
+            "RelaxationWarning": "errbudget.design.optimize, the optimal array's relaxation"}.get(
+        kind, f"{kind}, raised while the numbers were computed")
+
+
+def warnings_view(warnings_list, window=None):
+    """The report's warnings, one entry per underlying cause, most severe first.
+
+    The same problem raised in several places (a linearisation that fails at the configured rate is found by the
+    report's own check, by the linearised budget, by the analytic Allan budget and by the simulated run, and puts
+    the configured rate below the usable window) is one entry that lists where it was raised; its severity is the
+    highest of them (:func:`severity_of`).
+
+    Parameters
+    ----------
+    warnings_list : list of (str, str)
+        ``(kind, message)`` as :attr:`errbudget.experiments.assessment.Assessment.warnings`.
+    window : errbudget.experiments.assessment.RateWindow, optional
+        The assessment's window: a ``'window'`` warning of a configured rate below the rate where the
+        linearisation fails is of the linearisation's cause (one above the range limit is not).
+
+    Returns
+    -------
+    list of dict
+        ``kind`` and ``message`` (the first warning of the cause: the report's own, where it has one),
+        ``cause``, ``severity`` (a key of :data:`SEVERITIES`), ``severity_label``, ``raised_by`` (list of str, one
+        per place), ``also`` (the others of the same cause: ``{kind, raised_by, message}``).
+    """
+    groups = {}
+    below = window is not None and window.window is not None and window.configured < window.linear_below
+    for kind, message in warnings_list:
+        cause = _CAUSE.get(kind, kind if kind in _OWN else f"{kind}: {message}")
+        if kind == "window" and below:
+            cause = "linearisation"
+        groups.setdefault(cause, []).append((kind, message))
+    rank = list(SEVERITIES)
+    out = []
+    for cause, items in groups.items():
+        items = sorted(items, key=lambda km: km[0] not in _OWN)  # the report's own statement first (stable)
+        sev = min((severity_of(k) for k, _ in items), key=rank.index)
+        where = list(dict.fromkeys(_raised_by(k, m) for k, m in items))
+        out.append({"kind": items[0][0], "message": items[0][1], "cause": cause.split(": ")[0],
+                    "severity": sev, "severity_label": SEVERITIES[sev], "raised_by": where,
+                    "also": [{"kind": k, "raised_by": _raised_by(k, m), "message": m} for k, m in items[1:]]})
+    return sorted(out, key=lambda w: rank.index(w["severity"]))
 
 
 def _validity(warnings_view):
