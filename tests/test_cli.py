@@ -297,3 +297,50 @@ def test_budget_command():
     assert f"{b.total_rms:.3e}" in res.output
     res = run(["budget", "--markdown", "--duration", "-1"])
     assert res.exit_code == 2 and "duration" in res.output
+
+
+# ------------------------------------------------------------------------ the datasheet's minimum, at the edge
+CUBE = EXAMPLE.parent / "datasheet_cube.toml"
+
+
+def _sheet(errors, rates=(1.0,), dt=0.01):
+    return eb.allan_budget(eb.Array.cube(0.025 * 3**0.5), errors, rates=list(rates), dt=dt).datasheet()
+
+
+def test_a_flat_floor_to_the_end_of_the_search_is_no_minimum():
+    """The worked example (flicker flat 1..1e7 s, searched to 1e6 s): the curve's lowest point (4.5e5 s) is the
+    fitted flicker's ripple, a few 1e-5 below the rest of a plateau; the datasheet calls it a floor and says from
+    where it is flat, not 'minimum ... at tau = 4.467e+05 s'."""
+    from errbudget.analysis.allan_budget import MINIMUM_RISE
+
+    r = CliRunner().invoke(main, ["datasheet", str(CUBE)])
+    assert r.exit_code == 0, r.output
+    assert "minimum of the Allan deviation" not in r.output and "4.467e+05" not in r.output
+    assert "floor of the Allan deviation" in r.output and "no minimum in that range" in r.output
+    cfg = load_config(CUBE)
+    ds = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"]).datasheet()
+    assert ds.minimum_at_edge and ds.minimum_kind == "floor"
+    b = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"])
+    tot = b.adev(ds.taus, which="axis")[0]
+    at = np.searchsorted(ds.taus, ds.floor_from)
+    # flat within 10 % from floor_from on, and not just before it (the white noise still above the floor there)
+    assert np.all(tot[at:] <= (1 + MINIMUM_RISE) * ds.sigma_min) and tot[at - 1] > (1 + MINIMUM_RISE) * ds.sigma_min
+    assert f"from tau = {ds.floor_from:.4g} s" in r.output
+
+
+def test_a_curve_that_still_falls_gives_an_upper_bound_and_a_true_minimum_its_tau():
+    noise = "24 ug/sqrt(Hz)"
+    white = _sheet(eb.SensorErrors(noise_density=noise))
+    assert white.minimum_kind == "falling" and white.tau_min == white.taus[-1]
+    # the default flat range (1..1e5 s): the fitted flicker rolls off past 1e5 s, the curve still falls at 1e6 s
+    rolled = _sheet(eb.SensorErrors(noise_density=noise, bias_instability="15 ug"))
+    assert rolled.minimum_kind == "falling" and rolled.minimum_at_edge
+    # a drift turns the curve up: a minimum, the curve 10 % above it later within the search
+    ramp = _sheet(eb.SensorErrors(noise_density=noise, bias=eb.BiasDrift("1 ug/day")))
+    assert ramp.minimum_kind == "minimum" and not ramp.minimum_at_edge and ramp.floor_from is None
+    assert ramp.tau_min < ramp.taus[-1] / 10
+    from errbudget.report.datasheet import minimum_rows
+
+    assert minimum_rows(white)[0][0] == "lowest Allan deviation searched" and "upper bound" in minimum_rows(white)[1][1]
+    assert minimum_rows(ramp)[0] == ("minimum of the Allan deviation", minimum_rows(ramp)[0][1])
+    assert f"at tau = {ramp.tau_min:.4g} s" in minimum_rows(ramp)[0][1]

@@ -49,8 +49,8 @@ from ..model.sources import SensorErrors
 from .linear_budget import DOUBTFUL
 from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
 
-__all__ = ["AllanBudget", "AllanComparison", "AllanTerm", "EXACT_PARTS", "DT_RANGE", "FirstOrderWarning", "PROCESS_ALPHA",
-           "TAU_LIMIT", "TAU_MAX",
+__all__ = ["AllanBudget", "AllanComparison", "AllanTerm", "EXACT_PARTS", "DT_RANGE", "FirstOrderWarning", "MINIMUM_RISE",
+           "PROCESS_ALPHA", "TAU_LIMIT", "TAU_MAX",
            "compare_with_run", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
            "trajectory_allan"]
 
@@ -69,6 +69,9 @@ TAU_LIMIT = 1e20
 OVER = ("given", "worst", "mean")
 #: sqrt(2 ln 2 / pi): the flicker plateau of the Allan deviation per unit bias instability (IEEE Std 952)
 FLICKER_FACTOR = float(np.sqrt(2.0 * np.log(2.0) / np.pi))
+#: the datasheet's minimum is a minimum when the curve rises this fraction above it at a longer tau searched; else
+#: the curve is flat (within the fitted flicker's ripple, < 5 %) or still falling to the end of the search
+MINIMUM_RISE = 0.1
 
 
 def sphere_directions(n):
@@ -152,10 +155,15 @@ class GyroDatasheet:
     quantisation : float
         IEEE Std 952's Q (rad): Allan variance ``3 Q^2 / tau^2``.
     tau_min, sigma_min : float
-        The minimum of the Allan deviation over ``taus`` (s, rad/s).
+        The lowest Allan deviation over ``taus`` (s, rad/s): its minimum, unless
+        ``minimum_at_edge``.
     minimum_at_edge : bool
-        The minimum is the last tau searched: the curve still falls there (no drift or
-        walk large enough to turn it up within the range).
+        No minimum within the taus searched: the curve does not rise :data:`MINIMUM_RISE`
+        (10 %) above its lowest value at any longer tau searched. It still falls at the
+        longest tau (no drift or walk large enough to turn it up within the range), or it
+        is flat there (:attr:`minimum_kind` ``'floor'``: e.g. a flicker floor whose flat
+        range extends past the search, where ``tau_min`` only marks the fitted flicker's
+        ripple, a few 1e-5 of the value, and means nothing).
     taus : ndarray
         The averaging times searched, s.
     dominant : list of (float, str)
@@ -163,6 +171,9 @@ class GyroDatasheet:
     per_source : dict
         Key of each term -> (process, label, its coefficient in the gyroscope's unit of
         that process, SI).
+    floor_from : float or None
+        With ``minimum_at_edge``: the shortest tau (s) from which the curve stays within
+        :data:`MINIMUM_RISE` of ``sigma_min`` to the end of the search; None otherwise.
     """
 
     rate: float
@@ -181,6 +192,16 @@ class GyroDatasheet:
     taus: np.ndarray
     dominant: list
     per_source: dict = field(default_factory=dict)
+    floor_from: float | None = None
+
+    @property
+    def minimum_kind(self):
+        """What ``sigma_min`` is: ``'minimum'`` (the curve rises after it within the taus searched), ``'floor'``
+        (flat within :data:`MINIMUM_RISE` over at least the last decade searched) or ``'falling'`` (it still falls
+        at the longest tau searched: the lowest value is an upper bound on the minimum)."""
+        if not self.minimum_at_edge:
+            return "minimum"
+        return "floor" if self.floor_from is not None and self.floor_from <= self.taus[-1] / 10 else "falling"
 
     @property
     def bias_instability_from_minimum(self):
@@ -419,6 +440,12 @@ class AllanBudget:
             per = self._finite(g[:, None] * unit, taus)  # (T, k)
             total = np.sqrt(self._finite(per.sum(axis=0), taus))
         k = int(np.argmin(total))
+        rise = (1.0 + MINIMUM_RISE) * total[k]
+        at_edge = bool(total[-1] <= rise)  # no rise of MINIMUM_RISE after the lowest value: no minimum in the range
+        floor_from = None
+        if at_edge:
+            above = np.flatnonzero(total > rise)
+            floor_from = float(taus[0 if above.size == 0 else int(above[-1]) + 1])
         keys = self.keys()
         coef, gm, flicker_taus = {}, [], None
         sums = dict.fromkeys(("white", "flicker", "random_walk", "ramp", "quantisation"), 0.0)
@@ -435,7 +462,7 @@ class AllanBudget:
                              _coefficient("flicker", sums["flicker"]), flicker_taus,
                              _coefficient("random_walk", sums["random_walk"]), _coefficient("ramp", sums["ramp"]), gm,
                              _coefficient("quantisation", sums["quantisation"]), float(taus[k]), float(total[k]),
-                             bool(k == len(taus) - 1), taus, list(zip(taus.tolist(), dom)), coef)
+                             at_edge, taus, list(zip(taus.tolist(), dom)), coef, floor_from)
 
 
 def _reduce_components(g, which):

@@ -276,8 +276,9 @@ def verdict_view(assessment, view):
         ``gyroscope``: the per-axis datasheet's headline figures in gyroscope units with their grades
         (:func:`errbudget.report.datasheet.grade_of`): ``arw_deg_sqrt_h``, ``arw_grade``,
         ``bias_instability_deg_h``, ``bias_instability_grade`` and ``bias_instability_from`` (``'flicker'``: the
-        flicker term's B; ``'minimum'``: the curve's minimum over 0.664; ``'bound'``: no minimum within the taus
-        searched, the lowest value over 0.664, an upper bound), ``rate_rad_s``; None for a figure that is zero.
+        flicker term's B; ``'minimum'``: the curve's minimum over 0.664; ``'floor'``: its floor, flat to the end of
+        the search, over 0.664; ``'bound'``: the curve still falls at the longest tau searched, its lowest value over
+        0.664, an upper bound), ``rate_rad_s``; None for a figure that is zero.
         ``window``: ``rad_s`` (``[lo, hi]``, hi None without a range; None when empty), ``configured_rad_s``,
         ``configured_inside``. ``dominant``: ``{key, from_s, to_s}`` per range of tau. ``tolerance``: the source
         with the least margin (its 10 % size over its configured size): ``source``, ``label``, ``unit``,
@@ -294,7 +295,7 @@ def verdict_view(assessment, view):
         bi, bi_from = from_si(ds.bias_instability, "deg/h"), "flicker"
     elif ds.sigma_min > 0:
         bi = from_si(ds.bias_instability_from_minimum, "deg/h")
-        bi_from = "bound" if ds.minimum_at_edge else "minimum"
+        bi_from = {"minimum": "minimum", "floor": "floor", "falling": "bound"}[ds.minimum_kind]
     else:
         bi, bi_from = None, None
     gyro = {"rate_rad_s": _f(ds.rate), "arw_deg_sqrt_h": _f(arw), "arw_grade": None if arw is None else grade_of(arw, 4),
@@ -340,7 +341,7 @@ def verdict_lines(verdict):
     if g["arw_deg_sqrt_h"] is not None:
         parts.append(f"angle random walk {sig(g['arw_deg_sqrt_h'], 3)} deg/sqrt(h): {g['arw_grade']}")
     if g["bias_instability_deg_h"] is not None:
-        how = {"flicker": "", "minimum": " (from the Allan minimum)",
+        how = {"flicker": "", "minimum": " (from the Allan minimum)", "floor": " (from the Allan floor)",
                "bound": " at most (no Allan minimum within the taus searched)"}[g["bias_instability_from"]]
         parts.append(f"bias instability {sig(g['bias_instability_deg_h'], 3)} deg/h{how}: "
                      f"{g['bias_instability_grade']}")
@@ -380,19 +381,29 @@ _SHEET = (("angle_random_walk", "angle random walk N", "rad/s/sqrt(Hz)", "deg/sq
           ("sigma_min", "minimum of the Allan deviation", "rad/s", "deg/h"))
 
 
+#: the label of the datasheet's lowest Allan deviation by what it is (GyroDatasheet.minimum_kind)
+_LOWEST = {"minimum": ("minimum of the Allan deviation", "at tau"),
+           "floor": ("floor of the Allan deviation (flat to the longest tau searched: no minimum)", "flat from tau"),
+           "falling": ("lowest Allan deviation searched (the curve still falls: no minimum)", "at tau, the longest searched")}
+
+
 def _sheet_view(ds):
     rows = []
+    kind = ds.minimum_kind
     for key, label, unit, gunit in _SHEET:
         v = float(getattr(ds, key))
+        if key == "sigma_min":
+            label = _LOWEST[kind][0]
         if v > 0 or key == "sigma_min":
             rows.append({"key": key, "label": label, "si": v, "unit": unit, "gyro": from_si(v, gunit),
                          "gyro_unit": gunit})
-    rows.append({"key": "tau_min", "label": "at tau", "si": float(ds.tau_min), "unit": "s", "gyro": None,
-                 "gyro_unit": ""})
+    rows.append({"key": "tau_min", "label": _LOWEST[kind][1], "unit": "s", "gyro": None, "gyro_unit": "",
+                 "si": float(ds.floor_from if kind == "floor" else ds.tau_min)})
     if ds.rate_ramp > 0:
         rows.append({"key": "drift_per_day", "label": "drift (rate ramp)", "si": from_si(ds.rate_ramp, "rad/s/day"),
                      "unit": "rad/s/day", "gyro": from_si(ds.rate_ramp, "deg/h^2"), "gyro_unit": "deg/h^2"})
     return {"rate_rad_s": float(ds.rate), "which": ds.which, "rows": rows, "minimum_at_edge": bool(ds.minimum_at_edge),
+            "minimum_kind": kind, "tau_max_s": float(ds.taus[-1]),
             "per_source": [{"key": k, "process": p, "label": lab, "coefficient_si": _f(c)}
                            for k, (p, lab, c) in ds.per_source.items()]}
 

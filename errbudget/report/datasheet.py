@@ -19,7 +19,7 @@ import numpy as np
 from ..units import from_si
 
 __all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_rows", "datasheet_text",
-           "dominant_runs", "grade_of"]
+           "dominant_runs", "grade_of", "minimum_rows"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
 GYRO_UNITS = {
@@ -173,13 +173,45 @@ def datasheet_rows(ds):
         rows.append(("Gauss-Markov", f"{_fmt(s, 'deg/h')} deg/h, tc = {tc:g} s"))
     if ds.quantisation > 0:
         rows.append(("angle quantisation Q", f"{_fmt(ds.quantisation, 'urad')} urad"))
-    edge = " (the longest tau searched: the curve still falls)" if ds.minimum_at_edge else ""
-    rows.append(("minimum of the Allan deviation", f"{_fmt(ds.sigma_min, 'deg/h')} deg/h = {_fmt(ds.sigma_min)} rad/s "
-                                                   f"at tau = {ds.tau_min:.4g} s{edge}"))
-    rows.append(("bias instability from the minimum", f"{_fmt(ds.bias_instability_from_minimum, 'deg/h')} deg/h "
-                                                      "(sigma_min / 0.664)"))
+    rows += minimum_rows(ds)
     rows.append(("dominant term", _dominant_text(ds)))
     return rows
+
+
+def minimum_rows(ds):
+    """The datasheet's lowest Allan deviation and the bias instability read from it, as what they are.
+
+    A minimum (the curve rises after it within the taus searched) is shown with its tau; a floor (flat within
+    :data:`errbudget.analysis.allan_budget.MINIMUM_RISE` to the end of the search) as a floor from the tau where it
+    starts, since the tau of its lowest point is only the fitted flicker's ripple; a curve that still falls at the
+    longest tau searched as that lowest value, an upper bound (:attr:`GyroDatasheet.minimum_kind`).
+
+    Parameters
+    ----------
+    ds : errbudget.analysis.allan_budget.GyroDatasheet
+
+    Returns
+    -------
+    list of (str, str)
+        Two rows: the lowest value, the bias instability from it (deg/h and rad/s).
+    """
+    from ..analysis.allan_budget import MINIMUM_RISE
+
+    low = f"{_fmt(ds.sigma_min, 'deg/h')} deg/h = {_fmt(ds.sigma_min)} rad/s"
+    bi = f"{_fmt(ds.bias_instability_from_minimum, 'deg/h')} deg/h"
+    last = float(ds.taus[-1])
+    kind = ds.minimum_kind
+    if kind == "minimum":
+        return [("minimum of the Allan deviation", f"{low} at tau = {ds.tau_min:.4g} s"),
+                ("bias instability from the minimum", f"{bi} (sigma_min / 0.664)")]
+    if kind == "floor":
+        return [("floor of the Allan deviation", f"{low}, flat within {100 * MINIMUM_RISE:g} % from tau = "
+                                                 f"{ds.floor_from:.4g} s to the longest searched, {last:.4g} s: no "
+                                                 "minimum in that range"),
+                ("bias instability from the floor", f"{bi} (floor / 0.664)")]
+    return [("lowest Allan deviation searched", f"{low} at tau = {ds.tau_min:.4g} s, the longest searched: the curve "
+                                                "still falls there, so no minimum in the range"),
+            ("bias instability at most", f"{bi} (the lowest value / 0.664: an upper bound)")]
 
 
 def dominant_runs(ds):
