@@ -208,7 +208,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
     click.echo("\n".join(lines))
 
 
-@main.command("budget", short_help="Linearised error budget of a configuration.")
+@main.command("budget", short_help="The linearised error budget of a configuration.")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--duration", type=float, default=None,
               help="Time since the biases were zero, s (default: the config's [run] duration).")
@@ -266,7 +266,8 @@ def _parse_rates(text):
               help="Direction of omega: the config's, the worst, or the mean over directions.")
 @click.option("--which", type=click.Choice(["axis", "total"]), default="axis", show_default=True,
               help="Per-axis figures, or the paper's total deviation.")
-@click.option("--tau-max", type=float, default=None, help="Longest averaging time searched, s (default 1e6 dt).")
+@click.option("--tau-max", type=float, default=None,
+              help="Longest averaging time searched, s [default: 1e6 s, or 1e6 dt if longer].")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the Allan deviation figure (analytic, per source and total) to this PNG.")
 @_FORCE
@@ -274,7 +275,8 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
     """The emulated gyroscope's datasheet for CONFIG (TOML; default: the paper's array and sensors).
 
     From the analytic Allan budget (first order, constant rotation): angle random walk,
-    bias instability, rate random walk, rate ramp, the minimum of the Allan deviation and
+    bias instability, rate random walk, rate ramp, the minimum of the Allan deviation (or
+    its floor, or its lowest value, where it has no minimum within the taus searched) and
     the dominant term over tau, per source, beside the accelerometer's figures.
     """
     from ._io import check_writable
@@ -376,8 +378,9 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
     _wrote([out])
 
 
-@main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
-@click.option("--n", "n_sensors", type=int, required=True, help="Number of triads (>= 4).")
+@main.command("design", short_help="Optimal sensor positions (cvxpy), written as a config.")
+@click.option("--n", "n_sensors", type=int, required=True,
+              help="Number of sensors: triads (>= 4), or single-axis elements (>= 9) with --kind single.")
 @click.option("--radius", type=float, default=None, help="Region: a sphere of this radius, m.")
 @click.option("--box", type=(float, float, float), default=None, help="Region: a box of these half-sides, m.")
 @click.option("--objective", type=click.Choice(["A", "D", "E"]), default="A", show_default=True,
@@ -390,10 +393,11 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
 @click.option("--criterion", type=click.Choice(["fisher", "budget"]), default="fisher", show_default=True,
               help="On the omega Fisher information, or on the linearised noise budget (objective A).")
 @click.option("--sigma", type=float, default=None,
-              help="White noise per element for the bound in rad/s, m/s^2 [default: the paper's 7.6e-5/sqrt(3) "
-                   "= 4.388e-05].")
-@click.option("--w", "w", type=float, default=1.0, show_default=True, help="|omega| for the bound in rad/s, rad/s.")
-@click.option("--seed", type=int, default=0, show_default=True)
+              help="White noise per element, m/s^2, at which the bound on omega (rad/s) is printed [default: the "
+                   "paper's 7.6e-5/sqrt(3) = 4.388e-05 m/s^2].")
+@click.option("--w", "w", type=float, default=1.0, show_default=True,
+              help="|omega|, rad/s, at which the bound on omega is printed.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the candidates and roundings.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default="design.toml", show_default=True,
               help="Config file to write: [array] of the design (read by simulate and budget).")
 @_FORCE
@@ -529,7 +533,7 @@ def _paper_result(name, progress, **kw):
     return _paper_plan(name, **kw).run(progress)
 
 
-@main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b, directions, scaling).")
+@main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b and 4, directions, scaling, all).")
 def paper_group():
     """The seed paper's experiments, at full scale unless told otherwise.
 
@@ -539,8 +543,8 @@ def paper_group():
     """
 
 
-@paper_group.command("fig3a")
-@click.option("--duration", type=float, default=2e6, show_default=True, help="T of each run, s.")
+@paper_group.command("fig3a", short_help="Fig. 3a: the total Allan deviation at three rates, and its table.")
+@click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of each run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @click.option("--axis", type=click.Choice(["worst", "along"]), default="worst", show_default=True,
               help="Axis u of the drift pattern: the worst one, or along omega.")
@@ -578,8 +582,8 @@ def _fig3a_text(res):
     return "\n".join(["Fig. 3a (drifts in rad/s/day; arw in rad/s/sqrt(Hz))", head] + body)
 
 
-@paper_group.command("fig3b")
-@click.option("--duration", type=float, default=2e6, show_default=True, help="T, s.")
+@paper_group.command("fig3b", short_help="Fig. 3b: the omega_x error against time, constant and random motion.")
+@click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of the run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
@@ -598,7 +602,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress, force):
     return res
 
 
-@paper_group.command("directions")
+@paper_group.command("directions", short_help="Random drift directions against the worst case (sqrt(2)).")
 @click.option("--n-sets", type=int, default=1000, show_default=True, help="Random direction sets.")
 @click.option("--w", type=float, default=5.0, show_default=True, help="|omega|, rad/s.")
 @_SEED
@@ -623,8 +627,8 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
     return res
 
 
-@paper_group.command("scaling")
-@click.option("--duration", type=float, default=2e4, show_default=True, help="Length of each run, s.")
+@paper_group.command("scaling", short_help="The scaling law of the mean error with l and |omega|.")
+@click.option("--duration", type=float, default=2e4, show_default="2e4", help="Length of each run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
@@ -645,7 +649,7 @@ def scaling_cmd(duration, dt, seed, out_dir, force):
     return rows
 
 
-@paper_group.command("fig4")
+@paper_group.command("fig4", short_help="Fig. 4: the error against l, delta_r and theta, MC and linearised.")
 @click.option("--quick", is_flag=True, help="Reduced scale (5 runs of 500 s, coarse grids): a check, not the paper.")
 @_OUT
 @_QUIET
@@ -663,7 +667,7 @@ def fig4_cmd(quick, out_dir, no_progress, force):
     return study
 
 
-@paper_group.command("all")
+@paper_group.command("all", short_help="Every part (Fig. 3a, 3b, 4, directions, scaling) and index.html.")
 @click.option("--quick", is_flag=True, help="Reduced scale (T = 2e5 s, 200 direction sets): a check, not the paper.")
 @_SEED
 @_OUT
@@ -679,7 +683,7 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, s
     """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4.
 
     The parts' independent calls (runs, Monte-Carlo points, linearised curves) are
-    submitted at once to a Dask cluster, the engine of ``errbudget sweep`` (a local
+    submitted at once to a Dask cluster, the engine of errbudget sweep (a local
     one of one process per core, or --scheduler's); --serial runs them here. The
     numbers are the same either way. Then, from the results of those parts,
     index.html (the reproduction table, one row per number the paper states beside

@@ -344,3 +344,61 @@ def test_a_curve_that_still_falls_gives_an_upper_bound_and_a_true_minimum_its_ta
     assert minimum_rows(white)[0][0] == "lowest Allan deviation searched" and "upper bound" in minimum_rows(white)[1][1]
     assert minimum_rows(ramp)[0] == ("minimum of the Allan deviation", minimum_rows(ramp)[0][1])
     assert f"at tau = {ramp.tau_min:.4g} s" in minimum_rows(ramp)[0][1]
+
+
+# --------------------------------------------------------------------------------------------- help texts
+def _commands(group=main, path=()):
+    """(path, command) of every command under ``group``, the group itself first."""
+    import click
+
+    yield path, group
+    if isinstance(group, click.Group):
+        for name in sorted(group.commands):
+            yield from _commands(group.commands[name], path + (name,))
+
+
+def _listing(output):
+    """The 'Commands:' section of a group's --help: name -> its text, continuation lines joined."""
+    lines = output.split("Commands:\n", 1)[1].splitlines()
+    entries, name = {}, None
+    for line in lines:
+        if not line.strip():
+            break
+        head = line[:2] == "  " and line[2] != " "
+        if head:
+            name, text = line.split(None, 1)
+            entries[name] = text.strip()
+        else:
+            entries[name] += " " + line.strip()
+    return entries
+
+
+@pytest.mark.parametrize("path", [p for p, _ in _commands()], ids=lambda p: " ".join(("errbudget",) + p))
+def test_every_help_text_is_whole(path):
+    """Every command's --help: the listing of a group shows each subcommand's one-line summary whole (click cuts a
+    docstring's first line at its first '. ', which turned 'Fig. 3a: ...' into 'Fig.', and shortens a long one
+    with '...'); every option has a help text; no reStructuredText markup; --help exits 0."""
+    import click
+
+    cmd = dict(_commands())[path]
+    r = CliRunner().invoke(main, list(path) + ["--help"], terminal_width=80)
+    assert r.exit_code == 0, r.output
+    assert "``" not in r.output and "..." not in r.output.replace("[ARGS]...", "").replace(">...", "")  # metavars
+    for p in cmd.params:
+        if isinstance(p, click.Option) and p.name != "help":
+            assert p.help, f"{' '.join(path)} {p.opts[0]}: no help text"
+    if isinstance(cmd, click.Group):
+        listed = _listing(r.output)
+        assert sorted(listed) == sorted(cmd.commands)
+        for name, sub in cmd.commands.items():
+            assert sub.short_help, f"{name}: no short_help (click would cut its docstring's first line)"
+            assert listed[name] == " ".join(sub.short_help.split()), (name, listed[name])
+            assert listed[name].endswith("."), (name, listed[name])
+
+
+def test_design_help_states_the_units_of_sigma_and_w():
+    r = CliRunner().invoke(main, ["design", "--help"], terminal_width=200)
+    line = {ln.split()[0]: ln for ln in r.output.splitlines() if ln.strip().startswith("--")}
+    assert "White noise per element, m/s^2" in line["--sigma"] and "in rad/s, m/s^2" not in line["--sigma"]
+    assert "|omega|, rad/s" in line["--w"] and "in rad/s, rad/s" not in line["--w"]
+    assert "single-axis elements (>= 9)" in line["--n"]
