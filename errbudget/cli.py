@@ -415,7 +415,7 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
     """
     from ._io import check_writable, write_text
     from ._validate import as_positive
-    from .analysis.design import PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
+    from .analysis.design import ALREADY_OPTIMAL, PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
 
     with _input_errors():
         check_writable(out, force, "option --out")
@@ -449,9 +449,14 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
         phys.append(f"layouts in {where}, at the same sigma and |omega| (gain = a layout's rms bound / the design's; "
                     "more sensors lower the bound, about as 1/sqrt(N)):")
         phys += layouts_text(table)
-        phys.append(f"solver: {d.solver}, relaxation status {d.status}" +
-                    ("" if d.status == "optimal" else " (its 'relaxed' value is a lower bound only to the solver's "
-                                                      "reduced tolerance)"))
+        same = [r for r in table[1:] if (r.n_sensors, r.n_elements) == (arr.n_sensors, arr.n_elements)
+                and r.gain <= ALREADY_OPTIMAL]
+        for r in same:
+            phys.append(f"the {r.name} (as many sensors) is already optimal (gain {r.gain:.2f}x): the design does "
+                        "not improve on it")
+        phys.append(f"solver: {d.solver}, relaxation status {d.status}, " +
+                    (f"certified: its optimum is within {d.gap:.2g} (relative) of 'relaxed'" if d.verified else
+                     f"not certified (gap {d.gap:.2g}): 'relaxed' is a lower bound only to that accuracy"))
         rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
         text = [f"# errbudget design: {arr.name}",
                 f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "

@@ -289,23 +289,25 @@ def test_design_in_physical_units_and_the_comparison(design4):
 
 
 def test_relaxation_status_warns_unless_optimal(monkeypatch):
-    """A status other than 'optimal' warns (RelaxationWarning, a ValidityWarning) and names the status; an
-    'optimal' one does not. The status is mocked: CLARABEL ends this relaxation either way depending on the
-    candidates (the real status is checked in the test above)."""
+    """The status alone does not warn: 'optimal_inaccurate' (CLARABEL's usual end here) is accepted when the
+    certificate bounds the relaxation within RELAXATION_GAP; a certificate that fails warns (RelaxationWarning, a
+    ValidityWarning) and names the status and the gap. The status and then the certificate are mocked."""
     import warnings
 
     import errbudget.analysis.design as design
 
     kw = dict(n_candidates=60, roundings=5, refine=False)
-    monkeypatch.setattr(design, "_solver_report", lambda prob: ("optimal", "CLARABEL", 11))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", design.RelaxationWarning)
+    for status in ("optimal", "optimal_inaccurate"):
+        monkeypatch.setattr(design, "_solver_report", lambda prob, s=status: (s, "CLARABEL", 11))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", design.RelaxationWarning)
+            d = design.optimize(4, **kw)
+        assert (d.status, d.solver, d.settings["iterations"]) == (status, "CLARABEL", 11)
+        assert d.verified and d.gap <= design.RELAXATION_GAP
+    monkeypatch.setattr(design, "certify_relaxation", lambda *a, **k: (1.0, 0.9))
+    with pytest.warns(design.RelaxationWarning, match="status 'optimal_inaccurate'.*relative gap 0.1"):
         d = design.optimize(4, **kw)
-    assert (d.status, d.solver, d.settings["iterations"]) == ("optimal", "CLARABEL", 11)
-    monkeypatch.setattr(design, "_solver_report", lambda prob: ("optimal_inaccurate", "CLARABEL", 14))
-    with pytest.warns(design.RelaxationWarning, match="status 'optimal_inaccurate'"):
-        d = design.optimize(4, **kw)
-    assert d.status == "optimal_inaccurate"
+    assert d.status == "optimal_inaccurate" and not d.verified and d.gap == pytest.approx(0.1)
     assert issubclass(design.RelaxationWarning, eb.ValidityWarning)
 
 
@@ -376,3 +378,106 @@ def test_criterion_is_inf_for_a_singular_information():
     with pytest.raises(ValueError, match="nonlinearly either"):
         eb.Array(P, P, nonlinear=True)
     assert design_objective(P, P, _directions("average")) == np.inf
+
+
+# ------------------------------------------------------------------ the relaxation's certificate (issue 23 e)
+def _relaxation(n=6, candidates=200, objective="A", omega="average", **kw):
+    """optimize's relaxation data: (Design, blocks, solver weights), by spying on certify_relaxation."""
+    import warnings
+
+    import errbudget.analysis.design as design
+
+    seen = {}
+    real = design.certify_relaxation
+
+    def spy(blocks, weights, *a, **k):
+        seen.update(blocks=blocks, weights=np.array(weights))
+        return real(blocks, weights, *a, **k)
+
+    design.certify_relaxation = spy
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", design.RelaxationWarning)
+            d = design.optimize(n, ("sphere", 1.0), objective, omega, n_candidates=candidates, **kw)
+    finally:
+        design.certify_relaxation = real
+    return d, seen["blocks"], seen["weights"]
+
+
+@pytest.mark.parametrize("n", [4, 6, 8])
+def test_the_default_design_is_certified_without_a_warning(n):
+    """The README's design (A, averaged over 12 directions) on N = 4, 6, 8 triads: CLARABEL ends
+    'optimal_inaccurate' (or 'optimal'), and the certificate (polished weights, first order) bounds the relaxation
+    within RELAXATION_GAP, so no RelaxationWarning; 'relaxed' lies between the certificate's bounds, and the lower
+    bound is below the exact criterion of every 0/1 choice of N candidates (the rounded design among them)."""
+    from errbudget.analysis.design import RELAXATION_GAP, certify_relaxation
+
+    d, blocks, w = _relaxation(n, roundings=20, refine=False)
+    assert d.status in ("optimal", "optimal_inaccurate") and d.verified
+    assert d.gap <= RELAXATION_GAP and d.settings["relaxation_gap"] == d.gap
+    upper, lower = certify_relaxation(blocks, w, n)
+    assert lower <= d.relaxed <= upper + RELAXATION_GAP and (upper - lower) / upper <= RELAXATION_GAP
+    assert lower <= d.rounded
+    rng = np.random.default_rng(0)
+    for _ in range(20):  # random 0/1 designs on the grid: each a feasible point of the relaxation
+        x = np.zeros(len(w))
+        x[rng.choice(len(w), n, replace=False)] = 1.0
+        try:
+            f = np.mean([np.trace(E.T @ np.linalg.solve(np.einsum("m,mki,mkj->ij", x, R, R), E)) for R, E in blocks])
+        except np.linalg.LinAlgError:
+            continue
+        assert f >= lower
+
+
+def test_the_certificate_can_fail():
+    """Weights that are not the optimum (uniform over the candidates, or the solver stopped after 4 iterations)
+    give a bracket far wider than RELAXATION_GAP: a wrong solution is found, and optimize warns."""
+    import cvxpy as cp
+
+    import errbudget.analysis.design as design
+
+    d, blocks, w = _relaxation(6, roundings=0, refine=False)
+    upper, lower = design.certify_relaxation(blocks, np.full(len(w), 6 / len(w)), 6)
+    assert (upper - lower) / upper > 100 * design.RELAXATION_GAP
+    solve = cp.Problem.solve
+
+    def early(self, *a, **k):
+        return solve(self, *a, **{**k, "max_iter": 4})
+
+    cp.Problem.solve = early
+    try:
+        with pytest.warns(design.RelaxationWarning, match="certificate fails"):
+            d = design.optimize(6, ("sphere", 1.0), n_candidates=200, roundings=0, refine=False)
+    finally:
+        cp.Problem.solve = solve
+    assert not d.verified and d.gap > design.RELAXATION_GAP
+
+
+@pytest.mark.parametrize("objective, omega", [("A", "worst"), ("D", "average"), ("E", "average")])
+def test_the_other_objectives_are_bounded_by_the_certificate(objective, omega):
+    """D, E and the worst direction: the first-order certificate (E through the solver's multipliers of S >= t I)
+    brackets the solver's value; it is what decides the warning (none when the bracket is within the gap)."""
+    import warnings
+
+    import errbudget.analysis.design as design
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        d = design.optimize(6, ("sphere", 1.0), objective, omega, n_candidates=200, roundings=0, refine=False)
+    warned = any(issubclass(r.category, design.RelaxationWarning) for r in rec)
+    assert warned == (not d.verified)
+    assert np.isfinite(d.gap) and d.gap >= 0
+
+
+def test_design_cli_says_already_optimal_and_certified(tmp_path):
+    """The README's 'errbudget design --n 6 --radius 1': no warning, the relaxation certified, and the octahedron (6
+    triads, gain 1.000) named already optimal."""
+    from click.testing import CliRunner
+
+    from errbudget.cli import main
+
+    r = CliRunner().invoke(main, ["design", "--n", "6", "--radius", "1", "--out", str(tmp_path / "d.toml")])
+    assert r.exit_code == 0, r.output
+    assert "Warning" not in r.output
+    assert "the octahedron(R=1 m) (as many sensors) is already optimal (gain 1.00x)" in r.output
+    assert "relaxation status optimal" in r.output and ", certified: its optimum is within" in r.output

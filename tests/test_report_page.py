@@ -349,6 +349,26 @@ def test_the_pages_show_each_warnings_severity(reports):
     assert "- **note** (drift): the accelerometers' bias is given as a stability floor" in md
 
 
+def test_an_array_that_is_already_optimal_is_said_to_be(reports):
+    """The cube (gain 1.000004) is already optimal: the page says so and offers no other array; the paper's layout
+    (gain 1.20) is offered the optimum with its positions; both relaxations certified (no RelaxationWarning)."""
+    cube, paper = _view(reports["cube"][0])["geometry"], _view(reports["paper"][0])["geometry"]
+    assert cube["already_optimal"] is True and cube["gain"] <= 1.01 and cube["optimal"]["verified"]
+    assert paper["already_optimal"] is False and paper["gain"] > 1.1 and paper["optimal"]["verified"]
+    html = (reports["cube"][0] / "index.html").read_text()
+    geo = html[html.index('<section id="geometry">'):]
+    geo = geo[:geo.index("</section>")]
+    assert f"<b>This array is already optimal (gain {sig(cube['gain'], 3)}x)</b>" in geo
+    assert "so no other array is offered" in " ".join(geo.split()) and geo.count("<table>") == 1  # the layouts only
+    assert "Already optimal (gain 1.00x)" in (reports["cube"][0] / "report.md").read_text()
+    html = (reports["paper"][0] / "index.html").read_text()
+    geo = html[html.index('<section id="geometry">'):]
+    geo = geo[:geo.index("</section>")]
+    assert f"a gain of <b>{sig(paper['gain'], 3)}</b>" in geo and geo.count("<table>") == 2
+    assert "certified within a relative gap of" in geo
+    assert not any(w["kind"] == "RelaxationWarning" for w in _view(reports["paper"][0])["warnings"])
+
+
 # -------------------------------------------------------------------------------------------- the numbers
 def test_the_papers_window_is_nearly_empty_at_the_atomic_range():
     """The paper's sensors at l = 1 m: the linearisation fails below ~0.02 rad/s and a range of 1e-3 m/s^2 is

@@ -482,10 +482,16 @@ def _geometry_view(geo):
     out["layouts"] = [{**r, "rms_bound_rad_s": _f(r["rms_bound_rad_s"]), "ratio_to_array": _f(r["ratio_to_array"])}
                       for r in geo.get("layouts", [])]
     out["optimal"] = None
+    out["already_optimal"] = None
     if d is not None:
+        from ..analysis.design import ALREADY_OPTIMAL
+
+        gap = getattr(d, "gap", None)
         out["optimal"] = {"name": d.array.name, "status": getattr(d, "status", None),
-                          "solver": getattr(d, "solver", None),
-                          "heads": _heads(d.array)}
+                          "solver": getattr(d, "solver", None), "verified": bool(getattr(d, "verified", False)),
+                          "gap": None if gap is None else _f(gap), "heads": _heads(d.array)}
+        out["already_optimal"] = out["gain"] is not None and out["gain"] <= ALREADY_OPTIMAL
+        out["already_optimal_limit"] = ALREADY_OPTIMAL
     return out
 
 
