@@ -137,3 +137,25 @@ def test_dict_round_trip():
     np.testing.assert_array_equal(back.positions, arr.positions)
     np.testing.assert_array_equal(back.sensor, arr.sensor)
     assert back.mode == "offdiag"
+
+
+@pytest.mark.parametrize("layout, name, value, si", [
+    ("cube", "radius", "8.66 cm", 0.0866), ("tetrahedron", "radius", "50 mm", 0.05),
+    ("octahedron", "radius", "2 ft", 0.6096), ("paper", "l", "1 m", 1.0), ("nine_single_axis", "l", "10 cm", 0.1)])
+def test_every_layout_takes_a_length_with_its_unit(layout, name, value, si):
+    """As the configuration does (errbudget.units.to_si): a string with a unit, or a pint Quantity, is the same
+    array as its SI number; a quantity of another dimension or not > 0 is refused naming the parameter."""
+    from errbudget.units import unit_registry
+
+    make = getattr(Array, layout)
+    ref = make(si)
+    for given in (value, unit_registry().Quantity(value)):
+        a = make(given)
+        np.testing.assert_allclose(a.positions, ref.positions, rtol=1e-14, atol=0)
+        assert a.name == ref.name
+    with pytest.raises(ValueError, match=f"^{name}: expected a quantity of dimension length"):
+        make("3 s")
+    with pytest.raises(ValueError, match=f"^{name}: expected a value > 0"):
+        make("-1 cm")
+    with pytest.raises(TypeError, match=f"^{name}:"):
+        make(True)

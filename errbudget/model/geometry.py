@@ -80,8 +80,13 @@ EXTENT_RANGE = (1e-50, 1e50)  #: accepted range of an array's extent max |r_e|, 
 
 
 def _size(value, name, extent_per_unit=1.0):
-    """A size parameter (m, > 0) whose layout's extent ``value * extent_per_unit`` lies in :data:`EXTENT_RANGE`
+    """A size parameter (m, > 0; or a length with its unit, ``'8.66 cm'`` or a pint Quantity, read by
+    :func:`errbudget.units.to_si`) whose layout's extent ``value * extent_per_unit`` lies in :data:`EXTENT_RANGE`
     (the error names the parameter, not the positions it makes)."""
+    if isinstance(value, str) or hasattr(value, "units"):  # a quantity: as the configuration reads it
+        from ..units import to_si
+
+        value = to_si(value, "length", name, strictly_positive=True)
     value = as_positive(value, name, "m")
     lo, hi = EXTENT_RANGE
     if not lo <= value * extent_per_unit <= hi:
@@ -415,8 +420,9 @@ class Array:
 
         Parameters
         ----------
-        l : float
-            Separation, m (> 0; the extent l within :data:`EXTENT_RANGE`).
+        l : float or str
+            Separation, m (> 0; the extent l within :data:`EXTENT_RANGE`), or a length
+            with its unit (``'10 cm'``, a pint Quantity).
         """
         l = _size(l, "l")
         return cls.triads(np.vstack([np.zeros(3), l * np.eye(3)]), name=f"paper(l={l:g} m)")
@@ -427,9 +433,9 @@ class Array:
 
         Parameters
         ----------
-        radius : float
+        radius : float or str
             Distance of each vertex from the centre, m (> 0; the extent R/sqrt(3) within
-            :data:`EXTENT_RANGE`).
+            :data:`EXTENT_RANGE`), or a length with its unit (``'5 cm'``, a pint Quantity).
         """
         R = _size(radius, "radius", 1 / np.sqrt(3))
         v = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]) / np.sqrt(3)
@@ -441,8 +447,9 @@ class Array:
 
         Parameters
         ----------
-        radius : float
-            R, m (> 0; within :data:`EXTENT_RANGE`).
+        radius : float or str
+            R, m (> 0; within :data:`EXTENT_RANGE`), or a length with its unit (``'5 cm'``, a
+            pint Quantity).
         """
         R = _size(radius, "radius")
         return cls.triads(R * np.vstack([np.eye(3), -np.eye(3)]), name=f"octahedron(R={R:g} m)")
@@ -453,8 +460,9 @@ class Array:
 
         Parameters
         ----------
-        radius : float
-            R, m (> 0; the extent R/sqrt(3) within :data:`EXTENT_RANGE`).
+        radius : float or str
+            R, m (> 0; the extent R/sqrt(3) within :data:`EXTENT_RANGE`), or a length with its
+            unit (``'8.66 cm'``, a pint Quantity).
         """
         R = _size(radius, "radius", 1 / np.sqrt(3))
         v = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) / np.sqrt(3)
@@ -471,8 +479,9 @@ class Array:
 
         Parameters
         ----------
-        l : float
-            Separation, m (> 0; within :data:`EXTENT_RANGE`).
+        l : float or str
+            Separation, m (> 0; within :data:`EXTENT_RANGE`), or a length with its unit
+            (``'10 cm'``, a pint Quantity).
         """
         l = _size(l, "l")
         e = np.eye(3)
