@@ -219,3 +219,30 @@ def test_budget_tables_refuse_what_is_not_a_budget(value):
     for render in (budget_text, budget_markdown):
         with pytest.raises(TypeError, match=r"^budget: expected an errbudget\.Budget"):
             render(value)
+
+
+# ------------------------------------------------------------------ what a user sees when printing the results
+def test_an_allan_budget_and_its_datasheet_print_in_a_few_lines():
+    """repr of AllanBudget and GyroDatasheet: a few short lines (array, rates, sources, the headline figures in
+    gyroscope units), not their arrays (the budget's default repr was 16,558 characters, the datasheet's 7,364)."""
+    import errbudget as eb
+
+    cube = eb.Array.cube(0.025 * 3**0.5)
+    acc = eb.SensorErrors(noise_density="25 ug/sqrt(Hz)", bias_instability="15 ug", bias=eb.BiasDrift("1 ug/day"))
+    ab = eb.allan_budget(cube, acc, rates=[1.0, 10.0], dt=0.01)
+    ds = ab.datasheet(0)
+    for text, most in ((repr(ab), 5), (repr(ds), 4)):
+        lines = text.splitlines()
+        assert 3 <= len(lines) <= most and max(map(len, lines)) <= 160, text
+        assert "array(" not in text  # no numpy array printed
+    r = repr(ab)
+    assert r.startswith("AllanBudget('cube(R=0.0433013 m)', estimator 'rotated', dt = 0.01 s")
+    assert "rates 1, 10 rad/s" in r and "sources: noise (white), bias:ramp (ramp), bias_instability (flicker)" in r
+    arw = f"ARW {eb.from_si(ds.angle_random_walk, 'deg/sqrt(h)'):.3g} deg/sqrt(h)"
+    assert arw == "ARW 8.94 deg/sqrt(h)" and arw in r and arw in repr(ds)
+    assert f"bias instability {eb.from_si(ds.bias_instability, 'deg/h'):.3g} deg/h" in repr(ds)
+    assert repr(ds).startswith("GyroDatasheet(|omega| = 1 rad/s, the given direction, per axis:")
+    assert "dominant: noise (0.01..5.62 s), bias_instability (6.31..1e+06 s)" in repr(ds)
+    # a budget without a process still prints
+    empty = eb.allan_budget(eb.Array.paper(1.0), eb.SensorErrors(), [0.5, 0.5, 0.5])
+    assert repr(empty).endswith("sources: none)")

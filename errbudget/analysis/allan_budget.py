@@ -194,6 +194,14 @@ class GyroDatasheet:
     per_source: dict = field(default_factory=dict)
     floor_from: float | None = None
 
+    def __repr__(self):
+        """A few lines: the rate and curve, the headline figures in gyroscope units, the lowest value, the dominant
+        terms (SI in the attributes; :func:`errbudget.report.datasheet.datasheet_text` renders them all)."""
+        where = {"given": "the given direction", "worst": "the worst direction", "mean": "mean over directions"}
+        head = (f"GyroDatasheet(|omega| = {self.rate:g} rad/s, {where.get(self.over, self.over)}, "
+                f"{'per axis' if self.which == 'axis' else 'total'}:")
+        return "\n  ".join([head] + _sheet_lines(self)) + ")"
+
     @property
     def minimum_kind(self):
         """What ``sigma_min`` is: ``'minimum'`` (the curve rises after it within the taus searched), ``'floor'``
@@ -207,6 +215,47 @@ class GyroDatasheet:
     def bias_instability_from_minimum(self):
         """``sigma_min / 0.664``, rad/s: the datasheet reading of the curve's minimum."""
         return self.sigma_min / FLICKER_FACTOR
+
+
+def _gyro(x, unit):
+    """A gyroscope figure in its datasheet unit, 3 significant digits."""
+    from ..units import from_si
+
+    return f"{from_si(float(x), unit):.3g} {unit}"
+
+
+def _sheet_lines(ds):
+    """The lines of :meth:`GyroDatasheet.__repr__` (and of :meth:`AllanBudget.__repr__`'s headline)."""
+    figs = []
+    if ds.angle_random_walk > 0:
+        figs.append(f"ARW {_gyro(ds.angle_random_walk, 'deg/sqrt(h)')}")
+    if ds.bias_instability > 0:
+        figs.append(f"bias instability {_gyro(ds.bias_instability, 'deg/h')}")
+    if ds.rate_random_walk > 0:
+        figs.append(f"rate random walk {_gyro(ds.rate_random_walk, 'deg/h/sqrt(h)')}")
+    if ds.rate_ramp > 0:
+        figs.append(f"rate ramp {_gyro(ds.rate_ramp, 'deg/h^2')}")
+    for sigma, tc in ds.gauss_markov:
+        figs.append(f"Gauss-Markov {_gyro(sigma, 'deg/h')} (tc {tc:g} s)")
+    if ds.quantisation > 0:
+        figs.append(f"quantisation {_gyro(ds.quantisation, 'urad')}")
+    kind = ds.minimum_kind
+    low = _gyro(ds.sigma_min, "deg/h")
+    last = float(ds.taus[-1]) if len(ds.taus) else float("nan")
+    if kind == "minimum":
+        low = f"minimum {low} at tau = {ds.tau_min:.4g} s"
+    elif kind == "floor":
+        low = f"floor {low} from tau = {ds.floor_from:.4g} s (no minimum up to {last:.4g} s)"
+    else:
+        low = f"lowest {low} at tau = {ds.tau_min:.4g} s (still falling: no minimum up to {last:.4g} s)"
+    runs, cur = [], None
+    for tau, key in ds.dominant:
+        if key != cur:
+            runs.append([key, tau, tau])
+            cur = key
+        runs[-1][2] = tau
+    dom = ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in runs)
+    return [", ".join(figs) or "no noise figure", low] + ([f"dominant: {dom}"] if dom else [])
 
 
 #: the coefficient of a unit process in its own unit: coefficient^2 = G (the gains), for every kind but the
@@ -243,6 +292,23 @@ class AllanBudget:
     dt: float
     terms: list
     assumptions: list
+
+    def __repr__(self):
+        """A few lines: the array, estimator and dt, the rates and direction, the sources, and the per-axis headline
+        figures at the first (and last) rate; the arrays are attributes."""
+        u = ", ".join(f"{x:.3g}" for x in np.asarray(self.direction, float))
+        rates = ", ".join(f"{r:g}" for r in np.asarray(self.rates, float)[:6]) + (", ..." if len(self.rates) > 6
+                                                                                   else "")
+        lines = [f"AllanBudget({self.array_name!r}, estimator {self.estimator!r}, dt = {self.dt:g} s",
+                 f"rates {rates} rad/s along ({u}); {len(self.grid)} grid directions",
+                 "sources: " + (", ".join(f"{t.key} ({t.process})" for t in self.terms) or "none")]
+        for r in sorted({0, len(self.rates) - 1}) if self.terms else ():
+            try:
+                ds = self.datasheet(r)
+            except ValueError:  # a curve beyond the float range: the attributes still hold the budget
+                continue
+            lines.append(f"at {ds.rate:g} rad/s, per axis: " + _sheet_lines(ds)[0])
+        return "\n  ".join(lines) + ")"
 
     # -- queries
     def sample_rms(self, duration=None):
