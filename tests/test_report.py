@@ -246,3 +246,47 @@ def test_an_allan_budget_and_its_datasheet_print_in_a_few_lines():
     # a budget without a process still prints
     empty = eb.allan_budget(eb.Array.paper(1.0), eb.SensorErrors(), [0.5, 0.5, 0.5])
     assert repr(empty).endswith("sources: none)")
+
+
+@pytest.mark.parametrize("config", [None, "datasheet_cube.toml"])
+def test_the_gyroscope_figure_has_a_deg_h_axis_and_every_legend_entry_shows(config):
+    """allan_figure: a right axis in deg/h (the left in rad/s, the same curve), the grade bands named by grade, drift
+    and source, and a legend below the plot whose every entry is drawn visibly: a line with points inside the axes
+    (or labelled as below the plotted range), a patch of alpha >= 0.3 (the atomic band's was 0.08)."""
+    import errbudget as eb
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    from errbudget.config import load_config
+    from errbudget.report.datasheet import GRADES_SOURCE, allan_figure
+
+    cfg = load_config(None if config is None else Path(__file__).resolve().parents[1] / "examples" / config)
+    b = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"])
+    fig = allan_figure(b, 0, "given", "axis")
+    FigureCanvasAgg(fig).draw()
+    ax = fig.axes[0]
+    (right,) = ax.child_axes
+    assert "deg/h" in right.get_ylabel() and "rad/s" in ax.get_ylabel()
+    k = eb.from_si(1.0, "deg/h")  # deg/h per rad/s
+    np.testing.assert_allclose(right.get_ylim(), np.array(ax.get_ylim()) * k, rtol=1e-9)
+    (leg,) = fig.legends
+    labels = [t.get_text() for t in leg.get_texts()]
+    assert "total (analytic)" in labels and all(t.key in " ".join(labels) for t in b.terms)
+    grades = [x for x in labels if " grade: gyroscope drift " in x]
+    assert grades and all(GRADES_SOURCE in x for x in grades)
+    # below the axes, inside the figure
+    fb, lb, ab = fig.bbox, leg.get_window_extent(), ax.get_window_extent()
+    assert fb.x0 <= lb.x0 and lb.x1 <= fb.x1 and fb.y0 <= lb.y0 and lb.y1 <= ab.y0
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    for handle, label in zip(leg.legend_handles, labels):
+        if isinstance(handle, Patch):
+            assert handle.get_alpha() >= 0.3, label
+        else:
+            assert isinstance(handle, Line2D) and handle.get_linewidth() + handle.get_markersize() > 0, label
+            drawn = next(ln for ln in ax.get_lines() if ln.get_color() == handle.get_color()
+                         and ln.get_linestyle() == handle.get_linestyle())
+            x, y = drawn.get_data()
+            inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+            assert inside.any() or "below the plotted range" in label, label

@@ -35,10 +35,11 @@ FIGURES = {
     "array": "The array: each sensing element (dot) and its sensing direction (arrow), in three orthogonal "
              "projections of the body frame (m). Heads are numbered.",
     "gyroscope": "The emulated gyroscope: analytic Allan deviation per axis of omega_hat for each error source "
-                 "(dashed) and their total (black), at the configured omega and dt; shaded bands: the Allan plateau "
-                 "0.664 B of the gyroscope grades' drifts (El-Sheimy & Youssef 2020, Table 1); purple: the rate "
-                 "ramps R tau/sqrt(2) of the atomic gyroscopes' drifts quoted in the paper's introduction (shaded) "
-                 "and their hypothesised limit (dotted); with --mc, the simulated run and its 99 % interval.",
+                 "(dashed) and their total (black), at the configured omega and dt, in rad/s (left axis) and deg/h "
+                 "(right axis); shaded bands: the gyroscope grades of El-Sheimy & Youssef 2020, Table 1, each at "
+                 "the Allan plateau 0.664 B of its drift; purple: the rate ramps R tau/sqrt(2) of the atomic "
+                 "gyroscopes' drifts quoted in the paper's introduction (shaded) and their hypothesised limit "
+                 "(dotted), where they reach the plot; with --mc, the simulated run and its 99 % interval.",
     "window": "Error against |omega| along the configured direction: rms of ||omega_hat - omega|| linearised "
               "(line) and by Monte Carlo (dots, one instant, every error redrawn). Shaded: the usable window "
               "(linearisation within 5 % and readings within range).",

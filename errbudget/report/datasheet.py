@@ -18,7 +18,8 @@ import numpy as np
 
 from ..units import from_si
 
-__all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_rows", "datasheet_text",
+__all__ = ["GRADES_SOURCE", "GRADE_COLOURS", "GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure",
+           "datasheet_rows", "datasheet_text",
            "dominant_runs", "grade_of", "minimum_rows"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
@@ -287,8 +288,20 @@ def datasheet_text(budget, datasheets, errors):
     return "\n".join(lines) + "\n"
 
 
+#: the colours of the grade bands of :func:`allan_figure`
+GRADE_COLOURS = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange", "commercial": "tab:gray"}
+#: where the grades come from (the bands' legend says it)
+GRADES_SOURCE = "El-Sheimy & Youssef 2020, Table 1"
+
+
 def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None, comparison=None, references=True):
     """Log-log figure of the analytic Allan deviation of omega_hat: each term, the total, the references.
+
+    The left axis is in rad/s, the right one the same deviation in deg/h (the datasheet
+    unit of a bias instability). Every curve and band has an entry in the legend, which
+    sits below the plot: the grade bands by their grade and the drift the table gives
+    (:data:`GYRO_GRADES`, :data:`GRADES_SOURCE`), each drawn at its Allan plateau
+    ``0.664 x drift``.
 
     Parameters
     ----------
@@ -315,55 +328,69 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     import math
 
     from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
 
     from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
     taus = budget.taus(tau_max)
-    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+    fig = Figure(figsize=(7.5, 6.4), layout="constrained")
     ax = fig.add_subplot()
-    for t in budget.terms:
-        ax.loglog(taus, budget.adev(taus, t.key, over, which)[rate_index], lw=1.3, ls="--",
-                  label=f"{t.key} ({t.process})")
+    handles = []  # (artist, label): every entry of the legend, in order
     tot = budget.adev(taus, None, over, which)[rate_index]
-    ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
+    y_lo, y_hi = np.min(tot) / 30, np.max(tot) * 30
+    for t in budget.terms:
+        dev = budget.adev(taus, t.key, over, which)[rate_index]
+        (line,) = ax.loglog(taus, dev, lw=1.5, ls="--")
+        handles.append((line, f"{t.key} ({t.process})" + (" (below the plotted range)" if np.max(dev) < y_lo else "")))
+    (line,) = ax.loglog(taus, tot, color="k", lw=2.2)
+    handles.append((line, "total (analytic)"))
     if comparison is not None:
         c = comparison
         k = math.sqrt(3.0) if which == "axis" else 1.0
-        ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0,
-                        label=f"Monte Carlo {100 * c.ci:g} % interval")
-        ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
-    y_lo, y_hi = np.min(tot) / 30, np.max(tot) * 30
+        ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0)
+        handles.append((Patch(facecolor="tab:red", alpha=0.4, edgecolor="tab:red"),
+                        f"Monte Carlo {100 * c.ci:g} % interval"))
+        (pts,) = ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5)
+        handles.append((pts, "Monte Carlo run"))
     ax.set_ylim(y_lo, y_hi)
     ax.set_xlim(taus[0], taus[-1])
+    deg_h = 1.0 / from_si(1.0, "deg/h")  # rad/s per deg/h
     if references:
         lo_d, hi_d = min(ATOMIC_GYRO_DRIFTS_PER_DAY), max(ATOMIC_GYRO_DRIFTS_PER_DAY)
         if hi_d / 86400.0 * taus[-1] / math.sqrt(2) > y_lo:  # the atomic gyroscopes' ramps, where they show
             ax.fill_between(taus, lo_d / 86400.0 * taus / math.sqrt(2), hi_d / 86400.0 * taus / math.sqrt(2),
-                            color="tab:purple", alpha=0.08, lw=0,
-                            label=f"atomic gyroscopes' drifts, {lo_d:g}..{hi_d:g} rad/s/day (ramp)")
-            ax.loglog(taus, ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus / math.sqrt(2), ":", color="tab:purple",
-                      lw=1.5, label=f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (ramp)")
-        deg_h = 1.0 / from_si(1.0, "deg/h")  # rad/s per deg/h
-        colors = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange",
-                  "commercial": "tab:gray"}
-        for name, _, (lo, hi), _, _ in GYRO_GRADES:  # the Allan plateau 0.664 B of each grade's drift range
+                            color="tab:purple", alpha=0.10, lw=0)
+            handles.append((Patch(facecolor="tab:purple", alpha=0.35, edgecolor="tab:purple"),
+                            f"atomic gyroscopes' drifts, {lo_d:g} to {hi_d:g} rad/s/day (rate ramp; the paper's "
+                            "introduction)"))
+        if ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus[-1] / math.sqrt(2) > y_lo:  # only what shows is in the legend
+            (lim,) = ax.loglog(taus, ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus / math.sqrt(2), ":",
+                               color="tab:purple", lw=1.5)
+            handles.append((lim, f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (rate ramp)"))
+        for name, text, (lo, hi), _, _ in GYRO_GRADES:  # the Allan plateau 0.664 B of each grade's drift range
             lo_v = (lo if lo is not None else hi / 10) * deg_h * 0.664
             hi_v = hi * deg_h * 0.664
             if lo_v == hi_v:
                 lo_v, hi_v = lo_v / 1.5, hi_v * 1.5
             if hi_v < y_lo or lo_v > y_hi:
                 continue
-            ax.axhspan(lo_v, hi_v, color=colors[name], alpha=0.12, lw=0)
+            colour = GRADE_COLOURS[name]
+            ax.axhspan(lo_v, hi_v, color=colour, alpha=0.14, lw=0)
             y_text = math.sqrt(max(lo_v, y_lo * 1.5) * min(hi_v, y_hi / 1.5))
-            ax.text(taus[0] * 1.3, y_text, f"{name} grade B", fontsize=8.5, va="center", color=colors[name],
-                    clip_on=True)
+            ax.text(taus[0] * 1.3, y_text, f"{name} grade", fontsize=8.5, va="center", color=colour, clip_on=True)
+            handles.append((Patch(facecolor=colour, alpha=0.4, edgecolor=colour),
+                            f"{name} grade: gyroscope drift {text} ({GRADES_SOURCE}), at 0.664 x drift"))
     ax.set_xlabel("averaging time tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation of omega_hat (rad/s), " + ("per axis" if which == "axis" else "total"),
                   fontsize=10)
+    right = ax.secondary_yaxis("right", functions=(lambda y: y / deg_h, lambda y: y * deg_h))
+    right.set_ylabel("the same Allan deviation (deg/h)", fontsize=10)
+    right.tick_params(labelsize=9)
     where = {"given": "", "worst": ", worst direction", "mean": ", mean over directions"}[over]
     ax.set_title(f"{budget.array_name}: emulated gyroscope at |omega| = {budget.rates[rate_index]:.3g} rad/s"
                  f"{where}, dt = {budget.dt:g} s", fontsize=10.5)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
+    fig.legend([h for h, _ in handles], [lab for _, lab in handles], loc="outside lower center", ncols=1,
+               fontsize=8, frameon=False)
     return fig
