@@ -215,6 +215,21 @@ def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
     assert all(b == "hybrid" for r, b in zip(e["rates_rad_s"], e["best"]) if r <= 0.1)
 
 
+def test_the_hybrids_gyroscope_is_shown_in_datasheet_units(reports):
+    """The classical gyroscope of a hybrid run is shown by its datasheet figures (the estimators' section printed
+    its raw repr in SI, 'Gyroscope(arw=3.636e-05, ...)')."""
+    from errbudget.report.assessment import gyroscope_text
+
+    d, cfg = reports["hybrid"]
+    v = _view(d)
+    want = "classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h"
+    assert gyroscope_text(cfg.run["prior"]) == want
+    assert v["inputs"]["prior"] == v["estimators"]["prior"] == v["hybrid"]["gyroscope"] == want
+    for name in ("index.html", "report.md", "report.json"):
+        text = (d / name).read_text()
+        assert "Gyroscope(" not in text and want in text, name
+
+
 def test_a_filter_without_a_report_section_compares_all_but_the_hybrid():
     from errbudget.experiments.assessment import COMPARE_ALL, _compare_names
 

@@ -27,7 +27,7 @@ from ..units import from_si
 from .datasheet import GYRO_GRADES
 
 __all__ = ["FIGURES", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure",
-           "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
+           "gyroscope_text", "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
            "warnings_view", "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
@@ -115,7 +115,7 @@ def report_view(assessment, inputs, prov, date=None):
             "sensors": inputs.get("sensors", []),
             "motion": inputs.get("motion", ""),
             "omega_rad_s": _fl(A.omega), "alpha_rad_s2": _fl(A.alpha), "rate_rad_s": rate,
-            "estimator": A.settings["estimator"], "prior": A.settings["prior"],
+            "estimator": A.settings["estimator"], "prior": _configured_prior(A),
             "linear_estimator": A.settings.get("linear_estimator", A.settings["estimator"]),
             "duration_s": A.settings["duration"], "dt_s": A.settings["dt"], "seed": A.settings["seed"],
             "full_scale_m_s2": _f(A.settings["full_scale"]), "mc": A.settings["mc"],
@@ -139,7 +139,7 @@ def report_view(assessment, inputs, prov, date=None):
         "tolerances": [_tolerance_view(t, GROWTH) for t in A.tolerances],
         "growth": list(GROWTH),
         "geometry": _geometry_view(A.geometry),
-        "estimators": _estimators_view(A.estimators),
+        "estimators": _estimators_view(A.estimators, _configured_prior(A)),
         "hybrid": _hybrid_view(A.hybrid),
         "warnings": warnings_view(A.warnings, A.window),
         "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
@@ -433,7 +433,9 @@ def _window_view(w):
             "configured_in_window": w.configured_in_window}
 
 
-def _estimators_view(c):
+def _estimators_view(c, prior_text):
+    from ..estimation.priors import PRIORS
+
     if c is None:
         return None
     rows = []
@@ -447,7 +449,42 @@ def _estimators_view(c):
             "riccati_rms_rad_s": None if c.riccati_rms is None else _fl(c.riccati_rms),
             "configured_rad_s": _f(c.configured), "configured_index": k, "best": c.best(),
             "reference": ref, "factors": factors, "runs": c.settings["runs"], "duration_s": c.settings["duration"],
-            "dt_s": c.settings["dt"], "prior": c.settings["prior"], "seed": c.settings["seed"]}
+            "dt_s": c.settings["dt"], "seed": c.settings["seed"],
+            # the runs' prior is the configured one; the comparison keeps a prior object only as its repr (in SI)
+            "prior": c.settings["prior"] if c.settings["prior"] in PRIORS else prior_text}
+
+
+#: a classical gyroscope's figures in datasheet units: attribute -> (name, unit)
+_GYRO_FIGURES = (("arw", "angle random walk", "deg/sqrt(h)"), ("bias_instability", "bias instability", "deg/h"),
+                 ("rate_random_walk", "rate random walk", "deg/h/sqrt(h)"), ("drift", "rate ramp", "deg/h^2"),
+                 ("bias", "constant bias", "deg/h"))
+
+
+def gyroscope_text(gyroscope):
+    """A classical gyroscope (:class:`errbudget.Gyroscope`) by its datasheet figures in datasheet units.
+
+    Parameters
+    ----------
+    gyroscope : errbudget.Gyroscope
+
+    Returns
+    -------
+    str
+        ``'classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h'`` (the non-zero
+        figures, 3 significant digits).
+    """
+    parts = [f"{name} {from_si(getattr(gyroscope, key), unit):.3g} {unit}" for key, name, unit in _GYRO_FIGURES
+             if getattr(gyroscope, key) > 0]
+    return "classical gyroscope: " + (", ".join(parts) if parts else "no error")
+
+
+def _configured_prior(A):
+    """The configured prior as the pages show it: a classical gyroscope by its datasheet figures
+    (:func:`gyroscope_text`; the hybrid section keeps the object), else the assessment's text of it."""
+    from ..model.gyro import Gyroscope
+
+    g = getattr(A.hybrid, "gyroscope", None)
+    return gyroscope_text(g) if isinstance(g, Gyroscope) else A.settings["prior"]
 
 
 def _hybrid_view(h):
@@ -458,7 +495,7 @@ def _hybrid_view(h):
             "hybrid_rad_s": _fl(h.hybrid), "ratio": _fl(h.ratio), "worst_ratio": _f(np.max(h.ratio)),
             "worst_tau_s": _f(h.tau[int(np.argmax(h.ratio))]),
             "crossings_s": [[_f(h.tau[i]), _f(h.tau[i + 1])] for i in h.crossings],
-            "below_both_at_crossings": below, "gyroscope": h.gyroscope.describe(), "rate_rad_s": _f(h.rate),
+            "below_both_at_crossings": below, "gyroscope": gyroscope_text(h.gyroscope), "rate_rad_s": _f(h.rate),
             "samples": int(h.settings["samples"]), "duration_s": h.settings["duration"]}
 
 
@@ -689,7 +726,7 @@ def hybrid_figure(hybrid):
     ax.loglog(h.tau, h.hybrid, "D-", ms=4, color="k", label="hybrid")
     ax.set_xlabel("tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
-    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{h.gyroscope.describe()}", fontsize=10)
+    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{gyroscope_text(h.gyroscope)}", fontsize=10)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8.5, framealpha=0.9)
