@@ -82,3 +82,22 @@ def _quoted_rows(lead):
         if re.match(r"\| [0-9]", line):
             rows.append(line)
     return rows
+
+
+def test_the_dependencies_the_readme_lists_are_pyprojects():
+    """'make paper installs only the runtime dependencies (...)', 'make test adds ...', 'make docs adds ...': the
+    README's lists are pyproject.toml's (the runtime list lacked dask, xarray, h5netcdf, h5py and zarr)."""
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+
+    def names(specs):
+        return [re.split(r"[<>=!~ ]", s, maxsplit=1)[0] for s in specs]
+
+    text = " ".join(README.split())
+    runtime = re.search(r"installs only the runtime dependencies \(([^)]*)\)", text).group(1)
+    test = re.search(r"`make test` adds (.*?) \(the property-based fuzz suite; .*?\) and (\w+);", text)
+    docs = re.search(r"`make docs` adds (.*?) and (\S+) \(", text)
+    assert [n.strip() for n in runtime.split(",")] == names(project["dependencies"])
+    assert [n.strip() for n in test.group(1).split(",")] + [test.group(2)] == names(project["optional-dependencies"]["test"])
+    assert [n.strip() for n in docs.group(1).split(",")] + [docs.group(2)] == names(project["optional-dependencies"]["docs"])
