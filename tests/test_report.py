@@ -290,3 +290,18 @@ def test_the_gyroscope_figure_has_a_deg_h_axis_and_every_legend_entry_shows(conf
             x, y = drawn.get_data()
             inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
             assert inside.any() or "below the plotted range" in label, label
+
+
+def test_every_report_template_is_package_data():
+    """pyproject's package-data ships every template: report.md was left out ('report/templates/*.html' only), so
+    an installed (non-editable) errbudget could not write report.md."""
+    import fnmatch
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    patterns = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["errbudget"]
+    templates = sorted((root / "errbudget" / "report" / "templates").iterdir())
+    assert {p.name for p in templates} >= {"base.html", "report.html", "report.md", "paper.html"}
+    for p in templates:
+        rel = p.relative_to(root / "errbudget").as_posix()
+        assert any(fnmatch.fnmatch(rel, pat) for pat in patterns), rel
