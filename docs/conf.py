@@ -49,7 +49,8 @@ html_theme = "pydata_sphinx_theme"
 html_title = f"errbudget {version}"
 html_theme_options = {"navigation_with_keys": False, "show_toc_level": 2, "secondary_sidebar_items": ["page-toc"]}
 html_context = {"default_mode": "light"}
-html_static_path = []
+html_static_path = ["_static"]
+html_css_files = ["errbudget.css"]  # code and titles wrap, display math centred (see the file)
 html_show_sourcelink = False
 
 autosummary_generate = True

@@ -39,7 +39,7 @@ import numpy as np
 import pytest
 
 __all__ = ["BrowserMissing", "PageReport", "Browser", "find_browser", "require_browser", "inspect_page",
-           "png_is_blank", "browser", "CHROMIUM_ARGS", "MAX_SCREENSHOT_HEIGHT"]
+           "png_is_blank", "browser", "CHROMIUM_ARGS", "MAX_SCREENSHOT_HEIGHT", "LAYOUT_JS", "require_docs"]
 
 #: Command-line switches of every Chromium started here.
 CHROMIUM_ARGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic",
@@ -65,6 +65,41 @@ window.addEventListener('unhandledrejection', function (e) {
   var r = e.reason, m = r && r.message !== undefined ? String(r.message) : String(r);
   window.__errbudget_errors.push(['Unhandled rejection: ' + m, m]);
 });
+"""
+
+
+# What a page's layout clips or lets overflow, measured in the rendered page (see Browser.layout).
+LAYOUT_JS = r"""
+var vw = document.documentElement.clientWidth, out = {clipped: [], beyond: [], headings: [], math: []};
+function name(e) {
+  var t = (e.textContent || '').trim().replace(/\s+/g, ' ').slice(0, 60);
+  return e.tagName.toLowerCase() + (e.id ? '#' + e.id : '') + (e.className && e.className.baseVal === undefined
+    ? '.' + String(e.className).trim().split(/\s+/).join('.') : '') + ' "' + t + '"';
+}
+function shown(e) { var r = e.getBoundingClientRect(); return r.width > 0 && r.height > 0; }
+var all = Array.from(document.body.querySelectorAll('*')).filter(shown);
+var allowed = arguments[0] || [];
+for (var e of all) {
+  var cs = getComputedStyle(e);
+  if (cs.overflowX !== 'visible' && e.scrollWidth > e.clientWidth + 1 && e.clientWidth > 1  // 1 px: screen-reader text
+      && !allowed.some(function (sel) { return e.matches(sel); }))
+    out.clipped.push([name(e), e.scrollWidth, e.clientWidth, cs.overflowX]);
+  if (e.getBoundingClientRect().right > vw + 1) {
+    var a = e.parentElement, inside = false;  // inside a container that scrolls it (reported above, if so)
+    while (a && a !== document.body) { if (getComputedStyle(a).overflowX !== 'visible') { inside = true; break; }
+                                       a = a.parentElement; }
+    if (!inside) out.beyond.push([name(e), Math.round(e.getBoundingClientRect().right), vw]);
+  }
+}
+for (var h of document.querySelectorAll('h1, h2, h3'))
+  if (shown(h) && h.scrollWidth > h.clientWidth + 1) out.headings.push([name(h), h.scrollWidth, h.clientWidth]);
+for (var m of document.querySelectorAll('div.math')) {
+  var f = m.firstElementChild; if (!f || !shown(m)) continue;
+  var b = f.getBoundingClientRect(), p = m.getBoundingClientRect();
+  out.math.push([Math.round(b.left - p.left), Math.round(p.right - b.right), m.scrollWidth > m.clientWidth + 1]);
+}
+out.document = [document.documentElement.scrollWidth, vw];
+return out;
 """
 
 
@@ -206,6 +241,42 @@ def require_browser():
     if _in_ci():
         pytest.fail(f"CI=true and the browser is missing: {msg}", pytrace=False)
     pytest.skip(msg)
+
+
+def require_docs(root=None):
+    """The built documentation's directory, or skip the calling test (fail it under CI).
+
+    Parameters
+    ----------
+    root : path-like, optional
+        The built site; default ``$ERRBUDGET_DOCS_HTML`` when set, else ``docs/_build/html`` of the checkout
+        (``make docs``; ``.ci/run`` builds it before ``make test``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Notes
+    -----
+    A site that is not built is a skip, ``"<where>: not built; run make docs"``, or a failure when the
+    environment variable ``CI`` is ``true``. A site built from another ``docs/_static/errbudget.css`` than the
+    checkout's (stale: the pages would be measured with old CSS) fails the test, with the command that rebuilds it.
+    """
+    checkout = Path(__file__).resolve().parents[1]
+    if root is None:
+        root = os.environ.get("ERRBUDGET_DOCS_HTML") or checkout / "docs" / "_build" / "html"
+    root = Path(root)
+    if not (root / "index.html").is_file():
+        msg = f"{root}: the documentation is not built; run make docs"
+        if _in_ci():
+            pytest.fail(f"CI=true and {msg} (.ci/run builds it before make test)", pytrace=False)
+        pytest.skip(msg)
+    css = checkout / "docs" / "_static" / "errbudget.css"
+    built = root / "_static" / "errbudget.css"
+    if css.is_file() and (not built.is_file() or built.read_bytes() != css.read_bytes()):
+        pytest.fail(f"{root} was built from another docs/_static/errbudget.css than this checkout's: run make docs",
+                    pytrace=False)
+    return root
 
 
 def png_is_blank(png):
@@ -365,6 +436,62 @@ class Browser:
                     urls.append(url)
         return urls
 
+    def layout(self, allowed=()):
+        """What the current page's layout clips or lets overflow (after :meth:`inspect`), measured by the browser.
+
+        Parameters
+        ----------
+        allowed : sequence of str
+            CSS selectors of elements that may scroll horizontally (e.g. a wide table's scroll container).
+
+        Returns
+        -------
+        dict
+            ``clipped``: ``[description, scrollWidth, clientWidth, overflow-x]`` of every shown element whose
+            content is wider than its box while its overflow is not visible (cut off, or reachable only by a
+            scrollbar), the allowed ones aside; ``beyond``: ``[description, right, viewport width]`` of every
+            element past the window's right edge outside any such container; ``headings``: h1-h3 whose text is
+            wider than their box; ``math``: ``[left gap, right gap, scrolls]`` of each display formula
+            (``div.math``) within its block; ``document``: ``[scrollWidth, clientWidth]`` of the page.
+        """
+        return _layout(self._driver, allowed)
+
+    def element_png(self, selector, path=None):
+        """A screenshot of the first element matching a CSS selector on the current page (after :meth:`inspect`).
+
+        Parameters
+        ----------
+        selector : str
+        path : str or os.PathLike or None
+            When given, the PNG is also written there.
+
+        Returns
+        -------
+        bytes
+            The PNG.
+        """
+        from selenium.webdriver.common.by import By
+
+        png = self._driver.find_element(By.CSS_SELECTOR, selector).screenshot_as_png
+        if path is not None:
+            Path(path).write_bytes(png)
+        return png
+
+    def execute(self, script, *args):
+        """Run JavaScript on the current page and return its value (selenium's ``execute_script``).
+
+        Parameters
+        ----------
+        script : str
+        *args
+            The script's ``arguments``.
+
+        Returns
+        -------
+        object
+        """
+        return self._driver.execute_script(script, *args)
+
     def inspect(self, path, screenshot=None):
         """Open a page from its ``file://`` URL and report what the browser saw.
 
@@ -429,6 +556,10 @@ class Browser:
         return PageReport(url=url, title=info["title"], text=info["text"], console_errors=errors,
                           images=[tuple(i) for i in info["images"]], svgs=int(info["svgs"]), requests=requests,
                           screenshot_png=png, blank=png_is_blank(png), seconds=time.perf_counter() - t0)
+
+
+def _layout(driver, allowed=()):
+    return driver.execute_script(LAYOUT_JS, list(allowed))
 
 
 def inspect_page(path, screenshot=None, width=1200, height=900):

@@ -214,6 +214,84 @@ def test_find_browser_searches_path_then_usr_bin(monkeypatch, tmp_path):
     assert "no chromedriver (tried chromedriver on PATH, /usr/bin/chromedriver, /usr/lib/chromium/chromedriver)" in msg
 
 
+# ----------------------------------------------------------------------------------------------- layout
+def test_the_layout_measure_finds_clipped_code_an_overflowing_title_and_offset_math(browser, tmp_path):
+    """Browser.layout on pages with one defect each: a code block cut at its right edge (overflow hidden) or
+    reachable only by its scrollbar (overflow auto), a title wider than its box, an element past the window's edge,
+    a formula flush right; and the same page made right (wrapping, centring) reports nothing."""
+    long = "x = 1  # " + "a long line of output " * 12
+    bad = (f"<pre id='cut' style='width:300px;overflow:hidden;white-space:pre'>{long}</pre>"
+           f"<pre id='scrolls' style='width:300px;overflow:auto;white-space:pre'>{long}</pre>"
+           "<h1 style='width:300px'>errbudget.experiments.assessment.and_then_some</h1>"
+           "<div style='width:2000px'>wide</div>"
+           "<div class='math' style='width:400px;display:flex;flex-direction:row-reverse'><span>E = m c^2</span></div>")
+    browser.inspect(_page(tmp_path, bad, "bad.html"))
+    lay = browser.layout()
+    clipped = " ".join(c[0] for c in lay["clipped"])
+    assert "pre#cut" in clipped and "pre#scrolls" in clipped
+    assert any(h[0].startswith("h1") for h in lay["headings"])
+    assert any('"wide"' in b[0] for b in lay["beyond"]) and lay["document"][0] > lay["document"][1]
+    (left, right, scrolls), = lay["math"]
+    assert left > 100 and right == 0 and not scrolls
+    assert [c[0] for c in browser.layout(allowed=["pre#cut", "pre#scrolls"])["clipped"]] == []
+    good = (f"<pre style='width:300px;overflow:auto;white-space:pre-wrap;overflow-wrap:anywhere'>{long}</pre>"
+            "<h1 style='width:300px;overflow-wrap:anywhere'>errbudget.experiments.assessment.and_then_some</h1>"
+            "<div class='math' style='width:400px;display:flex'><span style='margin:0 auto'>E = m c^2</span></div>")
+    browser.inspect(_page(tmp_path, good, "good.html"))
+    lay = browser.layout()
+    assert lay["clipped"] == [] and lay["headings"] == [] and lay["beyond"] == []
+    (left, right, _), = lay["math"]
+    assert abs(left - right) <= 1
+
+
+#: pages of the built documentation checked for clipping: every tutorial, a module page with a long title and
+#: display math, the API page and the configuration keys' page
+DOCS_PAGES = ("generated/api/errbudget.experiments.assessment.html", "generated/api/errbudget.analysis.allan_budget.html",
+              "api.html", "generated/config.html", "genindex.html")
+
+
+@pytest.mark.parametrize("width", [1200, 800])
+def test_the_docs_pages_clip_nothing(width, tmp_path):
+    """The built site (make docs; .ci/run builds it before the tests): at 1200 and 800 px no code block or output is
+    cut or scrolls sideways, no title overflows, no element runs past the window, and every display formula that
+    fits is centred (docs/_static/errbudget.css). Screenshots of the first tutorial and of a module page are
+    written to the test's temporary directory."""
+    root = B.require_docs()
+    B.require_browser()
+    pages = sorted((root / "generated" / "tutorials").glob("plot_*.html"))
+    assert len(pages) >= 6
+    pages += [root / p for p in DOCS_PAGES]
+    n_math = 0
+    with B.Browser(width=width) as b:
+        for page in pages:
+            shot = tmp_path / f"{page.stem}-{width}.png" if page in (pages[0], root / DOCS_PAGES[1]) else None
+            rep = b.inspect(page, screenshot=shot)
+            assert rep.console_errors == [] and not rep.blank, page
+            # a data table or a display formula wider than the text scrolls (MathML does not break lines); code,
+            # output, titles, signatures, links and the sidebars wrap
+            lay = b.layout(allowed=[".pst-scrollable-table-container", "div.math"])
+            where = page.relative_to(root)
+            assert lay["clipped"] == [], (where, lay["clipped"][:5])
+            assert lay["beyond"] == [] and lay["document"][0] <= lay["document"][1], (where, lay["beyond"][:5])
+            assert lay["headings"] == [], (where, lay["headings"])
+            for left, right, scrolls in lay["math"]:
+                assert scrolls or abs(left - right) <= 2, (where, left, right)
+                n_math += 1
+            if shot is not None:
+                assert shot.stat().st_size > 10_000
+    assert n_math >= 2  # the module page's formulas were measured
+
+
+@pytest.mark.parametrize("ci, expect", [("", pytest.skip.Exception), ("true", pytest.fail.Exception)])
+def test_require_docs_skips_or_fails_under_ci_when_not_built(monkeypatch, tmp_path, ci, expect):
+    monkeypatch.setenv("CI", ci)
+    with pytest.raises(expect, match="not built; run make docs"):
+        B.require_docs(tmp_path)
+    (tmp_path / "index.html").write_text("<p>old</p>")
+    with pytest.raises(pytest.fail.Exception, match="another docs/_static/errbudget.css"):
+        B.require_docs(tmp_path)  # built, but not from this checkout's CSS
+
+
 @pytest.mark.parametrize("ci", ["", "false", "1"])
 def test_require_browser_skips_when_missing(monkeypatch, ci):
     monkeypatch.setenv("ERRBUDGET_CHROMIUM", "/nonexistent")

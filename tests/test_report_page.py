@@ -537,6 +537,65 @@ def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: 
             assert sig(t["size_10pct"]) in page.text
 
 
+VERDICT_JS = r"""
+var main = document.querySelector('main'), box = document.getElementById('verdict'), h1 = main.querySelector('h1');
+var m = main.getBoundingClientRect(), r = box.getBoundingClientRect();
+var dd = Array.from(box.querySelectorAll('dd')).map(function (d) {
+  return [d.dataset.key, d.textContent, d.scrollWidth, d.clientWidth, Math.round(d.getBoundingClientRect().right)]; });
+var fig = document.getElementById('fig-gyroscope'), img = fig.querySelector('img');
+var f = fig.getBoundingClientRect(), i = img.getBoundingClientRect();
+return {after_h1: h1.nextElementSibling === box, box: [r.left, r.right, r.top, r.bottom], main: [m.left, m.right],
+        warnings_top: document.getElementById('warnings').getBoundingClientRect().top, dd: dd,
+        img: [i.left, i.right, i.width, i.height, img.naturalWidth, img.naturalHeight, img.complete, img.src],
+        figure: [f.left, f.right], caption: fig.querySelector('figcaption').textContent};
+"""
+
+
+@pytest.mark.parametrize("width", [1200, 420])
+def test_the_verdict_box_and_the_gyroscope_figure_in_a_real_browser(reports, width, tmp_path):
+    """The report's top and its gyroscope figure, measured in Chromium at a desktop and a phone width: the verdict
+    box is the first thing under the title, inside the page, each of its five lines whole (no line wider than its
+    box); the gyroscope figure (rad/s left, deg/h right) is the file's image, shown whole at its own aspect ratio
+    within the page; nothing on the page is clipped or runs past the window (the tables scroll in their boxes by
+    design). Screenshots of the box, the figure and the page are written to the test's temporary directory."""
+    import base64
+
+    from PIL import Image
+
+    from _browser import Browser, png_is_blank, require_browser
+
+    require_browser()
+    with Browser(width=width) as b:
+        for name in ("cube", "paper"):
+            d, _ = reports[name]
+            v = _view(d)
+            page = b.inspect(d / "index.html", screenshot=tmp_path / f"{name}-{width}.png")
+            assert page.console_errors == [] and page.requests == [] and not page.blank
+            lay = b.layout(allowed=[".table-wrap"])
+            assert lay["clipped"] == [] and lay["beyond"] == [] and lay["headings"] == [], (name, width, lay)
+            m = b.execute(VERDICT_JS)
+            assert m["after_h1"], name
+            left, right, top, bottom = m["box"]
+            assert m["main"][0] - 0.5 <= left and right <= m["main"][1] + 0.5 and bottom < m["warnings_top"]
+            assert [x[0] for x in m["dd"]] == VERDICT_KEYS
+            for (key, text, sw, cw, r), line in zip(m["dd"], v["verdict"]["lines"]):
+                assert text == line["text"] and sw <= cw and r <= right + 0.5, (name, width, key)
+            box_png = b.element_png("#verdict", tmp_path / f"verdict-{name}-{width}.png")
+            assert not png_is_blank(box_png)
+            with Image.open(tmp_path / f"verdict-{name}-{width}.png") as im:
+                assert abs(im.size[0] - (right - left)) <= 2
+            # the gyroscope figure: the file's bytes, whole, at its aspect ratio, inside the page
+            il, ir, iw, ih, nw, nh, complete, src = m["img"]
+            png = (d / "gyroscope.png").read_bytes()
+            assert complete and base64.b64decode(src.split(",", 1)[1]) == png
+            with Image.open(d / "gyroscope.png") as im:
+                assert (nw, nh) == im.size
+            assert m["figure"][0] - 0.5 <= il and ir <= m["figure"][1] + 0.5 and ir <= m["main"][1] + 0.5
+            assert iw <= nw and abs(iw / ih - nw / nh) < 0.01 * nw / nh
+            assert "deg/h (right axis)" in m["caption"]
+            assert not png_is_blank(b.element_png("#fig-gyroscope img", tmp_path / f"gyroscope-{name}-{width}.png"))
+
+
 PAPER_INDEX = ROOT / "reports" / "paper" / "index.html"
 
 
