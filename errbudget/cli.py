@@ -163,16 +163,17 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
     run from it) and the provenance (version, code commit, command).
     """
     from ._io import check_writable
-    from .analysis.simulation import STREAM_FORMATS, check_result_path, simulate_to_file
     from .config import load_config
-    from .report.provenance import provenance
 
     with _input_errors():
         path = Path(out)
+        overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
+        cfg = load_config(config, overrides=overrides)  # first: a bad config is told before the heavy imports
+        from .analysis.simulation import STREAM_FORMATS, check_result_path, simulate_to_file
+        from .report.provenance import provenance
+
         check_result_path(path, "option --out")  # before the run, not after it
         check_writable(path, force, "option --out")
-        overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
-        cfg = load_config(config, overrides=overrides)
         prov = provenance(_invocation())
         meta = {"made_by": prov.code, "code_commit": prov.commit, "command": prov.command,
                 "config": cfg.document()}  # the document before the run: a file that cannot hold it fails now
@@ -220,12 +221,13 @@ def budget_cmd(config, duration, average, markdown):
     Evaluated at the motion's omega and alpha at t = 0, for the config's array, sensor
     errors and estimator; one row per error source, largest first.
     """
-    from .analysis.linear_budget import budget
     from .config import load_config
-    from .report.tables import budget_markdown, budget_text
 
     with _input_errors():
-        cfg = load_config(config)
+        cfg = load_config(config)  # first: a bad config is told before the heavy imports
+        from .analysis.linear_budget import budget
+        from .report.tables import budget_markdown, budget_text
+
         w, a = cfg.motion.sample([0.0])
         from ._validate import as_positive
 
@@ -280,15 +282,16 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force):
     the dominant term over tau, per source, beside the accelerometer's figures.
     """
     from ._io import check_writable
-    from .analysis.allan_budget import allan_budget
     from .config import load_config
-    from .report.datasheet import allan_figure, datasheet_text
-    from .report.provenance import provenance, save_png
 
     with _input_errors():
         if plot is not None:
             check_writable(plot, force, "option --plot")
-        cfg = load_config(config)
+        cfg = load_config(config)  # before the heavy imports: a bad config is told at once
+        from .analysis.allan_budget import allan_budget
+        from .report.datasheet import allan_figure, datasheet_text
+        from .report.provenance import provenance, save_png
+
         w0 = cfg.motion.sample([0.0])[0][0]
         kw = dict(estimator=cfg.run["estimator"], dt=cfg.run["dt"])
         if rates is None:

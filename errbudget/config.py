@@ -46,12 +46,16 @@ from pathlib import Path
 import numpy as np
 
 from ._validate import as_bool
-from .analysis.simulation import DEFAULT_CHUNK, MAX_SAMPLES, simulate
 from .estimation.priors import PRIORS, GyroPrior
 from .estimation.protocol import METHODS
 from .model.geometry import Array
-from .model.motion import ConstantRotation, Motion, RandomRotation, paper_trajectory
 from .model.sources import SOURCES, ConfigKey, SensorErrors
+
+# errbudget.analysis.simulation and errbudget.model.motion (numba kernels, scipy.interpolate: about 0.25 s) are
+# imported where they are used, so that a configuration's errors (TOML, sections, keys, units, values) appear before
+# them: the command line checks a configuration first.
+#: samples per chunk of the run by default: errbudget.analysis.simulation.DEFAULT_CHUNK (a test checks they agree)
+_DEFAULT_CHUNK = 1 << 15
 
 _K = ConfigKey
 #: every configuration key, by section: its plain unit ('' for none), its default (None: none, or set by another
@@ -87,7 +91,7 @@ CONFIG_KEYS = {
         _K("prior", "", "self", "true | self | gyro"),
         _K("gyro_noise", "rad/s", 1e-3, "with prior = \"gyro\" and no [gyroscope]: GyroPrior(sigma)"),
         _K("seed", "", 0, "the run's seed"),
-        _K("chunk", "", DEFAULT_CHUNK, "samples per chunk (the numbers do not depend on it)"),
+        _K("chunk", "", _DEFAULT_CHUNK, "samples per chunk (the numbers do not depend on it)"),
     ),
     "gyroscope": (  # optional: with prior = "gyro", a classical gyroscope simulated in the time loop
         _K("arw", "rad/sqrt(s)", 0.0, "angle random walk N (errbudget.model.gyro.Gyroscope)", '"0.125 deg/sqrt(h)"'),
@@ -420,14 +424,24 @@ def _parse_motion(table):
             if "omega" in rest and "w" in rest:
                 raise ValueError(f"{where} w: give either omega (rad/s, 3 numbers) or w (rad/s), not both")
             if "omega" in rest:
-                return ConstantRotation(_vector(rest["omega"], f"{where} omega", unit="rad/s"))
-            return ConstantRotation.paper(_number(rest.get("w", 1.0), f"{where} w", unit="rad/s"))
+                omega = _vector(rest["omega"], f"{where} omega", unit="rad/s")
+                from .model.motion import ConstantRotation  # after the values are read (see the imports)
+
+                return ConstantRotation(omega)
+            w = _number(rest.get("w", 1.0), f"{where} w", unit="rad/s")
+            from .model.motion import ConstantRotation
+
+            return ConstantRotation.paper(w)
         w = _number(rest.get("w", 1.0), f"{where} w", minimum=0.0, strict=True, unit="rad/s")
         if kind == "random":
             tau = _number(rest.get("timescale", 50.0), f"{where} timescale", minimum=0.0, strict=True, unit="s")
             seed = _integer(rest.get("seed", 0), f"{where} seed", minimum=0)
+            from .model.motion import RandomRotation
+
             return RandomRotation(w, timescale=tau, seed=seed)
         span = _number(rest.get("span", 2000.0), f"{where} span", minimum=0.0, strict=True, unit="s")
+        from .model.motion import paper_trajectory
+
         return paper_trajectory(w, duration=span)
     except (ValueError, TypeError) as exc:
         if str(exc).startswith("config "):
@@ -519,6 +533,8 @@ def _parse_report(table, run, motion):
 
 def _run_kwargs(settings, motion, label, gyroscope=None):
     """``simulate`` keyword arguments from validated settings; checks them against the motion."""
+    from .analysis.simulation import MAX_SAMPLES
+
     s = {**_RUN_DEFAULTS, **settings}
     ratio = s["duration"] / s["dt"]
     if not ratio <= MAX_SAMPLES:  # also inf (dt = 5e-324, duration = 1e300): no int(inf)
@@ -580,7 +596,7 @@ class RunConfig:
     """
 
     array: Array
-    motion: Motion
+    motion: "Motion"  # errbudget.model.motion.Motion (imported where it is used)
     errors: SensorErrors
     run: dict
     settings: dict = field(default_factory=dict)
@@ -641,6 +657,8 @@ class RunConfig:
         errbudget.SimulationResult
             omega, omega_hat in rad/s; alpha, alpha_hat in rad/s^2; dt in s.
         """
+        from .analysis.simulation import simulate
+
         try:
             return simulate(self.array, self.motion, self.errors, **{**self.run, **kwargs}, progress=progress)
         except ValueError as exc:  # the motion and the errors are the configuration's
@@ -989,6 +1007,15 @@ def _overrides(overrides):
     return overrides
 
 
+def _check_every_key(data):
+    """Refuse an unknown key in any section before any value is read or any object made (the same messages as
+    the sections' own checks), so that a misspelt key is reported at once."""
+    allowed = {"array": _ARRAY_KEYS, "motion": _MOTION_KEYS, "sensors": _SENSOR_KEYS, "run": _RUN_KEYS,
+               "gyroscope": tuple(_KEY_UNITS["gyroscope"]), "report": tuple(_REPORT_KEYS)}
+    for sec, table in data.items():
+        _check_keys(table, allowed[sec], f"config [{sec}]")
+
+
 def config_from_dict(data, source=None, overrides=None):
     """Build a :class:`RunConfig` from a parsed TOML document.
 
@@ -1027,17 +1054,17 @@ def config_from_dict(data, source=None, overrides=None):
         _table(value, f"config [{key}]")
     source = None if source is None else _as_path(source, "source")
     base_dir = source.parent if source is not None else None
-    array = _parse_array(data.get("array", {}), base_dir)
-    motion = _parse_motion(data.get("motion", {}))
-    errors = _parse_sensors(data.get("sensors", {}), array)
-
+    _check_every_key(data)  # the cheapest errors first: every section's keys, then its values
     given = {k: v for k, v in _overrides(overrides).items() if v is not None}
 
     def label(key):
         return f"option --{key.replace('_', '-')}" if key in given else f"config [run] {key}"
 
     settings = {**_parse_run(data.get("run", {}), label), **_parse_run(given, label)}
+    array = _parse_array(data.get("array", {}), base_dir)
+    errors = _parse_sensors(data.get("sensors", {}), array)
     gyroscope = _parse_gyroscope(data["gyroscope"]) if "gyroscope" in data else None
+    motion = _parse_motion(data.get("motion", {}))  # the first heavy import (errbudget.model.motion), last
     run = _run_kwargs(settings, motion, label, gyroscope)
     report_options = _parse_report(data.get("report", {}), run, motion)
     return RunConfig(array, motion, errors, run, settings, source, given=data, report_options=report_options)

@@ -402,3 +402,44 @@ def test_design_help_states_the_units_of_sigma_and_w():
     assert "White noise per element, m/s^2" in line["--sigma"] and "in rad/s, m/s^2" not in line["--sigma"]
     assert "|omega|, rad/s" in line["--w"] and "in rad/s, rad/s" not in line["--w"]
     assert "single-axis elements (>= 9)" in line["--n"]
+
+
+# ------------------------------------------------------------------------ config errors before heavy imports
+HEAVY = ("errbudget.analysis.simulation", "errbudget.model.motion", "errbudget.analysis.linear_budget",
+         "errbudget.analysis.allan_budget", "scipy.interpolate")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[run]\nduration = 100\ncolour = 3\n", "config [run] colour: unknown key"),
+    ("[run\nduration = 1\n", "invalid TOML"),
+    ('[motion]\nkind = "constant"\nw = "3 s"\n', "config [motion] w: expected a quantity of dimension"),
+    ('[sensors]\nnoise_density = "25 ug"\n', "config [sensors] noise_density: expected a quantity"),
+    ('[array]\nlayout = "cube"\nradius = "3 s"\n', "config [array] radius: expected a quantity"),
+    ("[run]\ndt = -1.0\n", "config [run] dt: expected a value > 0"),
+    ('[report]\nruns = 3\ncolour = 1\n[array]\nlayout = "nope"\n', "config [report] colour: unknown key"),
+])
+@pytest.mark.parametrize("command", ["simulate", "budget", "datasheet"])
+def test_a_bad_config_is_told_before_the_heavy_imports(tmp_path, text, message, command):
+    """A configuration's error (TOML, an unknown key in any section, a unit, a value) is the one-line error, exit 2,
+    before the simulator, the motions (scipy.interpolate), the budgets are imported: it appears in about 0.3 s, not
+    after them (measured in the report of the change; no timing is asserted here)."""
+    import json
+    import subprocess
+    import sys
+
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    code = ("import json, sys\nfrom click.testing import CliRunner\nfrom errbudget.cli import main\n"
+            f"r = CliRunner().invoke(main, [{command!r}, {str(cfg)!r}])\n"
+            f"print(json.dumps([r.exit_code, r.output, [m for m in {HEAVY!r} if m in sys.modules]]))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path)
+    code_, output, heavy = json.loads(out.stdout.strip().splitlines()[-1])
+    assert code_ == 2 and output.startswith("Error: ") and output.count("\n") == 1 and message in output, output
+    assert heavy == [], heavy
+
+
+def test_the_configs_default_chunk_is_the_simulators():
+    from errbudget.analysis.simulation import DEFAULT_CHUNK
+    from errbudget.config import CONFIG_KEYS
+
+    assert next(k.default for k in CONFIG_KEYS["run"] if k.key == "chunk") == DEFAULT_CHUNK
