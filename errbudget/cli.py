@@ -165,16 +165,17 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
     run from it) and the provenance (version, code commit, command).
     """
     from ._io import check_writable
-    from .analysis.simulation import STREAM_FORMATS, check_result_path, simulate_to_file
     from .config import load_config
-    from .report.provenance import provenance
 
     with _input_errors():
         path = Path(out)
+        overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
+        cfg = load_config(config, overrides=overrides)  # first: a bad config is told before the heavy imports
+        from .analysis.simulation import STREAM_FORMATS, check_result_path, simulate_to_file
+        from .report.provenance import provenance
+
         check_result_path(path, "option --out")  # before the run, not after it
         check_writable(path, force, "option --out")
-        overrides = {"duration": duration, "dt": dt, "seed": seed, "estimator": estimator, "prior": prior}
-        cfg = load_config(config, overrides=overrides)
         prov = provenance(_invocation())
         meta = {"made_by": prov.code, "code_commit": prov.commit, "command": prov.command,
                 "config": cfg.document()}  # the document before the run: a file that cannot hold it fails now
@@ -210,7 +211,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
     click.echo("\n".join(lines))
 
 
-@main.command("budget", short_help="Linearised error budget of a configuration.")
+@main.command("budget", short_help="The linearised error budget of a configuration.")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--duration", type=float, default=None,
               help="Time since the biases were zero, s (default: the config's [run] duration).")
@@ -222,12 +223,13 @@ def budget_cmd(config, duration, average, markdown):
     Evaluated at the motion's omega and alpha at t = 0, for the config's array, sensor
     errors and estimator; one row per error source, largest first.
     """
-    from .analysis.linear_budget import budget
     from .config import load_config
-    from .report.tables import budget_markdown, budget_text
 
     with _input_errors():
-        cfg = load_config(config)
+        cfg = load_config(config)  # first: a bad config is told before the heavy imports
+        from .analysis.linear_budget import budget
+        from .report.tables import budget_markdown, budget_text
+
         w, a = cfg.motion.sample([0.0])
         from ._validate import as_positive
 
@@ -280,7 +282,8 @@ MAX_PLOT_RATES = 12
               help="Direction of omega: the config's, the worst, or the mean over directions.")
 @click.option("--which", type=click.Choice(["axis", "total"]), default="axis", show_default=True,
               help="Per-axis figures, or the paper's total deviation.")
-@click.option("--tau-max", type=float, default=None, help="Longest averaging time searched, s (default 1e6 dt).")
+@click.option("--tau-max", type=float, default=None,
+              help="Longest averaging time searched, s [default: 1e6 s, or 1e6 dt if longer].")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write the Allan deviation figure (analytic, per source and total; one panel per rate, at "
               f"most {MAX_PLOT_RATES}) to this PNG.")
@@ -291,23 +294,27 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force, json_out):
     """The emulated gyroscope's datasheet for CONFIG (TOML; default: the paper's array and sensors).
 
     From the analytic Allan budget (first order, constant rotation): angle random walk,
-    bias instability, rate random walk, rate ramp, the minimum of the Allan deviation and
-    the dominant term over tau, per source, beside the accelerometer's figures.
+    bias instability, rate random walk, rate ramp, the minimum of the Allan deviation (or
+    its floor, or its lowest value, where it has no minimum within the taus searched), the
+    dominant term over tau, per source, the constant bias and periodic terms of static errors,
+    beside the accelerometer's figures; each rate's block says first whether first order
+    holds there (valid, doubtful, invalid).
     """
     import warnings
 
     from ._io import check_writable
-    from .analysis.allan_budget import FirstOrderWarning, allan_budget
     from .config import load_config
-    from .report.datasheet import allan_figure, datasheet_text
-    from .report.provenance import provenance, save_png
 
     with _input_errors():
         if plot is not None:
             check_writable(plot, force, "option --plot")
         if json_out is not None:
             check_writable(json_out, force, "option --json")
-        cfg = load_config(config)
+        cfg = load_config(config)  # before the heavy imports: a bad config is told at once
+        from .analysis.allan_budget import FirstOrderWarning, allan_budget
+        from .report.datasheet import allan_figure, datasheet_text
+        from .report.provenance import provenance, save_png
+
         w0 = cfg.motion.sample([0.0])[0][0]
         kw = dict(estimator=cfg.run["estimator"], dt=cfg.run["dt"])
         if rates is not None:
@@ -428,8 +435,9 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
         _wrote([out])
 
 
-@main.command("design", short_help="Optimal sensor positions (cvxpy); writes a config.")
-@click.option("--n", "n_sensors", type=int, required=True, help="Number of triads (>= 4).")
+@main.command("design", short_help="Optimal sensor positions (cvxpy), written as a config.")
+@click.option("--n", "n_sensors", type=int, required=True,
+              help="Number of sensors: triads (>= 4), or single-axis elements (>= 9) with --kind single.")
 @click.option("--radius", type=float, default=None, help="Region: a sphere of this radius, m.")
 @click.option("--box", type=(float, float, float), default=None, help="Region: a box of these half-sides, m.")
 @click.option("--objective", type=click.Choice(["A", "D", "E"]), default="A", show_default=True,
@@ -442,10 +450,11 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
 @click.option("--criterion", type=click.Choice(["fisher", "budget"]), default="fisher", show_default=True,
               help="On the omega Fisher information, or on the linearised noise budget (objective A).")
 @click.option("--sigma", type=float, default=None,
-              help="White noise per element for the bound in rad/s, m/s^2 [default: the paper's 7.6e-5/sqrt(3) "
-                   "= 4.388e-05].")
-@click.option("--w", "w", type=float, default=1.0, show_default=True, help="|omega| for the bound in rad/s, rad/s.")
-@click.option("--seed", type=int, default=0, show_default=True)
+              help="White noise per element, m/s^2, at which the bound on omega (rad/s) is printed [default: the "
+                   "paper's 7.6e-5/sqrt(3) = 4.388e-05 m/s^2].")
+@click.option("--w", "w", type=float, default=1.0, show_default=True,
+              help="|omega|, rad/s, at which the bound on omega is printed.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of the candidates and roundings.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default="design.toml", show_default=True,
               help="Config file to write: [array] of the design (read by simulate and budget).")
 @_FORCE
@@ -463,7 +472,7 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
     """
     from ._io import check_writable, write_text
     from ._validate import as_positive
-    from .analysis.design import PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
+    from .analysis.design import ALREADY_OPTIMAL, PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
 
     with _input_errors():
         check_writable(out, force, "option --out")
@@ -497,9 +506,14 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
         phys.append(f"layouts in {where}, at the same sigma and |omega| (gain = a layout's rms bound / the design's; "
                     "more sensors lower the bound, about as 1/sqrt(N)):")
         phys += layouts_text(table)
-        phys.append(f"solver: {d.solver}, relaxation status {d.status}" +
-                    ("" if d.status == "optimal" else " (its 'relaxed' value is a lower bound only to the solver's "
-                                                      "reduced tolerance)"))
+        same = [r for r in table[1:] if (r.n_sensors, r.n_elements) == (arr.n_sensors, arr.n_elements)
+                and r.gain <= ALREADY_OPTIMAL]
+        for r in same:
+            phys.append(f"the {r.name} (as many sensors) is already optimal (gain {r.gain:.2f}x): the design does "
+                        "not improve on it")
+        phys.append(f"solver: {d.solver}, relaxation status {d.status}, " +
+                    (f"certified: its optimum is within {d.gap:.2g} (relative) of 'relaxed'" if d.verified else
+                     f"not certified (gap {d.gap:.2g}): 'relaxed' is a lower bound only to that accuracy"))
         rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
         text = [f"# errbudget design: {arr.name}",
                 f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
@@ -581,7 +595,7 @@ def _paper_result(name, progress, **kw):
     return _paper_plan(name, **kw).run(progress)
 
 
-@main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b, directions, scaling).")
+@main.group("paper", short_help="The seed paper's experiments (Fig. 3a, 3b and 4, directions, scaling, all).")
 def paper_group():
     """The seed paper's experiments, at full scale unless told otherwise.
 
@@ -591,8 +605,8 @@ def paper_group():
     """
 
 
-@paper_group.command("fig3a")
-@click.option("--duration", type=float, default=2e6, show_default=True, help="T of each run, s.")
+@paper_group.command("fig3a", short_help="Fig. 3a: the total Allan deviation at three rates, and its table.")
+@click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of each run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @click.option("--axis", type=click.Choice(["worst", "along"]), default="worst", show_default=True,
               help="Axis u of the drift pattern: the worst one, or along omega.")
@@ -630,8 +644,8 @@ def _fig3a_text(res):
     return "\n".join(["Fig. 3a (drifts in rad/s/day; arw in rad/s/sqrt(Hz))", head] + body)
 
 
-@paper_group.command("fig3b")
-@click.option("--duration", type=float, default=2e6, show_default=True, help="T, s.")
+@paper_group.command("fig3b", short_help="Fig. 3b: the omega_x error against time, constant and random motion.")
+@click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of the run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
@@ -650,7 +664,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress, force):
     return res
 
 
-@paper_group.command("directions")
+@paper_group.command("directions", short_help="Random drift directions against the worst case (sqrt(2)).")
 @click.option("--n-sets", type=int, default=1000, show_default=True, help="Random direction sets.")
 @click.option("--w", type=float, default=5.0, show_default=True, help="|omega|, rad/s.")
 @_SEED
@@ -675,8 +689,8 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
     return res
 
 
-@paper_group.command("scaling")
-@click.option("--duration", type=float, default=2e4, show_default=True, help="Length of each run, s.")
+@paper_group.command("scaling", short_help="The scaling law of the mean error with l and |omega|.")
+@click.option("--duration", type=float, default=2e4, show_default="2e4", help="Length of each run, s.")
 @click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
@@ -697,7 +711,7 @@ def scaling_cmd(duration, dt, seed, out_dir, force):
     return rows
 
 
-@paper_group.command("fig4")
+@paper_group.command("fig4", short_help="Fig. 4: the error against l, delta_r and theta, MC and linearised.")
 @click.option("--quick", is_flag=True, help="Reduced scale (5 runs of 500 s, coarse grids): a check, not the paper.")
 @_OUT
 @_QUIET
@@ -715,7 +729,7 @@ def fig4_cmd(quick, out_dir, no_progress, force):
     return study
 
 
-@paper_group.command("all")
+@paper_group.command("all", short_help="Every part (Fig. 3a, 3b, 4, directions, scaling) and index.html.")
 @click.option("--quick", is_flag=True, help="Reduced scale (T = 2e5 s, 200 direction sets): a check, not the paper.")
 @_SEED
 @_OUT
@@ -731,7 +745,7 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, s
     """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4.
 
     The parts' independent calls (runs, Monte-Carlo points, linearised curves) are
-    submitted at once to a Dask cluster, the engine of ``errbudget sweep`` (a local
+    submitted at once to a Dask cluster, the engine of errbudget sweep (a local
     one of one process per core, or --scheduler's); --serial runs them here. The
     numbers are the same either way. Then, from the results of those parts,
     index.html (the reproduction table, one row per number the paper states beside

@@ -297,3 +297,149 @@ def test_budget_command():
     assert f"{b.total_rms:.3e}" in res.output
     res = run(["budget", "--markdown", "--duration", "-1"])
     assert res.exit_code == 2 and "duration" in res.output
+
+
+# ------------------------------------------------------------------------ the datasheet's minimum, at the edge
+CUBE = EXAMPLE.parent / "datasheet_cube.toml"
+
+
+def _sheet(errors, rates=(1.0,), dt=0.01):
+    return eb.allan_budget(eb.Array.cube(0.025 * 3**0.5), errors, rates=list(rates), dt=dt).datasheet()
+
+
+def test_a_flat_floor_to_the_end_of_the_search_is_no_minimum():
+    """The worked example (flicker flat 1..1e7 s, searched to 1e6 s): the curve's lowest point (4.5e5 s) is the
+    fitted flicker's ripple, a few 1e-5 below the rest of a plateau; the datasheet calls it a floor and says from
+    where it is flat, not 'minimum ... at tau = 4.467e+05 s'."""
+    from errbudget.analysis.allan_budget import MINIMUM_RISE
+
+    r = CliRunner().invoke(main, ["datasheet", str(CUBE)])
+    assert r.exit_code == 0, r.output
+    assert "minimum of the Allan deviation" not in r.output and "4.467e+05" not in r.output
+    assert "floor of the Allan deviation" in r.output and "no minimum in that range" in r.output
+    cfg = load_config(CUBE)
+    ds = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"]).datasheet()
+    assert ds.minimum_at_edge and ds.minimum_kind == "floor"
+    b = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"])
+    tot = b.adev(ds.taus, which="axis")[0]
+    at = np.searchsorted(ds.taus, ds.floor_from)
+    # flat within 10 % from floor_from on, and not just before it (the white noise still above the floor there)
+    assert np.all(tot[at:] <= (1 + MINIMUM_RISE) * ds.sigma_min) and tot[at - 1] > (1 + MINIMUM_RISE) * ds.sigma_min
+    assert f"from tau = {ds.floor_from:.4g} s" in r.output
+
+
+def test_a_curve_that_still_falls_gives_an_upper_bound_and_a_true_minimum_its_tau():
+    noise = "24 ug/sqrt(Hz)"
+    white = _sheet(eb.SensorErrors(noise_density=noise))
+    assert white.minimum_kind == "falling" and white.tau_min == white.taus[-1]
+    # the default flat range (1..1e5 s): the fitted flicker rolls off past 1e5 s, the curve still falls at 1e6 s
+    rolled = _sheet(eb.SensorErrors(noise_density=noise, bias_instability="15 ug"))
+    assert rolled.minimum_kind == "falling" and rolled.minimum_at_edge
+    # a drift turns the curve up: a minimum, the curve 10 % above it later within the search
+    ramp = _sheet(eb.SensorErrors(noise_density=noise, bias=eb.BiasDrift("1 ug/day")))
+    assert ramp.minimum_kind == "minimum" and not ramp.minimum_at_edge and ramp.floor_from is None
+    assert ramp.tau_min < ramp.taus[-1] / 10
+    from errbudget.report.datasheet import minimum_rows
+
+    assert minimum_rows(white)[0][0] == "lowest Allan deviation searched" and "upper bound" in minimum_rows(white)[1][1]
+    assert minimum_rows(ramp)[0] == ("minimum of the Allan deviation", minimum_rows(ramp)[0][1])
+    assert f"at tau = {ramp.tau_min:.4g} s" in minimum_rows(ramp)[0][1]
+
+
+# --------------------------------------------------------------------------------------------- help texts
+def _commands(group=main, path=()):
+    """(path, command) of every command under ``group``, the group itself first."""
+    import click
+
+    yield path, group
+    if isinstance(group, click.Group):
+        for name in sorted(group.commands):
+            yield from _commands(group.commands[name], path + (name,))
+
+
+def _listing(output):
+    """The 'Commands:' section of a group's --help: name -> its text, continuation lines joined."""
+    lines = output.split("Commands:\n", 1)[1].splitlines()
+    entries, name = {}, None
+    for line in lines:
+        if not line.strip():
+            break
+        head = line[:2] == "  " and line[2] != " "
+        if head:
+            name, text = line.split(None, 1)
+            entries[name] = text.strip()
+        else:
+            entries[name] += " " + line.strip()
+    return entries
+
+
+@pytest.mark.parametrize("path", [p for p, _ in _commands()], ids=lambda p: " ".join(("errbudget",) + p))
+def test_every_help_text_is_whole(path):
+    """Every command's --help: the listing of a group shows each subcommand's one-line summary whole (click cuts a
+    docstring's first line at its first '. ', which turned 'Fig. 3a: ...' into 'Fig.', and shortens a long one
+    with '...'); every option has a help text; no reStructuredText markup; --help exits 0."""
+    import click
+
+    cmd = dict(_commands())[path]
+    r = CliRunner().invoke(main, list(path) + ["--help"], terminal_width=80)
+    assert r.exit_code == 0, r.output
+    assert "``" not in r.output and "..." not in r.output.replace("[ARGS]...", "").replace(">...", "")  # metavars
+    for p in cmd.params:
+        if isinstance(p, click.Option) and p.name != "help":
+            assert p.help, f"{' '.join(path)} {p.opts[0]}: no help text"
+    if isinstance(cmd, click.Group):
+        listed = _listing(r.output)
+        assert sorted(listed) == sorted(cmd.commands)
+        for name, sub in cmd.commands.items():
+            assert sub.short_help, f"{name}: no short_help (click would cut its docstring's first line)"
+            assert listed[name] == " ".join(sub.short_help.split()), (name, listed[name])
+            assert listed[name].endswith("."), (name, listed[name])
+
+
+def test_design_help_states_the_units_of_sigma_and_w():
+    r = CliRunner().invoke(main, ["design", "--help"], terminal_width=200)
+    line = {ln.split()[0]: ln for ln in r.output.splitlines() if ln.strip().startswith("--")}
+    assert "White noise per element, m/s^2" in line["--sigma"] and "in rad/s, m/s^2" not in line["--sigma"]
+    assert "|omega|, rad/s" in line["--w"] and "in rad/s, rad/s" not in line["--w"]
+    assert "single-axis elements (>= 9)" in line["--n"]
+
+
+# ------------------------------------------------------------------------ config errors before heavy imports
+HEAVY = ("errbudget.analysis.simulation", "errbudget.model.motion", "errbudget.analysis.linear_budget",
+         "errbudget.analysis.allan_budget", "scipy.interpolate")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[run]\nduration = 100\ncolour = 3\n", "config [run] colour: unknown key"),
+    ("[run\nduration = 1\n", "invalid TOML"),
+    ('[motion]\nkind = "constant"\nw = "3 s"\n', "config [motion] w: expected a quantity of dimension"),
+    ('[sensors]\nnoise_density = "25 ug"\n', "config [sensors] noise_density: expected a quantity"),
+    ('[array]\nlayout = "cube"\nradius = "3 s"\n', "config [array] radius: expected a quantity"),
+    ("[run]\ndt = -1.0\n", "config [run] dt: expected a value > 0"),
+    ('[report]\nruns = 3\ncolour = 1\n[array]\nlayout = "nope"\n', "config [report] colour: unknown key"),
+])
+@pytest.mark.parametrize("command", ["simulate", "budget", "datasheet"])
+def test_a_bad_config_is_told_before_the_heavy_imports(tmp_path, text, message, command):
+    """A configuration's error (TOML, an unknown key in any section, a unit, a value) is the one-line error, exit 2,
+    before the simulator, the motions (scipy.interpolate), the budgets are imported: it appears in about 0.3 s, not
+    after them (measured in the report of the change; no timing is asserted here)."""
+    import json
+    import subprocess
+    import sys
+
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    code = ("import json, sys\nfrom click.testing import CliRunner\nfrom errbudget.cli import main\n"
+            f"r = CliRunner().invoke(main, [{command!r}, {str(cfg)!r}])\n"
+            f"print(json.dumps([r.exit_code, r.output, [m for m in {HEAVY!r} if m in sys.modules]]))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=tmp_path)
+    code_, output, heavy = json.loads(out.stdout.strip().splitlines()[-1])
+    assert code_ == 2 and output.startswith("Error: ") and output.count("\n") == 1 and message in output, output
+    assert heavy == [], heavy
+
+
+def test_the_configs_default_chunk_is_the_simulators():
+    from errbudget.analysis.simulation import DEFAULT_CHUNK
+    from errbudget.config import CONFIG_KEYS
+
+    assert next(k.default for k in CONFIG_KEYS["run"] if k.key == "chunk") == DEFAULT_CHUNK

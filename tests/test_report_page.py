@@ -236,6 +236,21 @@ def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
     assert all(b == "hybrid" for r, b in zip(e["rates_rad_s"], e["best"]) if r <= 0.1)
 
 
+def test_the_hybrids_gyroscope_is_shown_in_datasheet_units(reports):
+    """The classical gyroscope of a hybrid run is shown by its datasheet figures (the estimators' section printed
+    its raw repr in SI, 'Gyroscope(arw=3.636e-05, ...)')."""
+    from errbudget.report.assessment import gyroscope_text
+
+    d, cfg = reports["hybrid"]
+    v = _view(d)
+    want = "classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h"
+    assert gyroscope_text(cfg.run["prior"]) == want
+    assert v["inputs"]["prior"] == v["estimators"]["prior"] == v["hybrid"]["gyroscope"] == want
+    for name in ("index.html", "report.md", "report.json"):
+        text = (d / name).read_text()
+        assert "Gyroscope(" not in text and want in text, name
+
+
 def test_a_filter_without_a_report_section_compares_all_but_the_hybrid():
     from errbudget.experiments.assessment import COMPARE_ALL, _compare_names
 
@@ -265,6 +280,129 @@ def test_the_report_section_is_checked(table, match):
         return
     with pytest.raises(ValueError, match=match):
         config_from_dict({"report": table})
+
+
+# -------------------------------------------------------------------------------------------- the verdict
+VERDICT_KEYS = ["gyroscope", "window", "dominant", "tolerance", "validity"]
+
+
+@pytest.mark.parametrize("name", ["paper", "cube", "hybrid"])
+def test_the_verdict_box_is_at_the_top_of_every_page(reports, name):
+    """Five lines before the warnings, the same in report.json (its first entry after the title), index.html and
+    report.md."""
+    d, _ = reports[name]
+    v = _view(d)
+    assert list(v)[:2] == ["title", "verdict"]
+    lines = v["verdict"]["lines"]
+    assert [x["key"] for x in lines] == VERDICT_KEYS
+    html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
+    box = html[html.index('<section id="verdict"'):html.index("</section>")]
+    assert html.index('<section id="verdict"') < html.index('<section id="warnings"')
+    assert md.index("## Verdict") < md.index("## Warnings") < md.index("## Inputs")
+    from html import escape
+
+    for x in lines:
+        assert f'<dd data-key="{x["key"]}">{escape(x["text"])}</dd>' in box
+        assert f"- **{x['label']}**: {x['text']}\n" in md
+
+
+def test_the_verdict_shows_the_datasheet_the_window_and_the_tightest_tolerance(reports):
+    from errbudget.report.datasheet import dominant_runs, grade_of
+
+    d, cfg = reports["cube"]
+    v = _view(d)
+    vd = v["verdict"]
+    w = cfg.motion.sample([0.0])[0][0]
+    ds = eb.allan_budget(cfg.array, cfg.errors, w, estimator=cfg.run["estimator"], dt=cfg.run["dt"]).datasheet()
+    g = vd["gyroscope"]
+    assert g["arw_deg_sqrt_h"] == eb.from_si(ds.angle_random_walk, "deg/sqrt(h)")
+    assert g["bias_instability_deg_h"] == eb.from_si(ds.bias_instability, "deg/h") and g["bias_instability_from"] == "flicker"
+    assert g["arw_grade"] == grade_of(g["arw_deg_sqrt_h"], 4) == "tactical"
+    assert g["bias_instability_grade"] == grade_of(g["bias_instability_deg_h"], 2) == "between tactical and commercial"
+    assert vd["window"]["rad_s"] == v["window"]["window_rad_s"] and vd["window"]["configured_inside"] is True
+    assert [(x["key"], x["from_s"], x["to_s"]) for x in vd["dominant"]] == dominant_runs(ds)
+    assert [x["key"] for x in vd["dominant"]] == ["noise", "bias_instability"]
+    # no tolerance source is configured on the cube: every source's 10 % size is listed
+    assert vd["tolerance"]["source"] is None and len(vd["tolerance"]["sizes"]) == len(v["tolerances"])
+    assert vd["validity"] == {"status": "valid", "counts": {"error": 0, "warning": 0, "note": 1}}
+    # the paper's sensors drift: the drift rate is the tightest (the only configured) tolerance
+    p = _view(reports["paper"][0])["verdict"]["tolerance"]
+    drift = next(t for t in _view(reports["paper"][0])["tolerances"] if t["source"] == "drift")
+    assert p["source"] == "drift" and p["current"] == 5.9e-7 and p["size_10pct"] == drift["size_10pct"]
+    assert p["fraction"] == 5.9e-7 / drift["size_10pct"] and not p["exceeded"]
+
+
+def test_the_verdict_picks_the_least_margin_and_counts_by_severity(reports):
+    """The tightest tolerance is the configured source nearest its 10 % size (or past it); an error makes the
+    status invalid, a warning 'valid with warnings'."""
+    import copy
+
+    from errbudget.report.assessment import verdict_lines, verdict_view
+
+    d, cfg = reports["paper"]
+    view = copy.deepcopy(_view(d))
+    A = cfg.assess(optimise=False, members=200)
+    tols = {t["source"]: t for t in view["tolerances"]}
+    tols["position_error"]["current"] = 0.5 * tols["position_error"]["size_10pct"]
+    tols["misalignment"]["current"] = 3.0 * tols["misalignment"]["size_10pct"]
+    tols["misalignment"]["exceeded"] = True
+    vd = verdict_view(A, view)
+    assert vd["tolerance"]["source"] == "misalignment" and vd["tolerance"]["fraction"] == pytest.approx(3.0)
+    assert "(exceeded)" in verdict_lines(vd)[3]["text"]
+    view["warnings"] = [{"kind": "tolerance", "message": "m"}, {"kind": "drift", "message": "m"}]
+    assert verdict_view(A, view)["validity"] == {"status": "valid with warnings",
+                                                 "counts": {"error": 0, "warning": 1, "note": 1}}
+    view["warnings"].append({"kind": "LinearisationWarning", "message": "m"})
+    vd = verdict_view(A, view)
+    assert vd["validity"]["status"] == "invalid at the configured rate"
+    assert verdict_lines(vd)[4]["text"] == "invalid at the configured rate (1 error, 1 warning, 1 note)"
+
+
+def test_warnings_of_one_cause_are_one_entry_with_the_highest_severity():
+    from errbudget.report.assessment import SEVERITIES, severity_of, warnings_view
+
+    got = warnings_view([("drift", "floor"), ("tolerance", "position error too large"),
+                         ("SignFlipWarning", "sign flips: 40 of 100"), ("UserWarning", "a"), ("UserWarning", "b"),
+                         ("sign flips", "the run has 40 sign flips"), ("RelaxationWarning", "inaccurate")])
+    # most severe first; the report's own statement leads its cause; distinct foreign warnings stay apart
+    assert [(w["cause"], w["severity"]) for w in got] == [
+        ("sign flips", "error"), ("tolerance", "warning"), ("UserWarning", "warning"), ("UserWarning", "warning"),
+        ("drift", "note"), ("RelaxationWarning", "note")]
+    flips = got[0]
+    assert flips["kind"] == "sign flips" and flips["message"] == "the run has 40 sign flips"
+    assert flips["raised_by"] == ["the report's simulated run", "errbudget.simulate, the simulated run"]
+    assert [x["kind"] for x in flips["also"]] == ["SignFlipWarning"]
+    assert list(SEVERITIES) == ["error", "warning", "note"] and severity_of("SomethingNew") == "warning"
+
+
+def test_the_pages_show_each_warnings_severity(reports):
+    d, _ = reports["cube"]
+    v = _view(d)
+    assert [(w["cause"], w["severity"], w["severity_label"]) for w in v["warnings"]] == [("drift", "note", "note")]
+    html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
+    assert '<div class="warning sev-note"><strong>note</strong> · <b>drift</b>:' in html
+    assert "Raised by 1 check: the report&#39;s reading of the sensors." in html
+    assert "- **note** (drift): the accelerometers' bias is given as a stability floor" in md
+
+
+def test_an_array_that_is_already_optimal_is_said_to_be(reports):
+    """The cube (gain 1.000004) is already optimal: the page says so and offers no other array; the paper's layout
+    (gain 1.20) is offered the optimum with its positions; both relaxations certified (no RelaxationWarning)."""
+    cube, paper = _view(reports["cube"][0])["geometry"], _view(reports["paper"][0])["geometry"]
+    assert cube["already_optimal"] is True and cube["gain"] <= 1.01 and cube["optimal"]["verified"]
+    assert paper["already_optimal"] is False and paper["gain"] > 1.1 and paper["optimal"]["verified"]
+    html = (reports["cube"][0] / "index.html").read_text()
+    geo = html[html.index('<section id="geometry">'):]
+    geo = geo[:geo.index("</section>")]
+    assert f"<b>This array is already optimal (gain {sig(cube['gain'], 3)}x)</b>" in geo
+    assert "so no other array is offered" in " ".join(geo.split()) and geo.count("<table>") == 1  # the layouts only
+    assert "Already optimal (gain 1.00x)" in (reports["cube"][0] / "report.md").read_text()
+    html = (reports["paper"][0] / "index.html").read_text()
+    geo = html[html.index('<section id="geometry">'):]
+    geo = geo[:geo.index("</section>")]
+    assert f"a gain of <b>{sig(paper['gain'], 3)}</b>" in geo and geo.count("<table>") == 2
+    assert "certified within a relative gap of" in geo
+    assert not any(w["kind"] == "RelaxationWarning" for w in _view(reports["paper"][0])["warnings"])
 
 
 # -------------------------------------------------------------------------------------------- the numbers
@@ -426,6 +564,65 @@ def test_the_page_in_a_real_browser(reports, name, browser, tmp_path):  # noqa: 
             assert sig(t["size_10pct"]) in page.text
 
 
+VERDICT_JS = r"""
+var main = document.querySelector('main'), box = document.getElementById('verdict'), h1 = main.querySelector('h1');
+var m = main.getBoundingClientRect(), r = box.getBoundingClientRect();
+var dd = Array.from(box.querySelectorAll('dd')).map(function (d) {
+  return [d.dataset.key, d.textContent, d.scrollWidth, d.clientWidth, Math.round(d.getBoundingClientRect().right)]; });
+var fig = document.getElementById('fig-gyroscope'), img = fig.querySelector('img');
+var f = fig.getBoundingClientRect(), i = img.getBoundingClientRect();
+return {after_h1: h1.nextElementSibling === box, box: [r.left, r.right, r.top, r.bottom], main: [m.left, m.right],
+        warnings_top: document.getElementById('warnings').getBoundingClientRect().top, dd: dd,
+        img: [i.left, i.right, i.width, i.height, img.naturalWidth, img.naturalHeight, img.complete, img.src],
+        figure: [f.left, f.right], caption: fig.querySelector('figcaption').textContent};
+"""
+
+
+@pytest.mark.parametrize("width", [1200, 420])
+def test_the_verdict_box_and_the_gyroscope_figure_in_a_real_browser(reports, width, tmp_path):
+    """The report's top and its gyroscope figure, measured in Chromium at a desktop and a phone width: the verdict
+    box is the first thing under the title, inside the page, each of its five lines whole (no line wider than its
+    box); the gyroscope figure (rad/s left, deg/h right) is the file's image, shown whole at its own aspect ratio
+    within the page; nothing on the page is clipped or runs past the window (the tables scroll in their boxes by
+    design). Screenshots of the box, the figure and the page are written to the test's temporary directory."""
+    import base64
+
+    from PIL import Image
+
+    from _browser import Browser, png_is_blank, require_browser
+
+    require_browser()
+    with Browser(width=width) as b:
+        for name in ("cube", "paper"):
+            d, _ = reports[name]
+            v = _view(d)
+            page = b.inspect(d / "index.html", screenshot=tmp_path / f"{name}-{width}.png")
+            assert page.console_errors == [] and page.requests == [] and not page.blank
+            lay = b.layout(allowed=[".table-wrap"])
+            assert lay["clipped"] == [] and lay["beyond"] == [] and lay["headings"] == [], (name, width, lay)
+            m = b.execute(VERDICT_JS)
+            assert m["after_h1"], name
+            left, right, top, bottom = m["box"]
+            assert m["main"][0] - 0.5 <= left and right <= m["main"][1] + 0.5 and bottom < m["warnings_top"]
+            assert [x[0] for x in m["dd"]] == VERDICT_KEYS
+            for (key, text, sw, cw, r), line in zip(m["dd"], v["verdict"]["lines"]):
+                assert text == line["text"] and sw <= cw and r <= right + 0.5, (name, width, key)
+            box_png = b.element_png("#verdict", tmp_path / f"verdict-{name}-{width}.png")
+            assert not png_is_blank(box_png)
+            with Image.open(tmp_path / f"verdict-{name}-{width}.png") as im:
+                assert abs(im.size[0] - (right - left)) <= 2
+            # the gyroscope figure: the file's bytes, whole, at its aspect ratio, inside the page
+            il, ir, iw, ih, nw, nh, complete, src = m["img"]
+            png = (d / "gyroscope.png").read_bytes()
+            assert complete and base64.b64decode(src.split(",", 1)[1]) == png
+            with Image.open(d / "gyroscope.png") as im:
+                assert (nw, nh) == im.size
+            assert m["figure"][0] - 0.5 <= il and ir <= m["figure"][1] + 0.5 and ir <= m["main"][1] + 0.5
+            assert iw <= nw and abs(iw / ih - nw / nh) < 0.01 * nw / nh
+            assert "deg/h (right axis)" in m["caption"]
+            assert not png_is_blank(b.element_png("#fig-gyroscope img", tmp_path / f"gyroscope-{name}-{width}.png"))
+
+
 PAPER_INDEX = ROOT / "reports" / "paper" / "index.html"
 
 
@@ -470,6 +667,20 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     assert A.relative_error == pytest.approx(0.36, abs=0.005)
     assert "linearisation" in kinds and "SignFlipWarning" in kinds and "window" in kinds
     assert A.run_summary["sign_flips"] > 0.1 * A.run_summary["samples"]
+    # the report shows the one linearisation problem once, listing the five places that found it (the report's
+    # check, the window, the budget, the Allan budget, the run), and the lost sign apart; both invalidate figures
+    from errbudget.report.assessment import warnings_view
+
+    assert {"LinearisationWarning", "FirstOrderWarning"} <= set(kinds)
+    shown = warnings_view(A.warnings, A.window)
+    assert [(w["cause"], w["severity"]) for w in shown] == [("linearisation", "error"), ("sign flips", "error")]
+    lin = shown[0]
+    assert lin["kind"] == "linearisation" and lin["severity_label"] == "error: figure invalid"
+    assert len(lin["raised_by"]) == 5 and sorted(x["kind"] for x in lin["also"]) == sorted(
+        k for k in kinds if k in ("window", "LinearisationWarning", "FirstOrderWarning"))
+    assert any(r.startswith("errbudget.budget") for r in lin["raised_by"])
+    assert any(r.startswith("errbudget.allan_budget") for r in lin["raised_by"])
+    assert any(r.startswith("errbudget.simulate") for r in lin["raised_by"])
     # averaged over 1 s (the default) the white noise is 10 times smaller: 1 rad/s is inside the window, but one
     # sample still errs by 36 % and the run still loses the sign
     B = cfg.assess(optimise=False, members=1000)

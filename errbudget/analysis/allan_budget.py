@@ -66,8 +66,8 @@ from ..model.sources import SensorErrors, source
 from .linear_budget import DOUBTFUL
 from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
 
-__all__ = ["AllanBudget", "AllanComparison", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "EXACT_PARTS", "DT_RANGE", "FirstOrderWarning", "PROCESS_ALPHA",
-           "TAU_LIMIT", "TAU_MAX",
+__all__ = ["AllanBudget", "AllanComparison", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "EXACT_PARTS",
+           "DT_RANGE", "FirstOrderWarning", "MINIMUM_RISE", "PROCESS_ALPHA", "TAU_LIMIT", "TAU_MAX",
            "compare_with_run", "mismatch_allowed", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
            "trajectory_allan"]
 
@@ -92,6 +92,9 @@ TAU_LIMIT = 1e20
 OVER = ("given", "worst", "mean")
 #: sqrt(2 ln 2 / pi): the flicker plateau of the Allan deviation per unit bias instability (IEEE Std 952)
 FLICKER_FACTOR = float(np.sqrt(2.0 * np.log(2.0) / np.pi))
+#: the datasheet's minimum is a minimum when the curve rises this fraction above it at a longer tau searched; else
+#: the curve is flat (within the fitted flicker's ripple, < 5 %) or still falling to the end of the search
+MINIMUM_RISE = 0.1
 
 
 def sphere_directions(n):
@@ -198,10 +201,15 @@ class GyroDatasheet:
     quantisation : float
         IEEE Std 952's Q (rad): Allan variance ``3 Q^2 / tau^2``.
     tau_min, sigma_min : float
-        The minimum of the Allan deviation over ``taus`` (s, rad/s).
+        The lowest Allan deviation over ``taus`` (s, rad/s): its minimum, unless
+        ``minimum_at_edge``.
     minimum_at_edge : bool
-        The minimum is the last tau searched: the curve still falls there (no drift or
-        walk large enough to turn it up within the range).
+        No minimum within the taus searched: the curve does not rise :data:`MINIMUM_RISE`
+        (10 %) above its lowest value at any longer tau searched. It still falls at the
+        longest tau (no drift or walk large enough to turn it up within the range), or it
+        is flat there (:attr:`minimum_kind` ``'floor'``: e.g. a flicker floor whose flat
+        range extends past the search, where ``tau_min`` only marks the fitted flicker's
+        ripple, a few 1e-5 of the value, and means nothing).
     taus : ndarray
         The averaging times searched, s.
     dominant : list of (float, str)
@@ -225,6 +233,9 @@ class GyroDatasheet:
     validity : str
         ``'valid'``, ``'doubtful'`` or ``'invalid'`` (:func:`errbudget._validate.validity_of`).
     validity_reason : str
+    floor_from : float or None
+        With ``minimum_at_edge``: the shortest tau (s) from which the curve stays within
+        :data:`MINIMUM_RISE` of ``sigma_min`` to the end of the search; None otherwise.
     """
 
     rate: float
@@ -249,11 +260,75 @@ class GyroDatasheet:
     sample_error: float = 0.0
     validity: str = "valid"
     validity_reason: str = ""
+    floor_from: float | None = None
+
+    def __repr__(self):
+        """A few lines: the rate and curve, the headline figures in gyroscope units, the lowest value, the dominant
+        terms (SI in the attributes; :func:`errbudget.report.datasheet.datasheet_text` renders them all)."""
+        where = {"given": "the given direction", "worst": "the worst direction", "mean": "mean over directions"}
+        head = (f"GyroDatasheet(|omega| = {self.rate:g} rad/s, {where.get(self.over, self.over)}, "
+                f"{'per axis' if self.which == 'axis' else 'total'}:")
+        return "\n  ".join([head] + _sheet_lines(self)) + ")"
+
+    @property
+    def minimum_kind(self):
+        """What ``sigma_min`` is: ``'minimum'`` (the curve rises after it within the taus searched), ``'floor'``
+        (flat within :data:`MINIMUM_RISE` over at least the last decade searched) or ``'falling'`` (it still falls
+        at the longest tau searched: the lowest value is an upper bound on the minimum)."""
+        if not self.minimum_at_edge:
+            return "minimum"
+        return "floor" if self.floor_from is not None and self.floor_from <= self.taus[-1] / 10 else "falling"
 
     @property
     def bias_instability_from_minimum(self):
         """``sigma_min / 0.664``, rad/s: the datasheet reading of the curve's minimum."""
         return self.sigma_min / FLICKER_FACTOR
+
+
+def _gyro(x, unit):
+    """A gyroscope figure in its datasheet unit, 3 significant digits."""
+    from ..units import from_si
+
+    return f"{from_si(float(x), unit):.3g} {unit}"
+
+
+def _sheet_lines(ds):
+    """The lines of :meth:`GyroDatasheet.__repr__` (and of :meth:`AllanBudget.__repr__`'s headline)."""
+    figs = []
+    if ds.angle_random_walk > 0:
+        figs.append(f"ARW {_gyro(ds.angle_random_walk, 'deg/sqrt(h)')}")
+    if ds.bias_instability > 0:
+        figs.append(f"bias instability {_gyro(ds.bias_instability, 'deg/h')}")
+    if ds.rate_random_walk > 0:
+        figs.append(f"rate random walk {_gyro(ds.rate_random_walk, 'deg/h/sqrt(h)')}")
+    if ds.rate_ramp > 0:
+        figs.append(f"rate ramp {_gyro(ds.rate_ramp, 'deg/h^2')}")
+    for sigma, tc in ds.gauss_markov:
+        figs.append(f"Gauss-Markov {_gyro(sigma, 'deg/h')} (tc {tc:g} s)")
+    if ds.quantisation > 0:
+        figs.append(f"quantisation {_gyro(ds.quantisation, 'urad')}")
+    for key, amp, f in ds.periodic:
+        figs.append(f"periodic {key.split(':')[0]} {_gyro(amp, 'deg/h')} at {f:.3g} Hz")
+    if ds.offsets:
+        figs.append(f"constant bias {_gyro(ds.constant_bias, 'deg/h')}")
+    kind = ds.minimum_kind
+    low = _gyro(ds.sigma_min, "deg/h")
+    last = float(ds.taus[-1]) if len(ds.taus) else float("nan")
+    if kind == "minimum":
+        low = f"minimum {low} at tau = {ds.tau_min:.4g} s"
+    elif kind == "floor":
+        low = f"floor {low} from tau = {ds.floor_from:.4g} s (no minimum up to {last:.4g} s)"
+    else:
+        low = f"lowest {low} at tau = {ds.tau_min:.4g} s (still falling: no minimum up to {last:.4g} s)"
+    runs, cur = [], None
+    for tau, key in ds.dominant:
+        if key != cur:
+            runs.append([key, tau, tau])
+            cur = key
+        runs[-1][2] = tau
+    dom = ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in runs)
+    valid = [] if ds.validity == "valid" else [f"{ds.validity.upper()}: {ds.validity_reason}"]
+    return valid + [", ".join(figs) or "no noise figure", low] + ([f"dominant: {dom}"] if dom else [])
 
 
 #: the coefficient of a unit process in its own unit: coefficient^2 = G (the gains), for every kind but the
@@ -296,6 +371,23 @@ class AllanBudget:
     assumptions: list
     offsets: list = field(default_factory=list)
     duration: float | None = None
+
+    def __repr__(self):
+        """A few lines: the array, estimator and dt, the rates and direction, the sources, and the per-axis headline
+        figures at the first (and last) rate; the arrays are attributes."""
+        u = ", ".join(f"{x:.3g}" for x in np.asarray(self.direction, float))
+        rates = ", ".join(f"{r:g}" for r in np.asarray(self.rates, float)[:6]) + (", ..." if len(self.rates) > 6
+                                                                                   else "")
+        lines = [f"AllanBudget({self.array_name!r}, estimator {self.estimator!r}, dt = {self.dt:g} s",
+                 f"rates {rates} rad/s along ({u}); {len(self.grid)} grid directions",
+                 "sources: " + (", ".join(f"{t.key} ({t.process})" for t in self.terms) or "none")]
+        for r in sorted({0, len(self.rates) - 1}) if self.terms else ():
+            try:
+                ds = self.datasheet(r)
+            except ValueError:  # a curve beyond the float range: the attributes still hold the budget
+                continue
+            lines.append(f"at {ds.rate:g} rad/s, per axis: " + _sheet_lines(ds)[0])
+        return "\n  ".join(lines) + ")"
 
     # -- queries
     def sample_rms(self, duration=None):
@@ -502,6 +594,12 @@ class AllanBudget:
             per = self._finite(g[:, None] * unit, taus)  # (T, k)
             total = np.sqrt(self._finite(per.sum(axis=0), taus))
         k = int(np.argmin(total))
+        rise = (1.0 + MINIMUM_RISE) * total[k]
+        at_edge = bool(total[-1] <= rise)  # no rise of MINIMUM_RISE after the lowest value: no minimum in the range
+        floor_from = None
+        if at_edge:
+            above = np.flatnonzero(total > rise)
+            floor_from = float(taus[0 if above.size == 0 else int(above[-1]) + 1])
         keys = self.keys()
         coef, gm, periodic, flicker_taus = {}, [], [], None
         sums = dict.fromkeys(("white", "flicker", "random_walk", "ramp", "quantisation"), 0.0)
@@ -531,8 +629,8 @@ class AllanBudget:
                              _coefficient("flicker", sums["flicker"]), flicker_taus,
                              _coefficient("random_walk", sums["random_walk"]), _coefficient("ramp", sums["ramp"]), gm,
                              _coefficient("quantisation", sums["quantisation"]), float(taus[k]), float(total[k]),
-                             bool(k == len(taus) - 1), taus, list(zip(taus.tolist(), dom)), coef, periodic, constant,
-                             offsets, rel, validity, reason)
+                             at_edge, taus, list(zip(taus.tolist(), dom)), coef, periodic, constant, offsets, rel,
+                             validity, reason, floor_from)
 
 
 def _reduce_components(g, which):

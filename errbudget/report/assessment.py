@@ -26,18 +26,20 @@ import numpy as np
 from ..units import from_si
 from .datasheet import GYRO_GRADES
 
-__all__ = ["FIGURES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure", "hybrid_figure",
-           "report_view", "tolerance_figure", "window_figure", "write_report"]
+__all__ = ["FIGURES", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure",
+           "gyroscope_text", "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
+           "warnings_view", "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
 FIGURES = {
     "array": "The array: each sensing element (dot) and its sensing direction (arrow), in three orthogonal "
              "projections of the body frame (m). Heads are numbered.",
     "gyroscope": "The emulated gyroscope: analytic Allan deviation per axis of omega_hat for each error source "
-                 "(dashed) and their total (black), at the configured omega and dt; shaded bands: the Allan plateau "
-                 "0.664 B of the gyroscope grades' drifts (El-Sheimy & Youssef 2020, Table 1); purple: the rate "
-                 "ramps R tau/sqrt(2) of the atomic gyroscopes' drifts quoted in the paper's introduction (shaded) "
-                 "and their hypothesised limit (dotted); with --mc, the simulated run and its 99 % interval.",
+                 "(dashed) and their total (black), at the configured omega and dt, in rad/s (left axis) and deg/h "
+                 "(right axis); shaded bands: the gyroscope grades of El-Sheimy & Youssef 2020, Table 1, each at "
+                 "the Allan plateau 0.664 B of its drift; purple: the rate ramps R tau/sqrt(2) of the atomic "
+                 "gyroscopes' drifts quoted in the paper's introduction (shaded) and their hypothesised limit "
+                 "(dotted), where they reach the plot; with --mc, the simulated run and its 99 % interval.",
     "window": "Error against |omega| along the configured direction: rms of ||omega_hat - omega|| linearised "
               "(line) and by Monte Carlo (dots, one instant, every error redrawn). Shaded: the usable window "
               "(linearisation within 5 % and readings within range).",
@@ -115,7 +117,7 @@ def report_view(assessment, inputs, prov, date=None):
             "sensors": inputs.get("sensors", []),
             "motion": inputs.get("motion", ""),
             "omega_rad_s": _fl(A.omega), "alpha_rad_s2": _fl(A.alpha), "rate_rad_s": rate,
-            "estimator": A.settings["estimator"], "prior": A.settings["prior"],
+            "estimator": A.settings["estimator"], "prior": _configured_prior(A),
             "linear_estimator": A.settings.get("linear_estimator", A.settings["estimator"]),
             "duration_s": A.settings["duration"], "dt_s": A.settings["dt"], "seed": A.settings["seed"],
             "full_scale_m_s2": _f(A.settings["full_scale"]), "mc": A.settings["mc"],
@@ -139,9 +141,9 @@ def report_view(assessment, inputs, prov, date=None):
         "tolerances": [_tolerance_view(t, GROWTH) for t in A.tolerances],
         "growth": list(GROWTH),
         "geometry": _geometry_view(A.geometry),
-        "estimators": _estimators_view(A.estimators),
+        "estimators": _estimators_view(A.estimators, _configured_prior(A)),
         "hybrid": _hybrid_view(A.hybrid),
-        "warnings": [{"kind": k, "message": m} for k, m in A.warnings],
+        "warnings": warnings_view(A.warnings, A.window),
         "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
                        "atomic_source": "the paper's introduction",
                        "grades": [{"grade": g[0], "drift": g[1], "random_walk": g[3]} for g in GYRO_GRADES],
@@ -149,7 +151,229 @@ def report_view(assessment, inputs, prov, date=None):
                        "atomic_limit_rad_s_day": ATOMIC_GYRO_LIMIT_PER_DAY},
         "figures": [{"name": k, "file": f"{k}.png", "caption": FIGURES[k]} for k in _figure_names(A)],
     }
-    return view
+    verdict = verdict_view(A, view)
+    verdict["lines"] = verdict_lines(verdict)
+    return {"title": view.pop("title"), "verdict": verdict, **view}  # the verdict first, as on the pages
+
+
+# ------------------------------------------------------------------------------------------------ the verdict
+#: the severities of the report's warnings, most severe first: key -> how the pages name it
+SEVERITIES = {"error": "error: figure invalid", "warning": "warning", "note": "note"}
+#: the severity of each kind of warning: the report's own kinds, and the classes of the warnings caught while the
+#: numbers were computed (any other kind is a 'warning')
+_SEVERITY = {"linearisation": "error", "LinearisationWarning": "error", "FirstOrderWarning": "error",
+             "window": "error", "sign flips": "error", "SignFlipWarning": "error",
+             "tolerance": "warning", "hybrid": "warning",
+             "drift": "note", "filter": "note", "RelaxationWarning": "note"}
+
+
+def severity_of(kind):
+    """The severity of a warning of the report, a key of :data:`SEVERITIES`.
+
+    ``'error'`` (a figure of the report is invalid at the configured rate: the linearisation fails there, the rate
+    is outside the usable window, or the simulated run lost the sign of omega), ``'warning'`` (the figures hold,
+    but the design misses a target: a tolerance exceeded, the hybrid above both its sources) or ``'note'`` (how a
+    figure is to be read: a drift given as a floor, a filter's sections, an inaccurate relaxation).
+
+    Parameters
+    ----------
+    kind : str
+        The warning's kind: one of the report's own (``'linearisation'``, ``'window'``, ...) or a warning class's
+        name (``'LinearisationWarning'``).
+
+    Returns
+    -------
+    str
+    """
+    return _SEVERITY.get(kind, "warning")
+
+
+#: warnings of one underlying cause, whatever raised them: kind -> cause (any other kind is a cause of its own)
+_CAUSE = {"linearisation": "linearisation", "LinearisationWarning": "linearisation",
+          "FirstOrderWarning": "linearisation", "sign flips": "sign flips", "SignFlipWarning": "sign flips"}
+#: where the report's own warnings come from: kind -> the check
+_OWN = {"linearisation": "the report's check of the linearised budget against Monte Carlo at the configured rate",
+        "window": "the report's error against |omega|", "tolerance": "the report's tolerances",
+        "sign flips": "the report's simulated run", "drift": "the report's reading of the sensors",
+        "filter": "the report's choice of estimator", "hybrid": "the report's hybrid Allan deviation"}
+
+
+def _raised_by(kind, message):
+    """Where a warning of the report was raised (a report check or the library function that warned)."""
+    if kind in _OWN:
+        return _OWN[kind]
+    if kind == "LinearisationWarning":
+        return ("errbudget.simulate, the simulated run" if message.startswith("linearisation invalid over this run")
+                else "errbudget.budget, the linearised budget")
+    return {"FirstOrderWarning": "errbudget.allan_budget, the analytic Allan budget",
+            "SignFlipWarning": "errbudget.simulate, the simulated run",
+            "RelaxationWarning": "errbudget.design.optimize, the optimal array's relaxation"}.get(
+        kind, f"{kind}, raised while the numbers were computed")
+
+
+def warnings_view(warnings_list, window=None):
+    """The report's warnings, one entry per underlying cause, most severe first.
+
+    The same problem raised in several places (a linearisation that fails at the configured rate is found by the
+    report's own check, by the linearised budget, by the analytic Allan budget and by the simulated run, and puts
+    the configured rate below the usable window) is one entry that lists where it was raised; its severity is the
+    highest of them (:func:`severity_of`).
+
+    Parameters
+    ----------
+    warnings_list : list of (str, str)
+        ``(kind, message)`` as :attr:`errbudget.experiments.assessment.Assessment.warnings`.
+    window : errbudget.experiments.assessment.RateWindow, optional
+        The assessment's window: a ``'window'`` warning of a configured rate below the rate where the
+        linearisation fails is of the linearisation's cause (one above the range limit is not).
+
+    Returns
+    -------
+    list of dict
+        ``kind`` and ``message`` (the first warning of the cause: the report's own, where it has one),
+        ``cause``, ``severity`` (a key of :data:`SEVERITIES`), ``severity_label``, ``raised_by`` (list of str, one
+        per place), ``also`` (the others of the same cause: ``{kind, raised_by, message}``).
+    """
+    groups = {}
+    below = window is not None and window.window is not None and window.configured < window.linear_below
+    for kind, message in warnings_list:
+        cause = _CAUSE.get(kind, kind if kind in _OWN else f"{kind}: {message}")
+        if kind == "window" and below:
+            cause = "linearisation"
+        groups.setdefault(cause, []).append((kind, message))
+    rank = list(SEVERITIES)
+    out = []
+    for cause, items in groups.items():
+        items = sorted(items, key=lambda km: km[0] not in _OWN)  # the report's own statement first (stable)
+        sev = min((severity_of(k) for k, _ in items), key=rank.index)
+        where = list(dict.fromkeys(_raised_by(k, m) for k, m in items))
+        out.append({"kind": items[0][0], "message": items[0][1], "cause": cause.split(": ")[0],
+                    "severity": sev, "severity_label": SEVERITIES[sev], "raised_by": where,
+                    "also": [{"kind": k, "raised_by": _raised_by(k, m), "message": m} for k, m in items[1:]]})
+    return sorted(out, key=lambda w: rank.index(w["severity"]))
+
+
+def _validity(warnings_view):
+    """The validity line's data: status and the count of the warnings by severity."""
+    counts = {k: 0 for k in SEVERITIES}
+    for w in warnings_view:
+        counts[w.get("severity") or severity_of(w["kind"])] += 1
+    status = ("invalid at the configured rate" if counts["error"] else "valid with warnings" if counts["warning"]
+              else "valid")
+    return {"status": status, "counts": counts}
+
+
+def verdict_view(assessment, view):
+    """The verdict at the top of the report: its five figures as data (:func:`verdict_lines` renders them).
+
+    Parameters
+    ----------
+    assessment : errbudget.experiments.assessment.Assessment
+    view : dict
+        Its :func:`report_view` (the window, tolerances and warnings are read from it, so the verdict shows the
+        page's numbers).
+
+    Returns
+    -------
+    dict
+        ``gyroscope``: the per-axis datasheet's headline figures in gyroscope units with their grades
+        (:func:`errbudget.report.datasheet.grade_of`): ``arw_deg_sqrt_h``, ``arw_grade``,
+        ``bias_instability_deg_h``, ``bias_instability_grade`` and ``bias_instability_from`` (``'flicker'``: the
+        flicker term's B; ``'minimum'``: the curve's minimum over 0.664; ``'floor'``: its floor, flat to the end of
+        the search, over 0.664; ``'bound'``: the curve still falls at the longest tau searched, its lowest value over
+        0.664, an upper bound), ``rate_rad_s``; None for a figure that is zero.
+        ``window``: ``rad_s`` (``[lo, hi]``, hi None without a range; None when empty), ``configured_rad_s``,
+        ``configured_inside``. ``dominant``: ``{key, from_s, to_s}`` per range of tau. ``tolerance``: the source
+        with the least margin (its 10 % size over its configured size): ``source``, ``label``, ``unit``,
+        ``size_10pct``, ``current``, ``fraction`` (current over the 10 % size), ``exceeded``; with no source
+        configured, ``source`` None and ``sizes`` (every source's 10 % size). ``validity``: ``status`` (``'valid'``,
+        ``'valid with warnings'``, ``'invalid at the configured rate'``) and ``counts`` by severity
+        (:data:`SEVERITIES`).
+    """
+    from .datasheet import dominant_runs, grade_of
+
+    ds = assessment.gyroscope.axis
+    arw = from_si(ds.angle_random_walk, "deg/sqrt(h)") if ds.angle_random_walk > 0 else None
+    if ds.bias_instability > 0:
+        bi, bi_from = from_si(ds.bias_instability, "deg/h"), "flicker"
+    elif ds.sigma_min > 0:
+        bi = from_si(ds.bias_instability_from_minimum, "deg/h")
+        bi_from = {"minimum": "minimum", "floor": "floor", "falling": "bound"}[ds.minimum_kind]
+    else:
+        bi, bi_from = None, None
+    gyro = {"rate_rad_s": _f(ds.rate), "arw_deg_sqrt_h": _f(arw), "arw_grade": None if arw is None else grade_of(arw, 4),
+            "bias_instability_deg_h": _f(bi), "bias_instability_from": bi_from,
+            "bias_instability_grade": None if bi is None else grade_of(bi, 2)}
+    w = view["window"]
+    window = {"rad_s": w["window_rad_s"], "configured_rad_s": w["configured_rad_s"],
+              "configured_inside": bool(w["configured_in_window"])}
+    dominant = [{"key": k, "from_s": _f(a), "to_s": _f(b)} for k, a, b in dominant_runs(ds)]
+    tol = {"source": None, "sizes": [{"source": t["source"], "label": t["label"], "unit": t["unit"],
+                                      "size_10pct": t["size_10pct"]} for t in view["tolerances"]]}
+    set_ = [t for t in view["tolerances"] if t["current"] and t["size_10pct"]]
+    if set_:
+        t = max(set_, key=lambda t: t["current"] / t["size_10pct"])
+        tol = {"source": t["source"], "label": t["label"], "unit": t["unit"], "size_10pct": t["size_10pct"],
+               "current": t["current"], "fraction": _f(t["current"] / t["size_10pct"]), "exceeded": t["exceeded"]}
+    return {"gyroscope": gyro, "window": window, "dominant": dominant, "tolerance": tol,
+            "validity": _validity(view["warnings"])}
+
+
+def _unit(unit):
+    """`` unit`` after a number; nothing for a dimensionless ``'1'``."""
+    return "" if unit in ("1", "") else f" {unit}"
+
+
+def verdict_lines(verdict):
+    """The verdict's five lines as text (the same on the HTML page, in the Markdown and in the JSON).
+
+    Parameters
+    ----------
+    verdict : dict
+        :func:`verdict_view`.
+
+    Returns
+    -------
+    list of dict
+        ``{key, label, text}``: ``gyroscope``, ``window``, ``dominant``, ``tolerance``, ``validity``.
+    """
+    from .html import sig
+
+    g, w, t, v = verdict["gyroscope"], verdict["window"], verdict["tolerance"], verdict["validity"]
+    parts = []
+    if g["arw_deg_sqrt_h"] is not None:
+        parts.append(f"angle random walk {sig(g['arw_deg_sqrt_h'], 3)} deg/sqrt(h): {g['arw_grade']}")
+    if g["bias_instability_deg_h"] is not None:
+        how = {"flicker": "", "minimum": " (from the Allan minimum)", "floor": " (from the Allan floor)",
+               "bound": " at most (no Allan minimum within the taus searched)"}[g["bias_instability_from"]]
+        parts.append(f"bias instability {sig(g['bias_instability_deg_h'], 3)} deg/h{how}: "
+                     f"{g['bias_instability_grade']}")
+    gyro = ("; ".join(parts) or "no noise process") + (f" (per axis at |omega| = {sig(g['rate_rad_s'], 3)} rad/s; "
+                                                        "grades of El-Sheimy & Youssef 2020, Table 1)")
+    if w["rad_s"] is None:
+        win = "empty: no rate is both accurate and in range"
+    else:
+        lo, hi = w["rad_s"]
+        win = (f"{sig(lo, 3)} to {sig(hi, 3)} rad/s" if hi is not None else
+               f"above {sig(lo, 3)} rad/s (no upper limit: no range given)")
+        win += (f"; the configured {sig(w['configured_rad_s'], 3)} rad/s is "
+                + ("inside" if w["configured_inside"] else "outside"))
+    dom = ", ".join(f"{d['key']} ({sig(d['from_s'], 3)} to {sig(d['to_s'], 3)} s)" for d in verdict["dominant"])
+    if t["source"] is None:
+        tol = "none of these sources configured; the size of each that adds 10 %: " + ", ".join(
+            f"{s['label']} {sig(s['size_10pct'], 3)}{_unit(s['unit'])}" for s in t["sizes"]
+            if s["size_10pct"] is not None)
+    else:
+        u = _unit(t["unit"])
+        tol = (f"{t['label']}, which adds 10 % at {sig(t['size_10pct'], 3)}{u}; configured {sig(t['current'], 3)}{u}, "
+               f"{sig(100 * t['fraction'], 3)} % of that ({'exceeded' if t['exceeded'] else 'within'})")
+    c = v["counts"]
+    val = f"{v['status']} ({', '.join(f'{n} {k}' + ('s' if n != 1 else '') for k, n in c.items())})"
+    return [{"key": "gyroscope", "label": "Emulated gyroscope", "text": gyro},
+            {"key": "window", "label": "Usable window", "text": win},
+            {"key": "dominant", "label": "Dominant term", "text": dom or "none"},
+            {"key": "tolerance", "label": "Tightest tolerance", "text": tol},
+            {"key": "validity", "label": "Validity", "text": val}]
 
 
 _SHEET = (("angle_random_walk", "angle random walk N", "rad/s/sqrt(Hz)", "deg/sqrt(h)"),
@@ -160,19 +384,29 @@ _SHEET = (("angle_random_walk", "angle random walk N", "rad/s/sqrt(Hz)", "deg/sq
           ("sigma_min", "minimum of the Allan deviation", "rad/s", "deg/h"))
 
 
+#: the label of the datasheet's lowest Allan deviation by what it is (GyroDatasheet.minimum_kind)
+_LOWEST = {"minimum": ("minimum of the Allan deviation", "at tau"),
+           "floor": ("floor of the Allan deviation (flat to the longest tau searched: no minimum)", "flat from tau"),
+           "falling": ("lowest Allan deviation searched (the curve still falls: no minimum)", "at tau, the longest searched")}
+
+
 def _sheet_view(ds):
     rows = []
+    kind = ds.minimum_kind
     for key, label, unit, gunit in _SHEET:
         v = float(getattr(ds, key))
+        if key == "sigma_min":
+            label = _LOWEST[kind][0]
         if v > 0 or key == "sigma_min":
             rows.append({"key": key, "label": label, "si": v, "unit": unit, "gyro": from_si(v, gunit),
                          "gyro_unit": gunit})
-    rows.append({"key": "tau_min", "label": "at tau", "si": float(ds.tau_min), "unit": "s", "gyro": None,
-                 "gyro_unit": ""})
+    rows.append({"key": "tau_min", "label": _LOWEST[kind][1], "unit": "s", "gyro": None, "gyro_unit": "",
+                 "si": float(ds.floor_from if kind == "floor" else ds.tau_min)})
     if ds.rate_ramp > 0:
         rows.append({"key": "drift_per_day", "label": "drift (rate ramp)", "si": from_si(ds.rate_ramp, "rad/s/day"),
                      "unit": "rad/s/day", "gyro": from_si(ds.rate_ramp, "deg/h^2"), "gyro_unit": "deg/h^2"})
     return {"rate_rad_s": float(ds.rate), "which": ds.which, "rows": rows, "minimum_at_edge": bool(ds.minimum_at_edge),
+            "minimum_kind": kind, "tau_max_s": float(ds.taus[-1]),
             "per_source": [{"key": k, "process": p, "label": lab, "coefficient_si": _f(c)}
                            for k, (p, lab, c) in ds.per_source.items()]}
 
@@ -201,7 +435,9 @@ def _window_view(w):
             "configured_in_window": w.configured_in_window}
 
 
-def _estimators_view(c):
+def _estimators_view(c, prior_text):
+    from ..estimation.priors import PRIORS
+
     if c is None:
         return None
     rows = []
@@ -215,7 +451,9 @@ def _estimators_view(c):
             "riccati_rms_rad_s": None if c.riccati_rms is None else _fl(c.riccati_rms),
             "configured_rad_s": _f(c.configured), "configured_index": k, "best": c.best(),
             "reference": ref, "factors": factors, "runs": c.settings["runs"], "duration_s": c.settings["duration"],
-            "dt_s": c.settings["dt"], "prior": c.settings["prior"], "seed": c.settings["seed"],
+            "dt_s": c.settings["dt"], "seed": c.settings["seed"],
+            # the runs' prior is the configured one; the comparison keeps a prior object only as its repr (in SI)
+            "prior": c.settings["prior"] if c.settings["prior"] in PRIORS else prior_text,
             "averaging": _averaging_view(c, k)}
 
 
@@ -236,6 +474,39 @@ def _averaging_view(c, k):
             "fused_rad_s": _fl(fused), "fused_mean_rad_s": _f(fused[k])}
 
 
+#: a classical gyroscope's figures in datasheet units: attribute -> (name, unit)
+_GYRO_FIGURES = (("arw", "angle random walk", "deg/sqrt(h)"), ("bias_instability", "bias instability", "deg/h"),
+                 ("rate_random_walk", "rate random walk", "deg/h/sqrt(h)"), ("drift", "rate ramp", "deg/h^2"),
+                 ("bias", "constant bias", "deg/h"))
+
+
+def gyroscope_text(gyroscope):
+    """A classical gyroscope (:class:`errbudget.Gyroscope`) by its datasheet figures in datasheet units.
+
+    Parameters
+    ----------
+    gyroscope : errbudget.Gyroscope
+
+    Returns
+    -------
+    str
+        ``'classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h'`` (the non-zero
+        figures, 3 significant digits).
+    """
+    parts = [f"{name} {from_si(getattr(gyroscope, key), unit):.3g} {unit}" for key, name, unit in _GYRO_FIGURES
+             if getattr(gyroscope, key) > 0]
+    return "classical gyroscope: " + (", ".join(parts) if parts else "no error")
+
+
+def _configured_prior(A):
+    """The configured prior as the pages show it: a classical gyroscope by its datasheet figures
+    (:func:`gyroscope_text`; the hybrid section keeps the object), else the assessment's text of it."""
+    from ..model.gyro import Gyroscope
+
+    g = getattr(A.hybrid, "gyroscope", None)
+    return gyroscope_text(g) if isinstance(g, Gyroscope) else A.settings["prior"]
+
+
 def _hybrid_view(h):
     if h is None:
         return None
@@ -244,7 +515,7 @@ def _hybrid_view(h):
             "hybrid_rad_s": _fl(h.hybrid), "ratio": _fl(h.ratio), "worst_ratio": _f(np.max(h.ratio)),
             "worst_tau_s": _f(h.tau[int(np.argmax(h.ratio))]),
             "crossings_s": [[_f(h.tau[i]), _f(h.tau[i + 1])] for i in h.crossings],
-            "below_both_at_crossings": below, "gyroscope": h.gyroscope.describe(), "rate_rad_s": _f(h.rate),
+            "below_both_at_crossings": below, "gyroscope": gyroscope_text(h.gyroscope), "rate_rad_s": _f(h.rate),
             "samples": int(h.settings["samples"]), "duration_s": h.settings["duration"]}
 
 
@@ -269,10 +540,16 @@ def _geometry_view(geo):
     out["layouts"] = [{**r, "rms_bound_rad_s": _f(r["rms_bound_rad_s"]), "ratio_to_array": _f(r["ratio_to_array"])}
                       for r in geo.get("layouts", [])]
     out["optimal"] = None
+    out["already_optimal"] = None
     if d is not None:
+        from ..analysis.design import ALREADY_OPTIMAL
+
+        gap = getattr(d, "gap", None)
         out["optimal"] = {"name": d.array.name, "status": getattr(d, "status", None),
-                          "solver": getattr(d, "solver", None),
-                          "heads": _heads(d.array)}
+                          "solver": getattr(d, "solver", None), "verified": bool(getattr(d, "verified", False)),
+                          "gap": None if gap is None else _f(gap), "heads": _heads(d.array)}
+        out["already_optimal"] = out["gain"] is not None and out["gain"] <= ALREADY_OPTIMAL
+        out["already_optimal_limit"] = ALREADY_OPTIMAL
     return out
 
 
@@ -475,7 +752,7 @@ def hybrid_figure(hybrid):
     ax.loglog(h.tau, h.hybrid, "D-", ms=4, color="k", label="hybrid")
     ax.set_xlabel("tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
-    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{h.gyroscope.describe()}", fontsize=10)
+    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{gyroscope_text(h.gyroscope)}", fontsize=10)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8.5, framealpha=0.9)

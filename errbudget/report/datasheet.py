@@ -19,8 +19,9 @@ import numpy as np
 
 from ..units import from_si
 
-__all__ = ["GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure", "datasheet_dict", "datasheet_rows",
-           "datasheet_text", "grade_of"]
+__all__ = ["GRADES_SOURCE", "GRADE_COLOURS", "GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure",
+           "datasheet_dict", "datasheet_rows", "datasheet_text",
+           "dominant_runs", "grade_of", "minimum_rows"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
 GYRO_UNITS = {
@@ -183,31 +184,74 @@ def datasheet_rows(ds):
                           for k, (_, v) in ds.offsets.items())
         rows.append(("constant (turn-on) bias", f"{_fmt(ds.constant_bias, 'deg/h')} deg/h = {_fmt(ds.constant_bias)} "
                                                 f"rad/s rms, no Allan variance ({parts} deg/h)"))
-    edge = " (the longest tau searched: the curve still falls)" if ds.minimum_at_edge else ""
-    rows.append(("minimum of the Allan deviation", f"{_fmt(ds.sigma_min, 'deg/h')} deg/h = {_fmt(ds.sigma_min)} rad/s "
-                                                   f"at tau = {ds.tau_min:.4g} s{edge}"))
-    rows.append(("bias instability from the minimum", f"{_fmt(ds.bias_instability_from_minimum, 'deg/h')} deg/h "
-                                                      "(sigma_min / 0.664)"))
+    rows += minimum_rows(ds)
     rows.append(("dominant term", _dominant_text(ds)))
     return rows
 
 
-def _dominant_runs(ds):
-    """Runs of the dominant term over tau: ``[(key, from, to), ...]`` (s)."""
-    parts, start, cur = [], None, None
+def minimum_rows(ds):
+    """The datasheet's lowest Allan deviation and the bias instability read from it, as what they are.
+
+    A minimum (the curve rises after it within the taus searched) is shown with its tau; a floor (flat within
+    :data:`errbudget.analysis.allan_budget.MINIMUM_RISE` to the end of the search) as a floor from the tau where it
+    starts, since the tau of its lowest point is only the fitted flicker's ripple; a curve that still falls at the
+    longest tau searched as that lowest value, an upper bound (:attr:`GyroDatasheet.minimum_kind`).
+
+    Parameters
+    ----------
+    ds : errbudget.analysis.allan_budget.GyroDatasheet
+
+    Returns
+    -------
+    list of (str, str)
+        Two rows: the lowest value, the bias instability from it (deg/h and rad/s).
+    """
+    from ..analysis.allan_budget import MINIMUM_RISE
+
+    low = f"{_fmt(ds.sigma_min, 'deg/h')} deg/h = {_fmt(ds.sigma_min)} rad/s"
+    bi = f"{_fmt(ds.bias_instability_from_minimum, 'deg/h')} deg/h"
+    last = float(ds.taus[-1])
+    kind = ds.minimum_kind
+    if kind == "minimum":
+        return [("minimum of the Allan deviation", f"{low} at tau = {ds.tau_min:.4g} s"),
+                ("bias instability from the minimum", f"{bi} (sigma_min / 0.664)")]
+    if kind == "floor":
+        return [("floor of the Allan deviation", f"{low}, flat within {100 * MINIMUM_RISE:g} % from tau = "
+                                                 f"{ds.floor_from:.4g} s to the longest searched, {last:.4g} s: no "
+                                                 "minimum in that range"),
+                ("bias instability from the floor", f"{bi} (floor / 0.664)")]
+    return [("lowest Allan deviation searched", f"{low} at tau = {ds.tau_min:.4g} s, the longest searched: the curve "
+                                                "still falls there, so no minimum in the range"),
+            ("bias instability at most", f"{bi} (the lowest value / 0.664: an upper bound)")]
+
+
+def dominant_runs(ds):
+    """The dominant term over tau as runs: the key of each term and the range of tau where it dominates.
+
+    Parameters
+    ----------
+    ds : errbudget.analysis.allan_budget.GyroDatasheet
+
+    Returns
+    -------
+    list of (str, float, float)
+        ``(key, first tau, last tau)`` (s) of each run, in order of tau.
+    """
+    parts, start, cur, prev = [], None, None, None
     for tau, key in ds.dominant:
         if key != cur:
             if cur is not None:
                 parts.append((cur, start, prev))
             cur, start = key, tau
         prev = tau
-    parts.append((cur, start, prev))
+    if cur is not None:
+        parts.append((cur, start, prev))
     return parts
 
 
 def _dominant_text(ds):
-    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (>100 s)``."""
-    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in _dominant_runs(ds))
+    """Runs of the dominant term over tau: ``noise (0.25..100 s), bias:ramp (100..1e+06 s)``."""
+    return ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in dominant_runs(ds))
 
 
 def datasheet_text(budget, datasheets, errors):
@@ -289,7 +333,7 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
             "periodic": [{"term": k, "amplitude_rad_s": a, "frequency_hz": f} for k, a, f in ds.periodic],
             "constant_bias_rad_s": ds.constant_bias,
             "offsets_rad_s": {k: v for k, (_, v) in ds.offsets.items()},
-            "dominant": [{"from_s": a, "to_s": b, "term": k} for k, a, b in _dominant_runs(ds)],
+            "dominant": [{"from_s": a, "to_s": b, "term": k} for k, a, b in dominant_runs(ds)],
             "per_source": {k: {"process": p, "label": lab, "coefficient_si": c} for k, (p, lab, c) in
                            ds.per_source.items()}})
     return {"array": budget.array_name, "estimator": budget.estimator, "dt_s": budget.dt,
@@ -297,8 +341,21 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
             "assumptions": list(budget.assumptions), "defaults": list(defaults)}
 
 
+#: the colours of the grade bands of :func:`allan_figure`
+GRADE_COLOURS = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange", "commercial": "tab:gray"}
+#: where the grades come from (the bands' legend says it)
+GRADES_SOURCE = "El-Sheimy & Youssef 2020, Table 1"
+
+
 def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None, comparison=None, references=True):
     """Log-log figure of the analytic Allan deviation of omega_hat: each term, the total, the references.
+
+    The left axis is in rad/s, the right one the same deviation in deg/h (the datasheet
+    unit of a bias instability). Every curve and band has an entry in the legend, which
+    sits below the plot: the grade bands by their grade and the drift the table gives
+    (:data:`GYRO_GRADES`, :data:`GRADES_SOURCE`), each drawn at its Allan plateau
+    ``0.664 x drift``. A rate where first order fails (or is doubtful) says so in its
+    panel, in red, and in its title (:attr:`errbudget.analysis.allan_budget.GyroDatasheet.validity`).
 
     Parameters
     ----------
@@ -351,71 +408,106 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     ylim = (np.min(tot) / 30, np.max(tot) * 30)  # shared: the panels compare at a glance
     where = {"given": "", "worst": ", worst direction", "mean": ", mean over directions"}[over]
     if len(indices) == 1:
-        fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+        fig = Figure(figsize=(7.5, 6.4), layout="constrained")
         ax = fig.add_subplot()
-        _allan_panel(ax, budget, indices[0], over, which, taus, comparison, references, ylim)
+        handles = _allan_panel(ax, budget, indices[0], over, which, taus, comparison, references, ylim)
         ax.set_title(f"{budget.array_name}: emulated gyroscope at |omega| = {budget.rates[indices[0]]:.3g} rad/s"
-                     f"{where}, dt = {budget.dt:g} s", fontsize=10.5)
-        return fig
-    cols = 2
-    rows = math.ceil(len(indices) / cols)
-    fig = Figure(figsize=(13.0, 4.6 * rows + 0.4), layout="constrained")
-    axes = fig.subplots(rows, cols, squeeze=False)  # the same limits in each (set there), every axis labelled
-    for ax, r in zip(axes.flat, indices):
-        _allan_panel(ax, budget, r, over, which, taus, None, references, ylim)
-        ax.set_title(f"|omega| = {budget.rates[r]:.3g} rad/s", fontsize=10.5)
-    for ax in axes.flat[len(indices):]:
-        ax.set_visible(False)
-    fig.suptitle(f"{budget.array_name}: emulated gyroscope at {len(indices)} rates (one panel each){where}, "
-                 f"dt = {budget.dt:g} s", fontsize=11.5)
+                     f"{where}, dt = {budget.dt:g} s{_validity_note(budget, indices[0])}", fontsize=10.5)
+    else:
+        cols = 2
+        rows = math.ceil(len(indices) / cols)
+        fig = Figure(figsize=(13.0, 4.6 * rows + 2.4), layout="constrained")
+        axes = fig.subplots(rows, cols, squeeze=False)  # the same limits in each (set there), every axis labelled
+        seen = {}
+        for ax, r in zip(axes.flat, indices):
+            for h, lab in _allan_panel(ax, budget, r, over, which, taus, None, references, ylim):
+                seen.setdefault(lab.replace(" (below the plotted range)", ""), (h, lab))
+            ax.set_title(f"|omega| = {budget.rates[r]:.3g} rad/s{_validity_note(budget, r)}", fontsize=10.5)
+        for ax in axes.flat[len(indices):]:
+            ax.set_visible(False)
+        handles = list(seen.values())  # the panels share their terms and bands: one legend for all
+        fig.suptitle(f"{budget.array_name}: emulated gyroscope at {len(indices)} rates (one panel each){where}, "
+                     f"dt = {budget.dt:g} s", fontsize=11.5)
+    fig.legend([h for h, _ in handles], [lab for _, lab in handles], loc="outside lower center",
+               ncols=1 if len(indices) == 1 else 2, fontsize=8, frameon=False)
     return fig
 
 
+def _validity_note(budget, r):
+    """`` (INVALID: first order fails)`` for the title of a rate where first order does not hold, else ``''``."""
+    from .._validate import validity_of
+
+    v, _ = validity_of(float(budget.sample_rms(budget.duration)[r] / budget.rates[r]))
+    return {"valid": "", "doubtful": " (DOUBTFUL: second order left out)", "invalid": " (INVALID: first order fails)"}[v]
+
+
 def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, references, ylim):
-    """One rate's curves on ``ax``: each term, the total, a run's comparison, the references, labels, legend."""
+    """One rate's curves on ``ax``: each term, the total, a run's comparison, the references, labels and its deg/h
+    axis; returns the legend's ``(artist, label)`` entries."""
     import math
 
+    from matplotlib.patches import Patch
+
+    from .._validate import validity_of
     from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
-    for t in budget.terms:
-        ax.loglog(taus, budget.adev(taus, t.key, over, which)[rate_index], lw=1.3, ls="--",
-                  label=f"{t.key} ({t.process})")
+    handles = []  # (artist, label): every entry of the legend, in order
     tot = budget.adev(taus, None, over, which)[rate_index]
-    ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
+    y_lo, y_hi = ylim
+    for t in budget.terms:
+        dev = budget.adev(taus, t.key, over, which)[rate_index]
+        label = f"{t.key} ({t.process})"
+        (line,) = ax.loglog(taus, dev, lw=1.5, ls="--", label=label)
+        handles.append((line, label + (" (below the plotted range)" if np.max(dev) < y_lo else "")))
+    (line,) = ax.loglog(taus, tot, color="k", lw=2.2, label="total (analytic)")
+    handles.append((line, "total (analytic)"))
     if comparison is not None:
         c = comparison
         k = math.sqrt(3.0) if which == "axis" else 1.0
-        ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0,
-                        label=f"Monte Carlo {100 * c.ci:g} % interval")
-        ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5, label="Monte Carlo run")
-    y_lo, y_hi = ylim
+        ax.fill_between(c.tau, c.lo / k, c.hi / k, color="tab:red", alpha=0.25, lw=0)
+        handles.append((Patch(facecolor="tab:red", alpha=0.4, edgecolor="tab:red"),
+                        f"Monte Carlo {100 * c.ci:g} % interval"))
+        (pts,) = ax.loglog(c.tau, c.measured / k, "o", color="tab:red", ms=3.5)
+        handles.append((pts, "Monte Carlo run"))
     ax.set_ylim(y_lo, y_hi)
     ax.set_xlim(taus[0], taus[-1])
+    deg_h = 1.0 / from_si(1.0, "deg/h")  # rad/s per deg/h
     if references:
         lo_d, hi_d = min(ATOMIC_GYRO_DRIFTS_PER_DAY), max(ATOMIC_GYRO_DRIFTS_PER_DAY)
         if hi_d / 86400.0 * taus[-1] / math.sqrt(2) > y_lo:  # the atomic gyroscopes' ramps, where they show
             ax.fill_between(taus, lo_d / 86400.0 * taus / math.sqrt(2), hi_d / 86400.0 * taus / math.sqrt(2),
-                            color="tab:purple", alpha=0.08, lw=0,
-                            label=f"atomic gyroscopes' drifts, {lo_d:g}..{hi_d:g} rad/s/day (ramp)")
-            ax.loglog(taus, ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus / math.sqrt(2), ":", color="tab:purple",
-                      lw=1.5, label=f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (ramp)")
-        deg_h = 1.0 / from_si(1.0, "deg/h")  # rad/s per deg/h
-        colors = {"strategic": "tab:green", "navigation": "tab:cyan", "tactical": "tab:orange",
-                  "commercial": "tab:gray"}
-        for name, _, (lo, hi), _, _ in GYRO_GRADES:  # the Allan plateau 0.664 B of each grade's drift range
+                            color="tab:purple", alpha=0.10, lw=0)
+            handles.append((Patch(facecolor="tab:purple", alpha=0.35, edgecolor="tab:purple"),
+                            f"atomic gyroscopes' drifts, {lo_d:g} to {hi_d:g} rad/s/day (rate ramp; the paper's "
+                            "introduction)"))
+        if ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus[-1] / math.sqrt(2) > y_lo:  # only what shows is in the legend
+            (lim,) = ax.loglog(taus, ATOMIC_GYRO_LIMIT_PER_DAY / 86400.0 * taus / math.sqrt(2), ":",
+                               color="tab:purple", lw=1.5)
+            handles.append((lim, f"atomic-gyroscope limit, {ATOMIC_GYRO_LIMIT_PER_DAY:g} rad/s/day (rate ramp)"))
+        for name, text, (lo, hi), _, _ in GYRO_GRADES:  # the Allan plateau 0.664 B of each grade's drift range
             lo_v = (lo if lo is not None else hi / 10) * deg_h * 0.664
             hi_v = hi * deg_h * 0.664
             if lo_v == hi_v:
                 lo_v, hi_v = lo_v / 1.5, hi_v * 1.5
             if hi_v < y_lo or lo_v > y_hi:
                 continue
-            ax.axhspan(lo_v, hi_v, color=colors[name], alpha=0.12, lw=0)
+            colour = GRADE_COLOURS[name]
+            ax.axhspan(lo_v, hi_v, color=colour, alpha=0.14, lw=0)
             y_text = math.sqrt(max(lo_v, y_lo * 1.5) * min(hi_v, y_hi / 1.5))
-            ax.text(taus[0] * 1.3, y_text, f"{name} grade B", fontsize=8.5, va="center", color=colors[name],
-                    clip_on=True)
+            ax.text(taus[0] * 1.3, y_text, f"{name} grade", fontsize=8.5, va="center", color=colour, clip_on=True)
+            handles.append((Patch(facecolor=colour, alpha=0.4, edgecolor=colour),
+                            f"{name} grade: gyroscope drift {text} ({GRADES_SOURCE}), at 0.664 x drift"))
     ax.set_xlabel("averaging time tau (s)", fontsize=10)
     ax.set_ylabel("Allan deviation of omega_hat (rad/s), " + ("per axis" if which == "axis" else "total"),
                   fontsize=10)
+    right = ax.secondary_yaxis("right", functions=(lambda y: y / deg_h, lambda y: y * deg_h))
+    right.set_ylabel("the same Allan deviation (deg/h)", fontsize=10)
+    right.tick_params(labelsize=9)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
+    v, reason = validity_of(float(budget.sample_rms(budget.duration)[rate_index] / budget.rates[rate_index]))
+    if v != "valid":  # in the panel itself, not in a caption
+        ax.text(0.5, 0.97, f"{v.upper()}: {reason.split(':')[0]}", transform=ax.transAxes, ha="center", va="top",
+                fontsize=9, color="tab:red", wrap=True,
+                bbox={"facecolor": "white", "edgecolor": "tab:red", "alpha": 0.85, "boxstyle": "round"})
+    return handles
