@@ -74,7 +74,9 @@ def main():
                                                   for ds in sheets]))
     rows.append(("  if 5.9e-7 m/s^2/day (paper), rad/s/day",
                  [f"{from_si(ramp.datasheet(i).rate_ramp, 'rad/s/day'):.3g}" for i in range(len(RATES))]))
-    rows.append(("minimum Allan deviation, rad/s", [f"{ds.sigma_min:.3g} at {ds.tau_min:.2g} s" for ds in sheets]))
+    rows.append(("lowest Allan deviation, rad/s", [f"{ds.sigma_min:.3g} ({ds.minimum_kind}"
+                                                   + (f" from {ds.floor_from:.2g} s)" if ds.minimum_kind == "floor"
+                                                      else f" at {ds.tau_min:.2g} s)") for ds in sheets]))
     rows.append(("constant (turn-on) bias, deg/h", [f"{from_si(ds.constant_bias, 'deg/h'):.3g}" for ds in sheets]))
     rows.append(("periodic (misalignment x g), deg/h",
                  [f"{from_si(dict((k, a) for k, a, _ in ds.periodic)['misalignment:periodic'], 'deg/h'):.3g}"
