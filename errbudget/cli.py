@@ -401,8 +401,8 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
     interruption and only the missing points are computed. A point that fails is
     recorded with its message (variable 'error') and the sweep goes on; the last
     line says how many failed. When every point fails the result is still written
-    (with the messages), and the command prints one line, ``Error: ...`` with the
-    first message, and exits with code 1 (2 is for input refused before anything
+    (with the messages), and the command prints one line (Error: and the
+    first message) and exits with code 1 (2 is for input refused before anything
     runs).
     """
     from .sweeps import load_sweep, sweep

@@ -321,7 +321,7 @@ def test_a_flat_floor_to_the_end_of_the_search_is_no_minimum():
     ds = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"]).datasheet()
     assert ds.minimum_at_edge and ds.minimum_kind == "floor"
     b = eb.allan_budget(cfg.array, cfg.errors, cfg.motion.sample([0.0])[0][0], dt=cfg.run["dt"])
-    tot = b.adev(ds.taus, which="axis")[0]
+    tot = np.sqrt(b.avar(ds.taus, which="axis", envelope=True)[0])  # as the datasheet reads a periodic term
     at = np.searchsorted(ds.taus, ds.floor_from)
     # flat within 10 % from floor_from on, and not just before it (the white noise still above the floor there)
     assert np.all(tot[at:] <= (1 + MINIMUM_RISE) * ds.sigma_min) and tot[at - 1] > (1 + MINIMUM_RISE) * ds.sigma_min

@@ -140,7 +140,10 @@ def test_datasheet_plot_draws_every_rate(tmp_path, monkeypatch):
     b = eb.allan_budget(c.array, c.errors, rates=[1.0, 10.0, 100.0], direction=c.motion.sample([0.0])[0][0],
                         dt=0.01)
     panels = [ax for ax in fig.axes if ax.get_visible()]
-    assert [ax.get_title() for ax in panels] == [f"|omega| = {w:g} rad/s" for w in (1, 10, 100)]
+    marks = {"valid": "", "doubtful": " (DOUBTFUL: second order left out)", "invalid": " (INVALID: first order fails)"}
+    assert [ax.get_title() for ax in panels] == [f"|omega| = {w:g} rad/s{marks[b.datasheet(i).validity]}"
+                                                 for i, w in enumerate((1, 10, 100))]
+    assert b.datasheet(0).validity != "valid"  # a panel that is not valid says so in its title
     taus = b.taus()
     for r, ax in enumerate(panels):
         (total,) = [ln for ln in ax.get_lines() if ln.get_label() == "total (analytic)"]

@@ -231,7 +231,8 @@ def test_an_allan_budget_and_its_datasheet_print_in_a_few_lines():
     acc = eb.SensorErrors(noise_density="25 ug/sqrt(Hz)", bias_instability="15 ug", bias=eb.BiasDrift("1 ug/day"))
     ab = eb.allan_budget(cube, acc, rates=[1.0, 10.0], dt=0.01)
     ds = ab.datasheet(0)
-    for text, most in ((repr(ab), 5), (repr(ds), 4)):
+    assert ds.validity == "doubtful" and repr(ds).splitlines()[-1].strip().startswith("DOUBTFUL: one sample")
+    for text, most in ((repr(ab), 5), (repr(ds), 5)):  # the datasheet's last line: its validity, unless valid
         lines = text.splitlines()
         assert 3 <= len(lines) <= most and max(map(len, lines)) <= 160, text
         assert "array(" not in text  # no numpy array printed

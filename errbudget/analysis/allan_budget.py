@@ -328,7 +328,7 @@ def _sheet_lines(ds):
         runs[-1][2] = tau
     dom = ", ".join(f"{k} ({a:.3g}..{b:.3g} s)" for k, a, b in runs)
     valid = [] if ds.validity == "valid" else [f"{ds.validity.upper()}: {ds.validity_reason}"]
-    return valid + [", ".join(figs) or "no noise figure", low] + ([f"dominant: {dom}"] if dom else [])
+    return [", ".join(figs) or "no noise figure", low] + ([f"dominant: {dom}"] if dom else []) + valid
 
 
 #: the coefficient of a unit process in its own unit: coefficient^2 = G (the gains), for every kind but the
