@@ -833,8 +833,11 @@ class RunConfig:
             command = f"errbudget.report({str(self.source) if self.source else None!r}, mc={mc})"
         if date is None:
             date = datetime.datetime.now(datetime.timezone.utc).date().isoformat()
+        defaults = self.defaults_for(("duration", "dt", "estimator", "prior", "seed"))
+        if "averaging" not in {**self.report_options, **kwargs}:
+            defaults.append("[report] averaging = 1.0 s")
         inputs = {"source": None if self.source is None else str(self.source), "sensors": self.sensor_inputs(),
-                  "motion": repr(self.motion)}
+                  "motion": repr(self.motion), "defaults": defaults}
         return write_report(a, out, inputs, provenance(command), date=date, force=force)
 
     def document(self):

@@ -121,6 +121,8 @@ def report_view(assessment, inputs, prov, date=None):
             "linear_estimator": A.settings.get("linear_estimator", A.settings["estimator"]),
             "duration_s": A.settings["duration"], "dt_s": A.settings["dt"], "seed": A.settings["seed"],
             "full_scale_m_s2": _f(A.settings["full_scale"]), "mc": A.settings["mc"],
+            "averaging_s": _f(A.settings.get("averaging", A.settings["dt"])),
+            "defaults": list(inputs.get("defaults", [])),
         },
         "budget": {
             "rate_rad_s": rate,
@@ -137,7 +139,7 @@ def report_view(assessment, inputs, prov, date=None):
                     "sign_flips": int(A.run_summary["sign_flips"])},
         },
         "gyroscope": _gyro_view(A.gyroscope),
-        "window": _window_view(A.window),
+        "window": {**_window_view(A.window), "averaging_s": _f(A.settings.get("averaging", A.settings["dt"]))},
         "tolerances": [_tolerance_view(t, GROWTH) for t in A.tolerances],
         "growth": list(GROWTH),
         "geometry": _geometry_view(A.geometry),
@@ -281,7 +283,9 @@ def verdict_view(assessment, view):
         ``bias_instability_deg_h``, ``bias_instability_grade`` and ``bias_instability_from`` (``'flicker'``: the
         flicker term's B; ``'minimum'``: the curve's minimum over 0.664; ``'floor'``: its floor, flat to the end of
         the search, over 0.664; ``'bound'``: the curve still falls at the longest tau searched, its lowest value over
-        0.664, an upper bound), ``rate_rad_s``; None for a figure that is zero.
+        0.664, an upper bound), ``rate_rad_s``; the static errors' ``constant_bias_deg_h`` and the largest
+        ``periodic_deg_h`` amplitude (gravity turning in the body frame), None without them; the datasheet's
+        ``validity`` (first order at the configured rate); None for a figure that is zero.
         ``window``: ``rad_s`` (``[lo, hi]``, hi None without a range; None when empty), ``configured_rad_s``,
         ``configured_inside``. ``dominant``: ``{key, from_s, to_s}`` per range of tau. ``tolerance``: the source
         with the least margin (its 10 % size over its configured size): ``source``, ``label``, ``unit``,
@@ -303,7 +307,10 @@ def verdict_view(assessment, view):
         bi, bi_from = None, None
     gyro = {"rate_rad_s": _f(ds.rate), "arw_deg_sqrt_h": _f(arw), "arw_grade": None if arw is None else grade_of(arw, 4),
             "bias_instability_deg_h": _f(bi), "bias_instability_from": bi_from,
-            "bias_instability_grade": None if bi is None else grade_of(bi, 2)}
+            "bias_instability_grade": None if bi is None else grade_of(bi, 2),
+            "constant_bias_deg_h": _f(from_si(ds.constant_bias, "deg/h")) if ds.offsets else None,
+            "periodic_deg_h": _f(max(from_si(a, "deg/h") for _, a, _ in ds.periodic)) if ds.periodic else None,
+            "validity": ds.validity}
     w = view["window"]
     window = {"rad_s": w["window_rad_s"], "configured_rad_s": w["configured_rad_s"],
               "configured_inside": bool(w["configured_in_window"])}
@@ -348,8 +355,14 @@ def verdict_lines(verdict):
                "bound": " at most (no Allan minimum within the taus searched)"}[g["bias_instability_from"]]
         parts.append(f"bias instability {sig(g['bias_instability_deg_h'], 3)} deg/h{how}: "
                      f"{g['bias_instability_grade']}")
+    if g.get("constant_bias_deg_h") is not None:
+        parts.append(f"constant bias {sig(g['constant_bias_deg_h'], 3)} deg/h")
+    if g.get("periodic_deg_h") is not None:
+        parts.append(f"periodic error up to {sig(g['periodic_deg_h'], 3)} deg/h at the rotation's frequency")
     gyro = ("; ".join(parts) or "no noise process") + (f" (per axis at |omega| = {sig(g['rate_rad_s'], 3)} rad/s; "
                                                         "grades of El-Sheimy & Youssef 2020, Table 1)")
+    if g.get("validity", "valid") != "valid":
+        gyro = f"{g['validity'].upper()} (first order): " + gyro
     if w["rad_s"] is None:
         win = "empty: no rate is both accurate and in range"
     else:
@@ -402,10 +415,19 @@ def _sheet_view(ds):
                          "gyro_unit": gunit})
     rows.append({"key": "tau_min", "label": _LOWEST[kind][1], "unit": "s", "gyro": None, "gyro_unit": "",
                  "si": float(ds.floor_from if kind == "floor" else ds.tau_min)})
+    for key, amp, f in ds.periodic:  # static errors x gravity turning in the body frame
+        src = key.split(":")[0].replace("_", " ")
+        rows.append({"key": key, "label": f"periodic: {src} x gravity, amplitude at {f:.4g} Hz", "si": float(amp),
+                     "unit": "rad/s", "gyro": from_si(amp, "deg/h"), "gyro_unit": "deg/h"})
+    if ds.offsets:
+        rows.append({"key": "constant_bias", "label": "constant (turn-on) bias, no Allan variance",
+                     "si": float(ds.constant_bias), "unit": "rad/s", "gyro": from_si(ds.constant_bias, "deg/h"),
+                     "gyro_unit": "deg/h"})
     if ds.rate_ramp > 0:
         rows.append({"key": "drift_per_day", "label": "drift (rate ramp)", "si": from_si(ds.rate_ramp, "rad/s/day"),
                      "unit": "rad/s/day", "gyro": from_si(ds.rate_ramp, "deg/h^2"), "gyro_unit": "deg/h^2"})
     return {"rate_rad_s": float(ds.rate), "which": ds.which, "rows": rows, "minimum_at_edge": bool(ds.minimum_at_edge),
+            "validity": ds.validity, "validity_reason": ds.validity_reason, "sample_error": float(ds.sample_error),
             "minimum_kind": kind, "tau_max_s": float(ds.taus[-1]),
             "per_source": [{"key": k, "process": p, "label": lab, "coefficient_si": _f(c)}
                            for k, (p, lab, c) in ds.per_source.items()]}
