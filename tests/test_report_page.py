@@ -123,7 +123,7 @@ def _page_text(html):
     body = html[html.index("<body>"):]
     body = re.sub(r'src="data:[^"]*"', "", body)
     body = re.sub(r"<[^>]+>", " ", body)
-    return body.replace("&amp;", "&").replace("&#39;", "'").replace("&quot;", '"')
+    return body.replace("&amp;", "&").replace("&#39;", "'").replace("&quot;", '"').replace("&#34;", '"')
 
 
 @pytest.mark.parametrize("name", ["paper", "cube", "hybrid"])
@@ -317,14 +317,19 @@ def test_the_verdict_shows_the_datasheet_the_window_and_the_tightest_tolerance(r
     g = vd["gyroscope"]
     assert g["arw_deg_sqrt_h"] == eb.from_si(ds.angle_random_walk, "deg/sqrt(h)")
     assert g["bias_instability_deg_h"] == eb.from_si(ds.bias_instability, "deg/h") and g["bias_instability_from"] == "flicker"
-    assert g["arw_grade"] == grade_of(g["arw_deg_sqrt_h"], 4) == "tactical"
+    assert g["arw_grade"] == grade_of(g["arw_deg_sqrt_h"], 4) == "between navigation and tactical"  # at 10 rad/s
     assert g["bias_instability_grade"] == grade_of(g["bias_instability_deg_h"], 2) == "between tactical and commercial"
+    # the MS1010's static errors on the Earth: the constant bias and the misalignment's periodic error
+    assert g["constant_bias_deg_h"] == eb.from_si(ds.constant_bias, "deg/h") and g["validity"] == ds.validity == "valid"
+    assert g["periodic_deg_h"] == max(eb.from_si(a, "deg/h") for _, a, _ in ds.periodic)
     assert vd["window"]["rad_s"] == v["window"]["window_rad_s"] and vd["window"]["configured_inside"] is True
     assert [(x["key"], x["from_s"], x["to_s"]) for x in vd["dominant"]] == dominant_runs(ds)
-    assert [x["key"] for x in vd["dominant"]] == ["noise", "bias_instability"]
-    # no tolerance source is configured on the cube: every source's 10 % size is listed
-    assert vd["tolerance"]["source"] is None and len(vd["tolerance"]["sizes"]) == len(v["tolerances"])
-    assert vd["validity"] == {"status": "valid", "counts": {"error": 0, "warning": 0, "note": 1}}
+    assert [x["key"] for x in vd["dominant"]] == ["misalignment:periodic", "bias_instability"]
+    # the misalignment (10 mrad) is the tightest tolerance, and exceeded
+    t = next(t for t in v["tolerances"] if t["source"] == "misalignment")
+    assert vd["tolerance"]["source"] == "misalignment" and vd["tolerance"]["exceeded"] and t["exceeded"]
+    assert vd["tolerance"]["fraction"] == 0.01 / t["size_10pct"]
+    assert vd["validity"] == {"status": "valid with warnings", "counts": {"error": 0, "warning": 1, "note": 1}}
     # the paper's sensors drift: the drift rate is the tightest (the only configured) tolerance
     p = _view(reports["paper"][0])["verdict"]["tolerance"]
     drift = next(t for t in _view(reports["paper"][0])["tolerances"] if t["source"] == "drift")
@@ -378,7 +383,8 @@ def test_warnings_of_one_cause_are_one_entry_with_the_highest_severity():
 def test_the_pages_show_each_warnings_severity(reports):
     d, _ = reports["cube"]
     v = _view(d)
-    assert [(w["cause"], w["severity"], w["severity_label"]) for w in v["warnings"]] == [("drift", "note", "note")]
+    assert [(w["cause"], w["severity"], w["severity_label"]) for w in v["warnings"]] == [
+        ("tolerance", "warning", "warning"), ("drift", "note", "note")]
     html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
     assert '<div class="warning sev-note"><strong>note</strong> · <b>drift</b>:' in html
     assert "Raised by 1 check: the report&#39;s reading of the sensors." in html

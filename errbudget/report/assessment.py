@@ -358,7 +358,7 @@ def verdict_lines(verdict):
     if g.get("constant_bias_deg_h") is not None:
         parts.append(f"constant bias {sig(g['constant_bias_deg_h'], 3)} deg/h")
     if g.get("periodic_deg_h") is not None:
-        parts.append(f"periodic error up to {sig(g['periodic_deg_h'], 3)} deg/h at the rotation's frequency")
+        parts.append(f"periodic error up to {sig(g['periodic_deg_h'], 3)} deg/h at the rotation frequency")
     gyro = ("; ".join(parts) or "no noise process") + (f" (per axis at |omega| = {sig(g['rate_rad_s'], 3)} rad/s; "
                                                         "grades of El-Sheimy & Youssef 2020, Table 1)")
     if g.get("validity", "valid") != "valid":
