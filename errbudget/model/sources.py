@@ -2121,9 +2121,6 @@ class _TurnOnBias(Source):
         return [_row(self.name, "turn-on bias (bias repeatability), random per element", rms, "m/s^2", "random",
                      _random_cov(rms**2, Jn), zero)]
 
-    def offset_terms(self, errors, values, J, ctx):
-        return self.moments(errors, values, None, ctx)
-
     def from_config(self, table, array, where):
         given = [k for k in ("turn_on_bias", "bias_repeatability") if k in table]
         if not given:
