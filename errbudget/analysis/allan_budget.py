@@ -414,6 +414,24 @@ class AllanBudget:
             ms += np.trace(o.matrix, axis1=1, axis2=2)
         return np.sqrt(ms)
 
+    def validity(self, rate_index):
+        """Whether first order holds at one rate: one sample's rms error over ``|omega|`` (:meth:`sample_rms` after
+        :attr:`duration`), read by :func:`errbudget._validate.validity_of`.
+
+        Parameters
+        ----------
+        rate_index : int
+            Index into :attr:`rates`.
+
+        Returns
+        -------
+        (str, str, float)
+            ``'valid'``, ``'doubtful'`` or ``'invalid'``, the reason, and the relative error.
+        """
+        r = as_int(rate_index, "rate_index", minimum=0, maximum=len(self.rates) - 1)
+        rel = float(self.sample_rms(self.duration)[r] / self.rates[r])
+        return (*validity_of(rel), rel)
+
     def keys(self):
         """The keys of the terms (:attr:`AllanTerm.key`), in order."""
         return [t.key for t in self.terms]
@@ -623,8 +641,7 @@ class AllanBudget:
                 v = float(gd.mean() if over == "mean" else gd[d])
             offsets[o.source] = (o.label, float(np.sqrt(max(v, 0.0))))
         constant = float(np.sqrt(sum(v**2 for _, v in offsets.values())))
-        rel = float(self.sample_rms(self.duration)[r] / self.rates[r])
-        validity, reason = validity_of(rel)
+        validity, reason, rel = self.validity(r)
         return GyroDatasheet(float(self.rates[r]), over, which, _coefficient("white", sums["white"]),
                              _coefficient("flicker", sums["flicker"]), flicker_taus,
                              _coefficient("random_walk", sums["random_walk"]), _coefficient("ramp", sums["ramp"]), gm,
@@ -1030,8 +1047,7 @@ def _static_terms(array, errors, est, rates, dirs, w_all, real, seed, u, ctx, as
         from .simulation import static_errors
 
         realised = static_errors(array, ConstantRotation(rates[0] * u), errors, seed, est.name).values
-    ctx = {**ctx, "average": 1, "duration": None, "dt": ctx["dt"], "s_force": sc, "assumptions": [],
-           "worst_axes": ctx["worst_axes"]}
+    ctx = {**ctx, "average": 1, "duration": None, "s_force": sc, "assumptions": []}
 
     from ..model.noise import Periodic
 

@@ -435,9 +435,7 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
 
 def _validity_note(budget, r):
     """`` (INVALID: first order fails)`` for the title of a rate where first order does not hold, else ``''``."""
-    from .._validate import validity_of
-
-    v, _ = validity_of(float(budget.sample_rms(budget.duration)[r] / budget.rates[r]))
+    v = budget.validity(r)[0]
     return {"valid": "", "doubtful": " (DOUBTFUL: second order left out)", "invalid": " (INVALID: first order fails)"}[v]
 
 
@@ -448,7 +446,6 @@ def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, referenc
 
     from matplotlib.patches import Patch
 
-    from .._validate import validity_of
     from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
     handles = []  # (artist, label): every entry of the legend, in order
@@ -505,7 +502,7 @@ def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, referenc
     right.tick_params(labelsize=9)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
-    v, reason = validity_of(float(budget.sample_rms(budget.duration)[rate_index] / budget.rates[rate_index]))
+    v, reason, _ = budget.validity(rate_index)
     if v != "valid":  # in the panel itself, not in a caption
         ax.text(0.5, 0.97, f"{v.upper()}: {reason.split(':')[0]}", transform=ax.transAxes, ha="center", va="top",
                 fontsize=9, color="tab:red", wrap=True,

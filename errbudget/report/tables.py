@@ -17,6 +17,14 @@ def _unit(u):
     return u if u else "(1)"
 
 
+def _validity_mark(b):
+    """``'INVALID: ...'`` or ``'DOUBTFUL: ...'`` for a budget whose total is not small against |omega|, else ``''``."""
+    validity, reason = validity_of(b.relative_error)
+    if validity == "valid":
+        return ""
+    return f"{validity.upper()}: {reason.replace('one sample of omega_hat errs', 'the total errs')}"
+
+
 def _budget(budget):
     """``budget`` if it is a :class:`errbudget.analysis.linear_budget.Budget`; a TypeError naming it otherwise."""
     from ..analysis.linear_budget import Budget
@@ -46,9 +54,9 @@ def budget_text(budget):
     b = _budget(budget)
     head = f"{'source':<50} {'size':>16} {'kind':>10} {'x':>10} {'y':>10} {'z':>10} {'||.||':>10} {'share':>7}"
     lines = [f"error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rad/s, rms)"]
-    validity, reason = validity_of(b.relative_error)
-    if validity != "valid":  # in the table's own head, not in a footnote
-        lines.append(f"{validity.upper()}: {reason.replace('one sample of omega_hat errs', 'the total errs')}")
+    mark = _validity_mark(b)
+    if mark:  # in the table's own head, not in a footnote
+        lines.append(mark)
     lines += [head, "-" * len(head)]
     for r in b.rows:
         lines.append(f"{r.label:<50} {r.size:>9.3g} {_unit(r.unit):<6} {r.kind:>10} {r.rms[0]:>10.3e} "
@@ -78,9 +86,9 @@ def budget_markdown(budget):
     """
     b = _budget(budget)
     lines = [f"Error budget at |omega| = {np.linalg.norm(b.omega):.4g} rad/s (rms, rad/s)", ""]
-    validity, reason = validity_of(b.relative_error)
-    if validity != "valid":
-        lines += [f"**{validity.upper()}**: {reason.replace('one sample of omega_hat errs', 'the total errs')}", ""]
+    mark = _validity_mark(b)
+    if mark:
+        lines += ["**" + mark.replace(":", "**:", 1), ""]
     lines += ["| source | size | kind | x | y | z | norm | share |", "|---|---|---|---|---|---|---|---|"]
     for r in b.rows:
         lines.append(f"| {r.label} | {r.size:.3g} {_unit(r.unit)} | {r.kind} | {r.rms[0]:.3e} | {r.rms[1]:.3e} | "
