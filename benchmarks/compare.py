@@ -18,6 +18,8 @@ simulate() wall time / numpy normal draws    bench_simulate.py     lower
 Allan deviation speed-up over allantools     bench_stability.py    higher
 budgets/s, paper layout (4 triads)           bench_budget.py       higher
 budgets/s, 12 triads                         bench_budget.py       higher
+fused filter samples/s                       bench_fused.py        higher
+sweep overhead per 1-s point, ms             bench_sweep.py        lower
 ===========================================  ====================  ==============
 
 The base defaults to 7eb9380, the commit before the restructuring into layers. A
@@ -65,6 +67,10 @@ FIGURES = [
      r"(?m)^paper layout \(4 triads\)\s+" + _NUM + r"\s+" + _NUM, True),
     ("budget_12", "budgets/s, 12 triads", "bench_budget.py",
      r"(?m)^12 triads\s+" + _NUM + r"\s+" + _NUM, True),
+    ("fused", "fused filter samples/s", "bench_fused.py",
+     r"errbudget fused \(least squares \+ filter\):\s*" + _NUM + r"\s*samples/s", True),
+    ("sweep_overhead", "sweep overhead per 1-s point, ms", "bench_sweep.py",
+     r"engine on 1 worker.*?,\s*" + _NUM + r"\s*ms per point", False),
 ]
 SCRIPTS = list(dict.fromkeys(f[2] for f in FIGURES))  # in order, once each
 
