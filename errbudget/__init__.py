@@ -45,8 +45,16 @@ Errors
     Bad input raises ValueError (TypeError for a wrong type) naming the parameter;
     finite valid input never gives NaN or inf (a singular linearisation, a lost sign,
     an ill-conditioned array are refused or warned: ``IllConditionedArrayWarning``,
-    ``SignFlipWarning``). A result kept in memory is refused up front when it would
-    exceed the memory budget (8 GiB; ``$ERRBUDGET_MEMORY_LIMIT``).
+    ``SignFlipWarning``).
+Limits
+    Work is estimated before it starts and refused above a stated limit, the message
+    giving what it would need (``name: <what> needs <size> (limit <limit>;
+    ERRBUDGET_X sets it)``): the memory of a result kept or loaded (8 GiB;
+    ``$ERRBUDGET_MEMORY_LIMIT``), the disk of a file written (the free space less a
+    margin; ``$ERRBUDGET_DISK_LIMIT``), the samples of a streamed run, a sweep or a
+    report's comparison (1e11, about 4 h; ``$ERRBUDGET_WORK_LIMIT``). A file read (a
+    configuration, a sweep and its base) must be a regular file of at most 64 MiB;
+    a damaged result file is refused naming it (:mod:`errbudget._validate`).
 Files
     Every file is written to a temporary file in its directory and renamed over the
     target (an interrupt leaves the previous file whole); an existing file is refused

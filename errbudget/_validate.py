@@ -19,7 +19,8 @@ import os
 import numpy as np
 
 __all__ = ["as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
-           "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes", "DOUBTFUL", "ValidityWarning",
+           "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes",
+           "disk_limit", "check_disk", "work_limit", "check_work", "format_duration", "DOUBTFUL", "ValidityWarning",
            "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity",
            "CAUTION", "validity_of"]
 
@@ -325,6 +326,142 @@ def check_memory(nbytes, name, what, hint=""):
     if not nbytes <= limit:  # also NaN
         raise ValueError(f"{name}: {what} needs {format_bytes(nbytes)} (limit {format_bytes(limit)}; "
                          f"ERRBUDGET_MEMORY_LIMIT sets it){'; ' + hint if hint else ''}")
+
+
+# ------------------------------------------------------------------------ disk and work (estimates before work)
+#: samples one call may simulate or draw (``$ERRBUDGET_WORK_LIMIT`` overrides): 1e11, about 4.2 h at
+#: :data:`WORK_RATE` (the paper's full-scale runs are of 8e6 samples at most, a report's comparison of 8 runs x 12 rates
+#: x 4 estimators of 2000 s at 4 Hz 3.1e6)
+DEFAULT_WORK_LIMIT = 1e11
+#: samples a second of one run (``rotated`` estimator, the paper's array and sensors, one core; measured on the
+#: development machine: 6.6e6 a second, ``fused`` 2.5e6): the rate by which a refusal states the time the work would take
+WORK_RATE = 6.6e6
+#: the margin of the disk left free by default: a tenth of the free space, at most 1 GiB
+DISK_MARGIN = 1 << 30
+
+
+def _env_amount(var, default, suffixes):
+    """A positive number from the environment variable ``var`` (with an optional suffix of ``suffixes``), else
+    ``default``."""
+    raw = os.environ.get(var, "").strip()
+    if not raw:
+        return default
+    mult = suffixes.get(raw[-1].upper(), 1)
+    try:
+        v = float(raw[:-1] if mult > 1 else raw) * mult
+    except ValueError:
+        raise ValueError(f"{var}: expected a positive number (e.g. 4G), got {raw!r}") from None
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{var}: expected a positive number, got {raw!r}")
+    return v
+
+
+def disk_limit(path):
+    """The bytes a file written at ``path`` may take: ``$ERRBUDGET_DISK_LIMIT`` (bytes, or with a suffix K, M, G,
+    T), never more than the free space of the file's directory; by default that free space less a margin
+    (a tenth of it, at most :data:`DISK_MARGIN`, 1 GiB).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to be written (its directory, or the nearest existing parent, is measured).
+
+    Returns
+    -------
+    (int, str)
+        The limit in bytes and the directory measured.
+    """
+    import shutil
+
+    where = os.path.dirname(os.path.abspath(os.fspath(path))) or os.sep
+    while not os.path.isdir(where) and os.path.dirname(where) != where:
+        where = os.path.dirname(where)
+    free = shutil.disk_usage(where).free
+    default = free - min(DISK_MARGIN, free // 10)
+    given = _env_amount("ERRBUDGET_DISK_LIMIT", None, {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40})
+    return int(default if given is None else min(given, free)), where
+
+
+def check_disk(nbytes, path, name, what, hint=""):
+    """Refuse, before the work, a file that would take more of the disk than :func:`disk_limit`.
+
+    Parameters
+    ----------
+    nbytes : float
+        The bytes the file would take.
+    path : str or path-like
+        The file.
+    name : str
+        The parameter that sets the size (named in the message).
+    what : str
+        What would be written, e.g. ``'a NetCDF run of 4e12 samples'``.
+    hint : str
+        How to do without.
+
+    Raises
+    ------
+    ValueError
+        ``name: <what> needs <size> in <dir> (limit <limit>; ERRBUDGET_DISK_LIMIT sets it)``.
+    """
+    limit, where = disk_limit(path)
+    if not nbytes <= limit:  # also NaN
+        raise ValueError(f"{name}: {what} needs {format_bytes(nbytes)} in {where} (limit {format_bytes(limit)}, the "
+                         f"free space less a margin; ERRBUDGET_DISK_LIMIT sets it){'; ' + hint if hint else ''}")
+
+
+def work_limit():
+    """The samples one call may simulate or draw: ``$ERRBUDGET_WORK_LIMIT`` (a number, or with a suffix K, M, G, T
+    for 1e3 ... 1e12), else :data:`DEFAULT_WORK_LIMIT` (1e11, about 4.2 h at :data:`WORK_RATE`).
+
+    Returns
+    -------
+    float
+    """
+    return float(_env_amount("ERRBUDGET_WORK_LIMIT", DEFAULT_WORK_LIMIT, {"K": 1e3, "M": 1e6, "G": 1e9, "T": 1e12}))
+
+
+def format_duration(seconds):
+    """``seconds`` as ``'4.2 h'``, ``'46 days'``, ``'1.3e+04 years'``.
+
+    Parameters
+    ----------
+    seconds : float
+
+    Returns
+    -------
+    str
+    """
+    s = float(seconds)
+    for unit, size in (("years", 365.25 * 86400), ("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if s >= size:
+            return f"{s / size:.3g} {unit}"
+    return f"{s:.2g} s"
+
+
+def check_work(n_samples, name, what, hint=""):
+    """Refuse, before the work, a plan of more samples than :func:`work_limit`, with the time it would take.
+
+    Parameters
+    ----------
+    n_samples : float
+        The samples it would simulate or draw (a float: a plan too large for an int is refused too).
+    name : str
+        The parameter that sets the size (named in the message).
+    what : str
+        What would be done, e.g. ``'a run of 4e12 samples'``.
+    hint : str
+        How to do less.
+
+    Raises
+    ------
+    ValueError
+        ``name: <what> needs <n> samples, about <time> (limit <limit>; ERRBUDGET_WORK_LIMIT sets it)``.
+    """
+    limit = work_limit()
+    if not n_samples <= limit:  # also NaN
+        raise ValueError(f"{name}: {what} needs {n_samples:.3g} samples, about {format_duration(n_samples / WORK_RATE)} "
+                         f"at {WORK_RATE:.2g} a second (limit {limit:.3g}; ERRBUDGET_WORK_LIMIT sets it)"
+                         f"{'; ' + hint if hint else ''}")
 
 
 # ------------------------------------------------------------------------ validity warnings

@@ -563,7 +563,30 @@ def _parse_report(table, run, motion):
             out["averaging"] = a
         else:
             raise ValueError(f"{lab}: unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
+    if "runs" in table or "estimators" in table:
+        _check_report_work(out, run)
     return out
+
+
+def _check_report_work(options, run):
+    """Refuse (naming ``[report] runs``) a comparison of estimators of more samples than the work budget: runs x
+    rates x estimators x the samples of a run (:func:`errbudget._validate.check_work`)."""
+    from ._validate import check_work
+    from .estimation.protocol import get_estimator
+    from .experiments.assessment import COMPARE_ALL, COMPARE_DURATION, COMPARE_RUNS
+    from .experiments.estimators import COMPARE_RATES
+
+    est = run["estimator"] if isinstance(run["estimator"], str) else getattr(run["estimator"], "name", "")
+    compare = options.get("compare")
+    if compare is None and getattr(get_estimator(run["estimator"]), "is_filter", False):
+        compare = "all"
+    names = set(COMPARE_ALL if compare == "all" else compare or ()) | {est}
+    runs = options.get("compare_runs", COMPARE_RUNS)
+    samples = options.get("compare_duration", min(run["duration"], COMPARE_DURATION)) / run["dt"]
+    rates = len(COMPARE_RATES) + 1
+    check_work(float(runs) * rates * len(names) * samples, "config [report] runs",
+               f"the comparison of {len(names)} estimators, {runs:.4g} runs at each of {rates} rates, of "
+               f"{samples:.4g} samples each", hint="fewer runs, or a shorter [report] duration")
 
 
 def _run_kwargs(settings, motion, label, gyroscope=None):
@@ -781,9 +804,13 @@ class RunConfig:
             (``|omega| = 0``), ``config [array]: ...`` for an array that does not observe
             omega.
         """
+        from ._validate import check_work
         from .experiments.assessment import assess
 
         r = self.run
+        if mc is True:  # the whole run simulated, before the work
+            check_work(float(self.n_samples), "config [run] duration", f"the report's simulated run of "
+                       f"{self.n_samples:.4g} samples", hint="a shorter run, or the report without --mc")
         try:
             return assess(self.array, self.motion, self.errors, duration=r["duration"], dt=r["dt"],
                           estimator=r["estimator"], prior=r["prior"], seed=r["seed"], mc=mc,

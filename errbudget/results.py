@@ -46,12 +46,19 @@ True
 """
 from __future__ import annotations
 
+import itertools
 import json
+import math
 import os
+import struct
+import warnings
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
 
+from ._validate import check_memory, format_bytes
 from .config import config_from_dict
 
 __all__ = ["LOAD_FORMATS", "load", "load_config_of", "metadata_of"]
@@ -76,6 +83,100 @@ def _path(path, name="path"):
     if suffix != ".zarr" and not p.is_file():
         raise ValueError(f"{name}: {str(p)!r} is not a regular file")
     return p, suffix
+
+
+class _Refused(ValueError):
+    """A refusal of ours inside a reader's ``try`` (passed on as it is, not as a damaged file)."""
+
+
+#: what the readers raise on a damaged file: numpy and zipfile (BadZipFile, EOFError, zlib.error, an unsupported
+#: compression), h5py through h5netcdf (OSError, RuntimeError), xarray and zarr (ValueError, KeyError, TypeError)
+_DAMAGE = (OSError, EOFError, RuntimeError, ValueError, KeyError, TypeError, IndexError, NotImplementedError,
+           zipfile.BadZipFile, zlib.error, struct.error)
+#: the arrays of an errbudget ``.npz`` (:meth:`errbudget.analysis.simulation.SimulationResult.save`) and the number of
+#: dimensions of each; ``meta_json`` (0), ``W_hat`` (3) and ``s_hat`` (2) may be there too
+NPZ_ARRAYS = {"t": 1, "omega": 2, "alpha": 2, "omega_hat": 2, "alpha_hat": 2}
+_NPZ_OPTIONAL = {"meta_json": 0, "W_hat": 3, "s_hat": 2}
+#: the largest ratio of a member's size to its compressed size: deflate (``numpy.savez_compressed``) cannot pass
+#: 1032:1; beyond it (bzip2, lzma) a small file would decompress to a large one (a zip bomb)
+MAX_COMPRESSION = 1100
+#: the columns of a result ``.csv``: t, omega, alpha, omega_hat, alpha_hat
+CSV_COLUMNS = 13
+#: lines of a ``.csv`` read for its settings (its ``# key: value`` lines)
+_CSV_HEADER_LINES = 10_000
+
+
+def _budget(nbytes, what):
+    """:func:`errbudget._validate.check_memory` naming ``path``, its refusal passed on by the readers' ``try``."""
+    try:
+        check_memory(nbytes, "path", what)
+    except ValueError as exc:
+        raise _Refused(str(exc)) from None
+
+
+def _damaged(p, suffix, exc):
+    what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    return ValueError(f"path: {str(p)!r} is not a readable errbudget result: it cannot be read as {suffix} "
+                      f"({' '.join(what.split())[:300]})")
+
+
+def _check_npz(p):
+    """The names of the arrays of the ``.npz`` ``p``, after checking from the zip's directory and each member's
+    ``.npy`` header (nothing is decompressed beyond the headers) that it is an errbudget result that fits the memory
+    budget: the arrays of :data:`NPZ_ARRAYS`, of float64 and one length, each member's size that of its header, no
+    compression beyond :data:`MAX_COMPRESSION`, their total within :func:`errbudget._validate.memory_limit`.
+
+    Raises
+    ------
+    ValueError
+        Naming ``path``: a damaged file (the reader's message), not an errbudget result (what it lacks), too large
+        for the memory budget (the bytes it needs).
+    """
+    from numpy.lib import format as npf
+
+    label = f"path: {str(p)!r}"
+    shapes, total = {}, 0.0
+    with zipfile.ZipFile(p) as zf:
+        for info in zf.infolist():
+            total += info.file_size
+            if info.file_size > MAX_COMPRESSION * max(info.compress_size, 1):
+                raise _Refused(f"{label} is not a readable errbudget result: member {info.filename!r} would "
+                               f"decompress {info.compress_size} bytes to {format_bytes(info.file_size)} (more than "
+                               f"{MAX_COMPRESSION}:1, beyond any numpy.savez_compressed output: a zip bomb?)")
+            name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            with zf.open(info) as fh:
+                version = npf.read_magic(fh)
+                if version == (1, 0):
+                    shape, _, dtype = npf.read_array_header_1_0(fh)
+                elif version == (2, 0):
+                    shape, _, dtype = npf.read_array_header_2_0(fh)
+                else:
+                    raise ValueError(f"member {info.filename!r}: .npy format version {version} (errbudget writes "
+                                     "1.0 and 2.0)")
+                offset = fh.tell()
+            if dtype.hasobject:
+                raise ValueError(f"member {info.filename!r} holds Python objects (dtype {dtype})")
+            nbytes = math.prod(shape) * dtype.itemsize
+            if info.file_size != offset + nbytes:
+                raise ValueError(f"member {info.filename!r}: its header declares shape {shape} of {dtype} "
+                                 f"({format_bytes(nbytes)}) but the member holds {info.file_size - offset} bytes of data")
+            shapes[name] = (shape, dtype)
+    _budget(total, f"the arrays of {str(p)!r}")
+    missing = [k for k in NPZ_ARRAYS if k not in shapes]
+    if missing:
+        raise _Refused(f"{label} is not a readable errbudget result: it has no {', '.join(missing)} (it holds "
+                       f"{', '.join(sorted(shapes)) or 'nothing'})")
+    n = shapes["t"][0][:1]
+    for k, (shape, dtype) in shapes.items():
+        ndim = {**NPZ_ARRAYS, **_NPZ_OPTIONAL}.get(k)
+        if ndim is None:
+            continue  # another array: read as it is
+        want = () if k == "meta_json" else n + (3,) * (ndim - 1)
+        if (k == "meta_json" and (shape != () or dtype.kind != "U")) or (
+                k != "meta_json" and (shape != want or dtype != np.float64)):
+            raise _Refused(f"{label} is not a readable errbudget result: {k} has shape {shape} of {dtype} (expected "
+                           f"{'a string' if k == 'meta_json' else f'{want} of float64'})")
+    return set(shapes)
 
 
 def _open_xarray(p, suffix):
@@ -130,11 +231,21 @@ def load(path):
         if suffix in (".nc", ".zarr"):
             return _open_xarray(p, suffix)
         if suffix == ".npz":
+            _check_npz(p)
             with np.load(p, allow_pickle=False) as f:
                 return {k: f[k] for k in f.files}
-        return np.loadtxt(p, delimiter=",", ndmin=2)
-    except (OSError, ValueError, KeyError) as exc:
-        raise ValueError(f"path: {str(p)!r} cannot be read as {suffix} ({exc})") from None
+        _budget(8.0 * os.stat(p).st_size, f"the table of {str(p)!r} (at most 8 bytes a character of it)")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # numpy's "input contained no data": refused just below
+            table = np.loadtxt(p, delimiter=",", ndmin=2)
+        if table.shape[0] == 0 or table.shape[1] != CSV_COLUMNS:
+            raise _Refused(f"path: {str(p)!r} is not a readable errbudget result: a table of {table.shape[0]} rows "
+                           f"and {table.shape[1]} columns (expected rows of {CSV_COLUMNS})")
+        return table
+    except _Refused:
+        raise
+    except _DAMAGE as exc:
+        raise _damaged(p, suffix, exc) from None
 
 
 def _decode(value):
@@ -179,23 +290,30 @@ def metadata_of(path):
             with _open_xarray(p, suffix) as ds:
                 return {k: _decode(v) for k, v in ds.attrs.items()}
         if suffix == ".npz":
+            if "meta_json" not in _check_npz(p):
+                return {}
             with np.load(p, allow_pickle=False) as f:
-                if "meta_json" not in f.files:
-                    return {}
-                meta = json.loads(str(f["meta_json"]))
-            return {k: _decode(v) for k, v in meta.items()}
-        return _csv_metadata(p)
-    except (OSError, KeyError) as exc:
-        raise ValueError(f"path: {str(p)!r} cannot be read as {suffix} ({exc})") from None
+                text = str(f["meta_json"])
+        else:
+            return _csv_metadata(p)
+    except _Refused:
+        raise
+    except _DAMAGE as exc:
+        raise _damaged(p, suffix, exc) from None
+    try:
+        meta = json.loads(text)
+        if not isinstance(meta, dict):
+            raise ValueError(f"meta_json is a JSON {type(meta).__name__}, not an object")
     except ValueError as exc:
         raise ValueError(f"path: {str(p)!r}: its settings cannot be read ({exc})") from None
+    return {k: _decode(v) for k, v in meta.items()}
 
 
 def _csv_metadata(p):
     """The ``# key: value`` lines before the column names (the last ``# `` line) of a result ``.csv``."""
     lines = []
     with open(p, encoding="utf-8") as fh:
-        for line in fh:
+        for line in itertools.islice(fh, _CSV_HEADER_LINES):
             if not line.startswith("#"):
                 break
             lines.append(line[1:].strip())

@@ -54,12 +54,23 @@ from pathlib import Path
 
 import numpy as np
 
+from ._validate import check_disk, check_work
+
 __all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "load_sweep", "local_cluster",
            "point_seed", "run_plans", "run_point", "sweep", "sweep_from_dict"]
 
 SAMPLINGS = ("grid", "random", "sobol", "halton", "lhs")
-#: the largest number of points of one sweep
-MAX_POINTS = 1_000_000
+#: the largest number of points of one sweep: every point's configuration is validated when the sweep is read
+#: (about 0.3 ms a point, :func:`errbudget.config.config_from_dict`; 1e4 points read in 4.0 s on the development
+#: machine, of which 1 s of imports; 1e5 in 31 s)
+MAX_POINTS = 10_000
+#: what a point of a task costs in samples simulated or drawn (the work budget, :func:`errbudget._validate.check_work`):
+#: ``simulate`` and ``stability`` the run's samples, ``ensemble`` its members; the analytic tasks count as one
+_WORK = {"simulate": lambda cfg, opts: cfg.n_samples, "stability": lambda cfg, opts: cfg.n_samples,
+         "ensemble": lambda cfg, opts: opts.get("members", 1000)}
+#: the disk a point takes at most while the sweep runs, bytes: its part (a small JSON file: a block of the file
+#: system, 4 KiB, and 32 bytes of text a value) and 8 bytes a value in the result
+_PART_BYTES, _VALUE_BYTES = 4096, 40
 #: seconds to wait for a scheduler given by address
 CONNECT_TIMEOUT = 10.0
 #: the environment of the local cluster's workers, set before each worker process starts (Dask's
@@ -286,16 +297,27 @@ class SweepSpec:
         if self.sampling == "grid":
             return list(itertools.product(*(a.values for a in self.axes)))
         u = _unit_samples(self.sampling, len(self.axes), self.n_points, self.seed)
-        out = []
-        for row in u:
-            vals = []
-            for a, x in zip(self.axes, row):
-                if a.scale == "log":
-                    vals.append(float(math.exp(math.log(a.lo) + x * (math.log(a.hi) - math.log(a.lo)))))
-                else:
-                    vals.append(float(a.lo + x * (a.hi - a.lo)))
-            out.append(tuple(vals))
-        return out
+        cols = []
+        for a, x in zip(self.axes, u.T):  # per axis, vectorised: the same float operations as per point
+            if a.scale == "log":
+                lo, hi = math.log(a.lo), math.log(a.hi)
+                cols.append([math.exp(v) for v in (lo + x * (hi - lo)).tolist()])
+            else:
+                cols.append((a.lo + x * (a.hi - a.lo)).tolist())
+        return list(zip(*cols))
+
+    def output_bytes(self):
+        """The disk the sweep takes at most while it runs, bytes (an estimate: each point's part beside the output,
+        a block of 4 KiB and 32 bytes a value, and 8 bytes a value in the result).
+
+        Returns
+        -------
+        float
+        """
+        opts = self.options_for()
+        extra = {"component": 3, "tau": len(opts.get("taus", []))}
+        values = sum(math.prod(extra[d] for d in o.dims) for o in TASKS[self.task][1].values())
+        return float(math.prod(self.shape())) * (_PART_BYTES + _VALUE_BYTES * values)
 
     def shape(self):
         """The grid's shape (one length per axis), or ``(n_points,)`` for a sampled design."""
@@ -402,13 +424,10 @@ def load_sweep(path):
         ``[[axis]]`` (named: ``sweep axis 'array.foo': ...``); a point whose
         configuration the validation refuses (``sweep point 3 (array.l = -1): ...``).
     """
-    from .config import _as_path
+    from .config import _as_path, _read_text
 
     path = _as_path(path, "path")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise ValueError(f"sweep {str(path)!r}: {exc.strerror or exc}") from None
+    text = _read_text(path, f"sweep {str(path)!r}")  # a regular file within MAX_FILE_BYTES, checked before it is opened
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -460,13 +479,18 @@ def sweep_from_dict(data, source=None):
     source = None if source is None else Path(source)
     base = {}
     if "base" in head:
+        from .config import _read_text
+
+        if not isinstance(head["base"], str):
+            raise ValueError(f"sweep [sweep] base: expected a path string, got {head['base']!r:.60}")
         bpath = Path(head["base"])
         if source is not None and not bpath.is_absolute():
             bpath = source.parent / bpath
+        text = _read_text(bpath, f"sweep [sweep] base: {bpath}")  # as the sweep file: a regular file, bounded
         try:
-            base = tomllib.loads(bpath.read_text(encoding="utf-8-sig"))
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise ValueError(f"sweep [sweep] base: {bpath}: {getattr(exc, 'strerror', None) or exc}") from None
+            base = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"sweep [sweep] base: {bpath}: {exc}") from None
     for s in sections:
         if s in data:
             base.setdefault(s, {}).update(data[s])
@@ -499,8 +523,17 @@ def sweep_from_dict(data, source=None):
         except (ValueError, TypeError) as exc:
             if "unknown key" in str(exc) or "unknown section" in str(exc) or "not used by" in str(exc):
                 raise ValueError(f"sweep axis {a.key!r}: {exc}") from None
+    work, most = 0.0, 0.0
+    per_point = _WORK.get(task, lambda cfg, opts: 1)
     for i, values in enumerate(spec.point_values()):  # every point validated up front, named
-        spec.config(i, values)
+        cfg = spec.config(i, values)
+        try:
+            w = float(per_point(cfg, options))
+        except (TypeError, ValueError):  # an option the task itself refuses, per point
+            w = 1.0
+        work, most = work + w, max(most, w)
+    check_work(work, "sweep", f"{n} points of task {task!r} (up to {most:.3g} samples a point)",
+               hint="fewer points, or shorter runs or fewer members a point")
     return spec
 
 
@@ -741,6 +774,7 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
         ds.close()
         if not overwrite:
             raise ValueError(f"out: {out} holds the results of another sweep (refused; --overwrite replaces it)")
+    check_disk(spec.output_bytes(), out, "out", f"the result of {math.prod(spec.shape())} points and their parts")
     parts = _Parts(out, spec)
     parts.open(overwrite)
     n = int(np.prod(spec.shape()))

@@ -447,6 +447,10 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
         raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
     w = as_vectors(omega, "omega").reshape(-1, 3)
     n = len(w)
+    # the peak of the rows and Jacobians of n configurations (measured with tracemalloc: 4.6 kB a configuration for
+    # the paper's 12 elements, 28 kB for 120): 256 (8 + E) bytes
+    check_memory(256.0 * (8 + array.n_elements) * n, "omega", f"the budgets of {n:.4g} configurations of "
+                 f"{array.n_elements} elements", hint="pass omega in batches")
     if n == 0:
         raise ValueError("omega: expected at least one configuration, got shape (0, 3)")
     if np.any(np.all(w == 0, axis=1)):

@@ -68,7 +68,7 @@ import numpy as np
 
 from .._io import atomic_path, atomic_write, check_interrupt, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
-                         as_vector, check_memory, format_bytes, warn_validity)
+                         as_vector, check_disk, check_memory, check_work, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
 from ..estimation.protocol import ESTIMATORS
 from ..model.geometry import check_array
@@ -342,6 +342,10 @@ NC_VARIABLES = {
     "s_hat": (("time", "component"), "m s-2", "least-squares specific force at the origin of the body frame"),
 }
 _NC_BLOCK_BYTES = 1 << 19  #: bytes of an HDF5 chunk of a variable: well inside HDF5's 1 MiB chunk cache
+#: bytes of a NetCDF run beyond its samples, at most: the attributes, and the last HDF5 chunk of each of up to 7
+#: variables allocated whole (``_NC_BLOCK_BYTES`` each; measured: 27 KiB beyond the samples at 80 samples, 0.6 MiB
+#: at 8e4); and HDF5's index of the chunks, a thousandth of the samples' bytes at most
+NC_OVERHEAD = 7 * _NC_BLOCK_BYTES + (1 << 20)
 
 
 def _block_rows(width):
@@ -1069,6 +1073,10 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
         r.save(path, metadata, overwrite)
         return r.summary()
     plan = _Plan(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk)
+    check_work(float(plan.n), "duration", "a streamed run")  # the time and the disk, before the run
+    per_sample = 8 * (13 + (12 if plan.keep_W else 0))  # t, omega, alpha, omega_hat, alpha_hat (, W_hat, s_hat)
+    check_disk(float(plan.n) * per_sample * 1.001 + NC_OVERHEAD, path, "duration",
+               f"a NetCDF run of {plan.n:.4g} samples ({per_sample} B a sample)")
     check_writable(path, overwrite, "path")  # before the run
     from tqdm import tqdm
 

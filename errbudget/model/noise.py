@@ -146,7 +146,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import nnls
 
-from .._validate import as_array, as_float, as_int, as_positive
+from .._validate import as_array, as_float, as_int, as_positive, check_memory
 
 __all__ = [
     "FLICKER_FACTOR",
@@ -417,6 +417,10 @@ class NoiseProcess:
     slope = None
     deterministic = False
     draws_per_sample = 1
+    #: arrays of n x C floats a :meth:`sample` of n samples at once holds at its peak (measured with tracemalloc:
+    #: 2 to 3 for the processes, 5 for the quantisation, 14 for flicker noise); with a chunk of m samples, two of
+    #: n x C (the chunks and the result) and the rest of m x C
+    sample_arrays = 3
 
     def avar(self, tau, dt=None):
         """Allan variance of the unit process.
@@ -509,6 +513,11 @@ class NoiseProcess:
         """
         n = as_int(n, "n", minimum=1)
         chunk = n if chunk is None else as_int(chunk, "chunk", minimum=1)
+        C = np.size(_check_scale(scale))
+        m = min(chunk, n)
+        check_memory(8.0 * C * (2.0 * n + max(self.sample_arrays - 2, 1) * m), "n",
+                     f"a realisation of {n:.4g} samples x {C} channels (chunks of {m:.4g})",
+                     hint="stream() draws it chunk by chunk")
         draw, value = self.stream(scale, dt, rng)
         parts = []
         for n0 in range(0, n, chunk):
@@ -672,6 +681,7 @@ class Quantisation(NoiseProcess):
     name = "quantisation"
     coefficient = "q"
     unit = "m/s"
+    sample_arrays = 6
     description = "velocity quantisation (step q; IEEE 952's Q = q/sqrt(12))"
     slope = -2.0
 
@@ -918,6 +928,7 @@ class Flicker(NoiseProcess):
     name = "flicker"
     coefficient = "B"
     unit = "m/s^2"
+    sample_arrays = 15
     description = "flicker noise (bias instability), sum of Gauss-Markov terms"
     slope = None
 
