@@ -223,8 +223,14 @@ def load(path):
     TypeError
         ``path`` is not a str or path-like.
     ValueError
-        Naming ``path``: another extension, a file that does not exist, or that
-        cannot be read in its format (the reader's message).
+        Naming ``path``: another extension, a file that does not exist or is not a
+        regular file; a damaged file or one that is not an errbudget result (``is not a
+        readable errbudget result``, with the reader's message or what it lacks: an
+        ``.npz`` is checked from its zip directory and its arrays' headers before
+        anything is read, :func:`_check_npz`); a file whose arrays would exceed the
+        memory budget (:func:`errbudget._validate.check_memory`, the bytes they need).
+        A ``.nc`` or ``.zarr`` is opened lazily: damage in its samples (not in its
+        structure) is found when they are read, by xarray.
     """
     p, suffix = _path(path)
     try:

@@ -61,8 +61,8 @@ __all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "lo
 
 SAMPLINGS = ("grid", "random", "sobol", "halton", "lhs")
 #: the largest number of points of one sweep: every point's configuration is validated when the sweep is read
-#: (about 0.3 ms a point, :func:`errbudget.config.config_from_dict`; 1e4 points read in 4.0 s on the development
-#: machine, of which 1 s of imports; 1e5 in 31 s)
+#: (:func:`errbudget.config.config_from_dict`, 0.3 ms a point: a sobol sweep of 1e4 points of two axes read in
+#: 4.0 s on the idle development machine, 1 s of it imports, 2e4 in 7.1 s; 1e5 took 36.5 s, 1e6 over 120 s)
 MAX_POINTS = 10_000
 #: what a point of a task costs in samples simulated or drawn (the work budget, :func:`errbudget._validate.check_work`):
 #: ``simulate`` and ``stability`` the run's samples, ``ensemble`` its members; the analytic tasks count as one

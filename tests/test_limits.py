@@ -171,7 +171,7 @@ def test_an_npz_header_claiming_7_tib_is_refused_before_reading(tmp_path):
 def test_an_npz_larger_than_the_memory_limit_is_refused(tmp_path, monkeypatch):
     p = tmp_path / "big.npz"
     b = io.BytesIO()
-    np.savez_compressed(b, **_result_arrays(100_000))  # 1e5 x 13 floats: 9.92 MiB in memory, 10 kB on disk
+    np.savez_compressed(b, **_result_arrays(100_000))  # 1e5 x 13 floats: 9.92 MiB in memory, 124 kB on disk
     p.write_bytes(b.getvalue())
     assert load(p)["omega"].shape == (100_000, 3)
     monkeypatch.setenv("ERRBUDGET_MEMORY_LIMIT", "4M")

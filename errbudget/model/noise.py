@@ -417,9 +417,9 @@ class NoiseProcess:
     slope = None
     deterministic = False
     draws_per_sample = 1
-    #: arrays of n x C floats a :meth:`sample` of n samples at once holds at its peak (measured with tracemalloc:
-    #: 2 to 3 for the processes, 5 for the quantisation, 14 for flicker noise); with a chunk of m samples, two of
-    #: n x C (the chunks and the result) and the rest of m x C
+    #: a bound on the arrays of n x C floats a :meth:`sample` of n samples at once holds at its peak (measured with
+    #: tracemalloc: 1.4 to 3 for the processes, 5 for the quantisation, 14 for flicker noise); with a chunk of m
+    #: samples, two of n x C (the chunks and the result) and the rest of m x C
     sample_arrays = 3
 
     def avar(self, tau, dt=None):
