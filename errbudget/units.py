@@ -695,16 +695,37 @@ def from_si(value, unit):
         not 0.14999999999999986), else the quotient itself, correctly rounded:
         ``to_si(f"{from_si(x, u)!r} {u}", ...)`` is ``x`` exactly when ``x`` has at most 15 significant digits.
 
+    Raises
+    ------
+    ValueError
+        Naming ``unit``: a unit errbudget cannot read, or of no kind of :data:`DIMENSIONS` (``'ab'``, an area
+        squared); naming ``value``: a result beyond the float range (``from_si(4, '1e-400 ug')``).
+
     Examples
     --------
     >>> from_si(9.80665e-6, "ug")
     1.0
     """
-    v = _numbers(value, "value")
-    factor, _ = _unit_arg(unit, "unit")
-    if np.ndim(v):
-        return np.array([_from_si1(x, factor) for x in v.ravel().tolist()]).reshape(v.shape)
-    return _from_si1(v, factor)
+    return _from_si(_numbers(value, "value"), unit, "value", "unit")
+
+
+def _from_si(v, unit, vname, uname):
+    """:func:`from_si` of checked numbers ``v``, naming ``vname`` and ``uname`` in its errors."""
+    factor, dims = _unit_arg(unit, uname)
+    if dims not in _kind_dimensionalities():  # 'ab' (an area to pint), 'gram': no quantity errbudget has
+        raise ValueError(f"{uname}: expected a unit of a quantity errbudget reads ({', '.join(DIMENSIONS)}), got "
+                         f"{unit!r} ({_describe(dims)})")
+    out = (np.array([_from_si1(x, factor) for x in v.ravel().tolist()]).reshape(v.shape) if np.ndim(v)
+           else _from_si1(v, factor))
+    return _finite_result(out, v, unit, vname)
+
+
+def _finite_result(out, v, unit, vname):
+    """``out`` (v in ``unit``), refused naming ``vname`` if a finite ``v`` became infinite (beyond 1.8e308)."""
+    if not np.all(np.isfinite(out)):
+        i = int(np.argmin(np.isfinite(np.ravel(out))))
+        raise ValueError(f"{vname}: {float(np.ravel(v)[i]):.6g} is beyond the float range (1.8e308) in {unit!r}")
+    return out
 
 
 def _from_si1(x, factor):
@@ -741,9 +762,8 @@ def convert(value, from_unit, to_unit):
                          f"{to_unit!r} ({_describe(d_to)})")
     with localcontext(_CONTEXT):
         ratio = f_from / f_to
-    if np.ndim(v):
-        return np.array([_mul(x, ratio) for x in v.ravel().tolist()]).reshape(v.shape)
-    return _mul(v, ratio)
+    out = np.array([_mul(x, ratio) for x in v.ravel().tolist()]).reshape(v.shape) if np.ndim(v) else _mul(v, ratio)
+    return _finite_result(out, v, to_unit, "value")
 
 
 def format_quantity(value_si, unit, digits=3):
@@ -771,7 +791,7 @@ def format_quantity(value_si, unit, digits=3):
     from ._validate import as_int
 
     digits = as_int(digits, "digits", minimum=1, maximum=17)
-    v = from_si(_numbers(value_si, "value_si") if np.ndim(value_si) == 0 else value_si, unit)
+    v = _from_si(_numbers(value_si, "value_si"), unit, "value_si", "unit")
     if np.ndim(v):
         raise TypeError(f"value_si: expected a single number, got an array of shape {np.shape(v)}")
     if digits > 15 and float(f"{v:.15g}") == v:  # a 15-digit decimal: its digits, not the binary's noise after them
@@ -781,9 +801,14 @@ def format_quantity(value_si, unit, digits=3):
 
 # ----------------------------------------------------------------------------- white noise
 def _noise_args(x, dt, convention, xname):
-    convention = as_choice(convention, "noise_convention", NOISE_CONVENTIONS)
+    convention = as_choice(convention, "convention", NOISE_CONVENTIONS)
     x = _numbers(x, xname)
     dt = _numbers(dt, "dt")
+    try:
+        np.broadcast_shapes(np.shape(x), np.shape(dt))
+    except ValueError:
+        raise ValueError(f"dt: expected a shape that broadcasts with {xname}'s {np.shape(x)}, got {np.shape(dt)}") \
+            from None
     if np.any(x < 0):
         raise ValueError(f"{xname}: expected a value >= 0, got {x!r:.60}")
     if np.any(dt <= 0):
@@ -816,10 +841,17 @@ def white_sigma(density, dt, convention="ieee952"):
     (0.01, 0.0070710678118654745)
     """
     density, dt, convention = _noise_args(density, dt, convention, "density")
-    sigma = density / np.sqrt(dt)
+    with np.errstate(over="ignore"):
+        sigma = density / np.sqrt(dt)
     if convention == "asd_one_sided":
         sigma = sigma / _SQRT2
+    _finite_noise(sigma, "density", "density / sqrt(dt)")
     return sigma if np.ndim(sigma) else float(sigma)
+
+
+def _finite_noise(out, xname, what):
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{xname}: {what} is beyond the float range (1.8e308)")
 
 
 def white_density(sigma, dt, convention="ieee952"):
@@ -842,7 +874,9 @@ def white_density(sigma, dt, convention="ieee952"):
         The density, the unit of ``sigma`` per sqrt(Hz).
     """
     sigma, dt, convention = _noise_args(sigma, dt, convention, "sigma")
-    density = sigma * np.sqrt(dt)
-    if convention == "asd_one_sided":
-        density = density * _SQRT2
+    with np.errstate(over="ignore"):
+        density = sigma * np.sqrt(dt)
+        if convention == "asd_one_sided":
+            density = density * _SQRT2
+    _finite_noise(density, "sigma", "sigma sqrt(dt)")
     return density if np.ndim(density) else float(density)

@@ -389,10 +389,10 @@ def test_white_noise_conventions_differ_by_sqrt2():
 
 
 def test_white_noise_errors():
-    with pytest.raises(ValueError, match=r"^noise_convention: expected one of 'ieee952', 'asd_one_sided', "
+    with pytest.raises(ValueError, match=r"^convention: expected one of 'ieee952', 'asd_one_sided', "
                                          r"got 'two_sided'"):
         white_sigma(1.0, 1.0, "two_sided")
-    with pytest.raises(ValueError, match="^noise_convention: "):
+    with pytest.raises(ValueError, match="^convention: "):
         white_density(1.0, 1.0, None)
     with pytest.raises(ValueError, match="^dt: expected a sample interval > 0 s"):
         white_sigma(1.0, 0.0)
