@@ -60,8 +60,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import LinearisationWarning, ValidityWarning, validity_of, as_array, as_choice, as_int, as_positive, as_seed, as_vector, check_memory
+from .._validate import LinearisationWarning, ValidityWarning, validity_of, as_array, as_choice, as_float, as_int, as_positive, as_seed, as_vector, check_memory
 from ..model.geometry import check_array
+from ..model.noise import DT_RANGE, TAU_LIMIT
 from ..model.sources import SensorErrors, source
 from .linear_budget import DOUBTFUL
 from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
@@ -86,8 +87,8 @@ class AllanMismatchWarning(ValidityWarning):
 
 #: the longest averaging time the datasheet searches by default, s
 TAU_MAX = 1e6
-#: the longest averaging time taken, s (3e12 years: beyond any run, and its squares stay in float range)
-TAU_LIMIT = 1e20
+# TAU_LIMIT, the longest averaging time taken (1e20 s), and DT_RANGE, the sample intervals taken, are the noise
+# processes' (errbudget.model.noise): one home for both
 #: reductions over directions of :meth:`AllanBudget.avar`
 OVER = ("given", "worst", "mean")
 #: sqrt(2 ln 2 / pi): the flicker plateau of the Allan deviation per unit bias instability (IEEE Std 952)
@@ -564,6 +565,9 @@ class AllanBudget:
             R lists of k keys (:meth:`keys`).
         """
         tau = self._tau(tau)
+        if not self.terms:
+            raise ValueError("errors: no noise process given, so no term dominates the Allan variance (its static "
+                             "errors have none)")
         per = np.stack([self.avar(tau, t.key, over, which, envelope=True) for t in self.terms])  # (T, R, k)
         keys = self.keys()
         return [[keys[i] for i in row] for row in np.argmax(per, axis=0)]
@@ -768,9 +772,12 @@ def compare_with_run(budget, adev, which="total", ci=0.99, min_edf=10.0, rate_in
         raise TypeError(f"budget: expected an AllanBudget, got {type(budget).__name__}")
     if not isinstance(adev, AllanDeviation):
         raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
-    ci = float(ci)
+    ci = as_float(ci, "ci")
     if not 0 < ci < 1:
         raise ValueError(f"ci: expected a level in (0, 1), got {ci!r}")
+    min_edf = as_float(min_edf, "min_edf")
+    if not budget.terms:
+        raise ValueError("budget: its errors have no noise process, so it has no Allan deviation to compare with")
     r = as_int(rate_index, "rate_index", minimum=0, maximum=len(budget.rates) - 1)
     tau = np.asarray(adev.tau, float)
     m = np.asarray(adev.m)
@@ -1104,11 +1111,6 @@ def _static_terms(array, errors, est, rates, dirs, w_all, real, seed, u, ctx, as
         assumptions.append(f"static errors ({names}): constant offsets (the constant bias, no Allan variance), "
                            f"{what}; nothing turns in the body frame (no gravity)")
     return periodic, offsets
-
-
-#: the sample intervals the analytic budget takes, s: far beyond any accelerometer, and such that 1/dt^2
-#: (white noise, quantisation) stays within float range
-DT_RANGE = (1e-12, 1e12)
 
 
 def _check_dt(dt):

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_nonnegative
-from .noise import Flicker, RandomWalk, Ramp, White
+from .noise import Flicker, RandomWalk, Ramp, White, _check_dt, _check_tau
 
 __all__ = ["Gyroscope"]
 
@@ -42,6 +42,9 @@ _FIELDS = (("arw", "angle_random_walk", "rad/sqrt(s)"), ("bias_instability", "an
 @dataclass(frozen=True)
 class Gyroscope:
     """A three-axis gyroscope's errors (see the module docstring); every figure >= 0, the same on each axis.
+
+    Every figure is at most :data:`errbudget.model.sources.SOURCE_MAX` (1e50 SI, far beyond any
+    gyroscope: its Allan variance stays within float range at every averaging time taken).
 
     Attributes
     ----------
@@ -64,8 +67,13 @@ class Gyroscope:
     bias: float = 0.0
 
     def __post_init__(self):
+        from .sources import SOURCE_MAX
+
         for name, _, unit in _FIELDS:
-            object.__setattr__(self, name, as_nonnegative(getattr(self, name), name, unit))
+            v = as_nonnegative(getattr(self, name), name, unit)
+            if v > SOURCE_MAX:
+                raise ValueError(f"{name}: expected a value <= {SOURCE_MAX:g} {unit}, got {v:g}")
+            object.__setattr__(self, name, v)
 
     @classmethod
     def from_datasheet(cls, **figures):
@@ -117,17 +125,19 @@ class Gyroscope:
         Parameters
         ----------
         tau : array_like, shape (k,)
-            s.
+            s (> 0, at most :data:`errbudget.model.noise.TAU_LIMIT`).
         dt : float, optional
             s: the exact discrete value of the sampled series (see
-            :meth:`errbudget.model.noise.NoiseProcess.avar`).
+            :meth:`errbudget.model.noise.NoiseProcess.avar`; in its ``DT_RANGE``).
 
         Returns
         -------
         ndarray, shape (k,)
             rad/s.
         """
-        tau = np.atleast_1d(np.asarray(tau, float))
+        tau = np.atleast_1d(_check_tau(tau))
+        if dt is not None:
+            dt = _check_dt(dt)
         total = np.zeros_like(tau)
         for proc, scale in self.processes():
             total = total + scale**2 * proc.avar(tau, dt)
@@ -139,7 +149,7 @@ class Gyroscope:
         Parameters
         ----------
         dt : float
-            s.
+            s, in :data:`errbudget.model.noise.DT_RANGE`.
         rng : numpy.random.Generator
             The gyroscope's stream; each process gets its own, spawned from it.
 
@@ -149,6 +159,9 @@ class Gyroscope:
             ``errors(n0, m)``: ndarray (m, 3), rad/s, the errors of samples ``n0 .. n0 + m - 1``
             (called in time order from ``n0 = 0``; the series does not depend on the chunking).
         """
+        dt = _check_dt(dt)
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
         procs = self.processes()
         seeds = rng.bit_generator.seed_seq.spawn(len(procs)) if procs else []
         streams = [p.stream(np.full(3, s), dt, np.random.default_rng(ss)) for (p, s), ss in zip(procs, seeds)]

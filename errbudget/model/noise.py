@@ -161,7 +161,15 @@ __all__ = [
     "PROCESSES",
     "avar_from_autocovariance",
     "gauss_markov_avar",
+    "DT_RANGE",
+    "TAU_LIMIT",
 ]
+
+#: the sample intervals taken, s: far beyond any accelerometer or gyroscope, and such that 1/dt^2 (white noise,
+#: quantisation) and a process's value per sample stay within float range (the analytic Allan budget's too)
+DT_RANGE = (1e-12, 1e12)
+#: the longest averaging time taken, s (3e12 years: beyond any run, and its squares stay in float range)
+TAU_LIMIT = 1e20
 
 FLICKER_FACTOR = 2.0 * math.log(2.0) / math.pi  #: AVAR / B^2 of ideal flicker noise (ADEV 0.664 B)
 
@@ -182,7 +190,10 @@ def _g_over_x2(x):
     xs = x[small]
     out[small] = xs * np.polyval(_G_SERIES, xs)  # x * (2/3 - x/2 + ...)
     xl = x[~small]
-    out[~small] = (2.0 * xl - 3.0 + 4.0 * np.exp(-xl) - np.exp(-2.0 * xl)) / (xl * xl)
+    huge = xl > 1e150  # x^2 beyond the float range (tau >> tc): G(x)/x^2 is 2/x to 1e-150 relative
+    xm = xl[~huge]
+    out[np.flatnonzero(~small)[~huge]] = (2.0 * xm - 3.0 + 4.0 * np.exp(-xm) - np.exp(-2.0 * xm)) / (xm * xm)
+    out[np.flatnonzero(~small)[huge]] = 2.0 / xl[huge]
     return out.reshape(shape)
 
 
@@ -223,8 +234,9 @@ def gauss_markov_avar(tau, tc, dt=None):
     tc = _check_tc(tc)
     if dt is None:
         tau = _check_tau(tau)
-        return _g_over_x2(tau / tc)
-    dt = as_positive(dt, "dt", "s")
+        with np.errstate(over="ignore"):  # tau / tc beyond 1.8e308: inf, whose AVAR 2/x is 0
+            return _g_over_x2(tau / tc)
+    dt = _check_dt(dt)
     m = _factors(tau, dt)
     return _gm_discrete(m, dt / tc)
 
@@ -234,6 +246,8 @@ def _gm_discrete(m, a):
     c = -math.expm1(-a)
     h = _exp_sinh_minus(a)
     ratio = a / c  # (a/c)^2 G(ma)/(ma)^2 = G(ma)/(mc)^2
+    if a > 745.0:  # e^-a is 0 in float64 (and (a/c)^2 may overflow): the AR(1) is white at this dt
+        return 2.0 * h / (m * c * c)
     return 2.0 * h / (m * c * c) + math.exp(-a) * ratio * ratio * _g_over_x2(m * a)
 
 
@@ -301,7 +315,17 @@ def _check_tau(tau):
     tau = as_array(tau, "tau", ndim=(0, 1))
     if np.any(tau <= 0):
         raise ValueError(f"tau: expected averaging times > 0 s, got {tau.min()!r}")
+    if np.any(tau > TAU_LIMIT):
+        raise ValueError(f"tau: expected averaging times <= {TAU_LIMIT:g} s, got {float(tau.max()):g}")
     return tau
+
+
+def _check_dt(dt):
+    dt = as_positive(dt, "dt", "s")
+    lo, hi = DT_RANGE
+    if not lo <= dt <= hi:
+        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
+    return dt
 
 
 def _factors(tau, dt):
@@ -424,21 +448,34 @@ class NoiseProcess:
         Parameters
         ----------
         tau : array_like, shape (k,)
-            Averaging times, s (> 0).
+            Averaging times, s (> 0, <= :data:`TAU_LIMIT`).
         dt : float, optional
-            Sampling interval, s. None: the continuous-time closed form; given: the
-            exact expected overlapping AVAR of the sampled series at ``tau = m dt``
-            (``tau`` must be such multiples).
+            Sampling interval, s, in :data:`DT_RANGE`. None: the continuous-time closed
+            form; given: the exact expected overlapping AVAR of the sampled series at
+            ``tau = m dt`` (``tau`` must be such multiples).
 
         Returns
         -------
         ndarray, shape (k,)
             AVAR per unit coefficient, (m/s^2)^2 per ``unit^2``: multiply by ``scale^2``.
+
+        Raises
+        ------
+        ValueError
+            Naming ``tau`` or ``dt`` outside those ranges, or ``tau`` where the variance is
+            beyond the float range (white noise's ``1/tau`` at a subnormal ``tau``).
         """
         if dt is None:
-            return self._avar(_check_tau(tau))
-        dt = as_positive(dt, "dt", "s")
-        return self._avar_discrete(_factors(tau, dt), dt)
+            tau = _check_tau(tau)
+            with np.errstate(over="ignore", divide="ignore"):
+                out = self._avar(tau)
+        else:
+            dt = _check_dt(dt)
+            out = self._avar_discrete(_factors(tau, dt), dt)
+        if not np.all(np.isfinite(out)):  # 1/tau, 3/tau^2 beyond the float range at a subnormal tau
+            bad = np.atleast_1d(tau)[~np.isfinite(np.atleast_1d(out))][0]
+            raise ValueError(f"tau: the {self.name} Allan variance at {float(bad):g} s is beyond the float range")
+        return out
 
     def adev(self, tau, dt=None):
         """Allan deviation of the unit process, ``sqrt(avar(tau, dt))``.
@@ -466,7 +503,7 @@ class NoiseProcess:
             Amplitude (the coefficient) of each channel, in :attr:`unit` (>= 0); a
             float gives one channel.
         dt : float
-            Sampling interval, s (> 0).
+            Sampling interval, s, in :data:`DT_RANGE`.
         rng : numpy.random.Generator
             The process's own stream, read only by ``draw``, in time order.
 
@@ -483,7 +520,7 @@ class NoiseProcess:
             on the chunking (bitwise).
         """
         scale = _check_scale(scale)
-        dt = as_positive(dt, "dt", "s")
+        dt = _check_dt(dt)
         return self._stream(scale, dt, _check_rng(rng))
 
     def sample(self, scale, dt, n, rng, chunk=None):
@@ -742,7 +779,8 @@ class GaussMarkov(NoiseProcess):
         object.__setattr__(self, "tc", _check_tc(self.tc))
 
     def _avar(self, tau):
-        return _g_over_x2(tau / self.tc)
+        with np.errstate(over="ignore"):  # tau / tc beyond 1.8e308: inf, whose AVAR 2/x is 0
+            return _g_over_x2(tau / self.tc)
 
     def _avar_discrete(self, m, dt):
         return _gm_discrete(m, dt / self.tc)
@@ -836,7 +874,7 @@ class Periodic(NoiseProcess):
             x = 0.5 * np.multiply.outer(self.omega, _check_tau(tau))
             bound = 1.0 / (x * x)
         else:
-            m = _factors(tau, as_positive(dt, "dt", "s"))
+            m = _factors(tau, _check_dt(dt))
             th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
             x = 0.5 * th * m
             bound = 1.0 / (m * np.sin(0.5 * th)) ** 2
