@@ -234,14 +234,24 @@ class Array:
             raise ValueError(f"positions: the array's extent max |r| = {scale:.3g} m is outside the accepted range "
                              f"[{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m")
         dirs = as_array(self.directions, "directions", shape=(pos.shape[0], 3))
-        norms = np.linalg.norm(dirs, axis=1)
+        with np.errstate(over="ignore"):
+            norms = np.linalg.norm(dirs, axis=1)
+        big = ~np.isfinite(norms)  # a row of 1e300s, whose squares overflow: a direction at any scale, so the
+        if np.any(big):  # row over its largest entry first (not a zero norm, rank 0)
+            dirs = dirs.copy()
+            dirs[big] /= np.abs(dirs[big]).max(axis=1)[:, None]
+            norms[big] = np.linalg.norm(dirs[big], axis=1)
         if np.any(norms < 1e-12):
             raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
         dirs = dirs / norms[:, None]
         if self.sensor is None:
             sensor = np.arange(len(pos))
         else:
-            sensor = np.asarray(self.sensor)
+            try:
+                sensor = np.asarray(self.sensor)
+            except ValueError:  # ragged: numpy's 'inhomogeneous shape' message
+                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got a ragged sequence "
+                                 f"{self.sensor!r:.60}") from None
             if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
                 raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
             uniq = np.unique(sensor)
