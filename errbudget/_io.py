@@ -79,6 +79,28 @@ def _sigint_held():
                 os.kill(os.getpid(), signal.SIGINT)
 
 
+#: bytes the temporary file's name adds to the target's: ``.<name>.<8 random>.part`` (:func:`atomic_path`)
+_PART_EXTRA = len("." + "." + "x" * 8 + ".part")
+
+
+def _nearest_existing(path):
+    """The nearest ancestor of ``path`` (absolute) that exists, and the components below it, top first."""
+    path = Path(os.path.abspath(path))
+    below = []
+    cur = path
+    while not os.path.lexists(cur) and cur.parent != cur:
+        below.append(cur.name)
+        cur = cur.parent
+    return cur, below[::-1]
+
+
+def _limit(directory, key, default):
+    try:
+        return int(os.pathconf(directory, key))
+    except (OSError, ValueError):
+        return default
+
+
 def check_writable(path, overwrite=False, name="path"):
     """Refuse an output path before the work that would fill it.
 
@@ -96,11 +118,40 @@ def check_writable(path, overwrite=False, name="path"):
 
     Raises
     ------
+    TypeError
+        ``path`` is not a str or path-like.
     ValueError
         ``path`` exists and ``overwrite`` is false, or it is a directory, or its
-        parent is not a directory.
+        parent is not a directory; it holds a NUL byte; a component of it (the file's
+        name with the temporary file's ``.<name>.<random>.part`` around it) is longer
+        than its file system takes, or the whole path is; or its nearest existing
+        directory does not take a new file (no permission, a read-only or pseudo file
+        system such as ``/proc``: a file is created there and removed to find out).
     """
-    path = Path(path)
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{name}: expected a path (str or os.PathLike), got {type(path).__name__} {path!r:.60}")
+    text = os.fspath(path)
+    if not isinstance(text, str):
+        raise TypeError(f"{name}: expected a str path, got {type(text).__name__} {text!r:.60}")
+    if "\x00" in text:
+        raise ValueError(f"{name}: {text!r:.80} holds a NUL byte, which no file name can")
+    path = Path(text)
+    if path.name:  # lengths first: stat() of an over-long name is itself an error
+        base, below = _nearest_existing(path)
+        name_max = _limit(base, "PC_NAME_MAX", 255)
+        for i, part in enumerate(below):
+            n = len(os.fsencode(part)) + (_PART_EXTRA if i == len(below) - 1 else 0)
+            if n > name_max:
+                what = (f"the file name {part[:40]!r}... is {n - _PART_EXTRA} bytes long; with the temporary "
+                        f"file's {_PART_EXTRA} more" if i == len(below) - 1 else f"the directory name "
+                        f"{part[:40]!r}... is {n} bytes long;")
+                raise ValueError(f"{name}: {what} it exceeds the {name_max} bytes a name can have in "
+                                 f"{str(base)!r}")
+        full = len(os.fsencode(os.path.abspath(text))) + _PART_EXTRA
+        path_max = _limit(base, "PC_PATH_MAX", 4096)
+        if full >= path_max:
+            raise ValueError(f"{name}: the path is {full - _PART_EXTRA} bytes long (with the temporary file's "
+                             f"{_PART_EXTRA} more, {full}); its file system takes fewer than {path_max}")
     if path.is_dir():
         raise ValueError(f"{name}: {str(path)!r} is a directory")
     if path.exists() or path.is_symlink():
@@ -109,6 +160,16 @@ def check_writable(path, overwrite=False, name="path"):
     parent = path.parent
     if parent.exists() and not parent.is_dir():
         raise ValueError(f"{name}: {str(parent)!r} is not a directory")
+    base, _ = _nearest_existing(path.parent)
+    if not base.is_dir():
+        raise ValueError(f"{name}: {str(base)!r} is not a directory")
+    try:  # the one reliable test (root passes every permission check; /proc refuses any new file)
+        with _sigint_held():
+            fd, probe = tempfile.mkstemp(prefix=".errbudget-check.", suffix=".part", dir=base)
+            os.close(fd)
+            os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot create a file in {str(base)!r} ({exc.strerror or exc})") from None
     return path
 
 
