@@ -153,13 +153,17 @@ def _task_stability(cfg, seed, opts):
     from .analysis.stability import stability_run
 
     r = cfg.run
-    st = stability_run(cfg.array, cfg.motion, cfg.errors, r["duration"], r["dt"], estimator=r["estimator"],
-                       prior=r["prior"], seed=seed)
+    dt = r["dt"]
     taus = np.asarray(opts["taus"], float)
+    at = _multiples(taus, dt)  # the tau grid is the sweep's (the first point's dt): this point's run has only
+    if not at.any():  # its own multiples of dt, so it is reduced at those, NaN at the others
+        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {dt:g} s")
+    st = stability_run(cfg.array, cfg.motion, cfg.errors, r["duration"], dt, taus=taus[at],
+                       estimator=r["estimator"], prior=r["prior"], seed=seed)
     dev = np.full(len(taus), np.nan)
-    got = dict(zip(np.round(np.asarray(st.adev.tau, float), 12), np.asarray(st.adev.total, float)))
-    for k, t in enumerate(np.round(taus, 12)):
-        dev[k] = got.get(t, np.nan)
+    got = dict(zip(np.rint(np.asarray(st.adev.tau, float) / dt).astype(np.int64), np.asarray(st.adev.total, float)))
+    for k in np.flatnonzero(at):  # by the averaging factor m: the run's tau is m dt, the grid's may differ in ulps
+        dev[k] = got.get(int(np.rint(taus[k] / dt)), np.nan)
     return {"adev_total": dev, "mean_error_norm": st.mean_error_norm, "sign_flips": float(st.sign_flips)}
 
 
