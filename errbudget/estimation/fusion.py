@@ -72,9 +72,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["N_FUSED_STATE", "S_INDEX", "SteadyState", "alpha_of", "cholesky_in_place", "correlated_noise",
-           "forward_substitute", "fused_noise", "initial_state", "measurement_jacobian", "run_chunk", "steady_state",
-           "ws_jacobian", "ws_residual"]
+__all__ = ["N_FUSED_STATE", "S_INDEX", "SINGULAR_CONDITION", "SteadyState", "alpha_of", "cholesky_in_place",
+           "correlated_noise", "forward_substitute", "fused_noise", "initial_state", "measurement_jacobian",
+           "noise_condition", "run_chunk", "steady_state", "ws_jacobian", "ws_residual"]
 
 #: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
 #: flag
@@ -114,6 +114,42 @@ def fused_noise(array, sigma, dt):
     R = (Js * sig2) @ Js.T
     C = (Ja * sig2) @ Js.T
     return 0.5 * (Q + Q.T), 0.5 * (R + R.T), C
+
+
+#: a covariance whose condition number is above this (0.01 / eps) is singular in float64 as the filters form it:
+#: its rounding (eps times its largest eigenvalue, times the few terms summed) reaches its smallest eigenvalue
+SINGULAR_CONDITION = 0.01 / np.finfo(float).eps
+
+
+def noise_condition(H, Q, R, C, dt):
+    """The condition number of the update's noise covariance ``R_e`` (:func:`correlated_noise`) at Jacobian ``H``.
+
+    ``R_e = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T``: its part ``H (Q/4) H^T``, of the
+    angular acceleration's noise, grows as ``|omega|^2`` (H is linear in omega) while
+    ``R`` does not, so above some rate ``R_e`` is singular in float64
+    (:data:`SINGULAR_CONDITION`), and so is the filter's update.
+
+    Parameters
+    ----------
+    H : ndarray, shape (m, 3)
+    Q : ndarray, shape (3, 3)
+    R : ndarray, shape (m, m)
+    C : ndarray, shape (3, m)
+    dt : float
+
+    Returns
+    -------
+    float
+        ``lambda_max / lambda_min`` (inf if ``R_e`` is not positive definite as computed, NaN if it is not
+        finite: omega's square beyond the float range).
+    """
+    H, Q, R, C = (np.asarray(a, float) for a in (H, Q, R, C))
+    with np.errstate(all="ignore"):
+        Re = R - 0.5 * dt * (H @ C + C.T @ H.T) + H @ (0.25 * Q) @ H.T
+        if not np.all(np.isfinite(Re)):
+            return float("nan")
+        lam = np.linalg.eigvalsh(0.5 * (Re + Re.T))
+    return float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf")
 
 
 def measurement_jacobian(omega):
@@ -323,8 +359,35 @@ def forward_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True, inline="always")
 def _inv3(A, out):  # pragma: no cover - compiled
-    """``out = A^{-1}`` for a symmetric 3x3 ``A``, by the adjugate; returns the determinant (<= 0: not positive
-    definite, ``out`` then undefined)."""
+    """``out = A^{-1}`` for a symmetric 3x3 ``A``, by the adjugate; returns a determinant (<= 0: not positive
+    definite, ``out`` then undefined).
+
+    A determinant out of the normal float range (an ``A`` of 1e-300 or 1e200, whose cube under- or overflows)
+    falls back to the adjugate of the unit-diagonal ``D^-1/2 A D^-1/2`` (``D = diag(A)``), scaled back: its
+    determinant is returned."""
+    det = _inv3_plain(A, out)
+    if det > 2.2250738585072014e-308 and det < 1.7976931348623157e308:
+        return det
+    if not (A[0, 0] > 0.0 and A[1, 1] > 0.0 and A[2, 2] > 0.0):
+        return 0.0
+    B = np.empty((3, 3))
+    d = np.empty(3)
+    for i in range(3):
+        d[i] = 1.0 / np.sqrt(A[i, i])
+    for i in range(3):
+        for j in range(3):
+            B[i, j] = (d[i] * A[i, j]) * d[j]
+    det = _inv3_plain(B, out)
+    if not det > 0.0:
+        return det
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = (d[i] * out[i, j]) * d[j]
+    return det
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _inv3_plain(A, out):  # pragma: no cover - compiled
     c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[1, 2]
     c01 = A[0, 2] * A[1, 2] - A[0, 1] * A[2, 2]
     c02 = A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]

@@ -53,7 +53,8 @@ import numpy as np
 from numba import njit
 
 from ..model.noise import Flicker
-from .fusion import alpha_of, correlated_noise, fused_noise, ws_jacobian, ws_residual
+from .fusion import alpha_of, cholesky_in_place, correlated_noise, forward_substitute, fused_noise, ws_jacobian, \
+    ws_residual
 
 __all__ = ["FLICKER_TERMS_PER_DECADE", "hybrid_model", "run_hybrid_chunk"]
 
@@ -123,7 +124,9 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
     chunks of a run follow each other): the state (omega's part is xi, as the fused
     filter's) and its covariance before the next prediction (omega's ``Q'`` in it, the
     bias states' Q not yet). Returns the index of the first sample whose state is not
-    finite, or -1.
+    finite or whose innovation or noise covariance (``S``, ``R_e``) is not positive
+    definite in float64 (its Cholesky factor fails), or -1; ``x`` and ``P`` are then
+    those of that sample's prediction.
     """
     n = x.shape[0]
     m = X.shape[0]
@@ -140,6 +143,12 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
     Hw = np.zeros((9, 3))
     Mw = np.zeros((3, 9))
     JH = np.zeros((3, n))
+    Ls = np.zeros((9, 9))
+    Lr = np.zeros((9, 9))
+    Y = np.zeros((9, n))
+    Yr = np.zeros((9, 3))
+    x_prior = np.zeros(n)
+    P_prior = np.zeros((n, n))
     Qw = Q[:3, :3].copy()
     Qb = Q.copy()  # the prediction's noise but omega's: that one (Q') is added at the end of each update
     Qb[:3, :3] = 0.0
@@ -188,10 +197,18 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
         for i in range(9):
             for j in range(9):
                 S[i, j] += Re[i, j]
-        # K = P H^T S^-1, by the Cholesky factor of S
-        L = np.linalg.cholesky(S)
-        Y = np.linalg.solve(L, PHt.T)  # L Y = (P H^T)^T
-        K[:, :] = np.linalg.solve(L.T, Y).T
+        # K = P H^T S^-1, by the Cholesky factor of S (S = L L^T; K^T = L^-T L^-1 (P H^T)^T)
+        Ls[:, :] = S
+        Lr[:, :] = Re
+        if not (cholesky_in_place(Ls, 9) and cholesky_in_place(Lr, 9)):
+            bad = k  # not positive definite in float64: the state is left at this sample's prediction
+            break
+        x_prior[:] = x
+        P_prior[:, :] = P
+        Y[:, :] = PHt.T
+        forward_substitute(Ls, Y, 9, n)
+        _back_substitute(Ls, Y, 9, n)
+        K[:, :] = Y.T
         dx = np.dot(K, r)
         for i in range(n):
             x[i] += dx[i]
@@ -205,8 +222,10 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
         KR = np.dot(K, Re)
         P += np.dot(KR, K.T)
         # the correlations: J = M R_e^-1 (omega's rows), e_hat = r - H dx
-        Lr = np.linalg.cholesky(Re)
-        Jw = np.linalg.solve(Lr.T, np.linalg.solve(Lr, Mw.T)).T  # (3, 9)
+        Yr[:, :] = Mw.T
+        forward_substitute(Lr, Yr, 9, 3)
+        _back_substitute(Lr, Yr, 9, 3)
+        Jw = Yr.T.copy()  # (3, 9)
         e_hat = r - np.dot(H, dx)
         d = np.dot(Jw, e_hat)
         np.dot(Jw, H, JH)
@@ -241,5 +260,19 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
                 ok = False
         if not ok:
             bad = k
+            x[:] = x_prior
+            P[:, :] = P_prior
             break
     return bad
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _back_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
+    """``Y[:m, :ncols] = L^-T Y[:m, :ncols]`` in place, for the lower-triangular factor of
+    :func:`errbudget.estimation.fusion.cholesky_in_place`."""
+    for c in range(ncols):
+        for i in range(m - 1, -1, -1):
+            acc = Y[i, c]
+            for p in range(i + 1, m):
+                acc -= L[p, i] * Y[p, c]
+            Y[i, c] = acc / L[i, i]

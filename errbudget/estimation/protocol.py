@@ -292,6 +292,50 @@ def _filter_rows(Y, P):
     return X
 
 
+def _filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0):
+    """The ValueError of a filter stopped at sample ``k`` (its state ``omega`` and covariance ``P`` those of the
+    sample's prediction; ``P`` and ``per_axis`` for the hybrid, whose update factors ``S = H P H^T + R_e``):
+    naming ``motion`` where its (finite) rate makes the update singular in float64 (a condition number above
+    :data:`errbudget.estimation.fusion.SINGULAR_CONDITION`, of ``R_e`` or ``S``), else the readings (the
+    ``readings`` of :meth:`EstimatorRun.step`: huge or non-finite ones)."""
+    import numpy as np
+
+    from .fusion import SINGULAR_CONDITION, measurement_jacobian, noise_condition
+
+    at = f"at sample {k} (t = {t:.6g} s)"
+    w = np.asarray(omega, float)
+    with np.errstate(all="ignore"):
+        rate = float(np.linalg.norm(w))
+    cond, which = float("nan"), "R_e"
+    if np.all(np.isfinite(w)):
+        Hw = measurement_jacobian(w)
+        if P is not None:  # the gyro's rows: omega + the sum of the axis's bias states
+            Hw = np.vstack([Hw, np.eye(3)])
+        cond = noise_condition(Hw, Q, R, C, dt)
+        if P is not None and np.all(np.isfinite(P)) and cond <= SINGULAR_CONDITION:  # (False for NaN)
+            n = P.shape[0]
+            H = np.zeros((9, n))
+            H[:, :3] = Hw
+            for a in range(3):
+                H[6 + a, 3 + a * per_axis: 3 + (a + 1) * per_axis] = 1.0
+            Re = R - 0.5 * dt * (Hw @ C + C.T @ Hw.T) + Hw @ (0.25 * Q) @ Hw.T
+            lam = np.linalg.eigvalsh(0.5 * ((H @ P @ H.T + Re) + (H @ P @ H.T + Re).T))
+            cs = float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf")
+            if cs > cond:
+                cond, which = cs, "innovation covariance S"
+    if np.all(np.isfinite(readings)) and np.isfinite(rate) and cond > SINGULAR_CONDITION:  # not NaN: R_e finite
+        part = ("update's noise covariance R_e (whose angular-acceleration part grows as |omega|^2)" if which == "R_e"
+                else "update's innovation covariance S (omega's variance times |omega|^2 against the readings' "
+                     "noise)")
+        return ValueError(f"motion: |omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
+                          f"array, noise and dt: its {part} has condition number {cond:.3g} > "
+                          f"{SINGULAR_CONDITION:.2g}, singular in float64; use a W estimator ('rotated') at such "
+                          "rates")
+    return ValueError(f"readings: the {what}'s state became non-finite or its covariance lost positive "
+                      f"definiteness {at}; the readings there are "
+                      f"{'not finite' if not np.all(np.isfinite(readings)) else 'finite'}")
+
+
 def _noise_needed(name):
     return ValueError(f"errors: the {name!r} filter derives its noise covariances from the elements' white noise; "
                       "give noise > 0")
@@ -325,10 +369,8 @@ class _FusedRun(EstimatorRun):
         w, a, std = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
         bad = run_chunk(X, self.Q, self.R, self.C, self.dt, self.state, w, a, std, self.update)
         if bad >= 0:
-            what = "fused filter" if self.update else "integration"
-            raise ValueError(f"readings: the {what}'s state became non-finite or its covariance lost positive "
-                             f"definiteness at sample {self.n0 + bad} (t = {float(t[bad]):.6g} s); the readings there "
-                             f"are {'not finite' if not np.all(np.isfinite(Y[bad])) else 'finite'}")
+            raise _filter_failure("fused filter" if self.update else "integration", self.n0 + bad, float(t[bad]),
+                                  self.state[0:3], Y[bad], self.Q, self.R, self.C, self.dt)
         self.n0 += m
         self.std = std
         return w, a, X
@@ -368,6 +410,10 @@ class FusedEstimator(Estimator):
             if not np.allclose(P, P.T, rtol=1e-12, atol=0) or not np.all(np.linalg.eigvalsh(0.5 * (P + P.T)) > 0):
                 raise ValueError("P0: expected a symmetric positive-definite covariance (its eigenvalues "
                                  f"{np.round(np.linalg.eigvalsh(0.5 * (P + P.T)), 12).tolist()} are not all > 0)")
+            tiny = np.finfo(float).tiny
+            if np.min(np.diag(P)) < tiny:  # the update reads the information 1/P0: it must be a float
+                raise ValueError(f"P0: expected variances >= {tiny:.3g} (rad/s)^2 (the filter's update reads its "
+                                 f"inverse, beyond the float range below), got {float(np.min(np.diag(P))):.3g}")
             P0 = 0.5 * (P + P.T)
         self.P0 = P0
 
@@ -433,9 +479,17 @@ class _HybridRun(EstimatorRun):
 
     def _start(self, g0):
         """The state before the first update: omega at the first gyro reading ``g0`` with a variance far larger
-        than the reading's (so that the first update, which reads ``g0`` and the array's first sample, makes the
-        posterior; ``g0`` is not counted twice), the bias states at zero with their prior variances."""
+        than the first update's posterior (so that the update, which reads ``g0`` and the array's first sample,
+        makes the posterior; ``g0`` is not counted twice), the bias states at zero with their prior variances.
+
+        That variance is 1e6 times the smaller of the gyro reading's (its white noise and bias states) and the
+        array's first sample's along its worst direction (``1 / lambda_min(H^T R_e^-1 H)`` at ``g0``): both bound
+        the posterior's in every direction. Not larger: a variance 1e6 times the gyro's alone, when the array
+        reads omega far better (a large turn-on bias, a high rate), made the update's covariance singular in
+        float64 (a bare LinAlgError at |omega| = 3e4 rad/s, or a turn-on bias of 10 rad/s at 1 rad/s)."""
         import numpy as np
+
+        from .fusion import measurement_jacobian
 
         self.x[:3] = g0
         var = np.array(self.model["stationary"], float)
@@ -444,8 +498,16 @@ class _HybridRun(EstimatorRun):
             var[base] = ((10.0 * self.gyro.bias_instability + abs(self.gyro.bias)) ** 2 + self.gyro.arw**2 / self.dt
                          if self.turn_on_bias is None else self.turn_on_bias**2)
         self.Pk[:, :] = np.diag(var)
-        broad = 1e6 * (self.gyro.arw**2 / self.dt + float(var[3:].max(initial=0.0)))
-        self.Pk[:3, :3] = broad * np.eye(3)
+        gyro = self.gyro.arw**2 / self.dt + float(var[3:].max(initial=0.0))
+        md = self.model
+        array = np.inf
+        if np.all(np.isfinite(g0)):
+            H = measurement_jacobian(np.asarray(g0, float))
+            Re = md["R"][:6, :6] - 0.5 * self.dt * (H @ md["C"][:, :6] + md["C"][:, :6].T @ H.T) \
+                + H @ (0.25 * md["Q"][:3, :3]) @ H.T
+            lam = np.linalg.eigvalsh(H.T @ np.linalg.solve(0.5 * (Re + Re.T), H))
+            array = 1.0 / lam[0] if lam[0] > 0 else np.inf
+        self.Pk[:3, :3] = 1e6 * min(gyro, array) * np.eye(3)
 
     def step(self, Y, prior, t):
         import numpy as np
@@ -463,8 +525,9 @@ class _HybridRun(EstimatorRun):
         bad = run_hybrid_chunk(X, G, md["phi"], md["Q"], md["R"], md["C"], self.per_axis, self.dt, self.x, self.Pk,
                                self.prev_a, self.started, w, a, std)
         if bad >= 0:
-            raise ValueError(f"readings: the hybrid filter's state became non-finite at sample {self.n0 + bad} "
-                             f"(t = {float(t[bad]):.6g} s)")
+            raise _filter_failure("hybrid filter", self.n0 + bad, float(t[bad]), self.x[:3],
+                                  np.concatenate([Y[bad], G[bad]]), md["Q"][:3, :3], md["R"], md["C"], self.dt,
+                                  self.Pk, self.per_axis)
         self.n0 += m
         self.std = std
         return w, a, X
