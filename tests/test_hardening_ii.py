@@ -51,6 +51,11 @@ def test_n3_hybrid_high_rate_and_large_turn_on_bias():
         assert np.all(np.isfinite(tob.omega_hat)) and np.max(np.abs(tob.error)) < 1e-3
         with pytest.raises(ValueError, match=r"^motion: \|omega\| = 1e\+09 rad/s at sample 0 .* singular in float64"):
             eb.simulate(P, eb.ConstantRotation([1e9, 0, 0]), ERR, 2.0, 0.25, estimator="hybrid", prior=g)
+        # finite readings, a condition number just below the threshold, positive definiteness lost by rounding:
+        # still the motion, not 'readings' (no parameter of simulate)
+        w = 2e5 * np.array([0.0, 1.0, 0.2]) / np.linalg.norm([0.0, 1.0, 0.2])
+        with pytest.raises(ValueError, match=r"^motion: \|omega\| = 2e\+05 rad/s at sample 1 .*lost positive"):
+            eb.simulate(P, eb.ConstantRotation(w), ERR, 2.0, 0.25, estimator="hybrid", prior=g)
 
 
 def test_n3_fused_high_rate_and_tiny_P0():

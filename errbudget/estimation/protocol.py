@@ -331,6 +331,12 @@ def _filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0
                           f"array, noise and dt: its {part} has condition number {cond:.3g} > "
                           f"{SINGULAR_CONDITION:.2g}, singular in float64; use a W estimator ('rotated') at such "
                           "rates")
+    if np.all(np.isfinite(readings)) and np.isfinite(rate) and rate > 1e3:
+        # finite readings at a high rate: the update lost positive definiteness by rounding (its condition
+        # number just below the threshold): the motion's rate is the cause, not the readings
+        return ValueError(f"motion: |omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
+                          f"array, noise and dt: its covariance lost positive definiteness in float64 (condition "
+                          f"number {cond:.3g}); use a W estimator ('rotated') at such rates")
     return ValueError(f"readings: the {what}'s state became non-finite or its covariance lost positive "
                       f"definiteness {at}; the readings there are "
                       f"{'not finite' if not np.all(np.isfinite(readings)) else 'finite'}")
