@@ -28,6 +28,11 @@ Filters of :func:`environment`:
 ``pct(x, digits=3)``
     A fraction as a percentage with ``digits`` significant digits, ``0.05 -> '5 %'``;
     None and NaN give ``–``.
+``md(text)``
+    A string from the user (a path, a name, the command line) as inert Markdown text
+    (:func:`markdown_text`), for the Markdown templates (``report.md``). The HTML
+    templates need no filter: Jinja2's autoescape escapes every value in text and in
+    attributes (templates whose name ends in ``.html``).
 """
 from __future__ import annotations
 
@@ -43,7 +48,8 @@ import numpy as np
 from .._io import atomic_write
 from .provenance import Provenance
 
-__all__ = ["environment", "pct", "png_bytes", "png_data_uri", "render", "sig", "svg_inline", "write_html"]
+__all__ = ["environment", "markdown_text", "pct", "png_bytes", "png_data_uri", "render", "sig", "svg_inline",
+           "write_html"]
 
 DASH = "\u2013"
 
@@ -129,6 +135,71 @@ def pct(x, digits=3):
     return f"{100 * v:.{int(digits)}g} %"
 
 
+#: what :func:`markdown_text` backslash-escapes anywhere: the characters that open inline markup in CommonMark and
+#: GitHub Flavoured Markdown (code spans, emphasis, links and images, raw HTML and autolinks, entities, table cells,
+#: strikethrough, math) and those of GFM's autolinks and mentions (``http:``, ``x@y``, ``@user``)
+_MD_ANYWHERE = frozenset("\\`*_[]<>&|~$:@")
+#: a block marker where the text starts a line: a heading, list item, setext underline, or an ordered list item
+_MD_LINE_START = re.compile(r"^(\s*)(?:([#+=-])|(\d{1,9})([.)])(?=\s|$))")
+#: GFM's www autolinks
+_MD_WWW = re.compile(r"(?i)(?<![\w.])(www)\.")
+_MD_HIDDEN = ("Cc", "Cf", "Zl", "Zp")
+
+
+def markdown_text(text):
+    r"""A string as Markdown text that renders as itself and holds no markup (the ``md`` filter).
+
+    For the strings of the Markdown report that come from the user or the configuration
+    (paths, names, the command line). A backslash (CommonMark allows one before any ASCII
+    punctuation, and the character then stands for itself) is put before
+
+    - each of ``\ ` * _ [ ] < > & | ~ $ : @``, anywhere: no code span, emphasis, link or
+      image, raw HTML, ``<...>`` autolink, entity, table cell, strikethrough, math,
+      ``http:``/``mailto:`` or e-mail autolink, nor mention can start;
+    - the ``.`` of ``www.`` (GFM's ``www`` autolinks);
+    - a ``#``, ``+``, ``-`` or ``=`` that starts the text, and the ``.`` or ``)`` of a
+      ``1.``/``1)`` that starts it (no heading, list item or setext line where the text
+      starts a line);
+
+    and a line break or any other control or format character (Unicode categories Cc,
+    Cf, Zl, Zp) is written visibly as ``\uXXXX`` (it could end a paragraph, a table row
+    or a list item). Every other character is kept: numbers, ``.``, ``-``, ``'`` and
+    ``"`` read as written. Not for code spans, where a backslash is literal.
+
+    Parameters
+    ----------
+    text : str
+        Converted with ``str`` first.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> print(markdown_text("[click](javascript:alert(1)) <b>x</b> a_b 1.5e-07"))
+    \[click\](javascript\:alert(1)) \<b\>x\</b\> a\_b 1.5e-07
+    >>> print(markdown_text("# www.example.org"))
+    \# www\.example.org
+    """
+    import unicodedata
+
+    out = []
+    for c in str(text):
+        if c in _MD_ANYWHERE:
+            out.append("\\" + c)
+        elif unicodedata.category(c) in _MD_HIDDEN:
+            out.append(f"\\\\u{ord(c):04x}")  # an escaped backslash: shown as \u000a
+        else:
+            out.append(c)
+    s = _MD_WWW.sub(r"\1\\.", "".join(out))
+
+    def start(m):
+        return m.group(1) + ("\\" + m.group(2) if m.group(2) else m.group(3) + "\\" + m.group(4))
+
+    return _MD_LINE_START.sub(start, s, count=1)
+
+
 @lru_cache(maxsize=1)
 def environment():
     """The Jinja2 environment of the package's templates (one, cached).
@@ -138,7 +209,8 @@ def environment():
     jinja2.Environment
         ``PackageLoader('errbudget', 'report/templates')``, HTML autoescaping,
         ``StrictUndefined`` (an undefined variable is an error, not an empty string),
-        ``trim_blocks`` and ``lstrip_blocks``; the filters ``sig`` and ``pct``.
+        ``trim_blocks`` and ``lstrip_blocks``; the filters ``sig``, ``pct`` and ``md``
+        (:func:`markdown_text`).
     """
     import jinja2
 
@@ -147,6 +219,7 @@ def environment():
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     env.filters["sig"] = sig
     env.filters["pct"] = pct
+    env.filters["md"] = markdown_text
     return env
 
 

@@ -14,7 +14,8 @@ Every file ``errbudget.report`` writes records which code made it and how:
 No dates or times: the same code and the same command give byte-identical CSV,
 Markdown and text files. CSV and text files carry it as leading ``#`` lines (the
 column names are the last ``#`` line, so ``numpy.loadtxt`` reads the numbers
-directly), Markdown as an HTML comment on its first line, PNG in its text metadata
+directly), Markdown and HTML as an HTML comment on their first line (HTML-escaped:
+:meth:`Provenance.markdown_comment`), PNG in its text metadata
 (``Software``, ``Description``, ``Title``).
 
 Byte-identical on any machine state too: the lowest digits of the numbers are not
@@ -114,13 +115,22 @@ class Provenance:
         return "".join(f"# {x}\n" for x in self.lines())
 
     def markdown_comment(self):
-        """The provenance as one HTML comment line (Markdown), newline-terminated.
+        """The provenance as one HTML comment line (Markdown and HTML files), newline-terminated.
+
+        The text is HTML-escaped by ``markupsafe.escape`` (Jinja2's autoescape): ``<``,
+        ``>``, ``&``, ``"`` and ``'`` become character references. An HTML comment ends only
+        at ``-->`` or ``--!>`` and cannot nest (``<!--``), each of which needs a ``<`` or a
+        ``>``: with none left, a command or path holding them cannot close the comment early
+        (HTML Standard, "Comments": ``--`` alone is allowed inside, so ``--out`` stays as it
+        is). The command is one line (:func:`provenance`), so the comment is one line too.
 
         Returns
         -------
         str
         """
-        return "<!-- " + "; ".join(self.lines()).replace("-->", "- ->") + " -->\n"
+        from markupsafe import escape
+
+        return f"<!-- {escape('; '.join(self.lines()))} -->\n"
 
     def png_metadata(self, title=None):
         """PNG text metadata for :meth:`matplotlib.figure.Figure.savefig`.
