@@ -206,6 +206,14 @@ def atomic_dir(path):
     an error or an interrupt removes the temporary directory and leaves ``path`` as it was.
     The caller decides beforehand whether ``path`` may be replaced.
 
+    ``path`` is made absolute first (``os.path.abspath``: ``.`` and ``..`` resolved, links
+    kept), so the temporary names and the directory they are made in are those of the
+    directory named, whatever its spelling (``.`` used to give ``..<random>.part`` inside
+    it). The file system's root cannot be replaced (a ValueError); the current directory
+    or one of its parents can only be refused beforehand by the caller (renamed, a shell
+    inside it would be left in a deleted directory; :func:`os.replace` of the current
+    directory itself fails on most systems).
+
     Parameters
     ----------
     path : path-like
@@ -214,10 +222,17 @@ def atomic_dir(path):
     ------
     pathlib.Path
         The temporary directory (made with mode 0755 & ~umask).
+
+    Raises
+    ------
+    ValueError
+        ``path`` is the root directory.
     """
     import shutil
 
-    path = Path(path)
+    path = Path(os.path.abspath(path))
+    if path.parent == path:
+        raise ValueError(f"path: {str(path)!r} is the root directory; a directory result needs a name of its own")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent))
     done = False
@@ -226,11 +241,19 @@ def atomic_dir(path):
         os.chmod(tmp, 0o777 & ~_umask())
         with _sigint_held():
             old = None
-            if path.exists() or path.is_symlink():
-                old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
-                os.replace(path, old / path.name)
-            os.replace(tmp, path)
-            done = True
+            try:
+                if path.exists() or path.is_symlink():
+                    old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
+                    os.replace(path, old / path.name)
+                os.replace(tmp, path)
+                done = True
+            except BaseException:  # put the previous one back, and leave no empty .old directory
+                if old is not None:
+                    if os.path.lexists(old / path.name) and not os.path.lexists(path):
+                        os.replace(old / path.name, path)
+                    if not os.path.lexists(old / path.name):
+                        os.rmdir(old)
+                raise
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
     finally:

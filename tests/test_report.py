@@ -1,5 +1,7 @@
 """Reports are rendered from results: their numbers follow the inputs, every file records
 its provenance, and the same result (or the same seed) gives byte-identical text files."""
+import json
+import os
 import re
 from pathlib import Path
 
@@ -306,3 +308,152 @@ def test_every_report_template_is_package_data():
     for p in templates:
         rel = p.relative_to(root / "errbudget").as_posix()
         assert any(fnmatch.fnmatch(rel, pat) for pat in patterns), rel
+
+
+# ------------------------------------------------------------------ what --force may delete (issue 24, S3)
+def _tree(d):
+    """Every path under ``d`` (relative, '/' for directories) with the bytes of each file."""
+    return {str(p.relative_to(d)) + ("/" if p.is_dir() else ""): (None if p.is_dir() else p.read_bytes())
+            for p in sorted(Path(d).rglob("*"))}
+
+
+def _leftovers(root):
+    """Temporary names of errbudget's writers left anywhere under ``root``."""
+    return sorted(str(p) for p in Path(root).rglob(".*") if p.name.endswith((".part", ".old", ".probe")))
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """The report's assessment replaced by one that fails the test: a refusal must come before the work."""
+    import errbudget.experiments.assessment as am
+
+    def never(*a, **k):
+        raise AssertionError("the assessment ran although --out is refused")
+
+    monkeypatch.setattr(am, "assess", never)
+
+
+def test_force_refuses_a_directory_errbudget_did_not_write(tmp_path, no_work):
+    """``report --force`` replaced a directory holding thesis.tex and sub/results.csv: both were deleted."""
+    d = tmp_path / "thesis"
+    (d / "sub").mkdir(parents=True)
+    (d / "thesis.tex").write_text("\\documentclass{article}")
+    (d / "sub" / "results.csv").write_text("1,2\n")
+    before = _tree(d)
+    r = CliRunner().invoke(main, ["report", "--out", str(d), "--force", "--no-optimise"])
+    assert r.exit_code == 2 and r.output.count("\n") == 1, r.output
+    assert r.output.startswith(f"Error: option --out: {d} holds files errbudget did not write: 'sub/', "
+                               "'thesis.tex' (it has no errbudget report marker .errbudget-report)"), r.output
+    assert _tree(d) == before and _leftovers(tmp_path) == []
+
+
+def test_force_replaces_a_previous_report_whole_and_nothing_else(tmp_path):
+    """A report directory is replaced whole (a file of the previous report that the new one does not write is
+    gone); a previous report to which anything was added, or whose files were replaced by a link or a directory,
+    is refused as a foreign directory is. An empty directory needs no --force."""
+    from errbudget.report.assessment import REPORT_MARKER, report_marker
+
+    d = tmp_path / "r"
+    d.mkdir()
+    r = CliRunner().invoke(main, ["report", "--out", str(d), "--no-optimise"])  # empty: no --force needed
+    assert r.exit_code == 0, r.output
+    names = sorted(p.name for p in d.iterdir())
+    assert REPORT_MARKER in names and report_marker(d) == [n for n in names if n != REPORT_MARKER]
+    assert ", ".join(f"{d}/{n}" for n in names if n != REPORT_MARKER) in r.output  # the marker is not listed
+    # a previous report with a figure the next one does not draw (as one that compared estimators had)
+    (d / "estimators.png").write_bytes(b"old figure")
+    marker = json.loads((d / REPORT_MARKER).read_text())
+    marker["files"] = sorted(marker["files"] + ["estimators.png"])
+    (d / REPORT_MARKER).write_text(json.dumps(marker))
+    (d / "index.html").write_text("old page")
+    r = CliRunner().invoke(main, ["report", "--out", str(d), "--force", "--no-optimise"])
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in d.iterdir()) == names  # estimators.png gone, every new file there
+    assert (d / "index.html").read_text().startswith("<!-- made by errbudget")
+    assert _leftovers(tmp_path) == []
+    report = _tree(d)
+    (tmp_path / "elsewhere.html").write_text("a page of someone else's")
+    for name, make in (("notes.txt", lambda p: p.write_text("mine")),
+                       ("index.html", lambda p: (p.unlink(), p.symlink_to(tmp_path / "elsewhere.html"))),
+                       ("report.md", lambda p: (p.unlink(), p.mkdir()))):
+        make(d / name)
+        changed = _tree(d)
+        r = CliRunner().invoke(main, ["report", "--out", str(d), "--force", "--no-optimise"])
+        assert r.exit_code == 2 and f"holds files errbudget did not write: '{name}" in r.output, r.output
+        assert "does not list them as errbudget's" in r.output
+        assert _tree(d) == changed
+        p = d / name
+        (p.rmdir() if p.is_dir() and not p.is_symlink() else p.unlink())
+        if name != "notes.txt":
+            p.write_bytes(report[name])
+    assert _tree(d) == report
+
+
+@pytest.mark.parametrize("out, force", [(".", True), (".", False), ("..", True), ("sub/..", True)])
+def test_out_the_current_directory_or_a_parent_is_refused_cleanly(tmp_path, monkeypatch, no_work, out, force):
+    """``--out . --force`` failed and left an empty ``..<random>.old`` directory in the current directory."""
+    cwd = tmp_path / "w"
+    (cwd / "sub").mkdir(parents=True)
+    if out == "." and force:
+        (cwd / "data.txt").write_text("mine")
+    monkeypatch.chdir(cwd)
+    before = _tree(tmp_path)
+    r = CliRunner().invoke(main, ["report", "--out", out, "--no-optimise"] + (["--force"] if force else []))
+    assert r.exit_code == 2 and r.output.count("\n") == 1, r.output
+    assert r.output.startswith(f"Error: option --out: '{out}' is the current directory or one of its parents")
+    assert _tree(tmp_path) == before and _leftovers(tmp_path) == []
+
+
+def test_atomic_dir_names_its_temporary_directories_after_the_absolute_path(tmp_path, monkeypatch):
+    from errbudget._io import atomic_dir
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a").mkdir()
+    with atomic_dir("a/../b") as tmp:
+        assert tmp.parent == tmp_path and tmp.name.startswith(".b.") and tmp.name.endswith(".part")
+        (tmp / "f").write_text("x")
+    assert (tmp_path / "b" / "f").read_text() == "x" and _leftovers(tmp_path) == []
+    with pytest.raises(ValueError, match="^path: '/' is the root directory"):
+        with atomic_dir("/"):
+            raise AssertionError("not reached")
+
+
+def test_atomic_dir_whose_final_rename_fails_keeps_the_previous_directory(tmp_path, monkeypatch):
+    """The previous directory is moved aside before the new one is renamed into place: when that rename failed,
+    the previous one stayed in the hidden ``.<name>.<random>.old`` directory (nothing at ``path``)."""
+    import errbudget._io as io_
+
+    d = tmp_path / "r"
+    d.mkdir()
+    (d / "old.txt").write_text("previous")
+    real = os.replace
+    calls = []
+
+    def fail_second(src, dst):
+        calls.append((src, dst))
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device")
+        return real(src, dst)
+
+    monkeypatch.setattr(io_.os, "replace", fail_second)
+    with pytest.raises(OSError, match="No space left"):
+        with io_.atomic_dir(d) as tmp:
+            (tmp / "new.txt").write_text("new")
+    monkeypatch.setattr(io_.os, "replace", real)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"] and (d / "old.txt").read_text() == "previous"
+    assert [p.name for p in d.iterdir()] == ["old.txt"]
+
+
+def test_paper_writers_overwrite_only_their_own_files(tmp_path, small):
+    """``errbudget paper ... --force`` writes named files (check_outputs, atomic_write): the other files of the
+    directory are kept."""
+    out = tmp_path / "p"
+    (out / "sub").mkdir(parents=True)
+    (out / "thesis.tex").write_text("mine")
+    (out / "sub" / "results.csv").write_text("1,2\n")
+    (out / "fig3b.md").write_text("an old fig3b.md")
+    paths = rp.write_fig3b(small["fig3b"], out, command=CMD, overwrite=True)
+    assert sorted(p.name for p in paths) == ["fig3b.csv", "fig3b.md", "fig3b.png"]
+    assert (out / "thesis.tex").read_text() == "mine" and (out / "sub" / "results.csv").read_text() == "1,2\n"
+    assert (out / "fig3b.md").read_text().startswith("<!-- made by errbudget")
+    assert sorted(p.name for p in out.iterdir()) == ["fig3b.csv", "fig3b.md", "fig3b.png", "sub", "thesis.tex"]

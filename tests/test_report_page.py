@@ -69,8 +69,8 @@ def _view(d):
 def test_the_report_writes_its_files_self_contained(reports, name):
     d, _ = reports[name]
     names = sorted(p.name for p in d.iterdir())
-    assert names == ["array.png", "gyroscope.png", "index.html", "report.json", "report.md", "tolerances.png",
-                     "window.png"]
+    assert names == [".errbudget-report", "array.png", "gyroscope.png", "index.html", "report.json", "report.md",
+                     "tolerances.png", "window.png"]
     html = (d / "index.html").read_text()
     first, rest = html.split("\n", 1)
     assert first.startswith("<!-- made by errbudget") and rest.startswith("<!doctype html>")
@@ -188,8 +188,8 @@ def test_a_filter_report_compares_the_estimators_and_shows_the_hybrid(reports):
 
     d, cfg = reports["hybrid"]
     names = sorted(p.name for p in d.iterdir())
-    assert names == ["array.png", "estimators.png", "gyroscope.png", "hybrid.png", "index.html", "report.json",
-                     "report.md", "tolerances.png", "window.png"]
+    assert names == [".errbudget-report", "array.png", "estimators.png", "gyroscope.png", "hybrid.png", "index.html",
+                     "report.json", "report.md", "tolerances.png", "window.png"]
     v = _view(d)
     html, md = (d / "index.html").read_text(), (d / "report.md").read_text()
     assert html.count('<img src="data:image/png;base64,') == 6
@@ -472,7 +472,7 @@ def test_the_window_breakdown_is_where_mc_and_linear_part():
 
 
 # --------------------------------------------------------------------------------------------- bad input
-def test_an_existing_non_empty_out_is_refused_unless_force(tmp_path):
+def test_an_existing_non_empty_out_is_refused_and_force_replaces_only_a_report(tmp_path):
     out = tmp_path / "r"
     out.mkdir()
     (out / "keep.txt").write_text("mine")
@@ -486,9 +486,16 @@ def test_an_existing_non_empty_out_is_refused_unless_force(tmp_path):
     r = CliRunner().invoke(main, ["report", "--out", str(f / "sub")])
     assert r.exit_code == 2 and r.output.startswith("Error: option --out:") and r.output.count("\n") == 1
     assert "cannot be written" in r.output
+    # --force replaces a previous report only (tests/test_report.py: test_force_*): keep.txt is not errbudget's
     r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])
+    assert r.exit_code == 2 and "holds files errbudget did not write: 'keep.txt'" in r.output, r.output
+    assert (out / "keep.txt").read_text() == "mine" and sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+    (out / "keep.txt").unlink()
+    r = CliRunner().invoke(main, ["report", "--out", str(out), "--no-optimise"])  # empty: no --force needed
     assert r.exit_code == 0, r.output
-    assert not (out / "keep.txt").exists() and (out / "index.html").exists()
+    r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])  # a report: replaced
+    assert r.exit_code == 0, r.output
+    assert (out / "index.html").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "r"]  # no temporary directory left
 
 

@@ -11,7 +11,9 @@
     ``index.html`` (self-contained: inline CSS, figures as base64 PNG), ``report.md``,
     ``report.json`` and the figures as PNG files, written into a temporary directory
     beside ``out`` and renamed to it when complete: an error or an interrupt leaves no
-    partial directory.
+    partial directory. The marker file :data:`REPORT_MARKER` lists the files written;
+    ``force`` replaces only such a directory, and only while it holds nothing else
+    (:func:`check_report_dir`).
 """
 from __future__ import annotations
 
@@ -26,9 +28,9 @@ import numpy as np
 from ..units import from_si
 from .datasheet import GYRO_GRADES
 
-__all__ = ["FIGURES", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure", "gyroscope_figure",
-           "gyroscope_text", "hybrid_figure", "report_view", "severity_of", "tolerance_figure", "verdict_lines", "verdict_view",
-           "warnings_view", "window_figure", "write_report"]
+__all__ = ["FIGURES", "REPORT_MARKER", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure",
+           "gyroscope_figure", "gyroscope_text", "hybrid_figure", "report_marker", "report_view", "severity_of",
+           "tolerance_figure", "verdict_lines", "verdict_view", "warnings_view", "window_figure", "write_report"]
 
 #: the report's figures: file stem -> caption
 FIGURES = {
@@ -816,15 +818,28 @@ def _json_default(o):
     raise TypeError(f"not JSON: {type(o).__name__}")
 
 
+#: the marker file of a report directory, written last into it by :func:`write_report`: JSON naming the errbudget
+#: that wrote it and every file it wrote there. ``force`` replaces a directory only while it holds the marker and
+#: no other file than those it lists (:func:`check_report_dir`).
+REPORT_MARKER = ".errbudget-report"
+#: the largest marker read (bytes): one lists about ten names
+_MARKER_MAX = 1 << 16
+
+
 def write_report(assessment, out, inputs, prov, date=None, force=False):
     """Write the report into the directory ``out``: index.html, report.md, report.json and the figures.
+
+    The files go into a temporary directory beside ``out`` (:func:`errbudget._io.atomic_dir`),
+    with the marker :data:`REPORT_MARKER` listing them, written last; the directory is
+    renamed to ``out`` once complete.
 
     Parameters
     ----------
     assessment : errbudget.experiments.assessment.Assessment
     out : str or os.PathLike
         The directory: created; an existing non-empty one is refused unless ``force``
-        (then replaced whole, only once the new one is complete).
+        and it is a previous report (:func:`check_report_dir`), which is then replaced
+        whole, only once the new one is complete.
     inputs : dict
         See :func:`report_view`.
     prov : errbudget.report.provenance.Provenance
@@ -834,12 +849,13 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     Returns
     -------
     list of pathlib.Path
-        The files written (in ``out``).
+        The files of the report (in ``out``), sorted; the marker aside.
 
     Raises
     ------
     ValueError
-        ``out``: an existing non-empty directory without ``force``, or a file.
+        ``out``: see :func:`check_report_dir` (checked before the work, and again just
+        before the new directory replaces the old one).
     OSError
         ``out``: its parent is not writable.
     """
@@ -851,29 +867,102 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     out = check_report_dir(out, force)
     view = report_view(assessment, inputs, prov, date)
     figs = _figures(assessment)
+    names = []
     with atomic_dir(out) as tmp:
+        def put(name, data):
+            (tmp / name).write_bytes(data if isinstance(data, bytes) else data.encode("utf-8"))
+            names.append(name)
+
         images = {}
         for name, fig in figs.items():  # rendered once: the file and the page's image are the same bytes
             data = _png(fig, prov)
-            (tmp / f"{name}.png").write_bytes(data)
+            put(f"{name}.png", data)
             images[name] = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
-        text = json.dumps(view, indent=1, default=_json_default, allow_nan=False)
-        (tmp / "report.json").write_text(text + "\n", encoding="utf-8")
+        put("report.json", json.dumps(view, indent=1, default=_json_default, allow_nan=False) + "\n")
         head = prov.markdown_comment()  # the provenance as the first line, as every Markdown file of errbudget
-        (tmp / "report.md").write_text(head + render("report.md", v=view, prov=prov), encoding="utf-8")
-        (tmp / "index.html").write_text(head + render("report.html", v=view, images=images, prov=prov),
-                                        encoding="utf-8")
-    return sorted(out.iterdir())
+        put("report.md", head + render("report.md", v=view, prov=prov))
+        put("index.html", head + render("report.html", v=view, images=images, prov=prov))
+        marker = {"errbudget": "report", "made_by": prov.code, "version": prov.version, "commit": prov.commit,
+                  "files": sorted(names),
+                  "note": f"errbudget report --force replaces this directory only while it holds this file "
+                          f"({REPORT_MARKER}) and no other file than those listed"}
+        (tmp / REPORT_MARKER).write_text(json.dumps(marker, indent=1) + "\n", encoding="utf-8")
+        check_report_dir(out, force)  # again: files may have been put there while the report was made
+    return [out / n for n in sorted(names)]
+
+
+def report_marker(out):
+    """The files a report directory's marker (:data:`REPORT_MARKER`) says errbudget wrote there.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The directory.
+
+    Returns
+    -------
+    list of str or None
+        The file names the marker lists; None when there is no marker, or it is not a
+        regular file (a link, a directory), larger than 64 KiB, or not a marker
+        (JSON with ``"errbudget": "report"`` and a list ``files`` of plain file names).
+    """
+    import stat
+
+    p = Path(out) / REPORT_MARKER
+    try:
+        st = os.lstat(p)
+        if not stat.S_ISREG(st.st_mode) or st.st_size > _MARKER_MAX:
+            return None
+        doc = json.loads(p.read_bytes()[:_MARKER_MAX])
+    except (OSError, ValueError):
+        return None
+    files = doc.get("files") if isinstance(doc, dict) and doc.get("errbudget") == "report" else None
+    if not isinstance(files, list) or not all(isinstance(f, str) and f not in ("", ".", "..", REPORT_MARKER)
+                                              and "/" not in f and "\0" not in f for f in files):
+        return None
+    return files
+
+
+def _foreign_entries(out, entries):
+    """The entries of ``out`` that errbudget did not write there: all of them without a marker; else those the
+    marker does not list, and any listed name that is not a regular file (a link, a directory)."""
+    import stat
+
+    listed = report_marker(out)
+    if listed is None:
+        return entries
+    allowed = set(listed) | {REPORT_MARKER}
+    foreign = []
+    for e in entries:
+        try:
+            regular = stat.S_ISREG(os.lstat(Path(out) / e).st_mode)
+        except OSError:  # gone meanwhile: nothing to delete
+            continue
+        if e not in allowed or not regular:
+            foreign.append(e)
+    return foreign
+
+
+def _names(entries, out, n=8):
+    shown = [e + ("/" if (Path(out) / e).is_dir() and not (Path(out) / e).is_symlink() else "") for e in entries[:n]]
+    return ", ".join(repr(e) for e in shown) + (f" and {len(entries) - n} more" if len(entries) > n else "")
 
 
 def check_report_dir(out, force, name="out"):
-    """Refuse a report directory that cannot be written, before the work.
+    """Refuse a report directory that cannot be written, or must not be replaced, before the work.
+
+    What may be replaced: an empty directory, or, with ``force``, a previous report: a
+    directory holding the marker :data:`REPORT_MARKER` that :func:`write_report` writes
+    and no file but those it lists (regular files, not links or directories). Any other
+    content is refused, ``force`` or not, so that no file errbudget did not write is
+    ever deleted. The current directory and its parents are refused: replaced, they
+    would leave every shell inside a deleted directory.
 
     Parameters
     ----------
     out : str or os.PathLike
     force : bool
-        Accept an existing non-empty directory (it will be replaced).
+        Accept a previous report (it will be replaced whole).
     name : str
         The parameter's name in messages.
 
@@ -884,20 +973,36 @@ def check_report_dir(out, force, name="out"):
     Raises
     ------
     ValueError
-        A file at ``out``, a non-empty directory without ``force``, or a place where no
-        directory can be made (tried: a temporary directory made and removed in the
-        nearest existing parent).
+        A file at ``out``; ``out`` is the current directory or one of its parents; a
+        non-empty directory without ``force``; with ``force``, a directory holding files
+        errbudget did not write (the message lists them); a place where no directory can
+        be made (tried: a temporary directory made and removed in the nearest existing
+        parent).
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{name}: {out} is a file, not a directory")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces it)")
-    probe = out.resolve().parent
+    here, target = Path.cwd().resolve(), out.resolve()
+    if target == here or target in here.parents:
+        raise ValueError(f"{name}: {str(out)!r} is the current directory or one of its parents; the report is "
+                         "written into a directory of its own, replaced whole (give a new one, e.g. "
+                         "errbudget-report)")
+    if out.is_dir():
+        entries = sorted(os.listdir(out))
+        if entries and not force:
+            raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces a previous report)")
+        foreign = _foreign_entries(out, entries) if entries else []
+        if foreign:
+            why = ("it has no errbudget report marker " + REPORT_MARKER if report_marker(out) is None
+                   else f"its marker {REPORT_MARKER} does not list them as errbudget's")
+            raise ValueError(f"{name}: {out} holds files errbudget did not write: {_names(foreign, out)} ({why}); "
+                             "--force replaces only a previous report, so this directory is left as it is (give "
+                             "another directory, or move these files)")
+    probe = target.parent
     while not probe.exists():
         probe = probe.parent
     try:  # a real try (permission bits say nothing to root, nor about a read-only or virtual file system)
-        os.rmdir(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".probe", dir=probe))
+        os.rmdir(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".probe", dir=probe))
     except OSError as exc:
         raise ValueError(f"{name}: {out} cannot be written ({exc.strerror or exc} in {probe})") from None
     return out
