@@ -270,3 +270,102 @@ def test_the_real_cache_still_loads():
         warnings.simplefilter("error")
         f = compiled.estimator_function("rotated", False)
     assert f.n_in() == 2
+
+
+# ----------------------------------------------------------------- the directories above (issue 24, S4)
+@pytest.fixture
+def xdg(tmp_path, monkeypatch):
+    """The cache found through $XDG_CACHE_HOME (no $ERRBUDGET_CACHE_DIR): returns a function that points
+    $XDG_CACHE_HOME at a path and gives the versioned directory it implies."""
+    monkeypatch.delenv("ERRBUDGET_CACHE_DIR", raising=False)
+
+    def at(path):
+        monkeypatch.setenv("XDG_CACHE_HOME", str(path))
+        return path / "errbudget" / f"casadi-{__version__}"
+
+    return at
+
+
+def assert_nothing_cached(below, reason):
+    """cache_dir() refuses with ``reason``, the function is built uncached, and nothing is created below ``below``
+    (whose listing is taken before)."""
+    before = sorted(str(p) for p in below.rglob("*"))
+    with pytest.warns(UserWarning) as record:
+        assert compiled.cache_dir() is None
+    assert_refused(record, reason)
+    build, calls = built()
+    with pytest.warns(UserWarning, match="not caching"):
+        assert value(compiled.cached_function(KEY, NAME, build)) == 6.0
+    with pytest.warns(UserWarning, match="not caching"):
+        assert value(compiled.cached_function(KEY, NAME, build)) == 6.0
+    assert len(calls) == 2  # nothing stored, nothing loaded
+    assert sorted(str(p) for p in below.rglob("*")) == before
+
+
+@pytest.mark.parametrize("depth", [0, 2])
+def test_a_world_writable_xdg_cache_home_is_refused(tmp_path, xdg, depth):
+    """``XDG_CACHE_HOME`` world-writable (0777, not sticky), or a directory below one: the cache's own directory
+    and its parent were created private and accepted, although anyone could rename them away and plant a cache
+    of their own in their place."""
+    ww = tmp_path / "ww"
+    ww.mkdir()
+    os.chmod(ww, 0o777)
+    home = ww / "a" / "b" if depth else ww
+    xdg(home)
+    assert_nothing_cached(ww, f"{ww}, above the cache directory, is writable by group and others without the "
+                              "sticky bit (mode 777)")
+
+
+def test_a_group_writable_directory_above_is_refused(tmp_path, xdg):
+    gw = tmp_path / "gw"
+    (gw / "cache").mkdir(parents=True)
+    os.chmod(gw, 0o775)
+    xdg(gw / "cache")
+    assert_nothing_cached(gw, "is writable by group without the sticky bit (mode 775)")
+
+
+def test_a_link_above_to_a_world_writable_directory_is_refused(tmp_path, xdg):
+    ww = tmp_path / "ww"
+    ww.mkdir()
+    os.chmod(ww, 0o777)
+    os.symlink(ww, tmp_path / "link")
+    xdg(tmp_path / "link" / "cache")
+    assert_nothing_cached(ww, "is writable by group and others without the sticky bit")
+
+
+@pytest.mark.skipif(not ROOT, reason="needs root to chown to another user")
+def test_a_directory_above_owned_by_another_user_is_refused(tmp_path, xdg):
+    theirs = tmp_path / "theirs"
+    (theirs / "cache").mkdir(parents=True)
+    os.chown(theirs, NOBODY, NOBODY)
+    xdg(theirs / "cache")
+    assert_nothing_cached(theirs, f"{theirs}, above the cache directory, is owned by uid 65534")
+
+
+def test_a_sticky_world_writable_directory_above_is_accepted(tmp_path, xdg):
+    """As /tmp: others may add entries to a sticky directory, not rename or delete this user's."""
+    st = tmp_path / "sticky"
+    st.mkdir()
+    os.chmod(st, 0o1777)
+    d = xdg(st / "mine")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert compiled.cache_dir() == d
+        build, calls = built()
+        assert value(compiled.cached_function(KEY, NAME, build)) == 6.0
+        assert value(compiled.cached_function(KEY, NAME, build)) == 6.0
+    assert len(calls) == 1
+    for p in (st / "mine", st / "mine" / "errbudget", d):  # the missing directories were made private
+        assert os.lstat(p).st_mode & 0o777 == 0o700
+
+
+def test_a_directory_above_made_world_writable_later_is_refused_at_the_next_load(tmp_path, xdg):
+    home = tmp_path / "home"
+    home.mkdir()
+    d = xdg(home / "cache")
+    build, calls = built()
+    assert value(compiled.cached_function(KEY, NAME, build)) == 6.0 and compiled.cache_dir() == d
+    os.chmod(home, 0o777)
+    with pytest.warns(UserWarning, match="writable by group and others without the sticky bit"):
+        assert value(compiled.cached_function(KEY, NAME, build)) == 6.0
+    assert len(calls) == 2  # the stored entry was not loaded

@@ -32,8 +32,9 @@ a C compiler the function is kept in CasADi's serialised form (its interpreter, 
 5 times slower, with a warning). Writers go through a private temporary file and an
 atomic rename, so concurrent processes never read a partial file. The directory is
 private (mode 0700, owned by the user, no symbolic link, checked with its parent before
-every load and store) and only regular files owned by the user are loaded: a shared
-object planted by someone else is never run. No other temporary directory is used
+every load and store; every directory above them owned by root or the user and not
+writable by others unless sticky, as ``/tmp``) and only regular files owned by the user
+are loaded: a shared object planted by someone else is never run. No other temporary directory is used
 (CasADi's own JIT options are not; numba's ``cache=True`` files live in its own
 ``__pycache__`` or ``$NUMBA_CACHE_DIR``).
 """
@@ -116,6 +117,41 @@ def _check_private(path, kind):
     return st
 
 
+def _check_ancestors(path):
+    """Refuse the directories above the cache's parent that someone else could change: every ancestor of
+    ``path`` (``path`` included, up to ``/``; by ``lstat``) must be a directory owned by root or this user, and
+    not writable by group or others unless its sticky bit is set (as ``/tmp``: others may add entries there,
+    not rename or delete this user's). A symbolic link among them is followed and its target's ancestors are
+    checked the same way (the link itself can be replaced only by whoever can write the directory holding it,
+    which is checked too). Components that do not exist yet are skipped (they are created with mode 0700)."""
+    uid = os.getuid()
+    seen = set()
+    todo = [Path(os.path.abspath(path))]
+    while todo:
+        p = todo.pop()
+        for a in (p, *p.parents):
+            if a in seen:
+                continue
+            seen.add(a)
+            try:
+                st = os.lstat(a)
+            except FileNotFoundError:
+                continue
+            if stat.S_ISLNK(st.st_mode):
+                todo.append(Path(os.path.realpath(a)))
+                continue
+            if not stat.S_ISDIR(st.st_mode):
+                raise _Refused(f"{a}, above the cache directory, is not a directory")
+            if st.st_uid not in (0, uid):
+                raise _Refused(f"{a}, above the cache directory, is owned by uid {st.st_uid}, neither root nor this "
+                               f"user (uid {uid})")
+            if st.st_mode & 0o022 and not st.st_mode & stat.S_ISVTX:
+                who = ("group and others" if st.st_mode & 0o022 == 0o022 else "group" if st.st_mode & 0o020
+                       else "others")
+                raise _Refused(f"{a}, above the cache directory, is writable by {who} without the sticky bit "
+                               f"(mode {stat.S_IMODE(st.st_mode):o}): they could replace what lies below it")
+
+
 def _cache_path():
     """The cache directory's path (not created, not checked)."""
     from .._version import __version__
@@ -128,9 +164,23 @@ def _cache_path():
 
 
 def _check_cache_dir(d):
-    """The directory and its parent are private to this user (checked before every load and store)."""
+    """The directory and its parent are private to this user, and no one else can change the directories above
+    them (checked before every load and store)."""
+    _check_ancestors(d.parent.parent)
     _check_private(d.parent, "dir")
     _check_private(d, "dir")
+
+
+def _make_private(path):
+    """Create ``path`` and its missing parents, each with mode 0700 (``mkdir(parents=True)`` makes the parents
+    0777 & ~umask: group-writable under a umask of 002)."""
+    path = Path(os.path.abspath(path))
+    missing = [a for a in (path, *path.parents) if not os.path.lexists(a)]
+    for a in reversed(missing):
+        try:
+            os.mkdir(a, 0o700)
+        except FileExistsError:
+            pass
 
 
 def cache_dir():
@@ -138,11 +188,16 @@ def cache_dir():
     (``~/.cache/errbudget``), one subdirectory ``casadi-<version>`` per errbudget version.
 
     Both that directory and its parent (``$ERRBUDGET_CACHE_DIR`` itself) are created
-    with mode 0700 when missing, and refused (None, with a warning: nothing is cached
-    or loaded) when either is a symbolic link, not owned by this user, or writable by
-    group or others. The parent is checked before anything is created in it, so a
-    planted link receives nothing. :func:`cached_function` checks them again before
-    every load and every store, and checks each entry too.
+    with mode 0700 when missing (and so are missing directories above them), and refused
+    (None, with a warning: nothing is cached or loaded) when either is a symbolic link,
+    not owned by this user, or writable by group or others. Every directory above them,
+    up to ``/``, is checked too: each must be owned by root or this user and not
+    writable by group or others unless its sticky bit is set (``/tmp`` passes, a
+    world-writable ``$XDG_CACHE_HOME`` does not: whoever can write it could rename the
+    cache away and put their own in its place); a symbolic link among them is followed
+    and its target checked the same way. The directories are checked before anything
+    is created in them, so a planted link receives nothing. :func:`cached_function`
+    checks them all again before every load and every store, and checks each entry too.
 
     Returns
     -------
@@ -150,8 +205,9 @@ def cache_dir():
     """
     d = _cache_path()
     try:
+        _check_ancestors(d.parent.parent)  # before creating anything below them
         if not os.path.lexists(d.parent):
-            d.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+            _make_private(d.parent)
         _check_private(d.parent, "dir")  # before creating anything in it
         try:
             os.mkdir(d, 0o700)
