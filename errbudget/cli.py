@@ -370,7 +370,9 @@ def report_cmd(config, out, mc, no_optimise, no_progress, force):
     With [report] estimators (or a filter estimator): the estimators compared on
     simulated runs against |omega|, and with 'hybrid' its Allan deviation beside the
     gyroscope's and the array's. An existing non-empty --out is refused (before the
-    work) unless --force; the directory is written whole or not at all.
+    work) unless --force, and --force replaces only a previous report (its marker
+    file .errbudget-report lists what it wrote; anything else there is refused);
+    the directory is written whole or not at all.
     """
     from .config import load_config
     from .report.assessment import check_report_dir
