@@ -14,6 +14,16 @@ text and evaluated, so the reproducer of a call is runnable code (with
 ``import numpy as np, errbudget as eb, itertools, math, tempfile`` and
 ``TMP = tempfile.mkdtemp()``).
 
+The entries added since the first hardening issue (:data:`NEW_ENTRIES`) cover static
+errors (turn-on bias, their periodic terms under gravity) in the analytic Allan budget, its
+queries and the datasheet; the unit noise processes and the gyroscope at extreme tau, dt
+and n; the filters (``fused``, ``integrate``, ``hybrid``, their steady state and budget)
+at |omega| from 1e-12 to 1e9 rad/s and P0 or ``turn_on_bias`` at the float range's edges;
+units with odd unit strings; the report's numbers; result files written valid by the
+call's ``setup`` and then damaged (truncated, overwritten, a zip that is no result, an
+npy header claiming a huge shape, a directory, a FIFO); the report with hostile strings
+(:data:`PAYLOADS`); the sweep's base and axis files.
+
 Each call ends in exactly one outcome class (:data:`OK_CLASSES`, :data:`FAIL_CLASSES`):
 
 - ``clean result``: it returns and every float in the result (arrays, dataclass
@@ -41,7 +51,14 @@ and the failures:
 - ``stderr noise``: text written to file descriptor 1 or 2 during the call
   (LAPACK, numba, prints; tqdm bars excepted);
 - ``undocumented warning``: any other warning (numpy's RuntimeWarning, numba's,
-  DeprecationWarning, cvxpy's, ...).
+  DeprecationWarning, cvxpy's, ...);
+- ``injection``: a hostile string put into a user-controlled field (a config's file
+  name, ``--out``, a name in the config, the report's command or date) found *active*
+  in an HTML or Markdown file written: its marker (``<img src=x onerror=alert(1)>``,
+  ``<script>alert(3)</script>``, an attribute breaking out of its quotes, a Markdown
+  link ``[click](javascript:alert(6))``) literally there, outside HTML comments (ended
+  as browsers end them, at ``-->`` or ``--!>``) and, in Markdown, outside code spans
+  (:func:`active_payloads`). Escaped text (``&lt;img``) is not active.
 
 Calls run in a child process (``python tests/fuzz_strategies.py worker ...``) that
 reports JSON lines; :func:`run_fuzz` restarts it past a call that hangs or crashes.
@@ -51,6 +68,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import gc
 import io
 import itertools
 import json
@@ -82,9 +100,10 @@ __all__ = ["ENTRIES", "OK_CLASSES", "FAIL_CLASSES", "CLI_FAIL_CLASSES", "Call", 
 ROOT = Path(__file__).resolve().parents[1]
 OK_CLASSES = ("clean result", "clean error", "documented warning")
 FAIL_CLASSES = ("other exception", "NaN/inf from valid input", "NaN/inf from accepted hostile input",
-                "non-finite input accepted", "timeout or memory blow-up", "stderr noise", "undocumented warning")
+                "non-finite input accepted", "timeout or memory blow-up", "stderr noise", "undocumented warning",
+                "injection")
 CLI_FAIL_CLASSES = ("bad exit code", "traceback", "not one Error: line", "nan printed", "file left behind",
-                    "timeout", "stderr noise")
+                    "timeout", "stderr noise", "injection")
 CALL_TIMEOUT = 20.0  #: s per call (SIGALRM in the child; the parent kills after this + WATCHDOG_SLACK)
 WATCHDOG_SLACK = 25.0
 RSS_GROWTH_LIMIT = 1536 << 20  #: bytes of peak-RSS growth in one call counted as a blow-up
@@ -166,8 +185,15 @@ class Call:
     """One drawn call: ``target(*args, **kwargs)`` then ``steps`` on its result.
 
     ``args``/``kwargs`` hold source text; ``values`` their evaluated objects. ``files``
-    maps names under TMP to bytes written before the call. ``wrap`` is a format string
-    around the call's text (e.g. ``'list(itertools.islice({}, 3))'``).
+    maps names under TMP to bytes written before the call; ``setup`` holds Python
+    statements run after them and before the call (not timed: e.g. a valid result file
+    written, then damaged). ``wrap`` is a format string around the call's text (e.g.
+    ``'list(itertools.islice({}, 3))'``). A step named ``'()'`` calls the previous
+    step's result (``_r.stream(dt, rng)(0, 8)``). ``payloads`` are (payload, marker)
+    pairs of hostile strings put into the call's user strings: the HTML and Markdown files
+    the call returns must not contain a marker where it is active (class ``injection``).
+    ``check_finite=False``: the result's floats are not checked (a damaged file that
+    still reads gives whatever numbers it holds).
     """
 
     entry: str
@@ -179,6 +205,9 @@ class Call:
     files: dict = dataclasses.field(default_factory=dict)
     wrap: str = "{}"
     extra_names: tuple = ()
+    setup: list = dataclasses.field(default_factory=list)
+    payloads: tuple = ()
+    check_finite: bool = True
 
     def call_text(self):
         parts = list(self.args) + [f"{k}={v}" for k, v in self.kwargs.items()]
@@ -186,13 +215,17 @@ class Call:
 
     def reproducer(self):
         lines = [f"open(TMP + {name!r}, 'wb').write({data!r})" for name, data in self.files.items()]
+        lines += list(self.setup)
         if not self.steps:
             lines.append(self.call_text())
         else:
             lines.append(f"_r = {self.call_text()}")
             for meth, args, kwargs in self.steps:
                 parts = list(args) + [f"{k}={v}" for k, v in kwargs.items()]
-                lines.append(f"_r.{meth}({', '.join(parts)})")
+                if meth == "()":
+                    lines[-1] += f"({', '.join(parts)})"
+                else:
+                    lines.append(f"_r.{meth}({', '.join(parts)})")
         return "; ".join(lines)
 
 
@@ -219,11 +252,13 @@ class Mode:
         return self.draw(hostile if name in self.hostile else valid)
 
 
-def make_call(entry, target, args=(), kwargs=None, valid=True, steps=(), files=None, wrap="{}", extra_names=()):
-    """A :class:`Call` whose argument texts are evaluated now (an argument that fails to build is rejected)."""
+def make_call(entry, target, args=(), kwargs=None, valid=True, steps=(), files=None, wrap="{}", extra_names=(),
+              setup=(), payloads=(), check_finite=True):
+    """A :class:`Call` (its texts are evaluated when it runs; an argument that fails to build is 'skipped')."""
     kwargs = {k: v for k, v in (kwargs or {}).items() if v is not OMIT}
     steps = [(meth, list(a), {k: v for k, v in kw.items() if v is not OMIT}) for meth, a, kw in steps]
-    return Call(entry, target, list(args), kwargs, valid, steps, dict(files or {}), wrap, tuple(extra_names))
+    return Call(entry, target, list(args), kwargs, valid, steps, dict(files or {}), wrap, tuple(extra_names),
+                list(setup), tuple(payloads), check_finite)
 
 
 # ======================================================================= value pools
@@ -1587,6 +1622,824 @@ def _s_load(draw):
     return make_call("load", "eb.load", [path], {}, False, files=files)
 
 
+# ============================================ entry points added since the first hardening issue (issue 24)
+_BEFORE_24 = set(ENTRIES)  #: the entries of the first hardening issue's fuzz
+
+
+def mod(name):
+    """Source text of a submodule that ``eb.<name>`` does not reach (``__import__`` keeps reproducers standalone)."""
+    return f"__import__({name!r}, fromlist=['_'])"
+
+
+PROTOCOL = mod("errbudget.estimation.protocol")
+FUSION = mod("errbudget.estimation.fusion")
+NOISE = mod("errbudget.model.noise")
+UNITS = mod("errbudget.units")
+RESULTS = mod("errbudget.results")
+ASSESSMENT = mod("errbudget.experiments.assessment")
+FRAMES = mod("errbudget.analysis.frames")
+ALLAN_BUDGET_MOD = mod("errbudget.analysis.allan_budget")
+REPORT_DATASHEET = mod("errbudget.report.datasheet")
+CONFIG = mod("errbudget.config")
+SWEEPS = mod("errbudget.sweeps")
+
+#: |omega| at the edges (rad/s): accepted by the API, so each must give a clean result or a clean error
+EXTREME_RATES = [1e-12, 1e-9, 1e-6, 1e5, 1e7, 1e9]
+H_OMEGA_EXTREME = st.builds(lambda w, d: py_repr([f6(w * x) for x in d]), st.sampled_from(EXTREME_RATES),
+                            st.sampled_from([(1.0, 0.0, 0.0), (0.57735, 0.57735, 0.57735), (0.0, -0.6, 0.8)]))
+#: unit strings pint may or may not take, for every function that reads a unit
+ODD_UNITS = ["'ab'", "'1e-400 ug'", "'ug**1e9'", "'m/s^2/0'", "'furlong/fortnight'", "'degC'", "'delta_degC'",
+             "'dimensionless'", "'%'", "'ppm'", "'1/0'", "'m**0.5'", "'√Hz'", "'Hz^-0.5'", "'ug/√Hz/√Hz'",
+             "'__class__'", "'m; import os'", "'(ug'", "'ug)'", "'e'", "'pi'", "'inf ug'", "'nan'", "'1e400'",
+             "'0 ug'", "'x' * 1000", "'g' * 50", "'ug ' * 100", "'planck_length'", "'bit'", "'dB'", "'ln10'",
+             "'m' * 300", "'1e308 g'", "'-1 ug'", "'ug/sqrt(-Hz)'", "'ug^(1/3)'", "'gal'", "'mGal'", "'kph'",
+             "'rpm'", "'turn/s'", "'deg/hr'", "'°/h'", "'µrad/s'", "'mrad'", "'arcsec'", "'c'", "'year'"]
+H_UNIT = st.one_of(st.sampled_from(ODD_UNITS), H_STRING)
+
+
+# ------------------------------------------------------------- static errors: turn-on bias, periodic terms
+@st.composite
+def static_errors_code(draw, with_noise=True, gravity=None):
+    """SensorErrors with static errors (turn-on bias or bias repeatability, position, misalignment, scale
+    factor) and, mostly, gravity (their periodic terms at a constant rotation); white noise mostly too."""
+    kw = {}
+    if with_noise and draw(st.integers(0, 3)):
+        kw["noise"] = repr(draw(logu(1e-8, 1e-3)))
+    key = draw(st.sampled_from(["turn_on_bias", "turn_on_bias", "bias_repeatability", None]))
+    if key is not None:
+        kw[key] = draw(quantity_code("acceleration", 1e-7, 1e-1, arrays=False))
+    for k in ("position_error", "misalignment", "scale_factor"):
+        if draw(st.integers(0, 2)) == 0:
+            kw[k] = repr(draw(logu(1e-9, 1e-3)))
+    if not [k for k in kw if k != "noise"]:
+        kw["turn_on_bias"] = repr(draw(logu(1e-7, 1e-1)))
+    g = draw(st.sampled_from(["[0.0, 0.0, -9.81]", "[0.0, 9.80665, 0.0]", "[1.0, -2.0, 9.5]", None])) \
+        if gravity is None else gravity
+    if g:
+        kw["gravity"] = g
+    if draw(st.integers(0, 5)) == 0:
+        kw["specific_force"] = draw(VEC3_SMALL)
+    return "eb.SensorErrors(" + ", ".join(f"{k}={v}" for k, v in kw.items()) + ")"
+
+
+STATIC_ERRORS = static_errors_code()
+H_STATIC = st.sampled_from(["1e300", "-1e-3", "float('inf')", "np.full((2, 3), 1e-3)", "[1e-3, float('nan')]",
+                            "True", "'1.2 mg' * 3", "'1.2 mg/s'", "'-1 mg'", "np.full(7, 1e-3)", "np.full(12, 1e60)",
+                            "[[1e-3]]", "10**400", "'1e400 ug'", "1e49", "np.zeros(0)", "{}", "['1 mg', '2 mg']"])
+
+
+@entry("SensorErrors/static", 1.0)
+def _s_sensor_static(draw):
+    """turn_on_bias / bias_repeatability (an rms or one offset per element) with the other static errors."""
+    m = Mode(draw, ["turn_on_bias", "bias_repeatability", "both", "gravity", "position_error"])
+    kw = ev_kw(draw(static_errors_code()))
+    for key in ("turn_on_bias", "bias_repeatability"):
+        if key in m.hostile:
+            kw.pop("turn_on_bias", None)
+            kw.pop("bias_repeatability", None)
+            kw[key] = draw(st.one_of(H_STATIC, H_QUANTITY))
+    if "both" in m.hostile:
+        kw["turn_on_bias"], kw["bias_repeatability"] = "1e-3", "'1.2 mg'"
+    elif draw(st.integers(0, 3)) == 0 and "turn_on_bias" not in m.hostile and "bias_repeatability" not in m.hostile:
+        kw.pop("bias_repeatability", None)
+        kw["turn_on_bias"] = (f"{draw(logu(1e-6, 1e-1))!r} * "
+                              f"np.random.default_rng({draw(st.integers(0, 9))}).normal(size=12)")
+    if "gravity" in m.hostile:
+        kw["gravity"] = draw(st.one_of(H_VECTOR, st.just("[0.0, 0.0, 1e200]")))
+    if "position_error" in m.hostile:
+        kw["position_error"] = draw(st.one_of(H_SCALAR, st.just("1e200")))
+    return make_call("SensorErrors/static", "eb.SensorErrors", [], kw, m.valid)
+
+
+@st.composite
+def static_budget_code(draw, n_directions_max=12):
+    """(args, kwargs) texts of a valid allan_budget call with static errors (constant offsets, periodic terms)."""
+    arr = draw(ARRAY)
+    err = draw(st.one_of(STATIC_ERRORS, STATIC_ERRORS, NOISE_ERRORS))
+    kw = {"n_directions": repr(draw(st.integers(1, n_directions_max)))}
+    if draw(st.booleans()):
+        kw["dt"] = repr(draw(logu(1e-3, 1.0)))
+    if draw(st.integers(0, 2)) == 0:
+        kw["duration"] = repr(draw(logu(1.0, 1e6)))
+    if draw(st.integers(0, 2)) == 0:
+        kw["seed"] = repr(draw(st.integers(0, 999)))
+    if draw(st.booleans()):
+        return [arr, err, draw(omega_code(1e-2, 10.0))], kw
+    kw["rates"] = py_repr(draw(st.lists(logu(1e-2, 10.0), min_size=1, max_size=3)))
+    return [arr, err], kw
+
+
+STATIC_BUDGET = static_budget_code()
+
+
+@entry("allan_budget/static", 1.5)
+def _s_allan_budget_static(draw):
+    """allan_budget with static errors under gravity (periodic terms), duration and seed, at extreme rates."""
+    m = Mode(draw, AB_NAMES + ["duration", "seed", "turn_on_bias"])
+    args, kw = _allan_budget_kwargs(draw, m)
+    err = draw(STATIC_ERRORS)
+    if "turn_on_bias" in m.hostile:
+        e = ev_kw(err)
+        e.pop("bias_repeatability", None)
+        e["turn_on_bias"] = draw(st.sampled_from(["1e49", "1e40", "1e20", "1e12", "'1e6 g'", "1e-300", "5e-324"]))
+        err = "eb.SensorErrors(" + ", ".join(f"{k}={v}" for k, v in e.items()) + ")"
+    if "omega" in m.hostile and args and draw(st.booleans()):
+        args = [draw(H_OMEGA_EXTREME)]
+    kw["duration"] = m.pick("duration", st.one_of(st.just(OMIT), code_of(logu(1.0, 1e7))), H_DURATION)
+    kw["seed"] = m.pick("seed", st.one_of(st.just(OMIT), st.integers(0, 2**32).map(repr)), H_SEED)
+    return make_call("allan_budget/static", "eb.allan_budget",
+                     [m.pick("array", ARRAY, H_ARRAY), m.pick("errors", st.just(err), H_NOISE_ERRORS)] + args, kw,
+                     m.valid)
+
+
+@entry("AllanBudget/static", 1.5)
+def _s_allan_budget_static_methods(draw):
+    """A budget with static errors, then one of its queries: offsets, validity, dominant, avar of a periodic term."""
+    meth = draw(st.sampled_from(["validity", "validity", "dominant", "dominant", "avar", "adev", "sample_rms",
+                                 "datasheet", "taus", "keys"]))
+    names = {"validity": ["rate_index"], "dominant": ["tau", "over", "which"],
+             "avar": ["tau", "source", "over", "which"],
+             "adev": ["tau", "source", "over", "which"], "sample_rms": ["duration"],
+             "datasheet": ["rate_index", "over", "which", "tau_max"], "taus": ["tau_max", "per_decade"],
+             "keys": []}[meth]
+    m = Mode(draw, names)
+    b_args, b_kw = draw(STATIC_BUDGET)
+    pools = {
+        "tau": (TAU, st.one_of(H_TAU, st.sampled_from(["[1e20]", "[1e21]", "np.logspace(-12, 20, 9)"]))),
+        "source": (st.sampled_from([OMIT, "None", "'turn_on_bias:periodic'", "'position_error:periodic'",
+                                    "'misalignment:periodic'", "'scale_factor:periodic'", "'noise'"]),
+                   st.sampled_from(["'nope'", "'turn_on_bias'", "':periodic'", "3", "['noise']"])),
+        "over": (OVER, H_OVER),
+        "which": (AB_WHICH if meth != "datasheet" else st.sampled_from(["'axis'", "'total'", OMIT]),
+                  st.one_of(H_WHICH, st.just("0") if meth == "datasheet" else st.just("3"))),
+        "rate_index": (st.just("0"), st.one_of(H_INT, st.just("5"))),
+        "tau_max": (st.one_of(st.just(OMIT), code_of(logu(10.0, 1e7))), st.one_of(H_SCALAR, st.just("1e300"))),
+        "per_decade": (st.one_of(st.just(OMIT), st.integers(1, 50).map(repr)), H_INT),
+        "duration": (st.one_of(st.just(OMIT), st.just("None"), code_of(logu(1.0, 1e7))), H_DURATION),
+    }
+    args = [m.pick("tau", *pools["tau"])] if "tau" in names else []
+    if meth == "validity":
+        args = [m.pick("rate_index", *pools["rate_index"])]
+    kw = {k: m.pick(k, *pools[k]) for k in names
+          if k != "tau" and not (meth == "validity" and k == "rate_index")}
+    return make_call("AllanBudget/static", "eb.allan_budget", b_args, b_kw, m.valid, steps=[(meth, args, kw)])
+
+
+@entry("GyroDatasheet/static", 0.8)
+def _s_gyro_datasheet_static(draw):
+    """The datasheet of a budget with static errors: periodic, constant_bias, offsets, sample_error, validity,
+    floor_from (its fields, checked finite where numbers)."""
+    b_args, b_kw = draw(STATIC_BUDGET)
+    return make_call("GyroDatasheet/static", "eb.allan_budget", b_args, b_kw, True,
+                     steps=[("datasheet", [], {"over": draw(OVER),
+                                               "which": draw(st.sampled_from(["'axis'", "'total'", OMIT])),
+                                               "tau_max": draw(st.one_of(st.just(OMIT),
+                                                                         code_of(logu(10.0, 1e7))))})])
+
+
+@entry("datasheet_dict", 0.6)
+def _s_datasheet_dict(draw):
+    m = Mode(draw, ["budget", "datasheets", "errors", "defaults"])
+    arr, err = draw(ARRAY), draw(st.one_of(STATIC_ERRORS, NOISE_ERRORS))
+    rates = py_repr(draw(st.lists(logu(1e-2, 10.0), min_size=1, max_size=3)))
+    b = f"eb.allan_budget({arr}, {err}, rates={rates}, n_directions={draw(st.integers(1, 8))})"
+    ds = f"[{b}.datasheet(i) for i in range(len({rates}))]"
+    return make_call("datasheet_dict", f"{REPORT_DATASHEET}.datasheet_dict",
+                     [m.pick("budget", st.just(b), st.sampled_from(["None", "'x'", "eb.Array.paper(1.0)"])),
+                      m.pick("datasheets", st.just(ds), st.sampled_from(["None", "[]", "[None]", "'ds'", "[{}]"])),
+                      m.pick("errors", st.just(err), st.sampled_from(["None", "'paper'", "1e-5"]))],
+                     {"defaults": m.pick("defaults", st.sampled_from([OMIT, "()", "['[run] dt = 0.25 s']"]),
+                                         st.sampled_from(["3", "None", "[1, 2]", "'[run] dt'", "[None]"]))},
+                     m.valid)
+
+
+@entry("compare_with_run", 0.8)
+def _s_compare_with_run(draw):
+    """A budget against a simulated run's Allan deviation (same array, errors, rotation and dt)."""
+    m = Mode(draw, ["budget", "adev", "which", "ci", "min_edf", "rate_index"])
+    arr, err = draw(ARRAY), draw(st.one_of(NOISE_ERRORS, STATIC_ERRORS))
+    w = draw(omega_code(1e-1, 10.0))
+    dt = draw(logu(1e-2, 1.0))
+    n = draw(st.integers(32, 400))
+    b = f"eb.allan_budget({arr}, {err}, {w}, dt={dt!r}, n_directions=4)"
+    run = (f"eb.simulate({arr}, eb.ConstantRotation({w}), {err}, duration={f6(n * dt)!r}, dt={dt!r}, "
+           f"seed={draw(st.integers(0, 99))}, progress=False)")
+    adev = f"eb.oadev((lambda r: r.omega_hat - r.omega)({run}), {dt!r})"
+    return make_call("compare_with_run", f"{ALLAN_BUDGET_MOD}.compare_with_run",
+                     [m.pick("budget", st.just(b), st.sampled_from([
+                         "None", "'x'", "eb.Array.paper(1.0)", f"eb.budget({arr}, {w}, eb.SensorErrors.paper())"])),
+                      m.pick("adev", st.just(adev), st.sampled_from(["None", "eb.oadev(np.zeros((16, 3)), 1.0)",
+                                                                     f"eb.oadev(np.ones((64, 1)), {dt!r})",
+                                                                     f"eb.oadev(1e-300 * np.ones((64, 3)), {dt!r})",
+                                                                     "np.ones(5)"]))],
+                     {"which": m.pick("which", st.sampled_from(["'total'", "0", "1", "2", OMIT]), H_WHICH),
+                      "ci": m.pick("ci", st.sampled_from([OMIT, "0.9", "0.99", "0.5"]),
+                                   st.sampled_from(["'x'", "0", "1", "1.5", "-0.5", "float('nan')", "None", "[0.5]",
+                                                    "'0.9'", "1e-300"])),
+                      "min_edf": m.pick("min_edf", st.sampled_from([OMIT, "1.0", "10.0", "0.0"]), H_SCALAR),
+                      "rate_index": m.pick("rate_index", st.sampled_from([OMIT, "0"]), H_INT)}, m.valid)
+
+
+# ------------------------------------------------------------------------------- the unit noise processes
+@st.composite
+def _tau_for(draw, dt):
+    """Averaging times: any (dt None) or multiples m dt, m 1..1e6."""
+    if dt is None:
+        return draw(TAU)
+    ms = draw(st.lists(st.integers(0, 6).map(lambda e: 10 ** e), min_size=1, max_size=6, unique=True))
+    return f"np.array({sorted(ms)!r}) * {dt!r}"
+
+
+H_TAU_EXTREME = st.one_of(H_TAU, st.sampled_from(["[5e-324]", "[1e-300]", "[1e300]", "[1e20]", "np.array([1e308])",
+                                                  "[1e-12, 1e12]", "np.logspace(-300, 300, 7)"]))
+H_DT_EXTREME = st.one_of(H_DT, st.sampled_from(["5e-324", "1e-300", "1e-200", "1e300", "1e200", "1e-12", "1e12"]))
+H_N = st.one_of(H_INT, st.sampled_from(["10**15", "1e15", "10**9", "10**10", "2**62", "10**7"]))
+H_RNG = st.sampled_from(["0", "None", "np.random.RandomState(0)", "'rng'", "np.random.default_rng", "[1]"])
+H_SCALE = st.one_of(H_VECTOR, st.sampled_from(["-1.0", "1e300", "np.full(3, 1e300)", "np.ones((2, 2))", "[]"]))
+
+
+def _noise_entry(name, ctor, ctor_valid, ctor_hostile, extra_meths=()):
+    """An entry for one unit process: built with fuzzed parameters, then avar/adev/sample/second_moment or one
+    of ``extra_meths`` (method -> its argument names) at extreme tau, dt, n."""
+
+    @entry(f"noise.{name}", 0.8)
+    def _s(draw):
+        meths = ["avar", "avar", "adev", "sample", "sample", "second_moment"] + [e[0] for e in extra_meths]
+        meth = draw(st.sampled_from(meths))
+        extra = dict(extra_meths)
+        params = {"avar": ["tau", "dt"], "adev": ["tau", "dt"], "sample": ["scale", "dt", "n", "rng", "chunk"],
+                  "second_moment": ["t", "dt"], **extra}[meth]
+        m = Mode(draw, list(params) + list(ctor_valid))
+        ckw = {k: m.pick(k, ctor_valid[k], ctor_hostile[k]) for k in ctor_valid}
+        dt_valid = st.one_of(st.just(OMIT), code_of(logu(1e-3, 1.0))) if meth in ("avar", "adev", "second_moment",
+                                                                                   "envelope", "deviation") \
+            else code_of(logu(1e-3, 1.0))
+        dt = m.pick("dt", dt_valid, H_DT_EXTREME) if "dt" in params else OMIT
+        dt_v = None if dt is OMIT or "dt" in m.hostile else ev(dt)
+        n = draw(st.integers(1, 2000))
+        pools = {"tau": (_tau_for(dt_v), H_TAU_EXTREME),
+                 "scale": (st.one_of(code_of(logu(1e-9, 1e-2)), st.lists(logu(1e-9, 1e-2), min_size=1, max_size=3)
+                                     .map(py_repr)), H_SCALE),
+                 "n": (st.just(repr(n)), H_N),  # (a hostile n without chunk: a chunked loop of 1e15 samples only
+                 # runs into the time limit, the same root cause as the one allocation)
+                 "rng": (st.integers(0, 999).map(lambda s: f"np.random.default_rng({s})"), H_RNG),
+                 "chunk": (st.one_of(st.just(OMIT), st.integers(1, n).map(repr)), H_CHUNK),
+                 "t": (st.one_of(st.just(OMIT), code_of(logu(1e-3, 1e6))), H_TAU_EXTREME),
+                 "q": (code_of(logu(1e-9, 1e-2)), H_SCALAR)}
+        args = [m.pick(p, *pools[p]) for p in params if p not in ("dt", "chunk", "t")]
+        kw = {}
+        if "dt" in params:
+            if meth == "sample":
+                args.insert(1, dt)
+            else:
+                kw["dt"] = dt
+        if "chunk" in params and "n" not in m.hostile:
+            kw["chunk"] = m.pick("chunk", *pools["chunk"])
+        if "t" in params:
+            kw["t"] = m.pick("t", *pools["t"])
+        if meth == "sample" and dt is OMIT:
+            args.insert(1, "0.25")
+        valid = m.valid and not (name == "Periodic" and meth == "sample" and ckw.get("omega", "").startswith("["))
+        if meth == "ieee_q":
+            return make_call(f"noise.{name}", f"{ctor}.ieee_q", args, {}, m.valid)
+        return make_call(f"noise.{name}", ctor, [], ckw, valid, steps=[(meth, args, kw)],
+                         extra_names=("scale", "dt", "n", "rng", "tau", "chunk", "t"))
+
+
+H_TC = st.one_of(H_SCALAR, st.sampled_from(["1e-300", "1e300", "5e-324", "1e-12", "1e12", "'1 h'", "'-1 s'"]))
+_noise_entry("White", f"{NOISE}.White", {}, {})
+_noise_entry("RandomWalk", f"{NOISE}.RandomWalk", {}, {})
+_noise_entry("Ramp", f"{NOISE}.Ramp", {}, {})
+_noise_entry("Quantisation", f"{NOISE}.Quantisation", {}, {}, [("ieee_q", ["q"])])
+_noise_entry("GaussMarkov", f"{NOISE}.GaussMarkov", {"tc": code_of(logu(1e-2, 1e6))}, {"tc": H_TC})
+_noise_entry("Periodic", f"{NOISE}.Periodic",
+             {"omega": st.one_of(code_of(logu(1e-3, 1e3)), st.lists(logu(1e-3, 1e3), min_size=1, max_size=3)
+                                 .map(py_repr))},
+             {"omega": st.one_of(H_VECTOR, st.sampled_from(["[1e-12]", "1e9", "1e300", "5e-324", "0", "-1.0",
+                                                            "np.ones((2, 2))", "[1.0, float('nan')]"]))},
+             [("envelope", ["tau", "dt"])])
+_noise_entry("Flicker", f"{NOISE}.Flicker",
+             {"tau_min": st.sampled_from([OMIT, "1.0", "0.5", "10.0"]), "tau_max": st.sampled_from([OMIT, "1e5", "1e4",
+                                                                                                      "1e3"]),
+              "per_decade": st.sampled_from([OMIT, "1", "2", "3"])},
+             {"tau_min": st.one_of(H_SCALAR, st.sampled_from(["1e-300", "1e-12", "1e6"])),
+              "tau_max": st.one_of(H_SCALAR, st.sampled_from(["1e300", "1e40", "1e31"])),
+              "per_decade": st.one_of(H_INT, st.sampled_from(["1000", "10**6"]))},
+             [("ideal_avar", ["tau"]), ("deviation", ["tau", "dt"])])
+
+
+@entry("noise.gauss_markov_avar", 0.4)
+def _s_gm_avar(draw):
+    m = Mode(draw, ["tau", "tc", "dt"])
+    dt = m.pick("dt", st.one_of(st.just(OMIT), code_of(logu(1e-3, 1.0))), H_DT_EXTREME)
+    return make_call("noise.gauss_markov_avar", f"{NOISE}.gauss_markov_avar",
+                     [m.pick("tau", _tau_for(None if dt is OMIT or "dt" in m.hostile else ev(dt)), H_TAU_EXTREME),
+                      m.pick("tc", code_of(logu(1e-2, 1e6)), H_TC)], {"dt": dt}, m.valid)
+
+
+@entry("noise.avar_from_autocovariance", 0.3)
+def _s_avar_acov(draw):
+    m = Mode(draw, ["acov", "m"])
+    k = draw(st.integers(1, 40))
+    return make_call("noise.avar_from_autocovariance", f"{NOISE}.avar_from_autocovariance",
+                     [m.pick("acov", st.just(f"np.exp(-np.arange({2 * k + 2}) / {draw(logu(0.5, 50.0))!r})"),
+                             st.one_of(H_VECTOR, st.sampled_from(["np.ones(2)", "np.full(100, 1e300)",
+                                                                  "np.full(100, np.nan)"]))),
+                      m.pick("m", st.lists(st.integers(1, k), min_size=1, max_size=4).map(py_repr),
+                             st.one_of(H_VECTOR, st.sampled_from(["[0]", "[1.5]", "[10**9]", "[-1]"])))], {}, m.valid)
+
+
+# ------------------------------------------------------------------------------------ the gyroscope
+GYRO_FIGS = ["arw", "bias_instability", "rate_random_walk", "drift", "bias"]
+GYRO_VALID = {"arw": logu(1e-7, 1e-2), "bias_instability": logu(1e-8, 1e-3), "rate_random_walk": logu(1e-10, 1e-4),
+              "drift": logu(1e-12, 1e-6), "bias": logu(1e-8, 1e-3)}
+H_GYRO = st.one_of(H_SCALAR, st.sampled_from(["1e300", "1e200", "1e154", "'1 deg/h'", "1e49"]))
+
+
+def _gyro_kwargs(draw, m):
+    kw = {}
+    for k in GYRO_FIGS:
+        if k in m.hostile:
+            kw[k] = draw(H_GYRO)
+        elif draw(st.booleans()):
+            kw[k] = repr(draw(GYRO_VALID[k]))
+    return kw
+
+
+@entry("Gyroscope.adev", 0.8)
+def _s_gyro_adev(draw):
+    m = Mode(draw, GYRO_FIGS + ["tau", "dt"])
+    kw = _gyro_kwargs(draw, m)
+    dt = m.pick("dt", st.one_of(st.just(OMIT), code_of(logu(1e-3, 1.0))), H_DT_EXTREME)
+    tau = m.pick("tau", _tau_for(None if dt is OMIT or "dt" in m.hostile else ev(dt)),
+                 st.one_of(H_TAU_EXTREME, st.sampled_from(["'abc'", "{1, 2}", "[None]", "'1 s'", "b'1'"])))
+    return make_call("Gyroscope.adev", "eb.Gyroscope", [], kw, m.valid, steps=[("adev", [tau], {"dt": dt})],
+                     extra_names=("tau", "dt"))
+
+
+@entry("Gyroscope.stream", 0.8)
+def _s_gyro_stream(draw):
+    m = Mode(draw, GYRO_FIGS + ["dt", "rng", "n"])
+    kw = _gyro_kwargs(draw, m)
+    n = draw(st.integers(1, 2000))
+    return make_call("Gyroscope.stream", "eb.Gyroscope", [], kw, m.valid,
+                     steps=[("stream", [m.pick("dt", code_of(logu(1e-3, 1.0)), H_DT_EXTREME),
+                                        m.pick("rng", st.integers(0, 99).map(lambda s: f"np.random.default_rng({s})"),
+                                               H_RNG)], {}),
+                            ("()", ["0", m.pick("n", st.just(repr(n)), H_N)], {})],
+                     extra_names=("dt", "rng", "n", "n0", "m"))
+
+
+@entry("Gyroscope.from_datasheet", 0.5)
+def _s_gyro_datasheet_units(draw):
+    m = Mode(draw, GYRO_FIGS + ["unknown"])
+    units = {"arw": ["deg/sqrt(h)", "rad/sqrt(s)", "deg/h/sqrt(Hz)"], "bias_instability": ["deg/h", "rad/s"],
+             "rate_random_walk": ["deg/h/sqrt(h)", "rad/s/sqrt(s)"], "drift": ["deg/h^2", "rad/s^2"],
+             "bias": ["deg/h", "rad/s", "deg/s"]}
+    kw = {}
+    for k in GYRO_FIGS:
+        if k in m.hostile:
+            kw[k] = draw(st.one_of(H_QUANTITY, H_UNIT))
+        elif draw(st.booleans()):
+            kw[k] = repr(f"{draw(logu(1e-4, 10.0)):g} {draw(st.sampled_from(units[k]))}")
+    if "unknown" in m.hostile:
+        kw[draw(st.sampled_from(["ARW", "noise", "bias_stability"]))] = "'1 deg/h'"
+    return make_call("Gyroscope.from_datasheet", "eb.Gyroscope.from_datasheet", [], kw, m.valid,
+                     extra_names=("figures",))
+
+
+# ------------------------------------------------------------------------------------ the filters
+FULL_ARRAY = array_code().filter(lambda c: "nine_single_axis" not in c)
+FILTER_ERRORS = st.one_of(
+    code_of(logu(1e-8, 1e-3)).map(lambda s: f"eb.SensorErrors(noise={s})"),
+    st.builds(lambda s, e: e.replace("eb.SensorErrors(", f"eb.SensorErrors(noise={s}, ", 1) if "noise=" not in e
+              else e, code_of(logu(1e-8, 1e-3)), static_errors_code(with_noise=False)),
+    quantity_code("noise_density", 1e-8, 1e-3, arrays=False).map(lambda s: f"eb.SensorErrors(noise_density={s})"))
+P0_VALID = st.one_of(st.just(OMIT), code_of(logu(1e-12, 1e-2)).map(lambda v: f"{v} * np.eye(3)"))
+#: covariances the constructor accepts (symmetric, positive definite) but at the float range's edges
+P0_EXTREME = st.sampled_from(["1e-300 * np.eye(3)", "1e300 * np.eye(3)", "5e-324 * np.eye(3)", "1e-30 * np.eye(3)",
+                              "np.diag([1e-200, 1.0, 1e200])", "1e154 * np.eye(3)", "1e-154 * np.eye(3)"])
+
+
+@st.composite
+def filter_motion(draw, m):
+    if "omega" in m.hostile:
+        return f"eb.ConstantRotation({draw(H_OMEGA_EXTREME)})"
+    return draw(st.one_of(st.builds(lambda w: f"eb.ConstantRotation({w})", omega_code(1e-3, 10.0)), MOTION))
+
+
+@entry("simulate/fused", 1.5)
+def _s_sim_fused(draw):
+    """simulate with the 'fused' and 'integrate' filters (by name or with P0), at extreme |omega| and P0."""
+    m = Mode(draw, ["omega", "P0", "dt", "errors"])
+    cls = draw(st.sampled_from(["FusedEstimator", "IntegrateEstimator", None]))
+    if cls is None:
+        est = draw(st.sampled_from(["'fused'", "'integrate'"]))
+    else:
+        p0 = m.pick("P0", P0_VALID, P0_EXTREME)
+        est = f"{PROTOCOL}.{cls}()" if p0 is OMIT else f"{PROTOCOL}.{cls}(P0={p0})"
+    duration, dt = draw(run_length())
+    return make_call("simulate/fused", "eb.simulate",
+                     [draw(FULL_ARRAY), draw(filter_motion(m))],
+                     {"errors": m.pick("errors", FILTER_ERRORS, st.sampled_from([
+                         "eb.SensorErrors(noise=1e-300)", "eb.SensorErrors(noise=1e300)",
+                         "eb.SensorErrors(noise=5e-324)", "eb.SensorErrors(noise=1e-5, turn_on_bias=1e40)",
+                         "eb.SensorErrors(noise=1e-5, gravity=[0, 0, 1e200])",
+                         "eb.SensorErrors(noise=0.0)", "None", "eb.SensorErrors(turn_on_bias=1e-3)"])),
+                      "duration": duration, "dt": m.pick("dt", st.just(dt), H_DT_EXTREME), "estimator": est,
+                      "seed": draw(SEED), "progress": "False"}, m.valid,
+                     extra_names=("estimator", "prior", "P0"))
+
+
+@entry("simulate/hybrid", 1.5)
+def _s_sim_hybrid(draw):
+    """simulate with the 'hybrid' filter and a gyroscope prior, at extreme |omega|, turn_on_bias and gyro figures."""
+    m = Mode(draw, ["omega", "turn_on_bias", "gyro", "dt"])
+    gkw = {}
+    while not gkw:
+        for k in GYRO_FIGS:
+            if draw(st.booleans()):
+                gkw[k] = repr(draw(GYRO_VALID[k]))
+    if "gyro" in m.hostile:
+        gkw[draw(st.sampled_from(GYRO_FIGS))] = draw(st.sampled_from(["1e300", "1e154", "1e49", "1e20", "5e-324",
+                                                                      "1e-300"]))
+    gyro = "eb.Gyroscope(" + ", ".join(f"{k}={v}" for k, v in gkw.items()) + ")"
+    tob = m.pick("turn_on_bias", st.one_of(st.just(OMIT), st.just("0.0"), code_of(logu(1e-8, 1e-2))),
+                 st.sampled_from(["1e12", "1e300", "1e154", "5e-324", "1e-300", "1e49"]))
+    est = draw(st.sampled_from(["'hybrid'", "H"]))
+    if est == "H":
+        est = f"{PROTOCOL}.HybridEstimator()" if tob is OMIT else f"{PROTOCOL}.HybridEstimator(turn_on_bias={tob})"
+    duration, dt = draw(run_length())
+    return make_call("simulate/hybrid", "eb.simulate", [draw(FULL_ARRAY), draw(filter_motion(m))],
+                     {"errors": draw(FILTER_ERRORS), "duration": duration,
+                      "dt": m.pick("dt", st.just(dt), H_DT_EXTREME), "estimator": est, "prior": gyro,
+                      "seed": draw(SEED), "progress": "False"}, m.valid,
+                     extra_names=("estimator", "prior", "turn_on_bias"))
+
+
+@entry("FusedEstimator/HybridEstimator", 0.5)
+def _s_filter_ctor(draw):
+    """The filters' constructors: P0 (fused, integrate), turn_on_bias (hybrid)."""
+    cls = draw(st.sampled_from(["FusedEstimator", "IntegrateEstimator", "HybridEstimator"]))
+    m = Mode(draw, ["x"])
+    if cls == "HybridEstimator":
+        kw = {"turn_on_bias": m.pick("x", st.one_of(st.just(OMIT), st.just("0.0"), code_of(logu(1e-8, 1.0))),
+                                     st.one_of(H_SCALAR, st.sampled_from(["'1 deg/h'", "-1e-3"])))}
+    else:
+        kw = {"P0": m.pick("x", P0_VALID, st.sampled_from(
+            ["np.zeros((3, 3))", "-np.eye(3)", "np.ones((3, 3))", "np.eye(2)", "np.full((3, 3), np.nan)", "'x'",
+             "[[1, 2, 3]]", "np.array([[1.0, 0.5, 0], [0, 1.0, 0], [0, 0, 1.0]])", "np.eye(3) * float('inf')",
+             "1e300 * np.ones((3, 3))", "None", "3", "[[1e-3, 0, 0], [0, 1e-3, 0], [0, 0, -1e-3]]",
+             "np.diag([1e-300, 1.0, 1e300])",
+             "np.eye(3, dtype=complex)", "np.eye(3).astype(object)"]))}
+    return make_call("FusedEstimator/HybridEstimator", f"{PROTOCOL}.{cls}", [], kw, m.valid)
+
+
+@entry("fusion.steady_state", 0.8)
+def _s_steady_state(draw):
+    m = Mode(draw, ["array", "omega", "sigma", "dt"])
+    arr = draw(FULL_ARRAY)
+    return make_call("fusion.steady_state", f"{FUSION}.steady_state",
+                     [m.pick("array", st.just(arr), H_ARRAY),
+                      m.pick("omega", omega_code(1e-3, 10.0), st.one_of(H_OMEGA_EXTREME, H_VECTOR)),
+                      m.pick("sigma", st.one_of(code_of(logu(1e-9, 1e-2)), logu(1e-9, 1e-2).map(
+                          lambda s: f"np.full({arr}.n_elements, {s!r})")), st.one_of(H_SCALAR, st.sampled_from(
+                              ["np.ones(5)", "1e-300", "1e300", "np.zeros(12)", "np.full(13, 1e-5)"]))),
+                      m.pick("dt", code_of(logu(1e-3, 1.0)), H_DT_EXTREME)], {}, m.valid)
+
+
+@entry("budget/fused", 1.0)
+def _s_budget_fused(draw):
+    """budget(estimator='fused', dt=): the filter's steady state for a constant rotation."""
+    m = Mode(draw, ["array", "omega", "errors", "dt", "duration", "estimator"])
+    return make_call("budget/fused", "eb.budget",
+                     [m.pick("array", FULL_ARRAY, H_ARRAY),
+                      m.pick("omega", omega_code(1e-3, 10.0), st.one_of(H_OMEGA_EXTREME, H_VECTOR)),
+                      m.pick("errors", FILTER_ERRORS, H_ERRORS)],
+                     {"estimator": m.pick("estimator", st.just("'fused'"), st.sampled_from(
+                         ["'hybrid'", "'integrate'", "'Fused'", f"{PROTOCOL}.FusedEstimator()"])),
+                      "dt": m.pick("dt", code_of(logu(1e-3, 1.0)), st.one_of(H_DT_EXTREME, st.just(OMIT))),
+                      "duration": m.pick("duration", st.one_of(st.just(OMIT), code_of(logu(1.0, 1e7))), H_DURATION)},
+                     m.valid)
+
+
+# ------------------------------------------------------------------------------------ units
+@entry("units.white_sigma/white_density", 1.0)
+def _s_white_sigma(draw):
+    fn = draw(st.sampled_from(["white_sigma", "white_density"]))
+    first = "density" if fn == "white_sigma" else "sigma"
+    m = Mode(draw, [first, "dt", "convention", "shapes"])
+    x = st.one_of(code_of(logu(1e-9, 1e-2)), st.lists(logu(1e-9, 1e-2), min_size=1, max_size=4).map(
+        lambda v: f"np.array({py_repr(v)})"))
+    a = m.pick(first, x, st.one_of(H_ANY, st.sampled_from(["1e308", "5e-324", "-1e-5"])))
+    dt = m.pick("dt", code_of(logu(1e-4, 10.0)), H_DT_EXTREME)
+    if "shapes" in m.hostile:
+        a, dt = "np.ones(3) * 1e-5", "np.full(4, 0.25)"
+    return make_call("units.white_sigma/white_density", f"{UNITS}.{fn}", [a, dt],
+                     {"convention": m.pick("convention", st.sampled_from([OMIT, "'ieee952'", "'asd_one_sided'"]),
+                                           st.one_of(H_STRING, st.sampled_from(["'IEEE'", "'asd'", "'IEEE952'",
+                                                                                "'asd_two_sided'"])))}, m.valid)
+
+
+@entry("units.convert", 1.0)
+def _s_convert(draw):
+    m = Mode(draw, ["value", "from_unit", "to_unit"])
+    kind = draw(st.sampled_from(KINDS))
+    units = [u for u in _units_of(kind) if u]
+    x = draw(st.one_of(logu(1e-12, 1e6), st.just(0.0), logu(1e-12, 1e6).map(lambda v: -v)))
+    other = draw(st.sampled_from([u for k in KINDS if k != kind for u in _units_of(k) if u]))
+    return make_call("units.convert", f"{UNITS}.convert",
+                     [m.pick("value", st.one_of(st.just(repr(x)), st.just(f"np.array([{x!r}, 1.0])")),
+                             st.one_of(H_ANY, st.sampled_from(["1.7e308", "-1.7e308", "1e308", "5e-324",
+                                                               "np.array([1.7e308, 1.0])"]))),
+                      m.pick("from_unit", st.sampled_from(units).map(repr), H_UNIT),
+                      m.pick("to_unit", st.sampled_from(units).map(repr), st.one_of(H_UNIT, st.just(repr(other))))],
+                     {}, m.valid)
+
+
+@entry("units.to_unit", 0.6)
+def _s_to_unit(draw):
+    m = Mode(draw, ["value", "kind", "unit", "minimum"])
+    kind = draw(st.sampled_from(KINDS))
+    units = [u for u in _units_of(kind) if u]
+    x = draw(logu(1e-12, 1e6))
+    return make_call("units.to_unit", f"{UNITS}.to_unit",
+                     [m.pick("value", st.one_of(st.just(repr(x)), st.sampled_from(units).map(
+                         lambda u: repr(f"{x!r} {u}"))), st.one_of(H_QUANTITY, st.sampled_from(
+                             ["'4 ab'", "'1e-400 ug'", "'1.7e308 g'", "'1e308 km'"]))),
+                      m.pick("kind", st.just(repr(kind)), H_STRING), "'value'",
+                      m.pick("unit", st.sampled_from(units).map(repr), H_UNIT)],
+                     {"minimum": m.pick("minimum", st.sampled_from([OMIT, "None", "0.0"]),
+                                        st.sampled_from(["float('nan')", "'0'", "[0.0]"]))}, m.valid)
+
+
+@entry("units.format_quantity/kind_of_unit", 0.6)
+def _s_format_quantity(draw):
+    fn = draw(st.sampled_from(["format_quantity", "kind_of_unit"]))
+    kind = draw(st.sampled_from(KINDS))
+    units = [u for u in _units_of(kind) if u]
+    if fn == "kind_of_unit":
+        m = Mode(draw, ["unit"])
+        return make_call("units.format_quantity/kind_of_unit", f"{UNITS}.kind_of_unit",
+                         [m.pick("unit", st.sampled_from(units).map(repr), H_UNIT)], {}, m.valid)
+    m = Mode(draw, ["value_si", "unit", "digits"])
+    return make_call("units.format_quantity/kind_of_unit", f"{UNITS}.format_quantity",
+                     [m.pick("value_si", code_of(logu(1e-12, 1e6)), st.one_of(H_SCALAR, st.sampled_from(
+                         ["1.7e308", "np.array([1.0, 2.0])"]))),
+                      m.pick("unit", st.sampled_from(units).map(repr), H_UNIT)],
+                     {"digits": m.pick("digits", st.sampled_from([OMIT, "1", "3", "15", "17"]), H_INT)}, m.valid)
+
+
+# ------------------------------------------------------------------------------------ the report's numbers
+@entry("assessment.averaged/per_sample", 0.8)
+def _s_averaged(draw):
+    fn = draw(st.sampled_from(["averaged", "per_sample"]))
+    names = ["errors", "array", "dt"] + (["tau"] if fn == "averaged" else [])
+    m = Mode(draw, names)
+    arr = draw(ARRAY)
+    dt = draw(logu(1e-3, 1.0))
+    args = [m.pick("errors", st.one_of(NOISE_ERRORS, STATIC_ERRORS), H_NOISE_ERRORS),
+            m.pick("array", st.just(arr), H_ARRAY),
+            m.pick("dt", st.just(repr(dt)), H_DT_EXTREME)]
+    if fn == "averaged":
+        args.append(m.pick("tau", st.integers(0, 7).map(lambda e: repr(f6(dt * 10 ** e))),
+                           st.one_of(H_SCALAR, st.sampled_from([repr(dt / 2), "1e300", "5e-324", "1e20"]))))
+    return make_call("assessment.averaged/per_sample", f"{ASSESSMENT}.{fn}", args, {}, m.valid)
+
+
+@entry("assessment.assess", 0.12)
+def _s_assess(draw):
+    """The report's numbers, small: a short run, 100 members, no optimal array, no comparison."""
+    m = Mode(draw, ["array", "motion", "errors", "duration", "dt", "members", "rates", "full_scale", "averaging"])
+    duration, dt = draw(run_length())
+    return make_call("assessment.assess", f"{ASSESSMENT}.assess",
+                     [m.pick("array", ARRAY, H_ARRAY), m.pick("motion", MOTION, H_MOTION),
+                      m.pick("errors", st.one_of(NOISE_ERRORS, STATIC_ERRORS), H_NOISE_ERRORS)],
+                     {"duration": m.pick("duration", st.just(repr(max(ev(duration), 10.0))), H_DURATION),
+                      "dt": m.pick("dt", st.just(dt), H_DT),
+                      "members": m.pick("members", st.just("100"),
+                                        st.sampled_from(["0", "99", "10**12", "'100'", "1.5"])),
+                      "rates": m.pick("rates", st.sampled_from([OMIT, "[0.1, 1.0]", "[1.0]"]),
+                                      st.sampled_from(["[]", "[0.0]", "[1e300]", "'x'", "[[1.0]]", "[-1.0]"])),
+                      "full_scale": m.pick("full_scale", st.sampled_from([OMIT, "'2 g'", "50.0"]), H_QUANTITY),
+                      "averaging": m.pick("averaging", st.sampled_from([OMIT, "None", "1.0"]),
+                                          st.sampled_from(["0", "-1", "1e300", "'x'", "float('nan')"])),
+                      "optimise": "False", "seed": draw(SEED)}, m.valid)
+
+
+@entry("frames.frame_covariance", 0.5)
+def _s_frame_cov(draw):
+    m = Mode(draw, ["array", "omega", "sigma", "angle"])
+    return make_call("frames.frame_covariance", f"{FRAMES}.frame_covariance",
+                     [m.pick("array", ARRAY, H_ARRAY), m.pick("omega", OMEGA, st.one_of(H_VECTOR, H_OMEGA_EXTREME)),
+                      m.pick("sigma", code_of(logu(1e-9, 1e-2)), H_SCALAR)],
+                     {"angle": m.pick("angle", st.one_of(st.just(OMIT), code_of(st.floats(-10, 10).map(f6))),
+                                      st.one_of(H_SCALAR, st.sampled_from(["1e300", "1e17"])))}, m.valid)
+
+
+# --------------------------------------------------------------- result files, damaged (eb.load and its kin)
+def _result_setup(fmt, seed):
+    """Statements that write a valid result file TMP/r.<fmt> with its configuration document."""
+    return [f"_c = eb.config.config_from_dict({{'run': {{'duration': 4.0, 'dt': 0.25, 'seed': {seed}}}}})",
+            f"_c.simulate().save(TMP + '/r.{fmt}', metadata={{'config': _c.document()}})"]
+
+
+def _zip_bytes(members):
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        for name, data in members:
+            z.writestr(name, data)
+    return buf.getvalue()
+
+
+def _npy_bytes(arr, allow_pickle=False):
+    buf = io.BytesIO()
+    np.save(buf, arr, allow_pickle=allow_pickle)
+    return buf.getvalue()
+
+
+HUGE_SHAPES = ["(1000000000000, 3)", "(1099511627776,)", "(4000000000,)", "(-1, 3)", "(2, 3, 4, 5, 6, 7)", "()",
+               "(0, 3)", "(99999999999999999999,)", "(3, 1000000000000)"]
+
+
+@st.composite
+def damaged_result(draw):
+    """(path text, files, setup, valid): a result file, mostly damaged."""
+    fmt = draw(st.sampled_from(["npz", "npz", "npz", "nc", "nc", "csv"]))
+    path = f"TMP + '/r.{fmt}'"
+    setup = _result_setup(fmt, draw(st.integers(0, 99)))
+    kind = draw(st.sampled_from(["valid", "truncate", "truncate", "truncate", "overwrite", "overwrite", "random",
+                                 "empty", "zip", "shape", "shape", "dir", "other"]
+                                + (["fifo", "bomb"] if FULL else [])))
+    files = {}
+    rd = "_b = open(TMP + '/r.{0}', 'rb').read()".format(fmt)
+    wr = "open(TMP + '/r.{0}', 'wb').write".format(fmt)
+    if kind == "truncate":
+        frac = draw(st.floats(0.0, 0.999).map(lambda f: round(f, 4)))
+        setup = setup + [rd, f"{wr}(_b[:int(len(_b) * {frac!r})])"]
+    elif kind == "overwrite":
+        frac = draw(st.floats(0.0, 0.999).map(lambda f: round(f, 4)))
+        junk = bytes(draw(st.lists(st.integers(0, 255), min_size=1, max_size=48)))
+        setup = setup + [rd, f"_k = int(len(_b) * {frac!r})", f"{wr}(_b[:_k] + {junk!r} + _b[_k + {len(junk)}:])"]
+    elif kind == "random":
+        setup = []
+        files[f"/r.{fmt}"] = bytes(draw(st.lists(st.integers(0, 255), min_size=0, max_size=256)))
+        if fmt == "nc" and draw(st.booleans()):
+            files["/r.nc"] = b"\x89HDF\r\n\x1a\n" + files["/r.nc"]
+        if fmt == "npz" and draw(st.booleans()):
+            files["/r.npz"] = b"PK\x03\x04" + files["/r.npz"]
+    elif kind == "empty":
+        setup = []
+        files[f"/r.{fmt}"] = b""
+    elif kind == "zip":  # a zip, not an errbudget .npz
+        setup = []
+        path = "TMP + '/z.npz'"
+        files["/z.npz"] = draw(st.sampled_from([
+            _zip_bytes([]), _zip_bytes([("a.txt", b"x")]), _zip_bytes([("t.npy", b"not npy")]),
+            _zip_bytes([("meta_json.npy", _npy_bytes(np.array(["{not json"])))]),
+            _zip_bytes([("meta_json.npy", _npy_bytes(np.array(['{"config": {"run": {"dt": -1}}}'])))]),
+            _zip_bytes([("meta_json.npy", _npy_bytes(np.array(['{"config": 3}'])))]),
+            _zip_bytes([("meta_json.npy", _npy_bytes(np.array([1.0, 2.0])))]),
+            _zip_bytes([("obj.npy", _npy_bytes(np.array([{"a": 1}], dtype=object), allow_pickle=True))]),
+            _zip_bytes([("t.npy", _npy_bytes(np.zeros(3))), ("t.npy", _npy_bytes(np.ones(3)))]),
+            _zip_bytes([("../../evil.npy", _npy_bytes(np.zeros(3)))])]))
+    elif kind == "shape":  # a valid .npz whose first array's header claims another (huge) shape
+        if fmt != "npz":
+            fmt, path, setup = "npz", "TMP + '/r.npz'", _result_setup("npz", 0)
+            rd = "_b = open(TMP + '/r.npz', 'rb').read()"
+            wr = "open(TMP + '/r.npz', 'wb').write"
+        shape = draw(st.sampled_from(HUGE_SHAPES))
+        setup = setup + [rd, "_i = _b.index(b\"'shape': (\")", "_j = _b.index(b'\\n', _i)",
+                         f"{wr}(_b[:_i] + b\"'shape': {shape}, }}\".ljust(_j - _i) + _b[_j:])"]
+    elif kind == "dir":
+        setup = [f"__import__('os').mkdir(TMP + '/d.{fmt}')"]
+        path = f"TMP + '/d.{fmt}'"
+    elif kind == "other":
+        setup = []
+        path = draw(st.sampled_from(["TMP + '/missing.npz'", "TMP + '/x.zarr'", "'/dev/null'", "3", "None",
+                                     "b'r.npz'", "''", "TMP + '/fixed/file'", "TMP + '/fixed/huge.nc'"]))
+    elif kind == "fifo":
+        setup = []
+        path = draw(st.sampled_from(["TMP + '/fixed/fifo.npz'", "TMP + '/fixed/fifo.nc'"]))
+    elif kind == "bomb":  # a 2 MB .npz whose one array inflates to 2 GiB of zeros (the worker writes it)
+        setup = []
+        path = "TMP + '/fixed/bomb.npz'"
+    return path, files, setup, kind == "valid"
+
+
+def _loader_entry(name, target, steps_nc=()):
+    @entry(name, 1.0)
+    def _s(draw):
+        path, files, setup, valid = draw(damaged_result())
+        steps = list(steps_nc) if path.endswith(".nc'") else []
+        return make_call(name, target, [path], {}, valid, files=files, setup=setup, steps=steps,
+                         check_finite=valid)
+
+
+_loader_entry("load/damaged", "eb.load", [("load", [], {})])  # an .nc read whole (its data, not just its header)
+_loader_entry("metadata_of", f"{RESULTS}.metadata_of")
+_loader_entry("load_config_of", f"{RESULTS}.load_config_of")
+
+
+# --------------------------------------------------------------- the report, with hostile strings
+_REPORT_CFG = ("[array]\n{array}\n[motion]\nkind = \"constant\"\nw = {w!r}\n[sensors]\nnoise = 1e-5\n{extra}"
+               "[run]\nduration = 20.0\ndt = 0.25\n[report]\nestimators = [\"rotated\"]\nruns = 2\nduration = 10.0\n")
+
+
+@entry("report", 0.12)
+def _s_report(draw):
+    """config.report with a hostile string in the config's file name, --out, the array's name, the command and
+    the date: no marker may be active in index.html or report.md (class 'injection')."""
+    payload = draw(st.sampled_from(PAYLOADS))
+    fpayload = draw(st.sampled_from(FILE_PAYLOADS))
+    where = set(draw(st.lists(st.sampled_from(["file", "out", "name", "command", "date"]), min_size=1, max_size=5,
+                              unique=True)))
+    name = payload[0] if "name" in where else "cube"
+    array = (f'layout = "file"\nfile = "arr.json"' if "name" in where or draw(st.booleans())
+             else 'layout = "cube"\nradius = 0.05')
+    files = {}
+    setup = ["_d = eb.Array.cube(0.05).to_dict()",
+             f"open(TMP + '/arr.json', 'w').write(__import__('json').dumps({{**{{k: getattr(v, 'tolist', lambda: v)() "
+             f"for k, v in _d.items()}}, 'name': {name!r}}}))"]
+    extra = draw(st.sampled_from(["", "turn_on_bias = \"1 mg\"\ngravity = [0.0, 0.0, -9.81]\n"]))
+    cfg_name = f"/{fpayload[0]}.toml" if "file" in where else "/cfg.toml"
+    files[cfg_name] = _REPORT_CFG.format(array=array, w=draw(logu(0.1, 10.0)), extra=extra).encode()
+    out = f"TMP + {'/' + payload[0]!r}" if "out" in where else "TMP + '/rep'"
+    kw = {"out": out, "optimise": "False", "members": "100"}
+    if "command" in where:
+        kw["command"] = repr(payload[0])
+    if "date" in where:
+        kw["date"] = repr(payload[0])
+    used = {payload, fpayload} if "file" in where else {payload}
+    return make_call("report", f"{CONFIG}.report", [f"TMP + {cfg_name!r}"], kw, True, files=files, setup=setup,
+                     payloads=tuple(sorted(used)), extra_names=("config", "command", "date", "optimise", "members"))
+
+
+# --------------------------------------------------------------- the sweep's base and axis files
+_SWEEP_HEAD = '[sweep]\ntask = "budget"\n'
+
+
+@st.composite
+def sweep_files(draw, hostile_only=False, endless=FULL):
+    """(sweep text, files, valid): a sweep whose [sweep] base or an axis over [array] file reads fuzzed files
+    (``hostile_only``: never the valid ones; ``endless``: also /dev/zero, /dev/urandom and a FIFO, only where
+    RLIMIT_AS and the watchdog bound them, not in a CLI run)."""
+    files = {}
+    base_ok = "[array]\nlayout = \"paper\"\nl = 1.0\n[run]\nduration = 10.0\ndt = 0.25\n"
+    arr_ok = "\n".join(f"{k} = {toml_value(v.tolist() if hasattr(v, 'tolist') else v)}"
+                       for k, v in ev("eb.Array.tetrahedron(0.5).to_dict()").items()) + "\n"
+    bad_content = [b"", b"\xff\xfe\x00garbage\x00" * 10, b"not toml [", b"[array]\nlayout = 3\n",
+                   b"[bogus]\nx = 1\n", b"[run]\ndt = -1\n", b"[run]\nduration = 1e300\n",
+                   ("# \u03c9\n" + base_ok).encode("utf-16"), b"\x00" * 100, b"[array]\n" + b"[" * 5000,
+                   b"x = " + b"[" * 3000 + b"]" * 3000 + b"\n", base_ok.encode()[:37],
+                   b"[sweep]\nbase = 'b.toml'\n", b"positions = 'x'\n",
+                   b"positions = [[0, 0, 0]]\ndirections = [[1, 0, 0]]\n"]
+    what = draw(st.sampled_from(["base", "base", "axis", "axis"]))
+    kind = draw(st.sampled_from((["ok"] if not hostile_only else []) + ["bad", "bad", "path"]))
+    special = ["TMP + '/fixed/huge.toml'", "TMP + '/fixed/big.toml'", "TMP + '/fixed/file'", "TMP", "'/dev/null'",
+               "'missing.toml'", "'../' * 40 + 'etc/passwd'", "'.'", "''"] \
+        + (["'/dev/zero'", "TMP + '/fixed/fifo'", "'/dev/urandom'"] if endless else [])
+    valid = kind == "ok"
+    if what == "base":
+        if kind == "ok":
+            files["/b.toml"] = base_ok.encode()
+            ref = '"b.toml"'
+        elif kind == "bad":
+            files["/b.toml"] = draw(st.sampled_from(bad_content))
+            ref = '"b.toml"'
+        else:
+            ref = json.dumps(ev(draw(st.sampled_from(special))))
+        text = _SWEEP_HEAD + f"base = {ref}\n[[axis]]\nkey = \"motion.w\"\nvalues = [0.5, 1.0]\n"
+    else:
+        files["/a1.toml"] = arr_ok.encode()
+        if kind == "ok":
+            files["/a2.toml"] = arr_ok.encode()
+            vals = ['"a1.toml"', '"a2.toml"']
+        elif kind == "bad":
+            files["/a2.toml"] = draw(st.sampled_from(bad_content))
+            vals = ['"a1.toml"', '"a2.toml"']
+        else:
+            vals = ['"a1.toml"', json.dumps(ev(draw(st.sampled_from(special))))]
+        text = (_SWEEP_HEAD + "[array]\nlayout = \"file\"\nfile = \"a1.toml\"\n[run]\nduration = 10.0\n"
+                f"[[axis]]\nkey = \"array.file\"\nvalues = [{', '.join(vals)}]\n")
+    return text, files, valid
+
+
+@entry("load_sweep/files", 0.8)
+def _s_load_sweep_files(draw):
+    text, files, valid = draw(sweep_files())
+    files = dict(files)
+    files["/sweep.toml"] = text.encode()
+    return make_call("load_sweep/files", "eb.load_sweep", ["TMP + '/sweep.toml'"], {}, valid, files=files,
+                     extra_names=("sweep",))
+
+
+#: the entries added for issue 24 (entry points added since the first hardening issue)
+NEW_ENTRIES = tuple(n for n in ENTRIES if n not in _BEFORE_24)
+
+
 # ======================================================================== classifier
 @functools.lru_cache(maxsize=None)
 def inspect_params(target_code):
@@ -1606,6 +2459,11 @@ _NUMPYISH = re.compile(r"encountered in|divide by zero|overflow|underflow|invali
 #: not observe omega" is about the whole array, not one parameter)
 DOCUMENTED_PREFIXES = {"Array": ("array",), "Array.triads": ("array",), "Array.from_dict": ("array",),
                        "Array.random_triads": ("array",)}
+
+
+#: result fields an entry documents as possibly non-finite (``RateWindow.linear_below``: ``inf`` when the
+#: linearisation fails at the top of the grid; ``range_above``: ``inf`` without a range)
+DOCUMENTED_NONFINITE = {"assessment.assess": re.compile(r"result\.window\.(linear_below|range_above) = ")}
 
 
 def _call_names(call, func):
@@ -1692,6 +2550,54 @@ def nonfinite(obj, path="result", out=None, depth=0, seen=None):
     return out
 
 
+#: hostile strings for the report's user-controlled fields: (payload, marker, where the marker is active).
+#: 'html': in an HTML file outside comments; 'tag': inside an HTML tag only (an attribute breaking out of its
+#: quotes; as text it is harmless); 'md': in a Markdown file outside comments and code spans.
+PAYLOADS = (
+    ("x--!><img src=x onerror=alert(1)>", "<img src=x onerror=alert(1)>", ("html", "md")),
+    ("x--><img src=x onerror=alert(2)>", "<img src=x onerror=alert(2)>", ("html", "md")),
+    ("x</script><script>alert(3)</script>", "<script>alert(3)</script>", ("html", "md")),
+    ('x"><svg onload=alert(4)>', "<svg onload=alert(4)>", ("html", "md")),
+    ("x' onmouseover='alert(5)' y='", "onmouseover='alert(5)'", ("tag",)),
+    ('x" onmouseover="alert(7)" y="', 'onmouseover="alert(7)"', ("tag",)),
+    ("[click](javascript:alert(6))", "[click](javascript:alert(6))", ("md",)),
+    ("![img](https://example.invalid/x.png)", "![img](https://example.invalid/x.png)", ("md",)),
+    ("x<b>bold</b>", "<b>bold</b>", ("html", "md")),
+)
+#: those that can be a file name (no '/')
+FILE_PAYLOADS = tuple(p for p in PAYLOADS if "/" not in p[0])
+_COMMENT = re.compile(r"<!--.*?(?:-->|--!>|\Z)", re.S)  # as an HTML parser ends a comment
+_CODE_SPAN = re.compile(r"(`+)(?!`).*?(?<!`)\1(?!`)", re.S)
+_TAG = re.compile(r"<[A-Za-z][^<>]*>")
+
+
+def active_payloads(res, payloads):
+    """The markers of ``payloads`` found active in the ``.html`` / ``.md`` files among ``res`` (paths, or a
+    directory: every such file under it); each as ``'marker in file'``."""
+    paths = []
+    for p in res if isinstance(res, (list, tuple)) else [res]:
+        if isinstance(p, (str, os.PathLike)):
+            p = Path(p)
+            if p.is_dir():
+                paths += sorted(p.rglob("*.html")) + sorted(p.rglob("*.md"))
+            elif p.suffix in (".html", ".md") and p.is_file():
+                paths.append(p)
+    found = []
+    for p in paths:
+        text = p.read_text(encoding="utf-8", errors="replace")
+        md = p.suffix == ".md"
+        live = _COMMENT.sub(" ", text)
+        if md:
+            live = _CODE_SPAN.sub(" ", live)
+        tags = " ".join(_TAG.findall(live)) if not md else ""
+        for _, marker, where in payloads:
+            if (("md" in where and md) or ("html" in where and not md)) and marker in live:
+                found.append(f"{marker!r} in {p.name}")
+            elif "tag" in where and not md and marker in tags:
+                found.append(f"{marker!r} inside a tag of {p.name}")
+    return found
+
+
 class FuzzTimeout(BaseException):
     """Raised by SIGALRM in the child when a call runs over its time."""
 
@@ -1774,6 +2680,10 @@ def execute(call, timeout=CALL_TIMEOUT):
     ns = namespace()
     try:
         prepare_files(call, ns["TMP"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            for stmt in call.setup:
+                exec(stmt, ns)  # noqa: S102 - our own generated text
         func = ev(call.target)
         args = [ev(a) for a in call.args]
         kwargs = {k: ev(v) for k, v in call.kwargs.items()}
@@ -1799,7 +2709,7 @@ def execute(call, timeout=CALL_TIMEOUT):
             if call.wrap != "{}":
                 obj = res = list(itertools.islice(res, 3))
             for meth, a_, k_ in steps:  # methods of the object the call made; the result is the last one's
-                res = getattr(obj, meth)(*a_, **k_)
+                res = res(*a_, **k_) if meth == "()" else getattr(obj, meth)(*a_, **k_)
         except BaseException as e:  # noqa: BLE001 - we classify everything (FuzzTimeout included)
             exc = e
         finally:
@@ -1829,7 +2739,8 @@ def execute(call, timeout=CALL_TIMEOUT):
             clean = True  # documented: OSError if the file cannot be read
         if not clean and obj is not None:
             for meth, _, _ in call.steps:
-                names |= _call_names(call, getattr(obj, meth, None))
+                if meth != "()":
+                    names |= _call_names(call, getattr(obj, meth, None))
             clean = isinstance(exc, (ValueError, TypeError)) and names_parameter(str(exc), names, call)
         cls = "clean error" if clean else "other exception"
         if not clean and isinstance(exc, (ValueError, TypeError)):
@@ -1837,8 +2748,14 @@ def execute(call, timeout=CALL_TIMEOUT):
             if head and type(exc).__module__ == "builtins":
                 rec["misnamed"] = head.group(1)  # a message of ours, naming something that is not a parameter
     else:
-        bad = nonfinite(res)
-        if bad_input:
+        bad = nonfinite(res) if call.check_finite else []
+        if call.entry in DOCUMENTED_NONFINITE:
+            bad = [b for b in bad if not DOCUMENTED_NONFINITE[call.entry].match(b)]
+        found = active_payloads(res, call.payloads) if call.payloads else []
+        if found:
+            cls = "injection"
+            rec["detail"] = "; ".join(found)[:400]
+        elif bad_input:
             cls = "non-finite input accepted"
             rec["detail"] = "returned without an error"
         elif bad:
@@ -1855,11 +2772,44 @@ def execute(call, timeout=CALL_TIMEOUT):
         rec["detail"] = f"{w['category']}: {w['message']} ({w['where']})"
     if cls in OK_CLASSES and warns:
         cls = "documented warning"
+    # the call's objects released now, and their cycles collected, so that what their release warns (a file
+    # left open on an error path: ResourceWarning) is told of this call, not of a later one
+    with warnings.catch_warnings(record=True) as late:
+        warnings.simplefilter("always")
+        obj = res = exc = args = kwargs = steps = None  # noqa: F841
+        gc.collect(1)
+    if late:
+        more = [{"category": w.category.__name__, "message": str(w.message)[:300],
+                 "where": f"{os.path.basename(str(w.filename))}:{w.lineno}", "documented": _classify_warning(w)}
+                for w in late]
+        rec["warnings"] += more
+        bad_w = next((w for w in more if not w["documented"]), None)
+        if cls in OK_CLASSES and bad_w:
+            cls = "undocumented warning"
+            rec["detail"] = f"{bad_w['category']}: {bad_w['message']} ({bad_w['where']}, when the call's objects " \
+                            "were released)"
+        elif cls in OK_CLASSES:
+            cls = "documented warning"
     rec["cls"] = cls
     return rec
 
 
 # ============================================================================ worker
+def _write_bomb(path, nbytes=2 << 30):
+    """An .npz of about 2 MB whose one array (deflated zeros) is ``nbytes`` long once read."""
+    import zipfile
+
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                  "shape": (nbytes // 8,)})
+    zeros = bytes(1 << 20)
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+        with z.open("omega.npy", "w", force_zip64=True) as f:
+            f.write(header.getvalue())
+            for _ in range(nbytes >> 20):
+                f.write(zeros)
+
+
 def _worker(argv):
     import argparse
 
@@ -1877,8 +2827,14 @@ def _worker(argv):
     fixed.mkdir(exist_ok=True)
     (fixed / "file").write_text("x")
     (fixed / "big.toml").write_bytes(b"# " + b"x" * (16 << 20) + b"\n")
-    if not (fixed / "fifo").exists():
-        os.mkfifo(fixed / "fifo")
+    for name in ("fifo", "fifo.npz", "fifo.nc"):
+        if not (fixed / name).exists():
+            os.mkfifo(fixed / name)
+    for name in ("huge.toml", "huge.nc"):  # 80 MiB of NUL bytes, sparse (no disk): beyond any size limit
+        with open(fixed / name, "wb") as fh:
+            fh.truncate(80 << 20)
+    if FULL and not (fixed / "bomb.npz").exists():
+        _write_bomb(fixed / "bomb.npz")
     import errbudget  # noqa: F401 - start-up outside the calls
 
     vm = int(re.search(r"VmSize:\s+(\d+)", Path("/proc/self/status").read_text()).group(1)) * 1024
@@ -2009,7 +2965,13 @@ def cli_case(draw):
     num = lambda valid: st.one_of(valid, st.sampled_from(["nan", "inf", "-1", "0", "1e300", "1e-300", "abc", "",  # noqa
                                                           "5e-324", "-inf", "1e12", "0x10"]))
     cmd = draw(st.sampled_from(["simulate", "simulate", "simulate", "budget", "budget", "design", "scaling",
-                                "misc"]))
+                                "misc", "report", "datasheet", "datasheet", "sweep"]))
+    if cmd == "report":
+        return draw(cli_report_case())
+    if cmd == "sweep":  # refused before the cluster starts (a valid sweep is tests/test_sweep.py's)
+        text, files, _ = draw(sweep_files(hostile_only=True, endless=False))
+        return (["sweep", "sweep.toml", "--out", "s.nc", "--workers", "1", "--no-progress"], None, "s.nc",
+                {"sweep.toml": text.encode(), **{k.lstrip("/"): v for k, v in files.items()}})
     cfg = None
     if cmd in ("simulate", "budget") and draw(st.integers(0, 3)):
         cfg = draw(toml_doc())[0]
@@ -2050,6 +3012,27 @@ def cli_case(draw):
             argv += ["--box", "1", draw(num(st.just("1"))), "1"]
         if draw(st.booleans()):
             argv += ["--objective", draw(st.sampled_from(["A", "D", "E", "Z"]))]
+    elif cmd == "datasheet":
+        argv = ["datasheet"]
+        if draw(st.booleans()):
+            static = 'turn_on_bias = "1 mg"\ngravity = [0.0, 0.0, -9.81]\n'
+            cfg = draw(st.sampled_from([draw(toml_doc())[0], _REPORT_CFG.format(
+                array='layout = "cube"\nradius = 0.05', w=1.0, extra=static).encode()]))
+            argv.append("cfg.toml")
+        if draw(st.booleans()):
+            argv += ["--rates", draw(st.sampled_from(["0.1,1,10", "0.1:10:5", "1", "0", "-1", "x", "1e300", "1e-12",
+                                                      "1:0.1:3", "1,,2", "nan", "1e9", "0.1:10:100000"]))]
+        if draw(st.booleans()):
+            argv += ["--over", draw(st.sampled_from(["given", "worst", "mean", "best"]))]
+        if draw(st.booleans()):
+            argv += ["--which", draw(st.sampled_from(["axis", "total", "x"]))]
+        if draw(st.booleans()):
+            argv += ["--tau-max", draw(num(st.sampled_from(["1e4", "100", "1e7"])))]
+        if draw(st.booleans()):
+            out = draw(st.sampled_from(["ds.json", "sub/ds.json", "exists.npz"]))
+            argv += ["--json", out]
+        if draw(st.integers(0, 3)) == 0:
+            argv += ["--plot", draw(st.sampled_from(["ds.png", "ds.txt"]))]
     elif cmd == "scaling":
         out = "rep"
         argv = ["paper", "scaling", "--duration", draw(num(st.sampled_from(["2", "5"]))), "--dt",
@@ -2058,6 +3041,23 @@ def cli_case(draw):
         argv = draw(st.sampled_from([["--version"], ["bogus"], ["simulate", "--bogus"], ["paper", "fig9"], [],
                                      ["simulate", "missing.toml"], ["budget", "--help"]]))
     return argv, cfg, out
+
+
+@st.composite
+def cli_report_case(draw):
+    """``errbudget report`` with hostile strings in the config's file name, --out and the array's name: a case
+    (argv, config bytes, out, extra files); the HTML and Markdown written are checked for active markers."""
+    payload = draw(st.sampled_from(FILE_PAYLOADS))
+    where = set(draw(st.lists(st.sampled_from(["file", "out", "name"]), min_size=1, max_size=3, unique=True)))
+    name = draw(st.sampled_from(PAYLOADS))[0] if "name" in where else "cube"
+    d = ev("eb.Array.cube(0.05).to_dict()")
+    array = 'layout = "file"\nfile = "arr.json"' if "name" in where else 'layout = "cube"\nradius = 0.05'
+    cfg = _REPORT_CFG.format(array=array, w=draw(logu(0.1, 10.0)), extra="").encode()
+    cfg_name = f"{payload[0]}.toml" if "file" in where else "cfg.toml"
+    extra = {cfg_name: cfg, "arr.json": json.dumps({"name": name, **{k: (v.tolist() if hasattr(v, "tolist") else v)
+                                                                      for k, v in d.items() if k != "name"}}).encode()}
+    out = draw(st.sampled_from(PAYLOADS))[0] if "out" in where else "rep"
+    return ["report", cfg_name, "--out", out, "--no-optimise", "--no-progress"], None, out, extra
 
 
 def cli_cases(n, seed=0, derandomize=False):
@@ -2086,15 +3086,19 @@ def cli_cases(n, seed=0, derandomize=False):
 
 def run_cli_case(case, python=sys.executable, timeout=180):
     """Run one CLI case in a fresh directory; its record (cls is 'ok' or a CLI_FAIL_CLASSES entry)."""
-    argv, cfg, out = case
+    argv, cfg, out, *more = case
     with tempfile.TemporaryDirectory(prefix="errbudget-cli-") as tmp:
         if cfg is not None:
             Path(tmp, "cfg.toml").write_bytes(cfg)
+        for name, data in (more[0] if more else {}).items():
+            Path(tmp, name).write_bytes(data)
         Path(tmp, "exists.npz").write_bytes(b"previous result")
         before = {p.relative_to(tmp) for p in Path(tmp).rglob("*")}
         env = _child_env(tmp)
         env.pop("PYTHONWARNINGS", None)
-        shown = "errbudget " + " ".join(argv) + (f"   # cfg.toml = {cfg!r}" if cfg is not None else "")
+        shown = "errbudget " + " ".join(map(repr, argv) if more else argv) + (
+            f"   # cfg.toml = {cfg!r}" if cfg is not None else "") + (
+            "".join(f"   # {k} = {v[:300]!r}" for k, v in more[0].items()) if more else "")
         rec = {"entry": "cli", "repro": shown[:2000]}
         try:
             p = subprocess.run([python, "-m", "errbudget", *argv], cwd=tmp, env=env, stdout=subprocess.PIPE,
@@ -2107,7 +3111,11 @@ def run_cli_case(case, python=sys.executable, timeout=180):
         err_lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
         rec.update(exit=p.returncode, stderr=p.stderr[-600:], stdout=p.stdout[-300:])
         exists_changed = Path(tmp, "exists.npz").exists() and Path(tmp, "exists.npz").read_bytes() != b"previous result"
-        if "Traceback" in p.stderr:
+        injected = active_payloads([tmp], PAYLOADS)
+        if injected:
+            rec["cls"] = "injection"
+            rec["detail"] = "; ".join(injected)[:400]
+        elif "Traceback" in p.stderr:
             rec["cls"] = "traceback"
         elif p.returncode not in (0, 2):
             rec["cls"] = "bad exit code"

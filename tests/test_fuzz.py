@@ -10,8 +10,10 @@ input, a timeout or memory blow-up, text on stderr or an undocumented warning.
 Reproducible: hypothesis runs derandomized with no example database; each failure
 message lists the reproducers (``import numpy as np, errbudget as eb, itertools,
 math, tempfile; TMP = tempfile.mkdtemp()`` first). The calls run in one child process
-(time limit per call, RLIMIT_AS, ``ERRBUDGET_MEMORY_LIMIT=256M``); about 40 s for the
-library and 20 s for the CLI runs on a busy machine. Timings are never asserted.
+(time limit per call, RLIMIT_AS, ``ERRBUDGET_MEMORY_LIMIT=256M``). The entries added since
+the first hardening issue (``F.NEW_ENTRIES``: static errors, the unit noise processes, the
+gyroscope, the filters, units, the report's numbers, damaged result files, the report with
+hostile strings, the sweep's files) run at a few inputs each. Timings are never asserted.
 """
 from __future__ import annotations
 
@@ -27,6 +29,34 @@ sys.path.insert(0, os.path.dirname(__file__))
 import fuzz_strategies as F  # noqa: E402
 
 TOTAL = 870  #: inputs over all entry points (by their weights, at least 2 each; 700 before the Allan budget's 12)
+#: the API added since the first hardening issue, each with its own entries (issue 24): name in errbudget -> entries
+ISSUE24_API = {
+    "SensorErrors": ["SensorErrors/static"],  # turn_on_bias, bias_repeatability
+    "allan_budget": ["allan_budget/static", "AllanBudget/static", "GyroDatasheet/static"],
+    "analysis.allan_budget.compare_with_run": ["compare_with_run"],
+    "report.datasheet.datasheet_dict": ["datasheet_dict"],
+    "model.noise.White": ["noise.White"], "model.noise.RandomWalk": ["noise.RandomWalk"],
+    "model.noise.Ramp": ["noise.Ramp"], "model.noise.Quantisation": ["noise.Quantisation"],
+    "model.noise.GaussMarkov": ["noise.GaussMarkov"], "model.noise.Periodic": ["noise.Periodic"],
+    "model.noise.Flicker": ["noise.Flicker"], "model.noise.gauss_markov_avar": ["noise.gauss_markov_avar"],
+    "model.noise.avar_from_autocovariance": ["noise.avar_from_autocovariance"],
+    "Gyroscope": ["Gyroscope.adev", "Gyroscope.stream", "Gyroscope.from_datasheet"],
+    "estimation.protocol.FusedEstimator": ["simulate/fused", "FusedEstimator/HybridEstimator"],
+    "estimation.protocol.IntegrateEstimator": ["simulate/fused", "FusedEstimator/HybridEstimator"],
+    "estimation.protocol.HybridEstimator": ["simulate/hybrid", "FusedEstimator/HybridEstimator"],
+    "estimation.fusion.steady_state": ["fusion.steady_state"], "budget": ["budget/fused"],
+    "units.white_sigma": ["units.white_sigma/white_density"], "units.white_density": ["units.white_sigma/white_density"],
+    "units.convert": ["units.convert"], "units.to_unit": ["units.to_unit"],
+    "units.format_quantity": ["units.format_quantity/kind_of_unit"],
+    "units.kind_of_unit": ["units.format_quantity/kind_of_unit"],
+    "experiments.assessment.averaged": ["assessment.averaged/per_sample"],
+    "experiments.assessment.per_sample": ["assessment.averaged/per_sample"],
+    "experiments.assessment.assess": ["assessment.assess"],
+    "analysis.frames.frame_covariance": ["frames.frame_covariance"], "optimal_frame": ["optimal_frame"],
+    "results.load": ["load/damaged"], "results.metadata_of": ["metadata_of"],
+    "results.load_config_of": ["load_config_of"], "config.report": ["report"],
+    "sweeps.load_sweep": ["load_sweep/files"],
+}
 N_CLI = 10  #: CLI runs
 
 
@@ -50,6 +80,50 @@ def test_entry_points_covered():
     heavy = {"load_paper_omega", "sweep"}
     missing = public - covered - records_like - heavy
     assert not missing, f"public callables without a fuzz strategy: {sorted(missing)}"
+
+
+def test_issue24_entry_points_covered():
+    """Every entry point added since the first hardening issue exists in errbudget and has its entries; the CLI
+    fuzz draws every command (paper's heavy studies but scaling aside; a sweep only refused before its cluster)."""
+    import importlib
+
+    import errbudget as eb
+
+    for name, entries in ISSUE24_API.items():
+        head, _, attr = name.rpartition(".")
+        owner = importlib.import_module("errbudget." + head) if head else eb
+        assert callable(getattr(owner, attr, None)), f"errbudget.{name} is gone: update ISSUE24_API"
+        missing = [e for e in entries if e not in F.ENTRIES]
+        assert not missing, f"{name}: no fuzz entries {missing}"
+    from errbudget.cli import main
+
+    drawn = {argv[0] for argv, *_ in F.cli_cases(400, derandomize=True) if argv and not argv[0].startswith("-")}
+    assert set(main.commands) - drawn - {"bogus"} == set(), f"CLI commands never drawn: {set(main.commands) - drawn}"
+
+
+def test_injection_detector():
+    """The 'injection' class: a marker active in HTML (outside comments) or Markdown (outside comments and code
+    spans) is found; escaped, commented or quoted as code it is not."""
+    import pathlib
+    import tempfile
+
+    pl = [p for p in F.PAYLOADS if p[1] == "<img src=x onerror=alert(1)>"] + \
+        [p for p in F.PAYLOADS if p[1].startswith("[click]") or p[1].startswith("onmouseover='")]
+    with tempfile.TemporaryDirectory() as tmp:
+        def found(name, text):
+            path = pathlib.Path(tmp, name)
+            path.write_text(text)
+            return F.active_payloads([path], pl)
+
+        assert found("a.html", "<p>x--!&gt;&lt;img src=x onerror=alert(1)&gt;</p>") == []
+        assert found("b.html", "<!-- command: x --&gt; <img src=x onerror=alert(1)> -->") == []
+        assert found("c.html", "<!-- command: x--!><img src=x onerror=alert(1)> -->")  # --!> ends the comment
+        assert found("d.html", "<p>[click](javascript:alert(6))</p>") == []  # HTML renders no Markdown
+        assert found("e.html", "<p>x' onmouseover='alert(5)' y='</p>") == []  # text, not an attribute
+        assert found("f.html", "<a title='x' onmouseover='alert(5)' y=''>a</a>")
+        assert found("g.md", "Made with `[click](javascript:alert(6))`.") == []
+        assert found("h.md", "Made with [click](javascript:alert(6)).")
+        assert found("i.md", "config: x--!><img src=x onerror=alert(1)>.toml")
 
 
 @pytest.mark.parametrize("name", sorted(F.ENTRIES))
