@@ -46,7 +46,7 @@ bench: $(TEST)
 	$(PY) benchmarks/bench_budget.py
 
 fuzz: $(TEST)
-	$(PY) benchmarks/fuzz.py --examples 20000 --cli 60
+	$(PY) benchmarks/fuzz.py --examples 21000 --cli 60
 
 clean:
 	rm -rf $(VENV) build *.egg-info docs/_build docs/generated

@@ -1,6 +1,7 @@
 """The large property-based fuzz run over every public entry point, and CLI runs.
 
-Draws ``--examples`` inputs (default 20,000, as ``make fuzz``) spread over the entry points of
+Draws ``--examples`` inputs (default 21,000, as ``make fuzz``: about 3 % are skipped, an
+argument that does not build, so that at least 2e4 are run) spread over the entry points of
 ``tests/fuzz_strategies.py`` by their weights, runs each in a child process (a
 per-call time limit, ``RLIMIT_AS``, ``ERRBUDGET_MEMORY_LIMIT=256M``; a watchdog
 restarts the child past a call that hangs in compiled code), and prints:
@@ -16,8 +17,9 @@ restarts the child past a call that hangs in compiled code), and prints:
 
 The large run also opens a FIFO and ``/dev/zero`` as ``[array] file``, as a sweep's
 ``base`` or axis file (and ``/dev/urandom``), FIFOs named ``.npz``/``.nc`` as result
-files, and a 2 MB ``.npz`` that inflates to 2 GiB (``tests/test_fuzz.py`` does not). Exit status 0 whatever was found (``--strict``: 1 if any failure), so
-that ``tests/test_benchmarks.py`` can run ``--quick``.
+files, and a 2 MB ``.npz`` that inflates to 2 GiB (``tests/test_fuzz.py`` does not). Exit
+status 0 whatever was found (``--strict``: 1 if any failure), so that
+``tests/test_benchmarks.py`` can run ``--quick``.
 
 Usage: ``python benchmarks/fuzz.py [--examples N] [--seed S] [--cli N] [--quick] [--strict]
 [--json FILE] [--entries A,B]``.
@@ -43,7 +45,7 @@ from _machine import machine_facts  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--examples", type=int, default=20000, help="total inputs (default 20000)")
+    ap.add_argument("--examples", type=int, default=21000, help="total inputs (default 21000)")
     ap.add_argument("--seed", type=int, default=0, help="hypothesis seed (default 0)")
     ap.add_argument("--cli", type=int, default=60, help="CLI runs (default 60)")
     ap.add_argument("--quick", action="store_true", help="smoke run: 300 inputs, 6 CLI runs")

@@ -2396,11 +2396,15 @@ def sweep_files(draw, hostile_only=False, endless=FULL):
                    b"x = " + b"[" * 3000 + b"]" * 3000 + b"\n", base_ok.encode()[:37],
                    b"[sweep]\nbase = 'b.toml'\n", b"positions = 'x'\n",
                    b"positions = [[0, 0, 0]]\ndirections = [[1, 0, 0]]\n"]
+    if hostile_only:  # an empty base (or /dev/null) is a valid sweep of the defaults: a CLI run would start a cluster
+        bad_content = [c for c in bad_content if c]
     what = draw(st.sampled_from(["base", "base", "axis", "axis"]))
     kind = draw(st.sampled_from((["ok"] if not hostile_only else []) + ["bad", "bad", "path"]))
     special = ["TMP + '/fixed/huge.toml'", "TMP + '/fixed/big.toml'", "TMP + '/fixed/file'", "TMP", "'/dev/null'",
                "'missing.toml'", "'../' * 40 + 'etc/passwd'", "'.'", "''"] \
         + (["'/dev/zero'", "TMP + '/fixed/fifo'", "'/dev/urandom'"] if endless else [])
+    if hostile_only:
+        special = [s for s in special if s != "'/dev/null'"]
     valid = kind == "ok"
     if what == "base":
         if kind == "ok":
@@ -2497,6 +2501,9 @@ def names_parameter(msg, names, call):
         return False
     if "config" in names and msg.startswith("config "):
         return _config_ok(msg, call)
+    if "sweep" in names and re.match(r"sweep (\[|axis |point \d+ \(|'|\S+:)", msg):
+        return True  # load_sweep's documented forms: sweep [sweep] k, sweep axis 'k', sweep point i (k = v), sweep 'p'
+
     mo = re.match(r"option --([\w-]+)", head)
     if mo:
         return mo.group(1).replace("-", "_") in names or "overrides" in names
