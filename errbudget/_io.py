@@ -5,13 +5,19 @@ Every file errbudget writes (run results, reports, figures, configs) goes throug
 (``.<name>.<random>.part``), are flushed to disk, and the file is renamed over the
 target with :func:`os.replace` (atomic on POSIX and Windows). An interrupt or an
 error at any moment leaves either the previous file or the new one, whole, and no
-temporary file: the clean-up and the rename run with SIGINT held back, so a Ctrl-C
-cannot land between them (SIGINT is recorded there and delivered after).
+temporary file: the creation of the temporary file, the rename and the clean-up run
+with the signals of :data:`HANDLED_SIGNALS` (SIGINT, SIGTERM, SIGHUP) held back, so an
+interrupt cannot land between them (it is recorded there and delivered after).
 
-A Ctrl-C can also land where Python drops exceptions (a weakref callback, a ``__del__``:
-"Exception ignored in ..."), and a long run would then go on as if nothing had been pressed.
-:func:`sticky_sigint` (installed by the command line) records the interrupt as well as raising
-it, and :func:`check_interrupt`, called between the chunks of a run, raises it again there.
+The command line makes those three signals interrupts (:func:`sticky_signals`): each
+raises :class:`Interrupted` (a KeyboardInterrupt carrying the signal's number), so
+SIGTERM and SIGHUP unwind and clean up like Ctrl-C instead of ending the process on
+the spot. The handler also records the signal: one that lands where Python drops
+exceptions (a weakref callback, a ``__del__``: "Exception ignored in ...") is raised
+again by :func:`check_interrupt`, called between the chunks of a run. Each rename is
+recorded, with the signals held, in :func:`committed`: the command line compares it
+with a command's outputs to tell "interrupted before the output was complete" from
+"after" (its exit statuses: :mod:`errbudget.cli`).
 
 An existing target is refused unless ``overwrite=True`` (``--force`` on the
 command line), before anything is computed where the caller checks it early with
@@ -26,57 +32,214 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["atomic_dir", "atomic_path", "atomic_write", "check_interrupt", "check_writable", "sticky_sigint",
-           "write_bytes", "write_text"]
+__all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
+           "check_writable", "committed", "held", "hold_signals", "received", "release_signals", "restore_signals",
+           "signal_name", "sticky_signals", "sticky_sigint", "write_bytes", "write_text"]
 
-_PENDING = [False]  # a Ctrl-C received by sticky_sigint's handler (and maybe swallowed where it landed)
+_HANDLED = ("SIGINT", "SIGTERM", "SIGHUP")
+#: the signals that stop a command of errbudget's command line like Ctrl-C (those the platform has)
+HANDLED_SIGNALS = tuple(getattr(signal, n) for n in _HANDLED if hasattr(signal, n))
+
+_PENDING = [False]  # the first signal received by the sticky handler (its number; False: none), maybe swallowed
+_COMMITTED = []  # absolute paths renamed into place by atomic_path / atomic_dir (see committed())
+_HOLD = [0, []]  # depth of _signals_held, and the signals the sticky handler received while held
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal of :data:`HANDLED_SIGNALS` received: KeyboardInterrupt, with the signal's number.
+
+    Parameters
+    ----------
+    signum : int
+        The signal (``signal.SIGINT``, ``SIGTERM`` or ``SIGHUP``).
+
+    Attributes
+    ----------
+    signum : int
+    """
+
+    def __init__(self, signum=signal.SIGINT):
+        self.signum = int(signum)
+        super().__init__(self.signum)  # args: the number (pickles back)
+
+    def __str__(self):
+        return signal_name(self.signum)
+
+
+def signal_name(signum):
+    """``'SIGTERM'`` for ``signal.SIGTERM`` (the number as text for a signal without a name)."""
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
 
 
 def _sticky_handler(signum, frame):
-    _PENDING[0] = True
-    raise KeyboardInterrupt
+    """Record the signal; raise :class:`Interrupted` unless signals are held (:func:`_signals_held`), where it is
+    raised when the hold ends."""
+    if not _PENDING[0]:
+        _PENDING[0] = int(signum)
+    if _HOLD[0]:
+        _HOLD[1].append(int(signum))
+        return
+    raise Interrupted(signum)
+
+
+def _default_of(sig):
+    """The handler Python leaves for ``sig`` when no-one chose one: default_int_handler for SIGINT, else SIG_DFL."""
+    return signal.default_int_handler if sig == signal.SIGINT else signal.SIG_DFL
+
+
+def sticky_signals(hold=False, saved=None):
+    """Make SIGINT, SIGTERM and SIGHUP sticky: their handler records the signal and raises :class:`Interrupted`.
+
+    Installed by the command line, in the main thread only, and only over Python's
+    default for the signal (``default_int_handler`` for SIGINT, ``SIG_DFL`` for the
+    others): a handler the caller chose, or an ignored signal (``nohup``'s SIGHUP),
+    stays. Clears a recorded interrupt and the record of :func:`committed`.
+
+    Parameters
+    ----------
+    hold : bool
+        Start held (:func:`hold_signals`, set before the first handler is installed):
+        a signal is only recorded until :func:`release_signals`.
+    saved : dict, optional
+        Filled (and returned) as the handlers are replaced.
+
+    Returns
+    -------
+    dict
+        ``{signal: previous handler}`` of those replaced (:func:`restore_signals` puts them back).
+    """
+    _PENDING[0] = False
+    del _COMMITTED[:]
+    del _HOLD[1][:]
+    _HOLD[0] = 1 if hold else 0
+    saved = {} if saved is None else saved
+    if threading.current_thread() is not threading.main_thread():
+        return saved
+    for sig in HANDLED_SIGNALS:
+        old = signal.getsignal(sig)
+        if old is _default_of(sig):
+            saved[sig] = old
+            signal.signal(sig, _sticky_handler)
+    return saved
 
 
 def sticky_sigint():
-    """Make SIGINT sticky for this process: its handler records it and raises KeyboardInterrupt.
+    """The former name of :func:`sticky_signals` (it now covers SIGTERM and SIGHUP too); returns nothing."""
+    sticky_signals()
 
-    Installed only over Python's default handler, in the main thread (a handler the
-    caller chose, or an ignored SIGINT, stays); clears a recorded interrupt.
-    """
+
+def restore_signals(saved):
+    """Put back the handlers :func:`sticky_signals` replaced (``saved`` as it returned), end every hold and clear a
+    recorded interrupt (it has been handled: the command line has turned it into its exit status)."""
+    if threading.current_thread() is threading.main_thread():
+        for sig, old in saved.items():
+            signal.signal(sig, old)
+    _HOLD[0] = 0
+    del _HOLD[1][:]
     _PENDING[0] = False
-    if threading.current_thread() is threading.main_thread() and \
-            signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-        signal.signal(signal.SIGINT, _sticky_handler)
+
+
+def received():
+    """The first signal the sticky handler received since :func:`sticky_signals` (its number), or None."""
+    return _PENDING[0] or None
 
 
 def check_interrupt():
-    """Raise KeyboardInterrupt if a sticky SIGINT was received (see :func:`sticky_sigint`)."""
+    """Raise :class:`Interrupted` if a sticky signal was received (see :func:`sticky_signals`)."""
     if _PENDING[0]:
-        raise KeyboardInterrupt
+        raise Interrupted(_PENDING[0])
+
+
+def committed():
+    """The files and directories renamed into place since :func:`sticky_signals`, as absolute paths, in order.
+
+    Recorded with the rename, while the signals are held (:func:`_signals_held`): a
+    path is in this list if and only if its new contents are in place, whatever
+    moment an interrupt came at. The command line compares it with the outputs a
+    command declared to tell an interrupt after the output was complete from one
+    before.
+    """
+    return list(_COMMITTED)
+
+
+def _record_commit(path):
+    _COMMITTED.append(os.path.abspath(path))
 
 
 @contextlib.contextmanager
-def _sigint_held():
-    """SIGINT held back for the duration and delivered when it ends (main thread only).
+def _signals_held(signals=None):
+    """Signals (default: :data:`HANDLED_SIGNALS`) held back for the duration and delivered when it ends (main
+    thread only).
 
-    The Python-level handler is swapped for one that only records the signal (not
-    ``pthread_sigmask``: the kernel would hand a process-directed SIGINT to another
-    thread, whose C handler still trips the main thread's KeyboardInterrupt).
+    Where the sticky handler is installed (:func:`sticky_signals`, the command line) it
+    only records a signal while a hold is open, and the end of the outermost hold raises
+    :class:`Interrupted` for the first one recorded: no handler is swapped, so no
+    moment exists where a signal escapes the hold. Elsewhere the Python-level handler is
+    swapped for one that records (not ``pthread_sigmask``: the kernel would hand a
+    process-directed signal to another thread, whose C handler still trips the main
+    thread's handler) and the first signal is delivered to the previous handler when
+    the block ends: a Python handler is called (``default_int_handler``:
+    KeyboardInterrupt, now), a default action is taken by sending the signal again
+    (SIGTERM's: the process ends, after the block); an ignored signal is not touched.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     got = []
-    old = signal.signal(signal.SIGINT, lambda signum, frame: got.append(signum))
+    swapped = {}
+    record = lambda signum, frame: got.append(signum)  # noqa: E731
+    _HOLD[0] += 1
     try:
+        for sig in HANDLED_SIGNALS if signals is None else signals:
+            handler = signal.getsignal(sig)
+            if handler is not _sticky_handler and handler not in (signal.SIG_IGN, None):
+                swapped[sig] = signal.signal(sig, record)
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig, handler in swapped.items():
+            signal.signal(sig, handler)
+        _HOLD[0] -= 1
         if got:
-            if callable(old):
-                old(signal.SIGINT, None)  # default_int_handler: KeyboardInterrupt, now
-            elif old == signal.SIG_DFL:
-                os.kill(os.getpid(), signal.SIGINT)
+            sig = got[0]
+            handler = swapped[sig]
+            if callable(handler):
+                handler(sig, None)  # default_int_handler (or the caller's): raises now
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), sig)
+        if _HOLD[0] == 0 and _HOLD[1]:
+            sig = _HOLD[1][0]
+            del _HOLD[1][:]
+            raise Interrupted(sig)
+
+
+def hold_signals():
+    """From now on the sticky handler only records a signal (:func:`received`), until :func:`release_signals`.
+
+    The command line holds them while click parses and from the command's end on: no
+    signal can then raise in click's code or change the exit status once it is decided
+    (:func:`restore_signals` ends every hold).
+    """
+    _HOLD[0] += 1
+
+
+def held():
+    """Whether the signals are held (:func:`hold_signals`)."""
+    return _HOLD[0] > 0
+
+
+def release_signals():
+    """End one :func:`hold_signals`; at the last, raise :class:`Interrupted` for a signal received while held."""
+    _HOLD[0] = max(_HOLD[0] - 1, 0)
+    if _HOLD[0] == 0 and _HOLD[1]:
+        sig = _HOLD[1][0]
+        del _HOLD[1][:]
+        raise Interrupted(sig)
+
+
+_sigint_held = _signals_held  # its former name (it held SIGINT only)
 
 
 def check_writable(path, overwrite=False, name="path"):
@@ -150,8 +313,9 @@ def atomic_path(path, overwrite=False, name="path"):
 
     The one mechanism of every file errbudget writes (:func:`atomic_write` opens it; a
     writer that opens files by name, such as HDF5, takes the path itself): the temporary
-    file ``.<name>.<random>.part`` is flushed to disk (fsync) and renamed with SIGINT held
-    back; an error or an interrupt at any moment removes it and leaves ``path`` as it was.
+    file ``.<name>.<random>.part`` is flushed to disk (fsync) and renamed with the signals
+    held back (:func:`_signals_held`; the rename is recorded in :func:`committed`); an error
+    or an interrupt at any moment removes it and leaves ``path`` as it was.
 
     Parameters
     ----------
@@ -173,25 +337,31 @@ def atomic_path(path, overwrite=False, name="path"):
     """
     path = check_writable(path, overwrite, name)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    done = False
+    tmp, done = None, False
     try:
+        with _signals_held():  # its name is known (for the clean-up) once it exists
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+            os.close(fd)
         yield tmp
         fd = os.open(tmp, os.O_RDONLY)
         try:
             os.fsync(fd)
         finally:
             os.close(fd)
-        with _sigint_held():
+        with _signals_held():
             if not overwrite and (path.exists() or path.is_symlink()):
                 raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
             os.chmod(tmp, 0o666 & ~_umask())
             os.replace(tmp, path)
             done = True
+            _record_commit(path)
     finally:
-        if not done:
-            with _sigint_held():
+        if not done and tmp is not None:
+            try:
+                with _signals_held():
+                    with contextlib.suppress(FileNotFoundError):
+                        os.unlink(tmp)
+            finally:  # a second signal that came before the hold began
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(tmp)
 
@@ -202,7 +372,8 @@ def atomic_dir(path):
 
     For results that are directories (a report, a Zarr store): the block fills the
     temporary ``.<name>.<random>.part`` directory; on success an existing ``path`` is moved
-    aside, the new one renamed into place (with SIGINT held back) and the old one removed;
+    aside, the new one renamed into place and the old one removed (with the signals held
+    back; the rename is recorded in :func:`committed`);
     an error or an interrupt removes the temporary directory and leaves ``path`` as it was.
     The caller decides beforehand whether ``path`` may be replaced.
 
@@ -219,23 +390,26 @@ def atomic_dir(path):
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent))
-    done = False
+    tmp, done = None, False
     try:
+        with _signals_held():  # its name is known (for the clean-up) once it exists
+            tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent))
         yield tmp
         os.chmod(tmp, 0o777 & ~_umask())
-        with _sigint_held():
+        with _signals_held():
             old = None
             if path.exists() or path.is_symlink():
                 old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
                 os.replace(path, old / path.name)
             os.replace(tmp, path)
             done = True
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            _record_commit(path)
+            if old is not None:  # held too: an interrupt here would leave the .old directory
+                shutil.rmtree(old, ignore_errors=True)
     finally:
-        if not done:
-            shutil.rmtree(tmp, ignore_errors=True)
+        if not done and tmp is not None:
+            with _signals_held():
+                shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _umask():

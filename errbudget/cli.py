@@ -19,15 +19,46 @@ configuration) are shown as one line ``Error: ...`` with exit code 2. A sweep wh
 every point failed is one line ``Error: ...`` too, with exit code 1.
 
 Every file is written atomically (a temporary file in the target's directory, renamed
-over it when complete): Ctrl-C (click's ``Aborted!``, exit code 1) or an error at any
-moment leaves the previous file or the new one, whole, and no partial file. An
-existing output is refused unless ``--force`` is given, before anything is computed
-(``paper`` checks every file the command would write, ``paper all`` those of all its
-parts).
+over it when complete): an interrupt or an error at any moment leaves the previous
+file or the new one, whole, and no partial file. An existing output is refused unless
+``--force`` is given, before anything is computed (``paper`` checks every file the
+command would write, ``paper all`` those of all its parts).
+
+Exit statuses. SIGINT (Ctrl-C), SIGTERM and SIGHUP are handled alike: the command stops,
+removes its temporary files and ends with a status that says what happened to its
+output, and one line on stderr that says it in words:
+
+======================  ================================================================
+status                  meaning
+======================  ================================================================
+0                       done: every output written whole (also when a signal came after
+                        the last output was renamed into place: "Interrupted (SIGTERM)
+                        after the output was complete: run.nc written.")
+1                       a sweep whose every point failed (``Error:`` line); a click
+                        ``Aborted!`` without a signal
+2                       input refused (one ``Error:`` line), before anything is written
+128 + N                 interrupted by signal N before the output was complete: 130
+                        SIGINT, 143 SIGTERM, 129 SIGHUP. The output was not written (a
+                        previous file is left as it was) and no temporary file remains;
+                        the line names the outputs not written (and, for a command of
+                        several files, those written before the interrupt)
+======================  ================================================================
+
+The status is decided from two records, not from where the signal landed: the first
+signal received, and the renames done (``errbudget._io.committed``, recorded while the
+signals are held) against the outputs the command declared. In click's own code (the
+parsing, the exit) the signals are held and only recorded. A signal that comes while
+Python is still starting, before this module has set its handlers, has its default
+effect: the process is killed by it, which a shell shows as the same 128 + N (Python's
+``subprocess`` as -N), and nothing has been written. An ignored signal (``nohup``'s
+SIGHUP) stays ignored.
 """
 from __future__ import annotations
 
 import contextlib
+import errno
+import os
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -59,32 +90,158 @@ class InputError(click.ClickException):
 
 @contextlib.contextmanager
 def _input_errors():
-    """Turn the library's ValueError/TypeError (and file errors) into :class:`InputError`; an error raised while a
-    Ctrl-C was being handled stays the interrupt (click's ``Aborted!``, exit code 1)."""
+    """Turn the library's ValueError/TypeError (and file errors) into :class:`InputError`; an error raised while an
+    interrupt was being handled stays the interrupt (exit status 128 + its signal, see the module docstring)."""
+    from ._io import Interrupted
+
     try:
         yield
     except (ValueError, TypeError) as exc:
-        if _interrupted(exc):
-            raise KeyboardInterrupt from exc
+        ki = _interrupted(exc)
+        if ki is not None:
+            raise Interrupted(getattr(ki, "signum", signal.SIGINT)) from exc
         raise InputError(str(exc)) from None
     except OSError as exc:
-        if _interrupted(exc):
-            raise KeyboardInterrupt from exc
+        ki = _interrupted(exc)
+        if ki is not None:
+            raise Interrupted(getattr(ki, "signum", signal.SIGINT)) from exc
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         raise InputError(f"{where}{exc.strerror or exc}") from None
 
 
-def _interrupted(exc):
-    """Whether ``exc`` was raised while a KeyboardInterrupt was handled (its context chain holds one): e.g. zipfile's
-    ``Can't close the ZIP file while there is an open writing handle`` after Ctrl-C inside an entry's close."""
+def _interrupted(exc, start="context"):
+    """The KeyboardInterrupt ``exc`` was raised while handling (its context chain holds one), or None: e.g. zipfile's
+    ``Can't close the ZIP file while there is an open writing handle`` after Ctrl-C inside an entry's close. With
+    ``start='self'`` ``exc`` itself counts, and causes are followed too (click's Abort from a KeyboardInterrupt)."""
     seen = set()
-    e = exc.__context__
-    while e is not None and id(e) not in seen:
+    todo = [exc] if start == "self" else [exc.__context__]
+    while todo:
+        e = todo.pop()
+        if e is None or id(e) in seen:
+            continue
         if isinstance(e, KeyboardInterrupt):
-            return True
+            return e
         seen.add(id(e))
-        e = e.__context__
-    return False
+        todo += [e.__context__, e.__cause__]
+    return None
+
+
+# ------------------------------------------------------------------------------ signals and exit statuses
+#: the outputs the running command declared (:func:`_will_write`): (absolute path, as given)
+_OUTPUTS = []
+
+
+def _will_write(*paths):
+    """Declare the files (or directories) the running command writes, once it has checked them.
+
+    An interrupt that comes after every declared output is renamed into place
+    (:func:`errbudget._io.committed`) leaves the output complete: exit status 0 (see the
+    module docstring). None entries are skipped.
+    """
+    for p in paths:
+        if p is not None:
+            _OUTPUTS.append((os.path.abspath(p), str(p)))
+
+
+def _names(shown):
+    """Paths for a one-line message: all of them, or the first three and how many more."""
+    shown = list(dict.fromkeys(shown))
+    return ", ".join(shown) if len(shown) <= 4 else ", ".join(shown[:3]) + f" and {len(shown) - 3} more"
+
+
+def _exit_status(rv, exc, sig):
+    """The exit status of the command and the line to print on stderr (or None), from how it ended.
+
+    Parameters
+    ----------
+    rv : object
+        What the command returned (an int: click's exit code, of ``--help`` or ``ctx.exit``).
+    exc : BaseException or None
+        What it raised.
+    sig : int or None
+        The first signal received (:func:`errbudget._io.received`).
+    """
+    from ._io import committed, signal_name
+
+    if exc is None:
+        code = rv if isinstance(rv, int) and not isinstance(rv, bool) else 0
+        if sig is not None and code == 0:  # it came while the command was ending: its work is done
+            what = f": {_names(s for _, s in _OUTPUTS)} written" if _OUTPUTS else ""
+            return 0, f"Interrupted ({signal_name(sig)}) after the command had finished{what}."
+        return code, None
+    ki = _interrupted(exc, start="self")
+    if sig is None and ki is not None:
+        sig = getattr(ki, "signum", signal.SIGINT)  # raised in this process, not sent (a test)
+    if sig is not None:
+        done = set(committed())
+        written = [s for a, s in _OUTPUTS if a in done]
+        missing = [s for a, s in _OUTPUTS if a not in done]
+        name = signal_name(sig)
+        if _OUTPUTS and not missing:
+            return 0, f"Interrupted ({name}) after the output was complete: {_names(written)} written."
+        if not _OUTPUTS:
+            return 128 + sig, f"Interrupted ({name}): stopped before the end; no file written."
+        line = f"Interrupted ({name}): {_names(missing)} not written (any previous file left as it was)"
+        if written:
+            line += f"; written before the interrupt: {_names(written)}"
+        return 128 + sig, line + "."
+    if isinstance(exc, click.ClickException):
+        exc.show()
+        return exc.exit_code, None
+    if isinstance(exc, click.Abort):
+        return 1, "Aborted!"
+    if isinstance(exc, OSError) and exc.errno == errno.EPIPE:  # as click: stdout closed by the reader (| head)
+        wrap = getattr(click.utils, "_PacifyFlushWrapper", None)
+        if wrap is not None:
+            sys.stdout, sys.stderr = wrap(sys.stdout), wrap(sys.stderr)
+        return 1, None
+    raise exc
+
+
+class _Main(click.Group):
+    """The ``errbudget`` group, whose :meth:`main` maps every ending to a documented exit status.
+
+    SIGINT, SIGTERM and SIGHUP are sticky interrupts (:func:`errbudget._io.sticky_signals`)
+    held back (recorded only) while click parses the command line and after the command
+    returns; they are live only inside :meth:`invoke`. So wherever one lands (in click's
+    code, in the rename, after it, while the exit status is decided) the status follows
+    from two records: the first signal received and the outputs renamed into place
+    (:func:`errbudget._io.committed`) against those the command declared
+    (:func:`_will_write`).
+    """
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        from . import _io
+
+        own = args is None  # this process's command line: it ends here, with the status decided below
+        del _OUTPUTS[:]
+        saved, rv, exc = {}, None, None
+        try:
+            if not (own and _io.held()):  # else errbudget/__main__ has set them, before its imports
+                _io.sticky_signals(hold=True, saved=saved)  # a signal from here to invoke() is recorded, raised there
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except BaseException as e:  # noqa: BLE001 - every ending gets its status (a bug re-raised below)
+            exc = e
+        _io.hold_signals()  # again: invoke() may have been left between its end and its hold
+        try:
+            code, line = _exit_status(rv, exc, _io.received())
+            if line:
+                click.echo(line, err=True)
+        finally:
+            if not own:  # called in-process (a test's CliRunner): the caller's handlers back
+                _io.restore_signals(saved)
+        sys.exit(code)
+
+    def invoke(self, ctx):
+        from . import _io
+
+        try:
+            _io.release_signals()  # a signal recorded while click parsed is raised here
+            return super().invoke(ctx)
+        finally:
+            _io.hold_signals()
 
 
 def _invocation():
@@ -119,10 +276,10 @@ def _check_outputs(out_dir, names, force):
     """Refuse, before the run, files of a ``paper`` command that exist (unless ``--force``)."""
     from .report.provenance import check_outputs
 
-    check_outputs(out_dir, names, force, "option --out")
+    _will_write(*check_outputs(out_dir, names, force, "option --out"))
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]}, invoke_without_command=True)
+@click.group(cls=_Main, context_settings={"help_option_names": ["-h", "--help"]}, invoke_without_command=True)
 @click.version_option(__version__, "--version", prog_name="errbudget")
 @click.pass_context
 def main(ctx):
@@ -130,10 +287,7 @@ def main(ctx):
     if ctx.invoked_subcommand is None:  # bare ``errbudget``: the help, exit 0 (not click's usage error)
         click.echo(ctx.get_help())
     ctx.with_resource(warnings.catch_warnings())  # restored when the command ends
-    warnings.showwarning = _show_warning
-    from ._io import sticky_sigint
-
-    sticky_sigint()  # a Ctrl-C that lands in a weakref callback still stops the run at its next chunk
+    warnings.showwarning = _show_warning  # (SIGINT, SIGTERM, SIGHUP: _Main.main)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -176,6 +330,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
 
         check_result_path(path, "option --out")  # before the run, not after it
         check_writable(path, force, "option --out")
+        _will_write(path)
         prov = provenance(_invocation())
         meta = {"made_by": prov.code, "code_commit": prov.commit, "command": prov.command,
                 "config": cfg.document()}  # the document before the run: a file that cannot hold it fails now
@@ -310,6 +465,7 @@ def datasheet_cmd(config, rates, over, which, tau_max, plot, force, json_out):
             check_writable(plot, force, "option --plot")
         if json_out is not None:
             check_writable(json_out, force, "option --json")
+        _will_write(plot, json_out)
         cfg = load_config(config)  # before the heavy imports: a bad config is told at once
         from .analysis.allan_budget import FirstOrderWarning, allan_budget
         from .report.datasheet import allan_figure, datasheet_text
@@ -377,6 +533,7 @@ def report_cmd(config, out, mc, no_optimise, no_progress, force):
 
     with _input_errors():
         check_report_dir(out, force, "option --out")
+        _will_write(out)
         cfg = load_config(config)
         paths = cfg.report(out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise,
                            progress=not no_progress and sys.stderr.isatty())
@@ -411,6 +568,7 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
         if workers is not None and workers < 1:
             raise ValueError(f"option --workers: expected an integer >= 1, got {workers}")
         spec = load_sweep(sweep_file)
+        _will_write(out)
         try:
             ds = sweep(spec, out, scheduler=scheduler, n_workers=workers, overwrite=overwrite,
                        progress=not no_progress)
@@ -476,6 +634,7 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
 
     with _input_errors():
         check_writable(out, force, "option --out")
+        _will_write(out)
         if (radius is None) == (box is None):
             raise ValueError("option --radius / --box: give exactly one region")
         sigma = PAPER_SIGMA if sigma is None else as_positive(sigma, "option --sigma", "m/s^2")

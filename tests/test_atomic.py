@@ -202,7 +202,8 @@ def test_sigint_never_leaves_a_partial_or_lost_result(tmp_path):
           f"{t_full:.2f} s), delay seed {DELAY_SEED}:")
     for k, v in counts.items():
         print(f"  {k:<48} {v}")
-    # Ctrl-C is click's "Aborted!" (exit 1), or Python's own before the command starts
+    # Ctrl-C is exit status 130 (0 once the output is complete: tests/test_signals.py checks which), or Python's own
+    # (1, or killed by SIGINT) in its start-up, before errbudget's handlers are set
     codes = (0, 1, -signal.SIGINT, 128 + signal.SIGINT)
     bad = [r for r in results if r["partial"] or r["lost"] or r["stray"] or r["hung"] or r["code"] not in codes]
     if bad:  # the whole record, stderr included (an assertion's message would be cut short)
@@ -472,8 +473,9 @@ def test_paper_rerun_with_force_is_byte_identical(tmp_path):
 
 def test_an_error_raised_while_ctrl_c_is_handled_is_still_the_interrupt(tmp_path, monkeypatch):
     """Ctrl-C inside a zip entry's close makes numpy's savez raise zipfile's ValueError ("Can't close the ZIP file
-    while there is an open writing handle"): the command still ends as interrupted (exit 1, "Aborted!"), not with a
-    one-line input error (exit 2), and leaves no file (the rare CI failure of the SIGINT test, code 2 'during')."""
+    while there is an open writing handle"): the command still ends as interrupted (exit status 130, 128 + SIGINT),
+    not with a one-line input error (exit 2), and leaves no file (the rare CI failure of the SIGINT test, code 2
+    'during')."""
     import zipfile
 
     orig = zipfile._ZipWriteFile.close
@@ -488,7 +490,9 @@ def test_an_error_raised_while_ctrl_c_is_handled_is_still_the_interrupt(tmp_path
     monkeypatch.setattr(zipfile._ZipWriteFile, "close", close)
     monkeypatch.chdir(tmp_path)
     res = CliRunner().invoke(main, ["simulate", "--duration", "10", "--out", "run.npz", "--no-progress"])
-    assert calls[0] >= 2 and res.exit_code == 1 and "Aborted!" in res.output, (res.exit_code, res.output)
+    assert calls[0] >= 2 and res.exit_code == 130, (res.exit_code, res.output)
+    assert res.output.strip().splitlines()[-1] == "Interrupted (SIGINT): run.npz not written (any previous file left " \
+                                                  "as it was).", res.output
     assert list(tmp_path.iterdir()) == []
     # the mechanism is zipfile's: without the interrupt's context the same ValueError is an input error
     from errbudget.cli import InputError, _input_errors

@@ -197,12 +197,14 @@ def test_an_interrupted_write_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         simulate_to_file(out, cfg.array, cfg.motion, cfg.errors, **{**cfg.run, "seed": 1}, overwrite=True)
     assert out.read_bytes() == before and os.listdir(out_dir) == ["run.nc"]
-    # the command line: the interrupt is click's 'Aborted!', and nothing is written
+    # the command line: the interrupt is exit status 130 (128 + SIGINT) with its line, and nothing is written
     calls.clear()
     (tmp_path / "chunks.toml").write_text("[run]\nchunk = 50\n")
     res = CliRunner().invoke(main, ["simulate", str(tmp_path / "chunks.toml"), "--duration", "50", "--no-progress",
                                     "--out", str(out_dir / "cli.nc")])
-    assert res.exit_code == 1 and "Aborted" in res.output and calls == [0, 50]
+    assert res.exit_code == 130 and calls == [0, 50], res.output
+    assert res.output.strip().splitlines()[-1] == (f"Interrupted (SIGINT): {out_dir / 'cli.nc'} not written (any "
+                                                    "previous file left as it was).")
     assert os.listdir(out_dir) == ["run.nc"]
 
 
@@ -340,7 +342,7 @@ def test_load_refuses_bad_paths(tmp_path):
 
 def test_sigint_to_a_real_process_mid_stream_leaves_no_file(tmp_path):
     """``python -m errbudget simulate --out run.nc`` (a real process) sent SIGINT once its temporary file is being
-    filled: exit code 1 (click's 'Aborted!'), no run.nc and no temporary file."""
+    filled: exit status 130 (128 + SIGINT) and its line, no run.nc and no temporary file."""
     import signal
     import subprocess
     import sys
@@ -367,5 +369,6 @@ def test_sigint_to_a_real_process_mid_stream_leaves_no_file(tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    assert proc.returncode == 1 and b"Aborted" in err, err[-500:]
+    assert proc.returncode == 130 and err.strip().splitlines()[-1] == (b"Interrupted (SIGINT): run.nc not written "
+                                                                        b"(any previous file left as it was)."), err
     assert list(tmp_path.iterdir()) == []
