@@ -33,8 +33,8 @@ import threading
 from pathlib import Path
 
 __all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
-           "check_writable", "committed", "held", "hold_signals", "received", "release_signals", "restore_signals",
-           "signal_name", "sticky_signals", "sticky_sigint", "write_bytes", "write_text"]
+           "check_writable", "committed", "held", "hold_signals", "ignore_signals", "received", "release_signals",
+           "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes", "write_text"]
 
 _HANDLED = ("SIGINT", "SIGTERM", "SIGHUP")
 #: the signals that stop a command of errbudget's command line like Ctrl-C (those the platform has)
@@ -140,6 +140,16 @@ def restore_signals(saved):
     _HOLD[0] = 0
     del _HOLD[1][:]
     _PENDING[0] = False
+
+
+def ignore_signals():
+    """The sticky handlers replaced by SIG_IGN: the command line's last step once its exit status is decided (a
+    process about to end). Python's finalization puts SIG_DFL back where it set a handler (but not over SIG_IGN):
+    a signal in its last milliseconds would then kill the process, with a status that tells nothing of the output."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in HANDLED_SIGNALS:
+            if signal.getsignal(sig) is _sticky_handler:
+                signal.signal(sig, signal.SIG_IGN)
 
 
 def received():

@@ -227,10 +227,14 @@ class _Main(click.Group):
         _io.hold_signals()  # again: invoke() may have been left between its end and its hold
         try:
             code, line = _exit_status(rv, exc, _io.received())
+            if line is None and code == 0 and _io.received():  # a signal while the status was decided
+                line = _exit_status(rv, exc, _io.received())[1]
             if line:
-                click.echo(line, err=True)
+                click.echo(line, err=True)  # a signal from here on is recorded and ignored: the status stands
         finally:
-            if not own:  # called in-process (a test's CliRunner): the caller's handlers back
+            if own:  # ignored from here to the end (Python's finalization would put SIG_DFL back: killed by it)
+                _io.ignore_signals()
+            else:  # called in-process (a test's CliRunner): the caller's handlers back
                 _io.restore_signals(saved)
         sys.exit(code)
 

@@ -1,0 +1,231 @@
+"""SIGINT, SIGTERM and SIGHUP (issue 24: N10, N13 and item 4): no partial file, the previous result kept, and an
+exit status that says whether the new output is complete (the table in ``errbudget.cli``).
+
+- In process: :class:`errbudget._io.Interrupted`, the sticky handlers over Python's defaults only, the hold around
+  a rename (a signal there is delivered after it, and the rename recorded), the command line's statuses when an
+  interrupt lands mid-stream, after the rename or in click's code.
+- Real processes (``tests/_signals.py``): a reduced run of ``benchmarks/signal_trials.py``, six trials per
+  signal, one at each place a signal is aimed (the whole run, the stream, the held rename, after the rename, in
+  click's exit, while the status is decided, in Python's finalization), first writes and overwrites; zero partial files, lost previous
+  results and exit-status mismatches. ``pytest -s`` prints the table.
+- ``errbudget sweep`` sent SIGTERM mid-run: exit 143, its worker processes gone, no output and no temporary file,
+  and the same command resumes to the whole result.
+"""
+import os
+import pickle
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from errbudget import _io
+from errbudget.cli import main
+
+sys.path.insert(0, str(Path(__file__).parent))
+import _signals as S  # noqa: E402
+
+#: trials per signal (one per mode) and the run's length, s (4e5 samples: about 1.3 s, 42 MB)
+PER_SIGNAL = 7
+DURATION = 1e5
+#: the seed of the moments
+SEED = 20250125
+
+
+@pytest.fixture
+def sticky():
+    """The command line's handlers in this process for the test, and the caller's back after it."""
+    saved = _io.sticky_signals()
+    try:
+        yield
+    finally:
+        _io.restore_signals(saved)
+
+
+def test_interrupted_is_a_keyboard_interrupt_with_its_signal():
+    e = _io.Interrupted(signal.SIGTERM)
+    assert isinstance(e, KeyboardInterrupt) and e.signum == signal.SIGTERM and str(e) == "SIGTERM"
+    back = pickle.loads(pickle.dumps(e))
+    assert type(back) is _io.Interrupted and back.signum == signal.SIGTERM
+    assert set(_io.HANDLED_SIGNALS) == {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+
+
+def test_sticky_signals_replace_only_pythons_defaults_and_are_restored():
+    old = {s: signal.getsignal(s) for s in _io.HANDLED_SIGNALS}
+    try:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)  # nohup's: stays ignored
+        saved = _io.sticky_signals()
+        assert set(saved) == {signal.SIGINT, signal.SIGTERM}
+        assert signal.getsignal(signal.SIGINT) is _io._sticky_handler
+        assert signal.getsignal(signal.SIGTERM) is _io._sticky_handler
+        assert signal.getsignal(signal.SIGHUP) == signal.SIG_IGN
+        _io.restore_signals(saved)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def test_a_signal_in_a_hold_is_delivered_after_it(sticky):
+    with pytest.raises(_io.Interrupted) as info:
+        with _io._signals_held():
+            os.kill(os.getpid(), signal.SIGTERM)  # recorded, not raised: the block goes on
+            for _ in range(1000):  # the handler runs between bytecodes
+                pass
+            reached = True
+    assert reached and info.value.signum == signal.SIGTERM and _io.received() == signal.SIGTERM
+    with pytest.raises(_io.Interrupted):  # and a swallowed one is raised again at the next chunk
+        _io.check_interrupt()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_a_signal_while_the_file_is_written_leaves_the_previous_file(tmp_path, sticky, sig):
+    target = tmp_path / "run.bin"
+    target.write_bytes(b"previous")
+    with pytest.raises(_io.Interrupted) as info:
+        with _io.atomic_write(target, overwrite=True) as fh:
+            fh.write(b"new, half")
+            os.kill(os.getpid(), sig)
+            for _ in range(1000):
+                pass
+    assert info.value.signum == sig
+    assert os.listdir(tmp_path) == ["run.bin"] and target.read_bytes() == b"previous"
+    assert _io.committed() == []
+
+
+def test_a_signal_in_the_rename_is_delivered_after_it_and_the_rename_recorded(tmp_path, sticky, monkeypatch):
+    target = tmp_path / "run.bin"
+    target.write_bytes(b"previous")
+    real = os.replace
+
+    def replace(src, dst):
+        os.kill(os.getpid(), signal.SIGTERM)  # lands in the held region, before the rename
+        for _ in range(1000):
+            pass
+        real(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with pytest.raises(_io.Interrupted):
+        _io.write_bytes(target, b"new", overwrite=True)
+    assert os.listdir(tmp_path) == ["run.bin"] and target.read_bytes() == b"new"
+    assert _io.committed() == [str(target.resolve())]
+
+
+def _simulate(tmp_path, *extra):
+    return CliRunner().invoke(main, ["simulate", "--duration", "100", "--no-progress", "--out",
+                                     str(tmp_path / "run.nc"), *extra])
+
+
+def test_the_cli_status_of_an_interrupt_mid_stream(tmp_path, monkeypatch):
+    """N10's ending in process: SIGTERM (as its Interrupted) in the stream gives 143 and its line, no file."""
+    from errbudget.analysis import simulation as sim
+
+    def write(self, ch):
+        raise _io.Interrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(sim._NetCDFWriter, "write", write)
+    res = _simulate(tmp_path)
+    assert res.exit_code == 143, res.output
+    assert res.output.strip().splitlines()[-1] == (f"Interrupted (SIGTERM): {tmp_path / 'run.nc'} not written "
+                                                    "(any previous file left as it was).")
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_cli_status_of_an_interrupt_after_the_rename_is_complete(tmp_path, monkeypatch):
+    """N13 in process: the interrupt lands after run.nc replaced its target (here in the summary's echo): the
+    output is complete, exit status 0 with the line that says so (it was click's 'Aborted!', exit 1)."""
+    import click
+
+    real = click.echo
+
+    def echo(message=None, *a, **kw):
+        if isinstance(message, str) and "written:" in message:
+            raise _io.Interrupted(signal.SIGINT)
+        return real(message, *a, **kw)
+
+    monkeypatch.setattr(click, "echo", echo)
+    res = _simulate(tmp_path)
+    assert res.exit_code == 0, res.output
+    assert res.output.strip().splitlines()[-1] == (f"Interrupted (SIGINT) after the output was complete: "
+                                                    f"{tmp_path / 'run.nc'} written.")
+    import errbudget as eb
+
+    ds = eb.load(tmp_path / "run.nc")
+    assert ds.sizes["time"] == 400
+    ds.close()
+    # and over a previous result, interrupted before its rename: 130, the previous file as it was
+    before = (tmp_path / "run.nc").read_bytes()
+    monkeypatch.setattr(click, "echo", real)
+
+    def fsync(fd):  # the last step before the rename
+        raise _io.Interrupted(signal.SIGHUP)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    res = _simulate(tmp_path, "--force", "--seed", "3")
+    monkeypatch.undo()
+    assert res.exit_code == 129, res.output
+    assert (tmp_path / "run.nc").read_bytes() == before and os.listdir(tmp_path) == ["run.nc"]
+
+
+def test_a_command_of_several_files_names_those_written_and_not(tmp_path, monkeypatch):
+    """``datasheet --plot --json``: an interrupt between its two files: 130, the line names both."""
+    def write_text(path, *a, **kw):  # the JSON, written after the plot
+        raise _io.Interrupted(signal.SIGINT)
+
+    monkeypatch.setattr(_io, "write_text", write_text)
+    res = CliRunner().invoke(main, ["datasheet", "--plot", str(tmp_path / "a.png"), "--json",
+                                    str(tmp_path / "a.json")])
+    monkeypatch.undo()
+    assert res.exit_code == 130, res.output
+    assert res.output.strip().splitlines()[-1] == (f"Interrupted (SIGINT): {tmp_path / 'a.json'} not written (any "
+                                                    f"previous file left as it was); written before the interrupt: "
+                                                    f"{tmp_path / 'a.png'}.")
+    assert sorted(os.listdir(tmp_path)) == ["a.png"]
+
+
+def test_signals_at_random_moments_to_real_processes(tmp_path):
+    """Reduced ``benchmarks/signal_trials.py``: SIGINT, SIGTERM and SIGHUP, one trial at each aim (7), first writes and
+    overwrites: no partial or temporary file, no lost previous result, the exit status right in every trial."""
+    refs = S.make_references(tmp_path / "refs", DURATION)
+    rng = np.random.default_rng(SEED)
+    plans = S.plan_trials(PER_SIGNAL, rng, refs["seconds"], ("SIGINT", "SIGTERM", "SIGHUP"),
+                          modes=S.MODES)
+    work = tmp_path / "trials"
+    work.mkdir()
+    records = S.run_trials(work, plans, refs, DURATION, workers=2)
+    rows, text = S.table(records)
+    print(f"\nsignal trials: {len(records)} runs of {DURATION:g} s ({refs['samples']} samples, an uninterrupted "
+          f"run {refs['seconds']:.2f} s), seed {SEED}\n{text}")
+    failed = [r for r in records if not r["ok"]]
+    assert not failed, "\n".join(repr({k: r[k] for k in ("i", "signal", "mode", "overwrite", "phase", "code",
+                                                         "state", "stray", "last_line", "stderr")})
+                                 for r in failed[:3])
+    assert len(records) == 3 * PER_SIGNAL and sum(r["overwrite"] for r in records) == 3 * (PER_SIGNAL // 2)
+    for name, sig in S.SIGNALS.items():
+        mine = [r for r in records if r["signal"] == name]
+        # the aimed trials reached their place: after the rename, complete with its line (N13) ...
+        after = [r for r in mine if r["mode"] in ("after", "exit", "decide")]
+        assert all(r["aimed"] and r["state"] == "new" and r["code"] == 0 and r["last_line"] for r in after), after
+        final = [r for r in mine if r["mode"] == "final"]  # once the status is said, a signal changes nothing
+        assert all(r["aimed"] and r["state"] == "new" and r["code"] == 0 for r in final), final
+        # ... and in the stream, not written: 128 + N and no .part (N10)
+        stream = [r for r in mine if r["mode"] == "stream"]
+        assert all(r["aimed"] and r["phase"] == "during the write" and r["code"] == 128 + sig for r in stream), stream
+
+
+def test_sigterm_to_a_sweep_stops_its_workers_and_it_resumes(tmp_path):
+    """``errbudget sweep`` on a local cluster sent SIGTERM mid-run (it killed the client on the spot, SIG_DFL):
+    exit 143 with its line, the worker processes gone, no output and no temporary file beside the resumable
+    points; the same command again computes the rest (exit 0, every point)."""
+    rec = S.sweep_trial(tmp_path / "sw", signal.SIGTERM)
+    assert rec["code"] == 128 + signal.SIGTERM, rec
+    assert rec["last_line"] == f"Interrupted (SIGTERM): {tmp_path / 'sw' / 'r.nc'} not written (any previous file " \
+                               "left as it was).", rec
+    assert rec["workers"] >= 2 and rec["left"] == [], rec
+    assert not rec["out_exists"] and rec["stray"] == [] and 6 <= rec["stored"] < 24, rec
+    assert rec["resumed_code"] == 0 and rec["resumed_complete"] and rec["after_resume"] == ["r.nc", "s.toml"], rec
