@@ -47,11 +47,12 @@ status                  meaning
 The status is decided from two records, not from where the signal landed: the first
 signal received, and the renames done (``errbudget._io.committed``, recorded while the
 signals are held) against the outputs the command declared. In click's own code (the
-parsing, the exit) the signals are held and only recorded. A signal that comes while
-Python is still starting, before this module has set its handlers, has its default
-effect: the process is killed by it, which a shell shows as the same 128 + N (Python's
-``subprocess`` as -N), and nothing has been written. An ignored signal (``nohup``'s
-SIGHUP) stays ignored.
+parsing, the exit) the signals are held and only recorded; once the status is decided
+and said they are ignored. A signal that comes while Python itself starts, before
+``errbudget/__main__`` has set the handlers (a few hundredths of a second), has Python's
+default effect: the process is killed by it, which a shell shows as the same 128 + N
+(Python's ``subprocess`` as -N), or for SIGINT ends with a KeyboardInterrupt traceback;
+nothing has been written then. An ignored signal (``nohup``'s SIGHUP) stays ignored.
 """
 from __future__ import annotations
 
@@ -198,6 +199,20 @@ def _exit_status(rv, exc, sig):
     raise exc
 
 
+def _quiet_interrupts(hook):
+    """``sys.unraisablehook`` that drops an interrupt raised where Python cannot propagate it (a weakref callback,
+    a ctypes callback of numba's compiler: "Exception ignored in ..."): the handler has recorded it and the run
+    raises it again at its next chunk (:func:`errbudget._io.check_interrupt`). Anything else goes to ``hook``."""
+    from ._io import received
+
+    def quiet(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt) and received():
+            return
+        hook(unraisable)
+
+    return quiet
+
+
 class _Main(click.Group):
     """The ``errbudget`` group, whose :meth:`main` maps every ending to a documented exit status.
 
@@ -218,6 +233,8 @@ class _Main(click.Group):
         own = args is None  # this process's command line: it ends here, with the status decided below
         del _OUTPUTS[:]
         saved, rv, exc = {}, None, None
+        unraisable = sys.unraisablehook
+        sys.unraisablehook = _quiet_interrupts(unraisable)
         try:
             if not (own and _io.held()):  # else errbudget/__main__ has set them, before its imports
                 _io.sticky_signals(hold=True, saved=saved)  # a signal from here to invoke() is recorded, raised there
@@ -236,6 +253,7 @@ class _Main(click.Group):
                 _io.ignore_signals()
             else:  # called in-process (a test's CliRunner): the caller's handlers back
                 _io.restore_signals(saved)
+                sys.unraisablehook = unraisable
         sys.exit(code)
 
     def invoke(self, ctx):
