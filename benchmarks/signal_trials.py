@@ -15,7 +15,8 @@ sent SIGTERM mid-run (its worker processes gone, no output file, no temporary fi
 Exit status 0 whatever was found (``--strict``: 1 on any failure).
 
 Usage: ``python benchmarks/signal_trials.py [--trials N] [--hup N] [--duration D] [--seed S] [--workers W]
-[--sweep] [--strict] [--json FILE]``; the defaults (60 SIGINT, 60 SIGTERM, 10 SIGHUP) are the full size.
+[--modes free,stream,...] [--sweep] [--strict] [--json FILE]``; the defaults (60 SIGINT, 60 SIGTERM, 10 SIGHUP,
+every aim) are the full size.
 """
 import os
 import pathlib
@@ -48,6 +49,8 @@ def main(argv=None):
                     help="the run's --duration, s [2e5: 8e5 samples, about 1.5 s and 84 MB here]")
     ap.add_argument("--seed", type=int, default=20250124, help="seed of the moments [20250124]")
     ap.add_argument("--workers", type=int, default=2, help="trials at once [2]")
+    ap.add_argument("--modes", default=None, help="the aims in turn, comma-separated, of " + ",".join(S.MODES)
+                    + " [free twice as often as each other]")
     ap.add_argument("--sweep", action="store_true", help="also the sweep's SIGTERM trial")
     ap.add_argument("--strict", action="store_true", help="exit 1 if any trial failed")
     ap.add_argument("--json", default=None, help="write every trial's record here")
@@ -65,8 +68,11 @@ def main(argv=None):
               f"uninterrupted run takes {refs['seconds']:.2f} s; moments seed {args.seed}; slowed windows "
               f"{S.SLOW_S} s")
         rng = np.random.default_rng(args.seed)
-        plans = S.plan_trials(args.trials, rng, refs["seconds"], ("SIGINT", "SIGTERM"))
-        plans += S.plan_trials(args.hup, rng, refs["seconds"], ("SIGHUP",))
+        modes = None if args.modes is None else [m.strip() for m in args.modes.split(",")]
+        if modes is not None and not set(modes) <= set(S.MODES):
+            ap.error(f"--modes: expected some of {', '.join(S.MODES)}, got {args.modes!r}")
+        plans = S.plan_trials(args.trials, rng, refs["seconds"], ("SIGINT", "SIGTERM"), modes)
+        plans += S.plan_trials(args.hup, rng, refs["seconds"], ("SIGHUP",), modes)
         modes = {m: sum(1 for p in plans if p["mode"] == m) for m in S.MODES}
         print("plan: " + ", ".join(f"{m} {n}" for m, n in modes.items()) + f"; {len(plans)} trials, "
               f"{sum(p['overwrite'] for p in plans)} of them overwrites (--force)")
@@ -78,10 +84,11 @@ def main(argv=None):
         rows, text = S.table(records)
         print("\n" + text + "\n")
         total = {k: sum(r[k] for r in rows) for k in ("trials", "partial files", "lost previous",
-                                                       "status mismatches", "hung")}
+                                                       "status mismatches", "wrong stderr line", "hung")}
         not_aimed = [r for r in records if not r["aimed"]]
         print(f"total: {total['trials']} trials, partial files {total['partial files']}, lost previous results "
-              f"{total['lost previous']}, exit-status mismatches {total['status mismatches']}, hung {total['hung']}"
+              f"{total['lost previous']}, exit-status mismatches {total['status mismatches']}, wrong or noisy stderr "
+              f"{total['wrong stderr line']}, hung {total['hung']}"
               f" (trials whose aim was not reached before the run ended: {len(not_aimed)})")
         by_mode = {}
         for r in records:

@@ -14,13 +14,15 @@ recorded), sends one signal at a seeded moment and checks afterwards:
 - ``run.nc`` is the previous result, intact (its hash), or the new one complete: it loads with ``eb.load``, has
   every sample and equals the uninterrupted reference run of the same seed; anything else is a partial file, and
   an overwrite that leaves no intact file has lost the previous result;
-- the exit status says which (the table of ``errbudget.cli``): 0 exactly when the new result is complete (with,
-  if the signal came before the exit, the stderr line "... after the output was complete" or "... after the
-  command had finished"); otherwise 128 + N with the line "Interrupted (SIG...): run.nc not written ..." or
-  "... stopped before the end; no file written." (before the command declared its output). The one other
-  ending allowed is a signal in Python's own start-up, before errbudget has set a handler: the default action
-  (killed by the signal; for SIGINT a KeyboardInterrupt traceback in the import machinery, exit 1) with no
-  errbudget frame and nothing written; counted apart ("killed in Python's start-up").
+- the exit status says which (the table of ``errbudget.cli``): 0 exactly when the new result is complete,
+  otherwise 128 + N; the one other ending allowed is a signal in Python's own start-up, before errbudget has set
+  a handler: the default action (killed by the signal; for SIGINT a KeyboardInterrupt traceback in the import
+  machinery, exit 1) with no errbudget frame and nothing written, counted apart ("killed in start-up");
+- the last line on stderr says it in words, and no traceback comes with it: with the new result complete, none
+  (the signal came too late) or "Interrupted (SIG...) after the output was complete: run.nc written." (or
+  "... after the command had finished ..."); otherwise "Interrupted (SIG...): run.nc not written (any previous
+  file left as it was)." or "... stopped before the end; no file written." (before the command declared its
+  output).
 
 Where the signal is aimed (``mode``):
 
@@ -35,9 +37,10 @@ Where the signal is aimed (``mode``):
     trial's directory on entry; the signal goes at a drawn moment in the slowed window. ``rename``: ``os.replace``
     of ``run.nc`` sleeps before and after the real rename (inside the held region: the signal lands on either
     side of the commit point); ``after``: the summary's ``click.echo``, after the rename, in the command;
-    ``exit``: the top context's closing (``Context.__exit__``), in click's own code after the command; ``decide``: the command
-    line's ``_exit_status``, while the exit status is decided; ``final``: an ``atexit`` function, in Python's
-    finalization once the status is decided and said (the signal must change nothing and print nothing).
+    ``exit``: the top context's closing (``Context.__exit__``), in click's own code after the command;
+    ``decide``: the command line's ``_exit_status``, while the exit status is decided; ``final``: an ``atexit``
+    function, in Python's finalization once the status is decided and said (the signal must change nothing and
+    print nothing).
 """
 import hashlib
 import os
@@ -296,21 +299,23 @@ def run_trial(i, work, plan, refs, duration, env=None):
     startup = (code in (-sig, 1) and "Interrupted (" not in err and "errbudget/cli.py" not in err
                and "errbudget/_io.py" not in err)
     if state == "new":
-        status_ok = code == 0 and (not lines or last in (
-            f"Interrupted ({name}) after the output was complete: run.nc written.",
-            f"Interrupted ({name}) after the command had finished: run.nc written."))
+        status_ok = code == 0
+        line_ok = not lines or last in (f"Interrupted ({name}) after the output was complete: run.nc written.",
+                                        f"Interrupted ({name}) after the command had finished: run.nc written.")
     elif state in ("absent", "previous"):
-        status_ok = (code == 128 + sig and last in (
-            f"Interrupted ({name}): run.nc not written (any previous file left as it was).",
-            f"Interrupted ({name}): stopped before the end; no file written.")) or startup
+        status_ok = code == 128 + sig or startup
+        line_ok = startup or last in (f"Interrupted ({name}): run.nc not written (any previous file left as it was).",
+                                      f"Interrupted ({name}): stopped before the end; no file written.")
     else:
-        status_ok = False
+        status_ok = line_ok = False
+    line_ok = line_ok and (startup or "Traceback" not in err)  # a traceback is noise where errbudget has the say
     lost = overwrite and state in ("absent", "partial")
     rec = {"i": i, **plan, "aimed": aimed, "phase": phase, "t_signal": round(t_sig, 3), "code": code,
            "state": state, "stray": stray, "partial": state == "partial" or bool(stray), "lost": lost,
-           "startup": startup and state != "new", "status_ok": status_ok, "hung": hung, "last_line": last,
-           "stderr": err[-800:]}
-    rec["ok"] = not (rec["partial"] or lost or hung) and status_ok
+           "startup": startup and state != "new", "status_ok": status_ok, "line_ok": line_ok, "hung": hung,
+           "last_line": last,
+           "stderr": err if len(err) <= 3000 else err[:1500] + "\n...\n" + err[-1500:]}
+    rec["ok"] = not (rec["partial"] or lost or hung) and status_ok and line_ok
     shutil.rmtree(d)
     shutil.rmtree(hooks)
     return rec
@@ -336,7 +341,8 @@ def table(records):
         c = lambda pred: sum(1 for r in rs if pred(r))  # noqa: E731
         rows.append({"signal": name, "trials": len(rs), "overwrites": c(lambda r: r["overwrite"]),
                      "partial files": c(lambda r: r["partial"]), "lost previous": c(lambda r: r["lost"]),
-                     "status mismatches": c(lambda r: not r["status_ok"]), "hung": c(lambda r: r["hung"]),
+                     "status mismatches": c(lambda r: not r["status_ok"]),
+                     "wrong stderr line": c(lambda r: not r["line_ok"]), "hung": c(lambda r: r["hung"]),
                      "new complete (0)": c(lambda r: r["state"] == "new"),
                      "not written (128+N)": c(lambda r: r["state"] != "new" and r["code"] == 128 + SIGNALS[name]),
                      "killed in start-up": c(lambda r: r["startup"]),

@@ -202,10 +202,14 @@ def test_sigint_never_leaves_a_partial_or_lost_result(tmp_path):
           f"{t_full:.2f} s), delay seed {DELAY_SEED}:")
     for k, v in counts.items():
         print(f"  {k:<48} {v}")
-    # Ctrl-C is exit status 130 (0 once the output is complete: tests/test_signals.py checks which), or Python's own
-    # (1, or killed by SIGINT) in its start-up, before errbudget's handlers are set
-    codes = (0, 1, -signal.SIGINT, 128 + signal.SIGINT)
-    bad = [r for r in results if r["partial"] or r["lost"] or r["stray"] or r["hung"] or r["code"] not in codes]
+    # the exit status says what happened to the output (issue 24, N13): 0 exactly when the new result is complete;
+    # else 130 (128 + SIGINT), or Python's own (1, or killed by SIGINT) in its start-up, before errbudget's handlers
+    def wrong(r):
+        if r.get("new"):
+            return r["code"] != 0
+        return r["code"] not in (1, -signal.SIGINT, 130) or (r["code"] != 130 and "Interrupted (" in r["err"])
+
+    bad = [r for r in results if r["partial"] or r["lost"] or r["stray"] or r["hung"] or wrong(r)]
     if bad:  # the whole record, stderr included (an assertion's message would be cut short)
         pytest.fail("\n".join(repr({k: r.get(k) for k in ("i", "phase", "overwrite", "code", "stray", "err")})
                                for r in bad[:3]))

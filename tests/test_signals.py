@@ -4,10 +4,10 @@ exit status that says whether the new output is complete (the table in ``errbudg
 - In process: :class:`errbudget._io.Interrupted`, the sticky handlers over Python's defaults only, the hold around
   a rename (a signal there is delivered after it, and the rename recorded), the command line's statuses when an
   interrupt lands mid-stream, after the rename or in click's code.
-- Real processes (``tests/_signals.py``): a reduced run of ``benchmarks/signal_trials.py``, six trials per
-  signal, one at each place a signal is aimed (the whole run, the stream, the held rename, after the rename, in
-  click's exit, while the status is decided, in Python's finalization), first writes and overwrites; zero partial files, lost previous
-  results and exit-status mismatches. ``pytest -s`` prints the table.
+- Real processes (``tests/_signals.py``): a reduced run of ``benchmarks/signal_trials.py``, seven trials per
+  signal, one at each place a signal is aimed (the whole run, the stream, the held rename, after the rename,
+  click's exit, while the status is decided, Python's finalization), first writes and overwrites; zero partial
+  files, lost previous results and exit-status mismatches. ``pytest -s`` prints the table.
 - ``errbudget sweep`` sent SIGTERM mid-run: exit 143, its worker processes gone, no output and no temporary file,
   and the same command resumes to the whole result.
 """
@@ -229,3 +229,31 @@ def test_sigterm_to_a_sweep_stops_its_workers_and_it_resumes(tmp_path):
     assert rec["workers"] >= 2 and rec["left"] == [], rec
     assert not rec["out_exists"] and rec["stray"] == [] and 6 <= rec["stored"] < 24, rec
     assert rec["resumed_code"] == 0 and rec["resumed_complete"] and rec["after_resume"] == ["r.nc", "s.toml"], rec
+
+
+def test_a_signal_in_the_netcdf_files_close_does_not_leave_it_half_closed(tmp_path, sticky, monkeypatch):
+    """A signal inside h5netcdf's close (its flush) stopped the close half-way; the File's ``__del__`` closed it
+    again at exit and printed h5py's KeyError traceback after the command's last line (1 of 130 trials). The
+    close is held: it completes, then the interrupt is raised."""
+    import h5netcdf
+
+    import errbudget as eb
+    from errbudget.analysis.simulation import simulate_to_file
+
+    files, real_init, real_flush = [], h5netcdf.File.__init__, h5netcdf.File.flush
+
+    def init(self, *a, **kw):
+        files.append(self)
+        real_init(self, *a, **kw)
+
+    def flush(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):
+            pass
+        real_flush(self)
+
+    monkeypatch.setattr(h5netcdf.File, "__init__", init)
+    monkeypatch.setattr(h5netcdf.File, "flush", flush)
+    with pytest.raises(_io.Interrupted):
+        simulate_to_file(tmp_path / "run.nc", eb.Array.paper(1.0), eb.ConstantRotation.paper(1.0), duration=100.0)
+    assert len(files) == 1 and files[0]._closed and os.listdir(tmp_path) == []

@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._io import atomic_path, atomic_write, check_interrupt, check_writable
+from .._io import _signals_held, atomic_path, atomic_write, check_interrupt, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_memory, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
@@ -414,8 +414,9 @@ def _netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
             yield w
             if not w.finished:
                 raise ValueError(f"{name}: the run ended before its last sample; nothing written")
-        finally:
-            f.close()
+        finally:  # held: an interrupt inside h5netcdf's close left it half done, and its __del__ then raised
+            with _signals_held():
+                f.close()
 
 
 def _nc_attr(value):
