@@ -67,7 +67,16 @@ class Interrupted(KeyboardInterrupt):
 
 
 def signal_name(signum):
-    """``'SIGTERM'`` for ``signal.SIGTERM`` (the number as text for a signal without a name)."""
+    """``'SIGTERM'`` for ``signal.SIGTERM`` (the number as text for a signal without a name).
+
+    Parameters
+    ----------
+    signum : int
+
+    Returns
+    -------
+    str
+    """
     try:
         return signal.Signals(signum).name
     except ValueError:
@@ -132,8 +141,14 @@ def sticky_sigint():
 
 
 def restore_signals(saved):
-    """Put back the handlers :func:`sticky_signals` replaced (``saved`` as it returned), end every hold and clear a
-    recorded interrupt (it has been handled: the command line has turned it into its exit status)."""
+    """Put back the handlers :func:`sticky_signals` replaced, end every hold and clear a recorded interrupt (it has
+    been handled: the command line has turned it into its exit status).
+
+    Parameters
+    ----------
+    saved : dict
+        ``{signal: handler}`` as :func:`sticky_signals` returned it.
+    """
     if threading.current_thread() is threading.main_thread():
         for sig, old in saved.items():
             signal.signal(sig, old)
