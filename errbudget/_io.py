@@ -352,7 +352,7 @@ def check_writable(path, overwrite=False, name="path"):
     if not base.is_dir():
         raise ValueError(f"{name}: {str(base)!r} is not a directory")
     try:  # the one reliable test (root passes every permission check; /proc refuses any new file)
-        with _sigint_held():
+        with _signals_held():
             fd, probe = tempfile.mkstemp(prefix=".errbudget-check.", suffix=".part", dir=base)
             os.close(fd)
             os.unlink(probe)
