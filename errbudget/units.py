@@ -104,7 +104,7 @@ from decimal import ROUND_HALF_EVEN, Context, Decimal, localcontext
 
 import numpy as np
 
-from ._validate import as_array, as_choice
+from ._validate import as_array, as_bool, as_choice
 
 __all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "from_si", "convert", "format_quantity",
            "kind_of_unit", "white_sigma", "white_density", "unit_registry"]
@@ -499,6 +499,7 @@ def _elements(value, target, name):
 
 
 def _run(value, target, name, minimum, strictly_positive):
+    strictly_positive = as_bool(strictly_positive, "strictly_positive")
     if minimum is not None:
         if isinstance(minimum, (bool, np.bool_)) or not isinstance(minimum, (numbers.Real, np.integer, np.floating)) \
                 or not math.isfinite(minimum):
@@ -512,7 +513,7 @@ def _run(value, target, name, minimum, strictly_positive):
                 from None
     else:
         v = _scalar(value, target, name)
-    return _check(v, value, target, name, minimum, bool(strictly_positive))
+    return _check(v, value, target, name, minimum, strictly_positive)
 
 
 def _unit_string(unit, name):
@@ -547,7 +548,7 @@ def to_si(value, kind, name, plain_unit=None, minimum=None, strictly_positive=Fa
     minimum : float, optional
         Smallest value allowed, SI (``0`` refuses negative values).
     strictly_positive : bool
-        Refuse zero and negative values.
+        Refuse zero and negative values (True or False, numpy's too).
 
     Returns
     -------
@@ -563,7 +564,8 @@ def to_si(value, kind, name, plain_unit=None, minimum=None, strictly_positive=Fa
         string without a number; an offset unit (degC); NaN or infinite; below ``minimum``; not > 0 with
         ``strictly_positive``; a ragged list.
     TypeError
-        A bool, None, or anything that is not a number, a string or a Quantity.
+        A bool, None, or anything that is not a number, a string or a Quantity; ``minimum`` not a finite number;
+        ``strictly_positive`` not True or False.
 
     Examples
     --------
@@ -605,7 +607,7 @@ def to_unit(value, kind, name, unit, minimum=None, strictly_positive=False):
     minimum : float, optional
         Smallest value allowed, in ``unit``.
     strictly_positive : bool
-        Refuse zero and negative values.
+        Refuse zero and negative values (True or False, numpy's too).
 
     Returns
     -------

@@ -212,3 +212,126 @@ def test_n8_stability_sweep_over_dt(tmp_path):
     st = stability_run(cfg.array, cfg.motion, cfg.errors, run["duration"], run["dt"], taus=taus[multiple],
                        estimator=run["estimator"], prior=run["prior"], seed=point_seed(spec.seed, 1))
     np.testing.assert_array_equal(adev[1][multiple], np.asarray(st.adev.total))
+
+
+# fuzz root causes: noise
+def test_fuzz_second_moment_dt_outside_range_refused():
+    """White().second_moment(dt=5e-324) returned inf and Quantisation().second_moment(dt=1e-300) raised a bare
+    ZeroDivisionError: dt is now held to DT_RANGE, as for avar and stream, for every process."""
+    lo, hi = noise.DT_RANGE
+    for proc in (noise.White(), noise.Quantisation(), noise.RandomWalk(), noise.GaussMarkov(1.0)):
+        for dt in (5e-324, 1e-300, lo / 2, 2 * hi, float("inf"), float("nan"), -1.0):
+            with pytest.raises(ValueError, match=r"^dt: "):
+                proc.second_moment(dt=dt)
+    assert noise.White().second_moment(dt=lo) == 1.0 / lo
+    assert noise.Quantisation().second_moment(dt=lo) == 1.0 / (6.0 * lo * lo)
+    assert noise.White().second_moment(dt=0.25) == 4.0
+
+
+def test_fuzz_second_moment_t_checked():
+    """Ramp().second_moment(t=[1e300]) and RandomWalk().second_moment(t=np.full(3, nan)) raised numpy's and
+    Python's bare TypeErrors, t=1e300 an OverflowError, and a NaN t was accepted by the processes that do not
+    read it: t is now one finite time in [0, TAU_LIMIT] s for every process."""
+    procs = (noise.White(), noise.RandomWalk(), noise.Ramp(), noise.Quantisation(), noise.GaussMarkov(1.0),
+             noise.Periodic(1.0), noise.Flicker())
+    for proc in procs:
+        for t in ([1e300], np.full(3, np.nan), [], "1 s"):
+            with pytest.raises(TypeError, match=r"^t: "):
+                proc.second_moment(t=t, dt=0.1)
+        for t in (float("nan"), float("inf"), -1.0, 1e300, 2 * noise.TAU_LIMIT):
+            with pytest.raises(ValueError, match=r"^t: "):
+                proc.second_moment(t=t, dt=0.1)
+    assert noise.Ramp().second_moment(t=noise.TAU_LIMIT) == noise.TAU_LIMIT ** 2
+    assert noise.RandomWalk().second_moment(t=3.0) == 3.0 and noise.Ramp().second_moment(t=3.0) == 9.0
+    assert noise.RandomWalk().second_moment(t=0.0) == 0.0
+
+
+def test_fuzz_ieee_q_names_q():
+    """Quantisation.ieee_q('') raised float()'s message ('could not convert ...', naming 'could'), and NaN was
+    accepted: q is now a finite step >= 0 (a number or an array), named in the error."""
+    for q in ("", "1e-3", None, [1.0, "x"]):
+        with pytest.raises(TypeError, match=r"^q: "):
+            noise.Quantisation.ieee_q(q)
+    for q in (float("nan"), float("inf"), -1.0, np.array([1.0, np.nan])):
+        with pytest.raises(ValueError, match=r"^q: "):
+            noise.Quantisation.ieee_q(q)
+    assert noise.Quantisation.ieee_q(1e-3) == 1e-3 / np.sqrt(12.0)
+    np.testing.assert_array_equal(noise.Quantisation.ieee_q([1e-3, 2e-3]), np.array([1e-3, 2e-3]) / np.sqrt(12.0))
+
+
+def test_fuzz_gauss_markov_avar_extreme_tc_finite():
+    """gauss_markov_avar(np.array([10]) * 0.001, 1e308, dt=0.001) gave NaN (e^-a (sinh a - a) and (1 - e^-a)^2
+    both underflow at a = dt/tc = 1e-311), and a tc so short that dt/tc overflows NaN too (inf * 0). Now the
+    tiny-a form divides before it squares (the random walk K^2 = 2/tc it tends to), and an infinite a is white."""
+    tau = np.array([1, 10, 1000]) * 1e-3
+    m = np.array([1.0, 10.0, 1000.0])
+    for tc in (1e90 * 1e10, 1e300):  # a = 1e-103 and 1e-303: the rescaled form; its limit is the random walk's
+        got = noise.gauss_markov_avar(tau, tc, dt=1e-3)
+        np.testing.assert_allclose(got, (2.0 / tc) * 1e-3 * (2.0 * m * m + 1.0) / (6.0 * m), rtol=1e-12)
+    got = noise.gauss_markov_avar(tau, 1e308, dt=1e-3)  # subnormal results: finite, >= 0, near the limit
+    assert np.all(np.isfinite(got)) and np.all(got > 0)
+    np.testing.assert_allclose(got, (2.0 / 1e308) * 1e-3 * (2.0 * m * m + 1.0) / (6.0 * m), rtol=1e-6)
+    for tc in (5e-324, 1e-300):  # a = dt / tc is inf (or > 745): white noise of unit variance, 1/m
+        np.testing.assert_array_equal(noise.gauss_markov_avar(tau, tc, dt=1e-3), 1.0 / m)
+    np.testing.assert_array_equal(noise.GaussMarkov(1e-300).avar(np.array([1e12]), dt=1e12), [1.0])
+
+
+def test_fuzz_to_si_strictly_positive_must_be_bool():
+    """to_si('1.0 Hz', 'frequency', 'value', minimum=0.0, strictly_positive=float('nan')) returned 1.0 (bool(nan)
+    is True): strictly_positive is now True or False, named in the error."""
+    for flag in (float("nan"), "false", None, 0, 1, [True]):
+        with pytest.raises(TypeError, match=r"^strictly_positive: "):
+            eb.to_si("1.0 Hz", "frequency", "value", minimum=0.0, strictly_positive=flag)
+        with pytest.raises(TypeError, match=r"^strictly_positive: "):
+            units.to_unit("1.0 Hz", "frequency", "value", "Hz", strictly_positive=flag)
+    assert eb.to_si("1.0 Hz", "frequency", "value", strictly_positive=np.True_) == 1.0
+    with pytest.raises(ValueError, match=r"^value: "):
+        eb.to_si(0.0, "frequency", "value", strictly_positive=True)
+
+
+def test_fuzz_sample_rms_duration_beyond_tau_limit():
+    """AllanBudget.sample_rms(duration=1e300) raised a bare OverflowError in Ramp's second moment ((1e300)^2):
+    the duration is now held to TAU_LIMIT, named."""
+    b = allan_budget(eb.Array.nine_single_axis(1.33114),
+                     eb.SensorErrors(bias=eb.BiasDrift(1e-14, walk=1e-09),
+                                     bias_instability=eb.BiasInstability(1e-09, pattern="independent")),
+                     n_directions=1, rates=[1.0])
+    for duration in (1e300, 2 * noise.TAU_LIMIT):
+        with pytest.raises(ValueError, match=r"^duration: "):
+            b.sample_rms(duration=duration)
+    assert np.all(np.isfinite(b.sample_rms(duration=noise.TAU_LIMIT)))
+
+
+def test_fuzz_budget_duration_held_to_tau_limit():
+    """With the second moments held to TAU_LIMIT, budget, covariances_many and ensemble hold their duration there
+    too and name it (a random walk after 1e300 s was a finite 1e300-scale row; now refused up front)."""
+    P = eb.Array.paper(1.0)
+    err = eb.SensorErrors(random_walk=1e-25)  # first order holds after TAU_LIMIT: no LinearisationWarning
+    for call in (lambda d: eb.budget(P, [1.0, 1.0, 1.0], err, duration=d),
+                 lambda d: eb.covariances_many(P, [[1.0, 1.0, 1.0]], err, duration=d),
+                 lambda d: eb.ensemble(P, [1.0, 1.0, 1.0], err, 10, duration=d)):
+        with pytest.raises(ValueError, match=r"^duration: expected a time <= 1e\+20 s"):
+            call(1e300)
+        call(noise.TAU_LIMIT)
+
+
+def test_fuzz_periodic_extreme_frequencies():
+    """benchmarks/fuzz.py --seed 1: Periodic(omega=[1e-200] * 3).adev([1.0]) raised a bare IndexError (its
+    (omega tau / 2)^2 underflowed to 0/0, and the refusal indexed the (R, k) result with a (k,) mask), and
+    Periodic(1.0).avar([5e-324]) printed a RuntimeWarning before its error. Now a tiny omega tau gives the curve's
+    limit (omega tau / 2)^2, an omega tau beyond the float range its bound 1/x^2 = 0, an omega dt beyond it is
+    refused naming omega; no warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        np.testing.assert_array_equal(noise.Periodic([1e-200, 1e-200, 1e-200]).adev([1.0]), np.zeros((3, 1)))
+        tiny = noise.Periodic(1e-170).avar(np.array([1.0, 1e6]) * 1e-12, dt=1e-12)
+        np.testing.assert_allclose(tiny, (0.5e-170 * np.array([1.0, 1e6]) * 1e-12) ** 2, rtol=1e-12)
+        np.testing.assert_allclose(noise.Periodic(1e-120).avar([1.0, 10.0]), (0.5e-120 * np.array([1.0, 10.0])) ** 2,
+                                   rtol=1e-12)
+        for p in (noise.Periodic(1.0), noise.Periodic(5e-324)):
+            assert p.avar([5e-324])[0] == 0.0 and p.envelope([5e-324])[0] == 0.0
+        assert noise.Periodic(5e-324).avar([1e-12], dt=1e-12)[0] == 0.0
+        assert noise.Periodic(1e300).avar([1e20])[0] == 0.0 and noise.Periodic(1e300).envelope([1e20])[0] == 0.0
+        for call in (lambda p: p.avar([1e12], dt=1e12), lambda p: p.envelope([1e12], dt=1e12)):
+            with pytest.raises(ValueError, match=r"^omega: omega dt beyond the float range"):
+                call(noise.Periodic([1.0, 1e300]))

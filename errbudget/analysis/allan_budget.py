@@ -62,7 +62,7 @@ import numpy as np
 
 from .._validate import LinearisationWarning, ValidityWarning, validity_of, as_array, as_choice, as_float, as_int, as_positive, as_seed, as_vector, check_memory
 from ..model.geometry import check_array
-from ..model.noise import DT_RANGE, TAU_LIMIT
+from ..model.noise import DT_RANGE, TAU_LIMIT, check_dt as _check_dt, check_time
 from ..model.sources import SensorErrors, source
 from .linear_budget import DOUBTFUL
 from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
@@ -403,9 +403,14 @@ class AllanBudget:
         Parameters
         ----------
         duration : float, optional
-            s.
+            s (> 0, at most :data:`TAU_LIMIT`).
+
+        Returns
+        -------
+        ndarray, shape (R,)
+            rad/s.
         """
-        T = None if duration is None else as_positive(duration, "duration", "s")
+        T = None if duration is None else check_time(as_positive(duration, "duration", "s"), "duration")
         ms = np.zeros(len(self.rates))
         for t in self.terms:
             v = t.model.second_moment(T, self.dt)
@@ -872,7 +877,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     n_directions : int
         Directions of the grid for the worst and the mean (default 200).
     duration : float, optional
-        The length of the run the budget stands for, s: the first-order check
+        The length of the run the budget stands for, s (> 0, at most :data:`TAU_LIMIT`): the first-order check
         (:meth:`AllanBudget.sample_rms`) then includes the random walk and the ramp
         after that time (without it they are left out of the check).
     seed : int or sequence of int or numpy.random.SeedSequence, optional
@@ -904,7 +909,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     est = _check_estimator(estimator)
     est.check(array)
     dt = _check_dt(dt)
-    T = None if duration is None else as_positive(duration, "duration", "s")
+    T = None if duration is None else check_time(as_positive(duration, "duration", "s"), "duration")
     if (omega is None) == (rates is None):
         raise ValueError("omega: give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
     if omega is not None:
@@ -1111,14 +1116,6 @@ def _static_terms(array, errors, est, rates, dirs, w_all, real, seed, u, ctx, as
         assumptions.append(f"static errors ({names}): constant offsets (the constant bias, no Allan variance), "
                            f"{what}; nothing turns in the body frame (no gravity)")
     return periodic, offsets
-
-
-def _check_dt(dt):
-    dt = as_positive(dt, "dt", "s")
-    lo, hi = DT_RANGE
-    if not lo <= dt <= hi:
-        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
-    return dt
 
 
 def _grid_jacobians(array, w_all, est, sigma, R, D):

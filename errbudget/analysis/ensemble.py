@@ -20,6 +20,7 @@ from ..estimation.priors import run_prior
 from ..model.geometry import check_array
 from ..model.kinematics import W_matrix
 from ..model.motion import ALPHA_MAX, OMEGA_RANGE
+from ..model.noise import check_time
 from ..model.readings import true_design
 from ..model.sources import SOURCE_MAX, SOURCES, SensorErrors
 from .sensitivity import _check_estimator, worst_axis_for
@@ -99,7 +100,8 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     alpha : array_like, shape (3,), optional
         rad/s^2 (``|alpha|`` at most :data:`errbudget.model.motion.ALPHA_MAX`, 1e100).
     duration : float, optional
-        Time since the biases were zero, s (>= 0; default None: no bias, as 0).
+        Time since the biases were zero, s (>= 0, at most :data:`errbudget.model.noise.TAU_LIMIT`; default None:
+        no bias, as 0).
     estimator : str or errbudget.estimation.protocol.Estimator
         A name of :data:`errbudget.estimation.protocol.ESTIMATORS` ('ml' included).
     seed : int or sequence of int or numpy.random.SeedSequence
@@ -145,6 +147,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     if b is not None and not b.rate * T + b.walk * np.sqrt(T) <= SOURCE_MAX:
         raise ValueError(f"duration: the bias drift after {T:g} s ({b.rate * T + b.walk * np.sqrt(T):.3g} m/s^2) is "
                          f"beyond the largest error source ({SOURCE_MAX:g} m/s^2)")
+    T = check_time(T, "duration")  # at most TAU_LIMIT, as the processes' second moments take
     root = as_seed(seed)
     check_memory(ensemble_bytes(n, array.n_elements), "n", f"an ensemble of {n:.4g} members x "
                  f"{array.n_elements} elements", hint="draw it as several ensembles with different seeds")

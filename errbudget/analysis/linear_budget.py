@@ -49,6 +49,7 @@ from .._validate import (DOUBTFUL, LinearisationWarning, as_array, as_int, as_po
                          check_memory, warn_validity)
 from ..estimation.protocol import W_METHODS, FusedEstimator, WEstimator
 from ..model.geometry import check_array
+from ..model.noise import check_time
 from ..model.sources import SensorErrors
 from .compiled import compiled_for
 from .sensitivity import worst_axis_for
@@ -465,8 +466,8 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
             raise ValueError(f"alpha: expected shape (3,) or ({n}, 3) (one per omega), got {al.shape}")
         al = np.broadcast_to(al, (n, 3))
     average = as_int(average, "average", minimum=1)
-    if duration is not None:
-        duration = as_positive(duration, "duration", "s")
+    if duration is not None:  # at most TAU_LIMIT, as the processes' second moments take
+        duration = check_time(as_positive(duration, "duration", "s"), "duration")
     if dt is not None:
         dt = as_positive(dt, "dt", "s")
     if not isinstance(estimator, (str, WEstimator)):
@@ -524,9 +525,8 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     average : int
         White noise averaged over this many samples (default 1: one sample).
     duration : float, optional
-        Time since the biases were zero, s: needed for a bias-drift and a
-        random-walk row (without it they are left out, and
-        :attr:`Budget.assumptions` says so).
+        Time since the biases were zero, s (> 0, at most :data:`errbudget.model.noise.TAU_LIMIT`): needed for a
+        bias-drift and a random-walk row (without it they are left out, and :attr:`Budget.assumptions` says so).
     dt : float, optional
         Sample interval, s: needed for white noise given as a density
         (``noise_density``) and for quantisation (left out without it, said
@@ -657,7 +657,8 @@ def covariances_many(array, omega, errors, alpha=None, estimator="rotated", aver
     average : int
         White noise averaged over this many samples.
     duration : float, optional
-        Time since the biases were zero, s (bias rows need it).
+        Time since the biases were zero, s (> 0, at most :data:`errbudget.model.noise.TAU_LIMIT`; bias rows need
+        it).
     dt : float, optional
         Sample interval, s (a noise density and quantisation need it).
 

@@ -146,7 +146,7 @@ import numpy as np
 from numba import njit
 from scipy.optimize import nnls
 
-from .._validate import as_array, as_float, as_int, as_positive, check_memory
+from .._validate import as_array, as_float, as_int, as_nonnegative, as_positive, check_memory
 
 __all__ = [
     "FLICKER_FACTOR",
@@ -163,6 +163,8 @@ __all__ = [
     "gauss_markov_avar",
     "DT_RANGE",
     "TAU_LIMIT",
+    "check_dt",
+    "check_time",
 ]
 
 #: the sample intervals taken, s: far beyond any accelerometer or gyroscope, and such that 1/dt^2 (white noise,
@@ -198,9 +200,11 @@ def _g_over_x2(x):
 
 
 def _exp_sinh_minus(a):
-    """``e^{-a} (sinh a - a)`` for a >= 0 (scalar), no cancellation, no overflow."""
+    """``e^{-a} (sinh a - a)`` for a >= 0 (scalar, inf included), no cancellation, no overflow."""
     if a < 1.0:
         return math.exp(-a) * a**3 * float(np.polyval(_SINH_SERIES, a))
+    if a > 745.0:  # e^-a is 0 in float64 (a e^-a too, but inf * 0 is NaN)
+        return 0.5 * (-math.expm1(-2.0 * a))
     return 0.5 * (-math.expm1(-2.0 * a)) - a * math.exp(-a)
 
 
@@ -248,7 +252,17 @@ def _gm_discrete(m, a):
     ratio = a / c  # (a/c)^2 G(ma)/(ma)^2 = G(ma)/(mc)^2
     if a > 745.0:  # e^-a is 0 in float64 (and (a/c)^2 may overflow): the AR(1) is white at this dt
         return 2.0 * h / (m * c * c)
+    if a < _A_TINY:  # h ~ a^3/6 and c^2 ~ a^2 underflow (tc >> dt): h / c^2 = e^-a a (a/c)^2 (sinh a - a)/a^3
+        h_c2 = math.exp(-a) * a * ratio * ratio * float(np.polyval(_SINH_SERIES, a))
+        return 2.0 * h_c2 / m + math.exp(-a) * ratio * ratio * _g_over_x2(m * a)
     return 2.0 * h / (m * c * c) + math.exp(-a) * ratio * ratio * _g_over_x2(m * a)
+
+
+#: below this ``omega tau / 2`` (or ``sin(omega dt / 2)``) the periodic AVAR's denominator would underflow
+_X_TINY = 1e-100
+#: below this dt / tc the discrete Gauss-Markov AVAR divides before it squares (e^-a (sinh a - a) ~ a^3 / 6 is
+#: still a normal float above it)
+_A_TINY = 1e-90
 
 
 def avar_from_autocovariance(acov, m):
@@ -320,12 +334,60 @@ def _check_tau(tau):
     return tau
 
 
-def _check_dt(dt):
-    dt = as_positive(dt, "dt", "s")
+def check_dt(dt, name="dt"):
+    """A sample interval in :data:`DT_RANGE` (the one check of it: the analytic Allan budget's too).
+
+    Parameters
+    ----------
+    dt : float
+        s.
+    name : str
+        The parameter's name, used in the error message.
+
+    Returns
+    -------
+    float
+        s.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``name``: not one number; NaN, infinite, or outside :data:`DT_RANGE`.
+    """
+    dt = as_positive(dt, name, "s")
     lo, hi = DT_RANGE
     if not lo <= dt <= hi:
-        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
+        raise ValueError(f"{name}: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
     return dt
+
+
+def check_time(t, name="t"):
+    """A time since the start of a run (a duration), in ``[0, TAU_LIMIT]`` (the ramp's ``t^2`` stays in range).
+
+    Parameters
+    ----------
+    t : float
+        s.
+    name : str
+        The parameter's name, used in the error message.
+
+    Returns
+    -------
+    float
+        s.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``name``: not one number; NaN, infinite, negative, or above :data:`TAU_LIMIT`.
+    """
+    t = as_nonnegative(t, name, "s")
+    if t > TAU_LIMIT:
+        raise ValueError(f"{name}: expected a time <= {TAU_LIMIT:g} s, got {t:g}")
+    return t
+
+
+_check_dt = check_dt
 
 
 def _factors(tau, dt):
@@ -477,7 +539,8 @@ class NoiseProcess:
             dt = _check_dt(dt)
             out = self._avar_discrete(_factors(tau, dt), dt)
         if not np.all(np.isfinite(out)):  # 1/tau, 3/tau^2 beyond the float range at a subnormal tau
-            bad = np.atleast_1d(tau)[~np.isfinite(np.atleast_1d(out))][0]
+            t = np.atleast_1d(np.asarray(tau, float))  # out is (k,) or, for several frequencies, (R, k)
+            bad = t[~np.all(np.isfinite(np.reshape(out, (-1, t.size))), axis=0)][0]
             raise ValueError(f"tau: the {self.name} Allan variance at {float(bad):g} s is beyond the float range")
         return out
 
@@ -578,15 +641,26 @@ class NoiseProcess:
         Parameters
         ----------
         t : float, optional
-            Time of the sample, s (the random walk and the ramp start from 0 at t = 0).
+            Time of the sample, s, in ``[0, TAU_LIMIT]`` (the random walk and the ramp start from 0 at
+            t = 0).
         dt : float, optional
-            Sampling interval, s (white noise and the quantisation need it).
+            Sampling interval, s, in :data:`DT_RANGE` (white noise and the quantisation need it).
 
         Returns
         -------
         float or None
             (m/s^2)^2 per unit coefficient squared.
+
+        Raises
+        ------
+        TypeError
+            Naming ``t`` or ``dt`` that is not one number.
+        ValueError
+            Naming ``t`` or ``dt`` outside those ranges (NaN and inf included), whether or not the process
+            reads it.
         """
+        t = None if t is None else check_time(t)
+        dt = None if dt is None else _check_dt(dt)
         return self._second_moment(t, dt)
 
     def _second_moment(self, t, dt):  # pragma: no cover - abstract
@@ -728,15 +802,30 @@ class Quantisation(NoiseProcess):
 
         Parameters
         ----------
-        q : float or ndarray
-            Step of the velocity increment, m/s.
+        q : float or array_like
+            Step of the velocity increment, m/s (finite, >= 0).
 
         Returns
         -------
         float or ndarray
-            ``Q``, m/s (``AVAR = 3 Q^2 / tau^2``).
+            ``Q``, m/s (``AVAR = 3 Q^2 / tau^2``), of the shape of ``q``.
+
+        Raises
+        ------
+        TypeError
+            Naming ``q`` that is not a number or an array of numbers.
+        ValueError
+            Naming ``q`` NaN, infinite or negative.
         """
-        return np.asarray(q, float) / math.sqrt(12.0) if np.ndim(q) else float(q) / math.sqrt(12.0)
+        if np.ndim(q):
+            if not isinstance(q, (list, tuple, np.ndarray)):
+                raise TypeError(f"q: expected a number or an array of numbers in m/s, got {type(q).__name__}")
+            try:
+                a = np.asarray(q, float)
+            except (TypeError, ValueError):
+                raise TypeError(f"q: expected a number or an array of numbers in m/s, got {q!r:.60}") from None
+            return as_nonnegative(a, "q", "m/s", scalar=False) / math.sqrt(12.0)
+        return as_nonnegative(q, "q", "m/s") / math.sqrt(12.0)
 
     def _avar(self, tau):
         return 0.25 / (tau * tau)
@@ -849,12 +938,30 @@ class Periodic(NoiseProcess):
 
     def _avar(self, tau):
         x = 0.5 * np.multiply.outer(self.omega, tau)
-        return np.sin(x) ** 4 / (x * x)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # the ends: just below
+            out = np.sin(x) ** 4 / (x * x)
+        tiny = x < _X_TINY  # x^2 underflows (0/0 at x = 0): sin^4(x) / x^2 is x^2 to 1e-200 relative
+        if np.any(tiny) or not np.all(np.isfinite(x)):
+            # omega tau beyond the float range: the curve is at most 1/x^2, 0 in float64
+            out = np.where(tiny, x * x, np.where(np.isfinite(x), out, 0.0))
+        return out
 
     def _avar_discrete(self, m, dt):
-        th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
+        with np.errstate(over="ignore"):  # refused just below
+            th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
+        if not np.all(np.isfinite(th)):
+            raise ValueError(f"omega: omega dt beyond the float range (omega up to {float(np.max(self.omega)):g} "
+                             f"rad/s, dt = {dt:g} s)")
         half = np.sin(0.5 * th)
-        return np.sin(0.5 * th * m) ** 4 / (m * m * half * half)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a tiny theta: just below
+            out = np.sin(0.5 * th * m) ** 4 / (m * m * half * half)
+        tiny = np.abs(half) < _X_TINY
+        if np.any(tiny):  # (m sin(theta/2))^2 underflows: D = sin(m theta/2) / (m sin(theta/2)) is bounded
+            with np.errstate(invalid="ignore", divide="ignore"):
+                s = np.sin(0.5 * th * m)
+                d = np.where(half == 0.0, 1.0, s / (m * half))  # D -> 1 as theta -> 0
+            out = np.where(tiny, d * d * s * s, out)
+        return out
 
     def _second_moment(self, t, dt):
         return 0.5  # the mean of cos^2 over the phase
@@ -880,14 +987,15 @@ class Periodic(NoiseProcess):
         ndarray, shape (k,) or (R, k)
         """
         exact = self.avar(tau, dt)
-        if dt is None:
-            x = 0.5 * np.multiply.outer(self.omega, _check_tau(tau))
-            bound = 1.0 / (x * x)
-        else:
-            m = _factors(tau, _check_dt(dt))
-            th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
-            x = 0.5 * th * m
-            bound = 1.0 / (m * np.sin(0.5 * th)) ** 2
+        with np.errstate(divide="ignore", over="ignore"):  # the bound is read only from x >= pi/2 on, finite there
+            if dt is None:
+                x = 0.5 * np.multiply.outer(self.omega, _check_tau(tau))
+                bound = 1.0 / (x * x)
+            else:
+                m = _factors(tau, _check_dt(dt))
+                th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
+                x = 0.5 * th * m
+                bound = 1.0 / (m * np.sin(0.5 * th)) ** 2
         return np.where(x < 0.5 * np.pi, exact, bound)
 
     def _stream(self, scale, dt, rng):
