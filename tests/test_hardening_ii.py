@@ -335,3 +335,14 @@ def test_fuzz_periodic_extreme_frequencies():
         for call in (lambda p: p.avar([1e12], dt=1e12), lambda p: p.envelope([1e12], dt=1e12)):
             with pytest.raises(ValueError, match=r"^omega: omega dt beyond the float range"):
                 call(noise.Periodic([1.0, 1e300]))
+
+
+def test_fuzz_gauss_markov_stream_dt_over_tc_overflow():
+    """benchmarks/fuzz.py --seed 2: GaussMarkov(tc=5e-324).sample(...) printed 'overflow encountered in divide'
+    (dt / tc = inf). The stream is exactly white there (phi = 0, innovation 1): the rng's normals times the scale,
+    without a warning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        y = noise.GaussMarkov(tc=5e-324).sample([5.78463e-06], 1.0, 1501, np.random.default_rng(200))
+    z = np.random.default_rng(200).standard_normal((1501, 1, 1))[:, :, 0]
+    np.testing.assert_array_equal(y, z * 5.78463e-06)

@@ -451,7 +451,8 @@ def _ar1_sum(z, phi, innov, amp, state, first, out):
 
 def _ar1_stream(tc, variances, scale, dt, rng):
     """``(draw, value)`` of ``scale * sum_j sqrt(variances_j) AR1(tc_j)`` for C channels."""
-    a = dt / np.asarray(tc, float)
+    with np.errstate(over="ignore"):  # dt / tc beyond the float range: inf, phi = 0, innov = 1 (white), exactly
+        a = dt / np.asarray(tc, float)
     phi = np.exp(-a)
     innov = np.sqrt(-np.expm1(-2.0 * a))  # sqrt(1 - phi^2), accurate for dt << tc
     amp = np.sqrt(np.asarray(variances, float))
