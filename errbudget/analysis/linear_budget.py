@@ -566,7 +566,7 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     ['noise', 'bias']
     """
     if (estimator == "fused" if isinstance(estimator, str) else type(estimator) is FusedEstimator):
-        return _fused_budget(array, as_vector(omega, "omega"), errors, estimator, dt)
+        return _fused_budget(array, as_vector(omega, "omega"), errors, estimator, dt, alpha, average, duration)
     w, rows, assumptions = _moments(array, as_vector(omega, "omega"), errors, alpha, estimator, average, duration, dt)
     if not rows:
         assumptions.append("no error source given")
@@ -591,23 +591,40 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     return Budget(out, cov[0], offset[0], total, w[0], assumptions)
 
 
-def _fused_budget(array, w, errors, estimator, dt):
-    """The fused filter's budget: its Riccati steady state under the errors' white noise (see :func:`budget`)."""
-    from ..estimation.fusion import steady_state
+def _fused_budget(array, w, errors, estimator, dt, alpha=None, average=1, duration=None):
+    """The fused filter's budget: its Riccati steady state under the errors' white noise (see :func:`budget`).
+
+    ``alpha``, ``average`` and ``duration`` are checked as the other estimators' (a filter's steady state reads
+    none of them)."""
+    from ..estimation.fusion import solve_steady_state
+    from ..model.noise import DT_RANGE
     from ..model.sources import white_sigma_of
 
     if not isinstance(errors, SensorErrors):
         raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+    if alpha is not None:
+        as_vector(alpha, "alpha")
+    as_int(average, "average", minimum=1)
+    if duration is not None:
+        as_positive(duration, "duration", "s")
     if dt is None:
         raise ValueError("dt: the fused filter's steady state depends on the sample interval; give dt")
     dt = as_positive(dt, "dt", "s")
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise ValueError(f"dt: expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
     check_array(array)
     FusedEstimator().check(array)
+    if not np.any(w != 0):
+        raise ValueError("omega: |omega| = 0: the fused filter's update carries no information there (H = 0) and "
+                         "its covariance has no steady state (it grows as a random walk)")
     real = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
-    sigma = np.broadcast_to(np.asarray(white_sigma_of(real.values, dt), float), (array.n_elements,))
+    with np.errstate(all="ignore"):
+        sigma = np.broadcast_to(np.asarray(white_sigma_of(real.values, dt), float), (array.n_elements,))
     if not np.all(sigma > 0):
         raise ValueError("errors: the fused filter's budget is its steady state under white noise; give noise > 0")
-    ss = steady_state(array, w, sigma, dt)
+    if not np.all(np.isfinite(sigma)):
+        raise ValueError(f"errors: the white noise per sample at dt = {dt:g} s is beyond the float range")
+    ss = solve_steady_state(array, w, np.array(sigma), dt, noise="errors")
     size = float(sigma.max())
     row = BudgetRow("noise", "white noise (fused filter, steady state)", size, "m/s^2", "random", ss.std, ss.rms,
                     ss.rms / size, 1.0, ss.P, np.zeros(3))

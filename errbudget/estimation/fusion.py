@@ -72,9 +72,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["N_FUSED_STATE", "S_INDEX", "SINGULAR_CONDITION", "SteadyState", "alpha_of", "cholesky_in_place",
-           "correlated_noise", "forward_substitute", "fused_noise", "initial_state", "measurement_jacobian",
-           "noise_condition", "run_chunk", "steady_state", "ws_jacobian", "ws_residual"]
+__all__ = ["N_FUSED_STATE", "RICCATI_RESIDUAL", "S_INDEX", "SINGULAR_CONDITION", "SteadyState", "alpha_of",
+           "check_sigma", "cholesky_in_place", "correlated_noise", "forward_substitute", "fused_noise", "initial_state",
+           "measurement_jacobian", "noise_condition", "run_chunk", "solve_steady_state", "steady_state", "ws_jacobian",
+           "ws_residual"]
 
 #: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
 #: flag
@@ -221,6 +222,55 @@ class SteadyState:
         return float(np.sqrt(np.trace(self.P)))
 
 
+#: the largest residual of the Riccati equation taken, relative to Q (in the solver's units, where Q has unit norm):
+#: scipy returns a solution of a nearly singular pencil without a word
+RICCATI_RESIDUAL = 1e-6
+
+
+def check_sigma(sigma, n_elements, name="sigma"):
+    """The elements' white noise as the filters read it: real, finite and > 0, a number or one per element.
+
+    Parameters
+    ----------
+    sigma : float or array_like, shape (E,)
+        m/s^2.
+    n_elements : int
+        E, the array's number of elements.
+    name : str
+        The parameter's name in the errors.
+
+    Returns
+    -------
+    ndarray, shape (E,)
+        m/s^2.
+
+    Raises
+    ------
+    TypeError
+        Not numbers (complex ones included).
+    ValueError
+        Of another shape than () or (E,), not finite, or not > 0.
+    """
+    from .._validate import as_array
+
+    if np.iscomplexobj(sigma) or isinstance(sigma, complex):
+        raise TypeError(f"{name}: expected real white noise per element, m/s^2, got complex values")
+    s = as_array(sigma, name, ndim=(0, 1))
+    if s.ndim == 1 and s.shape != (n_elements,):
+        raise ValueError(f"{name}: expected a number or one value per element, shape ({n_elements},), got shape "
+                         f"{s.shape}")
+    if not np.all(s > 0):
+        raise ValueError(f"{name}: expected white noise > 0 m/s^2 on every element, got {float(np.min(s)):.3g}")
+    return np.broadcast_to(s, (n_elements,)).copy()
+
+
+def _beyond(what, w, sigma, dt, noise):
+    """The ValueError of a steady state that float64 cannot hold, naming the three parameters that set it."""
+    return ValueError(f"omega, {noise}, dt: the fused filter's steady state at |omega| = "
+                      f"{float(np.hypot.reduce(w)):.3g} rad/s, white noise {float(sigma.max()):.3g} m/s^2 and dt = "
+                      f"{dt:.3g} s is beyond float64's range: {what}")
+
+
 def steady_state(array, omega, sigma, dt):
     """The fused filter's steady-state covariance for a constant omega: the discrete Riccati equation.
 
@@ -230,44 +280,134 @@ def steady_state(array, omega, sigma, dt):
     (:func:`scipy.linalg.solve_discrete_are`, in its dual form with the cross term M).
     The covariance of omega_hat is then ``(I - J H/2) P^+ (I - J H/2)^T + Q'/4`` (the module's).
 
+    The equation is solved scaled: its solution scales with the covariances (Q, R_e, M by
+    a common factor c: X by c) and does not change when the measurement is scaled (H by k,
+    R_e by k^2, M by k), so the noise is taken at unit size and Q and R_e at unit norm;
+    the result is scaled back. A steady state float64 cannot resolve even so (the
+    filter's memory near 1/eps samples or more, an R_e singular in float64 at a high
+    rate, a covariance beyond the float range) is refused.
+
     Parameters
     ----------
     array : errbudget.Array
+        Mode ``'full'``.
     omega : array_like, shape (3,)
         rad/s (non-zero: at rest H = 0 and the covariance grows without bound).
     sigma : float or array_like, shape (E,)
-        White noise per element, m/s^2.
+        White noise per element, m/s^2 (real, finite, > 0).
     dt : float
-        s.
+        s, in :data:`errbudget.model.noise.DT_RANGE`.
 
     Returns
     -------
     SteadyState
+
+    Raises
+    ------
+    TypeError
+        ``array`` not an Array, ``sigma`` not real numbers.
+    ValueError
+        Naming the parameter: ``omega`` zero or not finite, ``sigma`` of the wrong shape,
+        not finite or not > 0, ``dt`` out of range, ``array`` not in mode ``'full'``;
+        ``omega, sigma, dt`` where the steady state is beyond float64's range.
     """
-    from scipy.linalg import solve_discrete_are
-
     from .._validate import as_positive, as_vector
+    from ..model.geometry import check_array
+    from ..model.noise import DT_RANGE
 
+    check_array(array)
+    if array.mode != "full":
+        raise ValueError(f"array: the fused filter reads the whole least-squares W; array {array.name!r} is in "
+                         f"mode {array.mode!r}")
     w = as_vector(omega, "omega")
     if not np.any(w != 0):
         raise ValueError("omega: |omega| = 0: the update carries no information there (H = 0) and the filter's "
                          "covariance has no steady state (it grows as a random walk)")
     dt = as_positive(dt, "dt", "s")
-    Q, R, C = fused_noise(array, sigma, dt)
-    H = measurement_jacobian(w)
-    Re, M = np.empty((6, 6)), np.empty((3, 6))
-    correlated_noise(H, Q, R, C, dt, Re, M)
-    X = solve_discrete_are(np.eye(3), H.T, Q, Re, s=M)
-    X = 0.5 * (X + X.T)
-    Rinv_H, J = np.linalg.solve(Re, H), np.linalg.solve(Re, M.T).T
-    Pp = np.linalg.inv(np.linalg.inv(X) + H.T @ Rinv_H)  # after the update
-    Qp = Q - J @ M.T
-    A = np.eye(3) - 0.5 * J @ H
-    P = A @ Pp @ A.T + 0.25 * Qp
-    P = 0.5 * (P + P.T)
-    T = (np.eye(3) - J @ H) @ (np.eye(3) - Pp @ H.T @ Rinv_H)  # the error's transition from one prior to the next
-    rho = float(np.max(np.abs(np.linalg.eigvals(T))))
-    return SteadyState(P, X, 1.0 / (1.0 - rho) if rho < 1 else float("inf"))
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise ValueError(f"dt: expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
+    return solve_steady_state(array, w, check_sigma(sigma, array.n_elements), dt)
+
+
+def solve_steady_state(array, w, sigma, dt, noise="sigma"):
+    """:func:`steady_state` of inputs already checked (its errors beyond float64 name ``omega``, ``noise``, ``dt``).
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        Mode ``'full'``.
+    w : ndarray, shape (3,)
+        omega, finite and non-zero, rad/s.
+    sigma : ndarray, shape (E,)
+        White noise per element, finite and > 0, m/s^2.
+    dt : float
+        s, in :data:`errbudget.model.noise.DT_RANGE`.
+    noise : str
+        The name of the noise's parameter in the caller (``'errors'`` for :func:`errbudget.budget`).
+
+    Returns
+    -------
+    SteadyState
+    """
+    import warnings
+
+    from scipy.linalg import LinAlgWarning, solve_discrete_are
+
+    s_max = float(sigma.max())
+    Q, R, C = fused_noise(array, sigma / s_max, dt)  # at unit noise: X, P scale with s_max^2
+    with np.errstate(all="ignore"):
+        H = measurement_jacobian(w)
+        Re, M = np.empty((6, 6)), np.empty((3, 6))
+        correlated_noise(H, Q, R, C, dt, Re, M)
+        cond = noise_condition(H, Q, R, C, dt)
+    if not cond <= SINGULAR_CONDITION:  # NaN too: R_e not finite
+        raise ValueError(f"omega, dt: |omega| = {float(np.hypot.reduce(w)):.3g} rad/s at dt = {dt:.3g} s is beyond "
+                         "the fused filter's numerical range for this array: its update's noise covariance R_e "
+                         "(whose angular-acceleration part grows as (|omega| dt)^2 against the rest) has condition "
+                         f"number {cond:.3g} > {SINGULAR_CONDITION:.2g}, singular in float64")
+    # scaled: Q/c, R_e k^2/c, M k/c, H k with c = |Q|, k^2 = c/|R_e|; then X = c X', P+ = c P+', P = c P'
+    c, r = float(np.linalg.norm(Q, 2)), float(np.linalg.norm(Re, 2))
+    if not (np.isfinite(c) and c > 0 and np.isfinite(r) and r > 0 and np.isfinite(c / r) and c / r > 0):
+        raise _beyond(f"the noise of the angular acceleration per sample ({c:.3g}) against the update's ({r:.3g}), "
+                      "at unit noise, under- or overflows", w, sigma, dt, noise)
+    k = np.sqrt(c / r)
+    Qs, Res, Ms, Hs = Q / c, Re / r, M / np.sqrt(c * r), H * k
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", LinAlgWarning)  # (a QZ iteration that failed): the solution is judged below
+        try:
+            X = solve_discrete_are(np.eye(3), Hs.T, Qs, Res, s=Ms)
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise _beyond(f"the Riccati equation is too ill-conditioned to solve there ({exc})", w, sigma, dt, noise) \
+                from None
+        X = 0.5 * (X + X.T)
+        ok = np.all(np.isfinite(X)) and np.all(np.linalg.eigvalsh(X) > 0)
+        if ok:
+            Rinv_H, J = np.linalg.solve(Res, Hs), np.linalg.solve(Res, Ms.T).T
+            Pp = np.linalg.inv(np.linalg.inv(X) + Hs.T @ Rinv_H)  # after the update
+            Qp = Qs - J @ Ms.T
+            A = np.eye(3) - 0.5 * J @ Hs
+            P = A @ Pp @ A.T + 0.25 * Qp
+            P = 0.5 * (P + P.T)
+            T = (np.eye(3) - J @ Hs) @ (np.eye(3) - Pp @ Hs.T @ Rinv_H)  # the error's transition, prior to prior
+            rho = float(np.max(np.abs(np.linalg.eigvals(T))))
+            # the Riccati equation's residual (Q has unit norm here)
+            G = X @ Hs.T + Ms
+            res = Qs - G @ np.linalg.solve(Hs @ X @ Hs.T + Res, G.T)
+            ok = (np.all(np.isfinite(P)) and np.all(np.linalg.eigvalsh(P) > 0) and rho < 1
+                  and float(np.linalg.norm(res, 2)) <= RICCATI_RESIDUAL)
+    if not ok:
+        raise _beyond("the Riccati equation's solution is not a covariance in float64 (the filter would average "
+                      "over more samples than float64 resolves)", w, sigma, dt, noise)
+    scale = s_max * s_max * c  # (a float product: inf beyond the range, refused below)
+    with np.errstate(all="ignore"):
+        P_out, X_out = P * scale, X * scale
+        trace = float(np.trace(P_out))  # the rms's square
+    tiny = np.finfo(float).tiny
+    if not (np.isfinite(trace) and np.all(np.isfinite(X_out)) and np.all(np.diag(P_out) >= tiny)
+            and np.all(np.diag(X_out) >= tiny)):
+        raise _beyond(f"its covariance ({float(np.trace(P)):.3g} times {s_max:.3g}^2 x {c:.3g} (rad/s)^2) under- "
+                      "or overflows", w, sigma, dt, noise)
+    return SteadyState(P_out, X_out, 1.0 / (1.0 - rho))
 
 
 def initial_state(x0, u, R, P0=None):

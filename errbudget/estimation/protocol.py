@@ -292,12 +292,14 @@ def _filter_rows(Y, P):
     return X
 
 
-def _filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0):
+def _filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0, gyro_std=0.0):
     """The ValueError of a filter stopped at sample ``k`` (its state ``omega`` and covariance ``P`` those of the
     sample's prediction; ``P`` and ``per_axis`` for the hybrid, whose update factors ``S = H P H^T + R_e``):
     naming ``motion`` where its (finite) rate makes the update singular in float64 (a condition number above
-    :data:`errbudget.estimation.fusion.SINGULAR_CONDITION`, of ``R_e`` or ``S``), else the readings (the
-    ``readings`` of :meth:`EstimatorRun.step`: huge or non-finite ones)."""
+    :data:`errbudget.estimation.fusion.SINGULAR_CONDITION`, of ``R_e`` or ``S``), or ``prior`` (the hybrid's
+    gyroscope) where that rate is within 10 times the gyroscope's own error ``gyro_std`` (rad/s: its white noise
+    per sample and its bias's prior std), which then set it; else the readings (the ``readings`` of
+    :meth:`EstimatorRun.step`: huge or non-finite ones)."""
     import numpy as np
 
     from .fusion import SINGULAR_CONDITION, measurement_jacobian, noise_condition
@@ -323,6 +325,11 @@ def _filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0
             cs = float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf")
             if cs > cond:
                 cond, which = cs, "innovation covariance S"
+    if np.all(np.isfinite(readings)) and np.isfinite(rate) and rate > 1e3 and 10.0 * gyro_std >= rate:
+        return ValueError(f"prior: the gyroscope's error (white noise per sample and bias, {gyro_std:.3g} rad/s) "
+                          f"puts the {what}'s omega at {rate:.3g} rad/s {at}, beyond its numerical range for this "
+                          f"array, noise and dt (the update's condition number {cond:.3g}); give a gyroscope of "
+                          "realistic figures")
     if np.all(np.isfinite(readings)) and np.isfinite(rate) and cond > SINGULAR_CONDITION:  # not NaN: R_e finite
         part = ("update's noise covariance R_e (whose angular-acceleration part grows as |omega|^2)" if which == "R_e"
                 else "update's innovation covariance S (omega's variance times |omega|^2 against the readings' "
@@ -410,12 +417,26 @@ class FusedEstimator(Estimator):
         import numpy as np
 
         if P0 is not None:
-            P = np.asarray(P0, dtype=float) if not isinstance(P0, (str, bytes)) else None
+            if np.iscomplexobj(P0) or isinstance(P0, complex):
+                raise TypeError("P0: expected a real 3x3 covariance, (rad/s)^2, got complex values")
+            try:
+                P = np.asarray(P0, dtype=float) if not isinstance(P0, (str, bytes)) else None
+            except (TypeError, ValueError, OverflowError):
+                P = None
             if P is None or P.shape != (3, 3) or not np.all(np.isfinite(P)):
                 raise ValueError(f"P0: expected a finite 3x3 covariance, got {P0!r:.60}")
-            if not np.allclose(P, P.T, rtol=1e-12, atol=0) or not np.all(np.linalg.eigvalsh(0.5 * (P + P.T)) > 0):
-                raise ValueError("P0: expected a symmetric positive-definite covariance (its eigenvalues "
-                                 f"{np.round(np.linalg.eigvalsh(0.5 * (P + P.T)), 12).tolist()} are not all > 0)")
+            # judged on the correlations D^-1/2 P D^-1/2 (D = diag P; positive definite iff P is), whose entries
+            # are near 1 whatever P's scale: P's own products and eigenvalues may overflow (1e300 * ones)
+            d = np.sqrt(np.abs(np.diag(P)))
+            with np.errstate(all="ignore"):
+                Cn = P / d[:, None] / d[None, :]
+                ok = (np.all(np.diag(P) > 0) and np.all(np.isfinite(Cn)) and np.allclose(Cn, Cn.T, rtol=1e-12, atol=0)
+                      and np.all(np.linalg.eigvalsh(0.5 * (Cn + Cn.T)) > 0))
+                if not ok:
+                    shown = ", ".join(f"{v:.6g}" for v in np.linalg.eigvalsh(0.5 * P + 0.5 * P.T))
+            if not ok:
+                raise ValueError(f"P0: expected a symmetric positive-definite covariance (its eigenvalues [{shown}] "
+                                 "are not all > 0, or it is not symmetric)")
             tiny = np.finfo(float).tiny
             if np.min(np.diag(P)) < tiny:  # the update reads the information 1/P0: it must be a float
                 raise ValueError(f"P0: expected variances >= {tiny:.3g} (rad/s)^2 (the filter's update reads its "
@@ -481,7 +502,7 @@ class _HybridRun(EstimatorRun):
         n = len(self.model["phi"])
         self.x, self.Pk = np.zeros(n), np.zeros((n, n))
         self.prev_a, self.started = np.zeros(3), np.zeros(1)
-        self.first, self.std, self.n0 = True, None, 0
+        self.first, self.std, self.n0, self.gyro_std = True, None, 0, 0.0
 
     def _start(self, g0):
         """The state before the first update: omega at the first gyro reading ``g0`` with a variance far larger
@@ -495,7 +516,7 @@ class _HybridRun(EstimatorRun):
         float64 (a bare LinAlgError at |omega| = 3e4 rad/s, or a turn-on bias of 10 rad/s at 1 rad/s)."""
         import numpy as np
 
-        from .fusion import measurement_jacobian
+        from .fusion import SINGULAR_CONDITION, measurement_jacobian, noise_condition
 
         self.x[:3] = g0
         var = np.array(self.model["stationary"], float)
@@ -505,14 +526,22 @@ class _HybridRun(EstimatorRun):
                          if self.turn_on_bias is None else self.turn_on_bias**2)
         self.Pk[:, :] = np.diag(var)
         gyro = self.gyro.arw**2 / self.dt + float(var[3:].max(initial=0.0))
+        self.gyro_std = float(np.sqrt(gyro))
         md = self.model
         array = np.inf
         if np.all(np.isfinite(g0)):
-            H = measurement_jacobian(np.asarray(g0, float))
-            Re = md["R"][:6, :6] - 0.5 * self.dt * (H @ md["C"][:, :6] + md["C"][:, :6].T @ H.T) \
-                + H @ (0.25 * md["Q"][:3, :3]) @ H.T
-            lam = np.linalg.eigvalsh(H.T @ np.linalg.solve(0.5 * (Re + Re.T), H))
-            array = 1.0 / lam[0] if lam[0] > 0 else np.inf
+            with np.errstate(all="ignore"):
+                H = measurement_jacobian(np.asarray(g0, float))
+                Re = md["R"][:6, :6] - 0.5 * self.dt * (H @ md["C"][:, :6] + md["C"][:, :6].T @ H.T) \
+                    + H @ (0.25 * md["Q"][:3, :3]) @ H.T
+                Re = 0.5 * (Re + Re.T)
+                # R_e singular in float64 at g0 (a huge rate, or a gyro whose first reading is its huge noise):
+                # the array's bound is then unknown here, and the first update refuses the state
+                # (_filter_failure) as at any sample
+                if np.all(np.isfinite(Re)) and noise_condition(H, md["Q"][:3, :3], md["R"][:6, :6], md["C"][:, :6],
+                                                               self.dt) <= SINGULAR_CONDITION:
+                    lam = np.linalg.eigvalsh(H.T @ np.linalg.solve(Re, H))
+                    array = 1.0 / lam[0] if lam[0] > 0 else np.inf
         self.Pk[:3, :3] = 1e6 * min(gyro, array) * np.eye(3)
 
     def step(self, Y, prior, t):
@@ -533,7 +562,7 @@ class _HybridRun(EstimatorRun):
         if bad >= 0:
             raise _filter_failure("hybrid filter", self.n0 + bad, float(t[bad]), self.x[:3],
                                   np.concatenate([Y[bad], G[bad]]), md["Q"][:3, :3], md["R"], md["C"], self.dt,
-                                  self.Pk, self.per_axis)
+                                  self.Pk, self.per_axis, self.gyro_std)
         self.n0 += m
         self.std = std
         return w, a, X
