@@ -139,3 +139,33 @@ def test_a_steady_state_at_a_subnormal_rate_is_refused_without_scipys_warning():
     """|omega| = 5e-324 per component: scipy's QZ iteration failed with a LinAlgWarning before its error."""
     msg = _clean(lambda: steady_state(PAPER, [5e-324] * 3, 1e-9, 1.0), ValueError, "omega")
     assert "float64" in msg
+
+
+def test_hybrid_refuses_a_turn_on_bias_whose_variance_leaves_no_float_range():
+    """turn_on_bias = 1e300: its square overflowed (OverflowError in the start); 1e200 ended in an error naming
+    'readings'. 1e150 runs."""
+    from errbudget.estimation.protocol import TURN_ON_BIAS_MAX, HybridEstimator
+
+    for t in (1e300, 1e200, 1.01 * TURN_ON_BIAS_MAX):
+        _clean(lambda: HybridEstimator(turn_on_bias=t), ValueError, "turn_on_bias")
+    r = eb.simulate(PAPER, eb.ConstantRotation.paper(1.0), errors=eb.SensorErrors(noise=1e-8), duration=20.0, dt=0.5,
+                    estimator=HybridEstimator(turn_on_bias=TURN_ON_BIAS_MAX),
+                    prior=eb.Gyroscope(arw=1e-7, bias_instability=2.6e-4, rate_random_walk=1e-10), seed=2,
+                    progress=False)
+    assert np.all(np.isfinite(r.omega_hat)) and np.max(np.abs(r.error)) < 1e-5
+
+
+@pytest.mark.parametrize("arw", [5e-324, 1e-170])
+def test_hybrid_refuses_a_gyro_whose_white_noise_has_no_float_variance(arw):
+    """arw = 5e-324: its variance per sample underflowed to 0, and the run ended in an error naming 'readings'."""
+    def run():
+        eb.simulate(PAPER, eb.ConstantRotation([0.0, -6e-07, 8e-07]), errors=eb.SensorErrors(noise=1e-08),
+                    duration=1.0, dt=1.0, estimator="hybrid", prior=eb.Gyroscope(arw=arw), seed=1397, progress=False)
+    _clean(run, ValueError, "prior")
+
+
+def test_budget_fused_at_a_rate_of_1e154_names_omega():
+    """R_e's entries near 1e308: numpy's eigvalsh did not converge (a bare LinAlgError in noise_condition)."""
+    _clean(lambda: eb.budget(eb.Array.paper(0.0356754), [1e154] * 3,
+                             eb.SensorErrors(noise_density="0.0157152 ug/Hz^(1/2)"), estimator=FusedEstimator(),
+                             dt=0.0356754), ValueError, "omega")

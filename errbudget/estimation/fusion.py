@@ -141,15 +141,21 @@ def noise_condition(H, Q, R, C, dt):
     Returns
     -------
     float
-        ``lambda_max / lambda_min`` (inf if ``R_e`` is not positive definite as computed, NaN if it is not
-        finite: omega's square beyond the float range).
+        ``lambda_max / lambda_min`` (inf if ``R_e`` is not positive definite as computed or its eigenvalues do
+        not converge, NaN if it is not finite: omega's square beyond the float range).
     """
     H, Q, R, C = (np.asarray(a, float) for a in (H, Q, R, C))
     with np.errstate(all="ignore"):
         Re = R - 0.5 * dt * (H @ C + C.T @ H.T) + H @ (0.25 * Q) @ H.T
         if not np.all(np.isfinite(Re)):
             return float("nan")
-        lam = np.linalg.eigvalsh(0.5 * (Re + Re.T))
+        scale = float(np.max(np.abs(Re)))  # (the ratio does not depend on it; entries near 1e308 do not converge)
+        if not scale > 0:
+            return float("inf")
+        try:
+            lam = np.linalg.eigvalsh(0.5 * (Re / scale + Re.T / scale))
+        except np.linalg.LinAlgError:
+            return float("inf")
     return float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf")
 
 

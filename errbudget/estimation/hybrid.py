@@ -86,10 +86,19 @@ def hybrid_model(array, sigma, gyroscope, dt):
     if not gyroscope.arw > 0:
         raise ValueError("prior: the 'hybrid' estimator weighs the gyroscope's readings by its white noise; give "
                          "the Gyroscope an arw > 0")
+    arw, rrw, bi = float(gyroscope.arw), float(gyroscope.rate_random_walk), float(gyroscope.bias_instability)
+    var_g = arw * arw / dt  # (float products: 0 or inf beyond the range, no OverflowError)
+    if not np.finfo(float).tiny <= var_g < np.inf:
+        raise ValueError(f"prior: the gyroscope's white noise per sample, arw/sqrt(dt) = {arw:.3g}/sqrt({dt:.3g} s), "
+                         f"has a variance ({var_g:.3g} (rad/s)^2) beyond the float range: the 'hybrid' filter weighs "
+                         "its readings by its inverse")
+    if not (rrw * rrw * dt < np.inf and bi * bi < np.inf):
+        raise ValueError(f"prior: the gyroscope's rate random walk ({rrw:.3g}) or bias instability ({bi:.3g}) has a "
+                         "variance beyond the float range")
     Qw, Rs, Cs = fused_noise(array, sigma, dt)
     if gyroscope.bias_instability > 0:
         fl = Flicker(per_decade=FLICKER_TERMS_PER_DECADE)
-        tc, v = np.asarray(fl.tc, float), np.asarray(fl.variances, float) * gyroscope.bias_instability**2
+        tc, v = np.asarray(fl.tc, float), np.asarray(fl.variances, float) * (bi * bi)
     else:
         tc, v = np.zeros(0), np.zeros(0)
     J = len(tc)
@@ -101,7 +110,7 @@ def hybrid_model(array, sigma, gyroscope, dt):
     stationary = np.zeros(n)
     for a in range(3):
         base = 3 + a * per_axis
-        Q[base, base] = gyroscope.rate_random_walk**2 * dt
+        Q[base, base] = rrw * rrw * dt
         for j in range(J):
             f = np.exp(-dt / tc[j])
             phi[base + 1 + j] = f
@@ -109,7 +118,7 @@ def hybrid_model(array, sigma, gyroscope, dt):
             stationary[base + 1 + j] = v[j]
     R = np.zeros((9, 9))
     R[:6, :6] = Rs
-    R[6:, 6:] = np.eye(3) * gyroscope.arw**2 / dt
+    R[6:, 6:] = np.eye(3) * var_g
     C = np.zeros((3, 9))
     C[:, :6] = Cs
     return {"phi": phi, "Q": Q, "R": R, "C": C, "n_gm": J, "stationary": stationary}

@@ -32,9 +32,12 @@ from __future__ import annotations
 # (errbudget --help stays under 0.3 s)
 
 __all__ = ["ESTIMATORS", "Estimator", "EstimatorRun", "FusedEstimator", "HybridEstimator", "IntegrateEstimator",
-           "MLEstimator", "METHODS", "MAX_ITERS", "WEstimator", "W_METHODS", "get_estimator"]
+           "MLEstimator", "METHODS", "MAX_ITERS", "TURN_ON_BIAS_MAX", "WEstimator", "W_METHODS", "get_estimator"]
 
 MAX_ITERS = 1000  #: the most Gauss-Newton steps per sample of the 'ml' estimator
+#: the largest ``turn_on_bias`` of :class:`HybridEstimator`, rad/s: its square, a variance of the filter's state, is
+#: then 1e300, within the float range with room for the filter's sums (1e200 made them overflow)
+TURN_ON_BIAS_MAX = 1e150
 
 
 class EstimatorRun:
@@ -520,13 +523,16 @@ class _HybridRun(EstimatorRun):
 
         self.x[:3] = g0
         var = np.array(self.model["stationary"], float)
+        white = self.gyro.arw * self.gyro.arw / self.dt
+        b = 10.0 * self.gyro.bias_instability + abs(self.gyro.bias)
+        own = b * b + white  # (float products: inf beyond the range, no OverflowError)
         for a in range(3):
             base = 3 + a * self.per_axis
-            var[base] = ((10.0 * self.gyro.bias_instability + abs(self.gyro.bias)) ** 2 + self.gyro.arw**2 / self.dt
-                         if self.turn_on_bias is None else self.turn_on_bias**2)
+            var[base] = own if self.turn_on_bias is None else self.turn_on_bias * self.turn_on_bias
         self.Pk[:, :] = np.diag(var)
-        gyro = self.gyro.arw**2 / self.dt + float(var[3:].max(initial=0.0))
-        self.gyro_std = float(np.sqrt(gyro))
+        gyro = white + float(var[3:].max(initial=0.0))
+        # the gyro's own error, from its figures (a turn_on_bias given to the estimator is not the prior's)
+        self.gyro_std = float(np.sqrt(white + max(own, float(np.max(self.model["stationary"], initial=0.0)))))
         md = self.model
         array = np.inf
         if np.all(np.isfinite(g0)):
@@ -578,7 +584,7 @@ class HybridEstimator(Estimator):
     ----------
     turn_on_bias : float, optional
         The standard deviation of the gyroscope's unknown constant (turn-on) bias that the
-        filter starts with, rad/s (>= 0; 0: the bias is known to be the datasheet's, e.g.
+        filter starts with, rad/s (0 .. :data:`TURN_ON_BIAS_MAX`; 0: the bias is known to be the datasheet's, e.g.
         after a calibration). Default ``sqrt((10 B + |b|)^2 + N^2/dt)`` from the gyroscope's
         figures (:mod:`.hybrid`).
     """
@@ -592,6 +598,9 @@ class HybridEstimator(Estimator):
         from .._validate import as_nonnegative
 
         self.turn_on_bias = None if turn_on_bias is None else as_nonnegative(turn_on_bias, "turn_on_bias", "rad/s")
+        if self.turn_on_bias is not None and self.turn_on_bias > TURN_ON_BIAS_MAX:
+            raise ValueError(f"turn_on_bias: expected at most {TURN_ON_BIAS_MAX:g} rad/s (its variance, the filter's "
+                             f"initial one, must leave the float range room), got {self.turn_on_bias:.3g}")
 
     def check(self, array, sigma=None):
         """See :meth:`Estimator.check`: as the fused filter's.
