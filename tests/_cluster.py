@@ -17,6 +17,12 @@ every worker are child processes started from the ``dask`` command of the interp
 - :func:`cluster` is a function-scoped pytest fixture yielding a started :class:`Cluster` (2 workers of 1
   thread, or the keyword arguments of an indirect parametrisation).
 - :func:`unreachable_address` is a ``tcp://127.0.0.1:PORT`` where nothing listens.
+- :func:`as_another_user` runs a client in a child process under another uid (``nobody``) that tries to
+  run code on a scheduler without (or, as a control, with) its credentials, and reports what happened.
+- :func:`write_tls_files` writes a self-signed certificate and its key (PEM files, made with
+  ``cryptography``), and :func:`security_of` is the client's :class:`distributed.security.Security` for them;
+  ``Cluster(tls=True)`` starts the scheduler and the workers on ``tls://`` with such files of its own
+  (mutual TLS: every connection must present a certificate the cluster's CA signed).
 
 Workers run **without a nanny** (``--no-nanny``) by default: the process started is the worker itself,
 so its pid is the one the scheduler reports, and :meth:`Cluster.kill_worker` (SIGKILL) really removes a
@@ -56,11 +62,12 @@ import tempfile
 import shutil
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
 
-__all__ = ["DaskMissing", "ClusterError", "Cluster", "find_dask", "require_dask", "cluster_env",
-           "unreachable_address", "cluster", "BLAS_THREAD_VARIABLES"]
+__all__ = ["DaskMissing", "ClusterError", "Cluster", "TLSFiles", "find_dask", "require_dask", "cluster_env",
+           "unreachable_address", "write_tls_files", "security_of", "as_another_user", "OTHER_UID", "cluster", "BLAS_THREAD_VARIABLES"]
 
 REPO = Path(__file__).resolve().parent.parent
 TESTS = Path(__file__).resolve().parent
@@ -193,6 +200,191 @@ def unreachable_address():
     return f"tcp://127.0.0.1:{port}"
 
 
+class TLSFiles(NamedTuple):
+    """Paths of the PEM files of :func:`write_tls_files`."""
+
+    ca_file: Path
+    cert: Path
+    key: Path
+
+
+def write_tls_files(directory, name="dask-test"):
+    """A new self-signed certificate (its own CA) and its private key, as PEM files.
+
+    The scheme of :meth:`distributed.security.Security.temporary` (RSA 2048, SHA-256, valid a day), written to
+    files, as a real cluster's ``--tls-ca-file``, ``--tls-cert`` and ``--tls-key`` are: every role (scheduler,
+    workers, clients) uses the same pair, and only a peer presenting a certificate signed by it is accepted.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        Where the files go (created if missing).
+    name : str
+        The certificate's common name and the files' stem.
+
+    Returns
+    -------
+    TLSFiles
+        ``ca_file`` and ``cert`` (the same file: the certificate is its own CA) and ``key`` (mode 0600).
+    """
+    import datetime
+
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import rsa
+    from cryptography.x509.oid import NameOID
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    key = rsa.generate_private_key(public_exponent=65537, key_size=2048)
+    subject = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, name)])
+    now = datetime.datetime.now(tz=datetime.timezone.utc)
+    cert = (x509.CertificateBuilder().subject_name(subject).issuer_name(subject).public_key(key.public_key())
+            .serial_number(x509.random_serial_number()).not_valid_before(now - datetime.timedelta(minutes=5))
+            .not_valid_after(now + datetime.timedelta(days=1))
+            .add_extension(x509.SubjectAlternativeName([x509.DNSName(name)]), critical=False)
+            .sign(key, hashes.SHA256()))
+    cert_path, key_path = directory / f"{name}.crt", directory / f"{name}.key"
+    cert_path.write_bytes(cert.public_bytes(serialization.Encoding.PEM))
+    fd = os.open(key_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
+                                   serialization.NoEncryption()))
+    return TLSFiles(cert_path, cert_path, key_path)
+
+
+def security_of(files):
+    """The client's security configuration for the files of :func:`write_tls_files`.
+
+    Parameters
+    ----------
+    files : TLSFiles
+
+    Returns
+    -------
+    distributed.security.Security
+        ``require_encryption=True``, with ``files`` as CA, client certificate and key.
+    """
+    from distributed.security import Security
+
+    return Security(require_encryption=True, tls_ca_file=str(files.ca_file), tls_client_cert=str(files.cert),
+                    tls_client_key=str(files.key))
+
+
+#: the uid of :func:`as_another_user`: ``nobody``
+OTHER_UID = 65534
+
+_INTRUDER = r"""
+import json, os, socket, ssl, sys
+
+from distributed import Client
+from distributed.security import Security
+
+
+def failure(exc):
+    return {"outcome": "refused", "type": type(exc).__name__, "mro": [k.__name__ for k in type(exc).__mro__],
+            "error": " ".join(str(exc).split())[:300]}
+
+
+def attempt(address, security, timeout="5s"):
+    try:
+        with Client(address, security=security, timeout=timeout) as c:
+            return {"outcome": "ran", "value": c.submit(os.getuid, pure=False).result(timeout=30)}
+    except BaseException as exc:
+        return failure(exc)
+
+
+def raw_tls(address):  # a TLS handshake with no client certificate, then bytes
+    host, port = address.split("//", 1)[1].rsplit(":", 1)
+    ctx = ssl.create_default_context()
+    ctx.check_hostname, ctx.verify_mode = False, ssl.CERT_NONE
+    try:
+        with socket.create_connection((host, int(port)), timeout=5) as s, ctx.wrap_socket(s) as t:
+            t.sendall(bytes(64))
+            data = t.recv(1 << 16)
+    except BaseException as exc:
+        return failure(exc)
+    return {"outcome": "ran" if data else "refused", "type": "EOF", "mro": [], "error": repr(data[:60])}
+
+
+address, uid = sys.argv[1], int(sys.argv[2])
+given = json.loads(sys.stdin.read() or "null")
+foreign = Security.temporary()  # a credential of its own, not the cluster's
+mine = None if given is None else Security(require_encryption=True, **given)
+# still root: load what the attempts import lazily (this interpreter's files may be unreadable to the other uid)
+attempt("tcp://127.0.0.1:1", None, timeout="0.5s")
+os.setgroups([])
+os.setgid(uid)
+os.setuid(uid)
+ids = {"uid": os.getuid(), "euid": os.geteuid(), "gid": os.getgid(), "groups": os.getgroups()}
+try:
+    os.setuid(0)
+    ids["regained_root"] = True
+except PermissionError:
+    ids["regained_root"] = False
+out = {"ids": ids}
+if address.startswith("tls://"):
+    out["tcp"] = attempt("tcp://" + address[len("tls://"):], None)
+    out["tls_without_certificate"] = attempt(address, Security(require_encryption=True))
+    out["tls_other_credential"] = attempt(address, foreign)
+    out["raw_tls"] = raw_tls(address)
+else:
+    out["tcp"] = attempt(address, None)
+if mine is not None:
+    out["tls_given_credential"] = attempt(address, mine)
+print("RESULT " + json.dumps(out))
+"""
+
+
+def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
+    """Try, from a process under another uid, to run ``os.getuid`` on the workers of ``address``.
+
+    The child starts as this process's user (root: only root can change its uid), loads what it needs, drops
+    to ``uid`` (supplementary groups, gid, uid; it checks it cannot regain root), and only then connects.
+    Against a ``tls://`` address it tries a plain ``tcp://`` connection, TLS without a certificate, TLS with a
+    credential of its own (``Security.temporary()``), and a bare TLS handshake without a client certificate;
+    against any other address, a plain connection; and with ``credentials``, the cluster's own (a control:
+    what the same child can do when it has them).
+
+    Parameters
+    ----------
+    address : str
+        The scheduler.
+    credentials : dict or None
+        ``tls_ca_file``, ``tls_client_cert``, ``tls_client_key`` (PEM text or paths) handed to the child on
+        its stdin, before it drops its uid.
+    uid : int
+        The other user (also its gid).
+    timeout : float
+        Bound (s) on the child.
+
+    Returns
+    -------
+    dict
+        ``"ids"`` (the child's uid, euid, gid, groups after the drop, and ``regained_root``), and per attempt
+        ``{"outcome": "ran", "value": <the worker's uid>}`` or ``{"outcome": "refused", "type", "mro",
+        "error"}``.
+
+    Raises
+    ------
+    RuntimeError
+        When the child does not print its result (its stderr in the message).
+    """
+    import json
+
+    p = subprocess.run([sys.executable, "-c", _INTRUDER, address, str(uid)], input=json.dumps(credentials),
+                       capture_output=True, text=True, timeout=timeout, cwd="/", env={**cluster_env(), "TMPDIR": "/tmp"})
+    line = next((ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")), None)
+    if line is None:
+        raise RuntimeError(f"the child under uid {uid} printed no result (exit {p.returncode}):\n{_cut(p.stderr)}")
+    return json.loads(line[len("RESULT "):])
+
+
+def _cut(text, n=_TAIL):
+    text = text.strip()
+    return text if len(text) <= n else "..." + text[-n:]
+
+
 def _die_with_parent():
     """``preexec_fn``: the child receives SIGKILL when the thread that started it ends (Linux only)."""
     try:
@@ -238,11 +430,20 @@ class Cluster:
         Extra environment variables of every process (see :func:`cluster_env`).
     scheduler_args, worker_args : sequence of str
         Extra command-line arguments of ``dask scheduler`` and of each ``dask worker``.
+    tls : bool
+        Listen and connect on ``tls://`` only, with certificate files of the cluster's own
+        (:func:`write_tls_files` in ``<directory>/tls``; ``--tls-ca-file``, ``--tls-cert``, ``--tls-key`` of
+        every process). Default False: plain ``tcp://``, no authentication.
 
     Attributes
     ----------
     address : str or None
-        The scheduler's address, ``"tcp://127.0.0.1:PORT"``, once started.
+        The scheduler's address, ``"tcp://127.0.0.1:PORT"`` (``"tls://..."`` with ``tls``), once started.
+    tls_files : TLSFiles or None
+        With ``tls``, once started: the cluster's certificate and key files.
+    security : distributed.security.Security or None
+        With ``tls``, once started: the client's configuration for them (:func:`security_of`); every client of
+        this class uses it.
     scheduler : subprocess.Popen or None
         The scheduler process.
     workers : list of subprocess.Popen
@@ -269,7 +470,7 @@ class Cluster:
     """
 
     def __init__(self, n_workers=2, nthreads=1, nanny=False, timeout=30.0, directory=None, env=None,
-                 scheduler_args=(), worker_args=()):
+                 scheduler_args=(), worker_args=(), tls=False):
         if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
             raise ValueError(f"n_workers: expected an integer >= 1, got {n_workers!r}")
         if isinstance(nthreads, bool) or not isinstance(nthreads, int) or nthreads < 1:
@@ -282,6 +483,9 @@ class Cluster:
         self.directory = None
         self.env = cluster_env(env)
         self.scheduler_args, self.worker_args = list(scheduler_args), list(worker_args)
+        self.tls = bool(tls)
+        self.tls_files = None
+        self.security = None
         self.address = None
         self.scheduler = None
         self.workers = []
@@ -360,9 +564,15 @@ class Cluster:
             self.directory.mkdir(parents=True, exist_ok=True)
         try:
             sfile = self.directory / "scheduler.json"
+            tls_args = []
+            if self.tls:
+                self.tls_files = write_tls_files(self.directory / "tls")
+                self.security = security_of(self.tls_files)
+                tls_args = ["--protocol", "tls", "--tls-ca-file", str(self.tls_files.ca_file),
+                            "--tls-cert", str(self.tls_files.cert), "--tls-key", str(self.tls_files.key)]
             self.scheduler = self._spawn(
                 [dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                 "--dashboard-address", "127.0.0.1:0",
+                 "--dashboard-address", "127.0.0.1:0", *tls_args,
                  "--scheduler-file", str(sfile), *self.scheduler_args], self.directory / "scheduler.log")
             self.address = self._wait_scheduler_file(sfile)
             for i in range(self.n_workers):
@@ -371,7 +581,7 @@ class Cluster:
                 self.workers.append(self._spawn(
                     [dask, "worker", self.address, "--host", "127.0.0.1", "--nthreads", str(self.nthreads),
                      "--nworkers", "1", "--nanny" if self.nanny else "--no-nanny", "--no-dashboard",
-                     "--dashboard-address", "127.0.0.1:0",
+                     "--dashboard-address", "127.0.0.1:0", *tls_args,
                      "--name", f"worker-{i}", "--local-directory", str(wdir), *self.worker_args],
                     self.directory / f"worker-{i}.log"))
             self._wait_workers()
@@ -387,7 +597,7 @@ class Cluster:
         deadline = time.monotonic() + self.timeout
         dead = None
         # the client is closed before _fail stops the cluster (else it logs its lost connection)
-        with Client(self.address, timeout=f"{self.timeout}s") as client:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as client:
             while dead is None:
                 dead = next((w for w in self.workers if w.poll() is not None), None)
                 if dead is not None:
@@ -458,7 +668,8 @@ class Cluster:
         Parameters
         ----------
         **kwargs
-            Passed to :class:`distributed.Client`; ``timeout`` defaults to :attr:`timeout` seconds.
+            Passed to :class:`distributed.Client`; ``timeout`` defaults to :attr:`timeout` seconds and
+            ``security`` to :attr:`security`.
 
         Returns
         -------
@@ -468,6 +679,7 @@ class Cluster:
         from distributed import Client
 
         kwargs.setdefault("timeout", f"{self.timeout}s")
+        kwargs.setdefault("security", self.security)
         c = Client(self.address, **kwargs)
         self._clients.append(c)
         return c
@@ -511,7 +723,7 @@ class Cluster:
         def pids(dask_scheduler):  # nested, so that cloudpickle sends it by value
             return {a: ws.pid for a, ws in dask_scheduler.workers.items()}
 
-        with Client(self.address, timeout=f"{self.timeout}s") as c:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as c:
             info = {a: dict(w) for a, w in c.scheduler_info(n_workers=-1)["workers"].items()}
             for a, pid in c.run_on_scheduler(pids).items():
                 info.setdefault(a, {})["pid"] = pid
@@ -541,7 +753,7 @@ class Cluster:
 
         timeout = self.timeout if timeout is None else float(timeout)
         t0 = time.monotonic()
-        with Client(self.address, timeout=f"{self.timeout}s") as c:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as c:
             while True:
                 have = len(c.scheduler_info(n_workers=-1)["workers"])
                 if have == n:
