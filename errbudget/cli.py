@@ -385,16 +385,76 @@ def report_cmd(config, out, mc, no_optimise, no_progress, force):
     _wrote(paths)
 
 
+_TLS_OPTIONS = (("tls_ca_file", "--tls-ca-file"), ("tls_cert", "--tls-cert"), ("tls_key", "--tls-key"))
+
+
+def _tls(f):
+    """The --tls-ca-file, --tls-cert, --tls-key options of a command with --scheduler (those of ``dask worker``)."""
+    f = click.option("--tls-key", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
+                     help="Its private key (PEM), unless it is in the --tls-cert file.")(f)
+    f = click.option("--tls-cert", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
+                     help="This client's certificate (PEM), signed by that CA.")(f)
+    f = click.option("--tls-ca-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
+                     metavar="FILE", help="With --scheduler tls://...: the cluster's CA certificate (PEM); connect "
+                     "with it, --tls-cert and --tls-key (mutual TLS). Default: Dask's configuration "
+                     "(distributed.comm.tls.*).")(f)
+    return f
+
+
+def _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key):
+    """The ``security=`` of :func:`errbudget.sweeps.sweep` from the options: None (Dask's configuration) when no
+    --tls-* option is given, else mutual TLS with the given files, encryption required."""
+    given = {opt: v for (key, opt), v in zip(_TLS_OPTIONS, (tls_ca_file, tls_cert, tls_key)) if v is not None}
+    if not given:
+        return None
+    first = next(iter(given))
+    if scheduler is None:
+        raise ValueError(f"option {first}: needs --scheduler (the local cluster makes its own credentials)")
+    if tls_cert is None:
+        raise ValueError(f"option {first}: needs --tls-cert (this client's certificate) and --tls-ca-file")
+    if tls_ca_file is None:
+        raise ValueError("option --tls-cert: needs --tls-ca-file (the CA that signed the cluster's certificates)")
+    from distributed.security import Security
+
+    return Security(require_encryption=True, tls_ca_file=str(tls_ca_file), tls_client_cert=str(tls_cert),
+                    tls_client_key=None if tls_key is None else str(tls_key))
+
+
+def _cluster_errors(given_tls):
+    """A context: the library's ``scheduler:`` / ``security:`` / ``out:`` errors as the options'."""
+    prefixes = {"scheduler:": "option --scheduler:", "out:": "option --out:"}
+    if given_tls:
+        prefixes.update({"security: tls_ca_file": "option --tls-ca-file:",
+                         "security: tls_client_cert": "option --tls-cert (or --tls-key):"})
+    else:
+        prefixes.update({"security: tls_ca_file": "Dask's configuration distributed.comm.tls.ca-file:",
+                         "security: tls_client_cert": "Dask's configuration distributed.comm.tls.client.cert:"})
+
+    @contextlib.contextmanager
+    def ctx():
+        try:
+            yield
+        except ValueError as exc:
+            msg = str(exc)
+            for name, option in prefixes.items():
+                if msg.startswith(name):
+                    raise ValueError(f"{option}{msg[len(name):].removeprefix(':')}") from None
+            raise
+    return ctx()
+
+
 @main.command("sweep", short_help="A parameter sweep on Dask, written as NetCDF or Zarr.")
 @click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(path_type=Path), required=True,
               help="Result: .nc (NetCDF) or .zarr; an unfinished sweep of the same file resumes.")
-@click.option("--scheduler", default=None, help="Address of a running Dask scheduler (tcp://host:port); default: a "
-              "local cluster of one process per core.")
+@click.option("--scheduler", default=None, help="Address of a running Dask scheduler (tls://host:port with --tls-*, "
+              "or tcp://host:port: unauthenticated, with a warning); default: a local cluster of one process per "
+              "core, TLS with credentials made for it.")
+@_tls
 @click.option("--workers", type=int, default=None, help="Worker processes of the local cluster (default: one per core).")
 @click.option("--overwrite", is_flag=True, help="Replace a result (or unfinished points) of another sweep.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
-def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
+def sweep_cmd(sweep_file, out, scheduler, tls_ca_file, tls_cert, tls_key, workers, overwrite, no_progress):
     """Run the sweep of SWEEP_FILE (TOML: a base config, [sweep], [task], [[axis]]; see errbudget.sweeps).
 
     Each point is stored as it finishes; run the same command again after an
@@ -404,22 +464,23 @@ def sweep_cmd(sweep_file, out, scheduler, workers, overwrite, no_progress):
     (with the messages), and the command prints one line (Error: and the
     first message) and exits with code 1 (2 is for input refused before anything
     runs).
+
+    The local cluster accepts only connections that present the credential made for
+    it (mutual TLS), so other users of the machine cannot run code on it. A real
+    cluster: --scheduler tls://host:port with --tls-ca-file, --tls-cert and
+    --tls-key (or Dask's configuration distributed.comm.tls.*); a tcp:// scheduler
+    runs with a warning: anyone who can reach its port can run code on its workers.
     """
     from .sweeps import load_sweep, sweep
 
     with _input_errors():
         if workers is not None and workers < 1:
             raise ValueError(f"option --workers: expected an integer >= 1, got {workers}")
+        security = _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key)
         spec = load_sweep(sweep_file)
-        try:
+        with _cluster_errors(security is not None):  # the library names its parameters; here they are options
             ds = sweep(spec, out, scheduler=scheduler, n_workers=workers, overwrite=overwrite,
-                       progress=not no_progress)
-        except ValueError as exc:  # the library names its parameters; here they are options
-            msg = str(exc)
-            for name in ("scheduler", "out"):
-                if msg.startswith(name + ":"):
-                    raise ValueError(f"option --{name}:{msg[len(name) + 1:]}") from None
-            raise
+                       progress=not no_progress, security=security)
     messages = ds["error"].values.ravel()
     failed, n = int((messages != "").sum()), messages.size
     if failed == n:
@@ -738,10 +799,13 @@ def fig4_cmd(quick, out_dir, no_progress, force):
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Worker processes of the local Dask cluster [default: one per core].")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Run on the Dask cluster of this scheduler (tcp://host:port) instead of a local one.")
+              help="Run on the Dask cluster of this scheduler (tls://host:port with --tls-*, or tcp://host:port: "
+              "unauthenticated, with a warning) instead of a local one (TLS with credentials made for it).")
+@_tls
 @click.option("--serial", is_flag=True, help="Run every part in this process, one call after another (no cluster).")
 @click.pass_context
-def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, serial):
+def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, tls_ca_file, tls_cert, tls_key,
+            serial):
     """Everything: Fig. 3a (drift axis worst, and along omega), Fig. 3b, directions, scaling, Fig. 4.
 
     The parts' independent calls (runs, Monte-Carlo points, linearised curves) are
@@ -751,7 +815,8 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, s
     index.html (the reproduction table, one row per number the paper states beside
     ours, and every figure, self-contained), reproduction.csv and reproduction.md.
     Existing files are refused (every file of every part checked before the first
-    run) unless --force, which is passed to each part.
+    run) unless --force, which is passed to each part. The cluster's security is that
+    of errbudget sweep (its --scheduler and --tls-* options).
     """
     from .report.paper import directions_files, fig3a_files, fig3b_files, index_files, write_index
     from .report.resolution import fig4_files
@@ -759,8 +824,10 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, s
     from .sweeps import PlanBatch
 
     with _input_errors():
-        if serial and (workers is not None or scheduler is not None):
-            raise ValueError("option --serial: runs in this process; leave out --workers and --scheduler")
+        if serial and (workers is not None or scheduler is not None
+                       or any(v is not None for v in (tls_ca_file, tls_cert, tls_key))):
+            raise ValueError("option --serial: runs in this process; leave out --workers, --scheduler and --tls-*")
+        security = _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key)
         _check_outputs(out_dir, [*fig3a_files(_fig3a_name("worst")), *fig3a_files(_fig3a_name("along")),
                                  *fig3b_files(), *directions_files(), *scaling_files(), *fig4_files(),
                                  *index_files()], force)
@@ -775,10 +842,11 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, s
     results = {}
     with contextlib.ExitStack() as stack:
         if not serial:
-            with _input_errors():
+            with _input_errors(), _cluster_errors(security is not None):
                 plans = {_paper_key(cmd.name, **kw): _paper_plan(cmd.name, **kw) for _, cmd, kw in parts}
                 batch = stack.enter_context(PlanBatch(plans, scheduler=scheduler, n_workers=workers,
-                                                      progress=not no_progress, desc="paper all"))
+                                                      progress=not no_progress, desc="paper all",
+                                                      security=security))
             ctx.meta[_PAPER_BATCH] = batch
         for key, cmd, kw in parts:
             quiet = {} if cmd is scaling_cmd else {"no_progress": no_progress or not serial}

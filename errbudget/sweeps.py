@@ -21,7 +21,8 @@ with these sections over it), plus
     # lo = 0.1, hi = 2.0, scale = "log" # sampled: the range, linear or log
 
 :func:`sweep` runs the points on a ``dask.distributed`` cluster (a local cluster of one
-process per core by default, or ``client=`` / ``scheduler=`` an existing one) and writes
+process per core by default, reachable only over TLS with credentials made for it, or
+``client=`` / ``scheduler=`` an existing one, with ``security=``) and writes
 an :class:`xarray.Dataset` (dimensions: the axes for a grid, ``point`` for a sampled
 design, plus ``component`` or ``tau`` where the task has them; every variable with
 ``units`` and ``long_name``) as NetCDF (``.nc``, h5netcdf) or Zarr (``.zarr``), the
@@ -54,8 +55,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "load_sweep", "local_cluster",
-           "point_seed", "run_plans", "run_point", "sweep", "sweep_from_dict"]
+__all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "UnsecuredSchedulerWarning", "load_sweep",
+           "local_cluster", "point_seed", "run_plans", "run_point", "sweep", "sweep_from_dict"]
 
 SAMPLINGS = ("grid", "random", "sobol", "halton", "lhs")
 #: the largest number of points of one sweep
@@ -650,23 +651,129 @@ def _atomic_text(path, text):
 
 
 # -------------------------------------------------------------------------------------------- the engine
-def _client(client, scheduler, n_workers):
-    """(client, owned): the given client, one connected to ``scheduler``, or a new local cluster."""
+class UnsecuredSchedulerWarning(UserWarning):
+    """A scheduler given by address is reached without encryption or authentication (``tcp://``, no TLS)."""
+
+
+#: the address schemes of :mod:`distributed` that are encrypted (TLS)
+_ENCRYPTED_SCHEMES = ("tls", "wss")
+
+
+def _scheduler_security(scheduler, security):
+    """The :class:`distributed.security.Security` to reach ``scheduler`` with, checked before connecting."""
+    from distributed.comm.addressing import parse_address
+    from distributed.security import Security
+
+    if security is None:
+        security = Security()  # Dask's configuration: distributed.comm.tls.*, DASK_DISTRIBUTED__COMM__TLS__...
+    elif not isinstance(security, Security):
+        raise TypeError(f"security: expected a distributed.security.Security or None, got "
+                        f"{type(security).__name__}")
+    if not isinstance(scheduler, str):
+        raise TypeError(f"scheduler: expected an address string, got {type(scheduler).__name__}")
+    try:
+        scheme = parse_address(scheduler)[0]
+    except ValueError as exc:
+        raise ValueError(f"scheduler: not a scheduler address: {scheduler!r} ({exc})") from None
+    encrypted = scheme in _ENCRYPTED_SCHEMES
+    if encrypted and not (security.tls_ca_file and security.tls_client_cert):
+        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://: it needs the cluster's CA and a client "
+                         "certificate it signed (security=; on the command line --tls-ca-file, --tls-cert, "
+                         "--tls-key; or Dask's configuration distributed.comm.tls.ca-file, .client.cert, .client.key)")
+    if not encrypted and security.require_encryption:
+        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://, not encrypted, and the security "
+                         "configuration requires encryption: give the scheduler's tls:// address")
+    if encrypted:  # the files are read here, so that a bad one is named, not reported as an unreachable scheduler
+        _check_tls_files(security)
+    return security, encrypted
+
+
+def _check_tls_files(security):
+    """Load the CA, then the client's certificate and key, of ``security``; a ValueError naming the bad one."""
+    import ssl
+
+    ca = security.tls_ca_file
+    try:
+        ssl.create_default_context(**({"cadata": ca} if "\n" in ca else {"cafile": ca}))
+    except (OSError, ValueError) as exc:  # ssl.SSLError is an OSError
+        raise ValueError(f"security: tls_ca_file {_shown(ca)}: not a readable PEM CA certificate "
+                         f"({_detail(exc)})") from None
+    try:
+        security.get_connection_args("client")
+    except (OSError, ValueError) as exc:
+        key = security.tls_client_key
+        key = "no key file: the key in the certificate's" if key is None else f"key {_shown(key)}"
+        raise ValueError(f"security: tls_client_cert {_shown(security.tls_client_cert)} ({key}): not a readable "
+                         f"PEM certificate and its private key ({_detail(exc)})") from None
+
+
+def _detail(exc):
+    return f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
+
+
+def _shown(value):
+    """A TLS setting for a message: a path as given, PEM text as such (never its content)."""
+    if value is None:
+        return "none"
+    return "(in memory)" if "\n" in value else repr(value)
+
+
+def _refuse_lone_security(client, scheduler, security):
+    """``security`` is for a scheduler given by address only."""
+    if security is not None and (scheduler is None or client is not None):
+        raise ValueError("security: applies to a scheduler given by address only (the local cluster makes "
+                         "its own credentials; a client= has its own)")
+
+
+def _client(client, scheduler, n_workers, security=None):
+    """(client, owned): the given client, one connected to ``scheduler``, or a new local cluster.
+
+    The local cluster is TLS-only with credentials of its own (:func:`local_cluster`); ``scheduler`` is reached
+    with ``security`` (default: Dask's configuration), and with an :class:`UnsecuredSchedulerWarning` when its
+    address is not encrypted."""
+    import warnings
+
     from distributed import Client
 
+    _refuse_lone_security(client, scheduler, security)
     if client is not None:
         return client, False
     if scheduler is not None:
+        security, encrypted = _scheduler_security(scheduler, security)
         try:
-            return Client(scheduler, timeout=f"{CONNECT_TIMEOUT}s"), True
+            c = Client(scheduler, security=security, timeout=f"{CONNECT_TIMEOUT}s")
         except (OSError, TimeoutError) as exc:
+            detail = " ".join(str(exc).split())[:200]
+            if encrypted and "TLS" in detail:
+                raise ValueError(f"scheduler: {scheduler!r} refused the TLS credentials, or they do not match "
+                                 f"its certificate ({type(exc).__name__}: {detail})") from None
+            hint = ("; a TLS scheduler? give its tls:// address and credentials"
+                    if not encrypted and "reset by peer" in detail else "")
             raise ValueError(f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT:g} s "
-                             f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
-    return Client(local_cluster(n_workers)), True
+                             f"({type(exc).__name__}: {detail}{hint})") from None
+        if not encrypted:
+            warnings.warn(f"scheduler {scheduler}: neither encrypted nor authenticated: anyone who can connect to "
+                          "its port can run code on its workers as their user (use a tls:// scheduler and its "
+                          "certificates for a cluster others can reach)", UnsecuredSchedulerWarning, stacklevel=3)
+        return c, True
+    cluster = local_cluster(n_workers)
+    try:
+        return Client(cluster, security=cluster.security), True
+    except BaseException:
+        cluster.close()
+        raise
 
 
 def local_cluster(n_workers=None):
-    """A local Dask cluster of single-threaded worker processes on 127.0.0.1, in :data:`WORKER_ENV`.
+    """A local Dask cluster of single-threaded worker processes on 127.0.0.1, in :data:`WORKER_ENV`, reachable
+    only with the credential made for it.
+
+    Every connection (client, scheduler, nannies, workers) is mutual TLS with a key and
+    self-signed certificate made for this cluster in memory
+    (:meth:`distributed.security.Security.temporary`, RSA 2048, SHA-256): a process
+    that does not hold them, another user of the machine included, cannot connect,
+    let alone run code on the workers. The workers are separate processes that receive
+    the credential from their nanny over a pipe.
 
     Parameters
     ----------
@@ -676,17 +783,35 @@ def local_cluster(n_workers=None):
     Returns
     -------
     distributed.LocalCluster
-        Without a dashboard; close it (or use it as a context manager) when done.
+        Without a dashboard or any HTTP page (Dask's plain-HTTP information pages are
+        turned off), on ``tls://127.0.0.1``; its ``security`` is the credential
+        (connect with ``Client(cluster)``, which takes it). Close it (or use it as a
+        context manager) when done.
     """
+    from distributed.security import Security
+
+    return _local_cluster(n_workers, Security.temporary())
+
+
+def _local_cluster(n_workers, security):
+    """:func:`local_cluster` with the given security; ``None``: Dask's default, plain ``tcp://`` with no
+    authentication (for the benchmark's comparison only)."""
     import dask
     from distributed import LocalCluster
 
     n = n_workers or len(os.sched_getaffinity(0))
+    tls = {} if security is None else {"security": security, "protocol": "tls://"}
+    # no HTTP pages: Dask's scheduler and workers serve plain, unauthenticated HTTP beside their TLS port (the
+    # scheduler's on 8787 even without a dashboard: workers, logs, task errors, call stacks); with no routes it
+    # answers 404 to everything, on a port of the system's choosing (no "Port 8787 is already in use" warning)
+    settings = {f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_ENV.items()}
+    settings.update({"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []})
     before = dict(os.environ)
     try:
-        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_ENV.items()}):
+        with dask.config.set(settings):  # the nannies pass this configuration on to their workers
             return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                host="127.0.0.1", silence_logs=40)
+                                host="127.0.0.1", silence_logs=40,
+                                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"}, **tls)
     finally:  # the nannies set these in this process's environment to spawn; they keep their own copy
         for k in set(os.environ) - set(before):
             del os.environ[k]
@@ -695,7 +820,7 @@ def local_cluster(n_workers=None):
                 os.environ[k] = v
 
 
-def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=False, progress=True):
+def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=False, progress=True, security=None):
     """Run a sweep and write its Dataset (see the module docstring).
 
     Parameters
@@ -706,15 +831,23 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
         ``.nc`` (NetCDF, h5netcdf) or ``.zarr``. A finished file of the same sweep is
         read back; one of another sweep is refused unless ``overwrite``.
     client : distributed.Client, optional
-        Run on this client's cluster.
+        Run on this client's cluster (its own security).
     scheduler : str, optional
-        Or connect to this scheduler address (``tcp://host:port``) within
-        :data:`CONNECT_TIMEOUT` seconds.
+        Or connect to this scheduler address (``tls://host:port``, or ``tcp://host:port``
+        for a cluster without security) within :data:`CONNECT_TIMEOUT` seconds, with
+        ``security``. Without either, a new :func:`local_cluster` (TLS, credentials of
+        its own).
     n_workers : int, optional
         The local cluster's worker processes (default: one per usable core).
     overwrite : bool
     progress : bool
         A tqdm bar over finished points (on stderr).
+    security : distributed.security.Security, optional
+        The client's TLS configuration for ``scheduler``, e.g.
+        ``Security(tls_ca_file=..., tls_client_cert=..., tls_client_key=...,
+        require_encryption=True)``; default: ``Security()``, Dask's configuration
+        (``distributed.comm.tls.*``). A ``tls://`` address needs a CA and a client
+        certificate; an unencrypted address gives an :class:`UnsecuredSchedulerWarning`.
 
     Returns
     -------
@@ -724,10 +857,23 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
     ------
     ValueError
         ``out``: not .nc or .zarr, or a file of another sweep without ``overwrite``;
-        ``scheduler``: unreachable; the sweep's own errors (:func:`sweep_from_dict`).
+        ``scheduler``: unreachable, ``tls://`` without a certificate, credentials refused,
+        or not encrypted although ``security`` requires it; ``security``: its files
+        cannot be read, or given without ``scheduler``; the sweep's own errors
+        (:func:`sweep_from_dict`).
+    TypeError
+        ``security``: not a Security.
+
+    Warns
+    -----
+    UnsecuredSchedulerWarning
+        ``scheduler`` is reached without encryption or authentication (``tcp://``).
     """
     from tqdm import tqdm
 
+    _refuse_lone_security(client, scheduler, security)  # these refused before any work
+    if scheduler is not None and client is None:
+        _scheduler_security(scheduler, security)
     if not isinstance(spec, SweepSpec):
         spec = load_sweep(spec)
     out = Path(out)
@@ -746,7 +892,7 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
     n = int(np.prod(spec.shape()))
     missing = sorted(set(range(n)) - parts.done())
     if missing:
-        c, owned = _client(client, scheduler, n_workers)
+        c, owned = _client(client, scheduler, n_workers, security)
         doc = {"data": _document_of(spec), "source": None if spec.source is None else str(spec.source)}
         try:
             from distributed import as_completed
@@ -798,11 +944,14 @@ class PlanBatch:
     client : distributed.Client, optional
     scheduler : str, optional
     n_workers : int, optional
-        As :func:`sweep` (default: a local cluster of one process per core).
+        As :func:`sweep` (default: a local cluster of one process per core, TLS with
+        credentials of its own).
     progress : bool
         One tqdm bar over every call, on stderr.
     desc : str
         The bar's label.
+    security : distributed.security.Security, optional
+        As :func:`sweep`: the TLS configuration for ``scheduler``.
 
     Notes
     -----
@@ -812,12 +961,13 @@ class PlanBatch:
     workers.
     """
 
-    def __init__(self, plans, client=None, scheduler=None, n_workers=None, progress=True, desc="plans"):
+    def __init__(self, plans, client=None, scheduler=None, n_workers=None, progress=True, desc="plans",
+                 security=None):
         from distributed import as_completed
         from tqdm import tqdm
 
         self.plans = dict(plans)
-        self._client, self._owned = _client(client, scheduler, n_workers)
+        self._client, self._owned = _client(client, scheduler, n_workers, security)
         try:
             self.futures = {k: self._client.map(_run_call, p.calls, pure=False) for k, p in self.plans.items()}
         except BaseException:
@@ -874,14 +1024,14 @@ class PlanBatch:
             self._owned = False
 
 
-def run_plans(plans, client=None, scheduler=None, n_workers=None, progress=True):
+def run_plans(plans, client=None, scheduler=None, n_workers=None, progress=True, security=None):
     """Run several plans' calls on a cluster at once and assemble each.
 
     Parameters
     ----------
     plans : dict
         Key -> :class:`~errbudget.experiments.plan.Plan`.
-    client, scheduler, n_workers, progress
+    client, scheduler, n_workers, progress, security
         As :class:`PlanBatch`.
 
     Returns
@@ -889,7 +1039,7 @@ def run_plans(plans, client=None, scheduler=None, n_workers=None, progress=True)
     dict
         Key -> record, the same as each plan's :meth:`~errbudget.experiments.plan.Plan.run`.
     """
-    with PlanBatch(plans, client, scheduler, n_workers, progress) as batch:
+    with PlanBatch(plans, client, scheduler, n_workers, progress, security=security) as batch:
         return {k: batch.result(k) for k in batch.plans}
 
 
