@@ -17,7 +17,7 @@ every worker are child processes started from the ``dask`` command of the interp
 - :func:`cluster` is a function-scoped pytest fixture yielding a started :class:`Cluster` (2 workers of 1
   thread, or the keyword arguments of an indirect parametrisation).
 - :func:`unreachable_address` is a ``tcp://127.0.0.1:PORT`` where nothing listens.
-- :func:`as_another_user` runs a client in a child process under another uid (``nobody``) that tries to
+- :func:`as_another_user` runs clients in child processes under another uid (``nobody``) that try to
   run code on a scheduler without (or, as a control, with) its credentials, and reports what happened.
 - :func:`write_tls_files` writes a self-signed certificate and its key (PEM files, made with
   ``cryptography``), and :func:`security_of` is the client's :class:`distributed.security.Security` for them;
@@ -282,8 +282,11 @@ from distributed.security import Security
 
 
 def failure(exc):
+    import traceback
+
+    where = [f"{f.filename}:{f.lineno}" for f in traceback.extract_tb(exc.__traceback__)[-4:]]
     return {"outcome": "refused", "type": type(exc).__name__, "mro": [k.__name__ for k in type(exc).__mro__],
-            "error": " ".join(str(exc).split())[:300]}
+            "error": " ".join(str(exc).split())[:300], "where": where}
 
 
 def attempt(address, security, timeout="5s"):
@@ -307,10 +310,13 @@ def raw_tls(address):  # a TLS handshake with no client certificate, then bytes
     return {"outcome": "ran" if data else "refused", "type": "EOF", "mro": [], "error": repr(data[:60])}
 
 
-address, uid = sys.argv[1], int(sys.argv[2])
+address, uid, what = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 given = json.loads(sys.stdin.read() or "null")
-foreign = Security.temporary()  # a credential of its own, not the cluster's
-mine = None if given is None else Security(require_encryption=True, **given)
+rest = address.split("//", 1)[1]
+security = {"tcp": None, "tls_without_certificate": Security(require_encryption=True),
+            "tls_other_credential": Security.temporary(),  # a credential of its own, not the cluster's
+            "tls_given_credential": None if given is None else Security(require_encryption=True, **given)}.get(what)
+target = "tcp://" + rest if what == "tcp" else address
 # still root: load what the attempts import lazily (this interpreter's files may be unreadable to the other uid)
 attempt("tcp://127.0.0.1:1", None, timeout="0.5s")
 os.setgroups([])
@@ -322,26 +328,18 @@ try:
     ids["regained_root"] = True
 except PermissionError:
     ids["regained_root"] = False
-out = {"ids": ids}
-if address.startswith("tls://"):
-    out["tcp"] = attempt("tcp://" + address[len("tls://"):], None)
-    out["tls_without_certificate"] = attempt(address, Security(require_encryption=True))
-    out["tls_other_credential"] = attempt(address, foreign)
-    out["raw_tls"] = raw_tls(address)
-else:
-    out["tcp"] = attempt(address, None)
-if mine is not None:
-    out["tls_given_credential"] = attempt(address, mine)
+out = {"ids": ids, what: raw_tls(address) if what == "raw_tls" else attempt(target, security)}
 print("RESULT " + json.dumps(out))
 """
 
 
 def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
-    """Try, from a process under another uid, to run ``os.getuid`` on the workers of ``address``.
+    """Try, from processes under another uid, to run ``os.getuid`` on the workers of ``address``.
 
-    The child starts as this process's user (root: only root can change its uid), loads what it needs, drops
-    to ``uid`` (supplementary groups, gid, uid; it checks it cannot regain root), and only then connects.
-    Against a ``tls://`` address it tries a plain ``tcp://`` connection, TLS without a certificate, TLS with a
+    One child process per attempt (so that no attempt inherits another's connections). Each starts as this
+    process's user (root: only root can change its uid), loads what it needs, drops to ``uid`` (supplementary
+    groups, gid, uid; it checks it cannot regain root), and only then connects. Against a ``tls://`` address
+    the attempts are a plain ``tcp://`` connection to its port, TLS without a certificate, TLS with a
     credential of its own (``Security.temporary()``), and a bare TLS handshake without a client certificate;
     against any other address, a plain connection; and with ``credentials``, the cluster's own (a control:
     what the same child can do when it has them).
@@ -356,28 +354,44 @@ def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
     uid : int
         The other user (also its gid).
     timeout : float
-        Bound (s) on the child.
+        Bound (s) on each child.
 
     Returns
     -------
     dict
-        ``"ids"`` (the child's uid, euid, gid, groups after the drop, and ``regained_root``), and per attempt
-        ``{"outcome": "ran", "value": <the worker's uid>}`` or ``{"outcome": "refused", "type", "mro",
-        "error"}``.
+        ``"ids"`` (the children's uid, euid, gid, groups after the drop, and ``regained_root``; a list of the
+        different ones if they differ), and per attempt (``"tcp"``, ``"tls_without_certificate"``,
+        ``"tls_other_credential"``, ``"raw_tls"``, ``"tls_given_credential"``) ``{"outcome": "ran", "value":
+        <the worker's uid>}`` or ``{"outcome": "refused", "type", "mro", "error", "where"}`` (the exception's
+        class, its bases, message and last frames).
 
     Raises
     ------
     RuntimeError
-        When the child does not print its result (its stderr in the message).
+        When a child does not print its result (its stderr in the message).
     """
     import json
 
-    p = subprocess.run([sys.executable, "-c", _INTRUDER, address, str(uid)], input=json.dumps(credentials),
-                       capture_output=True, text=True, timeout=timeout, cwd="/", env={**cluster_env(), "TMPDIR": "/tmp"})
-    line = next((ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")), None)
-    if line is None:
-        raise RuntimeError(f"the child under uid {uid} printed no result (exit {p.returncode}):\n{_cut(p.stderr)}")
-    return json.loads(line[len("RESULT "):])
+    attempts = ["tcp"]
+    if address.startswith("tls://"):
+        attempts += ["tls_without_certificate", "tls_other_credential", "raw_tls"]
+    if credentials is not None:
+        attempts.append("tls_given_credential")
+    out, ids = {}, []
+    for what in attempts:
+        p = subprocess.run([sys.executable, "-c", _INTRUDER, address, str(uid), what],
+                           input=json.dumps(credentials), capture_output=True, text=True, timeout=timeout, cwd="/",
+                           env={**cluster_env(), "TMPDIR": "/tmp"})
+        line = next((ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")), None)
+        if line is None:
+            raise RuntimeError(f"the child under uid {uid} ({what}) printed no result (exit {p.returncode}):\n"
+                               f"{_cut(p.stderr)}")
+        result = json.loads(line[len("RESULT "):])
+        out[what] = result[what]
+        if result["ids"] not in ids:
+            ids.append(result["ids"])
+    out["ids"] = ids[0] if len(ids) == 1 else ids
+    return out
 
 
 def _cut(text, n=_TAIL):
