@@ -10,9 +10,18 @@
   the others (goal: < 10 %). Both include the per-point work (configuration, task, result); the
   engine adds scheduling, serialisation and the atomic per-point store.
 - Same seed, same numbers: the 1- and 2-worker results are compared bit for bit.
+- TLS: the local cluster's mutual TLS (``local_cluster``) against the same cluster on plain
+  ``tcp://`` without security (Dask's default, what the sweep had before), on 2 workers:
+  ``--tls-tiny-points`` budget points of about 2 ms (the engine's own per-point cost,
+  absolute) and ``--tls-points`` points of the speed-up sweep (``--members``, tens of ms
+  each: a per-point cost weighs 20 times more there than at 1 s; goal: per-point overhead
+  < 5 %). ``--tls-repeats`` rounds alternating which side goes first, each cluster started
+  and warmed outside the clock; best of the rounds per side, in wall time and in CPU time
+  (this process, i.e. client and scheduler, and the workers: less sensitive to the other
+  load of a shared machine).
 
 Usage: ``python benchmarks/bench_sweep.py [--points 200] [--members 16000] [--slow-points 10]
-[--slow-members 200000]``.
+[--slow-members 200000] [--tls-points 100] [--tls-tiny-points 300] [--tls-repeats 5]``.
 """
 import argparse
 import os
@@ -28,14 +37,13 @@ import numpy as np  # noqa: E402
 from _machine import machine_facts  # noqa: E402
 
 
-def _spec(tmp, points, members, name):
+def _spec(tmp, points, members, name, task="ensemble"):
+    options = "" if members is None else f"[task]\nmembers = {members}\n"
     text = f"""
 [sweep]
-task = "ensemble"
+task = "{task}"
 seed = 0
-[task]
-members = {members}
-[[axis]]
+{options}[[axis]]
 key = "motion.w"
 values = {[float(x) for x in np.round(np.geomspace(0.1, 10.0, points), 12)]}
 """
@@ -57,9 +65,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--members", type=int, default=16000, help="ensemble members per point of the speed-up sweep "
-                    "(about 0.1 s a point)")
+                    "(tens of ms a point)")
     ap.add_argument("--slow-points", type=int, default=10)
     ap.add_argument("--slow-members", type=int, default=200000, help="members per point of about 1 s")
+    ap.add_argument("--tls-points", type=int, default=100, help="ensemble points of the TLS / plain comparison")
+    ap.add_argument("--tls-tiny-points", type=int, default=300, help="budget points (engine-bound) of the TLS / "
+                    "plain comparison")
+    ap.add_argument("--tls-repeats", type=int, default=5, help="rounds of the TLS / plain comparison")
     args = ap.parse_args()
     from distributed import Client
 
@@ -115,6 +127,54 @@ def main():
         print(f"  {args.slow_points} points of {per:.2f} s: bare calls {bare:.2f} s, engine on 1 worker "
               f"{engine:.2f} s: overhead {100 * (engine / bare - 1):+.1f} % (goal < 10 %), "
               f"{(engine - bare) / args.slow_points * 1e3:.0f} ms per point")
+
+        for label, task, points, members in (
+                ("engine-bound points (budget task, ~2 ms each)", "budget", args.tls_tiny_points, None),
+                (f"ensemble points of {args.members} members", "ensemble", args.tls_points, args.members)):
+            tls_spec = load_sweep(_spec(tmp, points, members, f"tls-{task}.toml", task))
+            best, each, cpu = _tls_rounds(tls_spec, args.tls_repeats, tmp, task)
+            ratio = best["tls"] / best["plain"]
+            print(f"  TLS against plain tcp://, {points} {label} on 2 workers, best of {args.tls_repeats} "
+                  f"alternating rounds: plain {best['plain']:.2f} s ({each['plain']}), TLS {best['tls']:.2f} s "
+                  f"({each['tls']})")
+            print(f"    per point: plain {best['plain'] / points * 1e3:.2f} ms, TLS {best['tls'] / points * 1e3:.2f} ms "
+                  f"(wall / points); ratio TLS/plain {ratio:.3f}: per-point overhead of TLS {100 * (ratio - 1):+.1f} %"
+                  f"{' (goal < 5 %)' if task == 'ensemble' else ''}, "
+                  f"{(best['tls'] - best['plain']) / points * 1e3:+.2f} ms per point")
+            # CPU time (less sensitive to other load than wall time): this process (client and scheduler) and the
+            # two workers (compute included), best of the rounds
+            print(f"    CPU per point: client+scheduler plain {cpu['plain'][0] / points * 1e3:.2f} ms, TLS "
+                  f"{cpu['tls'][0] / points * 1e3:.2f} ms; workers plain {cpu['plain'][1] / points * 1e3:.2f} ms, TLS "
+                  f"{cpu['tls'][1] / points * 1e3:.2f} ms; total TLS/plain "
+                  f"{sum(cpu['tls']) / sum(cpu['plain']):.3f}")
+
+
+def _tls_rounds(spec, repeats, tmp, tag):
+    """Best wall time (s) of the sweep on 2 workers, TLS (``local_cluster``) and plain ``tcp://`` (the same
+    cluster without security), over ``repeats`` rounds alternating which side goes first; and each side's times."""
+    from distributed import Client
+
+    from errbudget.sweeps import _document_of, _local_cluster, local_cluster, sweep
+
+    doc = {"data": _document_of(spec), "source": None}
+    runs = {"tls": [], "plain": []}
+    cpu = {"tls": [], "plain": []}
+    for r in range(repeats):
+        for side in (("plain", "tls") if r % 2 == 0 else ("tls", "plain")):
+            cluster = local_cluster(2) if side == "tls" else _local_cluster(2, None)
+            assert cluster.scheduler_address.startswith("tls://" if side == "tls" else "tcp://")
+            client = Client(cluster)
+            _warm(client, doc)
+            c0, w0 = time.process_time(), sum(client.run(time.process_time).values())
+            t = time.perf_counter()
+            sweep(spec, Path(tmp) / f"tls-{tag}-{side}-{r}.nc", client=client, progress=False)
+            runs[side].append(time.perf_counter() - t)
+            cpu[side].append((time.process_time() - c0, sum(client.run(time.process_time).values()) - w0))
+            client.close()
+            cluster.close()
+    best = {k: min(v) for k, v in runs.items()}
+    best_cpu = {k: (min(c for c, _ in v), min(w for _, w in v)) for k, v in cpu.items()}
+    return best, {k: " ".join(f"{x:.2f}" for x in v) for k, v in runs.items()}, best_cpu
 
 
 if __name__ == "__main__":
