@@ -424,7 +424,8 @@ def load_sweep(path):
     TypeError
         ``path`` not a str or path-like.
     ValueError
-        The file cannot be read or is not TOML; a bad ``[sweep]``, ``[task]`` or
+        The file (or its ``[sweep] base``) cannot be read or is not TOML (nested too deeply
+        included); a bad ``[sweep]``, ``[task]`` or
         ``[[axis]]`` (named: ``sweep axis 'array.foo': ...``); a point whose
         configuration the validation refuses (``sweep point 3 (array.l = -1): ...``).
     """
@@ -436,6 +437,8 @@ def load_sweep(path):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"sweep {str(path)!r}: invalid TOML: {exc}") from None
+    except RecursionError:  # as the config loader (errbudget.config.load_config): tomllib recurses per level
+        raise ValueError(f"sweep {str(path)!r}: invalid TOML: nested too deeply") from None
     return sweep_from_dict(data, source=path)
 
 
@@ -495,6 +498,8 @@ def sweep_from_dict(data, source=None):
             base = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"sweep [sweep] base: {bpath}: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"sweep [sweep] base: {bpath}: invalid TOML: nested too deeply") from None
     for s in sections:
         if s in data:
             base.setdefault(s, {}).update(data[s])

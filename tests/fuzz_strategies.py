@@ -3091,6 +3091,30 @@ def cli_cases(n, seed=0, derandomize=False):
     return cases
 
 
+def _in_output(rel, out):
+    """``rel`` (a path relative to the case's directory) is the command's ``--out``, inside it, or a directory
+    made on the way to it (an ``--out`` with ``/`` in it is nested directories)."""
+    if out is None or os.path.isabs(out):
+        return False
+    o, p = Path(os.path.normpath(out)), Path(rel)
+    return p == o or o in p.parents or p in o.parents or o == Path(".")
+
+
+def _temporaries(new, out):
+    """The new files of a successful command that are temporaries left behind: a hidden name or one with
+    ``tmp`` in it, except the command's own output tree's files (a report's hidden marker
+    ``.errbudget-report``), where only a ``.part`` or ``.old`` (an atomic write's leftover) counts."""
+    found = []
+    for x in new:
+        name = Path(x).name
+        if not (name.startswith(".") or "tmp" in name.lower()):
+            continue
+        if _in_output(x, out) and not name.endswith((".part", ".old")):
+            continue
+        found.append(x)
+    return found
+
+
 def run_cli_case(case, python=sys.executable, timeout=180):
     """Run one CLI case in a fresh directory; its record (cls is 'ok' or a CLI_FAIL_CLASSES entry)."""
     argv, cfg, out, *more = case
@@ -3137,9 +3161,9 @@ def run_cli_case(case, python=sys.executable, timeout=180):
         elif p.returncode == 2 and new:
             rec["cls"] = "file left behind"
             rec["detail"] = f"after exit 2: {new}"
-        elif p.returncode == 0 and [x for x in new if Path(x).name.startswith(".") or "tmp" in Path(x).name.lower()]:
+        elif p.returncode == 0 and _temporaries(new, out):
             rec["cls"] = "file left behind"
-            rec["detail"] = f"temporary files: {new}"
+            rec["detail"] = f"temporary files: {_temporaries(new, out)} (of {new})"
         elif exists_changed and "--force" not in argv:
             rec["cls"] = "file left behind"
             rec["detail"] = "exists.npz was overwritten without --force"

@@ -1230,7 +1230,8 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     Raises
     ------
     ValueError, TypeError
-        Naming the parameter.
+        Naming the parameter; ``motion``: ``|omega| = 0`` at a sample (the estimator's
+        first-order sensitivity needs a direction of omega), or a singular linearisation.
     """
     from ..model.readings import ReadingModel
     from .allan import oadev
@@ -1282,6 +1283,13 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         t = (n0 + np.arange(m)) * dt
         om, al = motion.sample(t)
         om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
+        at_rest = np.all(om == 0, axis=1)
+        if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
+            i = int(np.flatnonzero(at_rest)[0])
+            raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
+                             "sensitivity needs a direction of omega (the centripetal estimators do not observe "
+                             "omega at rest), so the linearised route has no Allan deviation there; use "
+                             "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
         X = np.empty((m, 12))
         fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
         with np.errstate(all="ignore"):  # a singular linearisation: refused just below

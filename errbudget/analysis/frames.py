@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_int, as_positive, as_vector
+from .._validate import as_float, as_int, as_positive, as_vector
 from ..estimation.protocol import WEstimator
 from ..estimation.w_estimators import rotation_to_equal_components
 from ..model.geometry import check_array
@@ -69,6 +69,7 @@ def frame_jacobian(omega, angle=0.0):
         :func:`errbudget.analysis.sensitivity.estimator_jacobian`).
     """
     w = as_vector(omega, "omega")
+    angle = as_float(angle, "angle", "rad")  # checked here: rotation_to_equal_components names it frame_angle
     n = float(np.linalg.norm(w))
     if not n > 0:
         raise ValueError("omega: |omega| = 0; the rotated frame needs a direction")

@@ -68,14 +68,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import SignFlipWarning, as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
+from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import DOUBTFUL, budget
 from ..estimation.protocol import get_estimator
 from ..model.geometry import Array, check_array
 from ..model.gyro import Gyroscope
-from ..model.motion import Motion
+from ..model.motion import OMEGA_RANGE, Motion
+from ..model.noise import DT_RANGE
 from ..model.sources import DAY, BiasDrift, SensorErrors, white_sigma
 from .estimators import compare_estimators, hybrid_allan
 
@@ -519,21 +520,52 @@ def averaged(errors, array, dt, tau):
     errors : errbudget.SensorErrors
     array : errbudget.Array
     dt, tau : float
-        The sample interval and the averaging time, s (``tau >= dt``).
+        The sample interval and the averaging time, s (``tau >= dt``; ``dt`` in
+        :data:`errbudget.model.noise.DT_RANGE`).
 
     Returns
     -------
     errbudget.SensorErrors
         With ``noise`` (per element, m/s^2) in place of a density.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming the parameter.
     """
-    dt = as_positive(dt, "dt", "s")
+    _check_errors_array(errors, array)
+    dt = _check_dt(dt)
     tau = as_positive(tau, "tau", "s")
     if tau < dt:
         raise ValueError(f"tau: expected an averaging time >= dt = {dt:g} s, got {tau:g}")
     if errors.noise is None and errors.noise_density is None:
         return errors
     sigma = white_sigma(errors, array, dt) * math.sqrt(dt / tau)
-    return errors.replace(noise=sigma, noise_density=None, noise_convention="ieee952")
+    return _with_noise(errors, sigma, dt)
+
+
+def _check_errors_array(errors, array):
+    if not isinstance(errors, SensorErrors):
+        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
+    check_array(array)
+
+
+def _check_dt(dt):
+    """A sample interval in :data:`errbudget.model.noise.DT_RANGE`, s (a ValueError naming ``dt``)."""
+    dt = as_positive(dt, "dt", "s")
+    lo, hi = DT_RANGE
+    if not lo <= dt <= hi:
+        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
+    return dt
+
+
+def _with_noise(errors, sigma, dt):
+    """``errors`` with the white noise per sample ``sigma`` in place of a density; a sigma beyond the sources'
+    bound (a large density at a short ``dt``) refused naming ``errors``."""
+    try:
+        return errors.replace(noise=sigma, noise_density=None, noise_convention="ieee952")
+    except ValueError as e:
+        raise ValueError(f"errors: its white noise per sample at dt = {dt:g} s is out of range ({e})") from None
 
 
 def per_sample(errors, array, dt):
@@ -544,15 +576,22 @@ def per_sample(errors, array, dt):
     errors : errbudget.SensorErrors
     array : errbudget.Array
     dt : float
-        s.
+        s, in :data:`errbudget.model.noise.DT_RANGE`.
 
     Returns
     -------
     errbudget.SensorErrors
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming the parameter.
     """
+    _check_errors_array(errors, array)
+    dt = _check_dt(dt)
     if errors.noise_density is None:
         return errors
-    return errors.replace(noise=white_sigma(errors, array, dt), noise_density=None, noise_convention="ieee952")
+    return _with_noise(errors, white_sigma(errors, array, dt), dt)
 
 
 def _geometry(array, errors, omega, est, dt, seed, members, optimise):
@@ -616,7 +655,9 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     full_scale : float, optional
         The accelerometers' range, m/s^2 (``|reading| <= full_scale``).
     rates : array_like, optional
-        The ``|omega|`` grid of the window, rad/s (default 25 points from 1e-4 to 1e2).
+        The ``|omega|`` grid of the window, rad/s, shape (k,), k >= 1, each in
+        :data:`errbudget.model.motion.OMEGA_RANGE` (> 0: the centripetal estimators do not
+        observe omega at rest); default 25 points from 1e-4 to 1e2.
     members : int
         Monte-Carlo members per point (>= 100).
     optimise : bool
@@ -645,8 +686,16 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     Raises
     ------
     ValueError
-        ``motion``: ``|omega| = 0`` at t = 0 (no rate to assess); ``array``: not
-        observable (the budget's reason); the other parameters as their functions.
+        ``motion``: ``|omega| = 0`` at t = 0 (no rate to assess); ``rates``: a rate of 0 or
+        outside the range; ``array``: not observable (the budget's reason); the other
+        parameters as their functions.
+
+    Notes
+    -----
+    Velocity quantisation (``errors.quantisation``) is in the budget and the Allan budget
+    (at ``dt``) and in the simulated runs, but left out of the window and the tolerances:
+    their Monte Carlo draws one instant (:func:`errbudget.analysis.ensemble.ensemble`), and
+    one sample of quantisation needs a sample interval. The report's warnings say so.
     """
     from ..analysis.simulation import simulate
 
@@ -662,6 +711,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     members = as_int(members, "members", minimum=100)
     as_seed(seed)
     fs = None if full_scale is None else as_positive(full_scale, "full_scale", "m/s^2")
+    rates = None if rates is None else _check_rates(rates)
     w, a = motion.sample([0.0])
     omega, alpha = np.asarray(w[0], float), np.asarray(a[0], float)
     w0 = float(np.linalg.norm(omega))
@@ -679,6 +729,9 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     errors_1 = per_sample(errors, array, dt)  # the ensemble's form of a density (budgets agree: same sigma)
     tau = max(as_positive(averaging, "averaging", "s") if averaging is not None else AVERAGING, dt)
     errors_tau = averaged(errors, array, dt, tau)  # the window and the tolerances: at the stated bandwidth
+    quantised = errors.quantisation is not None and bool(np.any(np.asarray(errors.quantisation.size) > 0))
+    if quantised:  # one instant has no sample interval: the ensemble cannot draw quantisation (see Notes)
+        errors_tau = errors_tau.replace(quantisation=None)
     ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
     s_window, s_tol, s_geo, s_run = ss.spawn(4)
     caught = []
@@ -739,6 +792,11 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                     "alone, which the hybrid removes; and the filter's blend of the gyroscope with the integrated "
                     "angular acceleration, best sample by sample, adds to the error at long tau (their mean errors "
                     "are in 'Estimators compared')"))
+    if quantised:
+        own.append(("quantisation", "velocity quantisation is in the budget, the emulated gyroscope's Allan budget "
+                    f"(one sample at dt = {dt:g} s) and the simulated runs, but left out of the error against |omega| "
+                    "and the tolerances: their Monte Carlo draws the readings at one instant, and one sample of "
+                    "quantisation needs a sample interval"))
     if filt:
         own.insert(0, ("filter", f"the configured estimator {est_obj.name!r} is a filter, whose error is that of a "
                        "time series: the budget, the emulated gyroscope's Allan budget, the error against |omega|, "
@@ -748,6 +806,20 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                 "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
     return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
                       comparison, hybrid, own + caught)
+
+
+def _check_rates(rates):
+    """The window's ``|omega|`` grid: shape (k,), k >= 1, each in :data:`OMEGA_RANGE` (rad/s)."""
+    r = as_array(rates, "rates", ndim=1)
+    if not r.size:
+        raise ValueError("rates: expected at least one |omega|, got none")
+    lo, hi = OMEGA_RANGE
+    bad = (r < lo) | (r > hi)
+    if np.any(bad):
+        x = float(r[np.flatnonzero(bad)[0]])
+        why = " (the centripetal estimators do not observe omega at rest)" if x == 0 else ""
+        raise ValueError(f"rates: expected each |omega| in [{lo:g}, {hi:g}] rad/s{why}, got {x:g}")
+    return r
 
 
 def _has_static(errors):

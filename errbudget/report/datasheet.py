@@ -309,7 +309,7 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
     datasheets : list of GyroDatasheet
     errors : errbudget.SensorErrors
     defaults : sequence of str
-        The values taken from defaults (:attr:`errbudget.config.RunConfig.defaults`).
+        The values taken from defaults (:attr:`errbudget.config.RunConfig.defaults`); empty: none.
 
     Returns
     -------
@@ -318,8 +318,15 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
         rate: ``rate`` (rad/s), ``validity``, ``validity_reason``, ``sample_error`` (over |omega|), the
         figures in SI with their unit in the key (``angle_random_walk_rad_per_sqrt_s``, ...), ``periodic``,
         ``offsets``, ``dominant``), ``assumptions``, ``defaults``.
+
+    Raises
+    ------
+    TypeError
+        Naming the parameter: ``defaults`` not a sequence of str (None, one str, a number...); the others
+        as :func:`datasheet_text`.
     """
     datasheet_text(budget, datasheets, errors)  # the same checks of the arguments
+    defaults = _check_defaults(defaults)
     rates = []
     for ds in datasheets:
         rates.append({
@@ -338,7 +345,18 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
                            ds.per_source.items()}})
     return {"array": budget.array_name, "estimator": budget.estimator, "dt_s": budget.dt,
             "accelerometer": dict(accelerometer_rows(errors, budget.dt)), "rates": rates,
-            "assumptions": list(budget.assumptions), "defaults": list(defaults)}
+            "assumptions": list(budget.assumptions), "defaults": defaults}
+
+
+def _check_defaults(defaults):
+    """``defaults`` as a list of str, or a TypeError naming it (a str is one value, not a sequence of them)."""
+    if isinstance(defaults, (str, bytes)) or not isinstance(defaults, (list, tuple)):
+        raise TypeError(f"defaults: expected a sequence of str (a list or a tuple; empty for none), got "
+                        f"{type(defaults).__name__}")
+    bad = [type(d).__name__ for d in defaults if not isinstance(d, str)]
+    if bad:
+        raise TypeError(f"defaults: expected a sequence of str, got an entry of type {bad[0]}")
+    return list(defaults)
 
 
 #: the colours of the grade bands of :func:`allan_figure`
