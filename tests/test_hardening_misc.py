@@ -178,3 +178,14 @@ def test_cli_fuzz_real_leftovers_still_counted():
     assert F._temporaries(new, out) == ["a/.b.12345678.part", "a/b/.index.html.abcdefgh.part", "a/.b.x1y2.old",
                                         ".cfg.toml.swp", "tmpfile"]
     assert F._temporaries(["rep/.errbudget-report"], None) == ["rep/.errbudget-report"]
+
+
+def test_frame_covariance_omega_beyond_range_named_omega():
+    """|omega| = 1.7e300: omega . omega overflowed (numpy's RuntimeWarning) before the covariance."""
+    with pytest.raises(ValueError, match=r"^omega: \|omega\| = 1\.73e\+300 rad/s is outside the accepted range"):
+        frame_covariance(eb.Array.paper(1.0), [1e300, 1e300, 1e300], 1e-09)
+
+
+def test_frame_covariance_overflow_named_sigma():
+    with pytest.raises(ValueError, match=r"^sigma: the covariance of omega_hat .* beyond the float range"):
+        frame_covariance(eb.Array.paper(1.0), [0.0, 1.0, 0.0], 1e300)

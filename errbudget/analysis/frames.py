@@ -38,6 +38,7 @@ from .._validate import as_float, as_int, as_positive, as_vector
 from ..estimation.protocol import WEstimator
 from ..estimation.w_estimators import rotation_to_equal_components
 from ..model.geometry import check_array
+from ..model.motion import OMEGA_RANGE
 
 __all__ = ["CRITERIA", "FRAME_PERIOD", "NO_GAIN", "FrameChoice", "frame_covariance", "frame_jacobian", "optimal_frame"]
 
@@ -58,7 +59,7 @@ def frame_jacobian(omega, angle=0.0):
     Parameters
     ----------
     omega : array_like, shape (3,)
-        rad/s (non-zero).
+        rad/s (``|omega|`` in :data:`errbudget.model.motion.OMEGA_RANGE`, 1e-100 to 1e100).
     angle : float
         The frame's rotation about (1,1,1)/sqrt(3), rad.
 
@@ -70,9 +71,13 @@ def frame_jacobian(omega, angle=0.0):
     """
     w = as_vector(omega, "omega")
     angle = as_float(angle, "angle", "rad")  # checked here: rotation_to_equal_components names it frame_angle
-    n = float(np.linalg.norm(w))
+    m = float(np.abs(w).max())
+    n = m * float(np.linalg.norm(w / m)) if m > 0 else 0.0  # |omega| without the overflow of omega . omega
     if not n > 0:
         raise ValueError("omega: |omega| = 0; the rotated frame needs a direction")
+    lo, hi = OMEGA_RANGE
+    if not lo <= n <= hi:
+        raise ValueError(f"omega: |omega| = {n:.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] rad/s")
     Q = rotation_to_equal_components(w, angle)
     # q^T dM q = (q kron q) . vec(dW) - tr(dW)/2 |q|^2, |q| = 1
     rows = [np.outer(q, np.kron(q, q) - 0.5 * _VEC_I) for q in Q]
@@ -110,7 +115,13 @@ def frame_covariance(array, omega, sigma, angle=0.0):
                          f"{sig.shape}")
     sig = np.broadcast_to(sig, (array.n_elements,))
     G = frame_jacobian(omega, angle) @ array.pinv[:9]  # (3, E)
-    return (G * sig**2) @ G.T
+    with np.errstate(over="ignore", invalid="ignore"):
+        Gs = G * sig
+        cov = Gs @ Gs.T
+    if not np.all(np.isfinite(cov)):
+        raise ValueError(f"sigma: the covariance of omega_hat at this sigma (max {float(sig.max()):.3g} m/s^2) and "
+                         "|omega| is beyond the float range (1.8e308 (rad/s)^2)")
+    return cov
 
 
 @dataclass(frozen=True)
