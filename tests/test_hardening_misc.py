@@ -189,3 +189,12 @@ def test_frame_covariance_omega_beyond_range_named_omega():
 def test_frame_covariance_overflow_named_sigma():
     with pytest.raises(ValueError, match=r"^sigma: the covariance of omega_hat .* beyond the float range"):
         frame_covariance(eb.Array.paper(1.0), [0.0, 1.0, 0.0], 1e300)
+
+
+def test_assess_quantisation_alone_named_errors():
+    """Quantisation the only source: the window and tolerances would have nothing (a ZeroDivisionError in the
+    tolerances' ratio to their base, found by the fuzz run once quantisation was left out of them)."""
+    with pytest.raises(ValueError, match=r"^errors: velocity quantisation is the only error source"):
+        assessment.assess(eb.Array.paper(1.03851), eb.paper_trajectory(1.00023, duration=400.0),
+                          eb.SensorErrors(quantisation=1e-09), duration=24.6658, dt=0.316228, members=100,
+                          full_scale=50.0, averaging=1e300, optimise=False, seed=4)

@@ -687,8 +687,9 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     ------
     ValueError
         ``motion``: ``|omega| = 0`` at t = 0 (no rate to assess); ``rates``: a rate of 0 or
-        outside the range; ``array``: not observable (the budget's reason); the other
-        parameters as their functions.
+        outside the range; ``errors``: velocity quantisation its only source (see Notes);
+        ``array``: not observable (the budget's reason); the other parameters as their
+        functions.
 
     Notes
     -----
@@ -732,6 +733,11 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     quantised = errors.quantisation is not None and bool(np.any(np.asarray(errors.quantisation.size) > 0))
     if quantised:  # one instant has no sample interval: the ensemble cannot draw quantisation (see Notes)
         errors_tau = errors_tau.replace(quantisation=None)
+        if not list(errors_tau.active_sources()):
+            raise ValueError("errors: velocity quantisation is the only error source, and the report's error "
+                             "against |omega| and tolerances draw the readings at one instant, where one sample of "
+                             "it needs a sample interval: add another source, or use errbudget.allan_budget or "
+                             "errbudget.simulate")
     ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
     s_window, s_tol, s_geo, s_run = ss.spawn(4)
     caught = []
