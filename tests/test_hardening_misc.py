@@ -198,3 +198,16 @@ def test_assess_quantisation_alone_named_errors():
         assessment.assess(eb.Array.paper(1.03851), eb.paper_trajectory(1.00023, duration=400.0),
                           eb.SensorErrors(quantisation=1e-09), duration=24.6658, dt=0.316228, members=100,
                           full_scale=50.0, averaging=1e300, optimise=False, seed=4)
+
+
+@pytest.mark.parametrize("fn", ["per_sample", "averaged"])
+def test_averaged_per_sample_noise_for_other_elements_named_errors(fn):
+    args = (eb.SensorErrors(noise_density=np.full(12, 1e-5)), eb.Array.octahedron(0.00210428), 1.0)
+    with pytest.raises(ValueError, match=r"^errors: does not fit array .*18 elements.*noise_density"):
+        getattr(assessment, fn)(*args + ((1.0,) if fn == "averaged" else ()))
+
+
+def test_assess_singular_budget_at_the_configured_omega_named_motion():
+    with pytest.raises(ValueError, match=r"^motion: at t = 0, the linearised budget is singular at omega"):
+        assessment.assess(eb.Array.nine_single_axis(1.0), eb.ConstantRotation([0.897802, 0.0, 0.440399]),
+                          eb.SensorErrors(noise=2.80035e-07), duration=1.0, dt=1.0, members=100, optimise=False)

@@ -540,8 +540,16 @@ def averaged(errors, array, dt, tau):
         raise ValueError(f"tau: expected an averaging time >= dt = {dt:g} s, got {tau:g}")
     if errors.noise is None and errors.noise_density is None:
         return errors
-    sigma = white_sigma(errors, array, dt) * math.sqrt(dt / tau)
+    sigma = _white_sigma(errors, array, dt) * math.sqrt(dt / tau)
     return _with_noise(errors, sigma, dt)
+
+
+def _white_sigma(errors, array, dt):
+    """:func:`errbudget.model.sources.white_sigma`, a noise given for another number of elements named ``errors``."""
+    try:
+        return white_sigma(errors, array, dt)
+    except ValueError as e:
+        raise ValueError(f"errors: does not fit array {array.name!r} ({array.n_elements} elements): {e}") from None
 
 
 def _check_errors_array(errors, array):
@@ -591,7 +599,7 @@ def per_sample(errors, array, dt):
     dt = _check_dt(dt)
     if errors.noise_density is None:
         return errors
-    return _with_noise(errors, white_sigma(errors, array, dt), dt)
+    return _with_noise(errors, _white_sigma(errors, array, dt), dt)
 
 
 def _geometry(array, errors, omega, est, dt, seed, members, optimise):
@@ -743,7 +751,12 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     caught = []
     with warnings.catch_warnings(record=True) as rec:  # the configured point's warnings are the report's
         warnings.simplefilter("always")
-        b = budget(array, omega, errors, alpha=alpha, estimator=lin_est, duration=T, dt=dt)
+        try:
+            b = budget(array, omega, errors, alpha=alpha, estimator=lin_est, duration=T, dt=dt)
+        except ValueError as e:  # the budget's omega is the motion's at t = 0 here
+            if not str(e).startswith("omega:"):
+                raise
+            raise ValueError(f"motion: at t = 0, {str(e)[len('omega: '):]}") from None
         rel = b.total_rms / w0
         allan = allan_budget(array, errors, omega, estimator=lin_est, dt=dt)
         gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
