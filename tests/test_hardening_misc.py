@@ -6,6 +6,7 @@ a ValueError naming something that is not a parameter: ``noise``, ``omega``, ``q
 ``frame_angle``; the harness counted a report's own ``--out`` tree as left behind).
 """
 import os
+import warnings
 import sys
 
 import numpy as np
@@ -211,3 +212,18 @@ def test_assess_singular_budget_at_the_configured_omega_named_motion():
     with pytest.raises(ValueError, match=r"^motion: at t = 0, the linearised budget is singular at omega"):
         assessment.assess(eb.Array.nine_single_axis(1.0), eb.ConstantRotation([0.897802, 0.0, 0.440399]),
                           eb.SensorErrors(noise=2.80035e-07), duration=1.0, dt=1.0, members=100, optimise=False)
+
+
+def test_assess_tolerance_below_the_search_floor_is_bracketed():
+    """At averaging = 1e300 s the white noise is gone and a misalignment of 1e-15 rad (the search's smallest size)
+    already doubles the error: the bracket is extended downwards (scipy's "f(a) and f(b) must have different
+    signs" before), and each size found gives its growth."""
+    from errbudget.experiments.assessment import assess
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = assess(eb.Array.octahedron(0.0027201), eb.RandomRotation(1.0, timescale=222.695, n_modes=1, seed=90),
+                   eb.SensorErrors(noise=1e-08, misalignment=1e-09, gravity=[0.0, 9.80665, 0.0]), duration=219.0,
+                   dt=1.0, members=100, full_scale=50.0, averaging=1e300, optimise=False, seed=[1, 2])
+    t = next(t for t in r.tolerances if t.source == "misalignment")
+    assert 0 < t.sizes[1.1] < t.sizes[2.0] < 1e-15

@@ -479,6 +479,12 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
             continue
         k = int(hit[0])
         lo, hi = (grid[k - 1], grid[k]) if k > 0 else (grid[0] * 1e-3, grid[0])
+        while total(lo) / base >= g:  # grown already at the search's smallest size: look further down
+            if lo < 1e-280:
+                raise ValueError(f"averaging: at this averaging time the white noise is so small that a {source} "
+                                 f"of {lo:.3g} {unit} already grows the error by {g:g}; no tolerance is defined "
+                                 "(give a shorter averaging time)")
+            lo, hi = lo * 1e-3, lo
         from scipy.optimize import brentq
 
         sizes[g] = math.exp(brentq(lambda ls: total(math.exp(ls)) / base - g, math.log(lo), math.log(hi), xtol=1e-10))

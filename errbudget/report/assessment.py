@@ -168,7 +168,7 @@ SEVERITIES = {"error": "error: figure invalid", "warning": "warning", "note": "n
 _SEVERITY = {"linearisation": "error", "LinearisationWarning": "error", "FirstOrderWarning": "error",
              "window": "error", "sign flips": "error", "SignFlipWarning": "error",
              "tolerance": "warning", "hybrid": "warning",
-             "drift": "note", "filter": "note", "RelaxationWarning": "note"}
+             "drift": "note", "filter": "note", "RelaxationWarning": "note", "quantisation": "note"}
 
 
 def severity_of(kind):
@@ -177,7 +177,8 @@ def severity_of(kind):
     ``'error'`` (a figure of the report is invalid at the configured rate: the linearisation fails there, the rate
     is outside the usable window, or the simulated run lost the sign of omega), ``'warning'`` (the figures hold,
     but the design misses a target: a tolerance exceeded, the hybrid above both its sources) or ``'note'`` (how a
-    figure is to be read: a drift given as a floor, a filter's sections, an inaccurate relaxation).
+    figure is to be read: a drift given as a floor, a filter's sections, an inaccurate relaxation, quantisation left
+    out of the window and the tolerances).
 
     Parameters
     ----------
@@ -199,7 +200,8 @@ _CAUSE = {"linearisation": "linearisation", "LinearisationWarning": "linearisati
 _OWN = {"linearisation": "the report's check of the linearised budget against Monte Carlo at the configured rate",
         "window": "the report's error against |omega|", "tolerance": "the report's tolerances",
         "sign flips": "the report's simulated run", "drift": "the report's reading of the sensors",
-        "filter": "the report's choice of estimator", "hybrid": "the report's hybrid Allan deviation"}
+        "filter": "the report's choice of estimator", "hybrid": "the report's hybrid Allan deviation",
+        "quantisation": "the report's error against |omega| and tolerances"}
 
 
 def _raised_by(kind, message):
