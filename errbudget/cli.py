@@ -576,7 +576,7 @@ def _tls(f):
     f = click.option("--tls-cert", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
                      help="This client's certificate (PEM), signed by that CA.")(f)
     f = click.option("--tls-ca-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
-                     metavar="FILE", help="With --scheduler tls://...: the cluster's CA certificate (PEM); connect "
+                     metavar="FILE", help="With a --scheduler tls://HOST:PORT: the cluster's CA certificate (PEM); connect "
                      "with it, --tls-cert and --tls-key (mutual TLS). Default: Dask's configuration "
                      "(distributed.comm.tls.*).")(f)
     return f

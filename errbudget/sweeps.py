@@ -783,7 +783,7 @@ def _client(client, scheduler, n_workers, security=None):
     if scheduler is not None:
         security, encrypted = _scheduler_security(scheduler, security)
         try:
-            c = Client(scheduler, security=security, timeout=f"{CONNECT_TIMEOUT}s")
+            c = Client(scheduler, security=security, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
         except (OSError, TimeoutError) as exc:
             detail = " ".join(str(exc).split())[:200]
             if encrypted and "TLS" in detail:
@@ -800,7 +800,7 @@ def _client(client, scheduler, n_workers, security=None):
         return c, True
     cluster = local_cluster(n_workers)
     try:
-        return Client(cluster, security=cluster.security), True
+        return Client(cluster, security=cluster.security, set_as_default=False), True
     except BaseException:
         cluster.close()
         raise
@@ -943,7 +943,7 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
             futures = c.map(run_point, [doc] * len(missing), missing, pure=False)
             with tqdm(total=n, initial=n - len(missing), unit="point", desc=f"sweep {spec.task}",
                       disable=not progress) as bar:
-                for fut in as_completed(futures):
+                for fut in as_completed(futures, loop=c.loop):  # the client is not the global default
                     parts.write(fut.result())
                     bar.update(1)
         except BaseException:
@@ -1017,7 +1017,7 @@ class PlanBatch:
             self.close()
             raise
         every = [f for fs in self.futures.values() for f in fs]
-        self._completed = as_completed(every)
+        self._completed = as_completed(every, loop=self._client.loop)  # not the global default client
         self._bar = tqdm(total=len(every), unit="call", desc=desc, disable=not progress)
 
     def __enter__(self):

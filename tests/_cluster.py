@@ -291,7 +291,7 @@ def failure(exc):
 
 def attempt(address, security, timeout="5s"):
     try:
-        with Client(address, security=security, timeout=timeout) as c:
+        with Client(address, security=security, timeout=timeout, set_as_default=False) as c:
             return {"outcome": "ran", "value": c.submit(os.getuid, pure=False).result(timeout=30)}
     except BaseException as exc:
         return failure(exc)
@@ -611,7 +611,7 @@ class Cluster:
         deadline = time.monotonic() + self.timeout
         dead = None
         # the client is closed before _fail stops the cluster (else it logs its lost connection)
-        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as client:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security, set_as_default=False) as client:
             while dead is None:
                 dead = next((w for w in self.workers if w.poll() is not None), None)
                 if dead is not None:
@@ -694,7 +694,7 @@ class Cluster:
 
         kwargs.setdefault("timeout", f"{self.timeout}s")
         kwargs.setdefault("security", self.security)
-        c = Client(self.address, **kwargs)
+        c = Client(self.address, **{"set_as_default": False, **kwargs})
         self._clients.append(c)
         return c
 
@@ -737,7 +737,7 @@ class Cluster:
         def pids(dask_scheduler):  # nested, so that cloudpickle sends it by value
             return {a: ws.pid for a, ws in dask_scheduler.workers.items()}
 
-        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as c:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security, set_as_default=False) as c:
             info = {a: dict(w) for a, w in c.scheduler_info(n_workers=-1)["workers"].items()}
             for a, pid in c.run_on_scheduler(pids).items():
                 info.setdefault(a, {})["pid"] = pid
@@ -767,7 +767,7 @@ class Cluster:
 
         timeout = self.timeout if timeout is None else float(timeout)
         t0 = time.monotonic()
-        with Client(self.address, timeout=f"{self.timeout}s", security=self.security) as c:
+        with Client(self.address, timeout=f"{self.timeout}s", security=self.security, set_as_default=False) as c:
             while True:
                 have = len(c.scheduler_info(n_workers=-1)["workers"])
                 if have == n:

@@ -87,7 +87,7 @@ def test_killed_worker_mid_map_still_completes(cluster):
         index = {f.key: i for i, f in enumerate(futures)}
         before, after = {}, {}
         done_at_kill = None
-        for fut in as_completed(futures):
+        for fut in as_completed(futures, loop=client.loop):
             value = fut.result()
             (after if done_at_kill is not None else before)[index[fut.key]] = value
             if done_at_kill is None and len(before) == KILL_AFTER:
@@ -114,7 +114,7 @@ def test_unreachable_scheduler_raises_without_hanging():
     address = unreachable_address()
     # the call returns (it does not hang: the 3 s timeout ends it; measured 3.0 s), with an error naming the address
     with pytest.raises((OSError, TimeoutError), match=address.split("//")[1]):
-        Client(address, timeout="3s")
+        Client(address, timeout="3s", set_as_default=False)
 
 
 def test_close_leaves_no_process_behind_even_after_an_error():
@@ -183,7 +183,7 @@ def _attempt_here(address, security):
     from distributed import Client
 
     try:
-        with Client(address, security=security, timeout="5s") as c:
+        with Client(address, security=security, timeout="5s", set_as_default=False) as c:
             return c.submit(os.getuid, pure=False).result(timeout=30)
     except Exception as exc:  # noqa: BLE001 - the refusal is the result
         return exc
@@ -201,7 +201,7 @@ def test_the_sweeps_local_cluster_accepts_only_its_own_tls_credential():
         assert address.startswith("tls://127.0.0.1:")
         assert lc.security.require_encryption and "BEGIN CERTIFICATE" in lc.security.tls_ca_file
         # the workers are separate processes, also on tls://
-        with __import__("distributed").Client(lc, security=lc.security) as c:
+        with __import__("distributed").Client(lc, security=lc.security, set_as_default=False) as c:
             pids = c.run(os.getpid)
             assert all(a.startswith("tls://127.0.0.1:") for a in pids) and os.getpid() not in pids.values()
         assert _attempt_here(address, lc.security) == os.getuid()  # the control: the owner's credential works
@@ -253,7 +253,7 @@ def test_the_sweeps_local_cluster_serves_no_http_pages():
             lc = sweeps.local_cluster(1)
     finally:
         held.close()
-    with lc, Client(lc, security=lc.security) as c:
+    with lc, Client(lc, security=lc.security, set_as_default=False) as c:
         assert not [w for w in caught if "8787" in str(w.message)], [str(w.message) for w in caught]
         def worker_ports(dask_worker):  # nested: cloudpickle sends it by value
             return [sock.getsockname()[1] for sock in dask_worker.http_server._sockets.values()]
