@@ -38,10 +38,15 @@ if __name__ == "__main__":
 # On a given scheduler
 # --------------------
 # A scheduler started elsewhere (``dask scheduler`` and ``dask worker`` processes, or a cluster
-# manager): pass its address. Here one is started for the example.
+# manager): pass its address and the credentials of its TLS (``security=``, a
+# ``distributed.security.Security``; on the command line ``--tls-ca-file``, ``--tls-cert``,
+# ``--tls-key``). Here one is started for the example: errbudget's local cluster, whose
+# ``security`` is the temporary credential made for it (a ``tls://`` scheduler without one is
+# refused before any work; see the Security model page).
 if __name__ == "__main__":
     with local_cluster(n_workers=2) as cluster:
-        ds2 = eb.sweep(spec, tmp / "remote.nc", scheduler=cluster.scheduler_address, progress=False)
+        ds2 = eb.sweep(spec, tmp / "remote.nc", scheduler=cluster.scheduler_address, security=cluster.security,
+                       progress=False)
     print("the same numbers on both:", bool(np.array_equal(ds["rms_error"].values, ds2["rms_error"].values)))
 
 # %%
