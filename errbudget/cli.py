@@ -576,15 +576,17 @@ def _tls(f):
     f = click.option("--tls-cert", type=click.Path(dir_okay=False, path_type=Path), default=None, metavar="FILE",
                      help="This client's certificate (PEM), signed by that CA.")(f)
     f = click.option("--tls-ca-file", type=click.Path(dir_okay=False, path_type=Path), default=None,
-                     metavar="FILE", help="With a --scheduler tls://HOST:PORT: the cluster's CA certificate (PEM); connect "
+                     metavar="FILE", help="With a --scheduler tls://HOST:PORT: the cluster's CA certificate (PEM); "
+                     "connect "
                      "with it, --tls-cert and --tls-key (mutual TLS). Default: Dask's configuration "
-                     "(distributed.comm.tls.*).")(f)
+                     "(the distributed.comm.tls keys).")(f)
     return f
 
 
 def _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key):
     """The ``security=`` of :func:`errbudget.sweeps.sweep` from the options: None (Dask's configuration) when no
-    --tls-* option is given, else mutual TLS with the given files, encryption required."""
+    --tls-ca-file, --tls-cert or --tls-key option is given, else mutual TLS with the given files, encryption
+    required."""
     given = {opt: v for (key, opt), v in zip(_TLS_OPTIONS, (tls_ca_file, tls_cert, tls_key)) if v is not None}
     if not given:
         return None
@@ -628,9 +630,9 @@ def _cluster_errors(given_tls):
 @click.argument("sweep_file", type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(path_type=Path), required=True,
               help="Result: .nc (NetCDF) or .zarr; an unfinished sweep of the same file resumes.")
-@click.option("--scheduler", default=None, help="Address of a running Dask scheduler (tls://host:port with --tls-*, "
-              "or tcp://host:port: unauthenticated, with a warning); default: a local cluster of one process per "
-              "core, TLS with credentials made for it.")
+@click.option("--scheduler", default=None, help="Address of a running Dask scheduler (tls://host:port with "
+              "--tls-ca-file/--tls-cert/--tls-key, or tcp://host:port: unauthenticated, with a warning); "
+              "default: a local cluster of one process per core, TLS with credentials made for it.")
 @_tls
 @click.option("--workers", type=int, default=None, help="Worker processes of the local cluster (default: one per core).")
 @click.option("--overwrite", is_flag=True, help="Replace a result (or unfinished points) of another sweep.")
@@ -649,7 +651,7 @@ def sweep_cmd(sweep_file, out, scheduler, tls_ca_file, tls_cert, tls_key, worker
     The local cluster accepts only connections that present the credential made for
     it (mutual TLS), so other users of the machine cannot run code on it. A real
     cluster: --scheduler tls://host:port with --tls-ca-file, --tls-cert and
-    --tls-key (or Dask's configuration distributed.comm.tls.*); a tcp:// scheduler
+    --tls-key (or the distributed.comm.tls keys of Dask's configuration); a tcp:// scheduler
     runs with a warning: anyone who can reach its port can run code on its workers.
     """
     from .sweeps import load_sweep, sweep
@@ -982,8 +984,9 @@ def fig4_cmd(quick, out_dir, no_progress, force):
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Worker processes of the local Dask cluster [default: one per core].")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Run on the Dask cluster of this scheduler (tls://host:port with --tls-*, or tcp://host:port: "
-              "unauthenticated, with a warning) instead of a local one (TLS with credentials made for it).")
+              help="Run on the Dask cluster of this scheduler (tls://host:port with "
+              "--tls-ca-file/--tls-cert/--tls-key, or tcp://host:port: unauthenticated, with a warning) "
+              "instead of a local one (TLS with credentials made for it).")
 @_tls
 @click.option("--serial", is_flag=True, help="Run every part in this process, one call after another (no cluster).")
 @click.pass_context
@@ -999,7 +1002,7 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
     ours, and every figure, self-contained), reproduction.csv and reproduction.md.
     Existing files are refused (every file of every part checked before the first
     run) unless --force, which is passed to each part. The cluster's security is that
-    of errbudget sweep (its --scheduler and --tls-* options).
+    of errbudget sweep (its --scheduler and --tls-ca-file/--tls-cert/--tls-key options).
     """
     from .report.paper import directions_files, fig3a_files, fig3b_files, index_files, write_index
     from .report.resolution import fig4_files
@@ -1009,7 +1012,8 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
     with _input_errors():
         if serial and (workers is not None or scheduler is not None
                        or any(v is not None for v in (tls_ca_file, tls_cert, tls_key))):
-            raise ValueError("option --serial: runs in this process; leave out --workers, --scheduler and --tls-*")
+            raise ValueError("option --serial: runs in this process; leave out --workers, --scheduler and "
+                             "--tls-ca-file/--tls-cert/--tls-key")
         security = _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key)
         _check_outputs(out_dir, [*fig3a_files(_fig3a_name("worst")), *fig3a_files(_fig3a_name("along")),
                                  *fig3b_files(), *directions_files(), *scaling_files(), *fig4_files(),
