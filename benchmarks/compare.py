@@ -20,6 +20,12 @@ budgets/s, paper layout (4 triads)           bench_budget.py       higher
 budgets/s, 12 triads                         bench_budget.py       higher
 fused filter samples/s                       bench_fused.py        higher
 sweep overhead per 1-s point, ms             bench_sweep.py        lower
+simulate() peak memory, MB                   bench_simulate.py     lower
+Fig. 3a wall / numpy normal draws            bench_stability.py    lower
+Fig. 3a peak memory, MB                      bench_stability.py    lower
+import errbudget, ms                         bench_startup.py      lower
+errbudget --help, ms                         bench_startup.py      lower
+first cached budget(), ms                    bench_startup.py      lower
 ===========================================  ====================  ==============
 
 The base defaults to 7eb9380, the commit before the restructuring into layers. A
@@ -71,6 +77,17 @@ FIGURES = [
      r"errbudget fused \(least squares \+ filter\):\s*" + _NUM + r"\s*samples/s", True),
     ("sweep_overhead", "sweep overhead per 1-s point, ms", "bench_sweep.py",
      r"engine on 1 worker.*?,\s*" + _NUM + r"\s*ms per point", False),
+    ("simulate_mb", "simulate() peak memory, MB", "bench_simulate.py",
+     r"peak memory of the child, constant omega\s+" + _NUM + r"\s*MB", False),
+    ("fig3a", "Fig. 3a wall / numpy normal draws", "bench_stability.py",
+     r"(?s)2\. Fig\. 3a.*?ratio\s+" + _NUM, False),
+    ("fig3a_mb", "Fig. 3a peak memory, MB", "bench_stability.py",
+     r"Fig\. 3a \(T =[^)]*\)\s+" + _NUM + r"\s*MB", False),
+    ("import_ms", "import errbudget, ms", "bench_startup.py", r"import errbudget:\s*" + _NUM + r"\s*ms", False),
+    ("help_ms", "errbudget --help, ms", "bench_startup.py",
+     r"errbudget --help \(whole process\):\s*" + _NUM + r"\s*ms", False),
+    ("budget_ms", "first cached budget(), ms", "bench_startup.py",
+     r"first cached budget\(\) \(imports included\):\s*" + _NUM + r"\s*ms", False),
 ]
 SCRIPTS = list(dict.fromkeys(f[2] for f in FIGURES))  # in order, once each
 

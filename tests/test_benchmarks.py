@@ -61,6 +61,8 @@ EXPECTED = {
     "bench_paper.py": ["bench_paper: errbudget paper all", "--serial (one process):", "default (local cluster,",
                        "the serial route", "files of the two routes identical (provenance aside):"],
     "bench_budget.py": ["budgets/s", "MC/linear", "paper layout (4 triads)", "12 triads"],
+    "bench_startup.py": ["bench_startup: fresh-process start-up costs", "import errbudget:",
+                         "errbudget --help (whole process):", "first cached budget() (imports included):"],
     "static_allan.py": ["cube 10 cm, dt 0.005 s", "own draw: out/used", "design: out", "no gravity: out",
                         "sample err"],
     "budget_figures.py": ["linearised std / Monte-Carlo std", "worst |linear/MC - 1| ="],
