@@ -35,8 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_array, as_bool, as_int, as_nonnegative, check_memory
-from .allan import AllanDeviation, _component, _pow2_exponent
+from .._validate import as_array, as_int, as_nonnegative, check_memory
+from .allan.confidence import AllanDeviation
+from .allan.core import check_component, pow2_exponent
 from ..model.sources import DAY
 
 __all__ = ["Datasheet", "LineFit", "StabilityRun", "angle_random_walk", "bias_instability", "datasheet",
@@ -46,7 +47,7 @@ __all__ = ["Datasheet", "LineFit", "StabilityRun", "angle_random_walk", "bias_in
 def _curve(adev, which):
     if not isinstance(adev, AllanDeviation):
         raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
-    which = _component(which, np.shape(adev.dev)[1])
+    which = check_component(which, np.shape(adev.dev)[1])
     dev = adev.total if which == "total" else adev.dev[:, which]
     return np.asarray(adev.tau, dtype=float), dev, np.asarray(adev.edf(0, which=which), dtype=float)
 
@@ -231,8 +232,8 @@ class LineFit:
             return
         if self._t0 is None:
             self._t0 = float(t[0])
-            self._te = int(_pow2_exponent(np.max(np.abs(t))))
-            self._ee = int(_pow2_exponent(np.max(np.abs(e))))
+            self._te = int(pow2_exponent(np.max(np.abs(t))))
+            self._ee = int(pow2_exponent(np.max(np.abs(e))))
         self._n += len(t)
         _fit_sums(t, e, self._t0, np.ldexp(1.0, -self._te), np.ldexp(1.0, -self._ee), self._sums, self._se,
                   self._ste, self._see)
@@ -429,8 +430,9 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
         As for :func:`errbudget.simulate` (s for duration and dt).
     taus : {'octave', 'decade'} or array_like
         Averaging times of the Allan deviation.
-    progress : bool
-        A progress bar over the samples.
+    progress : callable or False
+        Called as ``progress(k)`` after each chunk of k samples (a bar's ``update``,
+        e.g. ``tqdm(total=n).update``, fits); False (default): not called.
     phase_buffer : ndarray, shape (6, >= n + 1), optional
         Memory for the Allan deviation's phase, reused across runs
         (:class:`errbudget.allan.StreamingAllan`).
@@ -442,12 +444,13 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
     -------
     StabilityRun
     """
-    from tqdm import tqdm
-
-    from .allan import StreamingAllan, _check_phase_room, averaging_factors
+    from .allan.deviation import averaging_factors
+    from .allan.streaming import StreamingAllan, check_phase_room
     from .simulation import iter_simulate
 
-    progress = as_bool(progress, "progress")
+    if progress is not False and not callable(progress):
+        raise TypeError(f"progress: expected a callable (called with each chunk's sample count) or False, got "
+                        f"{type(progress).__name__} {progress!r:.60}")
     for key in simulate_kw:
         if key not in _SIMULATE_KW:
             raise TypeError(f"{key}: not a keyword of stability_run (it passes {', '.join(_SIMULATE_KW)} to "
@@ -459,18 +462,18 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
                          f"least 3 (duration >= 3 dt)")
     if n >= 1 << 53:
         raise ValueError(f"duration: {n} samples of dt = {dt:g} s; an Allan deviation takes fewer than 2**53")
-    _check_phase_room(n, 6, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
+    check_phase_room(n, 6, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
     acc = StreamingAllan(dt, n, taus=taus, n_components=3, phase_buffer=phase_buffer)
     fit = LineFit(3)
     flips = 0
     try:
-        with tqdm(total=n, unit="sample", unit_scale=True, desc="stability", disable=not progress) as bar:
-            for ch in chunks:
-                flips += int(np.count_nonzero(np.einsum("ij,ij->i", ch.omega_hat, ch.omega) < 0))
-                e = np.subtract(ch.omega_hat, ch.omega, out=ch.omega_hat)  # the chunk is ours
-                acc.update(e)
-                fit.update(ch.t, e)
-                bar.update(len(e))
+        for ch in chunks:
+            flips += int(np.count_nonzero(np.einsum("ij,ij->i", ch.omega_hat, ch.omega) < 0))
+            e = np.subtract(ch.omega_hat, ch.omega, out=ch.omega_hat)  # the chunk is ours
+            acc.update(e)
+            fit.update(ch.t, e)
+            if progress is not False:
+                progress(len(e))
         adev = acc.result()
     finally:
         acc.close()
