@@ -155,6 +155,7 @@ class StreamingAllan:
 
     Examples
     --------
+    >>> from errbudget.analysis.allan import oadev
     >>> y = np.random.default_rng(1).standard_normal((10000, 3))
     >>> acc = StreamingAllan(1.0, len(y), n_components=3)
     >>> for part in np.array_split(y, 7):
