@@ -682,7 +682,7 @@ class DirectionsResult:
         }
 
 
-def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
+def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0):
     """Measure the drift of omega_hat over random drift-direction sets (first order).
 
     Parameters
@@ -694,8 +694,6 @@ def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
     l : float
         m.
     seed : int
-    progress : bool
-        Unused (the first-order drifts take milliseconds); kept for the command line.
 
     Returns
     -------
