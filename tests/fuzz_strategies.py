@@ -1908,10 +1908,10 @@ def _noise_entry(name, ctor, ctor_valid, ctor_hostile, extra_meths=()):
 
 H_TC = st.one_of(H_SCALAR, st.sampled_from(["1e-300", "1e300", "5e-324", "1e-12", "1e12", "'1 h'", "'-1 s'"]))
 _noise_entry("White", f"{NOISE}.White", {}, {})
-_noise_entry("RandomWalk", f"{NOISE}.RandomWalk", {}, {})
+_noise_entry("RandomWalk", f"{NOISE}.RandomWalkProcess", {}, {})
 _noise_entry("Ramp", f"{NOISE}.Ramp", {}, {})
-_noise_entry("Quantisation", f"{NOISE}.Quantisation", {}, {}, [("ieee_q", ["q"])])
-_noise_entry("GaussMarkov", f"{NOISE}.GaussMarkov", {"tc": code_of(logu(1e-2, 1e6))}, {"tc": H_TC})
+_noise_entry("Quantisation", f"{NOISE}.QuantisationProcess", {}, {}, [("ieee_q", ["q"])])
+_noise_entry("GaussMarkov", f"{NOISE}.GaussMarkovProcess", {"tc": code_of(logu(1e-2, 1e6))}, {"tc": H_TC})
 _noise_entry("Periodic", f"{NOISE}.Periodic",
              {"omega": st.one_of(code_of(logu(1e-3, 1e3)), st.lists(logu(1e-3, 1e3), min_size=1, max_size=3)
                                  .map(py_repr))},

@@ -12,7 +12,7 @@ from errbudget.experiments.averaging import (averaged_estimate, averaging_errors
                                              window_grid, window_samples)
 from errbudget.experiments.estimators import mean_errors
 from errbudget.model.motion import paper_trajectory
-from errbudget.model.sources import white_sigma
+from errbudget.model.sources import element_white_sigma as white_sigma
 
 ARR = eb.Array.paper(1.0)
 SIGMA = 7.6e-5 / np.sqrt(3)

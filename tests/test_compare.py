@@ -11,7 +11,7 @@ from errbudget.experiments.estimators import (COMPARE_RATES, EstimatorComparison
                                               hybrid_allan, mean_errors)
 from errbudget.model.gyro import Gyroscope
 from errbudget.model.motion import Motion, RandomRotation, SampledTrajectory, paper_trajectory
-from errbudget.model.sources import white_sigma
+from errbudget.model.sources import element_white_sigma as white_sigma
 
 ARR = eb.Array.paper(1.0)
 SIGMA = 7.6e-5 / np.sqrt(3)

@@ -148,11 +148,11 @@ def test_n6_noise_avar_extremes():
     with pytest.raises(ValueError, match=r"^tau: expected averaging times <= 1e\+20 s"):
         noise.White().avar([1e21])
     # G(x)/x^2 at x = tau/tc = 8.5e308 (inf/inf = NaN before): 2/x, which underflows to 0
-    assert _quiet(noise.GaussMarkov(1e-300).avar, [8.5e8]).tolist() == [0.0]
-    v = _quiet(noise.GaussMarkov(1e-140).avar, [8.5e8])  # x = 8.5e148: 2/x, finite
+    assert _quiet(noise.GaussMarkovProcess(1e-300).avar, [8.5e8]).tolist() == [0.0]
+    v = _quiet(noise.GaussMarkovProcess(1e-140).avar, [8.5e8])  # x = 8.5e148: 2/x, finite
     np.testing.assert_allclose(v, 2e-140 / 8.5e8, rtol=1e-14)
     # the sampled AR(1) at dt >> tc is white: AVAR 1/m of its unit variance (NaN before: 0 * inf)
-    np.testing.assert_allclose(_quiet(noise.GaussMarkov(1e-300).avar, [1.0, 4.0], dt=1.0), [1.0, 0.25], rtol=1e-14)
+    np.testing.assert_allclose(_quiet(noise.GaussMarkovProcess(1e-300).avar, [1.0, 4.0], dt=1.0), [1.0, 0.25], rtol=1e-14)
 
 
 def test_n6_gyroscope_stream_tiny_dt():
@@ -219,12 +219,12 @@ def test_fuzz_second_moment_dt_outside_range_refused():
     """White().second_moment(dt=5e-324) returned inf and Quantisation().second_moment(dt=1e-300) raised a bare
     ZeroDivisionError: dt is now held to DT_RANGE, as for avar and stream, for every process."""
     lo, hi = noise.DT_RANGE
-    for proc in (noise.White(), noise.Quantisation(), noise.RandomWalk(), noise.GaussMarkov(1.0)):
+    for proc in (noise.White(), noise.QuantisationProcess(), noise.RandomWalkProcess(), noise.GaussMarkovProcess(1.0)):
         for dt in (5e-324, 1e-300, lo / 2, 2 * hi, float("inf"), float("nan"), -1.0):
             with pytest.raises(ValueError, match=r"^dt: "):
                 proc.second_moment(dt=dt)
     assert noise.White().second_moment(dt=lo) == 1.0 / lo
-    assert noise.Quantisation().second_moment(dt=lo) == 1.0 / (6.0 * lo * lo)
+    assert noise.QuantisationProcess().second_moment(dt=lo) == 1.0 / (6.0 * lo * lo)
     assert noise.White().second_moment(dt=0.25) == 4.0
 
 
@@ -232,7 +232,7 @@ def test_fuzz_second_moment_t_checked():
     """Ramp().second_moment(t=[1e300]) and RandomWalk().second_moment(t=np.full(3, nan)) raised numpy's and
     Python's bare TypeErrors, t=1e300 an OverflowError, and a NaN t was accepted by the processes that do not
     read it: t is now one finite time in [0, TAU_LIMIT] s for every process."""
-    procs = (noise.White(), noise.RandomWalk(), noise.Ramp(), noise.Quantisation(), noise.GaussMarkov(1.0),
+    procs = (noise.White(), noise.RandomWalkProcess(), noise.Ramp(), noise.QuantisationProcess(), noise.GaussMarkovProcess(1.0),
              noise.Periodic(1.0), noise.Flicker())
     for proc in procs:
         for t in ([1e300], np.full(3, np.nan), [], "1 s"):
@@ -242,8 +242,8 @@ def test_fuzz_second_moment_t_checked():
             with pytest.raises(ValueError, match=r"^t: "):
                 proc.second_moment(t=t, dt=0.1)
     assert noise.Ramp().second_moment(t=noise.TAU_LIMIT) == noise.TAU_LIMIT ** 2
-    assert noise.RandomWalk().second_moment(t=3.0) == 3.0 and noise.Ramp().second_moment(t=3.0) == 9.0
-    assert noise.RandomWalk().second_moment(t=0.0) == 0.0
+    assert noise.RandomWalkProcess().second_moment(t=3.0) == 3.0 and noise.Ramp().second_moment(t=3.0) == 9.0
+    assert noise.RandomWalkProcess().second_moment(t=0.0) == 0.0
 
 
 def test_fuzz_ieee_q_names_q():
@@ -251,12 +251,12 @@ def test_fuzz_ieee_q_names_q():
     accepted: q is now a finite step >= 0 (a number or an array), named in the error."""
     for q in ("", "1e-3", None, [1.0, "x"]):
         with pytest.raises(TypeError, match=r"^q: "):
-            noise.Quantisation.ieee_q(q)
+            noise.QuantisationProcess.ieee_q(q)
     for q in (float("nan"), float("inf"), -1.0, np.array([1.0, np.nan])):
         with pytest.raises(ValueError, match=r"^q: "):
-            noise.Quantisation.ieee_q(q)
-    assert noise.Quantisation.ieee_q(1e-3) == 1e-3 / np.sqrt(12.0)
-    np.testing.assert_array_equal(noise.Quantisation.ieee_q([1e-3, 2e-3]), np.array([1e-3, 2e-3]) / np.sqrt(12.0))
+            noise.QuantisationProcess.ieee_q(q)
+    assert noise.QuantisationProcess.ieee_q(1e-3) == 1e-3 / np.sqrt(12.0)
+    np.testing.assert_array_equal(noise.QuantisationProcess.ieee_q([1e-3, 2e-3]), np.array([1e-3, 2e-3]) / np.sqrt(12.0))
 
 
 def test_fuzz_gauss_markov_avar_extreme_tc_finite():
@@ -273,7 +273,7 @@ def test_fuzz_gauss_markov_avar_extreme_tc_finite():
     np.testing.assert_allclose(got, (2.0 / 1e308) * 1e-3 * (2.0 * m * m + 1.0) / (6.0 * m), rtol=1e-6)
     for tc in (5e-324, 1e-300):  # a = dt / tc is inf (or > 745): white noise of unit variance, 1/m
         np.testing.assert_array_equal(noise.gauss_markov_avar(tau, tc, dt=1e-3), 1.0 / m)
-    np.testing.assert_array_equal(noise.GaussMarkov(1e-300).avar(np.array([1e12]), dt=1e12), [1.0])
+    np.testing.assert_array_equal(noise.GaussMarkovProcess(1e-300).avar(np.array([1e12]), dt=1e12), [1.0])
 
 
 def test_fuzz_to_si_strictly_positive_must_be_bool():
@@ -343,6 +343,6 @@ def test_fuzz_gauss_markov_stream_dt_over_tc_overflow():
     without a warning."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        y = noise.GaussMarkov(tc=5e-324).sample([5.78463e-06], 1.0, 1501, np.random.default_rng(200))
+        y = noise.GaussMarkovProcess(tc=5e-324).sample([5.78463e-06], 1.0, 1501, np.random.default_rng(200))
     z = np.random.default_rng(200).standard_normal((1501, 1, 1))[:, :, 0]
     np.testing.assert_array_equal(y, z * 5.78463e-06)

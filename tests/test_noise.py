@@ -18,7 +18,8 @@ import pytest
 from scipy import integrate, stats
 
 from errbudget.model import noise as nz
-from errbudget.model.noise import (FLICKER_FACTOR, Flicker, GaussMarkov, Quantisation, RandomWalk, Ramp, White,
+from errbudget.model.noise import (FLICKER_FACTOR, Flicker, GaussMarkovProcess as GaussMarkov, Ramp, White,
+                                   QuantisationProcess as Quantisation, RandomWalkProcess as RandomWalk,
                                    avar_from_autocovariance, gauss_markov_avar)
 
 DT = 0.01  # s

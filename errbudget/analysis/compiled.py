@@ -225,7 +225,7 @@ def _code_hash():
     """Hash of the modules that define a compiled chain (a change rebuilds the cache entries)."""
     here = Path(__file__).resolve().parent  # the files, not the modules: importing symbolic would load SymPy
     h = hashlib.sha256()
-    for f in (here.parent / "model" / "sources.py", here / "symbolic.py", here / "compiled.py"):
+    for f in (*sorted((here.parent / "model" / "sources").glob("*.py")), here / "symbolic.py", here / "compiled.py"):
         h.update(f.read_bytes())
     return h.hexdigest()
 

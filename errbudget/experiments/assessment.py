@@ -77,7 +77,7 @@ from ..model.geometry import Array, check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import OMEGA_RANGE, Motion
 from ..model.noise import DT_RANGE
-from ..model.sources import DAY, BiasDrift, SensorErrors, white_sigma
+from ..model.sources import DAY, BiasDrift, SensorErrors, element_white_sigma, tolerance_table, tolerances
 from .estimators import compare_estimators, hybrid_allan
 
 __all__ = ["AGREE", "AVERAGING", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUNS", "CURVE_POINTS", "GROWTH", "HYBRID_LIMIT",
@@ -88,14 +88,9 @@ __all__ = ["AGREE", "AVERAGING", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUN
 AGREE = 0.05
 #: the growth factors of the total at which the tolerances are given
 GROWTH = (1.1, 2.0)
-#: the sources whose tolerances are reported: name -> (label, unit, SensorErrors keyword, how a size enters)
-TOLERANCE_SOURCES = {
-    "position_error": ("position error", "m", "position_error"),
-    "misalignment": ("misalignment", "rad", "misalignment"),
-    "scale_factor": ("scale factor", "1", "scale_factor"),
-    "drift": ("drift rate", "m/s^2/day", "bias"),
-    "turn_on_bias": ("turn-on bias (bias repeatability)", "m/s^2", "turn_on_bias"),
-}
+#: the sources whose tolerances are reported: name -> (label, unit, SensorErrors keyword), in the report's order;
+#: derived from the records (each source's ``tolerance``, :func:`errbudget.model.sources.tolerance_table`)
+TOLERANCE_SOURCES = tolerance_table()
 _RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
 _MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
 #: the W-estimator of the linearised sections when the configured estimator is a filter
@@ -456,7 +451,7 @@ def _current(errors, source):
 
 
 #: the search range of a tolerance, per unit of |omega| scale: sizes from 1e-15 to these (unit)
-_SEARCH_MAX = {"position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3, "turn_on_bias": 1e3}
+_SEARCH_MAX = {tol.key: tol.search_max for tol in tolerances()}
 
 
 def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
@@ -551,9 +546,9 @@ def averaged(errors, array, dt, tau):
 
 
 def _white_sigma(errors, array, dt):
-    """:func:`errbudget.model.sources.white_sigma`, a noise given for another number of elements named ``errors``."""
+    """:func:`errbudget.model.sources.element_white_sigma`, a noise given for another number of elements named ``errors``."""
     try:
-        return white_sigma(errors, array, dt)
+        return element_white_sigma(errors, array, dt)
     except ValueError as e:
         raise ValueError(f"errors: does not fit array {array.name!r} ({array.n_elements} elements): {e}") from None
 

@@ -173,7 +173,7 @@ def filter_memory(array, omega, errors, dt):
         rad/s (non-zero).
     errors : errbudget.SensorErrors
         Its white noise is what the filter's covariances and C_1 are built from
-        (:func:`errbudget.model.sources.white_sigma`).
+        (:func:`errbudget.model.sources.element_white_sigma`).
     dt : float
         s.
 
@@ -183,10 +183,10 @@ def filter_memory(array, omega, errors, dt):
     """
     from ..analysis.linear_budget import budget
     from ..estimation.fusion import steady_state
-    from ..model.sources import SensorErrors, white_sigma
+    from ..model.sources import SensorErrors, element_white_sigma
 
     dt = as_positive(dt, "dt", "s")
-    sigma = white_sigma(errors, array, dt)
+    sigma = element_white_sigma(errors, array, dt)
     ss = steady_state(array, omega, sigma, dt)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # one sample's linearisation fails at low rates; C_1 / N is still the average's

@@ -42,7 +42,7 @@ from ..estimation.protocol import METHODS, HybridEstimator, get_estimator
 from ..model.geometry import check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import Motion
-from ..model.sources import SensorErrors, white_sigma
+from ..model.sources import SensorErrors, element_white_sigma
 from .averaging import TUNE_OFFSET, averaging_errors, filter_memory, window_grid
 from .plan import Call, Plan
 
@@ -90,7 +90,7 @@ def _riccati(array, omega, errors, dt):
     """The fused filter's Riccati steady state at a constant ``omega``: per-component std (3,), rad/s."""
     from ..estimation.fusion import steady_state
 
-    return steady_state(array, omega, white_sigma(errors, array, dt), dt).std
+    return steady_state(array, omega, element_white_sigma(errors, array, dt), dt).std
 
 
 def _averaged_at_filter_window(array, motion, errors, omega, runs, duration, dt, seed, windows):

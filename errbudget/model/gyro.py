@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_nonnegative
-from .noise import Flicker, RandomWalk, Ramp, White, _check_dt, _check_tau
+from .noise import Flicker, RandomWalkProcess, Ramp, White, check_dt as _check_dt, check_tau as _check_tau
 
 __all__ = ["Gyroscope"]
 
@@ -115,7 +115,7 @@ class Gyroscope:
         list of (NoiseProcess, float)
             Only those with a non-zero amplitude, in a fixed order (their streams' order).
         """
-        out = [(White(), self.arw), (Flicker(), self.bias_instability), (RandomWalk(), self.rate_random_walk),
+        out = [(White(), self.arw), (Flicker(), self.bias_instability), (RandomWalkProcess(), self.rate_random_walk),
                (Ramp(), self.drift)]
         return [(p, s) for p, s in out if s > 0]
 

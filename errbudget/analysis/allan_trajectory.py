@@ -1,0 +1,214 @@
+"""The Allan deviation of omega_hat along a trajectory, by the linearised route (:func:`trajectory_allan`).
+
+``omega_hat(t) - omega(t) = J(t) n(t) + J_static(t) v`` with the compiled Jacobians along the
+motion: the white part and the deterministic part (the bias ramp and every constant source,
+:attr:`errbudget.model.sources.Source.constant`) exactly, the other processes by their
+time-mean gains.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_choice, as_int, as_seed, check_memory
+from ..model.noise import check_dt as _check_dt
+from ..model.sources import constant_offsets, white_sigma_of
+from .sensitivity import _check_estimator, worst_axis_for
+
+__all__ = ["EXACT_PARTS", "TrajectoryAllan", "trajectory_allan"]
+
+#: parts of :class:`TrajectoryAllan` that are exact (to first order) and those approximate
+EXACT_PARTS = ("white", "deterministic")
+
+
+@dataclass
+class TrajectoryAllan:
+    """The linearised route along a trajectory (:func:`trajectory_allan`).
+
+    Attributes
+    ----------
+    tau : ndarray, shape (k,)
+        Averaging times, s.
+    m : ndarray of int, shape (k,)
+    n_terms : ndarray of int, shape (k,)
+        Second differences behind each point.
+    series : errbudget.analysis.allan.AllanDeviation
+        The Allan deviation of one realisation of the linearised error series
+        ``J(t) n(t)`` (plus the deterministic part), from the same random streams as
+        :func:`errbudget.simulate` with the same seed (so it can be compared with the
+        simulated run sample by sample).
+    parts : dict of ndarray, each (k, 3)
+        The expected Allan variance per component: ``'white'`` (exact: the sum over the
+        windows of the time-varying variance ``sum_e J_ie(t)^2 sigma_e^2``),
+        ``'deterministic'`` (exact: the bias ramp and the static errors through
+        ``J(t)``, a series without randomness), and one entry per other process
+        (approximate: its time-mean gain ``mean_t G_ii(t)`` times its unit Allan
+        variance, exact only when J does not change).
+    exact : tuple of str
+        The keys of ``parts`` that are exact.
+    error : ndarray, shape (n, 3)
+        The linearised error series, rad/s.
+    """
+
+    tau: np.ndarray
+    m: np.ndarray
+    n_terms: np.ndarray
+    series: object
+    parts: dict
+    exact: tuple
+    error: np.ndarray
+
+    def expected(self, which="total", parts=None):
+        """The expected Allan variance, rad^2/s^2, shape (k,) (or (k, 3) for ``which='components'``).
+
+        Parameters
+        ----------
+        which : {'total', 'axis', 'components'}
+        parts : list of str, optional
+            Keys of :attr:`parts` (default all).
+        """
+        keys = list(self.parts) if parts is None else list(parts)
+        bad = [k for k in keys if k not in self.parts]
+        if bad:
+            raise ValueError(f"parts: expected keys of {sorted(self.parts)}, got {bad[0]!r:.60}")
+        v = sum((self.parts[k] for k in keys), np.zeros((len(self.tau), 3)))
+        which = as_choice(which, "which", ("total", "axis", "components"))
+        return v.sum(axis=1) if which == "total" else v.mean(axis=1) if which == "axis" else v
+
+
+def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotated", seed=0, taus="octave",
+                     chunk=4096):
+    """The Allan deviation of omega_hat along a trajectory, by the linearised route.
+
+    ``omega_hat(t) - omega(t) = J(t) n(t) + J_static(t) v``, with ``J(t) = d omega_hat /
+    d y`` from the compiled Jacobians at the trajectory's ``omega(t), alpha(t)`` and specific
+    force ``s(t)`` (gravity turning with the body as in the simulator, so that the static
+    errors that multiply it are periodic here too)
+    (:class:`errbudget.analysis.compiled.CompiledArray`), ``n(t)`` the sensors' additive
+    processes drawn from the streams :func:`errbudget.simulate` draws them from (same
+    seed, same numbers), and the static errors ``v`` through their own blocks.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    motion : errbudget.model.motion.Motion
+    errors : SensorErrors
+    duration, dt : float
+        s, as for :func:`errbudget.simulate`.
+    estimator : {'rotated', 'naive', 'nullspace', 'nullspace_trace'}
+    seed : int or sequence of int or numpy.random.SeedSequence
+    taus : str or array_like
+        As for :func:`errbudget.analysis.allan.oadev`.
+    chunk : int
+        Samples per evaluation of the Jacobians.
+
+    Returns
+    -------
+    TrajectoryAllan
+
+    Raises
+    ------
+    ValueError, TypeError
+        Naming the parameter; ``motion``: ``|omega| = 0`` at a sample (the estimator's
+        first-order sensitivity needs a direction of omega), or a singular linearisation.
+    """
+    from ..model.readings import ReadingModel
+    from .allan import oadev
+    from .compiled import compiled_for
+    from .simulation import N_STREAMS, _check_models, _realize, sample_count
+
+    errors = _check_models(array, motion, errors)
+    est = _check_estimator(estimator)
+    if est.consumes != "W":
+        raise ValueError(f"estimator: the trajectory route uses the compiled Jacobians of an estimator from W, not "
+                         f"{est.name!r}")
+    n = sample_count(duration, dt)
+    dt = _check_dt(dt)
+    if n < 3:
+        raise ValueError(f"duration: {n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
+    check_memory(8.0 * n * 3 * 4, "duration", f"the error series of {n:.4g} samples (three components, kept with "
+                 "their white variance, deterministic part and phase)")
+    motion.check_duration((n - 1) * dt)
+    chunk = as_int(chunk, "chunk", minimum=1, maximum=1 << 20)
+    streams = as_seed(seed).spawn(N_STREAMS)
+    real = _realize(array, motion, errors, streams, est.name)
+    model = ReadingModel(array, real, dt, streams)
+    from ..model.readings import fill_x_true
+
+    comp = compiled_for(array, est.name)
+    sf = np.asarray(real.specific_force, float)
+    g = np.asarray(real.gravity, float)
+    gb = g.copy() if np.any(g != 0) else np.zeros(0)  # gravity in the body frame, turned sample by sample
+    vals = real.values
+    k = array.sensor
+    ramp = None
+    if errors.bias is not None and errors.bias.rate > 0:
+        ramp = vals["bias_rate"][k] * np.sum(array.directions * vals["bias_directions"][k], axis=1)  # (E,)
+    sig2 = white_sigma_of(vals, dt) ** 2  # (E,)
+    # every constant source (static, or an additive offset such as the turn-on bias) through its own block; an
+    # additive one is in the readings' additive part already, so only in the deterministic series
+    constant = [(block, v, src.stage == "additive") for src, block, v in constant_offsets(errors.active_sources(), vals)]
+    w0 = motion.sample(np.zeros(1))[0][0]
+    worst = worst_axis_for(errors, array, w0, est.name)
+    ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
+    colored = [s for s in errors.active_sources() if s.kind == "process"]
+    err = np.empty((n, 3))
+    det = np.zeros((n, 3))
+    v_white = np.empty((n, 3))
+    gsum, models = {}, {}
+    for n0 in range(0, n, chunk):
+        m = min(chunk, n - n0)
+        t = (n0 + np.arange(m)) * dt
+        om, al = motion.sample(t)
+        om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
+        at_rest = np.all(om == 0, axis=1)
+        if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
+            i = int(np.flatnonzero(at_rest)[0])
+            raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
+                             "sensitivity needs a direction of omega (the centripetal estimators do not observe "
+                             "omega at rest), so the linearised route has no Allan deviation there; use "
+                             "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
+        X = np.empty((m, 12))
+        fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
+        with np.errstate(all="ignore"):  # a singular linearisation: refused just below
+            _, J = comp.jacobians_many(om, al, X[:, 9:12])
+        Jn = J["noise"]  # (m, 3, E)
+        if not np.all(np.isfinite(Jn)):
+            i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
+            raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
+                             f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
+                             "there); the simulator gives the error")
+        add = model.additive(n0, m)
+        err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
+        v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
+        for block, v, additive in constant:
+            if additive:
+                continue
+            det[n0:n0 + m] += J[block] @ v  # not in the readings' additive part: added to the error series
+        err[n0:n0 + m] += det[n0:n0 + m]
+        for block, v, additive in constant:
+            if additive:  # in the additive part already: only in the deterministic series
+                det[n0:n0 + m] += J[block] @ v
+        if ramp is not None:  # in the additive part already: only in the deterministic series
+            det[n0:n0 + m] += np.einsum("nie,e->ni", Jn, ramp) * t[:, None]
+        for src in colored:
+            for term in src.allan_terms(errors, vals, Jn, ctx):
+                if term["process"] in ("white", "ramp"):
+                    continue  # exact parts
+                key = term["source"] if term["source"] != "bias" else f"bias:{term['process']}"
+                g = np.einsum("nii->ni", term["gains"]).sum(axis=0)
+                gsum[key] = gsum.get(key, 0.0) + g
+                models[key] = term["model"]
+    series = oadev(err, dt, taus)
+    ms, N = np.asarray(series.m), n
+    # white, exact: E sigma^2(m) = sum_{j=2m}^{N} (C_j - C_{j-2m}) / (2 m^2 (N + 1 - 2m)), C the cumulative variance
+    C = np.concatenate([np.zeros((1, 3)), np.cumsum(v_white, axis=0)])
+    white = np.stack([(C[2 * q:].sum(axis=0) - C[:N + 1 - 2 * q].sum(axis=0)) / (2.0 * q * q * (N + 1 - 2 * q))
+                      for q in ms])
+    parts = {"white": white}
+    det_dev = oadev(det, dt, series.m * dt) if np.any(det != 0) else None
+    parts["deterministic"] = np.zeros_like(white) if det_dev is None else np.asarray(det_dev.dev) ** 2
+    for key, g in gsum.items():
+        parts[key] = (g / n)[None, :] * models[key].avar(ms * dt, dt)[:, None]
+    return TrajectoryAllan(np.asarray(series.tau), ms, np.asarray(series.n_terms), series, parts, EXACT_PARTS, err)
