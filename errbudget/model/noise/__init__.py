@@ -148,8 +148,16 @@ from __future__ import annotations
 from .base import NoiseProcess
 from .flicker import Flicker
 from .processes import GaussMarkovProcess, Periodic, QuantisationProcess, RandomWalkProcess, Ramp, White
-from .theory import (DT_RANGE, FLICKER_FACTOR, TAU_LIMIT, avar_from_autocovariance, check_dt, check_tau, check_time,
-                     gauss_markov_avar)
+from . import theory
+from .theory import avar_from_autocovariance, check_dt, check_tau, check_time, gauss_markov_avar
+
+# the package's data, documented under its name (each is its module's object)
+#: the sample intervals taken, s (:mod:`~errbudget.model.noise.theory`)
+DT_RANGE = theory.DT_RANGE
+#: the longest averaging time taken, s
+TAU_LIMIT = theory.TAU_LIMIT
+#: AVAR / B^2 of ideal flicker noise (ADEV 0.664 B)
+FLICKER_FACTOR = theory.FLICKER_FACTOR
 
 __all__ = [
     "FLICKER_FACTOR",

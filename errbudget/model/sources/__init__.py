@@ -61,17 +61,41 @@ name is imported from the package, ``from errbudget.model.sources import SensorE
 """
 from __future__ import annotations
 
-from .base import STAGES, Source, Tolerance
+from . import base, params, plausibility, processes, registry
+from .base import Source, Tolerance
 from .drift import BiasDrift
 from .errors import RealizedErrors, SensorErrors, element_white_sigma
 from .gains import channel_columns, process_gains, random_head_gains
-from .params import (DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, SOURCE_MAX, STANDARD_GRAVITY, ConfigKey, Param,
-                     noise_from_resolution)
-from .plausibility import PLAUSIBLE, Plausible
-from .processes import PATTERNS, BiasInstability, GaussMarkov, ProcessSpec, Quantisation, RandomWalk
-from .registry import ALIASES, N_STATIC_STREAMS, SOURCES, constant_offsets, source, tolerance_table, tolerances
+from .params import ConfigKey, Param, noise_from_resolution
+from .plausibility import Plausible
+from .processes import BiasInstability, GaussMarkov, ProcessSpec, Quantisation, RandomWalk
+from .registry import constant_offsets, source, tolerance_table, tolerances
 from .static import rotation_about
 from .white import white_sigma_of
+
+# the package's data, documented under its name (each is its module's object)
+#: every error source and reading condition, in block order (:mod:`~errbudget.model.sources.registry`)
+SOURCES = registry.SOURCES
+#: other names of keywords of :class:`SensorErrors`: a datasheet's name -> the keyword
+ALIASES = registry.ALIASES
+#: static random streams reserved (a source's stream index is fixed, so raising it changes no number)
+N_STATIC_STREAMS = registry.N_STATIC_STREAMS
+#: the stages of a reading a source acts at (:class:`Source`)
+STAGES = base.STAGES
+#: the patterns of a bias-like process: independent per element, or the paper's per-head patterns
+PATTERNS = processes.PATTERNS
+#: the plausible range of each keyword of :class:`SensorErrors` with a size (:class:`Plausible`)
+PLAUSIBLE = plausibility.PLAUSIBLE
+#: seconds per day, for drift rates given per day
+DAY = params.DAY
+#: g, m/s^2 (the 'g' of accelerometer datasheets; the plausibility bounds use it)
+STANDARD_GRAVITY = params.STANDARD_GRAVITY
+#: single-shot norm resolution of the paper's sensors, m/s^2
+PAPER_RESOLUTION = params.PAPER_RESOLUTION
+#: the paper's bias drift rate, m/s^2/day
+PAPER_DRIFT_PER_DAY = params.PAPER_DRIFT_PER_DAY
+#: the largest size of an error source (SI); larger sizes are refused
+SOURCE_MAX = params.SOURCE_MAX
 
 __all__ = [
     "ALIASES",

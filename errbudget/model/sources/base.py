@@ -41,7 +41,7 @@ class Tolerance:
         The unit its size is given in.
     keyword : str
         The keyword of :class:`~errbudget.model.sources.SensorErrors` the size sets.
-    rank : int
+    rank : float
         Its place in the report's list (ascending).
     search_max : float
         The largest size searched, in ``unit`` per unit of the |omega| scale.
@@ -51,7 +51,7 @@ class Tolerance:
     label: str
     unit: str
     keyword: str
-    rank: int
+    rank: float
     search_max: float
 
 
