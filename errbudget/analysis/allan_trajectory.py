@@ -148,7 +148,8 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     sig2 = white_sigma_of(vals, dt) ** 2  # (E,)
     # every constant source (static, or an additive offset such as the turn-on bias) through its own block; an
     # additive one is in the readings' additive part already, so only in the deterministic series
-    constant = [(block, v, src.stage == "additive") for src, block, v in constant_offsets(errors.active_sources(), vals)]
+    constant = [(block, v, src.stage == "additive")
+                for src, block, v in constant_offsets(errors.active_sources(), vals)]
     w0 = motion.sample(np.zeros(1))[0][0]
     worst = worst_axis_for(errors, array, w0, est.name)
     ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}

@@ -180,7 +180,8 @@ __all__ = [
 ]
 
 #: the records by name
-PROCESSES = {cls.name: cls for cls in (White, Flicker, RandomWalkProcess, Ramp, GaussMarkovProcess, QuantisationProcess)}
+PROCESSES = {cls.name: cls for cls in (White, Flicker, RandomWalkProcess, Ramp, GaussMarkovProcess,
+                                        QuantisationProcess)}
 
 # every public class and function is documented (and pickled) under the package's name, as before the split
 for _name in __all__:

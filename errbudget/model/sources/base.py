@@ -29,7 +29,9 @@ STAGES = {
 
 @dataclass(frozen=True)
 class Tolerance:
-    """How the report's tolerance section varies one source (:data:`errbudget.experiments.assessment.TOLERANCE_SOURCES`).
+    """How the report's tolerance section varies one source.
+
+    The rows of :data:`errbudget.experiments.assessment.TOLERANCE_SOURCES`.
 
     Attributes
     ----------

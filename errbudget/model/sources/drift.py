@@ -254,7 +254,7 @@ class _Bias(Source):
         if b.random_directions:
             if beta > 0:
                 rows.append(budget_row("bias", f"bias drift, random directions, T = {T:g} s", beta, "m/s^2", "random",
-                                 random_cov(beta**2 / 3, J), zero))
+                                       random_cov(beta**2 / 3, J), zero))
             walk_cov = random_cov(wsd**2 / 3, J)
         else:
             if b.needs_worst_axis:  # the pattern on each configuration's own worst axis
@@ -263,8 +263,9 @@ class _Bias(Source):
                 u = np.broadcast_to(values["bias_directions"], (n, S, 3))
             if beta > 0:
                 cov, m = systematic(J, beta * u.reshape(n, -1))
-                rows.append(budget_row("bias", f"bias drift ({b.direction if isinstance(b.direction, str) else 'given'}), "
-                                 f"T = {T:g} s", beta, "m/s^2", "systematic", cov, m))
+                pattern = b.direction if isinstance(b.direction, str) else "given"
+                rows.append(budget_row("bias", f"bias drift ({pattern}), T = {T:g} s", beta, "m/s^2", "systematic",
+                                       cov, m))
             cols = np.einsum("nisk,nsk->nis", J.reshape(n, 3, S, 3), u)  # one column per head
             walk_cov = wsd**2 * np.einsum("nis,njs->nij", cols, cols)
         if wsd > 0:
@@ -280,7 +281,8 @@ class _Bias(Source):
         S, n = array.n_sensors, J.shape[0]
         k = array.sensor
         terms = []
-        for size, model, process, common in ((b.rate, Ramp(), "ramp", True), (b.walk, RandomWalkProcess(), "random_walk", False)):
+        for size, model, process, common in ((b.rate, Ramp(), "ramp", True),
+                                             (b.walk, RandomWalkProcess(), "random_walk", False)):
             if size == 0:
                 continue
             if b.random_directions:
@@ -301,10 +303,10 @@ class _Bias(Source):
 
     def from_config(self, table, array, where):
         drift = cfg_quantity(table.get("drift_per_day", 0.0), f"{where} drift_per_day", "drift_rate",
-                              plain_unit="m/s^2/day")
+                             plain_unit="m/s^2/day")
         walk = cfg_quantity(table.get("walk", 0.0), f"{where} walk", "accel_random_walk")
         direction = cfg_choice(table.get("drift_direction", "worst"), f"{where} drift_direction",
-                                ("worst", "random", "same"))
+                               ("worst", "random", "same"))
         axis = cfg_vector(table["drift_axis"], f"{where} drift_axis") if "drift_axis" in table else None
         if axis is not None and np.linalg.norm(axis) == 0:
             raise ValueError(f"{where} drift_axis: expected a non-zero vector")

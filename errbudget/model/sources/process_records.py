@@ -1,4 +1,4 @@
-"""The records of the noise processes of the elements (one per :class:`~errbudget.model.sources.processes.ProcessSpec`)."""
+"""The records of the noise processes of the elements, one per :class:`~errbudget.model.sources.ProcessSpec`."""
 from __future__ import annotations
 
 import dataclasses
@@ -145,7 +145,7 @@ class _ProcessRecord(Source):
             when = "at its full (stationary) variance"
         ctx["assumptions"].append(f"{self.name.replace('_', ' ')}: one sample {when}, not averaged")
         return [budget_row(self.name, self.describe(errors), float(np.sqrt(np.mean(np.asarray(p.size) ** 2))),
-                     p.size_unit, "random", var * G, np.zeros(G.shape[:1] + (3,)))]
+                           p.size_unit, "random", var * G, np.zeros(G.shape[:1] + (3,)))]
 
     def marginal(self, values, array, duration, rng):
         kc, kch, kn, km = self._keys()

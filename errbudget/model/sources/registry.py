@@ -75,7 +75,7 @@ def resolve_aliases(kw):
 
 
 def tolerances(sources=SOURCES):
-    """The tolerances the report varies, in its order: every record's :attr:`~errbudget.model.sources.base.Source.tolerance`.
+    """The tolerances the report varies, in its order: each record's :attr:`~errbudget.model.sources.Source.tolerance`.
 
     Parameters
     ----------

@@ -79,7 +79,7 @@ class _Position(Source):
         dr = errors.position_error
         if isinstance(errors.position_directions, str):
             return [budget_row("position", "position error, random directions", dr, "m", "random",
-                         random_cov(dr**2 / 3, J), np.zeros(J.shape[:1] + (3,)))]
+                               random_cov(dr**2 / 3, J), np.zeros(J.shape[:1] + (3,)))]
         cov, m = systematic(J, values["position_offsets"].reshape(-1))
         return [budget_row("position", "position error, given directions", dr, "m", "systematic", cov, m)]
 
@@ -131,7 +131,7 @@ class _Misalignment(Source):
         extra = f", with |s| = {np.linalg.norm(s):.3g} m/s^2" if np.any(s != 0) else ""
         if isinstance(errors.misalignment_axes, str):
             return [budget_row("misalignment", "misalignment, random axes" + extra, th, "rad", "random",
-                         random_cov(th**2 / 3, J), np.zeros(J.shape[:1] + (3,)))]
+                               random_cov(th**2 / 3, J), np.zeros(J.shape[:1] + (3,)))]
         cov, m = systematic(J, values["misalignment_vectors"].reshape(-1))
         return [budget_row("misalignment", "misalignment, given axes" + extra, th, "rad", "systematic", cov, m)]
 
@@ -170,7 +170,7 @@ class _ScaleFactor(Source):
     def moments(self, errors, values, J, ctx):
         k = errors.scale_factor
         return [budget_row("scale_factor", "scale-factor error, random", k, "", "random", random_cov(k**2, J),
-                     np.zeros(J.shape[:1] + (3,)))]
+                           np.zeros(J.shape[:1] + (3,)))]
 
     def from_config(self, table, array, where):
         return {"scale_factor": cfg_quantity(table.get("scale_factor", 0.0), f"{where} scale_factor", "dimensionless")}

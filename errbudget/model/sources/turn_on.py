@@ -116,7 +116,7 @@ class _TurnOnBias(Source):
             return [budget_row(self.name, "turn-on bias, given offsets", size, "m/s^2", "systematic", cov, m)]
         rms = float(errors.turn_on_bias)
         return [budget_row(self.name, "turn-on bias (bias repeatability), random per element", rms, "m/s^2", "random",
-                     random_cov(rms**2, Jn), zero)]
+                           random_cov(rms**2, Jn), zero)]
 
     def from_config(self, table, array, where):
         given = [k for k in ("turn_on_bias", "bias_repeatability") if k in table]
@@ -135,7 +135,7 @@ class _TurnOnBias(Source):
                 raise ValueError(f"{where} turn_on_bias: expected one rms or {array.n_elements} offsets (one per "
                                  f"element of {array.name}), got {len(value)}")
             return {"turn_on_bias": cfg_quantity(value, f"{where} turn_on_bias", "acceleration",
-                                                  per=array.n_elements, of=array.name, minimum=None)}
+                                                 per=array.n_elements, of=array.name, minimum=None)}
         return {"turn_on_bias": cfg_quantity(value, f"{where} {key}", "acceleration")}
 
     def describe(self, errors):

@@ -153,7 +153,7 @@ class _Noise(Source):
         cov = gram(J, sigma**2 / average)
         label = "white noise" + (f" (mean of {average} samples)" if average > 1 else " (one sample)")
         return [budget_row("noise", label, float(np.sqrt(np.mean(sigma**2))), "m/s^2", "random", cov,
-                     np.zeros(J.shape[:1] + (3,)))]
+                           np.zeros(J.shape[:1] + (3,)))]
 
     def from_config(self, table, array, where):
         given = [k for k in ("resolution", "noise", "noise_density") if k in table]
@@ -163,10 +163,10 @@ class _Noise(Source):
         conv = {}
         if "noise_convention" in table:
             conv = {"noise_convention": cfg_choice(table["noise_convention"], f"{where} noise_convention",
-                                                    ("ieee952", "asd_one_sided"))}
+                                                   ("ieee952", "asd_one_sided"))}
         if "noise_density" in table:
             return {"noise_density": cfg_quantity(table["noise_density"], f"{where} noise_density",
-                                                   "noise_density", per=array.n_elements, of=array.name), **conv}
+                                                  "noise_density", per=array.n_elements, of=array.name), **conv}
         if conv:
             raise ValueError(f"{where} noise_convention: applies to noise_density only")
         if "noise" in table:
