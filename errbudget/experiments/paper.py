@@ -26,13 +26,13 @@ import numpy as np
 
 from .._validate import ShortRunWarning, as_int, as_positive, warn_validity
 from ..analysis.allan_budget import allan_budget
-from ..analysis.sensitivity import drift_gain_matrix, readings_jacobian, worst_bias_axis
+from ..analysis.sensitivity import drift_gain_matrix, worst_bias_axis
 from ..analysis.simulation import iter_simulate
 from ..analysis.stability import drift_from_allan, stability_run
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, load_paper_omega, paper_trajectory
-from ..model.sources import (DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, RealizedErrors, SensorErrors,
-                             noise_from_resolution)
+from ..model.sources import DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, noise_from_resolution
+from .drift import first_order_drift, pattern_directions
 from .plan import Call, Plan
 
 __all__ = [
@@ -45,7 +45,10 @@ __all__ = [
     "Fig3aResult",
     "Fig3bResult",
     "PAPER_FIG3A",
+    "PAPER_FIG3_CAPTION_DRIFT",
     "PAPER_RANDOM_DIRECTIONS_FACTOR",
+    "PAPER_SINGLE_SHOT",
+    "PAPER_SOURCE_ONLY_DRIFTS",
     "RATIO_PERCENTILES",
     "call_text",
     "fig3a",
@@ -73,6 +76,14 @@ PAPER_FIG3A = {"tau_bias_limit_s": 3e4, "drift_per_day": 1.2e-7, "drift_w_rad_s"
                "drift_ratio_per_decade_of_w": 10.0}
 #: the paper's improvement of random drift directions on its worst case, "on average"
 PAPER_RANDOM_DIRECTIONS_FACTOR = float(np.sqrt(2.0))
+#: drifts of omega_hat (rad/s/day) the paper's LaTeX source states only in a paragraph commented out
+#: before the published one (which keeps 1.2e-7 at w = 5 rad/s, l = 1 m alone): (w rad/s, l m, drift)
+PAPER_SOURCE_ONLY_DRIFTS = ((5.0, 2.0, 4.3e-8), (1.0, 2.0, 2.9e-7), (1.0, 1.0, 4.3e-7))
+#: single-shot resolutions the paper quotes (Sec. "Resolution analysis", its Fig. 4a): the AAA's
+#: ~1e-5 rad/s "even for very large arrays with l = 2.0 m", the atomic gyroscopes' 1e-9 to 1e-8 rad/s
+PAPER_SINGLE_SHOT = {"aaa_rad_s": 1e-5, "aaa_l_m": 2.0, "atomic_rad_s": (1e-9, 1e-8)}
+#: the drift rate in the caption of the paper's Fig. 3, m/s^2/day (its text and our runs: 5.9e-7)
+PAPER_FIG3_CAPTION_DRIFT = 6e-7
 #: percentiles of worst/random that :meth:`DirectionsResult.factors` gives (``..._p5``, ``..._p95``)
 RATIO_PERCENTILES = (5.0, 95.0)
 #: the fewest averaging times the drift fitted to the Allan ramp (at and beyond the curve's minimum,
@@ -121,66 +132,6 @@ def call_text(func, **kwargs):
 def _paper_errors(noise=True, axis=None):
     return SensorErrors(noise=noise_from_resolution(PAPER_RESOLUTION) if noise else None,
                         bias=BiasDrift.per_day(PAPER_DRIFT_PER_DAY, axis=axis))
-
-
-# ------------------------------------------------------------ first order
-def pattern_directions(array, u):
-    """The paper's worst-case pattern: head 0 drifts along +u, every other head along -u.
-
-    Parameters
-    ----------
-    array : errbudget.Array
-    u : array_like, shape (3,) or (n, 3)
-        Axis (need not be unit; it is normalised).
-
-    Returns
-    -------
-    ndarray, shape (S, 3) or (n, S, 3)
-        Unit drift direction of each head.
-    """
-    u = np.asarray(u, float)
-    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
-    sign = BiasDrift(0.0, axis=np.ones(3)).signs(array.n_sensors)
-    return sign[:, None] * u[..., None, :]
-
-
-def first_order_drift(array, omega, directions, rate=1.0, estimator="rotated"):
-    """First-order drift of omega_hat for a constant omega and a bias drift on every head.
-
-    With head k drifting along the unit vector ``b_k`` at ``rate``, the readings drift
-    by ``B (rate 1_S)`` with ``B[e, k] = d_e . b_k`` for the head k of element e
-    (:meth:`errbudget.model.sources.RealizedErrors.bias_map`), and omega_hat by
-    ``d omega_hat/dt = readings_jacobian(array, omega) B (rate 1_S)``
-    (:func:`errbudget.analysis.sensitivity.readings_jacobian`). Second-order terms
-    are of relative size ``beta / (|omega|^2 l)``.
-
-    Parameters
-    ----------
-    array : errbudget.Array
-    omega : array_like, shape (3,)
-        Angular velocity, rad/s (non-zero).
-    directions : array_like, shape (S, 3) or (n, S, 3)
-        Drift direction of each head (one set, or n sets), normalised here.
-    rate : float
-        Drift rate ``beta_dot`` of every head, m/s^2 per s (1: the drift per unit rate).
-    estimator : str
-        As in :func:`errbudget.analysis.sensitivity.readings_jacobian`.
-
-    Returns
-    -------
-    float or ndarray, shape (n,)
-        ``|d omega_hat/dt|``, rad/s per s (rad/s per m/s^2 for ``rate = 1``).
-    """
-    b = np.asarray(directions, float)
-    if b.shape[-2:] != (array.n_sensors, 3):
-        raise ValueError(f"directions: expected shape ({array.n_sensors}, 3) or (n, {array.n_sensors}, 3), "
-                         f"got {b.shape}")
-    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
-    B = RealizedErrors({"bias_directions": b}).bias_map(array)  # (..., E, S)
-    dy = B.sum(axis=-1) * float(rate)  # (..., E): d y/dt
-    J = readings_jacobian(array, omega, estimator)  # (3, E)
-    d = np.linalg.norm(dy @ J.T, axis=-1)
-    return float(d) if d.ndim == 0 else d
 
 
 # ------------------------------------------------------------------- Fig. 3a
@@ -291,6 +242,54 @@ class Fig3aResult:
             vals.append(np.atleast_1d(np.asarray(r.adev.edf(0, which="total"), float))[k:])
         v = np.concatenate(vals)
         return float(v.min()), float(v.max())
+
+    def reference_index(self):
+        """The run whose w is closest (log scale) to the w of the paper's stated drift.
+
+        Returns
+        -------
+        int
+            Index into :attr:`ws` (``PAPER_FIG3A["drift_w_rad_s"]``).
+        """
+        w = np.asarray(self.ws, float)
+        return int(np.argmin(np.abs(np.log(w / PAPER_FIG3A["drift_w_rad_s"]))))
+
+    def drift_coefficients(self, k):
+        """The coefficient c of the first-order drift ``c beta_dot / (l w)`` of run ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Index into :attr:`ws`.
+
+        Returns
+        -------
+        (float, float)
+            c for the pattern on the worst axis and on the axis along omega (dimensionless).
+        """
+        l, w = self.settings["l"], self.ws[k]
+        return float(self.gains[k, 1] * l * w), float(self.gains[k, 2] * l * w)
+
+    def source_only_drifts(self):
+        """The drifts of :data:`PAPER_SOURCE_ONLY_DRIFTS` to first order, at this run's drift rate (no run).
+
+        Returns
+        -------
+        list of dict
+            One per entry: ``w_rad_s``, ``l_m``, ``paper_rad_s_day`` (the source's value), ``worst_rad_s_day``
+            and ``along_rad_s_day`` (the paper's pattern on the worst axis and along omega,
+            :func:`first_order_drift`).
+        """
+        rate = self.settings["drift_per_day"] / DAY
+        out = []
+        for w, l, d in PAPER_SOURCE_ONLY_DRIFTS:
+            arr = Array.paper(l)
+            omega = ConstantRotation.paper(w).omega
+            u = np.stack([worst_bias_axis(arr, omega)[0], omega])
+            worst, along = first_order_drift(arr, omega, pattern_directions(arr, u), rate) * DAY
+            out.append({"w_rad_s": w, "l_m": l, "paper_rad_s_day": d, "worst_rad_s_day": worst,
+                        "along_rad_s_day": along})
+        return out
 
 
 def _axis(axis, omega, array):
@@ -681,6 +680,19 @@ class DirectionsResult:
             "n": len(rs),
         }
 
+    def rms_ratio_se(self):
+        """Sampling standard error of ``pattern_rms_over_random_rms`` (:meth:`factors`), by the delta method.
+
+        Returns
+        -------
+        float
+            The ratio's relative error (half the root of the two mean squares' relative variances, the
+            two samples independent) times the ratio.
+        """
+        p2, s2 = np.asarray(self.pattern_random_axis) ** 2, np.asarray(self.random_sets) ** 2
+        rel = 0.5 * np.sqrt(p2.var(ddof=1) / (len(p2) * p2.mean() ** 2) + s2.var(ddof=1) / (len(s2) * s2.mean() ** 2))
+        return float(rel * self.factors()["pattern_rms_over_random_rms"])
+
 
 def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
     """Measure the drift of omega_hat over random drift-direction sets (first order).
@@ -732,7 +744,7 @@ def _directions(n_sets, w, l, seed):
     rng = np.random.default_rng(seed)
     S = arr.n_sensors
     axes, sets = np.empty((n_sets, 3)), np.empty((n_sets, S, 3))
-    for i in range(n_sets):  # the draws in the order of the former per-set runs
+    for i in range(n_sets):  # one set at a time: its axis, then its directions (the order fixes the numbers)
         axes[i] = rng.normal(size=3)
         sets[i] = rng.normal(size=(S, 3))
     sets /= np.linalg.norm(sets, axis=-1, keepdims=True)
