@@ -13,14 +13,11 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
     deviation (:func:`errbudget.analysis.stability.stability_run`) compared with it
     (:func:`~errbudget.analysis.allan_budget.compare_with_run`).
 ``window``
-    The error against ``|omega|`` at the averaging time: linearised against Monte Carlo
-    (:func:`errbudget.analysis.ensemble.ensemble`, one instant, every error redrawn,
-    the true omega as prior) along the configured direction, the motion scaled in time
-    (``omega`` by ``k``, ``alpha`` by ``k^2``). The linearisation fails below the
-    largest rate at which the two differ by more than :data:`AGREE` (5 %); the
-    accelerometers leave their range above the rate at which the largest reading,
-    ``|d . (omega x (omega x r) + s)|`` with gravity turning about omega, reaches
-    ``full_scale``. The usable window is the rates between the two.
+    The error against ``|omega|`` at the averaging time, linearised against Monte Carlo
+    along the configured direction (the motion scaled in time: ``omega`` by ``k``,
+    ``alpha`` by ``k^2``), and the usable window between the rate below which the
+    linearisation fails and the rate above which the accelerometers leave their range
+    (:mod:`errbudget.experiments.rate_window`).
 ``tolerances``
     For position error, misalignment, scale factor, drift rate and turn-on bias, the size
     at which the total rms error grows by 10 % and by a factor 2 over the total without
@@ -68,7 +65,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegative, as_positive, as_seed, as_vector
+from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegative, as_positive, as_seed
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import DOUBTFUL, budget
@@ -76,16 +73,15 @@ from ..estimation.protocol import get_estimator
 from ..model.geometry import Array, check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import OMEGA_RANGE, Motion
-from ..model.noise import DT_RANGE
-from ..model.sources import DAY, BiasDrift, SensorErrors, white_sigma
+from ..model.sources import DAY, BiasDrift, SensorErrors
 from .estimators import compare_estimators, hybrid_allan
+from .rate_window import AGREE, RateWindow, range_limit, rate_window
+from .white_noise import averaged, per_sample
 
 __all__ = ["AGREE", "AVERAGING", "COMPARE_ALL", "COMPARE_DURATION", "COMPARE_RUNS", "CURVE_POINTS", "GROWTH", "HYBRID_LIMIT",
            "LINEAR_ESTIMATOR", "RUN_SAMPLES", "TOLERANCE_SOURCES", "Assessment", "GyroscopeSection", "RateWindow",
            "Tolerance", "assess", "averaged", "per_sample", "range_limit"]
 
-#: the linearisation holds where the Monte Carlo's rms error is within this fraction of the linearised one
-AGREE = 0.05
 #: the growth factors of the total at which the tolerances are given
 GROWTH = (1.1, 2.0)
 #: the sources whose tolerances are reported: name -> (label, unit, SensorErrors keyword, how a size enters)
@@ -96,7 +92,6 @@ TOLERANCE_SOURCES = {
     "drift": ("drift rate", "m/s^2/day", "bias"),
     "turn_on_bias": ("turn-on bias (bias repeatability)", "m/s^2", "turn_on_bias"),
 }
-_RATE_GRID = (1e-4, 1e2, 25)  # rad/s, the error-against-|omega| grid (lo, hi, points), plus the configured rate
 _MEMBERS = 4000  # Monte-Carlo members per rate and per tolerance check
 #: the W-estimator of the linearised sections when the configured estimator is a filter
 LINEAR_ESTIMATOR = "rotated"
@@ -139,66 +134,6 @@ class GyroscopeSection:
     total: object
     run: object = None
     comparison: object = None
-
-
-@dataclass
-class RateWindow:
-    """The error against ``|omega|`` and the usable window.
-
-    Attributes
-    ----------
-    rates : ndarray, shape (k,)
-        ``|omega|``, rad/s (the grid and the configured rate).
-    linear, mc : ndarray, shape (k,)
-        rms of ``||omega_hat - omega||``, rad/s: linearised, Monte Carlo.
-    mc_sd : ndarray, shape (k,)
-        Standard error of ``mc`` (rad/s, from the members' spread).
-    members : int
-    linear_below : float
-        The linearisation fails below this rate (rad/s; interpolated in log between grid
-        points); ``rates[0]`` when it holds over the whole grid, ``inf`` when it fails
-        at the top.
-    linear_holds_everywhere : bool
-        No grid point differs by more than :data:`AGREE`.
-    full_scale : float or None
-        The accelerometers' range, m/s^2 (None: not given).
-    range_above : float
-        The accelerometers leave their range above this rate (rad/s; ``inf`` without a
-        range, 0 when even ``|omega| = 0`` is out of range).
-    peak_reading : ndarray, shape (k,)
-        The largest ideal reading at each rate, m/s^2.
-    configured : float
-        The configured ``|omega|``, rad/s.
-    """
-
-    rates: np.ndarray
-    linear: np.ndarray
-    mc: np.ndarray
-    mc_sd: np.ndarray
-    members: int
-    linear_below: float
-    linear_holds_everywhere: bool
-    full_scale: float | None
-    range_above: float
-    peak_reading: np.ndarray
-    configured: float
-
-    @property
-    def ratio(self):
-        """``mc / linear`` per rate."""
-        return self.mc / self.linear
-
-    @property
-    def window(self):
-        """``(lo, hi)`` rad/s where the array is both accurate and in range, or None when empty."""
-        lo, hi = self.linear_below, self.range_above
-        return (lo, hi) if lo < hi else None
-
-    @property
-    def configured_in_window(self):
-        """The configured rate lies in :attr:`window`."""
-        w = self.window
-        return w is not None and w[0] <= self.configured <= w[1]
 
 
 @dataclass
@@ -324,119 +259,6 @@ class Assessment:
     warnings: list = field(default_factory=list)
 
 
-# ------------------------------------------------------------------------------------------------ window
-def _gravity_part(d, u, g):
-    """``max_t |d . R(t)^T g|`` for a constant rotation about ``u`` (over a full turn), per element."""
-    if g is None or not np.any(g):
-        return np.zeros(len(d))
-    g = np.asarray(g, float)
-    du = d @ u
-    d_perp = np.linalg.norm(d - du[:, None] * u, axis=1)
-    return np.abs(du * (g @ u)) + d_perp * np.linalg.norm(g - (g @ u) * u)
-
-
-def _reading_terms(array, errors, u):
-    """Per element: ``a`` with the centripetal reading ``w^2 a``, the constant part ``b = d . s`` and the
-    turning gravity's bound ``c`` (m/s^2), for a constant rotation about the unit ``u``."""
-    r = np.asarray(array.positions, float)
-    d = np.asarray(array.directions, float)
-    a = np.einsum("ij,ij->i", d, u[None, :] * (r @ u)[:, None] - r)
-    f = np.zeros(3) if errors.specific_force is None else np.asarray(errors.specific_force, float)
-    return a, d @ f, _gravity_part(d, u, errors.gravity)
-
-
-def range_limit(array, errors, direction, full_scale):
-    """The largest ``|omega|`` along ``direction`` at which every ideal reading stays within ``full_scale``.
-
-    The reading of element e (direction ``d_e`` at ``r_e``) under a constant rotation
-    ``w u`` is ``d_e . (w^2 (u (u . r_e) - r_e) + s + R(t)^T g)``: the centripetal term,
-    the specific force ``s`` (constant in the body frame) and gravity turning about
-    ``u`` (its largest projection over a turn). Errors are not counted (a few
-    sigma of noise are far below any range).
-
-    Parameters
-    ----------
-    array : errbudget.Array
-    errors : errbudget.SensorErrors
-        For ``specific_force`` and ``gravity``.
-    direction : array_like, shape (3,)
-        Of omega (normalised here).
-    full_scale : float
-        The range, m/s^2 (> 0): ``|reading| <= full_scale``.
-
-    Returns
-    -------
-    float
-        rad/s; 0 when the readings at rest are already out of range, ``inf`` when no
-        reading grows with the rate.
-    """
-    check_array(array)
-    fs = as_positive(full_scale, "full_scale", "m/s^2")
-    u = as_vector(direction, "direction")
-    if not np.any(u):
-        raise ValueError("direction: expected a non-zero vector")
-    u = u / np.linalg.norm(u)
-    a, b, c = _reading_terms(array, errors, u)
-    if np.any(np.abs(b) + c > fs):
-        return 0.0
-    grows = np.abs(a) > 0
-    if not np.any(grows):
-        return math.inf
-    # |w^2 a + b| + c <= fs for each element: w^2 <= (fs - c - b sign(a)) / |a|
-    lim = (fs - c[grows] - b[grows] * np.sign(a[grows])) / np.abs(a[grows])
-    return float(np.sqrt(np.min(lim)))
-
-
-def _peak(array, errors, u, rates):
-    a, b, c = _reading_terms(array, errors, u)
-    return np.max(np.abs(np.outer(rates**2, a) + b) + c, axis=1)
-
-
-def _crossing(x, y, level):
-    """Log-log interpolated x where ``y`` crosses ``level`` between two grid points (y > 0)."""
-    (x0, x1), (y0, y1) = x, y
-    if y0 == y1:
-        return float(np.sqrt(x0 * x1))
-    f = (np.log(level) - np.log(y0)) / (np.log(y1) - np.log(y0))
-    return float(np.exp(np.log(x0) + min(max(f, 0.0), 1.0) * (np.log(x1) - np.log(x0))))
-
-
-def _rms_and_sd(err):
-    """rms of ``||e||`` over the members and its standard error (delta method on the mean square)."""
-    q = np.sum(err**2, axis=1)
-    m = float(q.mean())
-    sd_m = float(q.std(ddof=1) / np.sqrt(len(q)))
-    rms = math.sqrt(m)
-    return rms, sd_m / (2 * rms) if rms > 0 else 0.0
-
-
-def _window(array, errors, omega, alpha, est, T, dt, full_scale, seed, members, rates=None):
-    w0 = float(np.linalg.norm(omega))
-    u = omega / w0
-    grid = np.geomspace(*_RATE_GRID[:2], _RATE_GRID[2]) if rates is None else np.asarray(rates, float)
-    grid = np.unique(np.append(grid, w0))
-    lin, mc, sd = (np.empty(len(grid)) for _ in range(3))
-    seeds = seed.spawn(len(grid))
-    for k, w in enumerate(grid):
-        s = w / w0
-        a = alpha * s**2
-        lin[k] = budget(array, w * u, errors, alpha=a, estimator=est, duration=T, dt=dt).total_rms
-        e = ensemble(array, w * u, errors, members, alpha=a, duration=T, estimator=est, seed=seeds[k])
-        mc[k], sd[k] = _rms_and_sd(e.error)
-    bad = np.abs(mc / lin - 1.0) > AGREE
-    if not bad.any():
-        below, everywhere = float(grid[0]), True
-    elif bad[-1]:
-        below, everywhere = math.inf, False
-    else:
-        k = int(np.flatnonzero(bad)[-1])
-        dev = np.abs(np.log(mc / lin))[k:k + 2]
-        below, everywhere = _crossing(grid[k:k + 2], dev, math.log1p(AGREE)), False
-    top = math.inf if full_scale is None else range_limit(array, errors, u, full_scale)
-    return RateWindow(grid, lin, mc, sd, members, below, everywhere, full_scale, top, _peak(array, errors, u, grid),
-                      w0)
-
-
 # -------------------------------------------------------------------------------------------- tolerances
 def _with_size(errors, source, size):
     """``errors`` with one tolerance source at ``size`` (its unit in :data:`TOLERANCE_SOURCES`)."""
@@ -512,102 +334,6 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
 
 
 # ---------------------------------------------------------------------------------------------- geometry
-def averaged(errors, array, dt, tau):
-    """``errors`` as read after averaging over ``tau``: the white noise per element ``sigma(dt) sqrt(dt / tau)``.
-
-    W averaged over ``tau / dt`` samples before the inversion (a boxcar of bandwidth ``1/(2 tau)``) has the
-    white noise of one sample divided by ``sqrt(tau / dt)``: per element ``N / sqrt(tau)`` for IEEE 952's
-    density N, whatever ``dt``. The systematic errors (static errors, the drift at its time, the processes
-    at their one-sample variance) are kept: they do not average down. Exact for a constant rotation and
-    constant readings' errors; a rotation that turns within ``tau`` blurs W too (left out).
-
-    Parameters
-    ----------
-    errors : errbudget.SensorErrors
-    array : errbudget.Array
-    dt, tau : float
-        The sample interval and the averaging time, s (``tau >= dt``; ``dt`` in
-        :data:`errbudget.model.noise.DT_RANGE`).
-
-    Returns
-    -------
-    errbudget.SensorErrors
-        With ``noise`` (per element, m/s^2) in place of a density.
-
-    Raises
-    ------
-    TypeError, ValueError
-        Naming the parameter.
-    """
-    _check_errors_array(errors, array)
-    dt = _check_dt(dt)
-    tau = as_positive(tau, "tau", "s")
-    if tau < dt:
-        raise ValueError(f"tau: expected an averaging time >= dt = {dt:g} s, got {tau:g}")
-    if errors.noise is None and errors.noise_density is None:
-        return errors
-    sigma = _white_sigma(errors, array, dt) * math.sqrt(dt / tau)
-    return _with_noise(errors, sigma, dt)
-
-
-def _white_sigma(errors, array, dt):
-    """:func:`errbudget.model.sources.white_sigma`, a noise given for another number of elements named ``errors``."""
-    try:
-        return white_sigma(errors, array, dt)
-    except ValueError as e:
-        raise ValueError(f"errors: does not fit array {array.name!r} ({array.n_elements} elements): {e}") from None
-
-
-def _check_errors_array(errors, array):
-    if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
-    check_array(array)
-
-
-def _check_dt(dt):
-    """A sample interval in :data:`errbudget.model.noise.DT_RANGE`, s (a ValueError naming ``dt``)."""
-    dt = as_positive(dt, "dt", "s")
-    lo, hi = DT_RANGE
-    if not lo <= dt <= hi:
-        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
-    return dt
-
-
-def _with_noise(errors, sigma, dt):
-    """``errors`` with the white noise per sample ``sigma`` in place of a density; a sigma beyond the sources'
-    bound (a large density at a short ``dt``) refused naming ``errors``."""
-    try:
-        return errors.replace(noise=sigma, noise_density=None, noise_convention="ieee952")
-    except ValueError as e:
-        raise ValueError(f"errors: its white noise per sample at dt = {dt:g} s is out of range ({e})") from None
-
-
-def per_sample(errors, array, dt):
-    """``errors`` with a white-noise density replaced by its per-sample sigma at ``dt`` (the ensemble's form).
-
-    Parameters
-    ----------
-    errors : errbudget.SensorErrors
-    array : errbudget.Array
-    dt : float
-        s, in :data:`errbudget.model.noise.DT_RANGE`.
-
-    Returns
-    -------
-    errbudget.SensorErrors
-
-    Raises
-    ------
-    TypeError, ValueError
-        Naming the parameter.
-    """
-    _check_errors_array(errors, array)
-    dt = _check_dt(dt)
-    if errors.noise_density is None:
-        return errors
-    return _with_noise(errors, _white_sigma(errors, array, dt), dt)
-
-
 def _geometry(array, errors, omega, est, dt, seed, members, optimise):
     from ..analysis.design import crb
 
@@ -675,7 +401,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     members : int
         Monte-Carlo members per point (>= 100).
     optimise : bool
-        Also find the optimal array (cvxpy; about 1-3 s).
+        Also find the optimal array (:func:`errbudget.analysis.design.optimal_like`, with cvxpy).
     compare : sequence of str or 'all', optional
         Estimators to compare on simulated runs (``estimators``); ``'all'`` is
         :data:`COMPARE_ALL` and ``'hybrid'`` with a Gyroscope prior. The configured
@@ -712,8 +438,6 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     their Monte Carlo draws one instant (:func:`errbudget.analysis.ensemble.ensemble`), and
     one sample of quantisation needs a sample interval. The report's warnings say so.
     """
-    from ..analysis.simulation import simulate
-
     check_array(array)
     if not isinstance(motion, Motion):
         raise TypeError(f"motion: expected a Motion, got {type(motion).__name__}")
@@ -727,12 +451,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     as_seed(seed)
     fs = None if full_scale is None else as_positive(full_scale, "full_scale", "m/s^2")
     rates = None if rates is None else _check_rates(rates)
-    w, a = motion.sample([0.0])
-    omega, alpha = np.asarray(w[0], float), np.asarray(a[0], float)
-    w0 = float(np.linalg.norm(omega))
-    if not w0 > 0:
-        raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
-                         "estimators do not observe omega at rest): give a rate")
+    omega, alpha, w0 = _configured_point(motion)
     est_obj = get_estimator(estimator)
     filt = bool(getattr(est_obj, "is_filter", False))
     lin_est = LINEAR_ESTIMATOR if filt else estimator
@@ -743,6 +462,66 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                                                                                    "compare_duration", "s")
     errors_1 = per_sample(errors, array, dt)  # the ensemble's form of a density (budgets agree: same sigma)
     tau = max(as_positive(averaging, "averaging", "s") if averaging is not None else AVERAGING, dt)
+    errors_tau, quantised = _instant_errors(errors, array, dt, tau)
+    opt = _Options(T, dt, tau, mc, optimise, members, fs, rates, estimator, est_obj.name, filt, lin_est, prior,
+                   gyroscope, names, compare_runs, c_dur, progress)
+    ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
+    s_window, s_tol, s_geo, s_run = ss.spawn(4)
+    rec, b, gyro, summary = _configured_run(array, motion, errors, omega, alpha, opt, s_run)
+    rel = b.total_rms / w0
+    with warnings.catch_warnings():  # the studies go past validity on purpose: what they find is their result
+        warnings.simplefilter("ignore")
+        win = rate_window(array, errors_tau, omega, alpha, lin_est, T, tau, fs, s_window, members, rates)
+        tols = [_tolerance(array, errors_tau, omega, alpha, lin_est, T, tau, src, child, members)
+                for src, child in zip(TOLERANCE_SOURCES, s_tol.spawn(len(TOLERANCE_SOURCES)))]
+        geo = _geometry(array, errors_1, omega, lin_est, dt, s_geo, members, optimise)
+    comparison, hybrid = _compared(array, motion, errors, opt, s_run)
+    own = _own_warnings(rel, win, tols, summary, errors, gyro, w0,
+                        flips_told=any(issubclass(r.category, SignFlipWarning) for r in rec))
+    settings = {"duration": T, "dt": dt, "averaging": tau, "estimator": est_obj.name, "linear_estimator": lin_est,
+                "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
+    return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
+                      comparison, hybrid, _assessment_warnings(own, rec, hybrid, quantised, opt))
+
+
+@dataclass(frozen=True)
+class _Options:
+    """The settings of one :func:`assess`, checked (one record for its helpers)."""
+
+    T: float  # the run's duration, s
+    dt: float  # s
+    tau: float  # the averaging time of the window and the tolerances, s
+    mc: bool
+    optimise: bool
+    members: int
+    full_scale: float | None
+    rates: np.ndarray | None
+    estimator: object  # as given (the simulated run's)
+    name: str  # the configured estimator's name
+    filt: bool  # it is a filter
+    lin_est: str  # the W-estimator of the linearised sections
+    prior: object
+    gyroscope: Gyroscope | None
+    names: tuple  # the comparison's estimators
+    compare_runs: int
+    compare_duration: float  # s
+    progress: bool
+
+
+def _configured_point(motion):
+    """omega and alpha at t = 0 (rad/s, rad/s^2) and ``|omega|``, refused at rest (naming ``motion``)."""
+    w, a = motion.sample([0.0])
+    omega, alpha = np.asarray(w[0], float), np.asarray(a[0], float)
+    w0 = float(np.linalg.norm(omega))
+    if not w0 > 0:
+        raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
+                         "estimators do not observe omega at rest): give a rate")
+    return omega, alpha, w0
+
+
+def _instant_errors(errors, array, dt, tau):
+    """The errors of the window and the tolerances (at the bandwidth of ``tau``, quantisation left out: see
+    :func:`assess`), and whether quantisation was left out."""
     errors_tau = averaged(errors, array, dt, tau)  # the window and the tolerances: at the stated bandwidth
     quantised = errors.quantisation is not None and bool(np.any(np.asarray(errors.quantisation.size) > 0))
     if quantised:  # one instant has no sample interval: the ensemble cannot draw quantisation (see Notes)
@@ -752,9 +531,17 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                              "against |omega| and tolerances draw the readings at one instant, where one sample of "
                              "it needs a sample interval: add another source, or use errbudget.allan_budget or "
                              "errbudget.simulate")
-    ss = np.random.SeedSequence(seed if isinstance(seed, int) else 0)
-    s_window, s_tol, s_geo, s_run = ss.spawn(4)
-    caught = []
+    return errors_tau, quantised
+
+
+def _configured_run(array, motion, errors, omega, alpha, opt, s_run):
+    """The configured point's budget, emulated gyroscope and simulated run, with the warnings they raised.
+
+    Returns (warnings recorded, Budget, GyroscopeSection, run summary).
+    """
+    from ..analysis.simulation import simulate
+
+    T, dt, lin_est, prior = opt.T, opt.dt, opt.lin_est, opt.prior
     with warnings.catch_warnings(record=True) as rec:  # the configured point's warnings are the report's
         warnings.simplefilter("always")
         try:
@@ -763,11 +550,10 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
             if not str(e).startswith("omega:"):
                 raise
             raise ValueError(f"motion: at t = 0, {str(e)[len('omega: '):]}") from None
-        rel = b.total_rms / w0
         allan = allan_budget(array, errors, omega, estimator=lin_est, dt=dt)
         gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
         seed_run = int(s_run.generate_state(1)[0])
-        if mc:  # the Allan budget's check: a run of its estimator (the configured one, or LINEAR_ESTIMATOR)
+        if opt.mc:  # the Allan budget's check: a run of its estimator (the configured one, or LINEAR_ESTIMATOR)
             from ..analysis.stability import stability_run
 
             st = stability_run(array, motion, errors, max(T, 3 * dt), dt, estimator=lin_est, prior=prior,
@@ -779,34 +565,40 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
             gyro.comparison = compare_with_run(own, st.adev, which="total")
             summary = {"samples": st.samples, "of_samples": st.samples, "mean_error_norm": st.mean_error_norm,
                        "rms_error": None, "sign_flips": st.sign_flips}
-        if not mc or filt:  # the configured run: its first RUN_SAMPLES samples (the whole run with mc)
+        if not opt.mc or opt.filt:  # the configured run: its first RUN_SAMPLES samples (the whole run with mc)
             n_all = max(int(round(T / dt)), 3)
-            n = n_all if mc else min(n_all, RUN_SAMPLES)
-            s = simulate(array, motion, errors, duration=n * dt, dt=dt, estimator=estimator, prior=prior,
+            n = n_all if opt.mc else min(n_all, RUN_SAMPLES)
+            s = simulate(array, motion, errors, duration=n * dt, dt=dt, estimator=opt.estimator, prior=prior,
                          seed=seed_run).summary()
             summary = {"samples": n, "of_samples": n_all, "mean_error_norm": s["mean_error_norm"],
                        "rms_error": s["rms_error"], "sign_flips": s["sign_flips"]}
-    with warnings.catch_warnings():  # the studies go past validity on purpose: what they find is their result
-        warnings.simplefilter("ignore")
-        win = _window(array, errors_tau, omega, alpha, lin_est, T, tau, fs, s_window, members, rates)
-        tols = [_tolerance(array, errors_tau, omega, alpha, lin_est, T, tau, src, child, members)
-                for src, child in zip(TOLERANCE_SOURCES, s_tol.spawn(len(TOLERANCE_SOURCES)))]
-        geo = _geometry(array, errors_1, omega, lin_est, dt, s_geo, members, optimise)
+    return rec, b, gyro, summary
+
+
+def _compared(array, motion, errors, opt, s_run):
+    """The estimators compared and the hybrid's Allan deviation (None each when not asked for)."""
     comparison = hybrid = None
+    names, T, dt, gyroscope = opt.names, opt.T, opt.dt, opt.gyroscope
     if names:
         seed_cmp = int(s_run.spawn(1)[0].generate_state(1)[0])
-        comparison = compare_estimators(array, motion, errors, names, runs=compare_runs, duration=c_dur, dt=dt,
-                                        prior=prior, gyroscope=gyroscope, seed=seed_cmp, progress=progress)
+        comparison = compare_estimators(array, motion, errors, names, runs=opt.compare_runs,
+                                        duration=opt.compare_duration, dt=dt, prior=opt.prior, gyroscope=gyroscope,
+                                        seed=seed_cmp, progress=opt.progress)
         if "hybrid" in names:
             hybrid = hybrid_allan(array, motion, errors, gyroscope, max(T, 16 * dt), dt, seed=seed_cmp)
+    return comparison, hybrid
+
+
+def _assessment_warnings(own, rec, hybrid, quantised, opt):
+    """The report's warnings: its own (``own``, and those of the hybrid, quantisation and a filter), then those
+    recorded (``rec``, each message once)."""
+    caught = []
     seen = set()
     for r in rec:
         msg = " ".join(str(r.message).split())
         if msg not in seen:
             seen.add(msg)
             caught.append((r.category.__name__, msg))
-    own = _own_warnings(rel, win, tols, summary, errors, gyro, w0,
-                        flips_told=any(issubclass(r.category, SignFlipWarning) for r in rec))
     if hybrid is not None and np.any(hybrid.ratio > HYBRID_LIMIT):
         k = int(np.argmax(hybrid.ratio))
         own.append(("hybrid", f"the hybrid's Allan deviation exceeds {HYBRID_LIMIT:g} times the lower of the "
@@ -819,18 +611,15 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                     "are in 'Estimators compared')"))
     if quantised:
         own.append(("quantisation", "velocity quantisation is in the budget, the emulated gyroscope's Allan budget "
-                    f"(one sample at dt = {dt:g} s) and the simulated runs, but left out of the error against |omega| "
-                    "and the tolerances: their Monte Carlo draws the readings at one instant, and one sample of "
+                    f"(one sample at dt = {opt.dt:g} s) and the simulated runs, but left out of the error against "
+                    "|omega| and the tolerances: their Monte Carlo draws the readings at one instant, and one sample of "
                     "quantisation needs a sample interval"))
-    if filt:
-        own.insert(0, ("filter", f"the configured estimator {est_obj.name!r} is a filter, whose error is that of a "
+    if opt.filt:
+        own.insert(0, ("filter", f"the configured estimator {opt.name!r} is a filter, whose error is that of a "
                        "time series: the budget, the emulated gyroscope's Allan budget, the error against |omega|, "
-                       f"the tolerances and the geometry are those of the paper's estimator {lin_est!r} on the same "
-                       "readings; the filter itself is in the simulated run and in 'Estimators compared'"))
-    settings = {"duration": T, "dt": dt, "averaging": tau, "estimator": est_obj.name, "linear_estimator": lin_est,
-                "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
-    return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
-                      comparison, hybrid, own + caught)
+                       f"the tolerances and the geometry are those of the paper's estimator {opt.lin_est!r} on the "
+                       "same readings; the filter itself is in the simulated run and in 'Estimators compared'"))
+    return own + caught
 
 
 def _check_rates(rates):
