@@ -4,29 +4,29 @@
     Every number the report shows, as plain data (JSON-ready: floats, strings, lists);
     ``report.json`` is this view, and the HTML and Markdown pages are rendered from it
     alone (so each number on a page is one of the view's).
-:func:`array_figure`, :func:`gyroscope_figure`, :func:`window_figure`, :func:`tolerance_figure`, :func:`estimators_figure`, :func:`hybrid_figure`
-    The report's figures (matplotlib Figures; the last two when the assessment compares
-    estimators).
+:mod:`errbudget.report.assessment_figures`
+    The report's figures (matplotlib Figures; those of the estimators and the hybrid
+    when the assessment compares estimators); their names are importable from here too.
 :func:`write_report`
     ``index.html`` (self-contained: inline CSS, figures as base64 PNG), ``report.md``,
     ``report.json`` and the figures as PNG files, written into a temporary directory
     beside ``out`` and renamed to it when complete: an error or an interrupt leaves no
-    partial directory. The marker file :data:`REPORT_MARKER` lists the files written;
-    ``force`` replaces only such a directory, and only while it holds nothing else
-    (:func:`check_report_dir`).
+    partial directory. The marker file lists the files written; ``force`` replaces only
+    such a directory, and only while it holds nothing else
+    (:mod:`errbudget.report.report_dir`, whose names are importable from here too).
 """
 from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from ..units import from_si
-from .datasheet import GYRO_GRADES
+from .assessment_figures import (array_figure, estimators_figure, gyroscope_figure, hybrid_figure, tolerance_figure,
+                                 window_figure)
+from .datasheet import GYRO_GRADES, gyroscope_text
+from .report_dir import REPORT_MARKER, check_report_dir, report_marker
 
 __all__ = ["FIGURES", "REPORT_MARKER", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure",
            "gyroscope_figure", "gyroscope_text", "hybrid_figure", "report_marker", "report_view", "severity_of",
@@ -57,9 +57,6 @@ FIGURES = {
     "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
               "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
 }
-_FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >= 9 pt
-
-
 def _f(x):
     """A float for JSON: None for None, NaN and +-inf (JSON has no infinity; each such field's meaning of None is
     stated where it is read: no bound, no value)."""
@@ -500,30 +497,6 @@ def _averaging_view(c, k):
             "fused_rad_s": _fl(fused), "fused_mean_rad_s": _f(fused[k])}
 
 
-#: a classical gyroscope's figures in datasheet units: attribute -> (name, unit)
-_GYRO_FIGURES = (("arw", "angle random walk", "deg/sqrt(h)"), ("bias_instability", "bias instability", "deg/h"),
-                 ("rate_random_walk", "rate random walk", "deg/h/sqrt(h)"), ("drift", "rate ramp", "deg/h^2"),
-                 ("bias", "constant bias", "deg/h"))
-
-
-def gyroscope_text(gyroscope):
-    """A classical gyroscope (:class:`errbudget.Gyroscope`) by its datasheet figures in datasheet units.
-
-    Parameters
-    ----------
-    gyroscope : errbudget.Gyroscope
-
-    Returns
-    -------
-    str
-        ``'classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h'`` (the non-zero
-        figures, 3 significant digits).
-    """
-    parts = [f"{name} {from_si(getattr(gyroscope, key), unit):.3g} {unit}" for key, name, unit in _GYRO_FIGURES
-             if getattr(gyroscope, key) > 0]
-    return "classical gyroscope: " + (", ".join(parts) if parts else "no error")
-
-
 def _configured_prior(A):
     """The configured prior as the pages show it: a classical gyroscope by its datasheet figures
     (:func:`gyroscope_text`; the hybrid section keeps the object), else the assessment's text of it."""
@@ -579,212 +552,6 @@ def _geometry_view(geo):
     return out
 
 
-# ------------------------------------------------------------------------------------------------ figures
-def _figure(size=_FIG_SIZE):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, layout="constrained")
-    return fig
-
-
-def array_figure(array):
-    """Three orthogonal projections of the array: elements, their sensing directions, head numbers.
-
-    Parameters
-    ----------
-    array : errbudget.Array
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    pos = np.asarray(array.positions, float)
-    d = np.asarray(array.directions, float)
-    heads = np.asarray(array.sensor_positions, float)
-    span = float(np.max(np.ptp(pos, axis=0))) or 1.0
-    fig = _figure((9.0, 3.4))
-    axes = fig.subplots(1, 3)
-    for ax, (i, j) in zip(axes, ((0, 1), (0, 2), (1, 2))):
-        ax.quiver(pos[:, i], pos[:, j], d[:, i], d[:, j], angles="xy", scale_units="xy", scale=4 / span,
-                  color="tab:blue", width=0.006)
-        ax.plot(pos[:, i], pos[:, j], "o", color="k", ms=4)
-        at = {}  # heads that project onto one point share one label
-        for k, h in enumerate(heads):
-            at.setdefault((round(h[i] / span, 6), round(h[j] / span, 6)), []).append(k)
-        for (x, y), ks in at.items():
-            ax.annotate(",".join(map(str, ks)), (x * span, y * span), textcoords="offset points", xytext=(4, 4),
-                        fontsize=9)
-        ax.set_xlabel(f"{'xyz'[i]} (m)", fontsize=10)
-        ax.set_ylabel(f"{'xyz'[j]} (m)", fontsize=10)
-        ax.set_aspect("equal", adjustable="box")
-        m = 0.35 * span
-        ax.set_xlim(pos[:, i].min() - m, pos[:, i].max() + m)
-        ax.set_ylim(pos[:, j].min() - m, pos[:, j].max() + m)
-        ax.tick_params(labelsize=9)
-        ax.grid(True, alpha=0.3)
-        ax.set_title(f"{'xyz'[i]}-{'xyz'[j]} projection", fontsize=10)
-    fig.suptitle(f"{array.name}: {len(heads)} heads, {len(pos)} elements", fontsize=11)
-    return fig
-
-
-def gyroscope_figure(assessment):
-    """The emulated gyroscope's Allan deviation per axis (:func:`errbudget.report.datasheet.allan_figure`), with
-    the Monte-Carlo run and its 99 % interval when the assessment has one.
-
-    Parameters
-    ----------
-    assessment : errbudget.experiments.assessment.Assessment
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from .datasheet import allan_figure
-
-    g = assessment.gyroscope
-    return allan_figure(g.allan, 0, "given", "axis", comparison=g.comparison)
-
-
-def window_figure(window):
-    """Error against ``|omega|``: linearised and Monte Carlo, the breakdown, the range limit, the window.
-
-    Parameters
-    ----------
-    window : errbudget.experiments.assessment.RateWindow
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    w = window
-    fig = _figure()
-    ax = fig.add_subplot()
-    ax.loglog(w.rates, w.linear, "-", color="tab:blue", lw=2, label="linearised rms error")
-    ax.errorbar(w.rates, w.mc, yerr=2 * w.mc_sd, fmt="o", color="tab:red", ms=4,
-                label=f"Monte Carlo ({w.members} members, 2 s.e.)")
-    ax.loglog(w.rates, 0.1 * w.rates, ":", color="gray", lw=1.2, label="10 % of |omega| (rad/s)")
-    if w.window is not None:
-        lo, hi = w.window
-        text = f"{lo:.3g}..{hi:.3g} rad/s" if math.isfinite(hi) else f"above {lo:.3g} rad/s (no range given)"
-        ax.axvspan(max(lo, w.rates[0]), min(hi, w.rates[-1]), color="tab:green", alpha=0.12,
-                   label=f"usable window: {text}")
-    if math.isfinite(w.linear_below) and w.linear_below > w.rates[0]:
-        ax.axvline(w.linear_below, color="tab:blue", ls="--", lw=1.2,
-                   label=f"linearisation fails below {w.linear_below:.3g} rad/s")
-    if w.full_scale is not None and math.isfinite(w.range_above) and w.range_above > 0:
-        ax.axvline(w.range_above, color="tab:orange", ls="--", lw=1.2,
-                   label=f"range {w.full_scale:.3g} m/s^2 left above {w.range_above:.3g} rad/s")
-    ax.axvline(w.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {w.configured:.3g} rad/s")
-    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
-    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
-    ax.set_title("Error against |omega| and the usable window", fontsize=11)
-    ax.tick_params(labelsize=9)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
-    return fig
-
-
-def tolerance_figure(assessment):
-    """Growth of the linearised total with each tolerance source's size (:attr:`Tolerance.curve`), with the
-    Monte-Carlo checks.
-
-    Parameters
-    ----------
-    assessment : errbudget.experiments.assessment.Assessment
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from ..experiments.assessment import GROWTH
-
-    tols = [t for t in assessment.tolerances if len(t.curve[0])]
-    rows = max(1, math.ceil(len(tols) / 2))
-    fig = _figure((7.5, 2.6 * rows))
-    axes = np.atleast_1d(fig.subplots(rows, 2, squeeze=False)).ravel()
-    for ax, t in zip(axes, tols):
-        ax.semilogx(*t.curve, color="tab:blue", lw=1.8, label="linearised")
-        for g in GROWTH:
-            ax.axhline(g, color="gray", ls=":", lw=1)
-            if g in t.mc_growth:
-                m, sd = t.mc_growth[g]
-                ax.errorbar([t.sizes[g]], [m], yerr=[2 * sd], fmt="o", color="tab:red", ms=5,
-                            label="Monte Carlo (2 s.e.)" if g == GROWTH[0] else None)
-        if t.current > 0:
-            ax.axvline(t.current, color="k", lw=0.9, label=f"configured {t.current:.3g} {t.unit}")
-        ax.set_xlabel(f"{t.label} ({t.unit})", fontsize=9.5)
-        ax.set_ylabel("total / total without it", fontsize=9)
-        ax.set_ylim(0.9, 4)
-        ax.tick_params(labelsize=8.5)
-        ax.grid(True, which="both", alpha=0.25)
-        ax.legend(fontsize=8, loc="upper left")
-    for ax in axes[len(tols):]:
-        ax.set_visible(False)
-    fig.suptitle("Tolerances: growth of the total rms error of omega_hat", fontsize=11)
-    return fig
-
-
-def estimators_figure(comparison):
-    """The estimators' error against ``|omega|`` on simulated runs, with the fused filter's Riccati steady state.
-
-    Parameters
-    ----------
-    comparison : errbudget.experiments.estimators.EstimatorComparison
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    c = comparison
-    fig = _figure()
-    ax = fig.add_subplot()
-    for n in c.estimators:
-        ax.loglog(c.rates, c.rms_error[n], "o-", ms=4, lw=1.4, label=n)
-    if c.riccati_rms is not None:
-        ax.loglog(c.rates, c.riccati_rms, "--", color="k", lw=1.2, label="fused: Riccati steady state")
-    a = c.averaging
-    if a is not None:
-        ax.loglog(c.rates, a.filter_rms, ":", marker="v", ms=4, color="tab:gray", lw=1.4,
-                  label="W averaged over the fused filter's time constant")
-        ax.loglog(c.rates, a.tuned_rms, ":", marker="^", ms=4, color="tab:brown", lw=1.4,
-                  label=f"W averaged over {a.tuned_window:g} s (best at the configured rate)")
-    ax.axvline(c.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {c.configured:.3g} rad/s")
-    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
-    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
-    ax.set_title(f"Estimators on simulated runs ({c.settings['runs']} runs of {c.settings['duration']:g} s a point)",
-                 fontsize=11)
-    ax.tick_params(labelsize=9)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, framealpha=0.9, loc="best")
-    return fig
-
-
-def hybrid_figure(hybrid):
-    """Allan deviation of the gyroscope alone, the array alone and the hybrid.
-
-    Parameters
-    ----------
-    hybrid : errbudget.experiments.estimators.HybridAllan
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    h = hybrid
-    fig = _figure()
-    ax = fig.add_subplot()
-    ax.loglog(h.tau, h.gyro, "s-", ms=4, color="tab:orange", label="gyroscope alone")
-    ax.loglog(h.tau, h.array, "o-", ms=4, color="tab:blue", label="array alone (fused)")
-    ax.loglog(h.tau, h.hybrid, "D-", ms=4, color="k", label="hybrid")
-    ax.set_xlabel("tau (s)", fontsize=10)
-    ax.set_ylabel("Allan deviation per axis (rad/s)", fontsize=10)
-    ax.set_title(f"The hybrid at |omega| = {h.rate:.3g} rad/s\n{gyroscope_text(h.gyroscope)}", fontsize=10)
-    ax.tick_params(labelsize=9)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, framealpha=0.9)
-    return fig
-
-
 # ------------------------------------------------------------------------------------------------ writers
 #: the figures only an assessment that compares estimators has: name -> its attribute of the Assessment
 _OPTIONAL_FIGURES = ("estimators", "hybrid")
@@ -820,19 +587,11 @@ def _json_default(o):
     raise TypeError(f"not JSON: {type(o).__name__}")
 
 
-#: the marker file of a report directory, written last into it by :func:`write_report`: JSON naming the errbudget
-#: that wrote it and every file it wrote there. ``force`` replaces a directory only while it holds the marker and
-#: no other file than those it lists (:func:`check_report_dir`).
-REPORT_MARKER = ".errbudget-report"
-#: the largest marker read (bytes): one lists about ten names
-_MARKER_MAX = 1 << 16
-
-
 def write_report(assessment, out, inputs, prov, date=None, force=False):
     """Write the report into the directory ``out``: index.html, report.md, report.json and the figures.
 
     The files go into a temporary directory beside ``out`` (:func:`errbudget._io.atomic_dir`),
-    with the marker :data:`REPORT_MARKER` listing them, written last; the directory is
+    with the marker :data:`~errbudget.report.report_dir.REPORT_MARKER` listing them, written last; the directory is
     renamed to ``out`` once complete.
 
     Parameters
@@ -840,7 +599,7 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     assessment : errbudget.experiments.assessment.Assessment
     out : str or os.PathLike
         The directory: created; an existing non-empty one is refused unless ``force``
-        and it is a previous report (:func:`check_report_dir`), which is then replaced
+        and it is a previous report (:func:`~errbudget.report.report_dir.check_report_dir`), which is then replaced
         whole, only once the new one is complete.
     inputs : dict
         See :func:`report_view`.
@@ -856,7 +615,7 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     Raises
     ------
     ValueError
-        ``out``: see :func:`check_report_dir` (checked before the work, and again just
+        ``out``: see :func:`~errbudget.report.report_dir.check_report_dir` (checked before the work, and again just
         before the new directory replaces the old one).
     OSError
         ``out``: its parent is not writable.
@@ -893,118 +652,3 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     return [out / n for n in sorted(names)]
 
 
-def report_marker(out):
-    """The files a report directory's marker (:data:`REPORT_MARKER`) says errbudget wrote there.
-
-    Parameters
-    ----------
-    out : str or os.PathLike
-        The directory.
-
-    Returns
-    -------
-    list of str or None
-        The file names the marker lists; None when there is no marker, or it is not a
-        regular file (a link, a directory), larger than 64 KiB, or not a marker
-        (JSON with ``"errbudget": "report"`` and a list ``files`` of plain file names).
-    """
-    import stat
-
-    p = Path(out) / REPORT_MARKER
-    try:
-        st = os.lstat(p)
-        if not stat.S_ISREG(st.st_mode) or st.st_size > _MARKER_MAX:
-            return None
-        doc = json.loads(p.read_bytes()[:_MARKER_MAX])
-    except (OSError, ValueError):
-        return None
-    files = doc.get("files") if isinstance(doc, dict) and doc.get("errbudget") == "report" else None
-    if not isinstance(files, list) or not all(isinstance(f, str) and f not in ("", ".", "..", REPORT_MARKER)
-                                              and "/" not in f and "\0" not in f for f in files):
-        return None
-    return files
-
-
-def _foreign_entries(out, entries):
-    """The entries of ``out`` that errbudget did not write there: all of them without a marker; else those the
-    marker does not list, and any listed name that is not a regular file (a link, a directory)."""
-    import stat
-
-    listed = report_marker(out)
-    if listed is None:
-        return entries
-    allowed = set(listed) | {REPORT_MARKER}
-    foreign = []
-    for e in entries:
-        try:
-            regular = stat.S_ISREG(os.lstat(Path(out) / e).st_mode)
-        except OSError:  # gone meanwhile: nothing to delete
-            continue
-        if e not in allowed or not regular:
-            foreign.append(e)
-    return foreign
-
-
-def _names(entries, out, n=8):
-    shown = [e + ("/" if (Path(out) / e).is_dir() and not (Path(out) / e).is_symlink() else "") for e in entries[:n]]
-    return ", ".join(repr(e) for e in shown) + (f" and {len(entries) - n} more" if len(entries) > n else "")
-
-
-def check_report_dir(out, force, name="out"):
-    """Refuse a report directory that cannot be written, or must not be replaced, before the work.
-
-    What may be replaced: an empty directory, or, with ``force``, a previous report: a
-    directory holding the marker :data:`REPORT_MARKER` that :func:`write_report` writes
-    and no file but those it lists (regular files, not links or directories). Any other
-    content is refused, ``force`` or not, so that no file errbudget did not write is
-    ever deleted. The current directory and its parents are refused: replaced, they
-    would leave every shell inside a deleted directory.
-
-    Parameters
-    ----------
-    out : str or os.PathLike
-    force : bool
-        Accept a previous report (it will be replaced whole).
-    name : str
-        The parameter's name in messages.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    ValueError
-        A file at ``out``; ``out`` is the current directory or one of its parents; a
-        non-empty directory without ``force``; with ``force``, a directory holding files
-        errbudget did not write (the message lists them); a place where no directory can
-        be made (tried: a temporary directory made and removed in the nearest existing
-        parent).
-    """
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"{name}: {out} is a file, not a directory")
-    here, target = Path.cwd().resolve(), out.resolve()
-    if target == here or target in here.parents:
-        raise ValueError(f"{name}: {str(out)!r} is the current directory or one of its parents; the report is "
-                         "written into a directory of its own, replaced whole (give a new one, e.g. "
-                         "errbudget-report)")
-    if out.is_dir():
-        entries = sorted(os.listdir(out))
-        if entries and not force:
-            raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces a previous report)")
-        foreign = _foreign_entries(out, entries) if entries else []
-        if foreign:
-            why = ("it has no errbudget report marker " + REPORT_MARKER if report_marker(out) is None
-                   else f"its marker {REPORT_MARKER} does not list them as errbudget's")
-            raise ValueError(f"{name}: {out} holds files errbudget did not write: {_names(foreign, out)} ({why}); "
-                             "--force replaces only a previous report, so this directory is left as it is (give "
-                             "another directory, or move these files)")
-    probe = target.parent
-    while not probe.exists():
-        probe = probe.parent
-    try:  # a real try (permission bits say nothing to root, nor about a read-only or virtual file system)
-        os.rmdir(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".probe", dir=probe))
-    except OSError as exc:
-        raise ValueError(f"{name}: {out} cannot be written ({exc.strerror or exc} in {probe})") from None
-    return out

@@ -21,7 +21,7 @@ from ..units import from_si
 
 __all__ = ["GRADES_SOURCE", "GRADE_COLOURS", "GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure",
            "datasheet_dict", "datasheet_rows", "datasheet_text",
-           "dominant_runs", "grade_of", "minimum_rows"]
+           "dominant_runs", "grade_of", "gyroscope_text", "minimum_rows"]
 
 #: the gyroscope units of the datasheet figures (SI -> these)
 GYRO_UNITS = {
@@ -526,3 +526,27 @@ def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, referenc
                 fontsize=9, color="tab:red", wrap=True,
                 bbox={"facecolor": "white", "edgecolor": "tab:red", "alpha": 0.85, "boxstyle": "round"})
     return handles
+
+
+#: a classical gyroscope's figures in datasheet units: attribute -> (name, unit)
+_GYRO_FIGURES = (("arw", "angle random walk", "deg/sqrt(h)"), ("bias_instability", "bias instability", "deg/h"),
+                 ("rate_random_walk", "rate random walk", "deg/h/sqrt(h)"), ("drift", "rate ramp", "deg/h^2"),
+                 ("bias", "constant bias", "deg/h"))
+
+
+def gyroscope_text(gyroscope):
+    """A classical gyroscope (:class:`errbudget.Gyroscope`) by its datasheet figures in datasheet units.
+
+    Parameters
+    ----------
+    gyroscope : errbudget.Gyroscope
+
+    Returns
+    -------
+    str
+        ``'classical gyroscope: angle random walk 0.125 deg/sqrt(h), bias instability 1 deg/h'`` (the non-zero
+        figures, 3 significant digits).
+    """
+    parts = [f"{name} {from_si(getattr(gyroscope, key), unit):.3g} {unit}" for key, name, unit in _GYRO_FIGURES
+             if getattr(gyroscope, key) > 0]
+    return "classical gyroscope: " + (", ".join(parts) if parts else "no error")
