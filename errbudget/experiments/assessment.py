@@ -44,8 +44,8 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
 
 The window and the tolerances are judged at a stated averaging time (``averaging``,
 default :data:`AVERAGING` = 1 s): the white noise of W averaged over it before the
-inversion (:func:`averaged`), the systematic errors as they are. Judged on one sample
-instead they would depend on the sample rate (ten times the rate, sqrt(10) times the
+inversion (:func:`~errbudget.experiments.white_noise.averaged`), the systematic errors as
+they are. Judged on one sample instead they would depend on the sample rate (ten times the rate, sqrt(10) times the
 noise, so looser tolerances and a higher lower edge), which the systematic errors do not.
 
 The linearised budget, the Allan budget, the ensembles of the window and the tolerances,
@@ -416,8 +416,9 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     averaging : float, optional
         The averaging time at which the usable window and the tolerances are judged, s
         (default :data:`AVERAGING`, 1 s; at least ``dt``): the readings' white noise
-        averaged over it (:func:`averaged`), the systematic errors not. So they do not
-        depend on the sample rate, only on the bandwidth (``1/(2 averaging)`` for a boxcar).
+        averaged over it (:func:`~errbudget.experiments.white_noise.averaged`), the systematic
+        errors not. So they do not depend on the sample rate, only on the bandwidth
+        (``1/(2 averaging)`` for a boxcar).
 
     Returns
     -------
@@ -612,8 +613,8 @@ def _assessment_warnings(own, rec, hybrid, quantised, opt):
     if quantised:
         own.append(("quantisation", "velocity quantisation is in the budget, the emulated gyroscope's Allan budget "
                     f"(one sample at dt = {opt.dt:g} s) and the simulated runs, but left out of the error against "
-                    "|omega| and the tolerances: their Monte Carlo draws the readings at one instant, and one sample of "
-                    "quantisation needs a sample interval"))
+                    "|omega| and the tolerances: their Monte Carlo draws the readings at one instant, and one sample "
+                    "of quantisation needs a sample interval"))
     if opt.filt:
         own.insert(0, ("filter", f"the configured estimator {opt.name!r} is a filter, whose error is that of a "
                        "time series: the budget, the emulated gyroscope's Allan budget, the error against |omega|, "

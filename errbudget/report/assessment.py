@@ -226,7 +226,7 @@ def warnings_view(warnings_list, window=None):
     ----------
     warnings_list : list of (str, str)
         ``(kind, message)`` as :attr:`errbudget.experiments.assessment.Assessment.warnings`.
-    window : errbudget.experiments.assessment.RateWindow, optional
+    window : errbudget.experiments.rate_window.RateWindow, optional
         The assessment's window: a ``'window'`` warning of a configured rate below the rate where the
         linearisation fails is of the linearisation's cause (one above the range limit is not).
 

@@ -90,7 +90,7 @@ def window_figure(window):
 
     Parameters
     ----------
-    window : errbudget.experiments.assessment.RateWindow
+    window : errbudget.experiments.rate_window.RateWindow
 
     Returns
     -------
