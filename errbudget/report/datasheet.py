@@ -10,6 +10,8 @@
 :func:`allan_figure`
     The analytic Allan deviation per source and the total (a matplotlib Figure), one
     panel per rate.
+:func:`gyroscope_text`
+    A classical gyroscope (:class:`errbudget.Gyroscope`) by its datasheet figures.
 
 Units are converted with :func:`errbudget.units.from_si`.
 """
