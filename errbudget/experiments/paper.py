@@ -694,7 +694,7 @@ class DirectionsResult:
         return float(rel * self.factors()["pattern_rms_over_random_rms"])
 
 
-def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
+def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0):
     """Measure the drift of omega_hat over random drift-direction sets (first order).
 
     Parameters
@@ -706,8 +706,6 @@ def random_directions(n_sets=1000, w=5.0, l=1.0, seed=0, progress=False):
     l : float
         m.
     seed : int
-    progress : bool
-        Unused (the first-order drifts take milliseconds); kept for the command line.
 
     Returns
     -------
