@@ -67,9 +67,11 @@ Map (layers; each imports only from the layers above it in this list)
                       ``motion``, ``noise`` (the noise processes, their Allan variances),
                       ``sources`` (one record per error source, ``SensorErrors``),
                       ``readings`` (the reading model, written once), ``gyro`` (a classical gyroscope)
-``estimation``        from readings or W to omega: ``protocol`` (the estimator protocol
-                      and registry), ``w_estimators`` (naive, rotated, null space),
-                      ``ml`` (maximum likelihood), ``priors``, ``fusion`` and ``hybrid`` (the filters)
+``estimation``        from readings or W to omega: ``base`` (the estimator interface, what
+                      each record declares), ``registry`` (every estimator by name;
+                      ``protocol`` re-exports both), ``w_estimators`` (naive, rotated, null
+                      space), ``ml`` (maximum likelihood), ``priors``, ``fusion``, ``filters``
+                      and ``hybrid`` (the filters)
 ``analysis``          ``simulation`` (the chunked Monte-Carlo loop), ``ensemble``,
                       ``sensitivity`` (every first-order sensitivity), ``symbolic``
                       (SymPy), ``compiled`` (CasADi), ``linear_budget``, ``allan``,

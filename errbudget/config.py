@@ -47,7 +47,7 @@ import numpy as np
 
 from ._validate import as_bool
 from .estimation.priors import PRIORS, GyroPrior
-from .estimation.protocol import METHODS
+from .estimation.protocol import METHODS, get_estimator
 from .model.geometry import Array
 from .model.sources import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, SOURCES, ConfigKey, SensorErrors
 
@@ -543,8 +543,9 @@ def _parse_report(table, run, motion):
             else:
                 raise ValueError(f"{lab}: expected \"all\" or a non-empty list of estimator names "
                                  f"({_choices(tuple(sorted(METHODS)))}), got {value!r:.60}")
-            if "hybrid" in out["compare"] and isinstance(run["prior"], (str, GyroPrior)):
-                raise ValueError(f"{lab}: 'hybrid' fuses a classical gyroscope with the array; give a [gyroscope] "
+            gyro = [n for n in out["compare"] if get_estimator(n).needs_gyroscope]
+            if gyro and isinstance(run["prior"], (str, GyroPrior)):
+                raise ValueError(f"{lab}: {gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
                                  "section and prior = \"gyro\"")
         elif key == "runs":
             out["compare_runs"] = _integer(value, lab, minimum=2)
@@ -578,7 +579,7 @@ def _check_report_work(options, run):
 
     est = run["estimator"] if isinstance(run["estimator"], str) else getattr(run["estimator"], "name", "")
     compare = options.get("compare")
-    if compare is None and getattr(get_estimator(run["estimator"]), "is_filter", False):
+    if compare is None and get_estimator(run["estimator"]).is_filter:
         compare = "all"
     names = set(COMPARE_ALL if compare == "all" else compare or ()) | {est}
     runs = options.get("compare_runs", COMPARE_RUNS)
@@ -616,9 +617,9 @@ def _run_kwargs(settings, motion, label, gyroscope=None):
         prior = gyroscope
     else:
         prior = GyroPrior(s["gyro_noise"]) if s["prior"] == "gyro" else s["prior"]
-    if s["estimator"] == "hybrid" and gyroscope is None:
-        raise ValueError(f"{label('estimator')}: 'hybrid' fuses a gyroscope with the array; give a [gyroscope] "
-                         "section and prior = \"gyro\"")
+    if get_estimator(s["estimator"]).needs_gyroscope and gyroscope is None:
+        raise ValueError(f"{label('estimator')}: {s['estimator']!r} fuses a gyroscope with the array; give a "
+                         "[gyroscope] section and prior = \"gyro\"")
     return {"duration": s["duration"], "dt": s["dt"], "estimator": s["estimator"], "prior": prior,
             "seed": s["seed"], "chunk": s["chunk"]}
 

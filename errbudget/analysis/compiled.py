@@ -9,10 +9,10 @@ written a second time by hand):
    function of the element's nominal position and direction;
 2. the least-squares map ``x = P y`` of the array (:attr:`errbudget.Array.pinv`);
 3. M from W (:func:`~errbudget.analysis.symbolic.M_expr`, or the rank-one completion
-   for an ``'offdiag'`` array) and the estimator with prior omega
-   (:func:`~errbudget.analysis.symbolic.rotated_estimator_expr` with both branches
-   of Q joined by ``if_else``; the naive square roots; the null space through its
-   first-order form :func:`~errbudget.analysis.symbolic.nullspace_first_order`).
+   for an ``'offdiag'`` array) and the estimator with prior omega: the symbolic form
+   its record declares (:meth:`errbudget.estimation.base.Estimator.symbolic_form`, for
+   every estimator with ``linearisation = 'jacobian'``; two branches, as the rotated
+   frame's Q, are joined by ``if_else`` on the record's selector).
 
 CasADi's automatic differentiation gives the Jacobian of omega_hat with respect to
 every error input at zero error, for any omega, alpha and specific force s, by the
@@ -54,7 +54,6 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_array, as_vectors
-from ..estimation.protocol import W_METHODS
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
 
@@ -225,7 +224,8 @@ def _code_hash():
     """Hash of the modules that define a compiled chain (a change rebuilds the cache entries)."""
     here = Path(__file__).resolve().parent  # the files, not the modules: importing symbolic would load SymPy
     h = hashlib.sha256()
-    for f in (here.parent / "model" / "sources.py", here / "symbolic.py", here / "compiled.py"):
+    for f in (here.parent / "model" / "sources.py", here / "symbolic.py", here / "compiled.py",
+              here.parent / "estimation" / "w_estimators.py"):  # the estimators' symbolic forms
         h.update(f.read_bytes())
     return h.hexdigest()
 
@@ -366,54 +366,47 @@ def _reading_fun():
 
 @lru_cache(maxsize=None)
 def _estimator_exprs(estimator, offdiag, frame_angle=0.0):
-    """CasADi callables (W entries, u) -> omega_hat, from the SymPy estimators."""
+    """The selector (or None) and the CasADi callables (W entries, u) -> omega_hat of a registered record's
+    symbolic form (:meth:`errbudget.estimation.base.Estimator.symbolic_form`)."""
     import sympy as sp
 
-    from ..estimation.w_estimators import frame_rotation
     from . import symbolic as S
 
+    record = _RECORDS[(estimator, frame_angle)]
     Wm = sp.Matrix(3, 3, sp.symbols("W0:9", real=True))
     u = S.vec3("u")
     M = S.completion_expr(Wm) if offdiag else S.M_expr(Wm)
     args = list(Wm) + list(u)
-    if estimator == "rotated":
-        frame = None if frame_angle == 0 else sp.Matrix(3, 3, [sp.Float(repr(float(x)), 17)
-                                                                 for x in frame_rotation(frame_angle).reshape(9)])
-        return (to_casadi(args, S.rotated_estimator_expr(M, u, flip=False, frame=frame)),
-                to_casadi(args, S.rotated_estimator_expr(M, u, flip=True, frame=frame)))
-    if estimator == "naive":
-        # sign(u_i) sqrt(M_ii), with the sign written as u_i/|u_i| (smooth where u_i != 0)
-        est = sp.Matrix([u[i] / sp.sqrt(u[i] ** 2) * sp.sqrt(M[i, i]) for i in range(3)])
-        return (to_casadi(args, est),)
-    # null space: omega_hat = u + first-order change for dM = M - u u^T (exact to first order
-    # at the nominal point, which is all the Jacobian needs)
-    magnitude = "trace" if estimator == "nullspace_trace" else "eigen"
-    est = u + S.nullspace_first_order(u, M - u * u.T, magnitude)
-    return (to_casadi(args, est),)
+    selector, branches = record.symbolic_form(S, M, u)
+    return (None if selector is None else to_casadi(args, selector)), tuple(to_casadi(args, b) for b in branches)
+
+
+_RECORDS = {}  # the records seen by _check_estimator, by key: their symbolic forms build the compiled functions
 
 
 def _check_estimator(estimator):
-    """``(name, frame_angle)`` of an estimator from W: a name of W_METHODS or a WEstimator (ValueError naming
-    ``estimator`` otherwise)."""
-    from ..estimation.protocol import WEstimator
+    """``(name, frame_angle)`` of an estimator linearised from W (``linearisation = 'jacobian'``): a name of the
+    registry or its record (ValueError naming ``estimator`` otherwise)."""
+    from ..estimation.base import Estimator
+    from ..estimation.registry import ESTIMATORS, W_METHODS
 
-    if isinstance(estimator, WEstimator):
-        return estimator.key
-    if estimator not in W_METHODS:
+    record = estimator if isinstance(estimator, Estimator) else ESTIMATORS.get(estimator) \
+        if isinstance(estimator, str) else None
+    if record is None or record.linearisation != "jacobian":
         raise ValueError(f"estimator: expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
                          "maximum-likelihood estimator's sensitivity is errbudget.analysis.sensitivity."
                          "readings_jacobian; it attains errbudget.design.crb to first order)")
-    return estimator, 0.0
+    _RECORDS.setdefault(record.key, record)
+    return record.key
 
 
 def _omega_hat(x9, u, estimator, offdiag, frame_angle=0.0):
     import casadi as ca
 
-    est = _estimator_exprs(estimator, offdiag, frame_angle)
+    selector, est = _estimator_exprs(estimator, offdiag, frame_angle)
     args = [x9[i] for i in range(9)] + [u[i] for i in range(3)]
-    if estimator == "rotated":
-        c = u[0] + u[1] + u[2]  # sign of u . e selects the branch of Q, as in the kernel
-        return ca.if_else(c >= 0, est[0](*args), est[1](*args))
+    if selector is not None:  # two branches (the rotated frame's Q), chosen as in the kernel
+        return ca.if_else(selector(*args) >= 0, est[0](*args), est[1](*args))
     return est[0](*args)
 
 
@@ -521,6 +514,7 @@ class CompiledArray:
                              f"least-squares W for the {name!r} estimator; use errbudget.design.crb for the "
                              "bound that the 'ml' estimator attains")
         self.array, self.estimator, self.frame_angle = array, name, angle
+        self.record = _RECORDS[(name, angle)]  # the estimator's record (its declared singular points, ...)
         by_name = {s.name: s for s in SOURCES}
         self._blocks = [by_name[b] for b in BLOCKS]
         sizes = [src.block_size(array) for src in self._blocks]

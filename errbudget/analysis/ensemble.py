@@ -138,7 +138,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
         raise ValueError(f"alpha: |alpha| = {_norm(al):.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
     n = as_int(n, "n", minimum=1)
     est = _check_estimator(estimator)
-    if getattr(est, "is_filter", False):
+    if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter over a time series; the members of an ensemble are "
                          "independent samples (use simulate)")
     est.check(array)

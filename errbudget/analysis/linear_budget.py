@@ -47,7 +47,8 @@ from numba import njit
 
 from .._validate import (DOUBTFUL, LinearisationWarning, as_array, as_int, as_positive, as_seed, as_vector, as_vectors,
                          check_memory, warn_validity)
-from ..estimation.protocol import W_METHODS, FusedEstimator, WEstimator
+from ..estimation.base import Estimator
+from ..estimation.registry import ESTIMATORS, W_METHODS
 from ..model.geometry import check_array
 from ..model.noise import check_time
 from ..model.sources import SensorErrors
@@ -357,7 +358,8 @@ class Budget:
 
 
 def _singular_reason(w, estimator, mode):
-    """Why the linearisation is not finite at omega = w (3,): a phrase for the error message."""
+    """Why the linearisation of the record ``estimator`` is not finite at omega = w (3,): a phrase for the error
+    message."""
     with np.errstate(over="ignore", under="ignore"):
         w2 = float(np.sum(w * w))
     if not np.isfinite(w2):
@@ -365,9 +367,8 @@ def _singular_reason(w, estimator, mode):
     if w2 < np.finfo(float).tiny ** 0.5:
         return "|omega|^2 underflows float64 (W holds omega omega^T)"
     small = np.abs(w) <= np.sqrt(np.finfo(float).eps) * np.sqrt(w2)
-    if estimator == "naive" and np.any(small):
-        return ("the naive estimator's square root sqrt(M_ii) has an infinite slope where a component of omega is "
-                "zero; the 'rotated' estimator has none")
+    if estimator.singular_hint and np.any(small):
+        return estimator.singular_hint
     if mode == "offdiag" and np.any(small):
         return ("the nine-single-axis completion of M divides by omega_j omega_k, zero when omega lies on an axis "
                 "or in a coordinate plane")
@@ -470,17 +471,17 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
         duration = check_time(as_positive(duration, "duration", "s"), "duration")
     if dt is not None:
         dt = as_positive(dt, "dt", "s")
-    if not isinstance(estimator, (str, WEstimator)):
+    if not (isinstance(estimator, str) or isinstance(estimator, Estimator) and estimator.linearisation == "jacobian"):
         raise TypeError(f"estimator: expected a name (one of {', '.join(W_METHODS)}) or a WEstimator, got "
                         f"{type(estimator).__name__} {estimator!r:.60}")
     comp = compiled_for(array, estimator)  # checks the estimator and the array's mode
-    name = comp.estimator  # named in messages
+    record = comp.record  # its singular points named in messages
     s_force = np.zeros(3) if errors.specific_force is None else errors.specific_force
     if errors.gravity is not None:
         s_force = s_force - errors.gravity  # body = world frame at t = 0
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a singular linearisation: refused below
         _, J = comp.jacobians_many(w, al, s_force)
-    _refuse_singular(J, w, name, array.mode)
+    _refuse_singular(J, w, record, array.mode)
     worst = worst_axis_for(errors, array, w, estimator)
     real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     ctx = {"average": average, "duration": duration, "dt": dt, "worst_axes": worst, "array": array,
@@ -489,7 +490,7 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing row is refused just below
         for src in errors.active_sources():  # a process without a block of its own reads ctx['blocks']
             rows += src.moments(errors, real.values, J.get(src.name), ctx)
-    _refuse_overflow(rows, J, w, al, s_force, name, array.mode, duration)
+    _refuse_overflow(rows, J, w, al, s_force, record, array.mode, duration)
     return w, rows, ctx["assumptions"]
 
 
@@ -565,8 +566,9 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     >>> [r.source for r in b.rows]
     ['noise', 'bias']
     """
-    if (estimator == "fused" if isinstance(estimator, str) else type(estimator) is FusedEstimator):
-        return _fused_budget(array, as_vector(omega, "omega"), errors, estimator, dt, alpha, average, duration)
+    record = ESTIMATORS.get(estimator) if isinstance(estimator, str) else estimator
+    if isinstance(record, Estimator) and record.linearisation == "steady_state":
+        return _steady_state_budget(array, as_vector(omega, "omega"), errors, record, dt, alpha, average, duration)
     w, rows, assumptions = _moments(array, as_vector(omega, "omega"), errors, alpha, estimator, average, duration, dt)
     if not rows:
         assumptions.append("no error source given")
@@ -591,12 +593,12 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     return Budget(out, cov[0], offset[0], total, w[0], assumptions)
 
 
-def _fused_budget(array, w, errors, estimator, dt, alpha=None, average=1, duration=None):
-    """The fused filter's budget: its Riccati steady state under the errors' white noise (see :func:`budget`).
+def _steady_state_budget(array, w, errors, estimator, dt, alpha=None, average=1, duration=None):
+    """A filter's budget: its steady state under the errors' white noise (see :func:`budget`; the fused filter's
+    Riccati steady state, :meth:`errbudget.estimation.base.Estimator.steady_state`).
 
     ``alpha``, ``average`` and ``duration`` are checked as the other estimators' (a filter's steady state reads
     none of them)."""
-    from ..estimation.fusion import solve_steady_state
     from ..model.noise import DT_RANGE
     from ..model.sources import white_sigma_of
 
@@ -608,29 +610,30 @@ def _fused_budget(array, w, errors, estimator, dt, alpha=None, average=1, durati
     if duration is not None:
         as_positive(duration, "duration", "s")
     if dt is None:
-        raise ValueError("dt: the fused filter's steady state depends on the sample interval; give dt")
+        raise ValueError(f"dt: the {estimator.name} filter's steady state depends on the sample interval; give dt")
     dt = as_positive(dt, "dt", "s")
     if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
         raise ValueError(f"dt: expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
     check_array(array)
-    FusedEstimator().check(array)
+    estimator.check(array)
     if not np.any(w != 0):
-        raise ValueError("omega: |omega| = 0: the fused filter's update carries no information there (H = 0) and "
-                         "its covariance has no steady state (it grows as a random walk)")
+        raise ValueError(f"omega: |omega| = 0: the {estimator.name} filter's update carries no information there "
+                         "(H = 0) and its covariance has no steady state (it grows as a random walk)")
     real = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
     with np.errstate(all="ignore"):
         sigma = np.broadcast_to(np.asarray(white_sigma_of(real.values, dt), float), (array.n_elements,))
     if not np.all(sigma > 0):
-        raise ValueError("errors: the fused filter's budget is its steady state under white noise; give noise > 0")
+        raise ValueError(f"errors: the {estimator.name} filter's budget is its steady state under white noise; give "
+                         "noise > 0")
     if not np.all(np.isfinite(sigma)):
         raise ValueError(f"errors: the white noise per sample at dt = {dt:g} s is beyond the float range")
-    ss = solve_steady_state(array, w, np.array(sigma), dt, noise="errors")
+    ss = estimator.steady_state(array, w, np.array(sigma), dt)
     size = float(sigma.max())
-    row = BudgetRow("noise", "white noise (fused filter, steady state)", size, "m/s^2", "random", ss.std, ss.rms,
-                    ss.rms / size, 1.0, ss.P, np.zeros(3))
+    row = BudgetRow("noise", f"white noise ({estimator.name} filter, steady state)", size, "m/s^2", "random", ss.std,
+                    ss.rms, ss.rms / size, 1.0, ss.P, np.zeros(3))
     left = [s.name for s in errors.active_sources() if s.name not in ("noise",)]
-    assumptions = [f"the fused filter's steady state for a constant rotation (discrete Riccati equation), dt = {dt:g} "
-                   f"s; it settles in about {ss.settling_samples:.3g} samples"]
+    assumptions = [f"the {estimator.name} filter's steady state for a constant rotation (discrete Riccati equation), "
+                   f"dt = {dt:g} s; it settles in about {ss.settling_samples:.3g} samples"]
     if left:
         assumptions.append(f"white noise only: {', '.join(left)} not propagated through the filter")
     return Budget([row], ss.P, np.zeros(3), ss.rms, w, assumptions)

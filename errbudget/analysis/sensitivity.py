@@ -109,7 +109,7 @@ def estimator_jacobian(omega, estimator="rotated", offdiag=False):
 
     w = as_vectors(omega, "omega")
     est = _check_estimator(estimator)
-    if getattr(est, "is_filter", False):
+    if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's W "
                          "(its steady state is errbudget.estimation.fusion's)")
     if est.consumes != "W":
@@ -157,7 +157,7 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
     check_array(array)
     est = _check_estimator(estimator)
     w = as_vectors(omega, "omega")
-    if getattr(est, "is_filter", False):
+    if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's readings")
     if est.consumes == "W":
         est.check(array)

@@ -578,7 +578,7 @@ def _linearisation_text(sq, speed, n, estimator=None):
 
 
 #: the estimators that filter a time series (their own covariance is SimulationResult.omega_std)
-_FILTERS = tuple(name for name, est in ESTIMATORS.items() if getattr(est, "is_filter", False))
+_FILTERS = tuple(name for name, est in ESTIMATORS.items() if est.is_filter)
 
 
 def _seed_repr(seed):
@@ -711,7 +711,7 @@ def _realize(array, motion, errors, streams, estimator):
     takes the worst axis of the paper's estimator (``'rotated'``)."""
     from ..estimation.protocol import get_estimator
 
-    if getattr(get_estimator(estimator), "is_filter", False):
+    if get_estimator(estimator).is_filter:
         estimator = "rotated"
     try:
         worst = worst_axis_for(errors, array, motion.sample(np.zeros(1))[0][0], estimator)
@@ -791,7 +791,7 @@ class _Plan:
         model = ReadingModel(array, real, dt, streams, constant_omega=motion.omega if motion.constant else None)
         runner = self.est.start(array, rprior, dt,
                                 sigma=white_sigma_of(real.values, dt) if (self.est.consumes == "readings" or
-                                                                          getattr(self.est, "needs_noise", False))
+                                                                          self.est.needs_noise)
                                 else None)
         rng_prior = np.random.default_rng(streams[PRIOR_STREAM])
 
@@ -955,7 +955,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     progress = as_bool(progress, "progress")
     n, keep_W, const = plan.n, plan.keep_W, motion.constant
     kept = ["omega_hat", "alpha_hat"] + ([] if const else ["omega", "alpha"]) + (["W_hat", "s_hat"] if keep_W else [])
-    per_sample = 8 * (6 + (0 if const else 6) + (12 if keep_W else 0) + (3 if getattr(plan.est, "is_filter", False)
+    per_sample = 8 * (6 + (0 if const else 6) + (12 if keep_W else 0) + (3 if plan.est.is_filter
                                                                            else 0))
     check_memory(float(n) * per_sample + plan.chunk_bytes, "duration",
                  f"a run of {n:.4g} samples kept in memory ({', '.join(kept)}: {per_sample} B a sample, plus "
@@ -972,7 +972,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     from tqdm import tqdm
 
     flips, sq, speed = 0, 0.0, 0.0
-    std = np.empty((n, 3)) if getattr(plan.est, "is_filter", False) else None
+    std = np.empty((n, 3)) if plan.est.is_filter else None
     with tqdm(total=n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
         for ch in it:
             sl = slice(ch.start, ch.start + len(ch.t))

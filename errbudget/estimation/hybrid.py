@@ -53,10 +53,16 @@ import numpy as np
 from numba import njit
 
 from ..model.noise import Flicker
-from .fusion import alpha_of, cholesky_in_place, correlated_noise, forward_substitute, fused_noise, ws_jacobian, \
-    ws_residual
+from .base import Estimator, EstimatorRun
+from .filters import FusedEstimator, filter_failure, filter_rows, noise_needed
+from .fusion import SINGULAR_CONDITION, alpha_of, cholesky_in_place, correlated_noise, forward_substitute, \
+    fused_noise, measurement_jacobian, noise_condition, ws_jacobian, ws_residual
 
-__all__ = ["FLICKER_TERMS_PER_DECADE", "hybrid_model", "run_hybrid_chunk"]
+__all__ = ["FLICKER_TERMS_PER_DECADE", "HybridEstimator", "TURN_ON_BIAS_MAX", "hybrid_model", "run_hybrid_chunk"]
+
+#: the largest ``turn_on_bias`` of :class:`HybridEstimator`, rad/s: its square, a variance of the filter's state, is
+#: then 1e300, within the float range with room for the filter's sums (1e200 made them overflow)
+TURN_ON_BIAS_MAX = 1e150
 
 #: Gauss-Markov terms a decade of the filter's model of the bias instability
 FLICKER_TERMS_PER_DECADE = 1
@@ -285,3 +291,123 @@ def _back_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
             for p in range(i + 1, m):
                 acc -= L[p, i] * Y[p, c]
             Y[i, c] = acc / L[i, i]
+
+
+class _HybridRun(EstimatorRun):
+    def __init__(self, array, prior, dt, sigma, turn_on_bias=None):
+        if prior.gyroscope is None:
+            raise ValueError("prior: the 'hybrid' estimator fuses a gyroscope with the array; give "
+                             "prior=Gyroscope(...)")
+        self.gyro, self.dt, self.turn_on_bias = prior.gyroscope, float(dt), turn_on_bias
+        self.P = np.ascontiguousarray(array.pinv)
+        self.model = hybrid_model(array, sigma, self.gyro, self.dt)
+        self.per_axis = 1 + self.model["n_gm"]
+        n = len(self.model["phi"])
+        self.x, self.Pk = np.zeros(n), np.zeros((n, n))
+        self.prev_a, self.started = np.zeros(3), np.zeros(1)
+        self.first, self.std, self.n0, self.gyro_std = True, None, 0, 0.0
+
+    def _start(self, g0):
+        """The state before the first update: omega at the first gyro reading ``g0`` with a variance far larger
+        than the first update's posterior (so that the update, which reads ``g0`` and the array's first sample,
+        makes the posterior; ``g0`` is not counted twice), the bias states at zero with their prior variances.
+
+        That variance is 1e6 times the smaller of the gyro reading's (its white noise and bias states) and the
+        array's first sample's along its worst direction (``1 / lambda_min(H^T R_e^-1 H)`` at ``g0``): both bound
+        the posterior's in every direction. Not larger: a variance 1e6 times the gyro's alone, when the array
+        reads omega far better (a large turn-on bias, a high rate), made the update's covariance singular in
+        float64 (a bare LinAlgError at |omega| = 3e4 rad/s, or a turn-on bias of 10 rad/s at 1 rad/s)."""
+        self.x[:3] = g0
+        var = np.array(self.model["stationary"], float)
+        white = self.gyro.arw * self.gyro.arw / self.dt
+        b = 10.0 * self.gyro.bias_instability + abs(self.gyro.bias)
+        own = b * b + white  # (float products: inf beyond the range, no OverflowError)
+        for a in range(3):
+            base = 3 + a * self.per_axis
+            var[base] = own if self.turn_on_bias is None else self.turn_on_bias * self.turn_on_bias
+        self.Pk[:, :] = np.diag(var)
+        gyro = white + float(var[3:].max(initial=0.0))
+        # the gyro's own error, from its figures (a turn_on_bias given to the estimator is not the prior's)
+        self.gyro_std = float(np.sqrt(white + max(own, float(np.max(self.model["stationary"], initial=0.0)))))
+        md = self.model
+        array = np.inf
+        if np.all(np.isfinite(g0)):
+            with np.errstate(all="ignore"):
+                H = measurement_jacobian(np.asarray(g0, float))
+                Re = md["R"][:6, :6] - 0.5 * self.dt * (H @ md["C"][:, :6] + md["C"][:, :6].T @ H.T) \
+                    + H @ (0.25 * md["Q"][:3, :3]) @ H.T
+                Re = 0.5 * (Re + Re.T)
+                # R_e singular in float64 at g0 (a huge rate, or a gyro whose first reading is its huge noise):
+                # the array's bound is then unknown here, and the first update refuses the state
+                # (filter_failure) as at any sample
+                if np.all(np.isfinite(Re)) and noise_condition(H, md["Q"][:3, :3], md["R"][:6, :6], md["C"][:, :6],
+                                                               self.dt) <= SINGULAR_CONDITION:
+                    lam = np.linalg.eigvalsh(H.T @ np.linalg.solve(Re, H))
+                    array = 1.0 / lam[0] if lam[0] > 0 else np.inf
+        self.Pk[:3, :3] = 1e6 * min(gyro, array) * np.eye(3)
+
+    def step(self, Y, prior, t):
+        m = len(Y)
+        X = filter_rows(Y, self.P)
+        G = np.ascontiguousarray(prior, dtype=float)
+        if self.first and m:
+            self._start(G[0])
+            self.first = False
+        w, a, std = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        md = self.model
+        bad = run_hybrid_chunk(X, G, md["phi"], md["Q"], md["R"], md["C"], self.per_axis, self.dt, self.x, self.Pk,
+                               self.prev_a, self.started, w, a, std)
+        if bad >= 0:
+            raise filter_failure("hybrid filter", self.n0 + bad, float(t[bad]), self.x[:3],
+                                 np.concatenate([Y[bad], G[bad]]), md["Q"][:3, :3], md["R"], md["C"], self.dt,
+                                  self.Pk, self.per_axis, self.gyro_std)
+        self.n0 += m
+        self.std = std
+        return w, a, X
+
+
+class HybridEstimator(Estimator):
+    """The array fused with a classical gyroscope, whose bias the filter estimates (:mod:`.hybrid`).
+
+    The gyroscope is the run's prior (``prior=Gyroscope(...)``: its readings are simulated
+    in the time loop); the array's noise comes from the run's errors.
+
+    Parameters
+    ----------
+    turn_on_bias : float, optional
+        The standard deviation of the gyroscope's unknown constant (turn-on) bias that the
+        filter starts with, rad/s (0 .. :data:`TURN_ON_BIAS_MAX`; 0: the bias is known to be the datasheet's, e.g.
+        after a calibration). Default ``sqrt((10 B + |b|)^2 + N^2/dt)`` from the gyroscope's
+        figures (:mod:`.hybrid`).
+    """
+
+    name = "hybrid"
+    consumes = "W"
+    needs_noise = True
+    is_filter = True
+    needs_gyroscope = True
+
+    def __init__(self, turn_on_bias=None):
+        from .._validate import as_nonnegative
+
+        self.turn_on_bias = None if turn_on_bias is None else as_nonnegative(turn_on_bias, "turn_on_bias", "rad/s")
+        if self.turn_on_bias is not None and self.turn_on_bias > TURN_ON_BIAS_MAX:
+            raise ValueError(f"turn_on_bias: expected at most {TURN_ON_BIAS_MAX:g} rad/s (its variance, the filter's "
+                             f"initial one, must leave the float range room), got {self.turn_on_bias:.3g}")
+
+    def check(self, array, sigma=None):
+        """See :meth:`Estimator.check`: as the fused filter's.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            White noise per element, m/s^2.
+        """
+        FusedEstimator.check(self, array, sigma)
+
+    def start(self, array, prior, dt, sigma=None):
+        if sigma is None:
+            raise noise_needed(self.name)
+        self.check(array, sigma)
+        return _HybridRun(array, prior, dt, sigma, self.turn_on_bias)

@@ -23,9 +23,12 @@ from numba import njit
 
 from .._validate import as_array, as_int
 from ..model.geometry import check_array
+from .base import Estimator, EstimatorRun
 from .priors import parse_prior
 
-__all__ = ["estimate_ml"]
+__all__ = ["MAX_ITERS", "MLEstimator", "estimate_ml"]
+
+MAX_ITERS = 1000  #: the most Gauss-Newton steps per sample of the 'ml' estimator
 
 
 @njit(cache=True, nogil=True)
@@ -198,8 +201,6 @@ def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
     TypeError
         ``array`` not an Array, non-numeric input, ``iters`` not an integer.
     """
-    from .protocol import MAX_ITERS
-
     check_array(array)
     iters = as_int(iters, "iters", minimum=1, maximum=MAX_ITERS)
     Y = np.ascontiguousarray(as_array(readings, "readings", ndim=2))
@@ -225,3 +226,60 @@ def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
         raise ValueError("readings: the maximum-likelihood search ended in non-finite values (readings too large "
                          "for the quadratic model's arithmetic)")
     return out_w, out_a
+
+
+class _MLRun(EstimatorRun):
+    def __init__(self, array, prior, dt, sigma, iters):
+        self.array, self.prior, self.dt, self.iters = array, prior, float(dt), int(iters)
+        sigma = np.asarray(sigma, float)
+        with np.errstate(over="ignore", under="ignore", divide="ignore"):
+            self.winv = 1.0 / sigma**2
+        if not (np.all(np.isfinite(self.winv)) and np.all(self.winv > 0)):
+            raise ValueError(f"errors: the 'ml' estimator weighs the readings by 1/noise^2, which is not a float "
+                             f"for noise {float(sigma.min()):.3g} .. {float(sigma.max()):.3g} m/s^2 (keep it within "
+                             "1e-150 .. 1e150)")
+        self.state = np.zeros(10)
+
+    def step(self, Y, prior, t):
+        m = len(Y)
+        w, a = np.empty((m, 3)), np.empty((m, 3))
+        _ml_stack(np.ascontiguousarray(Y), self.array.positions, self.array.directions, self.winv, self.prior.kind,
+                  np.ascontiguousarray(prior), self.dt, self.state, self.iters, w, a)
+        if not np.all(np.isfinite(w)):
+            raise ValueError("readings: the maximum-likelihood search did not converge to finite values")
+        return w, a, None
+
+
+class MLEstimator(Estimator):
+    """Maximum likelihood on the raw readings (Gauss-Newton per sample; ``consumes = 'readings'``).
+
+    Parameters
+    ----------
+    iters : int
+        Gauss-Newton steps per sample (1 .. :data:`MAX_ITERS`).
+    """
+
+    name = "ml"
+    consumes = "readings"
+    needs_noise = True  # its weights
+
+    def __init__(self, iters=6):
+        self.iters = as_int(iters, "iters", minimum=1, maximum=MAX_ITERS)
+
+    def check(self, array, sigma=None):
+        """See :meth:`Estimator.check`: the weights need white noise > 0 on every element.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            White noise per element, m/s^2.
+        """
+        if sigma is not None and not np.all(np.asarray(sigma) > 0):
+            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+
+    def start(self, array, prior, dt, sigma=None):
+        if sigma is None:
+            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+        self.check(array, sigma)
+        return _MLRun(array, prior, dt, sigma, self.iters)

@@ -75,15 +75,17 @@ array, shape (n, 3)
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from .._validate import as_bool, as_vector
+from .base import Estimator, EstimatorRun
 from .priors import parse_prior
-from .protocol import WEstimator, get_estimator
 
-__all__ = ["estimate", "frame_rotation", "least_squares", "rotation_to_equal_components", "check_W_total", "W_MAX"]
+__all__ = ["W_FORMS", "WEstimator", "WForm", "estimate", "frame_rotation", "least_squares",
+           "rotation_to_equal_components", "check_W_total", "W_MAX"]
 
 N_STATE = 7  # the state of _estimate_stack between chunks
 #: the ``frame`` argument of the kernels without a rotation about (1,1,1)/sqrt(3) (a first entry > 1)
@@ -452,9 +454,7 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
     single = W.ndim == 2
     n = 1 if single else len(W)
     X = np.ascontiguousarray(W.reshape(n, 9))
-    est = get_estimator(estimator)
-    if not isinstance(est, WEstimator):
-        raise ValueError(f"estimator: {est.name!r} works on the readings, not on W; use estimate_ml()")
+    est = _w_estimator(estimator)
     state = np.zeros(N_STATE)
     p, kind, dt = parse_prior(prior, n, dt, prior0, need_direction=est.needs_direction)
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
@@ -525,3 +525,207 @@ def frame_rotation(angle):
     return np.cos(a) * np.eye(3) + np.sin(a) * ex + (1.0 - np.cos(a)) * np.outer(e, e)
 
 
+
+
+# ------------------------------------------------------------------------ the records
+def _rotated_form(S, M, u, frame_angle):
+    """SymPy: the rotated frame, both branches of Q (the first where ``u . (1,1,1) >= 0``, as the kernel)."""
+    import sympy as sp
+
+    frame = None if frame_angle == 0 else sp.Matrix(3, 3, [sp.Float(repr(float(x)), 17)
+                                                           for x in frame_rotation(frame_angle).reshape(9)])
+    return u[0] + u[1] + u[2], (S.rotated_estimator_expr(M, u, flip=False, frame=frame),
+                                S.rotated_estimator_expr(M, u, flip=True, frame=frame))
+
+
+def _naive_form(S, M, u, frame_angle):
+    """SymPy: ``sign(u_i) sqrt(M_ii)``, the sign written as ``u_i/|u_i|`` (smooth where ``u_i != 0``)."""
+    import sympy as sp
+
+    return None, (sp.Matrix([u[i] / sp.sqrt(u[i] ** 2) * sp.sqrt(M[i, i]) for i in range(3)]),)
+
+
+def _nullspace_form(magnitude):
+    def form(S, M, u, frame_angle):
+        """SymPy: ``u`` plus the first-order change of the null space for ``dM = M - u u^T`` (exact to first
+        order at the nominal point, which is all the Jacobian needs)."""
+        return None, (u + S.nullspace_first_order(u, M - u * u.T, magnitude),)
+
+    return form
+
+
+@dataclass(frozen=True)
+class WForm:
+    """What makes one estimator from W: its branch of the kernel and its symbolic form.
+
+    Attributes
+    ----------
+    code : int
+        The ``method`` of :func:`_omega_from_x` (its branch of the compiled kernel).
+    needs_direction : bool
+        It refuses a zero a-priori direction (given directions are checked).
+    has_frame : bool
+        It has a free frame angle (``WEstimator(frame_angle=...)``).
+    form : callable
+        ``(S, M, u, frame_angle) -> (selector, branches)``: :meth:`Estimator.symbolic_form`
+        (``S`` is :mod:`errbudget.analysis.symbolic`).
+    singular_hint : str or None
+        :attr:`Estimator.singular_hint`.
+    """
+
+    code: int
+    needs_direction: bool
+    has_frame: bool
+    form: object
+    singular_hint: str | None = None
+
+
+#: the estimators from W, by name: a new one is a branch of :func:`_omega_from_x` and an entry here (and its name
+#: in :mod:`.registry`)
+W_FORMS = {
+    "naive": WForm(0, False, False, _naive_form,
+                   "the naive estimator's square root sqrt(M_ii) has an infinite slope where a component of omega is "
+                   "zero; the 'rotated' estimator has none"),
+    "rotated": WForm(1, True, True, _rotated_form),
+    "nullspace": WForm(2, False, False, _nullspace_form("eigen")),
+    "nullspace_trace": WForm(3, False, False, _nullspace_form("trace")),
+}
+
+
+class _WRun(EstimatorRun):
+    def __init__(self, code, array, prior, dt, needs_direction, frame):
+        self.code, self.prior, self.dt, self.frame = code, prior, float(dt), frame
+        self.offdiag = array.mode == "offdiag"
+        self.P = np.ascontiguousarray(array.pinv)
+        self.state = np.zeros(N_STATE)
+        self.needs_direction = needs_direction and not prior.is_recurrence
+
+    def step(self, Y, prior, t):
+        from .priors import check_directions
+
+        m = len(Y)
+        X = np.empty((m, 12))
+        least_squares(np.ascontiguousarray(Y), self.P, X)  # the same rounding in every chunk
+        if self.needs_direction:
+            if self.prior.name == "true":
+                check_directions(np.asarray(prior), "motion", t, "the true omega (prior 'true')")
+            else:
+                check_directions(np.asarray(prior), "prior", t, "the gyro's direction")
+        w, a = np.empty((m, 3)), np.empty((m, 3))
+        total = _estimate_stack(X, self.code, self.offdiag, self.prior.kind, np.ascontiguousarray(prior), self.dt,
+                                self.state, w, a, self.frame)
+        if not total <= W_MAX:
+            if not np.all(np.isfinite(X[:, :9])):
+                raise ValueError("readings: non-finite readings (NaN or infinite) reached the estimator")
+            check_W_total(total, X, "readings")
+        return w, a, X
+
+
+class WEstimator(Estimator):
+    """An estimator from the least-squares W of the readings (``consumes = 'W'``).
+
+    Parameters
+    ----------
+    name : {'naive', 'rotated', 'nullspace', 'nullspace_trace'}
+        A key of :data:`W_FORMS` (or any name, with ``form``).
+    frame_angle : float
+        ``'rotated'`` only: the free rotation of the rotated frame about
+        ``(1,1,1)/sqrt(3)``, rad (``Q = R(frame_angle) Q_0``; 0 is the paper's frame,
+        the angle matters modulo ``2 pi/3``; :func:`errbudget.analysis.design.optimal_frame`
+        finds the one of least linearised error for an array).
+    form : WForm, optional
+        The estimator's form (default ``W_FORMS[name]``).
+    """
+
+    consumes = "W"
+    linearisation = "jacobian"
+    _CODES = {k: v.code for k, v in W_FORMS.items()}
+
+    def __init__(self, name, frame_angle=0.0, form=None):
+        from .._validate import as_float
+
+        if form is None:
+            if not isinstance(name, str) or name not in W_FORMS:
+                raise ValueError(f"name: expected one of {', '.join(map(repr, W_FORMS))}, got {name!r:.60}")
+            form = W_FORMS[name]
+        elif not isinstance(form, WForm) or not isinstance(name, str) or not name:
+            raise TypeError(f"form: expected a WForm and a name, got {type(form).__name__} for {name!r:.60}")
+        angle = as_float(frame_angle, "frame_angle", "rad")
+        if angle != 0 and not form.has_frame:
+            raise ValueError(f"frame_angle: only the 'rotated' estimator has a frame to turn, not {name!r}")
+        self.name, self.form = name, form
+        self.code = form.code
+        self.needs_direction = form.needs_direction
+        self.singular_hint = form.singular_hint
+        self.frame_angle = math.remainder(angle, 2 * math.pi / 3) if angle else 0.0
+
+    @property
+    def frame(self):
+        """The kernels' ``frame`` argument: the rotation about (1,1,1)/sqrt(3), row-major, shape (9,)."""
+        return NO_FRAME if self.frame_angle == 0 else frame_rotation(self.frame_angle).reshape(9)
+
+    @property
+    def key(self):
+        """``(name, frame_angle)``: what identifies the estimator's compiled functions."""
+        return (self.name, self.frame_angle)
+
+    def symbolic_form(self, S, M, u):
+        """See :meth:`Estimator.symbolic_form` (its :class:`WForm`'s ``form``, at this frame angle).
+
+        Parameters
+        ----------
+        S : module
+            :mod:`errbudget.analysis.symbolic`.
+        M : sympy.Matrix, shape (3, 3)
+            1/s^2.
+        u : sympy.Matrix, shape (3, 1)
+            rad/s.
+
+        Returns
+        -------
+        selector : sympy.Expr or None
+        branches : tuple of sympy.Matrix
+        """
+        return self.form.form(S, M, u, self.frame_angle)
+
+    def check(self, array, sigma=None):
+        """See :meth:`Estimator.check`: arrays observable only nonlinearly have no W.
+
+        Parameters
+        ----------
+        array : errbudget.Array
+        sigma : ndarray, shape (E,), optional
+            Unused.
+        """
+        if array.mode == "nonlinear":
+            raise ValueError(f"estimator: array {array.name!r} observes omega only nonlinearly (mode "
+                             f"'nonlinear'); {self.name!r} needs W, use estimator='ml'")
+
+    def start(self, array, prior, dt, sigma=None):
+        self.check(array)
+        return _WRun(self.code, array, prior, dt, self.needs_direction, self.frame)
+
+    def __repr__(self):
+        if self.frame_angle:
+            return f"<estimator {self.name!r} ({self.consumes}), frame angle {self.frame_angle:.6g} rad>"
+        return super().__repr__()
+
+
+_W_RECORDS = {}  # the records of W_FORMS, made on first use
+
+
+def _w_estimator(estimator):
+    """The WEstimator of :func:`estimate`'s ``estimator`` (a name of :data:`W_FORMS` or a WEstimator)."""
+    if isinstance(estimator, WEstimator):
+        return estimator
+    if isinstance(estimator, Estimator):
+        raise ValueError(f"estimator: {estimator.name!r} works on the readings, not on W; use estimate_ml()")
+    if not isinstance(estimator, str):
+        raise TypeError(f"estimator: expected a name, one of {sorted(W_FORMS)}, or a WEstimator; got "
+                        f"{type(estimator).__name__} {estimator!r:.60}")
+    if estimator not in W_FORMS:
+        raise ValueError(f"estimator: expected one of the estimators from W {sorted(W_FORMS)}, got {estimator!r:.60} "
+                         "(the maximum-likelihood estimator on the readings is estimate_ml())")
+    if estimator not in _W_RECORDS:
+        _W_RECORDS[estimator] = WEstimator(estimator)
+    return _W_RECORDS[estimator]

@@ -734,7 +734,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
                          "estimators do not observe omega at rest): give a rate")
     est_obj = get_estimator(estimator)
-    filt = bool(getattr(est_obj, "is_filter", False))
+    filt = est_obj.is_filter
     lin_est = LINEAR_ESTIMATOR if filt else estimator
     gyroscope = prior if isinstance(prior, Gyroscope) else None
     names = _compare_names(compare, est_obj.name, filt, gyroscope)
@@ -797,7 +797,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
         seed_cmp = int(s_run.spawn(1)[0].generate_state(1)[0])
         comparison = compare_estimators(array, motion, errors, names, runs=compare_runs, duration=c_dur, dt=dt,
                                         prior=prior, gyroscope=gyroscope, seed=seed_cmp, progress=progress)
-        if "hybrid" in names:
+        if any(get_estimator(n).needs_gyroscope for n in names):
             hybrid = hybrid_allan(array, motion, errors, gyroscope, max(T, 16 * dt), dt, seed=seed_cmp)
     seen = set()
     for r in rec:
@@ -877,8 +877,9 @@ def _compare_names(compare, configured, filt, gyroscope):
         n = get_estimator(n).name
         if n not in names:
             names.append(n)
-    if "hybrid" in names and gyroscope is None:
-        raise ValueError("compare: 'hybrid' fuses a classical gyroscope with the array; give the run a "
+    gyro = [n for n in names if get_estimator(n).needs_gyroscope]
+    if gyro and gyroscope is None:
+        raise ValueError(f"compare: {gyro[0]!r} fuses a classical gyroscope with the array; give the run a "
                          "Gyroscope as its prior ([gyroscope] section and prior = \"gyro\")")
     return tuple(names)
 

@@ -239,8 +239,9 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
             raise ValueError(f"estimators: expected names of estimators, got {n!r}")
         if n not in names:
             names.append(n)
-    if "hybrid" in names and not isinstance(gyroscope, Gyroscope):
-        raise ValueError("gyroscope: the 'hybrid' estimator fuses a classical gyroscope with the array; give a "
+    gyro = [n for n in names if get_estimator(n).needs_gyroscope]
+    if gyro and not isinstance(gyroscope, Gyroscope):
+        raise ValueError(f"gyroscope: the {gyro[0]!r} estimator fuses a classical gyroscope with the array; give a "
                          "Gyroscope")
     runs = as_int(runs, "runs", minimum=2)
     duration = as_positive(duration, "duration", "s")
@@ -255,7 +256,7 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
     grid = np.unique(np.append(grid, w0)) if w0 > 0 else np.unique(grid)
     motions = [motion.at_rate(float(w)) for w in grid]
     calls = [Call(mean_errors, dict(array=array, motion=m, errors=errors, estimator=n,
-                                    prior=gyroscope if n == "hybrid" else prior, runs=runs, duration=duration,
+                                    prior=gyroscope if n in gyro else prior, runs=runs, duration=duration,
                                     dt=dt, seed=seed))
              for n in names for m in motions]
     axis = motion.sample([0.0])[0][0]
@@ -263,7 +264,8 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
     scan = window_grid(duration, dt)
     tune_seed = seed + TUNE_OFFSET
     i0 = int(np.argmin(np.abs(grid - w0)))
-    if "fused" in names:
+    steady = any(get_estimator(n).linearisation == "steady_state" for n in names)  # the fused filter's analyses
+    if steady:
         calls += [Call(_riccati, dict(array=array, omega=axis * float(w), errors=errors, dt=dt)) for w in grid]
         calls += [Call(_averaged_at_filter_window, dict(array=array, motion=m, errors=errors, omega=axis * float(w),
                                                         runs=runs, duration=duration, dt=dt, seed=seed,
@@ -283,7 +285,7 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
             se[n] = block[:, :, 0].std(axis=1, ddof=1) / np.sqrt(runs)
             rms[n] = np.sqrt(block[:, :, 1].mean(axis=1))
         ric = avg = None
-        if "fused" in names:
+        if steady:
             rest = results[len(names) * k:]
             ric = np.array([float(np.sqrt(np.sum(s**2))) for s in rest[:k]])
             taus = np.array([r[0] for r in rest[k:2 * k]])

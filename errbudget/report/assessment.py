@@ -57,6 +57,7 @@ FIGURES = {
     "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
               "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
 }
+_REFERENCE = "rotated"  # the comparison's reference estimator (the paper's): the factors are against it
 _FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >= 9 pt
 
 
@@ -470,7 +471,7 @@ def _estimators_view(c, prior_text):
     for n in c.estimators:
         rows.append({"name": n, "mean_rad_s": _fl(c.mean_error[n]), "mean_se_rad_s": _fl(c.mean_error_se[n]),
                      "rms_rad_s": _fl(c.rms_error[n])})
-    ref = "rotated" if "rotated" in c.estimators else None
+    ref = _REFERENCE if _REFERENCE in c.estimators else None
     factors = {} if ref is None else {n: _fl(c.factor(n, ref)) for n in c.estimators if n != ref}
     k = int(np.argmin(np.abs(c.rates - c.configured)))
     return {"rates_rad_s": _fl(c.rates), "estimators": rows, "names": list(c.estimators),
