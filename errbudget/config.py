@@ -543,7 +543,7 @@ def _parse_report(table, run, motion):
             else:
                 raise ValueError(f"{lab}: expected \"all\" or a non-empty list of estimator names "
                                  f"({_choices(tuple(sorted(METHODS)))}), got {value!r:.60}")
-            gyro = [n for n in out["compare"] if get_estimator(n).needs_gyroscope]
+            gyro = [n for n in out["compare"] if get_estimator(n).needs_gyroscope] if value != "all" else []
             if gyro and isinstance(run["prior"], (str, GyroPrior)):
                 raise ValueError(f"{lab}: {gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
                                  "section and prior = \"gyro\"")
