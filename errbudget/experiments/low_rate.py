@@ -306,7 +306,7 @@ class EqualMemoryResult:
         mean, se : ndarray, shape (k,)
             rad/s.
         """
-        return self._ms({"fused": self.fused, "per_sample": self.per_sample}[name][motion])
+        return self._ms({"fused": self.fused}.get(name, self.per_sample)[motion])
 
     def scan(self, motion, average="trailing"):
         """The averaged W's mean error at every scanned window, on the evaluation runs.
