@@ -67,9 +67,11 @@ Map (layers; each imports only from the layers above it in this list)
                       ``motion``, ``noise`` (the noise processes, their Allan variances),
                       ``sources`` (one record per error source, ``SensorErrors``),
                       ``readings`` (the reading model, written once), ``gyro`` (a classical gyroscope)
-``estimation``        from readings or W to omega: ``protocol`` (the estimator protocol
-                      and registry), ``w_estimators`` (naive, rotated, null space),
-                      ``ml`` (maximum likelihood), ``priors``, ``fusion`` and ``hybrid`` (the filters)
+``estimation``        from readings or W to omega: ``base`` (the estimator interface, what
+                      each record declares), ``registry`` (every estimator by name;
+                      ``protocol`` re-exports both), ``w_estimators`` (naive, rotated, null
+                      space), ``ml`` (maximum likelihood), ``priors``, ``fusion``, ``filters``
+                      and ``hybrid`` (the filters)
 ``analysis``          ``simulation`` (the chunked Monte-Carlo loop), ``ensemble``,
                       ``sensitivity`` (every first-order sensitivity), ``symbolic``
                       (SymPy), ``compiled`` (CasADi), ``linear_budget``, ``allan``,
@@ -141,7 +143,7 @@ _NAMES = {
     "noise_from_resolution": "errbudget.model.sources",
     "GyroPrior": "errbudget.estimation.priors",
     "Gyroscope": "errbudget.model.gyro",
-    "ESTIMATORS": "errbudget.estimation.protocol",
+    "ESTIMATORS": "errbudget.estimation.registry",
     "estimate": "errbudget.estimation.w_estimators",
     "estimate_ml": "errbudget.estimation.ml",
     "SimulationResult": "errbudget.analysis.simulation",
@@ -163,7 +165,7 @@ _NAMES = {
     "stability_run": "errbudget.analysis.stability",
     "crb": "errbudget.analysis.design",
     "optimal_frame": "errbudget.analysis.frames",
-    "WEstimator": "errbudget.estimation.protocol",
+    "WEstimator": "errbudget.estimation.w_estimators",
     "Fig3aResult": "errbudget.experiments.paper",
     "Fig3bResult": "errbudget.experiments.paper",
     "DirectionsResult": "errbudget.experiments.paper",

@@ -69,7 +69,7 @@ import numpy as np
 
 from ._version import __version__
 from .estimation.priors import PRIORS
-from .estimation.protocol import METHODS
+from .estimation.registry import METHODS
 
 __all__ = ["InputError", "main"]
 

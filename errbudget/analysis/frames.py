@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import as_float, as_int, as_positive, as_vector
-from ..estimation.protocol import WEstimator
+from ..estimation.w_estimators import WEstimator
 from ..estimation.w_estimators import rotation_to_equal_components
 from ..model.geometry import check_array
 from ..model.motion import OMEGA_RANGE

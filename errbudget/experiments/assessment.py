@@ -69,7 +69,7 @@ from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegati
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import DOUBTFUL, budget
-from ..estimation.protocol import get_estimator
+from ..estimation.registry import get_estimator
 from ..model.geometry import Array, check_array
 from ..model.gyro import Gyroscope
 from ..model.motion import OMEGA_RANGE, Motion
@@ -449,7 +449,7 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     rates = None if rates is None else _check_rates(rates)
     omega, alpha, w0 = _configured_point(motion)
     est_obj = get_estimator(estimator)
-    filt = bool(getattr(est_obj, "is_filter", False))
+    filt = est_obj.is_filter
     lin_est = LINEAR_ESTIMATOR if filt else estimator
     gyroscope = prior if isinstance(prior, Gyroscope) else None
     names = _compare_names(compare, est_obj.name, filt, gyroscope)
@@ -580,7 +580,7 @@ def _compared(array, motion, errors, opt, s_run):
         comparison = compare_estimators(array, motion, errors, names, runs=opt.compare_runs,
                                         duration=opt.compare_duration, dt=dt, prior=opt.prior, gyroscope=gyroscope,
                                         seed=seed_cmp, progress=opt.progress)
-        if "hybrid" in names:
+        if any(get_estimator(n).needs_gyroscope for n in names):
             hybrid = hybrid_allan(array, motion, errors, gyroscope, max(T, 16 * dt), dt, seed=seed_cmp)
     return comparison, hybrid
 
@@ -662,8 +662,9 @@ def _compare_names(compare, configured, filt, gyroscope):
         n = get_estimator(n).name
         if n not in names:
             names.append(n)
-    if "hybrid" in names and gyroscope is None:
-        raise ValueError("compare: 'hybrid' fuses a classical gyroscope with the array; give the run a "
+    gyro = [n for n in names if get_estimator(n).needs_gyroscope]
+    if gyro and gyroscope is None:
+        raise ValueError(f"compare: {gyro[0]!r} fuses a classical gyroscope with the array; give the run a "
                          "Gyroscope as its prior ([gyroscope] section and prior = \"gyro\")")
     return tuple(names)
 

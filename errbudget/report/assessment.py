@@ -57,6 +57,9 @@ FIGURES = {
     "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
               "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
 }
+_REFERENCE = "rotated"  # the comparison's reference estimator (the paper's): the factors are against it
+
+
 def _f(x):
     """A float for JSON: None for None, NaN and +-inf (JSON has no infinity; each such field's meaning of None is
     stated where it is read: no bound, no value)."""
@@ -467,7 +470,7 @@ def _estimators_view(c, prior_text):
     for n in c.estimators:
         rows.append({"name": n, "mean_rad_s": _fl(c.mean_error[n]), "mean_se_rad_s": _fl(c.mean_error_se[n]),
                      "rms_rad_s": _fl(c.rms_error[n])})
-    ref = "rotated" if "rotated" in c.estimators else None
+    ref = _REFERENCE if _REFERENCE in c.estimators else None
     factors = {} if ref is None else {n: _fl(c.factor(n, ref)) for n in c.estimators if n != ref}
     k = int(np.argmin(np.abs(c.rates - c.configured)))
     return {"rates_rad_s": _fl(c.rates), "estimators": rows, "names": list(c.estimators),
