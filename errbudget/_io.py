@@ -394,7 +394,7 @@ def atomic_write(path, mode="wb", overwrite=False, name="path"):
 
 
 @contextlib.contextmanager
-def atomic_path(path, overwrite=False, name="path"):
+def atomic_path(path, overwrite=False, name="path", durable=True):
     """The path of a temporary file in ``path``'s directory, renamed over ``path`` when the block completes.
 
     The one mechanism of every file errbudget writes (:func:`atomic_write` opens it; a
@@ -410,6 +410,10 @@ def atomic_path(path, overwrite=False, name="path"):
         Replace an existing file (else it is refused, before and at the rename).
     name : str
         The parameter's name in error messages.
+    durable : bool
+        Flush the file to disk (fsync) before the rename (default). False for a file
+        that is only computed again when a crash of the machine loses it (the parts
+        of a sweep): the rename is atomic all the same.
 
     Yields
     ------
@@ -429,11 +433,12 @@ def atomic_path(path, overwrite=False, name="path"):
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
             os.close(fd)
         yield tmp
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        if durable:
+            fd = os.open(tmp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
         with _signals_held():
             if not overwrite and (path.exists() or path.is_symlink()):
                 raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
@@ -539,8 +544,8 @@ def _umask():
     return m
 
 
-def write_bytes(path, data, overwrite=False, name="path"):
-    """Write ``data`` to ``path`` atomically (:func:`atomic_write`).
+def write_bytes(path, data, overwrite=False, name="path", durable=True):
+    """Write ``data`` to ``path`` atomically (:func:`atomic_path`).
 
     Parameters
     ----------
@@ -549,18 +554,21 @@ def write_bytes(path, data, overwrite=False, name="path"):
     overwrite : bool
     name : str
         The parameter or option named in an error.
+    durable : bool
+        Flushed to disk before the rename (see :func:`atomic_path`).
 
     Returns
     -------
     pathlib.Path
     """
-    with atomic_write(path, "wb", overwrite, name) as fh:
-        fh.write(data)
+    with atomic_path(path, overwrite, name, durable) as tmp:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
     return Path(path)
 
 
-def write_text(path, text, overwrite=False, name="path"):
-    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_write`).
+def write_text(path, text, overwrite=False, name="path", durable=True):
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`).
 
     Parameters
     ----------
@@ -569,9 +577,12 @@ def write_text(path, text, overwrite=False, name="path"):
     overwrite : bool
     name : str
         The parameter or option named in an error.
+    durable : bool
+        Flushed to disk before the rename (see :func:`atomic_path`).
 
     Returns
     -------
     pathlib.Path
     """
-    return write_bytes(path, text.encode("utf-8"), overwrite, name)  # as mode 'w': UTF-8, no newline translation
+    # as mode 'w': UTF-8, no newline translation
+    return write_bytes(path, text.encode("utf-8"), overwrite, name, durable)

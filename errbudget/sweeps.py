@@ -55,7 +55,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import write_text
 from ._validate import check_disk, check_work
+from .analysis.runfiles import open_dataset as _open
+from .analysis.runfiles import write_dataset as _write
 
 __all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "UnsecuredSchedulerWarning", "load_sweep",
            "local_cluster", "point_seed", "run_plans", "run_point", "sweep", "sweep_from_dict"]
@@ -684,12 +687,9 @@ class _Parts:
 
 
 def _atomic_text(path, text):
-    """Write a small file whole or not at all (a temporary file renamed over it). Not fsynced: a part lost to a
+    """Write a small file whole or not at all (:func:`errbudget._io.write_text`). Not fsynced: a part lost to a
     crash of the machine is only computed again (a part that does not parse counts as missing)."""
-    tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    write_text(path, text, overwrite=True, name="out", durable=False)
 
 
 # -------------------------------------------------------------------------------------------- the engine
@@ -1163,25 +1163,3 @@ def _coord(values):
     except (TypeError, ValueError):
         pass
     return np.array([v if isinstance(v, str) else json.dumps(v) for v in values])
-
-
-def _write(ds, out):
-    """Write the Dataset to ``out`` whole or not at all (:func:`errbudget._io.atomic_path` for NetCDF,
-    :func:`errbudget._io.atomic_dir` for a Zarr store); the caller has refused a file of another sweep already."""
-    from ._io import atomic_dir, atomic_path
-
-    if out.suffix == ".nc":
-        with atomic_path(out, overwrite=True, name="out") as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-        return
-    with atomic_dir(out) as tmp:
-        ds.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)  # format 2: a settled specification
-
-
-def _open(out):
-    import xarray as xr
-
-    if out.suffix == ".zarr":
-        return xr.open_zarr(out)
-    with xr.open_dataset(out, engine="h5netcdf") as ds:
-        return ds.load()

@@ -66,7 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._io import _signals_held, atomic_path, atomic_write, check_interrupt, check_writable
+from .._io import check_interrupt, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
                          as_vector, check_disk, check_memory, check_work, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
@@ -75,6 +75,10 @@ from ..model.geometry import check_array
 from ..model.motion import Motion
 from ..model.readings import ReadingModel
 from ..model.sources import SensorErrors, white_sigma_of
+from .runfiles import NC_OVERHEAD, NC_VARIABLES, RESULT_FORMATS, STREAM_FORMATS  # the file formats: their home
+from .runfiles import NetCDFWriter as _NetCDFWriter  # noqa: F401  (its former name here)
+from .runfiles import check_result_path
+from .runfiles import netcdf_writer as _netcdf_writer
 from .sensitivity import _check_estimator, worst_axis_for
 
 __all__ = ["Chunk", "DEFAULT_CHUNK", "MAX_CHUNK", "MAX_SAMPLES", "NC_VARIABLES", "RESULT_FORMATS", "SIGN_FLIP_LIMIT",
@@ -258,207 +262,9 @@ class SimulationResult:
             Naming ``path``: any other extension, an existing file without
             ``overwrite``, a directory (nothing is written).
         """
-        import json
-        from pathlib import Path
+        from .runfiles import write_result
 
-        check_result_path(path)
-        path = Path(path)
-        overwrite = as_bool(overwrite, "overwrite")
-        if metadata is not None and not isinstance(metadata, dict):
-            raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
-        meta = {**self.meta, **(metadata or {})}
-        if path.suffix.lower() == ".nc":
-            n = len(self.omega_hat)
-            keep_W = self.W_hat is not None
-            block = _block_rows(9 if keep_W else 3)
-            with _netcdf_writer(path, n, self.dt, keep_W, overwrite) as w:
-                for i in range(0, n, block):  # blocks of samples: no copy of the whole run
-                    sl = slice(i, min(i + block, n))
-                    x = (np.concatenate([self.W_hat[sl].reshape(-1, 9), self.s_hat[sl]], axis=1) if keep_W
-                         else None)
-                    w.write(Chunk(i, self.t[sl], np.asarray(self.omega[sl]), np.asarray(self.alpha[sl]),
-                                  self.omega_hat[sl], self.alpha_hat[sl], x))
-                w.finish(meta, self.summary())
-            return path
-        if path.suffix.lower() == ".npz":
-            with atomic_write(path, "wb", overwrite, "path") as fh:  # a file object: numpy adds no second extension
-                arrays = {"t": self.t, "omega": np.asarray(self.omega), "alpha": np.asarray(self.alpha),
-                          "omega_hat": self.omega_hat, "alpha_hat": self.alpha_hat}
-                if self.W_hat is not None:
-                    arrays["W_hat"], arrays["s_hat"] = self.W_hat, self.s_hat
-                arrays["meta_json"] = np.array(json.dumps(meta, default=str))
-                np.savez(fh, **arrays)
-            return path
-        names = ["t_s"] + [f"{q}_{c}" for q in ("omega", "alpha", "omega_hat", "alpha_hat") for c in "xyz"]
-        header = "\n".join(f"{k}: {json.dumps(v, default=str)}" for k, v in meta.items())
-        with atomic_write(path, "w", overwrite, "path") as fh:
-            cols = [self.t[:, None], np.asarray(self.omega), np.asarray(self.alpha), self.omega_hat, self.alpha_hat]
-            np.savetxt(fh, np.hstack(cols), delimiter=",", header=header + "\n" + ",".join(names), comments="# ",
-                       fmt="%.17g")  # the column names are the last '# ' line: numpy.loadtxt reads the numbers
-        return path
-
-
-#: the formats :meth:`SimulationResult.save` (and :func:`simulate_to_file`) write, by extension
-RESULT_FORMATS = (".npz", ".csv", ".nc")
-#: the formats :func:`simulate_to_file` streams (written as the run goes, in memory bounded by the chunk)
-STREAM_FORMATS = (".nc",)
-
-
-def check_result_path(path, name="path"):
-    """Raise ValueError (naming ``name``) unless ``path`` ends in an extension of :data:`RESULT_FORMATS`.
-
-    Parameters
-    ----------
-    path : str or path-like
-    name : str
-        The parameter or option named in the message.
-
-    Raises
-    ------
-    TypeError
-        ``path`` is not a str or a path-like object naming a str (bytes, None, a number...).
-    """
-    import os
-    from pathlib import Path
-
-    if not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
-        raise TypeError(f"{name}: expected a file name (str or path-like), got {type(path).__name__} {path!r:.60}")
-    suffix = Path(path).suffix.lower()
-    if suffix not in RESULT_FORMATS:
-        raise ValueError(f"{name}: {str(path)!r} has extension {suffix or '(none)'!r}; expected one of "
-                         f"{', '.join(RESULT_FORMATS)}")
-
-
-# ------------------------------------------------------------------------------- NetCDF files
-#: the variables of a NetCDF run file (:func:`simulate_to_file`, :meth:`SimulationResult.save`):
-#: name -> (dimensions, CF units, long_name); ``W_hat`` and ``s_hat`` only with ``keep_W``
-NC_VARIABLES = {
-    "t": (("time",), "s", "time of the sample, n dt"),
-    "omega": (("time", "component"), "rad s-1", "true angular velocity of the body, body frame"),
-    "alpha": (("time", "component"), "rad s-2", "true angular acceleration of the body, body frame"),
-    "omega_hat": (("time", "component"), "rad s-1", "estimated angular velocity, body frame"),
-    "alpha_hat": (("time", "component"), "rad s-2", "estimated angular acceleration, body frame"),
-    "W_hat": (("time", "row", "column"), "s-2", "least-squares W = [alpha]x + [omega]x^2 of the readings"),
-    "s_hat": (("time", "component"), "m s-2", "least-squares specific force at the origin of the body frame"),
-}
-_NC_BLOCK_BYTES = 1 << 19  #: bytes of an HDF5 chunk of a variable: well inside HDF5's 1 MiB chunk cache
-#: bytes of a NetCDF run beyond its samples, at most: the attributes, and the last HDF5 chunk of each of up to 7
-#: variables allocated whole (``_NC_BLOCK_BYTES`` each; measured: 27 KiB beyond the samples at 80 samples, 0.6 MiB
-#: at 8e4); and HDF5's index of the chunks, a thousandth of the samples' bytes at most
-NC_OVERHEAD = 7 * _NC_BLOCK_BYTES + (1 << 20)
-
-
-def _block_rows(width):
-    """Samples per HDF5 chunk of a variable of ``width`` floats per sample (a power of two, <= 512 KiB)."""
-    rows = max(1, _NC_BLOCK_BYTES // (8 * width))
-    return 1 << (rows.bit_length() - 1)
-
-
-class _NetCDFWriter:
-    """The chunks of a run written into an open h5netcdf file, in time order (see :func:`_netcdf_writer`)."""
-
-    def __init__(self, f, n, dt, keep_W):
-        import h5py
-
-        self.f, self.n, self.dt, self.next, self.finished = f, n, dt, 0, False
-        f.dimensions = {"time": n, "component": 3, **({"row": 3, "column": 3} if keep_W else {})}
-        comp = f.create_variable("component", ("component",), dtype=h5py.string_dtype())
-        comp[:] = np.array(["x", "y", "z"], dtype=object)
-        comp.attrs["long_name"] = "body-frame axis"
-        self.vars = {}
-        for key, (dims, units, long_name) in NC_VARIABLES.items():
-            if key in ("W_hat", "s_hat") and not keep_W:
-                continue
-            width = 9 if key == "W_hat" else 3 if len(dims) > 1 else 1
-            rows = min(n, _block_rows(width))
-            v = f.create_variable(key, dims, dtype="f8", chunks=(rows,) + (3,) * (len(dims) - 1))
-            v.attrs["units"] = units
-            v.attrs["long_name"] = long_name
-            if key != "t":
-                v.attrs["coordinates"] = "t"  # CF: t is the time of every sample (an auxiliary coordinate)
-            self.vars[key] = v
-
-    def write(self, ch):
-        """Write the :class:`Chunk` ``ch``, the next one in time order."""
-        m = len(ch.t)
-        if ch.start != self.next or ch.start + m > self.n:
-            raise ValueError(f"chunk: samples {ch.start}..{ch.start + m} do not follow {self.next} of {self.n}")
-        sl = slice(ch.start, ch.start + m)
-        v = self.vars
-        v["t"][sl] = ch.t
-        v["omega"][sl], v["alpha"][sl] = ch.omega, ch.alpha
-        v["omega_hat"][sl], v["alpha_hat"][sl] = ch.omega_hat, ch.alpha_hat
-        if "W_hat" in v:
-            v["W_hat"][sl] = ch.x_hat[:, :9].reshape(m, 3, 3)
-            v["s_hat"][sl] = ch.x_hat[:, 9:]
-        self.next += m
-
-    def finish(self, meta, summary):
-        """The global attributes (:func:`_nc_attrs`), once every sample is written."""
-        if self.next != self.n:
-            raise ValueError(f"chunk: {self.next} of {self.n} samples written")
-        for key, value in _nc_attrs(meta, summary).items():
-            self.f.attrs[key] = value
-        self.finished = True
-
-
-@contextlib.contextmanager
-def _netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
-    """A :class:`_NetCDFWriter` on a temporary file that replaces ``path`` once it is finished.
-
-    An error or an interrupt inside the block, or a block that ends without
-    :meth:`_NetCDFWriter.finish`, leaves no file (and the previous ``path`` as it was).
-    """
-    import h5netcdf
-
-    with atomic_path(path, overwrite, name) as tmp:
-        f = h5netcdf.File(tmp, "w")
-        try:
-            w = _NetCDFWriter(f, n, dt, keep_W)
-            yield w
-            if not w.finished:
-                raise ValueError(f"{name}: the run ended before its last sample; nothing written")
-        finally:  # held: an interrupt inside h5netcdf's close left it half done, and its __del__ then raised
-            with _signals_held():
-                f.close()
-
-
-def _nc_attr(value):
-    """A setting as a NetCDF attribute: str, int64, float64, a float array, or JSON text (None: left out)."""
-    import json
-
-    if value is None or isinstance(value, str):
-        return value
-    if isinstance(value, (bool, np.bool_)):
-        return json.dumps(bool(value))
-    if isinstance(value, (int, np.integer)):
-        return np.int64(value) if -(1 << 63) <= int(value) < (1 << 63) else str(int(value))
-    if isinstance(value, (float, np.floating)):
-        return float(value)
-    if (isinstance(value, (list, tuple)) and value and all(isinstance(x, (int, float, np.integer, np.floating))
-                                                           and not isinstance(x, (bool, np.bool_)) for x in value)):
-        return np.array(value, dtype=float)
-    return json.dumps(value, default=str)
-
-
-def _nc_attrs(meta, summary):
-    """The global attributes of a NetCDF run file: its conventions, the settings ``meta`` and the ``summary``.
-
-    ``config`` (the configuration document) is JSON text; ``seed`` an integer where it is one; the
-    summary's numbers as numbers (``rms_error``, ``mean_error``: 3 floats), its ``warnings`` as JSON text.
-    """
-    from .._version import __version__
-
-    attrs = {"title": "errbudget simulation run", "Conventions": "CF-1.10", "source": f"errbudget {__version__}"}
-    if isinstance(meta.get("command"), str):
-        attrs["history"] = meta["command"]
-    for key, value in {**meta, **summary}.items():
-        if key == "seed" and isinstance(value, str) and value.isdigit():  # the run's repr of an integer seed
-            value = int(value)
-        a = _nc_attr(value)
-        if a is not None:
-            attrs[key] = a
-    return attrs
+        return write_result(self, path, metadata, overwrite)
 
 
 class _RunningSummary:
