@@ -1007,7 +1007,7 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
     from .report.paper import directions_files, fig3a_files, fig3b_files, index_files, write_index
     from .report.resolution import fig4_files
     from .report.scaling import scaling_files
-    from .sweeps import PlanBatch
+    from .experiments.engine import PlanBatch
 
     with _input_errors():
         if serial and (workers is not None or scheduler is not None

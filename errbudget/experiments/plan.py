@@ -4,8 +4,8 @@ Every experiment of the paper is a :class:`Plan`: its calls (module-level functi
 with keyword arguments, so that they can be sent to another process) depend on
 nothing but their arguments, and ``assemble`` turns their results, in the order of the
 calls, into the experiment's record. :meth:`Plan.run` runs the calls here, one after
-the other; :func:`errbudget.sweeps.run_plans` runs the calls of several plans at once
-on a Dask cluster (the engine of :func:`errbudget.sweep`). The numbers are the same
+the other; :func:`errbudget.experiments.engine.run_plans` runs the calls of several plans at
+once on a Dask cluster (the engine of :func:`errbudget.sweep`). The numbers are the same
 either way: a call's random streams come from its own arguments (seeds), never from
 the order or the process it runs in.
 """
