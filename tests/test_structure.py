@@ -25,8 +25,10 @@ import pytest
 import errbudget
 
 ROOT = Path(errbudget.__file__).resolve().parent
-LAYERS = ["errbudget._version", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.model", "errbudget.estimation",
-          "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.config", "errbudget.sweeps",
+LAYERS = ["errbudget._version", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.runspec",
+          "errbudget.model", "errbudget.estimation",
+          "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.workflows", "errbudget.config",
+          "errbudget.sweeps",
           "errbudget.cli",
           "errbudget"]
 
