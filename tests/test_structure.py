@@ -28,7 +28,7 @@ ROOT = Path(errbudget.__file__).resolve().parent
 LAYERS = ["errbudget._version", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.runspec",
           "errbudget.model", "errbudget.estimation",
           "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.workflows", "errbudget.config",
-          "errbudget.sweeps",
+          "errbudget.sweeps", "errbudget.commands",
           "errbudget.cli",
           "errbudget"]
 

@@ -1,0 +1,2 @@
+"""The commands of the ``errbudget`` command line (:mod:`errbudget.cli`), one module per group."""
+__all__ = []
