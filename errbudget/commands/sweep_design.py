@@ -109,6 +109,7 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
     from .._io import check_writable, write_text
     from .._validate import as_positive
     from ..analysis.design import ALREADY_OPTIMAL, PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
+    from ..config.toml import toml_document
 
     with _input_errors():
         check_writable(out, force, "option --out")
@@ -151,16 +152,16 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
         phys.append(f"solver: {d.solver}, relaxation status {d.status}, " +
                     (f"certified: its optimum is within {d.gap:.2g} (relative) of 'relaxed'" if d.verified else
                      f"not certified (gap {d.gap:.2g}): 'relaxed' is a lower bound only to that accuracy"))
-        rows = lambda m: "[" + ", ".join("[" + ", ".join(f"{v:.12g}" for v in r) + "]" for r in m) + "]"  # noqa: E731
-        text = [f"# errbudget design: {arr.name}",
-                f"# objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
-                f"rounded {d.rounded:.6g}, refined {d.refined:.6g}"] + ["# " + line for line in phys] + [
-                "[array]", 'layout = "elements"', f"positions = {rows(arr.positions)}",
-                f"directions = {rows(arr.directions)}", f"sensor = [{', '.join(map(str, arr.sensor))}]"]
+        tables = {"array": {"layout": "elements", "positions": arr.positions.tolist(),
+                            "directions": arr.directions.tolist(), "sensor": [int(s) for s in arr.sensor]}}
         if arr.mode == "nonlinear":
-            text += ["nonlinear = true", "", "[run]", 'estimator = "ml"']
-        text.append("")
-        write_text(out, "\n".join(text), overwrite=force, name="option --out")
+            tables["array"]["nonlinear"] = True
+            tables["run"] = {"estimator": "ml"}
+        comments = [f"errbudget design: {arr.name}",
+                    f"objective {objective} ({omega_dirs} over omega directions): relaxed {d.relaxed:.6g}, "
+                    f"rounded {d.rounded:.6g}, refined {d.refined:.6g}"] + phys
+        text = toml_document(tables, comments, float_format=".12g")  # the config's writer; 12 digits as before
+        write_text(out, text, overwrite=force, name="option --out")
     click.echo(f"{arr.name}: objective {objective} relaxed {d.relaxed:.6g}, rounded {d.rounded:.6g}, "
                f"refined {d.refined:.6g}")
     for p in arr.sensor_positions:
