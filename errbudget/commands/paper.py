@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from ..runspec import RUN_DEFAULTS
 from .common import FORCE as _FORCE
 from .common import check_outputs as _check_outputs
 from .common import cluster_errors as _cluster_errors
@@ -19,9 +20,11 @@ from .common import wrote as _wrote
 __all__ = ["all_cmd", "directions_cmd", "fig3a_cmd", "fig3b_cmd", "fig4_cmd", "paper_group", "scaling_cmd"]
 
 
+#: the paper's sample interval, s: the run's default (:data:`errbudget.runspec.RUN_DEFAULTS`)
+_DT = RUN_DEFAULTS["dt"]
 _OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default="reports/paper",
                     show_default=True, help="Directory for the CSV, PNG and Markdown files.")
-_SEED = click.option("--seed", type=int, default=0, show_default=True, help="Random seed.")
+_SEED = click.option("--seed", type=int, default=RUN_DEFAULTS["seed"], show_default=True, help="Random seed.")
 _QUIET = click.option("--no-progress", is_flag=True, help="No progress bars on stderr.")
 _PAPER_ALL = "errbudget.paper.command"  # ctx.meta key: the command line of ``paper all``, for its files
 
@@ -89,7 +92,7 @@ def paper_group():
 
 @paper_group.command("fig3a", short_help="Fig. 3a: the total Allan deviation at three rates, and its table.")
 @click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of each run, s.")
-@click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
+@click.option("--dt", type=float, default=_DT, show_default=True, help="Sample interval, s.")
 @click.option("--axis", type=click.Choice(["worst", "along"]), default="worst", show_default=True,
               help="Axis u of the drift pattern: the worst one, or along omega.")
 @_SEED
@@ -128,7 +131,7 @@ def _fig3a_text(res):
 
 @paper_group.command("fig3b", short_help="Fig. 3b: the omega_x error against time, constant and random motion.")
 @click.option("--duration", type=float, default=2e6, show_default="2e6", help="T of the run, s.")
-@click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
+@click.option("--dt", type=float, default=_DT, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
 @_QUIET
@@ -173,7 +176,7 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
 
 @paper_group.command("scaling", short_help="The scaling law of the mean error with l and |omega|.")
 @click.option("--duration", type=float, default=2e4, show_default="2e4", help="Length of each run, s.")
-@click.option("--dt", type=float, default=0.25, show_default=True, help="Sample interval, s.")
+@click.option("--dt", type=float, default=_DT, show_default=True, help="Sample interval, s.")
 @_SEED
 @_OUT
 @_FORCE
@@ -256,11 +259,11 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
                                  *index_files()], force)
     ctx.meta[_PAPER_ALL] = _command_line("all", quick=quick, seed=seed)
     T = 2e5 if quick else 2e6
-    parts = [("fig3a", fig3a_cmd, dict(duration=T, dt=0.25, axis="worst", seed=seed)),  # the longest first
-             ("fig3a_along", fig3a_cmd, dict(duration=T, dt=0.25, axis="along", seed=seed)),
-             ("fig3b", fig3b_cmd, dict(duration=T, dt=0.25, seed=seed)),
+    parts = [("fig3a", fig3a_cmd, dict(duration=T, dt=_DT, axis="worst", seed=seed)),  # the longest first
+             ("fig3a_along", fig3a_cmd, dict(duration=T, dt=_DT, axis="along", seed=seed)),
+             ("fig3b", fig3b_cmd, dict(duration=T, dt=_DT, seed=seed)),
              ("directions", directions_cmd, dict(n_sets=200 if quick else 1000, w=5.0, seed=seed)),
-             ("scaling", scaling_cmd, dict(duration=2e4, dt=0.25, seed=seed)),
+             ("scaling", scaling_cmd, dict(duration=2e4, dt=_DT, seed=seed)),
              ("fig4", fig4_cmd, dict(quick=quick))]
     results = {}
     with contextlib.ExitStack() as stack:
