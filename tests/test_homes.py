@@ -154,7 +154,9 @@ def workflow_imports(module, source):
 
 def test_the_config_imports_nothing_of_the_experiments_or_the_report():
     bad = []
-    for path in sorted((ROOT / "config").glob("*.py")):
+    paths = sorted((ROOT / "config").glob("*.py"))
+    assert {"__init__.py", "keys.py", "toml.py"} <= {p.name for p in paths}  # the package is where it is checked
+    for path in paths:
         name = "errbudget.config" + ("" if path.stem == "__init__" else f".{path.stem}")
         bad += [f"{path.name}:{line}: {t}" for t, line in workflow_imports(name, path.read_text())]
     assert not bad, "\n".join(bad)
