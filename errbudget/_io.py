@@ -22,6 +22,10 @@ with a command's outputs to tell "interrupted before the output was complete" fr
 An existing target is refused unless ``overwrite=True`` (``--force`` on the
 command line), before anything is computed where the caller checks it early with
 :func:`check_writable`.
+
+:func:`replace_text` is the light form for the many small files that are only a cache of
+work done (the parts of a sweep): the same rename, without the checks, the flush to disk
+or the signals held (a part lost to a crash is computed again).
 """
 from __future__ import annotations
 
@@ -34,7 +38,8 @@ from pathlib import Path
 
 __all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
            "check_writable", "committed", "held", "hold_signals", "ignore_signals", "received", "release_signals",
-           "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes", "write_text"]
+           "replace_text", "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes",
+           "write_text"]
 
 _HANDLED = ("SIGINT", "SIGTERM", "SIGHUP")
 #: the signals that stop a command of errbudget's command line like Ctrl-C (those the platform has)
@@ -394,7 +399,7 @@ def atomic_write(path, mode="wb", overwrite=False, name="path"):
 
 
 @contextlib.contextmanager
-def atomic_path(path, overwrite=False, name="path", durable=True):
+def atomic_path(path, overwrite=False, name="path"):
     """The path of a temporary file in ``path``'s directory, renamed over ``path`` when the block completes.
 
     The one mechanism of every file errbudget writes (:func:`atomic_write` opens it; a
@@ -410,10 +415,6 @@ def atomic_path(path, overwrite=False, name="path", durable=True):
         Replace an existing file (else it is refused, before and at the rename).
     name : str
         The parameter's name in error messages.
-    durable : bool
-        Flush the file to disk (fsync) before the rename (default). False for a file
-        that is only computed again when a crash of the machine loses it (the parts
-        of a sweep): the rename is atomic all the same.
 
     Yields
     ------
@@ -433,12 +434,11 @@ def atomic_path(path, overwrite=False, name="path", durable=True):
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
             os.close(fd)
         yield tmp
-        if durable:
-            fd = os.open(tmp, os.O_RDONLY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         with _signals_held():
             if not overwrite and (path.exists() or path.is_symlink()):
                 raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
@@ -544,8 +544,8 @@ def _umask():
     return m
 
 
-def write_bytes(path, data, overwrite=False, name="path", durable=True):
-    """Write ``data`` to ``path`` atomically (:func:`atomic_path`).
+def write_bytes(path, data, overwrite=False, name="path"):
+    """Write ``data`` to ``path`` atomically (:func:`atomic_write`).
 
     Parameters
     ----------
@@ -554,21 +554,18 @@ def write_bytes(path, data, overwrite=False, name="path", durable=True):
     overwrite : bool
     name : str
         The parameter or option named in an error.
-    durable : bool
-        Flushed to disk before the rename (see :func:`atomic_path`).
 
     Returns
     -------
     pathlib.Path
     """
-    with atomic_path(path, overwrite, name, durable) as tmp:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
+    with atomic_write(path, "wb", overwrite, name) as fh:
+        fh.write(data)
     return Path(path)
 
 
-def write_text(path, text, overwrite=False, name="path", durable=True):
-    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_path`).
+def write_text(path, text, overwrite=False, name="path"):
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic_write`).
 
     Parameters
     ----------
@@ -577,12 +574,37 @@ def write_text(path, text, overwrite=False, name="path", durable=True):
     overwrite : bool
     name : str
         The parameter or option named in an error.
-    durable : bool
-        Flushed to disk before the rename (see :func:`atomic_path`).
 
     Returns
     -------
     pathlib.Path
     """
-    # as mode 'w': UTF-8, no newline translation
-    return write_bytes(path, text.encode("utf-8"), overwrite, name, durable)
+    return write_bytes(path, text.encode("utf-8"), overwrite, name)  # as mode 'w': UTF-8, no newline translation
+
+
+def replace_text(path, text):
+    """Write a small file whole or not at all, without flushing it to disk: a temporary file
+    (``<name>.<pid>.tmp``) renamed over ``path``.
+
+    For files that are only a cache of work done, written by the thousand (the parts of a
+    sweep, :mod:`errbudget.sweeps`): a file lost to a crash of the machine is computed again,
+    and one that does not parse counts as missing. Unlike :func:`atomic_path` it checks
+    nothing beforehand, replaces an existing file, holds no signal and records no commit:
+    :func:`atomic_path` reads the umask from ``/proc`` and probes the directory for each
+    file, which would cost a sweep of many small points several times its parts' writes.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    text : str
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+    return path

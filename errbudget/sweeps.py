@@ -54,7 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import write_text
+from ._io import replace_text
 from ._validate import check_disk, check_work
 from .analysis.runfiles import open_dataset as _open
 from .analysis.runfiles import write_dataset as _write
@@ -548,9 +548,9 @@ class _Parts:
 
 
 def _atomic_text(path, text):
-    """Write a small file whole or not at all (:func:`errbudget._io.write_text`). Not fsynced: a part lost to a
+    """Write a small file whole or not at all (:func:`errbudget._io.replace_text`). Not fsynced: a part lost to a
     crash of the machine is only computed again (a part that does not parse counts as missing)."""
-    write_text(path, text, overwrite=True, name="out", durable=False)
+    replace_text(path, text)
 
 
 def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=False, progress=True, security=None):

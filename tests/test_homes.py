@@ -196,30 +196,31 @@ def test_the_old_import_paths_give_the_new_homes():
     assert sweeps.TASKS is sweep_tasks.TASKS and sweeps.Output is sweep_tasks.Output
 
 
-def test_the_parts_of_a_sweep_go_through_the_atomic_writer(tmp_path, monkeypatch):
+def test_the_parts_of_a_sweep_go_through_the_io_writer(tmp_path, monkeypatch):
+    """sweeps' part writer is _io.replace_text (one home for the rename), which leaves the file whole and no
+    temporary file."""
     from errbudget import _io, sweeps
 
     calls = []
-    real = _io.atomic_path
-
-    def spy(path, overwrite=False, name="path", durable=True):
-        calls.append((Path(path).name, durable))
-        return real(path, overwrite, name, durable)
-
-    monkeypatch.setattr(_io, "atomic_path", spy)
+    real = _io.replace_text
+    monkeypatch.setattr(sweeps, "replace_text", lambda path, text: calls.append(path.name) or real(path, text))
     sweeps._atomic_text(tmp_path / "p0000001.json", json.dumps({"index": 1}))
     sweeps._atomic_text(tmp_path / "p0000001.json", json.dumps({"index": 2}))  # replaced
-    assert calls == [("p0000001.json", False)] * 2
+    assert calls == ["p0000001.json"] * 2
     assert json.loads((tmp_path / "p0000001.json").read_text()) == {"index": 2}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p0000001.json"]  # no temporary file left
 
 
-def test_a_file_not_durable_is_still_whole_or_absent(tmp_path):
-    from errbudget._io import atomic_path
-
-    target = tmp_path / "x.json"
-    with pytest.raises(RuntimeError):
-        with atomic_path(target, durable=False) as tmp:
-            Path(tmp).write_text("half")
-            raise RuntimeError("stop")
-    assert list(tmp_path.iterdir()) == []
+def test_no_module_writes_by_rename_outside_io():
+    """The rename that makes a write atomic (os.replace / os.rename) is _io's, but for the compiled cache's
+    own (analysis/compiled.py, which must also replace a symbolic link safely)."""
+    allowed = {"_io.py", "compiled.py"}
+    bad = []
+    for path in ROOT.rglob("*.py"):
+        if path.name in allowed:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Attribute) and node.attr in ("replace", "rename")
+                    and isinstance(node.value, ast.Name) and node.value.id == "os"):
+                bad.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not bad, bad
