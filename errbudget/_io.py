@@ -22,6 +22,10 @@ with a command's outputs to tell "interrupted before the output was complete" fr
 An existing target is refused unless ``overwrite=True`` (``--force`` on the
 command line), before anything is computed where the caller checks it early with
 :func:`check_writable`.
+
+:func:`replace_text` is the light form for the many small files that are only a cache of
+work done (the parts of a sweep): the same rename, without the checks, the flush to disk
+or the signals held (a part lost to a crash is computed again).
 """
 from __future__ import annotations
 
@@ -34,7 +38,8 @@ from pathlib import Path
 
 __all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
            "check_writable", "committed", "held", "hold_signals", "ignore_signals", "received", "release_signals",
-           "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes", "write_text"]
+           "replace_text", "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes",
+           "write_text"]
 
 _HANDLED = ("SIGINT", "SIGTERM", "SIGHUP")
 #: the signals that stop a command of errbudget's command line like Ctrl-C (those the platform has)
@@ -575,3 +580,31 @@ def write_text(path, text, overwrite=False, name="path"):
     pathlib.Path
     """
     return write_bytes(path, text.encode("utf-8"), overwrite, name)  # as mode 'w': UTF-8, no newline translation
+
+
+def replace_text(path, text):
+    """Write a small file whole or not at all, without flushing it to disk: a temporary file
+    (``<name>.<pid>.tmp``) renamed over ``path``.
+
+    For files that are only a cache of work done, written by the thousand (the parts of a
+    sweep, :mod:`errbudget.sweeps`): a file lost to a crash of the machine is computed again,
+    and one that does not parse counts as missing. Unlike :func:`atomic_path` it checks
+    nothing beforehand, replaces an existing file, holds no signal and records no commit:
+    :func:`atomic_path` reads the umask from ``/proc`` and probes the directory for each
+    file, which would cost a sweep of many small points several times its parts' writes.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    text : str
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+    return path

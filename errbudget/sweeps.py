@@ -47,7 +47,6 @@ import hashlib
 import itertools
 import json
 import math
-import os
 import shutil
 import tomllib
 from dataclasses import dataclass, field
@@ -55,7 +54,17 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import replace_text
 from ._validate import check_disk, check_work
+from .analysis.runfiles import open_dataset as _open
+from .analysis.runfiles import write_dataset as _write
+from .experiments.engine import (CONNECT_TIMEOUT, WORKER_ENV, PlanBatch, UnsecuredSchedulerWarning,  # noqa: F401
+                                 local_cluster, run_plans)  # the engine lives beside the plans; re-exported here
+from .experiments.engine import connect as _client
+from .experiments.engine import local_cluster_with as _local_cluster  # noqa: F401  (benchmarks/bench_sweep.py)
+from .experiments.engine import refuse_lone_security as _refuse_lone_security
+from .experiments.engine import scheduler_security as _scheduler_security
+from .experiments.sweep_tasks import TASKS, Output  # the tasks; re-exported here
 
 __all__ = ["SAMPLINGS", "TASKS", "Axis", "Output", "PlanBatch", "SweepSpec", "UnsecuredSchedulerWarning", "load_sweep",
            "local_cluster", "point_seed", "run_plans", "run_point", "sweep", "sweep_from_dict"]
@@ -72,157 +81,12 @@ _WORK = {"simulate": lambda cfg, opts: cfg.n_samples, "stability": lambda cfg, o
 #: the disk a point takes at most while the sweep runs, bytes: its part (a small JSON file: a block of the file
 #: system, 4 KiB, and 32 bytes of text a value) and 8 bytes a value in the result
 _PART_BYTES, _VALUE_BYTES = 4096, 40
-#: seconds to wait for a scheduler given by address
-CONNECT_TIMEOUT = 10.0
-#: the environment of the local cluster's workers, set before each worker process starts (Dask's
-#: ``distributed.nanny.pre-spawn-environ``; its ``env=`` comes after the C libraries have read theirs): one
-#: thread each (numba, BLAS), the cores go to the processes; and glibc's malloc keeping freed memory for reuse.
-#: Dask's own pre-spawn ``MALLOC_TRIM_THRESHOLD_=65536`` (to give memory back to the system) also fixes malloc's
-#: mmap threshold at 128 KiB, so that every numpy temporary above it is a fresh mapping whose pages fault in at
-#: first touch: 0.93 million page faults and 1.9 s of system time in one 8e6-sample run of Fig. 3a, against 700
-#: and 0.5 s here, where arrays up to 32 MiB (glibc's largest threshold) come from the heap and up to 1 GiB of
-#: freed memory is kept.
-WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-              "MALLOC_TRIM_THRESHOLD_": str(1 << 30), "MALLOC_MMAP_THRESHOLD_": str(1 << 25)}
 def _config_sections():
     """The configuration's sections a sweep may set (:data:`errbudget.config` has them; not ``[report]``, which
     sets no run)."""
     from .config import _SECTIONS
 
     return tuple(s for s in _SECTIONS if s != "report")
-
-
-# -------------------------------------------------------------------------------------------------- tasks
-@dataclass(frozen=True)
-class Output:
-    """One variable of a task's result.
-
-    Attributes
-    ----------
-    dims : tuple of str
-        Its dimensions beyond the sweep's (``('component',)``, ``('tau',)`` or ``()``).
-    units : str
-        CF / UDUNITS unit string.
-    long_name : str
-    """
-
-    dims: tuple
-    units: str
-    long_name: str
-
-
-def _task_budget(cfg, seed, opts):
-    from .analysis.linear_budget import budget
-
-    w, a = cfg.motion.sample([0.0])
-    b = budget(cfg.array, w[0], cfg.errors, alpha=a[0], estimator=cfg.run["estimator"],
-               duration=opts.get("duration", cfg.run["duration"]), dt=cfg.run["dt"])
-    return {"total_rms": b.total_rms, "rms": np.sqrt(np.diag(b.covariance) + b.offset**2),
-            "relative_error": b.total_rms / float(np.linalg.norm(w[0]))}
-
-
-def _task_datasheet(cfg, seed, opts):
-    from .analysis.allan_budget import allan_budget
-
-    w = cfg.motion.sample([0.0])[0][0]
-    b = allan_budget(cfg.array, cfg.errors, w, estimator=cfg.run["estimator"], dt=cfg.run["dt"])
-    ds = b.datasheet(0, "given", opts.get("which", "axis"))
-    taus = np.asarray(opts["taus"], float)
-    at = _multiples(taus, b.dt)  # the sampled series has no other averaging times: NaN at the others
-    if not at.any():
-        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {b.dt:g} s")
-    adev = np.full(len(taus), np.nan)
-    adev[at] = b.adev(taus[at], None, "given", opts.get("which", "axis"))[0]
-    return {"angle_random_walk": ds.angle_random_walk, "bias_instability": ds.bias_instability,
-            "rate_random_walk": ds.rate_random_walk, "rate_ramp": ds.rate_ramp, "sigma_min": ds.sigma_min,
-            "tau_min": ds.tau_min, "adev": adev}
-
-
-def _multiples(taus, dt):
-    """Which of ``taus`` are multiples ``m dt`` (m >= 1) of ``dt`` (to 1e-9 relative, as the Allan budget)."""
-    m = np.rint(taus / dt)
-    return (m >= 1) & (np.abs(taus / dt - m) <= 1e-9 * np.maximum(m, 1.0))
-
-
-def _task_ensemble(cfg, seed, opts):
-    from .analysis.ensemble import ensemble
-
-    w, a = cfg.motion.sample([0.0])
-    e = ensemble(cfg.array, w[0], cfg.errors, int(opts.get("members", 1000)), alpha=a[0],
-                 duration=opts.get("duration", cfg.run["duration"]), estimator=cfg.run["estimator"], seed=seed).error
-    n = np.linalg.norm(e, axis=1)
-    return {"rms_error_norm": float(np.sqrt(np.mean(n**2))), "mean_error_norm": float(n.mean()),
-            "rms_error": np.sqrt(np.mean(e**2, axis=0)), "mean_error": e.mean(axis=0)}
-
-
-def _task_simulate(cfg, seed, opts):
-    s = cfg.simulate(seed=seed).summary()
-    return {"mean_error_norm": s["mean_error_norm"], "rms_error": np.asarray(s["rms_error"]),
-            "mean_error": np.asarray(s["mean_error"]), "sign_flips": float(s["sign_flips"])}
-
-
-def _task_stability(cfg, seed, opts):
-    from .analysis.stability import stability_run
-
-    r = cfg.run
-    dt = r["dt"]
-    taus = np.asarray(opts["taus"], float)
-    at = _multiples(taus, dt)  # the tau grid is the sweep's (the first point's dt): this point's run has only
-    if not at.any():  # its own multiples of dt, so it is reduced at those, NaN at the others
-        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {dt:g} s")
-    st = stability_run(cfg.array, cfg.motion, cfg.errors, r["duration"], dt, taus=taus[at],
-                       estimator=r["estimator"], prior=r["prior"], seed=seed)
-    dev = np.full(len(taus), np.nan)
-    got = dict(zip(np.rint(np.asarray(st.adev.tau, float) / dt).astype(np.int64), np.asarray(st.adev.total, float)))
-    for k in np.flatnonzero(at):  # by the averaging factor m: the run's tau is m dt, the grid's may differ in ulps
-        dev[k] = got.get(int(np.rint(taus[k] / dt)), np.nan)
-    return {"adev_total": dev, "mean_error_norm": st.mean_error_norm, "sign_flips": float(st.sign_flips)}
-
-
-def _task_design(cfg, seed, opts):
-    from .analysis.design import optimize
-
-    n = int(opts.get("n_sensors", cfg.array.n_sensors))
-    radius = float(opts.get("radius", 1.0))
-    d = optimize(n, ("sphere", radius), opts.get("objective", "A"), n_candidates=int(opts.get("candidates", 200)),
-                 seed=seed)
-    sigma = float(opts.get("sigma", 7.6e-5 / math.sqrt(3.0)))
-    return {"refined": d.refined, "rms_bound": d.rms_bound(sigma, float(opts.get("w", 1.0)))}
-
-
-#: task name -> (function, outputs); a function takes (RunConfig, SeedSequence, options) and returns a dict of
-#: its outputs' values (float, or an ndarray with the output's extra dimensions)
-TASKS = {
-    "budget": (_task_budget, {
-        "total_rms": Output((), "rad s-1", "linearised total rms error of omega_hat"),
-        "rms": Output(("component",), "rad s-1", "linearised rms error of omega_hat per component"),
-        "relative_error": Output((), "1", "linearised total rms error over |omega|")}),
-    "datasheet": (_task_datasheet, {
-        "angle_random_walk": Output((), "rad s-1 Hz-1/2", "angle random walk N (IEEE Std 952)"),
-        "bias_instability": Output((), "rad s-1", "bias instability B (IEEE Std 952)"),
-        "rate_random_walk": Output((), "rad s-2 Hz-1/2", "rate random walk K (IEEE Std 952)"),
-        "rate_ramp": Output((), "rad s-2", "rate ramp R (IEEE Std 952)"),
-        "sigma_min": Output((), "rad s-1", "minimum of the analytic Allan deviation"),
-        "tau_min": Output((), "s", "averaging time of the minimum"),
-        "adev": Output(("tau",), "rad s-1", "analytic Allan deviation of omega_hat")}),
-    "ensemble": (_task_ensemble, {
-        "rms_error_norm": Output((), "rad s-1", "Monte-Carlo rms of ||omega_hat - omega||"),
-        "mean_error_norm": Output((), "rad s-1", "Monte-Carlo mean of ||omega_hat - omega||"),
-        "rms_error": Output(("component",), "rad s-1", "Monte-Carlo rms error per component"),
-        "mean_error": Output(("component",), "rad s-1", "Monte-Carlo mean error per component")}),
-    "simulate": (_task_simulate, {
-        "mean_error_norm": Output((), "rad s-1", "mean of ||omega_hat - omega|| over the run"),
-        "rms_error": Output(("component",), "rad s-1", "rms error per component over the run"),
-        "mean_error": Output(("component",), "rad s-1", "mean error per component over the run"),
-        "sign_flips": Output((), "1", "samples with omega_hat . omega < 0")}),
-    "stability": (_task_stability, {
-        "adev_total": Output(("tau",), "rad s-1", "total Allan deviation of omega_hat - omega (simulated run)"),
-        "mean_error_norm": Output((), "rad s-1", "mean of ||omega_hat - omega|| over the run"),
-        "sign_flips": Output((), "1", "samples with omega_hat . omega < 0")}),
-    "design": (_task_design, {
-        "refined": Output((), "1", "design criterion after refinement (objective, unit noise and size)"),
-        "rms_bound": Output((), "rad s-1", "Cramer-Rao bound on the rms error of omega_hat")}),
-}
 
 
 # ---------------------------------------------------------------------------------------------------- spec
@@ -684,182 +548,9 @@ class _Parts:
 
 
 def _atomic_text(path, text):
-    """Write a small file whole or not at all (a temporary file renamed over it). Not fsynced: a part lost to a
+    """Write a small file whole or not at all (:func:`errbudget._io.replace_text`). Not fsynced: a part lost to a
     crash of the machine is only computed again (a part that does not parse counts as missing)."""
-    tmp = path.with_name(path.name + f".{os.getpid()}.tmp")
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-
-
-# -------------------------------------------------------------------------------------------- the engine
-class UnsecuredSchedulerWarning(UserWarning):
-    """A scheduler given by address is reached without encryption or authentication (``tcp://``, no TLS)."""
-
-
-#: the address schemes of :mod:`distributed` that are encrypted (TLS)
-_ENCRYPTED_SCHEMES = ("tls", "wss")
-
-
-def _scheduler_security(scheduler, security):
-    """The :class:`distributed.security.Security` to reach ``scheduler`` with, checked before connecting."""
-    from distributed.comm.addressing import parse_address
-    from distributed.security import Security
-
-    if security is None:
-        security = Security()  # Dask's configuration: distributed.comm.tls.*, DASK_DISTRIBUTED__COMM__TLS__...
-    elif not isinstance(security, Security):
-        raise TypeError(f"security: expected a distributed.security.Security or None, got "
-                        f"{type(security).__name__}")
-    if not isinstance(scheduler, str):
-        raise TypeError(f"scheduler: expected an address string, got {type(scheduler).__name__}")
-    try:
-        scheme = parse_address(scheduler)[0]
-    except ValueError as exc:
-        raise ValueError(f"scheduler: not a scheduler address: {scheduler!r} ({exc})") from None
-    encrypted = scheme in _ENCRYPTED_SCHEMES
-    if encrypted and not (security.tls_ca_file and security.tls_client_cert):
-        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://: it needs the cluster's CA and a client "
-                         "certificate it signed (security=; on the command line --tls-ca-file, --tls-cert, "
-                         "--tls-key; or Dask's configuration distributed.comm.tls.ca-file, .client.cert, .client.key)")
-    if not encrypted and security.require_encryption:
-        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://, not encrypted, and the security "
-                         "configuration requires encryption: give the scheduler's tls:// address")
-    if encrypted:  # the files are read here, so that a bad one is named, not reported as an unreachable scheduler
-        _check_tls_files(security)
-    return security, encrypted
-
-
-def _check_tls_files(security):
-    """Load the CA, then the client's certificate and key, of ``security``; a ValueError naming the bad one."""
-    import ssl
-
-    ca = security.tls_ca_file
-    try:
-        ssl.create_default_context(**({"cadata": ca} if "\n" in ca else {"cafile": ca}))
-    except (OSError, ValueError) as exc:  # ssl.SSLError is an OSError
-        raise ValueError(f"security: tls_ca_file {_shown(ca)}: not a readable PEM CA certificate "
-                         f"({_detail(exc)})") from None
-    try:
-        security.get_connection_args("client")
-    except (OSError, ValueError) as exc:
-        key = security.tls_client_key
-        key = "no key file: the key in the certificate's" if key is None else f"key {_shown(key)}"
-        raise ValueError(f"security: tls_client_cert {_shown(security.tls_client_cert)} ({key}): not a readable "
-                         f"PEM certificate and its private key ({_detail(exc)})") from None
-
-
-def _detail(exc):
-    return f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
-
-
-def _shown(value):
-    """A TLS setting for a message: a path as given, PEM text as such (never its content)."""
-    if value is None:
-        return "none"
-    return "(in memory)" if "\n" in value else repr(value)
-
-
-def _refuse_lone_security(client, scheduler, security):
-    """``security`` is for a scheduler given by address only."""
-    if security is not None and (scheduler is None or client is not None):
-        raise ValueError("security: applies to a scheduler given by address only (the local cluster makes "
-                         "its own credentials; a client= has its own)")
-
-
-def _client(client, scheduler, n_workers, security=None):
-    """(client, owned): the given client, one connected to ``scheduler``, or a new local cluster.
-
-    The local cluster is TLS-only with credentials of its own (:func:`local_cluster`); ``scheduler`` is reached
-    with ``security`` (default: Dask's configuration), and with an :class:`UnsecuredSchedulerWarning` when its
-    address is not encrypted."""
-    import warnings
-
-    from distributed import Client
-
-    _refuse_lone_security(client, scheduler, security)
-    if client is not None:
-        return client, False
-    if scheduler is not None:
-        security, encrypted = _scheduler_security(scheduler, security)
-        try:
-            c = Client(scheduler, security=security, timeout=f"{CONNECT_TIMEOUT}s", set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            detail = " ".join(str(exc).split())[:200]
-            if encrypted and "TLS" in detail:
-                raise ValueError(f"scheduler: {scheduler!r} refused the TLS credentials, or they do not match "
-                                 f"its certificate ({type(exc).__name__}: {detail})") from None
-            hint = ("; a TLS scheduler? give its tls:// address and credentials"
-                    if not encrypted and "reset by peer" in detail else "")
-            raise ValueError(f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT:g} s "
-                             f"({type(exc).__name__}: {detail}{hint})") from None
-        if not encrypted:
-            warnings.warn(f"scheduler {scheduler}: neither encrypted nor authenticated: anyone who can connect to "
-                          "its port can run code on its workers as their user (use a tls:// scheduler and its "
-                          "certificates for a cluster others can reach)", UnsecuredSchedulerWarning, stacklevel=3)
-        return c, True
-    cluster = local_cluster(n_workers)
-    try:
-        return Client(cluster, security=cluster.security, set_as_default=False), True
-    except BaseException:
-        cluster.close()
-        raise
-
-
-def local_cluster(n_workers=None):
-    """A local Dask cluster of single-threaded worker processes on 127.0.0.1, in :data:`WORKER_ENV`, reachable
-    only with the credential made for it.
-
-    Every connection (client, scheduler, nannies, workers) is mutual TLS with a key and
-    self-signed certificate made for this cluster in memory
-    (:meth:`distributed.security.Security.temporary`, RSA 2048, SHA-256): a process
-    that does not hold them, another user of the machine included, cannot connect,
-    let alone run code on the workers. The workers are separate processes that receive
-    the credential from their nanny over a pipe.
-
-    Parameters
-    ----------
-    n_workers : int, optional
-        Worker processes (default: one per usable core).
-
-    Returns
-    -------
-    distributed.LocalCluster
-        Without a dashboard or any HTTP page (Dask's plain-HTTP information pages are
-        turned off), on ``tls://127.0.0.1``; its ``security`` is the credential
-        (connect with ``Client(cluster)``, which takes it). Close it (or use it as a
-        context manager) when done.
-    """
-    from distributed.security import Security
-
-    return _local_cluster(n_workers, Security.temporary())
-
-
-def _local_cluster(n_workers, security):
-    """:func:`local_cluster` with the given security; ``None``: Dask's default, plain ``tcp://`` with no
-    authentication (for the benchmark's comparison only)."""
-    import dask
-    from distributed import LocalCluster
-
-    n = n_workers or len(os.sched_getaffinity(0))
-    tls = {} if security is None else {"security": security, "protocol": "tls://"}
-    # no HTTP pages: Dask's scheduler and workers serve plain, unauthenticated HTTP beside their TLS port (the
-    # scheduler's on 8787 even without a dashboard: workers, logs, task errors, call stacks); with no routes it
-    # answers 404 to everything, on a port of the system's choosing (no "Port 8787 is already in use" warning)
-    settings = {f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_ENV.items()}
-    settings.update({"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []})
-    before = dict(os.environ)
-    try:
-        with dask.config.set(settings):  # the nannies pass this configuration on to their workers
-            return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                host="127.0.0.1", silence_logs=40,
-                                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"}, **tls)
-    finally:  # the nannies set these in this process's environment to spawn; they keep their own copy
-        for k in set(os.environ) - set(before):
-            del os.environ[k]
-        for k, v in before.items():
-            if os.environ.get(k) != v:
-                os.environ[k] = v
+    replace_text(path, text)
 
 
 def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=False, progress=True, security=None):
@@ -961,131 +652,6 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
     return _open(out)
 
 
-# --------------------------------------------------------------------------------- plans on the engine
-def _run_call(call):
-    """Run one :class:`~errbudget.experiments.plan.Call` (on a worker): its result and the warnings it raised,
-    as (category, message) pairs, to raise again in the client."""
-    import warnings
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        out = call()
-    return out, [(w.category, str(w.message)) for w in caught]
-
-
-class PlanBatch:
-    """The calls of several :class:`~errbudget.experiments.plan.Plan` s, all submitted at once to a cluster.
-
-    The first plans' calls are submitted first (put the longest first). :meth:`result`
-    waits for one plan's calls and assembles its record, while the cluster goes on with
-    the others; its warnings are raised again here, and a call that raised raises here.
-
-    Parameters
-    ----------
-    plans : dict
-        Key -> Plan.
-    client : distributed.Client, optional
-    scheduler : str, optional
-    n_workers : int, optional
-        As :func:`sweep` (default: a local cluster of one process per core, TLS with
-        credentials of its own).
-    progress : bool
-        One tqdm bar over every call, on stderr.
-    desc : str
-        The bar's label.
-    security : distributed.security.Security, optional
-        As :func:`sweep`: the TLS configuration for ``scheduler``.
-
-    Notes
-    -----
-    Use it as a context manager (the cluster it made is closed on leaving). Each
-    call's numbers depend on its arguments alone, so the records are those of
-    :meth:`Plan.run <errbudget.experiments.plan.Plan.run>`, bit for bit, whatever the
-    workers.
-    """
-
-    def __init__(self, plans, client=None, scheduler=None, n_workers=None, progress=True, desc="plans",
-                 security=None):
-        from distributed import as_completed
-        from tqdm import tqdm
-
-        self.plans = dict(plans)
-        self._client, self._owned = _client(client, scheduler, n_workers, security)
-        try:
-            self.futures = {k: self._client.map(_run_call, p.calls, pure=False) for k, p in self.plans.items()}
-        except BaseException:
-            self.close()
-            raise
-        every = [f for fs in self.futures.values() for f in fs]
-        self._completed = as_completed(every, loop=self._client.loop)  # not the global default client
-        self._bar = tqdm(total=len(every), unit="call", desc=desc, disable=not progress)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def result(self, key):
-        """The record of one plan (waiting for its calls).
-
-        Parameters
-        ----------
-        key
-            One of the keys of ``plans``.
-
-        Returns
-        -------
-        object
-            ``plans[key].assemble(results)``.
-        """
-        import warnings
-
-        futures = self.futures[key]
-        while not all(f.done() for f in futures):
-            next(self._completed)
-            self._bar.update(1)
-        results = []
-        for f in futures:
-            out, caught = f.result()  # a call that raised raises here
-            for category, message in caught:
-                warnings.warn(message, category, stacklevel=2)
-            results.append(out)
-        return self.plans[key].assemble(results)
-
-    def close(self):
-        """Cancel what is left, close the bar and the cluster made here."""
-        if getattr(self, "futures", None):
-            self._client.cancel([f for fs in self.futures.values() for f in fs])
-        if getattr(self, "_bar", None) is not None:
-            self._bar.close()
-        if self._owned:
-            cluster = getattr(self._client, "cluster", None)
-            self._client.close()
-            if cluster is not None:
-                cluster.close()
-            self._owned = False
-
-
-def run_plans(plans, client=None, scheduler=None, n_workers=None, progress=True, security=None):
-    """Run several plans' calls on a cluster at once and assemble each.
-
-    Parameters
-    ----------
-    plans : dict
-        Key -> :class:`~errbudget.experiments.plan.Plan`.
-    client, scheduler, n_workers, progress, security
-        As :class:`PlanBatch`.
-
-    Returns
-    -------
-    dict
-        Key -> record, the same as each plan's :meth:`~errbudget.experiments.plan.Plan.run`.
-    """
-    with PlanBatch(plans, client, scheduler, n_workers, progress, security=security) as batch:
-        return {k: batch.result(k) for k in batch.plans}
-
-
 def _document_of(spec):
     """The whole sweep document (config sections included) that workers parse."""
     doc = copy.deepcopy(spec.document)
@@ -1163,25 +729,3 @@ def _coord(values):
     except (TypeError, ValueError):
         pass
     return np.array([v if isinstance(v, str) else json.dumps(v) for v in values])
-
-
-def _write(ds, out):
-    """Write the Dataset to ``out`` whole or not at all (:func:`errbudget._io.atomic_path` for NetCDF,
-    :func:`errbudget._io.atomic_dir` for a Zarr store); the caller has refused a file of another sweep already."""
-    from ._io import atomic_dir, atomic_path
-
-    if out.suffix == ".nc":
-        with atomic_path(out, overwrite=True, name="out") as tmp:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-        return
-    with atomic_dir(out) as tmp:
-        ds.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)  # format 2: a settled specification
-
-
-def _open(out):
-    import xarray as xr
-
-    if out.suffix == ".zarr":
-        return xr.open_zarr(out)
-    with xr.open_dataset(out, engine="h5netcdf") as ds:
-        return ds.load()
