@@ -8,6 +8,10 @@
   public function or class the module defines.
 - numpydoc: every public function, method and class documents exactly the
   parameters of its signature (after python-control's ``docstrings_test.py``).
+- Size and coupling (issue 25): no module over 800 lines; no function over 80 code lines
+  (numba kernels excepted, listed by name); no import cycle inside a layer; no import of
+  another module's private names; no ``print`` or progress bar (tqdm) below ``experiments/``.
+  Each is compared with a KNOWN list of today's violations, to be emptied.
 
 Each checker is also run on a small synthetic module that breaks its rule, so that a
 checker that can no longer fail is caught.
@@ -295,3 +299,380 @@ def test_compiled_cache_is_bounded():
     for _ in range(compiled._COMPILED_MAX + 8):
         compiled.compiled_for(errbudget.Array.random_triads(rng))
     assert len(compiled._COMPILED) == compiled._COMPILED_MAX
+
+
+# ----------------------------------------------------------------------------- size rules (issue 25)
+# Each rule is a checker run on the whole package; the test asserts the violations found equal a
+# KNOWN list, so that it fails both on a new violation and on an entry that no longer holds (a module
+# split, a function shortened: delete its entry). Each checker is also run on a synthetic module.
+MAX_MODULE_LINES = 800
+MAX_FUNCTION_CODE_LINES = 80
+NUMBA_DECORATORS = {"njit", "jit", "vectorize", "guvectorize"}
+BELOW_EXPERIMENTS = LAYERS[: LAYERS.index("errbudget.experiments")]  # _version ... analysis
+
+
+def _rel(name):
+    return str(MODULES[name].relative_to(ROOT.parent)) if name in MODULES else name
+
+
+def long_module(source, limit=MAX_MODULE_LINES):
+    """Number of lines of ``source`` if it exceeds ``limit``, else None."""
+    n = len(source.splitlines())
+    return n if n > limit else None
+
+
+def _decorator_name(node):
+    """``njit`` for ``@njit``, ``@njit(...)``, ``@numba.njit(...)``, ``@nb.njit``."""
+    if isinstance(node, ast.Call):
+        node = node.func
+    if isinstance(node, ast.Attribute):
+        return node.attr
+    if isinstance(node, ast.Name):
+        return node.id
+    return None
+
+
+def is_numba_kernel(node):
+    """Whether a ``def`` is decorated by numba's ``njit``/``jit``/``vectorize``/``guvectorize``."""
+    return any(_decorator_name(d) in NUMBA_DECORATORS for d in node.decorator_list)
+
+
+def _functions(tree):
+    """Every ``def`` of a module (methods and nested functions included), with its dotted qualname."""
+    out = []
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                q = f"{prefix}{child.name}"
+                out.append((q, child))
+                visit(child, q + ".")
+            elif isinstance(child, ast.ClassDef):
+                visit(child, f"{prefix}{child.name}.")
+            else:
+                visit(child, prefix)
+
+    visit(tree, "")
+    return out
+
+
+def code_lines(node, lines):
+    """Lines of code of a function's body: non-blank, non-comment lines, the docstring excluded.
+
+    Nested functions count in the function that holds them (and again on their own).
+    """
+    body = node.body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+            and isinstance(body[0].value.value, str):
+        body = body[1:]
+    if not body:
+        return 0
+    start = min([body[0].lineno] + [d.lineno for d in getattr(body[0], "decorator_list", [])])
+    end = max(s.end_lineno for s in body)
+    text = lines[start - 1:end]
+    return sum(1 for ln in text if ln.strip() and not ln.strip().startswith("#"))
+
+
+def long_functions(source, limit=MAX_FUNCTION_CODE_LINES):
+    """``{qualname: code lines}`` of the functions of ``source`` over ``limit``, and the numba
+    kernels among them as a second dict."""
+    tree, lines = ast.parse(source), source.splitlines()
+    plain, kernels = {}, {}
+    for q, node in _functions(tree):
+        n = code_lines(node, lines)
+        if n > limit:
+            (kernels if is_numba_kernel(node) else plain)[q] = n
+    return plain, kernels
+
+
+def import_cycles(graph):
+    """Strongly connected components of more than one module (or a module importing itself) of
+    ``graph`` (``{module: set of modules}``), each as a sorted tuple; the list sorted (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def strong(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1 or v in graph.get(v, ()):
+                out.append(tuple(sorted(comp)))
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    return sorted(out)
+
+
+def same_layer_graph(sources):
+    """``{module: modules of its own layer it imports}`` (module-level and function-level imports),
+    from ``{module: (source, is_package)}``."""
+    graph = {}
+    for name, (source, is_package) in sources.items():
+        own = layer_of(name)
+        graph[name] = {t for t, _ in imports_of(name, source, is_package)
+                       if t != name and layer_of(t) == own and t in sources}
+    return graph
+
+
+def _private(name):
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def private_imports(module, source, is_package=False):
+    """Private names (``_x``, not dunders) of another package module that ``source`` imports
+    (``from .x import _y``) or reads from an imported module (``from . import x; x._y``):
+    a list of (target module, name, line). A private *module* (``from . import _io``) is a
+    module, not a private name, and importing its public names is allowed."""
+    tree = ast.parse(source)
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    found, aliases = [], {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                target = ".".join(base[: len(base) - node.level + 1] + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.split(".")[0] != "errbudget":
+                continue
+            for a in node.names:
+                sub = f"{target}.{a.name}"
+                if sub in MODULES:  # a submodule: a module, not a name
+                    aliases[a.asname or a.name] = sub
+                elif _private(a.name) and target != module:
+                    found.append((target, a.name, node.lineno))
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] == "errbudget" and a.asname:
+                    aliases[a.asname] = a.name
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                and node.value.id in aliases and _private(node.attr) and aliases[node.value.id] != module:
+            found.append((aliases[node.value.id], node.attr, node.lineno))
+    return sorted(set(found), key=lambda f: (f[2], f[0], f[1]))
+
+
+def prints_and_progress(source):
+    """Calls of ``print`` and imports of ``tqdm`` in ``source``: a list of (kind, enclosing function
+    qualname or '<module>', line)."""
+    tree = ast.parse(source)
+    where = {}
+    for q, fn in sorted(_functions(tree), key=lambda f: f[0].count(".")):
+        for sub in ast.walk(fn):
+            where[id(sub)] = q  # deeper functions overwrite
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "print":
+            found.append(("print", where.get(id(node), "<module>"), node.lineno))
+        elif isinstance(node, ast.Import) and any(a.name.split(".")[0] == "tqdm" for a in node.names):
+            found.append(("tqdm", where.get(id(node), "<module>"), node.lineno))
+        elif isinstance(node, ast.ImportFrom) and not node.level and (node.module or "").split(".")[0] == "tqdm":
+            found.append(("tqdm", where.get(id(node), "<module>"), node.lineno))
+    return sorted(found, key=lambda f: f[2])
+
+
+# The KNOWN lists: the violations of main at 4a16f9b, to be emptied by issue 25 (delete an entry
+# when its module is split or its function shortened; never add one).
+KNOWN_LONG_MODULES = {  # module: lines at 4a16f9b (only the names are compared)
+    "errbudget.analysis.allan": 1259,
+    "errbudget.analysis.allan_budget": 1328,
+    "errbudget.analysis.design": 1407,
+    "errbudget.analysis.simulation": 1096,
+    "errbudget.cli": 1054,
+    "errbudget.config": 1249,
+    "errbudget.experiments.assessment": 916,
+    "errbudget.model.noise": 1188,
+    "errbudget.model.sources": 2449,
+    "errbudget.report.assessment": 1010,
+    "errbudget.report.paper": 1134,
+    "errbudget.sweeps": 1187,
+    "errbudget.units": 884,
+}
+KNOWN_LONG_FUNCTIONS = {  # module:qualname: code lines at 4a16f9b (only the names are compared)
+    "errbudget.analysis.allan_budget:allan_budget": 113,
+    "errbudget.analysis.allan_budget:trajectory_allan": 91,
+    "errbudget.analysis.design:optimize": 205,
+    "errbudget.experiments.assessment:assess": 116,
+    "errbudget.model.geometry:Array.__post_init__": 91,
+    "errbudget.sweeps:sweep_from_dict": 87,
+}
+# Numba kernels over the limit, by function name (not module, so that moving one needs no edit):
+# a kernel is one compiled loop, and splitting it costs a call per sample. This is the rule's one
+# exception, and it is exact: a kernel shortened below the limit must leave the list.
+NUMBA_KERNELS = {"run_chunk", "run_hybrid_chunk", "_omega_from_x"}
+KNOWN_IMPORT_CYCLES = [  # each a strongly connected component of one layer's import graph
+    ("errbudget.estimation.fusion", "errbudget.estimation.hybrid", "errbudget.estimation.ml",
+     "errbudget.estimation.protocol", "errbudget.estimation.w_estimators"),
+]
+KNOWN_PRIVATE_IMPORTS = {  # (importing module, module of the name, private name)
+    ("errbudget.analysis.allan_budget", "errbudget.analysis.sensitivity", "_check_estimator"),
+    ("errbudget.analysis.allan_budget", "errbudget.analysis.simulation", "_check_models"),
+    ("errbudget.analysis.allan_budget", "errbudget.analysis.simulation", "_realize"),
+    ("errbudget.analysis.ensemble", "errbudget.analysis.sensitivity", "_check_estimator"),
+    ("errbudget.analysis.simulation", "errbudget._io", "_signals_held"),
+    ("errbudget.analysis.simulation", "errbudget.analysis.sensitivity", "_check_estimator"),
+    ("errbudget.analysis.stability", "errbudget.analysis.allan", "_component"),
+    ("errbudget.analysis.stability", "errbudget.analysis.allan", "_pow2_exponent"),
+    ("errbudget.analysis.stability", "errbudget.analysis.allan", "_check_phase_room"),
+    ("errbudget.estimation.protocol", "errbudget.estimation.w_estimators", "_estimate_stack"),
+    ("errbudget.estimation.protocol", "errbudget.estimation.ml", "_ml_stack"),
+    ("errbudget.model.gyro", "errbudget.model.noise", "_check_dt"),
+    ("errbudget.model.gyro", "errbudget.model.noise", "_check_tau"),
+    ("errbudget.sweeps", "errbudget.config", "_SECTIONS"),
+    ("errbudget.sweeps", "errbudget.config", "_as_path"),
+    ("errbudget.sweeps", "errbudget.config", "_read_text"),
+}
+KNOWN_PRINTS_BELOW_EXPERIMENTS = {  # (module, enclosing function, 'print' or 'tqdm')
+    ("errbudget.analysis.simulation", "simulate", "tqdm"),
+    ("errbudget.analysis.simulation", "simulate_to_file", "tqdm"),
+    ("errbudget.analysis.stability", "stability_run", "tqdm"),
+}
+
+
+def _compare(found, known, what):
+    """Assert ``found`` (set) equals ``known``: new violations and stale entries both fail."""
+    new, stale = sorted(set(found) - set(known)), sorted(set(known) - set(found))
+    msg = []
+    if new:
+        msg.append(f"{len(new)} new {what} (fix them; the KNOWN lists only shrink):\n" + "\n".join(map(str, new)))
+    if stale:
+        msg.append(f"{len(stale)} KNOWN {what} no longer found (delete the entries):\n" + "\n".join(map(str, stale)))
+    assert not msg, "\n".join(msg)
+
+
+def test_the_known_comparison_fails_on_new_and_on_stale_entries():
+    _compare({"a", "b"}, {"b", "a"}, "things")
+    with pytest.raises(AssertionError, match="1 new things"):
+        _compare({"a", "b"}, {"a"}, "things")
+    with pytest.raises(AssertionError, match="1 KNOWN things no longer found"):
+        _compare({"a"}, {"a", "b"}, "things")
+
+
+def test_no_module_over_800_lines():
+    found = {}
+    for name, path in MODULES.items():
+        n = long_module(path.read_text())
+        if n is not None:
+            found[name] = n
+    _compare(found, KNOWN_LONG_MODULES, f"modules over {MAX_MODULE_LINES} lines")
+
+
+def test_the_module_size_check_catches_a_long_module():
+    assert long_module("x = 1\n" * 801) == 801
+    assert long_module("x = 1\n" * 800) is None
+
+
+def test_no_function_over_80_code_lines():
+    found, kernels = {}, {}
+    for name, path in MODULES.items():
+        plain, numba = long_functions(path.read_text())
+        found.update({f"{name}:{q}": n for q, n in plain.items()})
+        kernels.update({q.rsplit(".", 1)[-1]: f"{name}:{q}" for q in numba})
+    _compare(found, KNOWN_LONG_FUNCTIONS, f"functions over {MAX_FUNCTION_CODE_LINES} code lines")
+    _compare(set(kernels), NUMBA_KERNELS, f"numba kernels over {MAX_FUNCTION_CODE_LINES} code lines")
+
+
+def test_the_function_size_check_catches_a_long_function():
+    body = "".join(f"    x{i} = {i}\n" for i in range(81))
+    padding = '    """Doc.\n\n    More doc.\n    """\n' + "    # a comment\n\n" * 30
+    src = (f"def long():\n{padding}{body}"
+           f"def short():\n{padding}{body.replace('    x80 = 80', '    # x80 = 80')}"
+           f"class C:\n    def m(self):\n    {body.replace(chr(10) + '    ', chr(10) + '        ')}"
+           f"@numba.njit(cache=True)\ndef kernel():\n{body}"
+           f"@njit\ndef kernel2():\n{body}")
+    plain, kernels = long_functions(src)
+    assert plain == {"long": 81, "C.m": 81}
+    assert kernels == {"kernel": 81, "kernel2": 81}
+    # a nested function counts in the function that holds it, and on its own
+    nested = "def outer():\n    def inner():\n" + body.replace("    ", "        ")
+    assert long_functions(nested)[0] == {"outer": 82, "outer.inner": 81}
+
+
+def test_no_import_cycle_inside_a_layer():
+    sources = {name: (path.read_text(), path.name == "__init__.py") for name, path in MODULES.items()}
+    graph = same_layer_graph(sources)
+    cycles = import_cycles(graph)
+    edges = {c: sorted(f"{a} -> {b}" for a in c for b in graph[a] if b in c) for c in cycles}
+    new = [c for c in cycles if c not in KNOWN_IMPORT_CYCLES]
+    stale = [c for c in KNOWN_IMPORT_CYCLES if c not in cycles]
+    assert not new and not stale, (
+        "new cycles (edges):\n" + "\n".join(f"{c}: {edges[c]}" for c in new)
+        + "\nKNOWN cycles no longer found (delete the entries):\n" + "\n".join(map(str, stale)))
+
+
+def test_the_cycle_check_catches_a_cycle():
+    sources = {
+        "errbudget.model.a": ("from .b import f\n", False),
+        "errbudget.model.b": ("def f():\n    from errbudget.model import c\n", False),  # function-level
+        "errbudget.model.c": ("from . import a\n", False),
+        "errbudget.model.d": ("from .a import g\n", False),  # imports into the cycle, not part of it
+        "errbudget.estimation.e": ("from ..model import a\n", False),  # other layer
+    }
+    saved = dict(MODULES)
+    MODULES.update({n: Path(n) for n in sources})  # 'from . import a' resolves to a submodule
+    try:
+        graph = same_layer_graph(sources)
+    finally:
+        MODULES.clear()
+        MODULES.update(saved)
+    assert import_cycles(graph) == [("errbudget.model.a", "errbudget.model.b", "errbudget.model.c")]
+    assert graph["errbudget.estimation.e"] == set()
+    assert import_cycles({"x": {"y"}, "y": set()}) == []
+
+
+def test_no_import_of_another_modules_private_names():
+    found = {(name, target, n) for name, path in MODULES.items()
+             for target, n, _ in private_imports(name, path.read_text(), path.name == "__init__.py")}
+    _compare(found, KNOWN_PRIVATE_IMPORTS, "imports of another module's private names")
+
+
+def test_the_private_import_check_catches_a_private_name():
+    src = ("from .._io import atomic_write, _signals_held\n"
+           "from .noise import RandomWalk, _check_dt as check\n"
+           "from .. import _validate\nfrom . import sources\n"
+           "from .._version import __version__\n"
+           "import errbudget.model.geometry as geo\n"
+           "def f():\n"
+           "    from errbudget.model.readings import _private\n"
+           "    return sources._cfg_number, _validate.as_float, geo._hidden, geo.Array\n")
+    # a private module's public names are allowed; its private names are not
+    assert private_imports("errbudget.model.gyro", src) == [
+        ("errbudget._io", "_signals_held", 1), ("errbudget.model.noise", "_check_dt", 2),
+        ("errbudget.model.readings", "_private", 8), ("errbudget.model.geometry", "_hidden", 9),
+        ("errbudget.model.sources", "_cfg_number", 9)]
+
+
+def test_no_print_or_progress_bar_below_experiments():
+    found = {(name, where, kind) for name, path in MODULES.items()
+             if layer_of(name) < LAYERS.index("errbudget.experiments")
+             for kind, where, _ in prints_and_progress(path.read_text())}
+    _compare(found, KNOWN_PRINTS_BELOW_EXPERIMENTS, "prints or progress bars below experiments/")
+
+
+def test_the_print_check_catches_print_and_tqdm():
+    src = ('"""Doc: >>> print(1)"""\n'
+           "print('x')\n"
+           "def f(progress):\n"
+           "    from tqdm.auto import tqdm\n"
+           "    def g():\n"
+           "        print('y', file=None)\n"
+           "    return obj.print('not the builtin')\n"
+           "import tqdm\n")
+    assert prints_and_progress(src) == [("print", "<module>", 2), ("tqdm", "f", 4), ("print", "f.g", 6),
+                                        ("tqdm", "<module>", 8)]
+    assert BELOW_EXPERIMENTS[-1] == "errbudget.analysis" and "errbudget.units" in BELOW_EXPERIMENTS
