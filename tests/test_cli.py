@@ -271,10 +271,10 @@ def test_paper_scaling_command(tmp_path):
     assert np.all((table[:, 2] > 0.8) & (table[:, 2] < 1.2))
 
 
-def test_paper_all_quick(tmp_path):
-    """Reduced scale (T = 2e5 s): every experiment writes its files."""
-    out = tmp_path / "rep"
-    res = run(["paper", "all", "--quick", "--no-progress", "--out", str(out)])
+def test_paper_all_quick(paper_all_quick):
+    """Reduced scale (T = 2e5 s): every experiment writes its files (the run is shared with
+    tests/test_paper_engine.py: tests/conftest.py's ``paper_all_quick``)."""
+    res, out = paper_all_quick()
     assert res.exit_code == 0, res.output
     for name in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png", "fig3b.csv", "fig3b.png", "fig3b.md",
                  "directions.csv", "directions.md", "scaling.txt"):

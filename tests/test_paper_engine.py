@@ -122,20 +122,18 @@ def test_mean_norm_sampler_is_mean_norm():
         MeanNorm(np.eye(2))
 
 
-def test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route(tmp_path):
-    """``paper all --quick``: one process, a local cluster of 2 workers, and a scheduler with 2 workers started
-    as separate processes on 127.0.0.1 (tests/_cluster.py), through --scheduler: the same files, byte for byte."""
+def test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route(tmp_path, paper_all_quick):
+    """``paper all --quick``: one process, the default local cluster (one worker per core), and a scheduler with 2
+    workers started as separate processes on 127.0.0.1 (tests/_cluster.py), through --scheduler: the same files,
+    byte for byte. The default route's run is shared with tests/test_cli.py (tests/conftest.py)."""
     from _cluster import Cluster, require_dask
 
     require_dask()
     runs = {}
     with Cluster(n_workers=2) as cl:
-        for name, extra in (("serial", ["--serial"]), ("local", ["--workers", "2"]),
-                            ("scheduler", ["--scheduler", cl.address])):
-            out = tmp_path / name
-            res = CliRunner().invoke(main, ["paper", "all", "--quick", "--no-progress", "--out", str(out), *extra])
+        for name, extra in (("serial", ["--serial"]), ("local", []), ("scheduler", ["--scheduler", cl.address])):
+            res, runs[name] = paper_all_quick(*extra)
             assert res.exit_code == 0, res.output
-            runs[name] = out
     names = sorted(p.name for p in runs["serial"].iterdir())
     assert "index.html" in names and len(names) > 20
     for other in ("local", "scheduler"):
