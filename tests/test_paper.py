@@ -166,10 +166,13 @@ def test_paper_files_do_not_depend_on_the_blas_kernel_or_the_cache(tmp_path):
                                                       "ERRBUDGET_CACHE_DIR": str(tmp_path / "cache")})):
         e = {k: v for k, v in os.environ.items() if not k.startswith("OPENBLAS_CORETYPE")} | env
         out = tmp_path / name
-        for args in (["fig3a", "--duration", "2e4"], ["fig3b", "--duration", "2e4"]):
-            r = subprocess.run([sys.executable, "-m", "errbudget", "paper", *args, "--out", str(out), "--no-progress"],
-                               env=e, capture_output=True, text=True, timeout=300)
-            assert r.returncode == 0, r.stderr
+        # both commands in one child per kernel (the kernel is chosen when numpy loads): half the interpreter starts
+        argvs = [["paper", *args, "--out", str(out), "--no-progress"]
+                 for args in (["fig3a", "--duration", "2e4"], ["fig3b", "--duration", "2e4"])]
+        code = ("import sys\nfrom errbudget.cli import main\n"
+                f"for argv in {argvs!r}:\n    main(argv, prog_name='errbudget', standalone_mode=False)\n")
+        r = subprocess.run([sys.executable, "-c", code], env=e, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
         outs[name] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
     assert sorted(outs["default"]) == ["fig3a.csv", "fig3a.md", "fig3a.png", "fig3a_table.csv", "fig3b.csv",
                                        "fig3b.md", "fig3b.png"]
