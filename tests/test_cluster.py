@@ -43,7 +43,17 @@ def _parent(pid):
     return int(stat.rsplit(")", 1)[1].split()[1])
 
 
-def test_scheduler_and_workers_are_separate_processes(cluster):
+@pytest.fixture(scope="module")
+def shared_cluster():
+    """One started :class:`Cluster` (as the ``cluster`` fixture: 2 workers of 1 thread, no nanny) for the tests of
+    this module that only use it (none kills a worker or stops a process): a start costs seconds."""
+    require_dask()
+    with Cluster() as c:
+        yield c
+
+
+def test_scheduler_and_workers_are_separate_processes(shared_cluster):
+    cluster = shared_cluster
     me = os.getpid()
     procs = [cluster.scheduler, *cluster.workers]
     pids = [p.pid for p in procs]
@@ -70,7 +80,8 @@ def test_scheduler_and_workers_are_separate_processes(cluster):
         assert Path(path).resolve().is_relative_to(root)
 
 
-def test_map_runs_on_both_workers(cluster):
+def test_map_runs_on_both_workers(shared_cluster):
+    cluster = shared_cluster
     with cluster.client() as client:
         results = client.gather(client.map(_sleep_pid, range(N_TASKS), pure=False))
     assert [r[0] for r in results] == list(range(N_TASKS))
@@ -386,17 +397,17 @@ def test_run_plans_takes_the_security_of_a_tls_scheduler(tls_cluster):
         run_plans({"p": plan}, scheduler=tls_cluster.address, progress=False)
 
 
-def test_an_unencrypted_scheduler_still_runs_with_a_warning(cluster, tmp_path):
+def test_an_unencrypted_scheduler_still_runs_with_a_warning(shared_cluster, tmp_path):
     """A tcp:// scheduler with no security (a trusted cluster of the user's own): the sweep runs, and says once
     that anyone who can reach that port can run code on its workers."""
     from errbudget.sweeps import UnsecuredSchedulerWarning, sweep
 
     (tmp_path / "s.toml").write_text(SMALL_BUDGET)
     with pytest.warns(UnsecuredSchedulerWarning, match="neither encrypted nor authenticated") as rec:
-        ds = sweep(tmp_path / "s.toml", tmp_path / "api.nc", scheduler=cluster.address, progress=False)
+        ds = sweep(tmp_path / "s.toml", tmp_path / "api.nc", scheduler=shared_cluster.address, progress=False)
     assert len([w for w in rec if w.category is UnsecuredSchedulerWarning]) == 1
     assert (ds["error"].values == "").all()
-    r = _sweep_cli(tmp_path, "cli.nc", "--scheduler", cluster.address)
+    r = _sweep_cli(tmp_path, "cli.nc", "--scheduler", shared_cluster.address)
     assert r.exit_code == 0, r.output
     assert sum(ln.startswith("Warning: scheduler ") and "neither encrypted" in ln for ln in r.output.splitlines()) == 1
 
