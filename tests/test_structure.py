@@ -544,12 +544,12 @@ KNOWN_PRINTS_BELOW_EXPERIMENTS = {  # (module, enclosing function, 'print' or 't
 }
 
 
-def _compare(found, known, what):
+def _compare(found, known, what, hint="fix them; the KNOWN lists only shrink"):
     """Assert ``found`` (set) equals ``known``: new violations and stale entries both fail."""
     new, stale = sorted(set(found) - set(known)), sorted(set(known) - set(found))
     msg = []
     if new:
-        msg.append(f"{len(new)} new {what} (fix them; the KNOWN lists only shrink):\n" + "\n".join(map(str, new)))
+        msg.append(f"{len(new)} new {what} ({hint}):\n" + "\n".join(map(str, new)))
     if stale:
         msg.append(f"{len(stale)} KNOWN {what} no longer found (delete the entries):\n" + "\n".join(map(str, stale)))
     assert not msg, "\n".join(msg)
@@ -584,7 +584,8 @@ def test_no_function_over_80_code_lines():
         found.update({f"{name}:{q}": n for q, n in plain.items()})
         kernels.update({q.rsplit(".", 1)[-1]: f"{name}:{q}" for q in numba})
     _compare(found, KNOWN_LONG_FUNCTIONS, f"functions over {MAX_FUNCTION_CODE_LINES} code lines")
-    _compare(set(kernels), NUMBA_KERNELS, f"numba kernels over {MAX_FUNCTION_CODE_LINES} code lines")
+    _compare(set(kernels), NUMBA_KERNELS, f"numba kernels over {MAX_FUNCTION_CODE_LINES} code lines",
+             hint="a kernel is one compiled loop: list it by name in NUMBA_KERNELS")
 
 
 def test_the_function_size_check_catches_a_long_function():
