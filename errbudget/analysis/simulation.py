@@ -65,6 +65,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from .._io import _signals_held, atomic_path, atomic_write, check_interrupt, check_writable
 from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
@@ -530,6 +531,37 @@ def _validity_sums(omega_hat, omega):
 _SUM_BLOCK = 1 << 16  #: samples per block of :func:`_validity_sums`
 
 
+@njit(cache=True, nogil=True)
+def _validity_kernel(omega_hat, omega):
+    """The sums of :func:`_validity_sums` in one compiled pass (summed in sample order: they equal
+    :func:`_validity_sums`'s to rounding; only the run's warnings read them).
+
+    Parameters
+    ----------
+    omega_hat, omega : ndarray, shape (m, 3)
+        rad/s (``omega`` may be a broadcast view).
+
+    Returns
+    -------
+    flips : int
+    sq : float
+        rad^2/s^2.
+    speed : float
+        rad/s.
+    """
+    flips, sq, speed = 0, 0.0, 0.0
+    for i in range(omega_hat.shape[0]):
+        h0, h1, h2 = omega_hat[i, 0], omega_hat[i, 1], omega_hat[i, 2]
+        w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
+        if h0 * w0 + h1 * w1 + h2 * w2 < 0:
+            flips += 1
+            w0, w1, w2 = -w0, -w1, -w2
+        d0, d1, d2 = h0 - w0, h1 - w1, h2 - w2
+        sq += d0 * d0 + d1 * d1 + d2 * d2
+        speed += np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    return flips, sq, speed
+
+
 def _relative_error(sq, speed, n):
     """``sqrt(sq / n) / (speed / n)``: the rms error per sample over the mean |omega| (inf at |omega| = 0)."""
     rms, mean_speed = np.sqrt(sq / n), speed / n
@@ -809,9 +841,7 @@ class _Plan:
                     drawn = fut.result()
                     if n0 + chunk < n:
                         fut = submit(model.draw, n0 + chunk, min(chunk, n - n0 - chunk))
-                    t = (n0 + np.arange(m)) * dt
-                    om, al = motion.sample(t)
-                    Y = model.readings(om, al, n0, drawn)
+                    t, om, al, Y = model.sample(motion, n0, m, drawn)  # stages 1-5 (model.readings)
                     w_hat, a_hat, x_hat = runner.step(Y, rprior.directions(om, rng_prior), t)
                     yield Chunk(n0, t, om, al, w_hat, a_hat, x_hat if keep_W else None, getattr(runner, "std", None))
 
@@ -983,7 +1013,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
                 omega[sl], alpha[sl] = ch.omega, ch.alpha
             if keep_W:
                 X[sl] = ch.x_hat
-            f_, s_, v_ = _validity_sums(ch.omega_hat, ch.omega)
+            f_, s_, v_ = _validity_kernel(ch.omega_hat, ch.omega)
             flips, sq, speed = flips + f_, sq + s_, speed + v_
             bar.update(len(ch.t))
     _warn_run(flips, sq, speed, n, prior, plan.est.name)

@@ -1,20 +1,65 @@
-"""The reading model, written once: what every element of an array reads.
+"""The reading model, written once: what every element of an array reads, as five stages.
 
 .. math::
 
-    y(t_n) = G_{true}\\, x(t_n) + \\sum_p n_p(t_n), \\qquad
-    x = [\\mathrm{vec}(W(\\omega, \\alpha));\\ s(t_n)]
+    y_e(t_{n,h}) = Q\\Big( \\big(T\\, G_{true} x\\big)_e(t_{n,h}) + \\sum_p n_{p,e}(t_{n,h}) \\Big), \\qquad
+    x = [\\mathrm{vec}(W(\\omega, \\alpha));\\ s(t)]
 
-- ``G_true`` (E, 12): the design rows ``[d_e (x) r_e, d_e]`` of the real elements, with
-  every static source of :data:`errbudget.model.sources.SOURCES` applied in order to
-  their positions, sensing directions and gains (:func:`true_design`).
-- ``s(t) = specific_force - R(t)^T g``: the specific force at the origin, body frame,
-  with the attitude R following the motion from ``R(0) = I`` (:func:`fill_x_true`).
-- ``n_p``: the additive processes (white noise, bias), each from its own random stream,
-  drawn in time order so that the numbers do not depend on the chunking.
+for element ``e`` on head ``h`` at its ``n``-th sample. One run's model is a
+:class:`ReadingModel`; the simulator, the Allan budget's check and the datasheet's tests
+read through it. Each stage is a named object with a contract: what it may and may not
+do, so that a new sensor or error source changes one stage and leaves the others (and
+the estimators) alone.
 
-:class:`ReadingModel` holds one run's model; the simulator, the maximum-likelihood
-path and the ensemble all read through it.
+The sensor pipeline
+-------------------
+1. **Specific force at each element** (:class:`Kinematics`, kinematics). From the
+   motion's samples ``omega, alpha`` (m, 3), the specific force every real element
+   senses along its real axis, ``f_e = g_e d_e . (s + W r_e)`` (m, E), m/s^2: the design
+   rows ``G_true`` (E, 12) of the displaced, misaligned, scaled elements (every static
+   source of :data:`errbudget.model.sources.SOURCES` applied in order: :func:`true_design`)
+   times ``x``; ``s(t) = specific_force - R(t)^T g``, the attitude R following the
+   motion from ``R(0) = I`` (:func:`fill_x_true`). *May*: read the motion's samples and
+   the static draw; carry the attitude from chunk to chunk (so it is called in time
+   order). *May not*: draw random numbers, read another sample's motion than its own
+   (beyond the attitude's recurrence), or know the sensor's bandwidth or clock.
+2. **The sensor's transfer** (:class:`InstantaneousTransfer`). What the sensor makes of
+   the specific force over time before it is sampled: instantaneous today (the
+   identity); a window average (an atom interferometer's ``T``-long pulse sequence) next.
+   *May*: act along time, per element (a causal linear filter of each column; state
+   carried from chunk to chunk). *May not*: mix elements, draw random numbers, or
+   change the number of samples.
+3. **The sampling schedule** (:class:`UniformSchedule`). The sample instants of each
+   head: ``t_n = n dt`` for ``n = 0 .. N - 1``, the same for every head today
+   (``common``), so that the motion is sampled once per instant; per-head offsets and
+   dead time next (``head_times`` is (m, S)). *May*: set the instants per head, from
+   the sample index alone. *May not*: depend on the motion or on random numbers (a
+   random clock jitter would be an error process of its own stream).
+4. **The error processes** (:class:`ErrorProcesses`). Every ``kind == 'process'``
+   source (white noise, bias drift and walk, bias instability, random walk,
+   Gauss-Markov, quantisation noise...) adds its values, in the fixed order of
+   ``SOURCES``, each drawn from its own stream (``process_stream``) in time order, so
+   that the numbers depend only on the seed, never on the chunking. The draws (random
+   numbers only) may run ahead in a background thread; the values are deterministic
+   given the draws. *May*: draw from its own stream, carry its own state in time order,
+   read the static draw and the sample index. *May not*: read the motion or the
+   readings (an error that depends on the signal, such as a scale factor, is static and
+   belongs to stage 1's ``G_true``), or touch another process's stream.
+5. **The output mapping** (:class:`OutputMapping`). What the electronics make of the
+   sum: a reading modulo a period (``wrap``), clipped to the range (``full_scale``),
+   quantised to a step (``step``), in that order, element by element and sample by
+   sample. The identity today: ``SensorErrors.full_scale`` is a record the report
+   reads, not a clip, and the quantisation source is an additive noise of stage 4.
+   *May*: map each reading by itself (memoryless, deterministic). *May not*: mix
+   samples or elements, or draw random numbers.
+
+Where a new source or sensor plugs in: a static error of the geometry or the gain (a
+displacement, a misalignment, a cross-axis sensitivity) is a ``static`` source record
+applied by :func:`true_design` (stage 1); a noise or drift that adds to the reading is a
+``process`` record (stage 4); a sensor that averages the signal over a window replaces
+stage 2; a head sampled late or with dead time is a schedule (stage 3); saturation,
+digitisation and phase wrapping are stage 5. The estimators see only the readings
+``Y`` (m, E) and the nominal array.
 """
 from __future__ import annotations
 
@@ -24,7 +69,8 @@ from numba import njit
 from .geometry import design_rows
 from .sources import SOURCES
 
-__all__ = ["ReadingModel", "apply_design", "fill_x_true", "true_design"]
+__all__ = ["ErrorProcesses", "InstantaneousTransfer", "Kinematics", "OutputMapping", "ReadingModel", "UniformSchedule",
+           "apply_design", "fill_x_true", "true_design"]
 
 
 def true_design(array, real):
@@ -135,8 +181,288 @@ def fill_x_true(omega, alpha, sf, gb, dt, X):
                 gb[2] = g2 * cth + (k0 * g1 - k1 * g0) * sth + k2 * kg * (1.0 - cth)
 
 
+# ------------------------------------------------------------------------------------------- the stages
+class Kinematics:
+    """Stage 1: the specific force each real element senses along its real axis.
+
+    ``F = G_true x`` (m, E), ``x = [vec W(omega, alpha); s]`` per sample (:func:`fill_x_true`,
+    :func:`apply_design`). Deterministic; with gravity it carries the attitude from chunk to
+    chunk, so it is called in time order. It draws no random numbers and knows nothing of
+    the sensor's transfer or clock.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        The nominal array.
+    real : errbudget.model.sources.RealizedErrors
+        The static draw (positions, directions, gains; specific force and gravity).
+    dt : float
+        Sample interval, s (the attitude's step).
+    constant_omega : ndarray, shape (3,), optional
+        The angular velocity of a constant rotation, rad/s: without gravity every sample
+        then reads the same, computed once (:attr:`constant`).
+
+    Attributes
+    ----------
+    design : ndarray, shape (E, 12)
+        ``G_true`` (:func:`true_design`).
+    constant : ndarray, shape (E,) or None
+        The specific force of every sample of a constant rotation without gravity, m/s^2.
+    """
+
+    def __init__(self, array, real, dt, constant_omega=None):
+        self.dt = float(dt)
+        self.design = true_design(array, real)
+        self.n_elements = array.n_elements
+        self._sf = np.asarray(real.specific_force, float)
+        g = np.asarray(real.gravity, float)
+        self._gb = g.copy() if np.any(g != 0) else np.zeros(0)  # body = world frame at t = 0
+        self.constant = None
+        if constant_omega is not None and self._gb.size == 0:
+            x0 = np.empty((1, 12))
+            fill_x_true(np.reshape(constant_omega, (1, 3)), np.zeros((1, 3)), self._sf, self._gb, self.dt, x0)
+            y0 = np.empty((1, self.n_elements))
+            apply_design(x0, self.design, y0)
+            self.constant = y0[0]
+
+    def __call__(self, omega, alpha):
+        """The specific force of a chunk of samples, in time order.
+
+        Parameters
+        ----------
+        omega, alpha : ndarray, shape (m, 3)
+            True angular velocity and acceleration, rad/s and rad/s^2.
+
+        Returns
+        -------
+        ndarray, shape (m, E)
+            m/s^2: a fresh array, or a read-only broadcast view of :attr:`constant`.
+        """
+        m = len(omega)
+        if self.constant is not None:
+            return np.broadcast_to(self.constant, (m, self.n_elements))
+        X = np.empty((m, 12))
+        fill_x_true(np.ascontiguousarray(omega), np.ascontiguousarray(alpha), self._sf, self._gb, self.dt, X)
+        F = np.empty((m, self.n_elements))
+        apply_design(X, self.design, F)
+        return F
+
+
+class InstantaneousTransfer:
+    """Stage 2: the sensor's transfer of the specific force to its sampled signal; the identity.
+
+    A transfer acts along time, column by column (element by element), and may carry
+    state from chunk to chunk (a window average next). It may not mix elements, draw
+    random numbers, change the number of samples, or write into a read-only input (it
+    returns its input or a fresh array).
+
+    Attributes
+    ----------
+    window : float
+        The averaging window, s (0: instantaneous).
+    """
+
+    window = 0.0
+
+    def __call__(self, F, n0):
+        """``F`` as it is sampled.
+
+        Parameters
+        ----------
+        F : ndarray, shape (m, E)
+            Stage 1's specific force, m/s^2.
+        n0 : int
+            Index of the chunk's first sample.
+
+        Returns
+        -------
+        ndarray, shape (m, E)
+            ``F`` itself.
+        """
+        return F
+
+
+class UniformSchedule:
+    """Stage 3: the sample instants, ``t_n = n dt``, the same for every head.
+
+    A schedule sets each head's instants from the sample index alone (not from the motion
+    or from random numbers). Today all heads share them (:attr:`common`), so the motion is
+    sampled once per instant; per-head offsets and dead time next.
+
+    Parameters
+    ----------
+    dt : float
+        Sample interval, s.
+    n_heads : int
+        S, the array's sensor heads.
+
+    Attributes
+    ----------
+    common : bool
+        True: every head samples at :meth:`times`.
+    offsets : ndarray, shape (S,)
+        Each head's delay after ``n dt``, s (zeros).
+    """
+
+    common = True
+
+    def __init__(self, dt, n_heads):
+        self.dt = float(dt)
+        self.offsets = np.zeros(int(n_heads))
+
+    def times(self, n0, m):
+        """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``, shape (m,), s."""
+        return (n0 + np.arange(m)) * self.dt
+
+    def head_times(self, n0, m):
+        """Each head's instants of samples ``n0 .. n0 + m - 1``, shape (m, S), s."""
+        return self.times(n0, m)[:, None] + self.offsets
+
+
+class ErrorProcesses:
+    """Stage 4: the error processes that add to the readings, in the order of ``SOURCES``.
+
+    Each ``kind == 'process'`` source record gives a ``draw`` (random numbers from its own
+    stream, ``process_stream``) and a ``value`` (deterministic given the draws, with its
+    own state); both are called in time order, so the numbers depend only on the seed.
+    :meth:`draw` touches only the processes' streams and may run in a background thread.
+    A process may not read the motion or the readings, nor another process's stream.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+    real : errbudget.model.sources.RealizedErrors
+    dt : float
+        Sample interval, s.
+    streams : sequence of numpy.random.SeedSequence
+        The run's streams.
+    """
+
+    def __init__(self, array, real, dt, streams):
+        self.n_elements = array.n_elements
+        self._processes = []
+        for s in SOURCES:
+            if s.kind == "process":
+                rng = None if s.process_stream < 0 else np.random.default_rng(streams[s.process_stream])  # < 0: none
+                p = s.process(real.values, array, dt, rng)
+                if p is not None:
+                    self._processes.append(p)
+
+    def __len__(self):
+        return len(self._processes)
+
+    def draw(self, n0, m):
+        """The random numbers of samples ``n0 .. n0 + m - 1`` (a tuple, one opaque entry per process)."""
+        return tuple(draw(n0, m) for draw, _ in self._processes)
+
+    def values(self, n0, m, drawn=None):
+        """The sum of the processes' values over a chunk, or None without a process.
+
+        Parameters
+        ----------
+        n0 : int
+            Index of the chunk's first sample.
+        m : int
+            Samples.
+        drawn : tuple, optional
+            :meth:`draw` for the same samples (default: drawn now).
+
+        Returns
+        -------
+        ndarray, shape (m, E), or None
+            m/s^2, a fresh array (summed in the order of the processes).
+        """
+        if not self._processes:
+            return None
+        drawn = self.draw(n0, m) if drawn is None else drawn
+        add = None
+        for (_, value), z in zip(self._processes, drawn):
+            v = value(n0, m, z)
+            if add is None:
+                add = v
+            else:
+                add += v
+        return add
+
+
+class OutputMapping:
+    """Stage 5: what the electronics make of each reading: wrap, range, quantisation.
+
+    In that order, element by element and sample by sample: ``y`` modulo ``wrap`` into
+    ``[-wrap/2, wrap/2)``, clipped to ``+-full_scale``, rounded to a multiple of ``step``
+    (half to even). Memoryless and deterministic: it may not mix samples or elements, nor
+    draw random numbers. With every parameter None (the default, and the simulator's
+    today) it is the identity and does not touch the readings.
+
+    Parameters
+    ----------
+    step : float, optional
+        Quantisation step, m/s^2 (> 0).
+    full_scale : float, optional
+        Range, m/s^2 (> 0): readings beyond ``+-full_scale`` read ``+-full_scale``.
+    wrap : float, optional
+        Period of a reading known only modulo it, m/s^2 (> 0).
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter: not a finite number > 0.
+    """
+
+    def __init__(self, step=None, full_scale=None, wrap=None):
+        from .._validate import as_positive
+
+        self.step = None if step is None else as_positive(step, "step", "m/s^2")
+        self.full_scale = None if full_scale is None else as_positive(full_scale, "full_scale", "m/s^2")
+        self.wrap = None if wrap is None else as_positive(wrap, "wrap", "m/s^2")
+
+    @property
+    def identity(self):
+        """True when the mapping changes nothing."""
+        return self.step is None and self.full_scale is None and self.wrap is None
+
+    def __call__(self, Y):
+        """The readings as output.
+
+        Parameters
+        ----------
+        Y : ndarray, shape (m, E)
+            m/s^2; mapped in place when writeable.
+
+        Returns
+        -------
+        ndarray, shape (m, E)
+            ``Y`` itself for the identity; else the mapped readings.
+        """
+        if self.identity:
+            return Y
+        Y = Y if Y.flags.writeable else np.array(Y)
+        if self.wrap is not None:
+            Y -= self.wrap * np.floor(Y / self.wrap + 0.5)
+        if self.full_scale is not None:
+            np.clip(Y, -self.full_scale, self.full_scale, out=Y)
+        if self.step is not None:
+            np.multiply(np.rint(Y / self.step), self.step, out=Y)
+        return Y
+
+
+def _add(F, add):
+    """``F + add`` (either may be None: no process), in the array that may be written."""
+    if add is None:
+        return F if F.flags.writeable else F.copy()
+    if F.flags.writeable:
+        F += add
+        return F
+    add += F  # a read-only F (a constant rotation): the processes' fresh array takes the sum
+    return add
+
+
+# ----------------------------------------------------------------------------------------- the model
 class ReadingModel:
-    """The readings of one run of an array: true design, conditions and processes.
+    """The readings of one run of an array: the five stages of the sensor pipeline composed.
+
+    ``Y = output(processes + transfer(kinematics(omega, alpha)))`` at the instants of the
+    schedule (see the module's docstring for each stage's contract).
 
     Parameters
     ----------
@@ -154,30 +480,32 @@ class ReadingModel:
 
     Attributes
     ----------
+    kinematics : Kinematics
+        Stage 1.
+    transfer : InstantaneousTransfer
+        Stage 2.
+    schedule : UniformSchedule
+        Stage 3.
+    processes : ErrorProcesses
+        Stage 4.
+    output : OutputMapping
+        Stage 5 (the identity).
     design : ndarray, shape (E, 12)
         ``G_true``.
     """
 
     def __init__(self, array, real, dt, streams, constant_omega=None):
         self.array, self.real, self.dt = array, real, float(dt)
-        self.design = true_design(array, real)
-        self._sf = np.asarray(real.specific_force, float)
-        g = np.asarray(real.gravity, float)
-        self._gb = g.copy() if np.any(g != 0) else np.zeros(0)  # body = world frame at t = 0
-        self._y0 = None
-        if constant_omega is not None and self._gb.size == 0:
-            x0 = np.empty((1, 12))
-            fill_x_true(np.reshape(constant_omega, (1, 3)), np.zeros((1, 3)), self._sf, self._gb, self.dt, x0)
-            self._y0 = np.empty((1, array.n_elements))
-            apply_design(x0, self.design, self._y0)
-            self._y0 = self._y0[0]
-        self._processes = []
-        for s in SOURCES:
-            if s.kind == "process":
-                rng = None if s.process_stream < 0 else np.random.default_rng(streams[s.process_stream])  # < 0: none
-                p = s.process(real.values, array, dt, rng)
-                if p is not None:
-                    self._processes.append(p)
+        self.kinematics = Kinematics(array, real, dt, constant_omega)
+        self.transfer = InstantaneousTransfer()
+        self.schedule = UniformSchedule(dt, array.n_sensors)
+        self.processes = ErrorProcesses(array, real, dt, streams)
+        self.output = OutputMapping()
+
+    @property
+    def design(self):
+        """``G_true``, shape (E, 12)."""
+        return self.kinematics.design
 
     def draw(self, n0, m):
         """The random numbers of samples ``n0 .. n0 + m - 1``, for :meth:`readings`.
@@ -197,7 +525,7 @@ class ReadingModel:
         tuple
             One entry per process (opaque).
         """
-        return tuple(draw(n0, m) for draw, _ in self._processes)
+        return self.processes.draw(n0, m)
 
     def additive(self, n0, m, drawn=None):
         """The processes' additive readings of a chunk (the readings' errors from noise and biases), in time order.
@@ -216,14 +544,7 @@ class ReadingModel:
         ndarray, shape (m, E)
             m/s^2 (zeros without a process); the same numbers as in :meth:`readings`.
         """
-        drawn = self.draw(n0, m) if drawn is None else drawn
-        add = None
-        for (_, value), z in zip(self._processes, drawn):
-            v = value(n0, m, z)
-            if add is None:
-                add = v
-            else:
-                add += v
+        add = self.processes.values(n0, m, drawn)
         return np.zeros((m, self.array.n_elements)) if add is None else add
 
     def readings(self, omega, alpha, n0=0, drawn=None):
@@ -232,7 +553,8 @@ class ReadingModel:
         Parameters
         ----------
         omega, alpha : ndarray, shape (m, 3)
-            True angular velocity and acceleration, rad/s and rad/s^2.
+            True angular velocity and acceleration at the schedule's instants, rad/s and
+            rad/s^2.
         n0 : int
             Index of the chunk's first sample.
         drawn : tuple, optional
@@ -241,19 +563,34 @@ class ReadingModel:
         Returns
         -------
         ndarray, shape (m, E)
-            m/s^2.
+            m/s^2, a fresh array.
         """
-        m = len(omega)
-        add = self.additive(n0, m, drawn) if self._processes else None  # a fresh array: added to in place
-        if self._y0 is not None:
-            if add is None:
-                return np.broadcast_to(self._y0, (m, len(self._y0))).copy()
-            add += self._y0
-            return add
-        X = np.empty((m, 12))
-        fill_x_true(np.ascontiguousarray(omega), np.ascontiguousarray(alpha), self._sf, self._gb, self.dt, X)
-        Y = np.empty((m, self.array.n_elements))
-        apply_design(X, self.design, Y)
-        if add is not None:
-            Y += add
-        return Y
+        add = self.processes.values(n0, len(omega), drawn)
+        F = self.transfer(self.kinematics(omega, alpha), n0)
+        return self.output(_add(F, add))
+
+    def sample(self, motion, n0, m, drawn=None):
+        """One chunk through the whole pipeline: the instants, the motion there, the readings.
+
+        Parameters
+        ----------
+        motion : errbudget.model.motion.Motion
+        n0 : int
+            Index of the chunk's first sample.
+        m : int
+            Samples.
+        drawn : tuple, optional
+            :meth:`draw` for the same samples (default: drawn now).
+
+        Returns
+        -------
+        t : ndarray, shape (m,)
+            The instants, s.
+        omega, alpha : ndarray, shape (m, 3)
+            The motion at ``t``, rad/s and rad/s^2.
+        Y : ndarray, shape (m, E)
+            The readings, m/s^2.
+        """
+        t = self.schedule.times(n0, m)
+        omega, alpha = motion.sample(t)
+        return t, omega, alpha, self.readings(omega, alpha, n0, drawn)
