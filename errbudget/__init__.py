@@ -37,6 +37,16 @@ Kinematics
 Shapes
     Time-major: one sample ``(3,)``, a series ``(n, 3)``, matrices ``(n, 3, 3)``,
     positions ``(E, 3)`` for E elements or ``(S, 3)`` for S sensor heads.
+Sensor pipeline
+    A reading goes through five stages, each a named object with a contract
+    (:mod:`errbudget.model.readings`, whose docstring says what each may and may not
+    do): (1) the specific force at each element (kinematics and the static errors of
+    the geometry and gains), (2) the sensor's transfer (instantaneous; a window average
+    next), (3) the sampling schedule (every head at ``n dt``; per-head offsets next),
+    (4) the error processes (noise and drifts, each from its own stream), (5) the output
+    mapping (wrap, range, quantisation; the identity today). A new static error is a
+    ``static`` source record (stage 1), a new noise a ``process`` record (stage 4); a
+    new kind of head replaces stage 2, 3 or 5.
 Randomness
     Every stochastic function takes ``seed`` or ``rng``; runs draw from
     ``numpy.random.SeedSequence(seed).spawn(...)`` streams, one per use with a fixed

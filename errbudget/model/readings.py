@@ -311,11 +311,37 @@ class UniformSchedule:
         self.offsets = np.zeros(int(n_heads))
 
     def times(self, n0, m):
-        """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``, shape (m,), s."""
+        """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``.
+
+        Parameters
+        ----------
+        n0 : int
+            Index of the chunk's first sample.
+        m : int
+            Samples.
+
+        Returns
+        -------
+        ndarray, shape (m,)
+            s.
+        """
         return (n0 + np.arange(m)) * self.dt
 
     def head_times(self, n0, m):
-        """Each head's instants of samples ``n0 .. n0 + m - 1``, shape (m, S), s."""
+        """Each head's instants of samples ``n0 .. n0 + m - 1``.
+
+        Parameters
+        ----------
+        n0 : int
+            Index of the chunk's first sample.
+        m : int
+            Samples.
+
+        Returns
+        -------
+        ndarray, shape (m, S)
+            s.
+        """
         return self.times(n0, m)[:, None] + self.offsets
 
 
@@ -352,7 +378,20 @@ class ErrorProcesses:
         return len(self._processes)
 
     def draw(self, n0, m):
-        """The random numbers of samples ``n0 .. n0 + m - 1`` (a tuple, one opaque entry per process)."""
+        """The random numbers of samples ``n0 .. n0 + m - 1``, in time order.
+
+        Parameters
+        ----------
+        n0 : int
+            Index of the chunk's first sample.
+        m : int
+            Samples.
+
+        Returns
+        -------
+        tuple
+            One opaque entry per process.
+        """
         return tuple(draw(n0, m) for draw, _ in self._processes)
 
     def values(self, n0, m, drawn=None):
