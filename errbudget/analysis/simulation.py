@@ -17,9 +17,11 @@ for the static errors (directions, axes, scale factors; each source its own chil
 stream 3 for the external-gyro prior, and one stream per process (white noise 1,
 bias random walk 2, bias instability 4, random walk 5, Gauss-Markov 6, quantisation 7:
 :attr:`errbudget.model.sources.Source.process_stream`). Each stream is drawn in time order, so the numbers depend only
-on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The random
-numbers of the next chunk are drawn in a background thread while the compiled loops
-run on the current one (numpy's generators and the numba loops release the GIL).
+on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The error
+processes of the next chunk (stage 4 of the reading model: their random numbers and
+values, :meth:`errbudget.model.readings.ReadingModel.errors`) are computed in a
+background thread while the compiled loops run on the current one (numpy's generators
+and ufuncs and the numba loops release the GIL).
 
 Times are ``t_n = n dt`` for ``n = 0 .. round(duration/dt) - 1``.
 
@@ -834,14 +836,14 @@ class _Plan:
                     submit = stack.enter_context(ThreadPoolExecutor(max_workers=1)).submit
                 else:  # one chunk: nothing to overlap, no thread
                     submit = _ready
-                fut = submit(model.draw, 0, min(chunk, n))
+                fut = submit(model.errors, 0, min(chunk, n))
                 for n0 in range(0, n, chunk):
                     check_interrupt()  # a Ctrl-C swallowed where it landed (errbudget._io.sticky_sigint)
                     m = min(chunk, n - n0)
-                    drawn = fut.result()
+                    errs = fut.result()
                     if n0 + chunk < n:
-                        fut = submit(model.draw, n0 + chunk, min(chunk, n - n0 - chunk))
-                    t, om, al, Y = model.sample(motion, n0, m, drawn)  # stages 1-5 (model.readings)
+                        fut = submit(model.errors, n0 + chunk, min(chunk, n - n0 - chunk))
+                    t, om, al, Y = model.sample(motion, n0, m, errors=errs)  # stages 1-3 and 5 here, 4 ahead
                     w_hat, a_hat, x_hat = runner.step(Y, rprior.directions(om, rng_prior), t)
                     yield Chunk(n0, t, om, al, w_hat, a_hat, x_hat if keep_W else None, getattr(runner, "std", None))
 
