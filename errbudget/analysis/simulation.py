@@ -668,13 +668,13 @@ def sample_count(duration, dt):
 def chunk_bytes(samples, n_elements):
     """The working memory of one chunk of a run, bytes (an upper estimate).
 
-    ``8 (6 E + 80)`` bytes per sample: the readings and the processes' draws (this
-    chunk's and the next one's, drawn ahead), the least-squares ``[vec W; s]``, omega,
-    alpha, the estimates and the motion's intermediates (every motion samples in O(1)
-    memory per sample). Measured peaks (tracemalloc, chunks of 32768): 550 B per sample
-    on the paper's layout (E = 12) with a constant rotation, 810 to 905 B with a random
-    motion and every source, against 1216 B here; 761 B on nine single-axis sensors
-    (E = 9) against 1072 B.
+    ``8 (6 E + 80)`` bytes per sample: the readings and the error processes' draws and
+    values (this chunk's and the next one's, computed ahead), the least-squares
+    ``[vec W; s]``, omega, alpha, the estimates and the motion's intermediates (every
+    motion samples in O(1) memory per sample). Measured peaks (tracemalloc, chunks of
+    32768, E = 12, the paper's layout): 605 B per sample with a constant rotation and
+    the paper's sensors, 1073 B with the paper's random motion, white noise, a bias
+    random walk, misalignment and gravity, against 1216 B here.
 
     Parameters
     ----------
