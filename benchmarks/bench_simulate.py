@@ -82,11 +82,16 @@ def draw_normals(n, n_elements, seed):
     return z
 
 
-def timed(fn):
-    t0 = time.perf_counter()
+CPU = {}  # label -> best CPU seconds of this (main) thread, for the line on a loaded machine
+
+
+def timed(fn, label=None):
+    t0, c0 = time.perf_counter(), time.thread_time()
     out = fn()
-    dt = time.perf_counter() - t0
+    dt, cpu = time.perf_counter() - t0, time.thread_time() - c0
     del out
+    if label is not None:
+        CPU[label] = min(CPU.get(label, np.inf), cpu)
     return dt
 
 
@@ -200,9 +205,9 @@ def main(argv=None):
     t_draw = np.inf
     t_sim = {k: np.inf for k in kinds}
     for r in range(repeat):
-        t_draw = min(t_draw, timed(lambda: draw_normals(n, E, r)))
+        t_draw = min(t_draw, timed(lambda: draw_normals(n, E, r), "draw"))
         for kind in kinds:
-            t_sim[kind] = min(t_sim[kind], timed(lambda: run_simulate(motions[kind], duration, seed=r)))
+            t_sim[kind] = min(t_sim[kind], timed(lambda: run_simulate(motions[kind], duration, seed=r), kind))
 
     # peak memory, each in a fresh process
     mem = {"import": measure_child("import", duration)}
@@ -258,6 +263,9 @@ def main(argv=None):
         print(f"{what:<50}  {val:>10}  {target:>10}  {met:>4}")
     if any(not mem[k].get("finite", True) for k in kinds if "error" not in mem[k]):
         print("  WARNING: a child run produced non-finite omega_hat")
+    print("  for information, on a loaded machine: simulate's main-thread CPU time / the draws' CPU time, "
+          + ", ".join(f"{k} {CPU[k] / CPU['draw']:.3f}" for k in kinds)
+          + " (the compiled loops and bookkeeping; the error processes run in a background thread)")
     if usable_cores() < 2:
         print("  note: fewer than 2 usable cores; simulate cannot overlap its noise draws with the compiled"
               " loops, so the ratio is that of a serial run")
