@@ -191,19 +191,3 @@ def test_validity_kernel_matches_the_numpy_sums():
         f0, sq0, sp0 = _validity_sums(wh, omega)
         assert f == f0 and 0 < f < 5000
         assert sq == pytest.approx(sq0, rel=1e-12) and sp == pytest.approx(sp0, rel=1e-12)
-
-
-def test_errors_ahead_are_the_errors_drawn_with_the_chunk():
-    """simulate computes stage 4 of the next chunk in a background thread (ReadingModel.errors): the same
-    readings as drawing them with the chunk."""
-    arr, motion = Array.paper(1.0), paper_trajectory(1.0)
-    a, _ = _model(arr, motion, ERRORS, 11)
-    b, _ = _model(arr, motion, ERRORS, 11)
-    ahead = [a.errors(n0, 150) for n0 in (0, 150)]
-    for n0, errs in zip((0, 150), ahead):
-        np.testing.assert_array_equal(a.sample(motion, n0, 150, errors=errs)[3],
-                                      b.sample(motion, n0, 150, drawn=b.draw(n0, 150))[3])
-    c, _ = _model(arr, ConstantRotation.paper(1.0), SensorErrors(), 0)
-    assert c.errors(0, 5) is None
-    np.testing.assert_array_equal(c.sample(ConstantRotation.paper(1.0), 0, 5, errors=None)[3],
-                                  np.broadcast_to(c.kinematics.constant, (5, arr.n_elements)))

@@ -17,11 +17,9 @@ for the static errors (directions, axes, scale factors; each source its own chil
 stream 3 for the external-gyro prior, and one stream per process (white noise 1,
 bias random walk 2, bias instability 4, random walk 5, Gauss-Markov 6, quantisation 7:
 :attr:`errbudget.model.sources.Source.process_stream`). Each stream is drawn in time order, so the numbers depend only
-on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The error
-processes of the next chunk (stage 4 of the reading model: their random numbers and
-values, :meth:`errbudget.model.readings.ReadingModel.errors`) are computed in a
-background thread while the compiled loops run on the current one (numpy's generators
-and ufuncs and the numba loops release the GIL).
+on ``seed``, never on ``chunk`` (tests/test_simulate.py checks this). The random
+numbers of the next chunk are drawn in a background thread while the compiled loops
+run on the current one (numpy's generators and the numba loops release the GIL).
 
 Times are ``t_n = n dt`` for ``n = 0 .. round(duration/dt) - 1``.
 
@@ -668,13 +666,13 @@ def sample_count(duration, dt):
 def chunk_bytes(samples, n_elements):
     """The working memory of one chunk of a run, bytes (an upper estimate).
 
-    ``8 (6 E + 80)`` bytes per sample: the readings and the error processes' draws and
-    values (this chunk's and the next one's, computed ahead), the least-squares
-    ``[vec W; s]``, omega, alpha, the estimates and the motion's intermediates (every
-    motion samples in O(1) memory per sample). Measured peaks (tracemalloc, chunks of
-    32768, E = 12, the paper's layout): 605 B per sample with a constant rotation and
-    the paper's sensors, 1073 B with the paper's random motion, white noise, a bias
-    random walk, misalignment and gravity, against 1216 B here.
+    ``8 (6 E + 80)`` bytes per sample: the readings and the processes' draws (this
+    chunk's and the next one's, drawn ahead), the least-squares ``[vec W; s]``, omega,
+    alpha, the estimates and the motion's intermediates (every motion samples in O(1)
+    memory per sample). Measured peaks (tracemalloc, chunks of 32768): 550 B per sample
+    on the paper's layout (E = 12) with a constant rotation, 810 to 905 B with a random
+    motion and every source, against 1216 B here; 761 B on nine single-axis sensors
+    (E = 9) against 1072 B.
 
     Parameters
     ----------
@@ -836,14 +834,14 @@ class _Plan:
                     submit = stack.enter_context(ThreadPoolExecutor(max_workers=1)).submit
                 else:  # one chunk: nothing to overlap, no thread
                     submit = _ready
-                fut = submit(model.errors, 0, min(chunk, n))
+                fut = submit(model.draw, 0, min(chunk, n))
                 for n0 in range(0, n, chunk):
                     check_interrupt()  # a Ctrl-C swallowed where it landed (errbudget._io.sticky_sigint)
                     m = min(chunk, n - n0)
-                    errs = fut.result()
+                    drawn = fut.result()
                     if n0 + chunk < n:
-                        fut = submit(model.errors, n0 + chunk, min(chunk, n - n0 - chunk))
-                    t, om, al, Y = model.sample(motion, n0, m, errors=errs)  # stages 1-3 and 5 here, 4 ahead
+                        fut = submit(model.draw, n0 + chunk, min(chunk, n - n0 - chunk))
+                    t, om, al, Y = model.sample(motion, n0, m, drawn)  # stages 1-5 (model.readings)
                     w_hat, a_hat, x_hat = runner.step(Y, rprior.directions(om, rng_prior), t)
                     yield Chunk(n0, t, om, al, w_hat, a_hat, x_hat if keep_W else None, getattr(runner, "std", None))
 

@@ -485,9 +485,6 @@ class OutputMapping:
         return Y
 
 
-_NOW = object()  # ReadingModel.readings(errors=): not given, computed now
-
-
 def _add(F, add):
     """``F + add`` (either may be None: no process), in the array that may be written."""
     if add is None:
@@ -589,28 +586,7 @@ class ReadingModel:
         add = self.processes.values(n0, m, drawn)
         return np.zeros((m, self.array.n_elements)) if add is None else add
 
-    def errors(self, n0, m):
-        """Stage 4 of a chunk: the processes' draws and their summed values, for :meth:`readings`.
-
-        Call in time order; it touches only the processes' own streams and states, so it
-        may run in a background thread while the previous chunk is being estimated.
-
-        Parameters
-        ----------
-        n0 : int
-            Index of the chunk's first sample.
-        m : int
-            Samples.
-
-        Returns
-        -------
-        ndarray, shape (m, E), or None
-            m/s^2 (None without a process); opaque to the caller, who hands it to
-            :meth:`readings` or :meth:`sample` once.
-        """
-        return self.processes.values(n0, m, self.processes.draw(n0, m))
-
-    def readings(self, omega, alpha, n0=0, drawn=None, errors=_NOW):
+    def readings(self, omega, alpha, n0=0, drawn=None):
         """The readings of a chunk of samples, in time order.
 
         Parameters
@@ -622,20 +598,17 @@ class ReadingModel:
             Index of the chunk's first sample.
         drawn : tuple, optional
             :meth:`draw` for the same samples (default: drawn now).
-        errors : ndarray or None, optional
-            :meth:`errors` for the same samples, instead of ``drawn`` (default: computed
-            now).
 
         Returns
         -------
         ndarray, shape (m, E)
             m/s^2, a fresh array.
         """
-        add = self.processes.values(n0, len(omega), drawn) if errors is _NOW else errors
+        add = self.processes.values(n0, len(omega), drawn)
         F = self.transfer(self.kinematics(omega, alpha), n0)
         return self.output(_add(F, add))
 
-    def sample(self, motion, n0, m, drawn=None, errors=_NOW):
+    def sample(self, motion, n0, m, drawn=None):
         """One chunk through the whole pipeline: the instants, the motion there, the readings.
 
         Parameters
@@ -647,8 +620,6 @@ class ReadingModel:
             Samples.
         drawn : tuple, optional
             :meth:`draw` for the same samples (default: drawn now).
-        errors : ndarray or None, optional
-            :meth:`errors` for the same samples, instead of ``drawn``.
 
         Returns
         -------
@@ -661,4 +632,4 @@ class ReadingModel:
         """
         t = self.schedule.times(n0, m)
         omega, alpha = motion.sample(t)
-        return t, omega, alpha, self.readings(omega, alpha, n0, drawn, errors)
+        return t, omega, alpha, self.readings(omega, alpha, n0, drawn)
