@@ -265,7 +265,8 @@ def main(argv=None):
         print("  WARNING: a child run produced non-finite omega_hat")
     print("  for information, on a loaded machine: simulate's main-thread CPU time / the draws' CPU time, "
           + ", ".join(f"{k} {CPU[k] / CPU['draw']:.3f}" for k in kinds)
-          + " (the compiled loops, the error processes' values and bookkeeping; their random draws run in a background thread)")
+          + " (the compiled loops, the error processes' values and bookkeeping; their random draws run in a"
+            " background thread)")
     if usable_cores() < 2:
         print("  note: fewer than 2 usable cores; simulate cannot overlap its noise draws with the compiled"
               " loops, so the ratio is that of a serial run")
