@@ -494,7 +494,6 @@ KNOWN_LONG_MODULES = {  # module: lines at 4a16f9b (only the names are compared)
     "errbudget.analysis.allan": 1259,
     "errbudget.analysis.allan_budget": 1328,
     "errbudget.analysis.design": 1407,
-    "errbudget.analysis.simulation": 1096,
     "errbudget.cli": 1054,
     "errbudget.config": 1249,
     "errbudget.experiments.assessment": 916,
@@ -523,11 +522,7 @@ KNOWN_IMPORT_CYCLES = [  # each a strongly connected component of one layer's im
 ]
 KNOWN_PRIVATE_IMPORTS = {  # (importing module, module of the name, private name)
     ("errbudget.analysis.allan_budget", "errbudget.analysis.sensitivity", "_check_estimator"),
-    ("errbudget.analysis.allan_budget", "errbudget.analysis.simulation", "_check_models"),
-    ("errbudget.analysis.allan_budget", "errbudget.analysis.simulation", "_realize"),
     ("errbudget.analysis.ensemble", "errbudget.analysis.sensitivity", "_check_estimator"),
-    ("errbudget.analysis.simulation", "errbudget._io", "_signals_held"),
-    ("errbudget.analysis.simulation", "errbudget.analysis.sensitivity", "_check_estimator"),
     ("errbudget.analysis.stability", "errbudget.analysis.allan", "_component"),
     ("errbudget.analysis.stability", "errbudget.analysis.allan", "_pow2_exponent"),
     ("errbudget.analysis.stability", "errbudget.analysis.allan", "_check_phase_room"),
@@ -540,8 +535,6 @@ KNOWN_PRIVATE_IMPORTS = {  # (importing module, module of the name, private name
     ("errbudget.sweeps", "errbudget.config", "_read_text"),
 }
 KNOWN_PRINTS_BELOW_EXPERIMENTS = {  # (module, enclosing function, 'print' or 'tqdm')
-    ("errbudget.analysis.simulation", "simulate", "tqdm"),
-    ("errbudget.analysis.simulation", "simulate_to_file", "tqdm"),
     ("errbudget.analysis.stability", "stability_run", "tqdm"),
 }
 

@@ -116,9 +116,10 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     from ..model.readings import ReadingModel
     from .allan import oadev
     from .compiled import compiled_for
-    from .simulation import N_STREAMS, _check_models, _realize, sample_count
+    from .simulation import sample_count
+    from .static_draw import N_STREAMS, check_models, realize_static
 
-    errors = _check_models(array, motion, errors)
+    errors = check_models(array, motion, errors)
     est = _check_estimator(estimator)
     if est.consumes != "W":
         raise ValueError(f"estimator: the trajectory route uses the compiled Jacobians of an estimator from W, not "
@@ -132,7 +133,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     motion.check_duration((n - 1) * dt)
     chunk = as_int(chunk, "chunk", minimum=1, maximum=1 << 20)
     streams = as_seed(seed).spawn(N_STREAMS)
-    real = _realize(array, motion, errors, streams, est.name)
+    real = realize_static(array, motion, errors, streams, est.name)
     model = ReadingModel(array, real, dt, streams)
     from ..model.readings import fill_x_true
 

@@ -3,7 +3,7 @@
 :func:`simulate` draws the sensors' readings sample by sample (the reading model of
 :mod:`errbudget.model.readings`, with the error sources of
 :mod:`errbudget.model.sources`) and hands them to an estimator of
-:mod:`errbudget.estimation` (through its protocol: the least squares with the
+:mod:`errbudget.estimation` (its record in :mod:`errbudget.estimation.registry`: the least squares with the
 *nominal* array and an estimator from W, or maximum likelihood on the readings). It
 works in chunks: memory is bounded by the chunk size plus what is kept, and
 :func:`iter_simulate` hands the chunks out one by one for runs too long to keep (for
@@ -65,22 +65,26 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from .._io import check_interrupt, check_writable
-from .._validate import (DOUBTFUL, LinearisationWarning, SignFlipWarning, as_bool, as_int, as_positive, as_seed,
-                         as_vector, check_disk, check_memory, check_work, format_bytes, warn_validity)
+from .._validate import (DOUBTFUL, SignFlipWarning, as_bool, as_int, as_positive, as_seed, as_vector, check_disk,
+                         check_memory, check_work, format_bytes)
 from ..estimation.priors import GyroPrior, run_prior
-from ..estimation.protocol import ESTIMATORS
-from ..model.geometry import check_array
-from ..model.motion import Motion
+from ..estimation.registry import get_estimator
 from ..model.readings import ReadingModel
-from ..model.sources import SensorErrors, white_sigma_of
+from ..model.sources import white_sigma_of
 from .runfiles import NC_OVERHEAD, NC_VARIABLES, RESULT_FORMATS, STREAM_FORMATS  # the file formats: their home
 from .runfiles import NetCDFWriter as _NetCDFWriter  # noqa: F401  (its former name here)
 from .runfiles import check_result_path
 from .runfiles import netcdf_writer as _netcdf_writer
-from .sensitivity import _check_estimator, worst_axis_for
+from .static_draw import N_STREAMS, PRIOR_STREAM, check_models, realize_static, static_errors
+from .validity import (SIGN_FLIP_LIMIT, RunningSummary, linearisation_text, prior_of, relative_error, sign_flip_text,
+                       validity_kernel, validity_sums, warn_run)
+
+# their former private names here (the tests read them)
+_validity_sums, _validity_kernel, _relative_error = validity_sums, validity_kernel, relative_error
+_sign_flip_text, _linearisation_text = sign_flip_text, linearisation_text
+_realize = realize_static
 
 __all__ = ["Chunk", "DEFAULT_CHUNK", "MAX_CHUNK", "MAX_SAMPLES", "NC_VARIABLES", "RESULT_FORMATS", "SIGN_FLIP_LIMIT",
            "STREAM_FORMATS", "SignFlipWarning", "SimulationResult", "check_result_path", "chunk_bytes", "iter_simulate",
@@ -91,14 +95,6 @@ DEFAULT_CHUNK = 1 << 15  #: samples per chunk
 MAX_SAMPLES = 1 << 53
 #: the most samples a chunk may have (its memory is checked as well: :func:`chunk_bytes`)
 MAX_CHUNK = 1 << 31
-#: the fraction of sign-flipped samples above which a run is flagged (:meth:`SimulationResult.summary`).
-#: A flipped sample is off by about ``2 |omega|``, so at 1 % the flips alone add about ``0.02 |omega|`` to the
-#: mean error norm: more than the sensors' own error in every run worth making (the paper's runs err by
-#: 1e-8 to 1e-4 of |omega|), so such a run measures the lost sign, not the array. Below it, a few isolated
-#: flips in the tails of the noise are reported as a count only.
-SIGN_FLIP_LIMIT = 0.01
-N_STREAMS = 16  # streams of a run: SeedSequence(seed).spawn(N_STREAMS); indices fixed per use
-STATIC_STREAM, PRIOR_STREAM = 0, 3
 
 
 # SignFlipWarning (errbudget._validate, with every validity warning; re-exported here): a run whose omega_hat has
@@ -200,10 +196,10 @@ class SimulationResult:
         """
         e = self.error
         en = np.linalg.norm(e, axis=1)
-        flips, sq, speed = _validity_sums(self.omega_hat, self.omega)  # in blocks: no more (n, 3) arrays
+        flips, sq, speed = validity_sums(self.omega_hat, self.omega)  # in blocks: no more (n, 3) arrays
         n = len(e)
-        texts = [_sign_flip_text(flips, n, _prior_of(self.meta)),
-                 _linearisation_text(sq, speed, n, (self.meta or {}).get("estimator"))]
+        texts = [sign_flip_text(flips, n, prior_of(self.meta)),
+                 linearisation_text(sq, speed, n, (self.meta or {}).get("estimator"))]
         return {
             "samples": len(e),
             "duration_s": len(e) * self.dt,
@@ -214,7 +210,7 @@ class SimulationResult:
             "sign_flips": flips,
             "sign_flip_fraction": flips / len(e),
             "sign_flip_limit": SIGN_FLIP_LIMIT,
-            "relative_error": _relative_error(sq, speed, n),
+            "relative_error": relative_error(sq, speed, n),
             "relative_error_limit": DOUBTFUL,
             "warnings": [t for t in texts if t],
         }
@@ -268,168 +264,11 @@ class SimulationResult:
         return write_result(self, path, metadata, overwrite)
 
 
-class _RunningSummary:
-    """The sums behind :meth:`SimulationResult.summary`, accumulated chunk by chunk (O(1) memory)."""
-
-    def __init__(self):
-        self.n, self.en_sum, self.en_max = 0, 0.0, 0.0
-        self.e_sum, self.e2_sum = np.zeros(3), np.zeros(3)
-        self.flips, self.sq, self.speed = 0, 0.0, 0.0
-
-    def add(self, omega_hat, omega):
-        """Add the samples ``omega_hat``, ``omega``, shape (m, 3), rad/s."""
-        for i in range(0, len(omega_hat), _SUM_BLOCK):
-            e = omega_hat[i:i + _SUM_BLOCK] - omega[i:i + _SUM_BLOCK]
-            en = np.linalg.norm(e, axis=1)
-            self.en_sum += float(en.sum())
-            self.en_max = max(self.en_max, float(en.max()))
-            self.e_sum += e.sum(axis=0)
-            self.e2_sum += np.einsum("ij,ij->j", e, e)
-        f_, s_, v_ = _validity_sums(omega_hat, omega)
-        self.n += len(omega_hat)
-        self.flips, self.sq, self.speed = self.flips + f_, self.sq + s_, self.speed + v_
-
-    def summary(self, dt, prior=None, estimator=None):
-        """The dict of :meth:`SimulationResult.summary` (the same keys; sums in another order: equal to
-        about 1e-15 relative). ``prior``: the prior's name ('self', 'true') or None; ``estimator``: its name."""
-        n = self.n
-        texts = [_sign_flip_text(self.flips, n, prior), _linearisation_text(self.sq, self.speed, n, estimator)]
-        return {
-            "samples": n,
-            "duration_s": n * dt,
-            "mean_error_norm": self.en_sum / n,
-            "rms_error": [float(v) for v in np.sqrt(self.e2_sum / n)],
-            "mean_error": [float(v) for v in self.e_sum / n],
-            "max_error_norm": self.en_max,
-            "sign_flips": self.flips,
-            "sign_flip_fraction": self.flips / n,
-            "sign_flip_limit": SIGN_FLIP_LIMIT,
-            "relative_error": _relative_error(self.sq, self.speed, n),
-            "relative_error_limit": DOUBTFUL,
-            "warnings": [t for t in texts if t],
-        }
-
-
-def _validity_sums(omega_hat, omega):
-    """The sums the validity checks of a run need, for samples ``omega_hat``, ``omega`` (m, 3) rad/s.
-
-    Returns
-    -------
-    flips : int
-        Samples with ``omega_hat . omega < 0``.
-    sq : float
-        Sum over the samples of ``||omega_hat - s omega||^2`` with ``s = -1`` on a flipped sample, else +1
-        (the error the sign flips aside), rad^2/s^2.
-    speed : float
-        Sum of ``|omega|``, rad/s.
-    """
-    flips, sq, speed = 0, 0.0, 0.0
-    for i in range(0, len(omega_hat), _SUM_BLOCK):  # in blocks: a few (block, 3) temporaries whatever m
-        wh, w = omega_hat[i:i + _SUM_BLOCK], omega[i:i + _SUM_BLOCK]
-        flipped = np.einsum("ij,ij->i", wh, w) < 0
-        d = wh - np.where(flipped[:, None], -w, w)
-        flips += int(np.count_nonzero(flipped))
-        sq += float(np.einsum("ij,ij->", d, d))
-        speed += float(np.linalg.norm(w, axis=1).sum())
-    return flips, sq, speed
-
-
-_SUM_BLOCK = 1 << 16  #: samples per block of :func:`_validity_sums`
-
-
-@njit(cache=True, nogil=True)
-def _validity_kernel(omega_hat, omega):
-    """The sums of :func:`_validity_sums` in one compiled pass (summed in sample order: they equal
-    :func:`_validity_sums`'s to rounding; only the run's warnings read them).
-
-    Parameters
-    ----------
-    omega_hat, omega : ndarray, shape (m, 3)
-        rad/s (``omega`` may be a broadcast view).
-
-    Returns
-    -------
-    flips : int
-    sq : float
-        rad^2/s^2.
-    speed : float
-        rad/s.
-    """
-    flips, sq, speed = 0, 0.0, 0.0
-    for i in range(omega_hat.shape[0]):
-        h0, h1, h2 = omega_hat[i, 0], omega_hat[i, 1], omega_hat[i, 2]
-        w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
-        if h0 * w0 + h1 * w1 + h2 * w2 < 0:
-            flips += 1
-            w0, w1, w2 = -w0, -w1, -w2
-        d0, d1, d2 = h0 - w0, h1 - w1, h2 - w2
-        sq += d0 * d0 + d1 * d1 + d2 * d2
-        speed += np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    return flips, sq, speed
-
-
-def _relative_error(sq, speed, n):
-    """``sqrt(sq / n) / (speed / n)``: the rms error per sample over the mean |omega| (inf at |omega| = 0)."""
-    rms, mean_speed = np.sqrt(sq / n), speed / n
-    if mean_speed > 0:
-        return float(rms / mean_speed)
-    return float("inf") if rms > 0 else 0.0
-
-
-def _prior_of(meta):
-    """The prior of a run from its recorded settings: ``'self'``, ``'true'``, or None (a GyroPrior, unknown)."""
-    p = meta.get("prior") if isinstance(meta, dict) else None
-    return {"'self'": "self", "'true'": "true"}.get(p)
-
-
-def _sign_flip_text(flips, n, prior=None):
-    """The warning line of a run with ``flips`` of ``n`` samples sign-flipped, or ``''`` within the limit
-    (``prior='self'``: the self-contained prior is named as the one that lost track)."""
-    frac = flips / n
-    if not frac > SIGN_FLIP_LIMIT:
-        return ""
-    who = ("the self-contained prior lost track of the sign of omega (it needs |omega| l well above the noise)"
-           if prior == "self" else "the prior has lost the sign of omega")
-    return (f"sign flips: {flips} of {n} samples ({100 * frac:.3g} %) have omega_hat . omega < 0, more than "
-            f"{100 * SIGN_FLIP_LIMIT:g} %: {who} and those samples are off by about 2 |omega|, so the run measures "
-            "the lost sign rather than the array (prior='true' or a GyroPrior keeps the sign)")
-
-
-def _linearisation_text(sq, speed, n, estimator=None):
-    """The warning line of a run whose rms error per sample (sign flips aside) exceeds DOUBTFUL of its mean
-    |omega|, or ``''``; ``estimator`` (its name) words it for a filter."""
-    rel = _relative_error(sq, speed, n)
-    if not rel > DOUBTFUL:
-        return ""
-    rms, mean_speed = np.sqrt(sq / n), speed / n
-    head = (f"linearisation invalid over this run: the rms error of omega_hat per sample, the sign flips aside, "
-            f"{rms:.3g} rad/s is {100 * rel:.3g} % of the mean |omega| = {mean_speed:.3g} rad/s (first order needs "
-            f"it << {100 * DOUBTFUL:g} %): ")
-    if estimator in _FILTERS:
-        return head + (f"the {estimator!r} filter works where its measurement of W is not linear in its error, and "
-                       "its own covariance (omega_std) may not describe that error (on the paper's array, a constant "
-                       "rotation at 1e-3 rad/s: 0.79 to 0.83 times the Monte-Carlo error, and the exact posterior 0.88 "
-                       "to 0.91: benchmarks/low_rate.py, low_rate_posterior.py; and the sign of a constant rotation is "
-                       "not observable)")
-    return head + ("the estimator works outside its linear regime, the linearised budget (errbudget.budget) does not "
-                   "describe this run, and the self-contained prior may lose track")
-
-
-#: the estimators that filter a time series (their own covariance is SimulationResult.omega_std)
-_FILTERS = tuple(name for name, est in ESTIMATORS.items() if est.is_filter)
-
-
 def _seed_repr(seed):
     """The seed as recorded in a run's settings: ``repr`` of an integer or list, a one-line SeedSequence."""
     if isinstance(seed, np.random.SeedSequence):
         return f"SeedSequence(entropy={seed.entropy!r}, spawn_key={tuple(seed.spawn_key)!r})"
     return repr(seed)
-
-
-def _streams(seed):
-    """The run's streams: ``SeedSequence(seed).spawn(N_STREAMS)`` (0 static errors, 3 the gyro prior,
-    each process its own: :attr:`errbudget.model.sources.Source.process_stream`)."""
-    return as_seed(seed).spawn(N_STREAMS)
 
 
 def sample_count(duration, dt):
@@ -495,17 +334,6 @@ def chunk_bytes(samples, n_elements):
     return 8.0 * samples * (6 * n_elements + 80)
 
 
-def _check_models(array, motion, errors):
-    """The type checks of a run's array, motion and errors; returns the errors (None: none)."""
-    check_array(array)
-    if not isinstance(motion, Motion):
-        raise TypeError(f"motion: expected an errbudget motion (ConstantRotation, ...), got {type(motion).__name__}")
-    errors = SensorErrors() if errors is None else errors
-    if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
-    return errors
-
-
 def _check_prior(prior, prior0):
     """Type checks of ``prior`` and ``prior0`` (their values are checked by :func:`run_prior`)."""
     from ..model.gyro import Gyroscope
@@ -542,70 +370,17 @@ def _check_observed(array, motion):
                          "an omega off the body planes, or another layout")
 
 
-def _realize(array, motion, errors, streams, estimator):
-    """The static draw of a run from its streams (see :func:`static_errors`).
-
-    A filter's error is not a function of one sample's readings: a drift on its 'worst' axis
-    takes the worst axis of the paper's estimator (``'rotated'``)."""
-    from ..estimation.protocol import get_estimator
-
-    if get_estimator(estimator).is_filter:
-        estimator = "rotated"
-    try:
-        worst = worst_axis_for(errors, array, motion.sample(np.zeros(1))[0][0], estimator)
-    except ValueError as exc:  # the omega it names is the motion's at t = 0
-        msg = str(exc)
-        if not msg.startswith("omega:"):
-            raise
-        raise ValueError("motion: at t = 0 s, " + msg[len("omega:"):].lstrip()) from None
-    try:
-        return errors.realize(array, np.random.default_rng(streams[STATIC_STREAM]), worst)
-    except ValueError as exc:  # a size or directions that do not fit the array
-        raise ValueError(f"errors: {exc}") from None
-
-
-def static_errors(array, motion, errors, seed=0, estimator="rotated"):
-    """The static errors a run with this seed draws (directions, axes; :meth:`SensorErrors.realize`).
-
-    The first of the run's ``SeedSequence(seed).spawn(...)`` streams; a 'worst' drift
-    without an axis takes :func:`errbudget.analysis.sensitivity.worst_bias_axis` at the
-    motion's initial omega.
-
-    Parameters
-    ----------
-    array : errbudget.Array
-    motion : errbudget.model.motion.Motion
-    errors : SensorErrors or None
-        None: no errors.
-    seed : int or sequence of int or numpy.random.SeedSequence
-        As for :func:`simulate` (a SeedSequence is not changed).
-    estimator : str or errbudget.estimation.protocol.Estimator
-
-    Returns
-    -------
-    errbudget.model.sources.RealizedErrors
-
-    Raises
-    ------
-    TypeError, ValueError
-        Naming the parameter.
-    """
-    errors = _check_models(array, motion, errors)
-    est = _check_estimator(estimator)
-    return _realize(array, motion, errors, _streams(seed), est.name)
-
-
 class _Plan:
     """The checked inputs of a run (:func:`iter_simulate`, :func:`simulate`), before any allocation."""
 
     def __init__(self, array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk):
-        self.errors = _check_models(array, motion, errors)
+        self.errors = check_models(array, motion, errors)
         self.array, self.motion = array, motion
         self.n = sample_count(duration, dt)
         self.dt = float(dt)
         self.chunk = as_int(chunk, "chunk", minimum=1, maximum=MAX_CHUNK)
         self.keep_W = as_bool(keep_W, "keep_W")
-        self.est = _check_estimator(estimator)
+        self.est = get_estimator(estimator)
         _check_prior(prior, prior0)
         self.prior, self.prior0 = prior, prior0
         self.root = as_seed(seed)
@@ -625,7 +400,7 @@ class _Plan:
         omega0 = motion.sample(np.zeros(1))[0][0]
         rprior = run_prior(self.prior, omega0, self.prior0, dt)
         streams = self.root.spawn(N_STREAMS)
-        real = _realize(array, motion, self.errors, streams, self.est.name)
+        real = realize_static(array, motion, self.errors, streams, self.est.name)
         model = ReadingModel(array, real, dt, streams, constant_omega=motion.omega if motion.constant else None)
         runner = self.est.start(array, rprior, dt,
                                 sigma=white_sigma_of(real.values, dt) if (self.est.consumes == "readings" or
@@ -706,13 +481,14 @@ def _run_metadata(array, motion, errors, duration, dt, estimator, prior, seed):
             "seed": _seed_repr(seed)}
 
 
-def _warn_run(flips, sq, speed, n, prior, estimator=None):
-    """The run's validity warnings (sign flips, linearisation), once per run, after its last chunk."""
-    prior_name = prior if isinstance(prior, str) else None
-    for text, category in ((_sign_flip_text(flips, n, prior_name), SignFlipWarning),
-                           (_linearisation_text(sq, speed, n, estimator), LinearisationWarning)):
-        if text:
-            warn_validity(text, category)
+def _check_progress(progress):
+    """``progress`` checked: the callable, or None for False (TypeError naming ``progress`` otherwise)."""
+    if callable(progress):
+        return progress
+    if isinstance(progress, (bool, np.bool_)) and not progress:
+        return None
+    raise TypeError(f"progress: expected a callable (called with each chunk's sample count, e.g. a tqdm bar's "
+                    f"update) or False, got {type(progress).__name__} {progress!r:.60}")
 
 
 def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0,
@@ -733,7 +509,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     dt : float
         Sample interval, s (> 0).
     estimator : {'rotated', 'naive', 'nullspace', 'nullspace_trace', 'ml'} or Estimator
-        See :mod:`errbudget.estimation.protocol`.
+        A name of :data:`errbudget.estimation.registry.ESTIMATORS`, or an Estimator.
     prior : {'self', 'true'} or GyroPrior
         A-priori direction for the sign and the rotated frame
         (:mod:`errbudget.estimation.priors`); default the paper's self-contained one.
@@ -748,8 +524,11 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     chunk : int
         Samples per chunk, 1 .. :data:`MAX_CHUNK` (memory: :func:`chunk_bytes`, about
         ``8 (6 E + 80)`` bytes per sample for E elements); the numbers do not depend on it.
-    progress : bool
-        Show a progress bar (tqdm) over the chunks.
+    progress : callable or False
+        Called as ``progress(k)`` after each chunk of k samples, the convention of
+        :func:`errbudget.analysis.stability.stability_run` (a bar's ``update``, e.g.
+        ``tqdm(total=n).update``, fits: the command line's bar); False (default): not
+        called. Anything else (True, None...) is a TypeError naming ``progress``.
 
     Returns
     -------
@@ -788,7 +567,7 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
     (400, 3)
     """
     plan = _Plan(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk)
-    progress = as_bool(progress, "progress")
+    progress = _check_progress(progress)
     n, keep_W, const = plan.n, plan.keep_W, motion.constant
     kept = ["omega_hat", "alpha_hat"] + ([] if const else ["omega", "alpha"]) + (["W_hat", "s_hat"] if keep_W else [])
     per_sample = 8 * (6 + (0 if const else 6) + (12 if keep_W else 0) + (3 if plan.est.is_filter
@@ -805,24 +584,22 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
         omega, alpha = motion.sample(np.broadcast_to(0.0, (n,)))  # read-only views: no O(n) allocation
     else:
         omega, alpha = np.empty((n, 3)), np.empty((n, 3))
-    from tqdm import tqdm
-
     flips, sq, speed = 0, 0.0, 0.0
     std = np.empty((n, 3)) if plan.est.is_filter else None
-    with tqdm(total=n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
-        for ch in it:
-            sl = slice(ch.start, ch.start + len(ch.t))
-            w_hat[sl], a_hat[sl] = ch.omega_hat, ch.alpha_hat
-            if std is not None:
-                std[sl] = ch.omega_std
-            if not const:
-                omega[sl], alpha[sl] = ch.omega, ch.alpha
-            if keep_W:
-                X[sl] = ch.x_hat
-            f_, s_, v_ = _validity_kernel(ch.omega_hat, ch.omega)
-            flips, sq, speed = flips + f_, sq + s_, speed + v_
-            bar.update(len(ch.t))
-    _warn_run(flips, sq, speed, n, prior, plan.est.name)
+    for ch in it:
+        sl = slice(ch.start, ch.start + len(ch.t))
+        w_hat[sl], a_hat[sl] = ch.omega_hat, ch.alpha_hat
+        if std is not None:
+            std[sl] = ch.omega_std
+        if not const:
+            omega[sl], alpha[sl] = ch.omega, ch.alpha
+        if keep_W:
+            X[sl] = ch.x_hat
+        f_, s_, v_ = validity_kernel(ch.omega_hat, ch.omega)
+        flips, sq, speed = flips + f_, sq + s_, speed + v_
+        if progress is not None:
+            progress(len(ch.t))
+    warn_run(flips, sq, speed, n, prior, plan.est.name)
     meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
@@ -900,13 +677,14 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
 
     check_result_path(path)
     overwrite = as_bool(overwrite, "overwrite")
-    progress = as_bool(progress, "progress")
+    progress = _check_progress(progress)
     if metadata is not None and not isinstance(metadata, dict):
         raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
     path = Path(path)
     if path.suffix.lower() not in STREAM_FORMATS:
         check_writable(path, overwrite, "path")  # before the run
-        r = simulate(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk, progress)
+        r = simulate(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk,
+                     progress or False)
         r.save(path, metadata, overwrite)
         return r.summary()
     plan = _Plan(array, motion, errors, duration, dt, estimator, prior, seed, prior0, keep_W, chunk)
@@ -915,18 +693,16 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
     check_disk(float(plan.n) * per_sample * 1.001 + NC_OVERHEAD, path, "duration",
                f"a NetCDF run of {plan.n:.4g} samples ({per_sample} B a sample)")
     check_writable(path, overwrite, "path")  # before the run
-    from tqdm import tqdm
-
     prior_name = prior if isinstance(prior, str) else None
-    acc = _RunningSummary()
+    acc = RunningSummary()
     with _netcdf_writer(path, plan.n, plan.dt, plan.keep_W, overwrite) as w:
-        with tqdm(total=plan.n, unit="sample", unit_scale=True, desc="simulate", disable=not progress) as bar:
-            for ch in plan.chunks():
-                w.write(ch)
-                acc.add(ch.omega_hat, ch.omega)
-                bar.update(len(ch.t))
+        for ch in plan.chunks():
+            w.write(ch)
+            acc.add(ch.omega_hat, ch.omega)
+            if progress is not None:
+                progress(len(ch.t))
         summary = acc.summary(plan.dt, prior_name, plan.est.name)
         meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)  # as simulate()'s
         w.finish({**meta, **(metadata or {})}, summary)
-    _warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior, plan.est.name)
+    warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior, plan.est.name)
     return summary
