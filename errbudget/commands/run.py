@@ -21,6 +21,37 @@ from .common import wrote as _wrote
 __all__ = ["budget_cmd", "datasheet_cmd", "report_cmd", "simulate_cmd"]
 
 
+class _SampleBar:
+    """The bar of ``errbudget simulate`` over a run's samples, on stderr: the ``progress`` callback of
+    :func:`errbudget.simulate` (called with each chunk's sample count), drawn from the first chunk on, so that an
+    input the run refuses draws no bar.
+
+    Parameters
+    ----------
+    duration, dt : float
+        The run's, s (its ``round(duration / dt)`` samples are the bar's total).
+    """
+
+    def __init__(self, duration, dt):
+        self._run, self._bar = (duration, dt), None
+
+    def __call__(self, k):
+        if self._bar is None:
+            from tqdm import tqdm
+
+            from ..analysis.simulation import sample_count
+
+            self._bar = tqdm(total=sample_count(*self._run), unit="sample", unit_scale=True, desc="simulate")
+        self._bar.update(k)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self._bar is not None:
+            self._bar.close()
+
+
 @click.command("simulate", short_help="One run from a TOML config, saved to .npz, .csv or .nc (NetCDF).")
 @click.argument("config", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path))
 @click.option("--out", "out", type=click.Path(dir_okay=False, path_type=Path), default="errbudget-run.npz",
@@ -61,20 +92,22 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
         meta = {"made_by": prov.code, "code_commit": prov.commit, "command": prov.command,
                 "config": cfg.document()}  # the document before the run: a file that cannot hold it fails now
         # atomic: a temporary file renamed over the target (errbudget._io.atomic_write)
-        if path.suffix.lower() in STREAM_FORMATS:  # each chunk written as it comes
-            try:
-                s = simulate_to_file(path, cfg.array, cfg.motion, cfg.errors, **cfg.run, progress=not no_progress,
-                                     metadata=meta, overwrite=force)
-            except ValueError as exc:  # the motion and the errors are the configuration's (as RunConfig.simulate)
-                msg = str(exc)
-                for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
-                    if msg.startswith(name):
-                        raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
-                raise
-        else:
-            result = cfg.simulate(progress=not no_progress)
-            result.save(path, metadata=meta, overwrite=force)
-            s = result.summary()
+        with _SampleBar(cfg.run["duration"], cfg.run["dt"]) as bar:
+            progress = False if no_progress else bar
+            if path.suffix.lower() in STREAM_FORMATS:  # each chunk written as it comes
+                try:
+                    s = simulate_to_file(path, cfg.array, cfg.motion, cfg.errors, **cfg.run, progress=progress,
+                                         metadata=meta, overwrite=force)
+                except ValueError as exc:  # the motion and the errors are the configuration's (as RunConfig.simulate)
+                    msg = str(exc)
+                    for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
+                        if msg.startswith(name):
+                            raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+                    raise
+            else:
+                result = cfg.simulate(progress=progress)
+                result.save(path, metadata=meta, overwrite=force)
+                s = result.summary()
     d = cfg.describe()
     lines = [
         f"config:      {cfg.source if cfg.source is not None else '(none: the paper defaults)'}",

@@ -428,8 +428,9 @@ class RunConfig:
 
         Parameters
         ----------
-        progress : bool
-            Show a tqdm progress bar on stderr.
+        progress : callable or False
+            As :func:`errbudget.simulate`'s: called as ``progress(k)`` after each chunk of
+            k samples (the command line passes its bar's).
         **kwargs
             Further keyword arguments of :func:`errbudget.simulate` (``keep_W``,
             ``prior0``); they take precedence over :attr:`run`.
