@@ -398,13 +398,44 @@ def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, 
     return fig3a_plan(duration, dt, ws, l, seed, axis, taus).run(progress)
 
 
-def _fig3a_run(l, w, axis, duration, dt, taus, seed):
-    """One run of Fig. 3a: (StabilityRun, gains (3,), the pattern's axis or None, its text, wall s)."""
+_PHASE = []  # the phase buffer of this process's Fig. 3a runs, reused run after run (:func:`_phase_buffer`)
+
+
+def _phase_buffer(duration, dt):
+    """Memory for the streamed Allan phase of a Fig. 3a run, the same array run after run in this process.
+
+    Fresh memory is faulted in page by page on first touch (seconds for the 6 x 8e6 points of
+    a paper run on a busy machine); the runs overwrite every point they read, so the numbers do
+    not depend on it. None where the phase would not be kept in memory anyway
+    (:class:`~errbudget.analysis.allan.streaming.StreamingAllan`: a temporary file beyond its
+    ``ram_bytes`` or the memory budget), or for too few samples to count.
+    """
+    from .._validate import memory_limit
+    from ..analysis.allan.streaming import StreamingAllan
+
+    n = int(round(duration / dt))
+    if n < 3 or 8.0 * 6 * (n + 1) > min(StreamingAllan.RAM_BYTES, memory_limit()):
+        return None
+    if not _PHASE or _PHASE[0].shape[1] != n + 1:
+        _PHASE.clear()  # released before another is made
+        _PHASE.append(np.empty((6, n + 1)))
+    return _PHASE[0]
+
+
+def _fig3a_run(l, w, axis, duration, dt, taus, seed, last=True):
+    """One run of Fig. 3a: (StabilityRun, gains (3,), the pattern's axis or None, its text, wall s).
+
+    ``last``: the plan's last run, after which this process releases the phase buffer."""
     t0 = time.perf_counter()
     arr = Array.paper(l)
     m = ConstantRotation.paper(w)
     ax, u, text = _axis(axis, m.omega, arr)
-    run = stability_run(arr, m, _paper_errors(axis=ax), duration, dt, taus=taus, prior="self", seed=seed)
+    try:
+        run = stability_run(arr, m, _paper_errors(axis=ax), duration, dt, taus=taus, prior="self", seed=seed,
+                            phase_buffer=_phase_buffer(duration, dt))
+    finally:
+        if last:
+            _PHASE.clear()
     worst = worst_bias_axis(arr, m.omega)[0]
     gains = first_order_drift(arr, m.omega, pattern_directions(arr, np.stack([u, worst, m.omega])))
     return run, gains, ax, text, time.perf_counter() - t0
@@ -429,8 +460,8 @@ def fig3a_plan(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=N
     arr = Array.paper(l)
     for w in ws:  # a bad axis is refused here, before any run
         _axis(axis, ConstantRotation.paper(w).omega, arr)
-    calls = [Call(_fig3a_run, dict(l=float(l), w=w, axis=axis, duration=duration, dt=dt, taus=taus, seed=seed))
-             for w in ws]
+    calls = [Call(_fig3a_run, dict(l=float(l), w=w, axis=axis, duration=duration, dt=dt, taus=taus, seed=seed,
+                                   last=i == len(ws) - 1)) for i, w in enumerate(ws)]
     name = axis if isinstance(axis, str) else ("worst" if axis is None else "given")
     ax_arg = axis if axis is None or isinstance(axis, str) else tuple(np.asarray(axis, float))
     tau_arg = taus if isinstance(taus, str) else tuple(np.asarray(taus, float))
