@@ -68,6 +68,16 @@ def error_lines(result):
     return [line for line in result.output.splitlines() if line.strip()]
 
 
+@pytest.mark.parametrize("ext", ["npz", "nc"])
+def test_simulate_draws_its_progress_bar_on_stderr(tmp_path, ext):
+    """The bar over the run's samples is the command's (the simulator takes a callback): on stderr, to the end."""
+    res = run(["simulate", "--duration", "50", "--out", str(tmp_path / f"r.{ext}")])
+    assert res.exit_code == 0, res.output
+    assert "simulate: 100%" in res.stderr and "200/200" in res.stderr
+    assert "simulate:" not in run(["simulate", "--duration", "50", "--no-progress", "--out",
+                                   str(tmp_path / f"q.{ext}")]).stderr
+
+
 def test_simulate_defaults_writes_npz(tmp_path):
     out = tmp_path / "r.npz"
     res = run(["simulate", "--duration", "50", "--no-progress", "--out", str(out)])

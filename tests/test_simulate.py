@@ -237,3 +237,24 @@ def test_world_gravity_turns_with_the_body():
     np.testing.assert_allclose(np.linalg.norm(rr.s_hat, axis=1), 9.81, rtol=1e-12)
     with pytest.raises(ValueError, match="gravity"):
         SensorErrors(gravity=[0, 9.81])
+
+
+def test_progress_is_a_callback_called_after_each_chunk(tmp_path):
+    """simulate and simulate_to_file call progress(k) once per chunk of k samples (stability_run's convention);
+    False is no progress; True, None or text is a TypeError naming progress (no bar is drawn below the CLI)."""
+    from errbudget.analysis.simulation import simulate_to_file
+
+    arr, m = Array.paper(1.0), ConstantRotation.paper(1.0)
+    for call in (lambda p: simulate(arr, m, PAPER_NOISE, duration=250.0, dt=0.25, chunk=300, progress=p),
+                 lambda p: simulate_to_file(tmp_path / "r.nc", arr, m, PAPER_NOISE, duration=250.0, dt=0.25,
+                                            chunk=300, progress=p, overwrite=True),
+                 lambda p: simulate_to_file(tmp_path / "r.npz", arr, m, PAPER_NOISE, duration=250.0, dt=0.25,
+                                            chunk=300, progress=p, overwrite=True)):
+        seen = []
+        call(seen.append)
+        assert seen == [300, 300, 300, 100]
+        call(False)
+        call(np.False_)
+        for bad in (True, None, "no"):
+            with pytest.raises(TypeError, match="^progress: expected a callable"):
+                call(bad)
