@@ -149,6 +149,37 @@ def test_phase_buffer_reused():
         StreamingAllan(TAU0, len(y), phase_buffer=np.zeros((3, 10)))
 
 
+def test_streamed_phase_has_one_row_per_component(tmp_path):
+    """The stored phase is the components' alone, covariance or not: the pair means' long factors come from
+    the components' second differences. A (3, n + 1) buffer is taken (refused before, which wanted 6 rows);
+    the components' deviations are bit for bit those without the covariance, the correlation that of oadev to
+    rounding, with the phase in memory and in a temporary file."""
+    z = np.random.default_rng(12).standard_normal((80_000, 3))
+    y = 1e-5 * np.column_stack([z[:, 0], 0.6 * z[:, 0] + 0.8 * z[:, 1], -0.9 * z[:, 0] + 0.3 * z[:, 2]])
+    ref = oadev(y, TAU0)
+    assert np.any(2 * ref.m > 1 << 15)  # long factors: summed from the stored phase
+
+    def streamed(**kw):
+        acc = StreamingAllan(TAU0, len(y), **kw)
+        for part in np.array_split(y, 7):
+            acc.update(part)
+        out = acc.result()
+        acc.close()
+        return out
+
+    buf = np.full((3, len(y) + 1), np.nan)
+    res, plain = streamed(phase_buffer=buf), streamed(covariance=False)
+    assert not np.isnan(buf).any()  # every point written
+    np.testing.assert_array_equal(res.dev, plain.dev)
+    assert plain.corr is None
+    spilled = streamed(ram_bytes=1.0, spill_dir=tmp_path)
+    for r in (res, spilled):
+        np.testing.assert_allclose(r.dev, ref.dev, rtol=1e-12)
+        np.testing.assert_allclose(r.corr, ref.corr, rtol=0, atol=1e-9)  # rounding; a wrong pair weight is O(0.1)
+    assert np.min(ref.corr[:, 0, 2]) < -0.8 and np.max(ref.corr[:, 0, 1]) > 0.4  # the pairs are not trivial
+    assert list(tmp_path.iterdir()) == []  # the file removed
+
+
 def test_allan_covariance_and_the_total_edf():
     """The Allan covariance from the pair means equals the direct cross sum of second differences; the total's
     edf from it is C times one component's for independent components and one component's for identical ones,

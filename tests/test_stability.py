@@ -100,3 +100,14 @@ def test_bad_input():
         angle_random_walk(np.ones(3))
     with pytest.raises(ValueError, match="at least 3"):
         LineFit(3).slope()
+
+
+def test_stability_run_takes_a_phase_buffer_of_three_rows():
+    """One row of phase per component of omega (refused before, which wanted 6): the same figures, bit for bit,
+    as without a buffer, for a run long enough that its long factors are summed from the stored phase."""
+    args = (eb.Array.paper(1.0), eb.ConstantRotation.paper(0.5), eb.SensorErrors.paper(), 70_000.0, 1.0)
+    buf = np.full((3, 70_001), np.nan)
+    a, b = stability_run(*args, phase_buffer=buf, seed=3), stability_run(*args, seed=3)
+    assert np.any(2 * a.adev.m > 1 << 15) and not np.isnan(buf).any()
+    np.testing.assert_array_equal(a.adev.dev, b.adev.dev)
+    np.testing.assert_array_equal(a.adev.corr, b.adev.corr)

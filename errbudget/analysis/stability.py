@@ -433,9 +433,9 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
     progress : callable or False
         Called as ``progress(k)`` after each chunk of k samples (a bar's ``update``,
         e.g. ``tqdm(total=n).update``, fits); False (default): not called.
-    phase_buffer : ndarray, shape (6, >= n + 1), optional
+    phase_buffer : ndarray, shape (3, >= n + 1), optional
         Memory for the Allan deviation's phase, reused across runs
-        (:class:`errbudget.allan.StreamingAllan`).
+        (:class:`errbudget.allan.StreamingAllan`; one row per component of omega).
     **simulate_kw
         ``estimator``, ``prior``, ``seed``, ``chunk``, ``prior0`` (any other keyword is
         a TypeError naming it).
@@ -462,7 +462,7 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
                          f"least 3 (duration >= 3 dt)")
     if n >= 1 << 53:
         raise ValueError(f"duration: {n} samples of dt = {dt:g} s; an Allan deviation takes fewer than 2**53")
-    check_phase_room(n, 6, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
+    check_phase_room(n, 3, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
     acc = StreamingAllan(dt, n, taus=taus, n_components=3, phase_buffer=phase_buffer)
     fit = LineFit(3)
     flips = 0

@@ -404,8 +404,8 @@ _PHASE = []  # the phase buffer of this process's Fig. 3a runs, reused run after
 def _phase_buffer(duration, dt):
     """Memory for the streamed Allan phase of a Fig. 3a run, the same array run after run in this process.
 
-    Fresh memory is faulted in page by page on first touch (seconds for the 6 x 8e6 points of
-    a paper run on a busy machine); the runs overwrite every point they read, so the numbers do
+    Fresh memory is faulted in page by page on first touch (up to seconds for the 3 x 8e6
+    points of a paper run on a busy machine); the runs overwrite every point they read, so the numbers do
     not depend on it. None where the phase would not be kept in memory anyway
     (:class:`~errbudget.analysis.allan.streaming.StreamingAllan`: a temporary file beyond its
     ``ram_bytes`` or the memory budget), or for too few samples to count.
@@ -414,11 +414,11 @@ def _phase_buffer(duration, dt):
     from ..analysis.allan.streaming import StreamingAllan
 
     n = int(round(duration / dt))
-    if n < 3 or 8.0 * 6 * (n + 1) > min(StreamingAllan.RAM_BYTES, memory_limit()):
+    if n < 3 or 8.0 * 3 * (n + 1) > min(StreamingAllan.RAM_BYTES, memory_limit()):
         return None
     if not _PHASE or _PHASE[0].shape[1] != n + 1:
         _PHASE.clear()  # released before another is made
-        _PHASE.append(np.empty((6, n + 1)))
+        _PHASE.append(np.empty((3, n + 1)))
     return _PHASE[0]
 
 

@@ -12,7 +12,7 @@ import shutil
 import tempfile
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..._validate import as_int, as_positive, check_memory, format_bytes, memory_limit
 from .core import MAX_PHASE, REF_SAMPLES, as_series, column_scale, d2_sums, sq2
@@ -47,23 +47,59 @@ def _ring_update(ring, j0, npts, ms, S):
 @njit(cache=True, nogil=True)
 def _stream_phase(y, ref, scale, last, ring, j0, out):
     """Phase of a piece, x_j = x_{j-1} + (y scale - ref) (the order of numpy's cumsum; ``scale`` a power
-    of two per column, ``ref`` in scaled units), into the ring (C, L) at columns j % L and into out
-    (C, npts); last (C,) carries x across pieces."""
+    of two per column, ``ref`` in scaled units), into the ring (C, L) at columns j % L and, for its first
+    S <= C columns, into out (S, npts); last (C,) carries x across pieces."""
     C, L = ring.shape
     for c in range(C):
         x = last[c]
         rc = ring[c]
-        oc = out[c]
         s = scale[c]
         col = j0 % L
-        for i in range(y.shape[0]):
-            x += y[i, c] * s - ref[c]
-            rc[col] = x
-            oc[i] = x
-            col += 1
-            if col == L:
-                col = 0
+        if c < out.shape[0]:
+            oc = out[c]
+            for i in range(y.shape[0]):
+                x += y[i, c] * s - ref[c]
+                rc[col] = x
+                oc[i] = x
+                col += 1
+                if col == L:
+                    col = 0
+        else:
+            for i in range(y.shape[0]):
+                x += y[i, c] * s - ref[c]
+                rc[col] = x
+                col += 1
+                if col == L:
+                    col = 0
         last[c] = x
+
+
+#: as :func:`~errbudget.analysis.allan.core.sq2`'s: LLVM vectorises the sums (their order changes at rounding level)
+_FASTMATH = {"reassoc", "contract"}
+
+
+@njit(cache=True, nogil=True, fastmath=_FASTMATH)
+def _sq2_pair(a0, a1, a2, b0, b1, b2, wa, wb):
+    """sum_q (wa d_a[q] + wb d_b[q])^2, ``d = x_j - 2 x_{j-m} + x_{j-2m}`` of two phase rows (a0, a1, a2 and
+    b0, b1, b2 at j - 2m, j - m, j): a pair mean's second differences on its own scale from its
+    components' on theirs (``wa``, ``wb`` powers of two)."""
+    acc = 0.0
+    for q in range(a0.shape[0]):
+        d = wa * (a2[q] - 2.0 * a1[q] + a0[q]) + wb * (b2[q] - 2.0 * b1[q] + b0[q])
+        acc += d * d
+    return acc
+
+
+@njit(cache=True, parallel=True)
+def _pair_sums(xT, ms, pa, pb, wa, wb, out):
+    """out[k, p] = :func:`_sq2_pair` of rows pa[p], pb[p] of the phase xT (S, n) at factor ms[k]."""
+    n = xT.shape[1]
+    for k in prange(ms.shape[0]):
+        m = ms[k]
+        for p in range(pa.shape[0]):
+            ra, rb = xT[pa[p]], xT[pb[p]]
+            out[k, p] = _sq2_pair(ra[: n - 2 * m], ra[m: n - m], ra[2 * m:], rb[: n - 2 * m], rb[m: n - m],
+                                  rb[2 * m:], wa[p], wb[p])
 
 
 def check_phase_room(n, C, ms, ram_bytes, spill_dir, phase_buffer, name):
@@ -74,7 +110,8 @@ def check_phase_room(n, C, ms, ram_bytes, spill_dir, phase_buffer, name):
     n : int
         Rate samples of the run.
     C : int
-        Columns accumulated (with the covariance, the pair means too).
+        Columns of phase stored (the components: the pair means of the covariance are
+        derived from them).
     ms : array_like of int
         The averaging factors.
     ram_bytes : float
@@ -132,11 +169,14 @@ class StreamingAllan:
         An existing directory for that file (default: the system's temporary directory).
     phase_buffer : ndarray, shape (C', >= n + 1), optional
         Memory to keep the phase in, instead of allocating it (for several runs in a
-        row: fresh memory costs a page fault per 4 KiB on first touch); ``C' = C`` or,
-        with ``covariance``, ``C (C + 1) / 2`` (6 for C = 3).
+        row: fresh memory is faulted in page by page on first touch); ``C' = C``, the
+        components (a buffer of ``C (C + 1) / 2`` rows, room for the pair means, is
+        taken too: its first C rows are used).
     covariance : bool or None
         Also the components' Allan covariance (:attr:`AllanDeviation.cov`): the pair
-        means ``(y_a + y_b) / 2`` are accumulated as further columns. None (default):
+        means ``(y_a + y_b) / 2`` are accumulated as further columns (in the ring; for
+        the long factors their second differences are those of the components' stored
+        phase, so that the stored phase has C rows whatever the pairs). None (default):
         for 2 to :data:`COVARIANCE_MAX_COMPONENTS` components.
 
     Notes
@@ -191,9 +231,9 @@ class StreamingAllan:
         if buf is not None:
             if not isinstance(buf, np.ndarray):
                 raise TypeError(f"phase_buffer: expected a float64 ndarray, got {type(buf).__name__}")
-            if buf.dtype != np.float64 or buf.ndim != 2 or buf.shape[0] != self.C or buf.shape[1] < self.n + 1 \
-                    or not buf.flags.writeable:
-                raise ValueError(f"phase_buffer: expected a writeable float64 array of shape ({self.C}, >= "
+            if buf.dtype != np.float64 or buf.ndim != 2 or buf.shape[0] not in (self.n_out, self.C) \
+                    or buf.shape[1] < self.n + 1 or not buf.flags.writeable:
+                raise ValueError(f"phase_buffer: expected a writeable float64 array of shape ({self.n_out}, >= "
                                  f"{self.n + 1}), got {buf.dtype} {buf.shape}")
         short = 2 * self.ms <= self._SHORT
         self._ms_ring, self._ms_long = self.ms[short], self.ms[~short]
@@ -208,17 +248,20 @@ class StreamingAllan:
         self._scale = self._exp = None  # power of two per column (from the first samples; see oadev)
         self._first = []
         self._phase = self._file = None
+        S = self.n_out  # phase rows stored: the components (the pairs' long sums are derived from them)
+        self._pa = np.array([a for a in range(S) for b in range(a + 1, S)] if self.covariance else [], np.int64)
+        self._pb = np.array([b for a in range(S) for b in range(a + 1, S)] if self.covariance else [], np.int64)
         if self._ms_long.size:
-            where = check_phase_room(self.n, self.C, self.ms, ram_bytes, spill_dir, buf, "n")
+            where = check_phase_room(self.n, S, self.ms, ram_bytes, spill_dir, buf, "n")
             if buf is not None:
-                self._phase = buf[:, : self.n + 1]
+                self._phase = buf[:S, : self.n + 1]
                 self._phase[:, 0] = 0.0
             elif where is None:
-                self._phase = np.zeros((self.C, self.n + 1))
+                self._phase = np.zeros((S, self.n + 1))
             else:
                 fd, self._path = tempfile.mkstemp(prefix="errbudget-allan-", suffix=".f64", dir=spill_dir)
                 self._file = os.fdopen(fd, "w+b")
-                self._file.write(np.zeros(self.C).tobytes())
+                self._file.write(np.zeros(S).tobytes())
 
     @property
     def count(self):
@@ -263,8 +306,8 @@ class StreamingAllan:
         j0, npts = self._j, len(y)
         if self._phase is not None:
             out = self._phase[:, j0:j0 + npts]  # written in place
-        else:
-            out = np.empty((self.C, npts))
+        else:  # the file's rows, or none (no long factor)
+            out = np.empty((self.n_out if self._file is not None else 0, npts))
         _stream_phase(y, self._ref, self._scale, self._last, self._ring, j0, out)
         _ring_update(self._ring, j0, npts, self._ms_ring, self._S_ring)
         if self._file is not None:
@@ -285,22 +328,39 @@ class StreamingAllan:
         S = np.zeros((len(self.ms), self.C))
         S[: len(self._ms_ring)] = self._S_ring  # ms is sorted: the short factors come first
         long_rows = slice(len(self._ms_ring), len(self.ms))
+        wa, wb = self._pair_weights()
         if self._phase is not None:
             part = np.zeros((len(self._ms_long), self.C))
-            d2_sums(self._phase, self._ms_long, part)
+            d2_sums(self._phase, self._ms_long, part)  # the components' columns
+            if self.covariance:
+                pairs = np.zeros((len(self._ms_long), self.C - self.n_out))
+                _pair_sums(self._phase, self._ms_long, self._pa, self._pb, wa, wb, pairs)
+                part[:, self.n_out:] = pairs
             S[long_rows] = part
         elif self._file is not None:
             self._file.flush()
-            npts, row = self.n + 1, 8 * self.C
+            npts, rows = self.n + 1, self.n_out
             for k, m in enumerate(self._ms_long, start=len(self._ms_ring)):
                 for a in range(2 * m, npts, self._BLOCK):
                     b = min(a + self._BLOCK, npts)
-                    blk = [np.fromfile(self._path, dtype=np.float64, count=(b - a) * self.C,
-                                       offset=(a - s) * row).reshape(b - a, self.C).T.copy() for s in (2 * m, m, 0)]
-                    for c in range(self.C):
+                    blk = [np.fromfile(self._path, dtype=np.float64, count=(b - a) * rows,
+                                       offset=(a - s) * 8 * rows).reshape(b - a, rows).T.copy()
+                           for s in (2 * m, m, 0)]
+                    for c in range(rows):
                         S[k, c] += sq2(blk[0][c], blk[1][c], blk[2][c])
+                    for p, (ia, ib) in enumerate(zip(self._pa, self._pb), start=rows):
+                        S[k, p] += _sq2_pair(blk[0][ia], blk[1][ia], blk[2][ia], blk[0][ib], blk[1][ib], blk[2][ib],
+                                             wa[p - rows], wb[p - rows])
         out = record_from_sums(S, self.ms, self.n, self.tau0, self._exp)
         return split_covariance(out, self.n_out) if self.covariance else out
+
+    def _pair_weights(self):
+        """``wa, wb`` (P,): a pair mean's second difference on its own scale from its components' on theirs,
+        ``0.5 scale_p / scale_a`` and ``0.5 scale_p / scale_b`` (powers of two)."""
+        if not self.covariance or self._scale is None:
+            return np.zeros(0), np.zeros(0)
+        p = np.arange(self.n_out, self.C)
+        return 0.5 * self._scale[p] / self._scale[self._pa], 0.5 * self._scale[p] / self._scale[self._pb]
 
     def close(self):
         """Release the stored phase and remove the temporary file, if any."""
