@@ -27,9 +27,9 @@ function depends on the geometry, so a new array costs no compilation.
 Compiled functions are cached on disk across processes (:func:`cache_dir`): the C
 code CasADi generates is compiled once with the system's C compiler into a shared
 object keyed on the function, the errbudget version and the source of the modules
-that define it; other processes load it in milliseconds. Without
-a C compiler the function is kept in CasADi's serialised form (its interpreter, about
-5 times slower, with a warning). Writers go through a private temporary file and an
+that define it; other processes load it instead of compiling. Without
+a C compiler the function is kept in CasADi's serialised form (run by its interpreter,
+slower, with a warning). Writers go through a private temporary file and an
 atomic rename, so concurrent processes never read a partial file. The directory is
 private (mode 0700, owned by the user, no symbolic link, checked with its parent before
 every load and store; every directory above them owned by root or the user and not
@@ -253,7 +253,7 @@ def _compile_so(fun, path):
         res = subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", so, src], capture_output=True, text=True)
         if res.returncode != 0:
             warnings.warn(f"errbudget: C compilation failed ({res.stderr.strip().splitlines()[:1]}); using CasADi's "
-                          "interpreter (about 5x slower)", stacklevel=4)
+                          "interpreter (slower)", stacklevel=4)
             return False
         os.chmod(so, 0o700)
         _check_cache_dir(path.parent)  # again: the compiler ran for a while
@@ -440,7 +440,7 @@ def _estimator_function(estimator, offdiag, frame_angle):
         out = ca.cse(ca.vertcat(w_hat, ca.vec(ca.densify(ca.jacobian(w_hat, W)))))
         return ca.Function("estimator_jacobian", [W, u], [out], ["W", "u"], ["out"])
 
-    frame = f"|frame {frame_angle!r}" if frame_angle else ""  # the paper's frame keeps its former key
+    frame = f"|frame {frame_angle!r}" if frame_angle else ""  # the paper's frame (angle 0): no frame in the key
     return cached_function(f"estimator|{estimator}|{offdiag}{frame}".encode(), "estimator_jacobian", build)
 
 
@@ -469,8 +469,8 @@ def element_function():
         zz = ca.vertcat(*z)
         J = ca.substitute(ca.jacobian(y, zz), zz, ca.DM.zeros(zz.shape[0]))
         one = ca.Function("element_jacobian_1", [w, a, s, r, d], [ca.cse(ca.vec(ca.densify(J)))])
-        # ELEMENT_BATCH elements per call: the compiled loop, not a call per element (CasADi's cost of
-        # one call, ~0.5 us, is ten times the arithmetic)
+        # ELEMENT_BATCH elements per call: the compiled loop, not a call per element (CasADi's fixed cost of
+        # a call is many times one element's arithmetic)
         many = one.map(ELEMENT_BATCH, "serial")
         ins = [ca.SX.sym(n, 3, ELEMENT_BATCH) for n in ("w", "a", "s", "r", "d")]
         return ca.Function("element_jacobian", ins, [many(*ins)], ["omega", "alpha", "s", "r", "d"], ["dy_dz"])
@@ -663,8 +663,9 @@ def evaluate(fun, inputs, size, maps=None, batch=1):
     Returns
     -------
     ndarray, shape (n, size)
-        CasADi's column-major (size, n) result is numpy's C-ordered (n, size);
-        converting a DM would cost ten times the evaluation.
+        CasADi's column-major (size, n) result is numpy's C-ordered (n, size), written in
+        place: a DM and its conversion would cost many times the evaluation
+        (:doc:`/theory/estimation_notes`).
     """
     n_rows = len(inputs[0])
     size = fun.size1_out(0) * fun.size2_out(0) // batch if size is None else size

@@ -4,25 +4,16 @@
 :mod:`errbudget.analysis.compiled` at one configuration and asks each error-source
 record of :data:`errbudget.model.sources.SOURCES` that is switched on for its rows
 (:meth:`~errbudget.model.sources.Source.moments`): a covariance (random sources) or
-an offset (systematic ones) of ``omega_hat - omega``, to first order. Today:
-
-``white noise``
-    ``J_noise diag(sigma^2 / n_avg) J_noise^T``: white noise per sample, averaged over
-    ``average`` samples (``n_avg``; the Allan deviation of white noise falls the same
-    way, ``sigma(tau) = sigma(tau0) sqrt(tau0/tau)``, :mod:`errbudget.analysis.allan`).
-``bias drift``
-    After ``duration`` T the bias of head k is ``(rate T + walk sqrt(T) z_k) u_k``. For
-    given directions (``'worst'``, ``'same'`` or an array) the ramp is an offset
-    ``J_bias vec(rate T u)``, the walk a covariance; for ``'random'`` directions both
-    are covariances with ``E[u u^T] = I/3``. Without ``duration`` the row is left out
-    (stated in :attr:`Budget.assumptions`).
-``position error``, ``misalignment``
-    ``delta_r`` (``theta``) along random unit directions (axes):
-    ``delta_r^2/3 J J^T``; given directions (axes): an offset. The misalignment's
-    Jacobian holds the specific force (``specific_force`` minus ``gravity`` at t = 0):
-    this is where gravity enters.
-``scale factor``
-    ``kappa^2 J_sf J_sf^T`` for independent per-element errors of rms ``kappa``.
+an offset (systematic ones) of ``omega_hat - omega``, to first order. A random source of
+covariance ``Sigma`` on its block gives ``J Sigma J^T``, ``J`` the Jacobian of omega_hat with
+respect to the block; a systematic one along given directions (or axes) the offset
+``J delta``, and along random ones a covariance (``E[u u^T] = I/3``). Which sources there
+are, and which inputs each row needs (``average`` for white noise, ``duration`` or ``dt``
+for the bias drift and some noise processes: a row that cannot be formed is left out and
+said so in :attr:`Budget.assumptions`), is each record's: the sources are listed, generated from
+:data:`~errbudget.model.sources.SOURCES`, in the documentation's theory pages
+(:doc:`/theory/sources`). The misalignment's rows hold the specific force (``specific_force``
+minus ``gravity`` at t = 0): this is where gravity enters.
 
 Where the linearisation is singular the budget is refused (a ValueError naming
 ``omega``, with the reason and the index of the configuration), never NaN: the naive
@@ -449,8 +440,8 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
         raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
     w = as_vectors(omega, "omega").reshape(-1, 3)
     n = len(w)
-    # the peak of the rows and Jacobians of n configurations (measured with tracemalloc: 4.6 kB a configuration for
-    # the paper's 12 elements, 28 kB for 120): 256 (8 + E) bytes
+    # a bound on the peak of the rows and Jacobians of n configurations, 256 (8 + E) bytes each (its measure:
+    # docs/theory/estimation_notes.rst)
     check_memory(256.0 * (8 + array.n_elements) * n, "omega", f"the budgets of {n:.4g} configurations of "
                  f"{array.n_elements} elements", hint="pass omega in batches")
     if n == 0:

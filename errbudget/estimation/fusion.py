@@ -19,9 +19,8 @@ state
     self-contained prior) shares each a_k between two steps; in xi the step's noise is
     ``w = -dt a_{k-1}``, white, of covariance Q:
     ``xi_k = xi_{k-1} + dt (alpha_hat_{k-1} + alpha_hat_k)/2 + w``.
-    (The previous sample's alpha alone, Euler's rule, left an integration error on the
-    paper's trajectory at 1 rad/s that made the filter 4.7 times worse than the paper's
-    estimator.)
+    The trapezoid rather than the previous sample's alpha alone (Euler's rule), whose
+    integration error on a turning trajectory would dominate the filter's error.
 update
     with ``z_k = h(xi_k) + e_k``, ``e_k = v_k - dt/2 H a_k`` (linearised, H = dh/domega
     (6, 3) at the prediction), ``R_e = cov(e) = R - dt/2 (H C + C^T H^T) + H (Q/4) H^T``,
@@ -37,16 +36,13 @@ correlations
     - the next prediction starts from ``xi^+ + J e_hat``, of covariance
       ``(I - J H) P^+ (I - J H)^T + Q'``.
 
-    Leaving these out (R and Q alone, omega as the state) made the filter's own std wrong
-    by up to 16 % (measured along (0.071, 0.94, -0.334) and (0.88, 0.176, -0.44), 0.03 to
-    10 rad/s; right along (1,1,1) only) and its error 5 to 10 % larger. With them, its own
-    std is within 7 % of its Monte-Carlo error (1000 runs, benchmarks/low_rate.py) at every
-    rate from 1e-4 to 10 rad/s on the paper's trajectory, and on a constant rotation (the
-    sign aside) at every rate but 1e-3 rad/s, where it is 0.79 to 0.83 times the error. There
-    the error is half of |omega|; the exact posterior of the same model (a particle filter on
-    the same readings, benchmarks/low_rate_posterior.py, 400 runs) is 0.88 to 0.91 times its
-    error, with the filter's mean error (9.38e-4 rad/s): at that signal-to-noise ratio a
-    posterior covariance is itself about 10 % too small.
+    Without these terms (R and Q alone, omega as the state) the filter's own std is not
+    its error (except along special directions of omega, such as (1,1,1)) and its error
+    is larger. With them its own std follows its Monte-Carlo error from 1e-4 to 10 rad/s;
+    where the error is comparable with |omega| (a constant rotation near 1e-3 rad/s on the
+    paper's layout) it is too small, as is the covariance of the exact posterior of the
+    same model there. The figures, and the benchmarks that print them:
+    :doc:`/theory/estimation_notes`.
 
 Q, R and C are derived, not tuned: both parts of W are linear in the readings
 (``x = P_ls y``, :attr:`errbudget.Array.pinv`), so with white noise ``sigma_e`` per
@@ -61,9 +57,9 @@ direction (or, with none, ``omega . (1,1,1) >= 0``), and
 constant rotation the sign of omega is not observable by accelerometers at all (W is
 even in omega and alpha = 0), so some convention must set it.
 
-The compiled filter runs at 3.2e6 to 3.4e6 samples/s on one core, 1.2e6 to 2.1e6 with the least squares of the
-readings (benchmarks/bench_fused.py: 74 to 109 times a per-sample numpy implementation of the same equations,
-3.3e-16 rad/s apart).
+The filter is compiled (:func:`run_chunk`, one chunk of samples a call); its speed against a
+per-sample numpy implementation of the same equations is ``benchmarks/bench_fused.py``'s
+(:doc:`/theory/estimation_notes`).
 """
 from __future__ import annotations
 
@@ -510,8 +506,8 @@ def _inv3(A, out):  # pragma: no cover - compiled
 
     A determinant out of the normal float range (an ``A`` of 1e-300 or 1e200, whose cube under- or overflows)
     falls back to the adjugate of the unit-diagonal ``D^-1/2 A D^-1/2`` (``D = diag(A)``), scaled back: its
-    determinant is returned. The common path is written out here, the fallback a call of its own: nesting an
-    inlined helper with the range check cost the compiled filter 13 % (3.2e6 against 3.7e6 samples/s).
+    determinant is returned. The common path is written out here, the fallback a call of its own, so that the
+    inlined path stays small (an inlined helper nested here slowed the filter: :doc:`/theory/estimation_notes`).
     """
     c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[1, 2]
     c01 = A[0, 2] * A[1, 2] - A[0, 1] * A[2, 2]

@@ -13,9 +13,10 @@ state
       turn-on bias, with a large initial variance);
     - Gauss-Markov terms ``u_j`` for the bias instability B, with correlation times
       ``tc_j`` and variances ``B^2 v_j``. They are the fit of
-      :class:`errbudget.model.noise.Flicker` with one term a decade (7 terms, flat within
-      1.2 % over 1 to 1e5 s), the same construction as the simulated gyro's (two a
-      decade), so the filter's bias model is the datasheet's.
+      :class:`errbudget.model.noise.Flicker` with :data:`FLICKER_TERMS_PER_DECADE` term a
+      decade over 1 to 1e5 s, the same construction as the simulated gyro's (two a
+      decade), so the filter's bias model is the datasheet's (its flatness:
+      :doc:`/theory/estimation_notes`).
 
     The rate ramp R is not in the state.
 prediction
@@ -31,21 +32,19 @@ correlations
     ``e = v - dt/2 H_omega a`` (the gyro's rows too) with covariance R_e and
     cross-covariance ``M`` with the next step's noise of xi; ``omega_hat = xi^+ + J e_hat/2``
     and the next prediction starts from ``xi^+ + J e_hat``, ``J = M R_e^-1``. Without them
-    the hybrid's Allan deviation at 0.25 s was 1.16 times the fused filter's alone (which
-    has them), on the paper's array and the HG1700 at 1 rad/s.
+    the hybrid's short-term Allan deviation is above the fused filter's alone, which has
+    them (:doc:`/theory/estimation_notes`).
 
-Every covariance comes from the sensors' figures; nothing is tuned. The start is the
-first gyro reading ``g_0``: ``omega = g_0`` with a variance 1e6 times the reading's (the
-first update, which reads ``g_0`` and the array's first sample, then makes the posterior
-without counting ``g_0`` twice), and zero bias states with the variances of their
-stationary processes, ``(10 B + |b|)^2 + N^2/dt`` for the random walk (it carries the
-unknown turn-on bias; ``b`` the datasheet's constant bias; ``turn_on_bias`` of
-:class:`~errbudget.estimation.protocol.HybridEstimator` replaces it). The first sample's
-null-space estimate of the array (the fused filter's start) is not used: below about
-0.03 rad/s it is off by far more than the gyro, and a start from it left the hybrid at
-1e-3 rad/s with a mean error of 7.9e-4 rad/s, 6.8 times its gyroscope's alone and 12
-times its error from the gyro's reading (6.7e-5 rad/s; HG1700 and the paper's array,
-2000 s).
+Every covariance comes from the sensors' figures; nothing is tuned. The start is the first
+gyro reading ``g_0``: ``omega = g_0`` with a variance 1e6 times the smaller of the
+reading's and the array's first sample's (the first update, which reads ``g_0`` and the
+array's first sample, then makes the posterior without counting ``g_0`` twice), and zero
+bias states with the variances of their stationary processes, ``(10 B + |b|)^2 + N^2/dt``
+for the random walk (it carries the unknown turn-on bias; ``b`` the datasheet's constant
+bias; ``turn_on_bias`` of :class:`HybridEstimator` replaces it). The first sample's
+null-space estimate of the array (the fused filter's start) is not used: at low rates it
+is off by far more than the gyro, and a hybrid started from it ends a run far worse than
+its gyroscope alone (:doc:`/theory/estimation_notes`).
 """
 from __future__ import annotations
 
@@ -61,7 +60,7 @@ from .fusion import SINGULAR_CONDITION, alpha_of, cholesky_in_place, correlated_
 __all__ = ["FLICKER_TERMS_PER_DECADE", "HybridEstimator", "TURN_ON_BIAS_MAX", "hybrid_model", "run_hybrid_chunk"]
 
 #: the largest ``turn_on_bias`` of :class:`HybridEstimator`, rad/s: its square, a variance of the filter's state, is
-#: then 1e300, within the float range with room for the filter's sums (1e200 made them overflow)
+#: then 1e300, within the float range with room for the filter's sums
 TURN_ON_BIAS_MAX = 1e150
 
 #: Gauss-Markov terms a decade of the filter's model of the bias instability
@@ -315,8 +314,8 @@ class _HybridRun(EstimatorRun):
         That variance is 1e6 times the smaller of the gyro reading's (its white noise and bias states) and the
         array's first sample's along its worst direction (``1 / lambda_min(H^T R_e^-1 H)`` at ``g0``): both bound
         the posterior's in every direction. Not larger: a variance 1e6 times the gyro's alone, when the array
-        reads omega far better (a large turn-on bias, a high rate), made the update's covariance singular in
-        float64 (a bare LinAlgError at |omega| = 3e4 rad/s, or a turn-on bias of 10 rad/s at 1 rad/s)."""
+        reads omega far better (a large turn-on bias, a high rate), makes the update's covariance singular in
+        float64."""
         self.x[:3] = g0
         var = np.array(self.model["stationary"], float)
         white = self.gyro.arw * self.gyro.arw / self.dt

@@ -19,8 +19,8 @@ hands each chunk's directions to the estimator (:mod:`errbudget.estimation.proto
 """
 from __future__ import annotations
 
-# numpy is imported where it is used: the command line reads PRIORS without loading it
-# (errbudget --help stays under 0.3 s)
+# numpy is imported where it is used: the command line reads PRIORS without loading it (errbudget --help's
+# start-up: benchmarks/bench_startup.py)
 
 __all__ = ["GyroPrior", "PRIORS", "RunPrior", "check_directions", "parse_prior", "run_prior"]
 

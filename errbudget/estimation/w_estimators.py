@@ -30,8 +30,9 @@ Four ways from M to omega, each fixing the global sign by an a-priori ``u``
     noise the two null eigenvalues of M are 0 and this is ``sqrt(tr M)``; with noise
     it counts their noise half, which ``tr M`` counts whole.
 ``'nullspace_trace'``
-    The same direction scaled to ``sqrt(-tr(W_S)/2) = sqrt(tr M)`` (the former
-    ``'nullspace'``).
+    The same direction scaled to ``sqrt(-tr(W_S)/2) = sqrt(tr M)``, which counts the noise
+    on the null eigenvalues whole (its efficiency against ``'nullspace'``'s:
+    :doc:`/theory/estimation_notes`).
 
 For an array in ``'offdiag'`` mode (nine single-axis layout) the diagonal of M is
 completed from the off-diagonal entries, ``M_ii = M_ij M_ik / M_jk`` (rank one). This
@@ -70,7 +71,7 @@ A-priori direction ``u`` (the ``prior`` argument):
     from ``prior0``; a recurrence, compiled;
 array, shape (n, 3)
     given directions, e.g. an external gyro ``omega + sigma_g z``
-    (:func:`gyro_prior`).
+    (:class:`~errbudget.estimation.priors.GyroPrior`).
 """
 from __future__ import annotations
 
@@ -631,7 +632,7 @@ class WEstimator(Estimator):
     frame_angle : float
         ``'rotated'`` only: the free rotation of the rotated frame about
         ``(1,1,1)/sqrt(3)``, rad (``Q = R(frame_angle) Q_0``; 0 is the paper's frame,
-        the angle matters modulo ``2 pi/3``; :func:`errbudget.analysis.design.optimal_frame`
+        the angle matters modulo ``2 pi/3``; :func:`errbudget.analysis.frames.optimal_frame`
         finds the one of least linearised error for an array).
     form : WForm, optional
         The estimator's form (default ``W_FORMS[name]``).
