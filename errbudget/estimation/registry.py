@@ -19,6 +19,9 @@ name                 consumes     module    what it is
 ``hybrid``           W            hybrid    a Kalman filter on omega and a gyroscope's bias,
                                             fusing the gyroscope (the run's prior, which it
                                             needs) with the array; a filter
+``rts``              W            smoother  the fixed-interval (Rauch-Tung-Striebel) smoother of
+                                            ``fused``, for a run of one chunk (a recorded run:
+                                            :func:`~errbudget.estimation.smoother.rts_smooth`)
 ===================  ===========  ========  ==================================================
 
 (``W``: :mod:`.w_estimators`, where a new estimator from W is an entry of
@@ -43,6 +46,7 @@ _ENTRIES = (
     ("fused", "filters", "FusedEstimator", ()),
     ("integrate", "filters", "IntegrateEstimator", ()),
     ("hybrid", "hybrid", "HybridEstimator", ()),
+    ("rts", "smoother", "RTSSmoother", ()),
 )
 #: names of every built-in estimator
 METHODS = tuple(e[0] for e in _ENTRIES)
@@ -53,11 +57,10 @@ _made = {}  # ESTIMATORS, once made
 def _estimators():
     """ESTIMATORS, made on first use (importing the records' modules)."""
     if not _made:
-        from . import filters, hybrid, ml, w_estimators
+        from importlib import import_module
 
-        modules = {"w_estimators": w_estimators, "ml": ml, "filters": filters, "hybrid": hybrid}
         for name, module, cls, args in _ENTRIES:
-            _made[name] = getattr(modules[module], cls)(*args)
+            _made[name] = getattr(import_module(f".{module}", __package__), cls)(*args)
     return _made
 
 
