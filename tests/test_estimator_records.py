@@ -25,6 +25,7 @@ DECLARED = {
     "fused": Capabilities("W", True, True, False, "steady_state"),
     "integrate": Capabilities("W", True, True, False, None),
     "hybrid": Capabilities("W", True, True, True, None),
+    "rts": Capabilities("W", True, True, False, None),
 }
 
 
@@ -183,7 +184,8 @@ def test_the_cycle_check_sees_a_cycle():
 
 
 def test_no_import_cycle_inside_estimation():
-    """Module-level and function-level relative imports of errbudget/estimation/*.py form no cycle."""
+    """Module-level and function-level relative imports of errbudget/estimation/*.py (and the registry's imports of
+    the modules its entries name) form no cycle."""
     here = PACKAGE / "estimation"
     mods = {p.stem for p in here.glob("*.py")}
     graph = {m: set() for m in mods}
@@ -193,5 +195,7 @@ def test_no_import_cycle_inside_estimation():
                 for t in ([node.module] if node.module else [a.name for a in node.names]):
                     if t.split(".")[0] in mods:
                         graph[p.stem].add(t.split(".")[0])
-    assert graph["registry"] >= {"w_estimators", "ml", "filters", "hybrid"}  # the scan sees lazy imports
+    # the registry imports its records' modules by the names in its entries (importlib): those are its edges
+    graph["registry"] |= {module for _, module, _, _ in registry._ENTRIES}
+    assert graph["registry"] >= {"w_estimators", "ml", "filters", "hybrid", "smoother"}
     assert import_cycle(graph) is None, import_cycle(graph)
