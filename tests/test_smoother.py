@@ -152,10 +152,14 @@ def test_the_record_refuses_a_second_chunk():
 
 def test_a_record_too_large_for_the_memory_budget_is_refused(monkeypatch):
     r = _run(eb.ConstantRotation.paper(0.1), 1, duration=50.0)
+    W = np.ascontiguousarray(r.W_hat)
     monkeypatch.setenv("ERRBUDGET_MEMORY_LIMIT", str(BYTES_PER_SAMPLE * 100))
-    with pytest.raises(ValueError, match=r"^W: the RTS smoother of 200 samples \(384 B a sample\) needs"):
-        rts_smooth(r.W_hat, ARRAY, SIGMA, DT)
-    rts_smooth(r.W_hat[:100], ARRAY, SIGMA, DT)  # at the limit: smoothed
+    with pytest.raises(ValueError, match=r"^W: the RTS smoother of 200 samples \(336 B a sample\) needs"):
+        rts_smooth(W, ARRAY, SIGMA, DT)
+    rts_smooth(W[:100], ARRAY, SIGMA, DT)  # at the limit: smoothed
+    # a run's W_hat is a view of its rows: copied first, and counted
+    with pytest.raises(ValueError, match=r"^W: the RTS smoother of 100 samples \(408 B a sample, a copy of W"):
+        rts_smooth(r.W_hat[:100], ARRAY, SIGMA, DT)
 
 
 @pytest.mark.parametrize("W, match", [(np.zeros((5, 9)), "^W: expected"), (np.zeros((0, 3, 3)), "^W: expected"),

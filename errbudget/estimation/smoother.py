@@ -44,11 +44,15 @@ It needs the whole record, so it is fed one of two ways:
   (ValueError naming ``chunk``): a run of several chunks is smoothed with
   :func:`rts_smooth` on its recorded W.
 
-Memory: :data:`BYTES_PER_SAMPLE` (384 B) a sample, beside the caller's W: 48 floats, the
-filter's output (omega_hat, alpha_hat, std: 9), its states (``xi_k|k``, ``xi_k+1|k``: 6),
-the three 3 x 3 matrices ``P_k|k``, ``P_k+1|k``, ``G_k`` (27, kept full for the backward
-pass), and the smoothed omega and std (6). A run above the memory budget
-(:func:`errbudget._validate.check_memory`) is refused before anything is allocated.
+Memory: :data:`BYTES_PER_SAMPLE` (336 B) a sample at its peak (the forward pass), beside
+the caller's W: 42 float64, the filter's output (omega_hat, alpha_hat, std: 9), its states
+(``xi_k|k``, ``xi_k+1|k``: 6) and the three 3 x 3 matrices ``P_k|k``, ``P_k+1|k``, ``G_k``
+(27, kept full for the backward pass); the smoothed omega and std (6) are made once
+``xi_k+1|k`` and ``P_k+1|k`` are freed. A W that is not C-contiguous float64 (a run's
+``W_hat`` is a view of its least-squares rows) is copied first: 72 B a sample more
+(measured with tracemalloc on 8e4 samples: 336 B and 418 B a sample). A run above the
+memory budget (:func:`errbudget._validate.check_memory`) is refused before anything is
+allocated.
 """
 from __future__ import annotations
 
@@ -65,8 +69,8 @@ from .fusion import (alpha_of, check_sigma, cholesky_in_place, correlated_noise,
 
 __all__ = ["BYTES_PER_SAMPLE", "RTSSmoother", "Smoothed", "rts_backward", "rts_smooth"]
 
-#: bytes a sample of the smoother's working arrays (48 float64: see the module docstring), beside its input
-BYTES_PER_SAMPLE = 8 * 48
+#: bytes a sample of the smoother's working arrays at their peak (42 float64: the module docstring), beside its input
+BYTES_PER_SAMPLE = 8 * 42
 
 
 @dataclass(frozen=True)
@@ -142,6 +146,8 @@ def _forward(X, Q, R, C, dt, state, w, a, std, xf, xp, Pf, Pn, G):  # pragma: no
             return k
         for i in range(3):
             w[k, i], a[k, i], std[k, i] = w1[0, i], a1[0, i], s1[0, i]
+            if k > 0:  # xi_k|k-1 of the previous sample: its trapezoid, now that this sample's alpha_hat is known
+                xp[k - 1, i] += hdt * (a[k - 1, i] + a[k, i])
             xf[k, i] = 2.0 * w1[0, i] - state[i]  # omega_hat = xi+ + J e/2, the state xi+ + J e
             xp[k, i] = state[i]
             for j in range(3):
@@ -266,7 +272,6 @@ def _smooth_rows(X, Q, R, C, dt, state):
     bad = _forward(X, Q, R, C, dt, state, w, a, std, xf, xp, Pf, Pn, G)
     if bad >= 0:
         return None, bad, "forward"
-    xp[:-1] += 0.5 * dt * (a[:-1] + a[1:])  # xi_k+1|k: the next sample's trapezoid
     rts_backward(xf, Pf, xp, Pn, G)
     del xp, Pn
     ws, ss = w.copy(), std.copy()  # the last sample stays the filter's
@@ -340,8 +345,10 @@ def rts_smooth(W, array, sigma, dt, direction=None, P0=None):
         raise ValueError(f"W: expected the least-squares W of each sample, shape (n, 3, 3) with n >= 1, got "
                          f"{getattr(Wa, 'shape', type(W).__name__)}")
     n = len(Wa)
-    check_memory(float(n) * BYTES_PER_SAMPLE, "W", f"the RTS smoother of {n:.4g} samples ({BYTES_PER_SAMPLE} B a "
-                 "sample)", hint="smooth the run in shorter records")
+    copy = 0 if Wa.dtype == np.float64 and Wa.flags.c_contiguous else 72  # W as contiguous (n, 9) rows
+    check_memory(float(n) * (BYTES_PER_SAMPLE + copy), "W", f"the RTS smoother of {n:.4g} samples "
+                 f"({BYTES_PER_SAMPLE + copy} B a sample{', a copy of W included' if copy else ''})",
+                 hint="smooth the run in shorter records")
     X = np.ascontiguousarray(as_array(Wa, "W").reshape(n, 9))
     s = check_sigma(sigma, array.n_elements)
     dt = as_positive(dt, "dt", "s")
