@@ -38,8 +38,8 @@ from pathlib import Path
 
 __all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
            "check_writable", "committed", "held", "hold_signals", "ignore_signals", "received", "release_signals",
-           "replace_text", "restore_signals", "signal_name", "sticky_signals", "sticky_sigint", "write_bytes",
-           "write_text"]
+           "replace_text", "restore_signals", "signal_name", "signals_held", "sticky_signals", "sticky_sigint",
+           "write_bytes", "write_text"]
 
 _HANDLED = ("SIGINT", "SIGTERM", "SIGHUP")
 #: the signals that stop a command of errbudget's command line like Ctrl-C (those the platform has)
@@ -47,7 +47,7 @@ HANDLED_SIGNALS = tuple(getattr(signal, n) for n in _HANDLED if hasattr(signal, 
 
 _PENDING = [False]  # the first signal received by the sticky handler (its number; False: none), maybe swallowed
 _COMMITTED = []  # absolute paths renamed into place by atomic_path / atomic_dir (see committed())
-_HOLD = [0, []]  # depth of _signals_held, and the signals the sticky handler received while held
+_HOLD = [0, []]  # depth of signals_held, and the signals the sticky handler received while held
 
 
 class Interrupted(KeyboardInterrupt):
@@ -89,7 +89,7 @@ def signal_name(signum):
 
 
 def _sticky_handler(signum, frame):
-    """Record the signal; raise :class:`Interrupted` unless signals are held (:func:`_signals_held`), where it is
+    """Record the signal; raise :class:`Interrupted` unless signals are held (:func:`signals_held`), where it is
     raised when the hold ends."""
     if not _PENDING[0]:
         _PENDING[0] = int(signum)
@@ -186,7 +186,7 @@ def check_interrupt():
 def committed():
     """The files and directories renamed into place since :func:`sticky_signals`, as absolute paths, in order.
 
-    Recorded with the rename, while the signals are held (:func:`_signals_held`): a
+    Recorded with the rename, while the signals are held (:func:`signals_held`): a
     path is in this list if and only if its new contents are in place, whatever
     moment an interrupt came at. The command line compares it with the outputs a
     command declared to tell an interrupt after the output was complete from one
@@ -200,7 +200,7 @@ def _record_commit(path):
 
 
 @contextlib.contextmanager
-def _signals_held(signals=None):
+def signals_held(signals=None):
     """Signals (default: :data:`HANDLED_SIGNALS`) held back for the duration and delivered when it ends (main
     thread only).
 
@@ -214,6 +214,11 @@ def _signals_held(signals=None):
     the block ends: a Python handler is called (``default_int_handler``:
     KeyboardInterrupt, now), a default action is taken by sending the signal again
     (SIGTERM's: the process ends, after the block); an ignored signal is not touched.
+
+    Parameters
+    ----------
+    signals : iterable of int, optional
+        The signals to hold (default :data:`HANDLED_SIGNALS`).
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -269,7 +274,8 @@ def release_signals():
         raise Interrupted(sig)
 
 
-_sigint_held = _signals_held  # its former name (it held SIGINT only)
+_signals_held = signals_held  # its former name, for callers not yet moved to the public one
+_sigint_held = signals_held  # an older name (it held SIGINT only)
 
 
 #: bytes the temporary file's name adds to the target's: ``.<name>.<8 random>.part`` (:func:`atomic_path`)
@@ -357,7 +363,7 @@ def check_writable(path, overwrite=False, name="path"):
     if not base.is_dir():
         raise ValueError(f"{name}: {str(base)!r} is not a directory")
     try:  # the one reliable test (root passes every permission check; /proc refuses any new file)
-        with _signals_held():
+        with signals_held():
             fd, probe = tempfile.mkstemp(prefix=".errbudget-check.", suffix=".part", dir=base)
             os.close(fd)
             os.unlink(probe)
@@ -405,7 +411,7 @@ def atomic_path(path, overwrite=False, name="path"):
     The one mechanism of every file errbudget writes (:func:`atomic_write` opens it; a
     writer that opens files by name, such as HDF5, takes the path itself): the temporary
     file ``.<name>.<random>.part`` is flushed to disk (fsync) and renamed with the signals
-    held back (:func:`_signals_held`; the rename is recorded in :func:`committed`); an error
+    held back (:func:`signals_held`; the rename is recorded in :func:`committed`); an error
     or an interrupt at any moment removes it and leaves ``path`` as it was.
 
     Parameters
@@ -430,7 +436,7 @@ def atomic_path(path, overwrite=False, name="path"):
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp, done = None, False
     try:
-        with _signals_held():  # its name is known (for the clean-up) once it exists
+        with signals_held():  # its name is known (for the clean-up) once it exists
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
             os.close(fd)
         yield tmp
@@ -439,7 +445,7 @@ def atomic_path(path, overwrite=False, name="path"):
             os.fsync(fd)
         finally:
             os.close(fd)
-        with _signals_held():
+        with signals_held():
             if not overwrite and (path.exists() or path.is_symlink()):
                 raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
             os.chmod(tmp, 0o666 & ~_umask())
@@ -449,7 +455,7 @@ def atomic_path(path, overwrite=False, name="path"):
     finally:
         if not done and tmp is not None:
             try:
-                with _signals_held():
+                with signals_held():
                     with contextlib.suppress(FileNotFoundError):
                         os.unlink(tmp)
             finally:  # a second signal that came before the hold began
@@ -498,11 +504,11 @@ def atomic_dir(path):
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp, done = None, False
     try:
-        with _signals_held():  # its name is known (for the clean-up) once it exists
+        with signals_held():  # its name is known (for the clean-up) once it exists
             tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent))
         yield tmp
         os.chmod(tmp, 0o777 & ~_umask())
-        with _signals_held():
+        with signals_held():
             old = None
             try:
                 if path.exists() or path.is_symlink():
@@ -522,7 +528,7 @@ def atomic_dir(path):
                 shutil.rmtree(old, ignore_errors=True)
     finally:
         if not done and tmp is not None:
-            with _signals_held():
+            with signals_held():
                 shutil.rmtree(tmp, ignore_errors=True)
 
 

@@ -71,7 +71,7 @@ from .allan_records import (FLICKER_FACTOR, MINIMUM_RISE, OVER, TAU_MAX,  # noqa
 from .allan_static import static_terms
 from .allan_trajectory import EXACT_PARTS, TrajectoryAllan, trajectory_allan
 from .linear_budget import DOUBTFUL
-from .sensitivity import _check_estimator, readings_jacobian, worst_axis_for
+from .sensitivity import check_estimator, readings_jacobian, worst_axis_for
 
 __all__ = ["AllanBudget", "AllanComparison", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "EXACT_PARTS",
            "DT_RANGE", "FirstOrderWarning", "MINIMUM_RISE", "PROCESS_ALPHA", "TAU_LIMIT", "TAU_MAX",
@@ -133,7 +133,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     check_array(array)
     if not isinstance(errors, SensorErrors):
         raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
-    est = _check_estimator(estimator)
+    est = check_estimator(estimator)
     est.check(array)
     dt = _check_dt(dt)
     T = None if duration is None else check_time(as_positive(duration, "duration", "s"), "duration")

@@ -14,7 +14,7 @@ import numpy as np
 from .._validate import as_choice, as_int, as_seed, check_memory
 from ..model.noise import check_dt as _check_dt
 from ..model.sources import constant_offsets, white_sigma_of
-from .sensitivity import _check_estimator, worst_axis_for
+from .sensitivity import check_estimator, worst_axis_for
 
 __all__ = ["EXACT_PARTS", "TrajectoryAllan", "trajectory_allan"]
 
@@ -119,7 +119,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     from .simulation import N_STREAMS, _check_models, _realize, sample_count
 
     errors = _check_models(array, motion, errors)
-    est = _check_estimator(estimator)
+    est = check_estimator(estimator)
     if est.consumes != "W":
         raise ValueError(f"estimator: the trajectory route uses the compiled Jacobians of an estimator from W, not "
                          f"{est.name!r}")

@@ -23,7 +23,7 @@ from ..model.motion import ALPHA_MAX, OMEGA_RANGE
 from ..model.noise import check_time
 from ..model.readings import true_design
 from ..model.sources import SOURCE_MAX, SOURCES, SensorErrors
-from .sensitivity import _check_estimator, worst_axis_for
+from .sensitivity import check_estimator, worst_axis_for
 
 __all__ = ["Ensemble", "ensemble", "ensemble_bytes"]
 
@@ -137,7 +137,7 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     if not _norm(al) <= ALPHA_MAX:
         raise ValueError(f"alpha: |alpha| = {_norm(al):.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
     n = as_int(n, "n", minimum=1)
-    est = _check_estimator(estimator)
+    est = check_estimator(estimator)
     if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter over a time series; the members of an ensemble are "
                          "independent samples (use simulate)")

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import _signals_held, atomic_dir, atomic_path, atomic_write
+from .._io import atomic_dir, atomic_path, atomic_write, signals_held
 from .._validate import as_bool, check_memory, format_bytes
 
 __all__ = ["CSV_COLUMNS", "LOAD_FORMATS", "MAX_COMPRESSION", "NC_OVERHEAD", "NC_VARIABLES", "NPZ_ARRAYS",
@@ -207,7 +207,7 @@ def netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
             if not w.finished:
                 raise ValueError(f"{name}: the run ended before its last sample; nothing written")
         finally:  # held: an interrupt inside h5netcdf's close left it half done, and its __del__ then raised
-            with _signals_held():
+            with signals_held():
                 f.close()
 
 

@@ -43,16 +43,36 @@ from ..model.geometry import check_array, model_rows
 from ..model.kinematics import W_matrix
 from ..model.sources import SensorErrors
 
-__all__ = ["drift_gain_matrix", "estimator_jacobian", "readings_jacobian", "worst_axis_for", "worst_bias_axis"]
+__all__ = ["check_estimator", "drift_gain_matrix", "estimator_jacobian", "readings_jacobian", "worst_axis_for",
+           "worst_bias_axis"]
 
 
-def _check_estimator(estimator):
-    """The estimator of a name or an Estimator; TypeError naming ``estimator`` for anything else
-    (a list, None...), ValueError for an unknown name."""
+def check_estimator(estimator):
+    """The estimator of a name or an Estimator (the registry's record).
+
+    Parameters
+    ----------
+    estimator : str or errbudget.estimation.base.Estimator
+        A name of :data:`errbudget.estimation.registry.METHODS`, or an Estimator.
+
+    Returns
+    -------
+    errbudget.estimation.base.Estimator
+
+    Raises
+    ------
+    TypeError
+        Naming ``estimator``, for anything else (a list, None...).
+    ValueError
+        For an unknown name.
+    """
     if not isinstance(estimator, (str, Estimator)):
         raise TypeError(f"estimator: expected a name (one of {', '.join(METHODS)}) or an "
                         f"Estimator, got {type(estimator).__name__} {estimator!r:.60}")
     return get_estimator(estimator)
+
+
+_check_estimator = check_estimator  # its former name, kept while errbudget.analysis.simulation still imports it
 
 
 def _binary_scale(w):
@@ -109,7 +129,7 @@ def estimator_jacobian(omega, estimator="rotated", offdiag=False):
     from .compiled import estimator_function, evaluate
 
     w = as_vectors(omega, "omega")
-    est = _check_estimator(estimator)
+    est = check_estimator(estimator)
     if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's W "
                          "(its steady state is errbudget.estimation.fusion's)")
@@ -156,7 +176,7 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
         naming ``sigma``: a value <= 0 or a wrong length.
     """
     check_array(array)
-    est = _check_estimator(estimator)
+    est = check_estimator(estimator)
     w = as_vectors(omega, "omega")
     if est.is_filter:
         raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's readings")
