@@ -114,9 +114,51 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         first-order sensitivity needs a direction of omega), or a singular linearisation.
     """
     from ..model.readings import ReadingModel
-    from .allan import oadev
     from .compiled import compiled_for
-    from .simulation import N_STREAMS, _check_models, _realize, sample_count
+    from .simulation import _realize
+
+    errors, est, n, dt, chunk, streams = _checked_run(array, motion, errors, duration, dt, estimator, seed, chunk)
+    real = _realize(array, motion, errors, streams, est.name)
+    model = ReadingModel(array, real, dt, streams)
+    comp = compiled_for(array, est.name)
+    sf = np.asarray(real.specific_force, float)
+    g = np.asarray(real.gravity, float)
+    gb = g.copy() if np.any(g != 0) else np.zeros(0)  # gravity in the body frame, turned sample by sample
+    vals = real.values
+    ramp, sig2, constant = _deterministic_inputs(array, errors, vals, dt)
+    w0 = motion.sample(np.zeros(1))[0][0]
+    worst = worst_axis_for(errors, array, w0, est.name)
+    ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
+    colored = [s for s in errors.active_sources() if s.kind == "process"]
+    err = np.empty((n, 3))
+    det = np.zeros((n, 3))
+    v_white = np.empty((n, 3))
+    gsum, models = {}, {}
+    for n0 in range(0, n, chunk):
+        m = min(chunk, n - n0)
+        t, J, Jn = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m)
+        add = model.additive(n0, m)
+        err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
+        v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
+        for block, v, additive in constant:
+            if additive:
+                continue
+            det[n0:n0 + m] += J[block] @ v  # not in the readings' additive part: added to the error series
+        err[n0:n0 + m] += det[n0:n0 + m]
+        for block, v, additive in constant:
+            if additive:  # in the additive part already: only in the deterministic series
+                det[n0:n0 + m] += J[block] @ v
+        if ramp is not None:  # in the additive part already: only in the deterministic series
+            det[n0:n0 + m] += np.einsum("nie,e->ni", Jn, ramp) * t[:, None]
+        _add_process_gains(colored, errors, vals, Jn, ctx, gsum, models)
+    series, parts = _expected_parts(err, det, v_white, gsum, models, dt, taus)
+    return TrajectoryAllan(np.asarray(series.tau), np.asarray(series.m), np.asarray(series.n_terms), series, parts,
+                           EXACT_PARTS, err)
+
+
+def _checked_run(array, motion, errors, duration, dt, estimator, seed, chunk):
+    """The checked run of :func:`trajectory_allan`: ``(errors, estimator record, n, dt, chunk, streams)``."""
+    from .simulation import N_STREAMS, _check_models, sample_count
 
     errors = _check_models(array, motion, errors)
     est = check_estimator(estimator)
@@ -132,15 +174,12 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     motion.check_duration((n - 1) * dt)
     chunk = as_int(chunk, "chunk", minimum=1, maximum=1 << 20)
     streams = as_seed(seed).spawn(N_STREAMS)
-    real = _realize(array, motion, errors, streams, est.name)
-    model = ReadingModel(array, real, dt, streams)
-    from ..model.readings import fill_x_true
+    return errors, est, n, dt, chunk, streams
 
-    comp = compiled_for(array, est.name)
-    sf = np.asarray(real.specific_force, float)
-    g = np.asarray(real.gravity, float)
-    gb = g.copy() if np.any(g != 0) else np.zeros(0)  # gravity in the body frame, turned sample by sample
-    vals = real.values
+
+def _deterministic_inputs(array, errors, vals, dt):
+    """``(ramp, sig2, constant)``: the bias ramp per element (m/s^2/s, shape (E,), or None), the white variance
+    per element (shape (E,)) and the constant sources as ``(block, value, additive)``."""
     k = array.sensor
     ramp = None
     if errors.bias is not None and errors.bias.rate > 0:
@@ -150,59 +189,57 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     # additive one is in the readings' additive part already, so only in the deterministic series
     constant = [(block, v, src.stage == "additive")
                 for src, block, v in constant_offsets(errors.active_sources(), vals)]
-    w0 = motion.sample(np.zeros(1))[0][0]
-    worst = worst_axis_for(errors, array, w0, est.name)
-    ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
-    colored = [s for s in errors.active_sources() if s.kind == "process"]
-    err = np.empty((n, 3))
-    det = np.zeros((n, 3))
-    v_white = np.empty((n, 3))
-    gsum, models = {}, {}
-    for n0 in range(0, n, chunk):
-        m = min(chunk, n - n0)
-        t = (n0 + np.arange(m)) * dt
-        om, al = motion.sample(t)
-        om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
-        at_rest = np.all(om == 0, axis=1)
-        if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
-            i = int(np.flatnonzero(at_rest)[0])
-            raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
-                             "sensitivity needs a direction of omega (the centripetal estimators do not observe "
-                             "omega at rest), so the linearised route has no Allan deviation there; use "
-                             "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
-        X = np.empty((m, 12))
-        fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
-        with np.errstate(all="ignore"):  # a singular linearisation: refused just below
-            _, J = comp.jacobians_many(om, al, X[:, 9:12])
-        Jn = J["noise"]  # (m, 3, E)
-        if not np.all(np.isfinite(Jn)):
-            i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
-            raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
-                             f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
-                             "there); the simulator gives the error")
-        add = model.additive(n0, m)
-        err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
-        v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
-        for block, v, additive in constant:
-            if additive:
-                continue
-            det[n0:n0 + m] += J[block] @ v  # not in the readings' additive part: added to the error series
-        err[n0:n0 + m] += det[n0:n0 + m]
-        for block, v, additive in constant:
-            if additive:  # in the additive part already: only in the deterministic series
-                det[n0:n0 + m] += J[block] @ v
-        if ramp is not None:  # in the additive part already: only in the deterministic series
-            det[n0:n0 + m] += np.einsum("nie,e->ni", Jn, ramp) * t[:, None]
-        for src in colored:
-            for term in src.allan_terms(errors, vals, Jn, ctx):
-                if term["process"] in ("white", "ramp"):
-                    continue  # exact parts
-                key = term["source"] if term["source"] != "bias" else f"bias:{term['process']}"
-                g = np.einsum("nii->ni", term["gains"]).sum(axis=0)
-                gsum[key] = gsum.get(key, 0.0) + g
-                models[key] = term["model"]
+    return ramp, sig2, constant
+
+
+def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m):
+    """``(t, J, J['noise'])`` for samples ``n0 .. n0 + m - 1``: the Jacobians at the trajectory's omega, alpha
+    and specific force; a ValueError naming ``motion`` where omega is zero or the linearisation singular."""
+    from ..model.readings import fill_x_true
+
+    t = (n0 + np.arange(m)) * dt
+    om, al = motion.sample(t)
+    om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
+    at_rest = np.all(om == 0, axis=1)
+    if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
+        i = int(np.flatnonzero(at_rest)[0])
+        raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
+                         "sensitivity needs a direction of omega (the centripetal estimators do not observe "
+                         "omega at rest), so the linearised route has no Allan deviation there; use "
+                         "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
+    X = np.empty((m, 12))
+    fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
+    with np.errstate(all="ignore"):  # a singular linearisation: refused just below
+        _, J = comp.jacobians_many(om, al, X[:, 9:12])
+    Jn = J["noise"]  # (m, 3, E)
+    if not np.all(np.isfinite(Jn)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
+        raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
+                         f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
+                         "there); the simulator gives the error")
+    return t, J, Jn
+
+
+def _add_process_gains(colored, errors, vals, Jn, ctx, gsum, models):
+    """Add one chunk's time-summed gains of the approximate processes to ``gsum`` (and their unit models to
+    ``models``), by key."""
+    for src in colored:
+        for term in src.allan_terms(errors, vals, Jn, ctx):
+            if term["process"] in ("white", "ramp"):
+                continue  # exact parts
+            key = term["source"] if term["source"] != "bias" else f"bias:{term['process']}"
+            g = np.einsum("nii->ni", term["gains"]).sum(axis=0)
+            gsum[key] = gsum.get(key, 0.0) + g
+            models[key] = term["model"]
+
+
+def _expected_parts(err, det, v_white, gsum, models, dt, taus):
+    """``(series, parts)``: the Allan deviation of the error series and the expected Allan variance per part
+    (:attr:`TrajectoryAllan.parts`)."""
+    from .allan import oadev
+
     series = oadev(err, dt, taus)
-    ms, N = np.asarray(series.m), n
+    ms, N = np.asarray(series.m), len(err)
     # white, exact: E sigma^2(m) = sum_{j=2m}^{N} (C_j - C_{j-2m}) / (2 m^2 (N + 1 - 2m)), C the cumulative variance
     C = np.concatenate([np.zeros((1, 3)), np.cumsum(v_white, axis=0)])
     white = np.stack([(C[2 * q:].sum(axis=0) - C[:N + 1 - 2 * q].sum(axis=0)) / (2.0 * q * q * (N + 1 - 2 * q))
@@ -211,5 +248,5 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     det_dev = oadev(det, dt, series.m * dt) if np.any(det != 0) else None
     parts["deterministic"] = np.zeros_like(white) if det_dev is None else np.asarray(det_dev.dev) ** 2
     for key, g in gsum.items():
-        parts[key] = (g / n)[None, :] * models[key].avar(ms * dt, dt)[:, None]
-    return TrajectoryAllan(np.asarray(series.tau), ms, np.asarray(series.n_terms), series, parts, EXACT_PARTS, err)
+        parts[key] = (g / N)[None, :] * models[key].avar(ms * dt, dt)[:, None]
+    return series, parts
