@@ -137,25 +137,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     est.check(array)
     dt = _check_dt(dt)
     T = None if duration is None else check_time(as_positive(duration, "duration", "s"), "duration")
-    if (omega is None) == (rates is None):
-        raise ValueError("omega: give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
-    if omega is not None:
-        if direction is not None:
-            raise ValueError("direction: give it with rates, not with omega")
-        w = as_vector(omega, "omega")
-        speed = float(np.hypot.reduce(w))
-        if not speed > 0:
-            raise ValueError("omega: |omega| = 0; the gyroscope's budget needs a rotation")
-        rates_a, u = np.array([speed]), w / speed
-    else:
-        rates_a = np.atleast_1d(as_positive(rates, "rates", "rad/s", scalar=False)).astype(float)
-        if rates_a.ndim != 1 or rates_a.size == 0:
-            raise ValueError(f"rates: expected one or more rates, shape (R,), got {rates_a.shape}")
-        u = np.ones(3) / np.sqrt(3.0) if direction is None else as_vector(direction, "direction")
-        nu = float(np.hypot.reduce(u))
-        if not nu > 0:
-            raise ValueError("direction: expected a non-zero vector")
-        u = u / nu
+    rates_a, u = _rates_and_direction(omega, rates, direction)
     grid = sphere_directions(n_directions)
     R, D = len(rates_a), len(grid)
     dirs = np.concatenate([u[None], grid])  # (1 + D, 3)
@@ -163,16 +145,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     assumptions = ["constant rotation, first order in every process and static error; independent channels add "
                    "in variance; not modelled: a rotation that changes (errbudget.trajectory_allan), the readings' "
                    "range"]
-    sigma = None
-    if est.consumes == "readings":
-        from ..model.sources import white_sigma_of
-
-        try:
-            real0 = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
-        except ValueError as exc:
-            raise ValueError(f"errors: {exc}") from None
-        s = white_sigma_of(real0.values, dt)
-        sigma = s if np.all(s > 0) else None
+    sigma = _readings_sigma(array, errors, est, dt)
     with np.errstate(all="ignore"):  # the given direction is refused if singular, grid directions dropped
         try:
             J = readings_jacobian(array, w_all, est, sigma).reshape(R, 1 + D, 3, -1)
@@ -182,56 +155,28 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     if not ok.all():
         assumptions.append(f"{int((~ok).sum())} of {D} grid directions dropped: the estimator's linearisation is "
                            "singular there")
-    rows_ok = np.broadcast_to(ok, (R, 1 + D)).reshape(-1)
-    worst = worst_axis_for(errors, array, w_all[rows_ok], est)
-    if worst is not None and not rows_ok.all():  # the dropped directions' rows are never read: any axis
-        full = np.broadcast_to(worst[0], (len(w_all), 3)).copy()
-        full[rows_ok] = worst
-        worst = full
+    worst = _worst_axes(errors, array, w_all, est, np.broadcast_to(ok, (R, 1 + D)).reshape(-1))
     try:
         real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     except ValueError as exc:  # a size of the wrong length for this array: the errors do not fit it
         raise ValueError(f"errors: {exc}") from None
     ctx = {"array": array, "dt": dt, "worst_axes": worst}
     E = array.n_elements
-    terms = []
     with np.errstate(over="ignore", invalid="ignore"):  # gains beyond float range: refused or dropped below
         raw = [t for src in errors.active_sources() for t in src.allan_terms(errors, real.values, J.reshape(-1, 3, E),
                                                                              ctx)]
         static_raw, offsets_raw = static_terms(array, errors, est, rates_a, dirs, w_all, real, seed, u, ctx,
                                                 assumptions)
     raw += static_raw
-    for t in raw:
-        diag = np.einsum("nii->ni", t["gains"]).reshape(R, 1 + D, 3)
-        grid_g = diag[:, 1:][:, ok[1:]]
-        terms.append(AllanTerm(t["source"], t["process"], t["label"], t["model"], diag[:, 0].copy(),
-                               grid_g.copy(), t["gains"].reshape(R, 1 + D, 3, 3)[:, 0].copy()))
+    terms = _terms_at(raw, R, D, ok)
     bad_given = [t for t in terms if not np.all(np.isfinite(t.matrix))]
     if bad_given:
         raise ValueError(f"omega: the linearisation at the given direction "
                          f"{np.array2string(u, precision=6)} is (nearly) singular for the {est.name!r} estimator: the "
                          f"gains of {bad_given[0].key!r} exceed the float range (a direction in or near a plane where "
                          "the estimator loses omega); the simulator gives the error there")
-    if terms:
-        keep = np.all([np.all(np.isfinite(t.grid_gains), axis=(0, 2)) for t in terms], axis=0)  # (D',)
-        if not keep.all():
-            assumptions.append(f"{int((~keep).sum())} more grid directions dropped: their gains exceed the float range")
-            for t in terms:
-                t.grid_gains = t.grid_gains[:, keep]
-            grid_kept = grid[ok[1:]][keep]
-        else:
-            grid_kept = grid[ok[1:]]
-    else:
-        grid_kept = grid[ok[1:]]
-    if not terms:
-        assumptions.append("no noise process given: the Allan deviation is zero")
-    offsets = []
-    for o in offsets_raw:
-        M = o["matrix"].reshape(R, 1 + D, 3, 3)
-        grid_o = np.einsum("rdii->rdi", M[:, 1:][:, ok[1:]])
-        if terms and not keep.all():
-            grid_o = grid_o[:, keep]
-        offsets.append(AllanOffset(o["source"], o["label"], M[:, 0].copy(), grid_o.copy()))
+    grid_kept, keep = _finite_grid(terms, grid, ok, assumptions)
+    offsets = _offsets_at(offsets_raw, R, D, ok, keep)
     out = AllanBudget(array.name, est.name, rates_a, u, grid_kept, dt, terms, assumptions, offsets, T)
     rel = out.sample_rms(T) / rates_a
     if np.any(rel > DOUBTFUL):
@@ -244,6 +189,95 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         assumptions.append(msg)
         warnings.warn(msg, FirstOrderWarning, stacklevel=2)
     return out
+
+
+def _rates_and_direction(omega, rates, direction):
+    """``(rates, u)``: the rates ``|omega|`` (rad/s, shape (R,)) and the unit direction of :func:`allan_budget`'s
+    ``omega`` or ``rates`` and ``direction``, checked."""
+    if (omega is None) == (rates is None):
+        raise ValueError("omega: give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
+    if omega is not None:
+        if direction is not None:
+            raise ValueError("direction: give it with rates, not with omega")
+        w = as_vector(omega, "omega")
+        speed = float(np.hypot.reduce(w))
+        if not speed > 0:
+            raise ValueError("omega: |omega| = 0; the gyroscope's budget needs a rotation")
+        return np.array([speed]), w / speed
+    rates_a = np.atleast_1d(as_positive(rates, "rates", "rad/s", scalar=False)).astype(float)
+    if rates_a.ndim != 1 or rates_a.size == 0:
+        raise ValueError(f"rates: expected one or more rates, shape (R,), got {rates_a.shape}")
+    u = np.ones(3) / np.sqrt(3.0) if direction is None else as_vector(direction, "direction")
+    nu = float(np.hypot.reduce(u))
+    if not nu > 0:
+        raise ValueError("direction: expected a non-zero vector")
+    return rates_a, u / nu
+
+
+def _readings_sigma(array, errors, est, dt):
+    """The white sigma per element (shape (E,)) that an estimator from the readings weighs them by, or None (an
+    estimator from W, or an element without white noise)."""
+    if est.consumes != "readings":
+        return None
+    from ..model.sources import white_sigma_of
+
+    try:
+        real0 = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
+    except ValueError as exc:
+        raise ValueError(f"errors: {exc}") from None
+    s = white_sigma_of(real0.values, dt)
+    return s if np.all(s > 0) else None
+
+
+def _worst_axes(errors, array, w_all, est, rows_ok):
+    """The worst bias axis per row of ``w_all`` (:func:`worst_axis_for`, only at the rows ``rows_ok``; the others
+    are never read: any axis), or None."""
+    worst = worst_axis_for(errors, array, w_all[rows_ok], est)
+    if worst is not None and not rows_ok.all():  # the dropped directions' rows are never read: any axis
+        full = np.broadcast_to(worst[0], (len(w_all), 3)).copy()
+        full[rows_ok] = worst
+        worst = full
+    return worst
+
+
+def _terms_at(raw, R, D, ok):
+    """The :class:`AllanTerm` of each raw term (its gains at the given direction and at the grid's kept ones)."""
+    terms = []
+    for t in raw:
+        diag = np.einsum("nii->ni", t["gains"]).reshape(R, 1 + D, 3)
+        grid_g = diag[:, 1:][:, ok[1:]]
+        terms.append(AllanTerm(t["source"], t["process"], t["label"], t["model"], diag[:, 0].copy(),
+                               grid_g.copy(), t["gains"].reshape(R, 1 + D, 3, 3)[:, 0].copy()))
+    return terms
+
+
+def _finite_grid(terms, grid, ok, assumptions):
+    """``(grid_kept, keep)``: the grid directions kept (the linearisation not singular, every term's gains finite;
+    the terms' grid gains cut to them) and the mask of the finite ones among ``grid[ok[1:]]`` (None without
+    terms)."""
+    if terms:
+        keep = np.all([np.all(np.isfinite(t.grid_gains), axis=(0, 2)) for t in terms], axis=0)  # (D',)
+        if not keep.all():
+            assumptions.append(f"{int((~keep).sum())} more grid directions dropped: their gains exceed the float range")
+            for t in terms:
+                t.grid_gains = t.grid_gains[:, keep]
+            return grid[ok[1:]][keep], keep
+        return grid[ok[1:]], keep
+    assumptions.append("no noise process given: the Allan deviation is zero")
+    return grid[ok[1:]], None
+
+
+def _offsets_at(offsets_raw, R, D, ok, keep):
+    """The :class:`AllanOffset` of each raw offset, at the grid directions kept (``keep``: see
+    :func:`_finite_grid`)."""
+    offsets = []
+    for o in offsets_raw:
+        M = o["matrix"].reshape(R, 1 + D, 3, 3)
+        grid_o = np.einsum("rdii->rdi", M[:, 1:][:, ok[1:]])
+        if keep is not None and not keep.all():
+            grid_o = grid_o[:, keep]
+        offsets.append(AllanOffset(o["source"], o["label"], M[:, 0].copy(), grid_o.copy()))
+    return offsets
 
 
 def _grid_jacobians(array, w_all, est, sigma, R, D):
