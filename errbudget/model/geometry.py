@@ -226,80 +226,11 @@ class Array:
         if not isinstance(self.name, str):
             raise TypeError(f"name: expected a string, got {type(self.name).__name__}")
         nonlinear = as_bool(self.nonlinear, "nonlinear")
-        pos = as_array(self.positions, "positions", ndim=2)
-        if pos.shape[1] != 3 or pos.shape[0] == 0:
-            raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {pos.shape}")
-        scale = float(np.abs(pos).max())
-        if not EXTENT_RANGE[0] <= scale <= EXTENT_RANGE[1]:
-            raise ValueError(f"positions: the array's extent max |r| = {scale:.3g} m is outside the accepted range "
-                             f"[{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m")
-        dirs = as_array(self.directions, "directions", shape=(pos.shape[0], 3))
-        with np.errstate(over="ignore"):
-            norms = np.linalg.norm(dirs, axis=1)
-        big = ~np.isfinite(norms)  # a row of 1e300s, whose squares overflow: a direction at any scale, so the
-        if np.any(big):  # row over its largest entry first (not a zero norm, rank 0)
-            dirs = dirs.copy()
-            dirs[big] /= np.abs(dirs[big]).max(axis=1)[:, None]
-            norms[big] = np.linalg.norm(dirs[big], axis=1)
-        if np.any(norms < 1e-12):
-            raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
-        dirs = dirs / norms[:, None]
-        if self.sensor is None:
-            sensor = np.arange(len(pos))
-        else:
-            try:
-                sensor = np.asarray(self.sensor)
-            except ValueError:  # ragged: numpy's 'inhomogeneous shape' message
-                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got a ragged sequence "
-                                 f"{self.sensor!r:.60}") from None
-            if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
-                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
-            uniq = np.unique(sensor)
-            if uniq[0] != 0 or uniq[-1] != len(uniq) - 1:
-                raise ValueError(f"sensor: head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
-        for k in np.unique(sensor):
-            p = pos[sensor == k]
-            if np.ptp(p, axis=0).max() > 1e-12 * scale:
-                raise ValueError(f"sensor: the elements of head {int(k)} are not at one position")
+        pos, scale = _checked_positions(self.positions)
+        dirs = _unit_directions(self.directions, pos.shape[0])
+        sensor = _checked_sensor(self.sensor, pos, scale)
         G = design_rows(pos, dirs)
-        # the scaled design G_s = G D^-1, D = diag(scale (9 times), 1, 1, 1): rank, condition and least-squares
-        # map are computed on it (its columns are of one size whatever the array's size)
-        Gs = G.copy()
-        Gs[:, :9] /= scale
-        sv = np.linalg.svd(Gs, compute_uv=False)
-        tol = max(Gs.shape) * np.finfo(float).eps * 1e3 * sv[0]
-        rank = int(np.sum(sv > tol))
-        cond = np.inf
-        if rank == N_UNKNOWNS:
-            mode = "full"
-            cond = float(sv[0] / sv[-1])
-            pinv = np.linalg.pinv(Gs)
-            pinv[:9] /= scale  # pinv(G) = D^-1 pinv(G_s)
-        else:
-            rest = np.setdiff1d(np.arange(N_UNKNOWNS), _DIAG)
-            diag_zero = np.abs(Gs[:, _DIAG]).max() <= tol
-            sv_rest = np.linalg.svd(Gs[:, rest], compute_uv=False)
-            rank_rest = int(np.sum(sv_rest > tol))
-            if diag_zero and rank_rest == 9:
-                mode = "offdiag"
-                cond = float(sv_rest[0] / sv_rest[-1])
-                pinv = np.zeros((N_UNKNOWNS, len(pos)))
-                pinv[rest] = np.linalg.pinv(Gs[:, rest])
-                pinv[rest[rest < 9]] /= scale
-            elif nonlinear and _observes_nonlinearly(pos, dirs):
-                mode = "nonlinear"
-                pinv = np.zeros((N_UNKNOWNS, len(pos)))
-            else:
-                raise ValueError(
-                    f"array: the readings determine rank {rank} of the 12 unknowns "
-                    f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
-                    f"unobserved (nine single-axis layout). "
-                    + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")
-                    + "Add sensors off the plane or change the sensing directions"
-                    + (", or pass nonlinear=True to accept an array that observes (omega, alpha, s) only "
-                       "nonlinearly (estimator 'ml')." if not nonlinear else
-                       "; it does not observe (omega, alpha, s) nonlinearly either (Fisher information rank < 9).")
-                )
+        mode, cond, pinv = _least_squares_map(pos, dirs, G, scale, nonlinear)
         if cond > COND_MAX and mode != "nonlinear":
             raise ValueError(f"positions: the array is ill-conditioned, cond = {cond:.3g} (scaled design; limit "
                              f"{COND_MAX:g}): its least-squares map would amplify the readings' noise {cond:.2g} "
@@ -579,6 +510,101 @@ class Array:
 
     def __repr__(self):
         return f"Array({self.name!r}: {self.n_sensors} sensors, {self.n_elements} elements, mode={self.mode!r})"
+
+
+def _checked_positions(positions):
+    """``(pos, scale)``: the positions (m, shape (E, 3)) and the array's extent ``max |r|`` (m), checked."""
+    pos = as_array(positions, "positions", ndim=2)
+    if pos.shape[1] != 3 or pos.shape[0] == 0:
+        raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {pos.shape}")
+    scale = float(np.abs(pos).max())
+    if not EXTENT_RANGE[0] <= scale <= EXTENT_RANGE[1]:
+        raise ValueError(f"positions: the array's extent max |r| = {scale:.3g} m is outside the accepted range "
+                         f"[{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m")
+    return pos, scale
+
+
+def _unit_directions(directions, n):
+    """The sensing directions (shape (n, 3)) as unit vectors; a ValueError naming ``directions`` for a zero one."""
+    dirs = as_array(directions, "directions", shape=(n, 3))
+    with np.errstate(over="ignore"):
+        norms = np.linalg.norm(dirs, axis=1)
+    big = ~np.isfinite(norms)  # a row of 1e300s, whose squares overflow: a direction at any scale, so the
+    if np.any(big):  # row over its largest entry first (not a zero norm, rank 0)
+        dirs = dirs.copy()
+        dirs[big] /= np.abs(dirs[big]).max(axis=1)[:, None]
+        norms[big] = np.linalg.norm(dirs[big], axis=1)
+    if np.any(norms < 1e-12):
+        raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
+    return dirs / norms[:, None]
+
+
+def _checked_sensor(given, pos, scale):
+    """The head index of each element (default one head per element), checked: integers 0..S-1 without gaps, the
+    elements of a head at one position (to ``1e-12 scale``)."""
+    if given is None:
+        sensor = np.arange(len(pos))
+    else:
+        try:
+            sensor = np.asarray(given)
+        except ValueError:  # ragged: numpy's 'inhomogeneous shape' message
+            raise ValueError(f"sensor: expected {len(pos)} integer head indices, got a ragged sequence "
+                             f"{given!r:.60}") from None
+        if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
+            raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
+        uniq = np.unique(sensor)
+        if uniq[0] != 0 or uniq[-1] != len(uniq) - 1:
+            raise ValueError(f"sensor: head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
+    for k in np.unique(sensor):
+        p = pos[sensor == k]
+        if np.ptp(p, axis=0).max() > 1e-12 * scale:
+            raise ValueError(f"sensor: the elements of head {int(k)} are not at one position")
+    return sensor
+
+
+def _least_squares_map(pos, dirs, G, scale, nonlinear):
+    """``(mode, cond, pinv)`` of the design ``G``: ``'full'``, ``'offdiag'`` or ``'nonlinear'``, the scaled
+    design's condition number and the least-squares map; a ValueError naming ``array`` for an array that does
+    not observe omega."""
+    # the scaled design G_s = G D^-1, D = diag(scale (9 times), 1, 1, 1): rank, condition and least-squares
+    # map are computed on it (its columns are of one size whatever the array's size)
+    Gs = G.copy()
+    Gs[:, :9] /= scale
+    sv = np.linalg.svd(Gs, compute_uv=False)
+    tol = max(Gs.shape) * np.finfo(float).eps * 1e3 * sv[0]
+    rank = int(np.sum(sv > tol))
+    cond = np.inf
+    if rank == N_UNKNOWNS:
+        mode = "full"
+        cond = float(sv[0] / sv[-1])
+        pinv = np.linalg.pinv(Gs)
+        pinv[:9] /= scale  # pinv(G) = D^-1 pinv(G_s)
+    else:
+        rest = np.setdiff1d(np.arange(N_UNKNOWNS), _DIAG)
+        diag_zero = np.abs(Gs[:, _DIAG]).max() <= tol
+        sv_rest = np.linalg.svd(Gs[:, rest], compute_uv=False)
+        rank_rest = int(np.sum(sv_rest > tol))
+        if diag_zero and rank_rest == 9:
+            mode = "offdiag"
+            cond = float(sv_rest[0] / sv_rest[-1])
+            pinv = np.zeros((N_UNKNOWNS, len(pos)))
+            pinv[rest] = np.linalg.pinv(Gs[:, rest])
+            pinv[rest[rest < 9]] /= scale
+        elif nonlinear and _observes_nonlinearly(pos, dirs):
+            mode = "nonlinear"
+            pinv = np.zeros((N_UNKNOWNS, len(pos)))
+        else:
+            raise ValueError(
+                f"array: the readings determine rank {rank} of the 12 unknowns "
+                f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
+                f"unobserved (nine single-axis layout). "
+                + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")
+                + "Add sensors off the plane or change the sensing directions"
+                + (", or pass nonlinear=True to accept an array that observes (omega, alpha, s) only "
+                   "nonlinearly (estimator 'ml')." if not nonlinear else
+                   "; it does not observe (omega, alpha, s) nonlinearly either (Fisher information rank < 9).")
+            )
+    return mode, cond, pinv
 
 
 def _observes_nonlinearly(pos, dirs, trials=3):
