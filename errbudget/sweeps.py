@@ -294,10 +294,11 @@ def load_sweep(path):
         ``[[axis]]`` (named: ``sweep axis 'array.foo': ...``); a point whose
         configuration the validation refuses (``sweep point 3 (array.l = -1): ...``).
     """
-    from .config import _as_path, _read_text
+    from .config import _as_path
+    from .config.files import read_text
 
     path = _as_path(path, "path")
-    text = _read_text(path, f"sweep {str(path)!r}")  # a regular file within MAX_FILE_BYTES, checked before it is opened
+    text = read_text(path, f"sweep {str(path)!r}")  # a regular file within MAX_FILE_BYTES, checked before it is opened
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -323,6 +324,37 @@ def sweep_from_dict(data, source=None):
     if not isinstance(data, dict):
         raise TypeError(f"sweep: expected a table, got {type(data).__name__}")
     sections = _config_sections()
+    head, task, seed, sampling, n_points = _sweep_head(data, sections)
+    source = None if source is None else Path(source)
+    base = _sweep_base(head, source)
+    for s in sections:
+        if s in data:
+            base.setdefault(s, {}).update(data[s])
+    options = data.get("task", {})
+    if not isinstance(options, dict):
+        raise ValueError("sweep [task]: expected a table of the task's options")
+    axes = []
+    raw_axes = data.get("axis", [])
+    if not isinstance(raw_axes, list) or not raw_axes:
+        raise ValueError("sweep [[axis]]: expected at least one axis (a [[axis]] table with key and values)")
+    for i, ax in enumerate(raw_axes):
+        axes.append(_axis(ax, i, sampling))
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"sweep [[axis]]: a key appears twice: {keys}")
+    spec = SweepSpec(task, seed, sampling, n_points, options, axes, base, source,
+                     document={k: v for k, v in data.items() if k not in sections})
+    n = int(np.prod(spec.shape()))
+    if n > MAX_POINTS:
+        raise ValueError(f"sweep [[axis]]: {n} points, more than {MAX_POINTS}")
+    _check_axis_keys(axes, base, source)
+    _check_sweep_work(spec, task, options, n)
+    return spec
+
+
+def _sweep_head(data, sections):
+    """``(head, task, seed, sampling, points)`` of a sweep document: its ``[sweep]`` table and values, checked
+    (after its sections)."""
     known = {"sweep", "task", "axis", *sections}
     for k in data:
         if k not in known:
@@ -348,43 +380,32 @@ def sweep_from_dict(data, source=None):
     elif isinstance(n_points, bool) or not isinstance(n_points, int) or not 1 <= n_points <= MAX_POINTS:
         raise ValueError(f"sweep [sweep] points: expected an integer 1..{MAX_POINTS} for sampling {sampling!r}, "
                          f"got {n_points!r}")
-    source = None if source is None else Path(source)
-    base = {}
-    if "base" in head:
-        from .config import _read_text
+    return head, task, seed, sampling, n_points
 
-        if not isinstance(head["base"], str):
-            raise ValueError(f"sweep [sweep] base: expected a path string, got {head['base']!r:.60}")
-        bpath = Path(head["base"])
-        if source is not None and not bpath.is_absolute():
-            bpath = source.parent / bpath
-        text = _read_text(bpath, f"sweep [sweep] base: {bpath}")  # as the sweep file: a regular file, bounded
-        try:
-            base = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"sweep [sweep] base: {bpath}: {exc}") from None
-        except RecursionError:
-            raise ValueError(f"sweep [sweep] base: {bpath}: invalid TOML: nested too deeply") from None
-    for s in sections:
-        if s in data:
-            base.setdefault(s, {}).update(data[s])
-    options = data.get("task", {})
-    if not isinstance(options, dict):
-        raise ValueError("sweep [task]: expected a table of the task's options")
-    axes = []
-    raw_axes = data.get("axis", [])
-    if not isinstance(raw_axes, list) or not raw_axes:
-        raise ValueError("sweep [[axis]]: expected at least one axis (a [[axis]] table with key and values)")
-    for i, ax in enumerate(raw_axes):
-        axes.append(_axis(ax, i, sampling))
-    keys = [a.key for a in axes]
-    if len(set(keys)) != len(keys):
-        raise ValueError(f"sweep [[axis]]: a key appears twice: {keys}")
-    spec = SweepSpec(task, seed, sampling, n_points, options, axes, base, source,
-                     document={k: v for k, v in data.items() if k not in sections})
-    n = int(np.prod(spec.shape()))
-    if n > MAX_POINTS:
-        raise ValueError(f"sweep [[axis]]: {n} points, more than {MAX_POINTS}")
+
+def _sweep_base(head, source):
+    """The configuration that ``[sweep] base`` names (a TOML file, relative to the sweep file's ``source``), as a
+    dict (empty without it)."""
+    if "base" not in head:
+        return {}
+    from .config.files import read_text
+
+    if not isinstance(head["base"], str):
+        raise ValueError(f"sweep [sweep] base: expected a path string, got {head['base']!r:.60}")
+    bpath = Path(head["base"])
+    if source is not None and not bpath.is_absolute():
+        bpath = source.parent / bpath
+    text = read_text(bpath, f"sweep [sweep] base: {bpath}")  # as the sweep file: a regular file, bounded
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"sweep [sweep] base: {bpath}: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"sweep [sweep] base: {bpath}: invalid TOML: nested too deeply") from None
+
+
+def _check_axis_keys(axes, base, source):
+    """A ValueError naming the axis whose key the configuration does not know, before any point is run."""
     from .config import config_from_dict
 
     for a in axes:  # an unknown key is named by its axis, before any point
@@ -397,6 +418,11 @@ def sweep_from_dict(data, source=None):
         except (ValueError, TypeError) as exc:
             if "unknown key" in str(exc) or "unknown section" in str(exc) or "not used by" in str(exc):
                 raise ValueError(f"sweep axis {a.key!r}: {exc}") from None
+
+
+def _check_sweep_work(spec, task, options, n):
+    """Every point's configuration built (each refusal named by its point), and the sweep's total work checked
+    (:func:`errbudget._validate.check_work`)."""
     work, most = 0.0, 0.0
     per_point = _WORK.get(task, lambda cfg, opts: 1)
     for i, values in enumerate(spec.point_values()):  # every point validated up front, named
@@ -408,7 +434,6 @@ def sweep_from_dict(data, source=None):
         work, most = work + w, max(most, w)
     check_work(work, "sweep", f"{n} points of task {task!r} (up to {most:.3g} samples a point)",
                hint="fewer points, or shorter runs or fewer members a point")
-    return spec
 
 
 def _axis(ax, i, sampling):
