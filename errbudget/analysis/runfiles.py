@@ -144,17 +144,36 @@ class NetCDFWriter:
         ----------
         ch : errbudget.analysis.simulation.Chunk
         """
-        m = len(ch.t)
-        if ch.start != self.next or ch.start + m > self.n:
-            raise ValueError(f"chunk: samples {ch.start}..{ch.start + m} do not follow {self.next} of {self.n}")
-        sl = slice(ch.start, ch.start + m)
+        self.write_samples(ch.start, ch.t, ch.omega, ch.alpha, ch.omega_hat, ch.alpha_hat, ch.x_hat)
+
+    def write_samples(self, start, t, omega, alpha, omega_hat, alpha_hat, x_hat=None):
+        """Write the samples ``start .. start + m - 1``, the next ones in time order (:meth:`write`'s chunk by
+        its arrays).
+
+        Parameters
+        ----------
+        start : int
+            The index of the first sample.
+        t : ndarray, shape (m,)
+            Sample times, s.
+        omega, alpha : ndarray, shape (m, 3)
+            True angular velocity (rad/s) and acceleration (rad/s^2).
+        omega_hat, alpha_hat : ndarray, shape (m, 3)
+            Estimates, rad/s and rad/s^2.
+        x_hat : ndarray, shape (m, 12), optional
+            The least-squares ``[vec W; s]`` (read when the file keeps W).
+        """
+        m = len(t)
+        if start != self.next or start + m > self.n:
+            raise ValueError(f"chunk: samples {start}..{start + m} do not follow {self.next} of {self.n}")
+        sl = slice(start, start + m)
         v = self.vars
-        v["t"][sl] = ch.t
-        v["omega"][sl], v["alpha"][sl] = ch.omega, ch.alpha
-        v["omega_hat"][sl], v["alpha_hat"][sl] = ch.omega_hat, ch.alpha_hat
+        v["t"][sl] = t
+        v["omega"][sl], v["alpha"][sl] = omega, alpha
+        v["omega_hat"][sl], v["alpha_hat"][sl] = omega_hat, alpha_hat
         if "W_hat" in v:
-            v["W_hat"][sl] = ch.x_hat[:, :9].reshape(m, 3, 3)
-            v["s_hat"][sl] = ch.x_hat[:, 9:]
+            v["W_hat"][sl] = x_hat[:, :9].reshape(m, 3, 3)
+            v["s_hat"][sl] = x_hat[:, 9:]
         self.next += m
 
     def finish(self, meta, summary):
@@ -268,8 +287,6 @@ def write_result(result, path, metadata=None, overwrite=False):
     pathlib.Path
         ``path``.
     """
-    from .simulation import Chunk
-
     check_result_path(path)
     path = Path(path)
     overwrite = as_bool(overwrite, "overwrite")
@@ -285,8 +302,8 @@ def write_result(result, path, metadata=None, overwrite=False):
                 sl = slice(i, min(i + block, n))
                 x = (np.concatenate([result.W_hat[sl].reshape(-1, 9), result.s_hat[sl]], axis=1) if keep_W
                      else None)
-                w.write(Chunk(i, result.t[sl], np.asarray(result.omega[sl]), np.asarray(result.alpha[sl]),
-                              result.omega_hat[sl], result.alpha_hat[sl], x))
+                w.write_samples(i, result.t[sl], np.asarray(result.omega[sl]), np.asarray(result.alpha[sl]),
+                                result.omega_hat[sl], result.alpha_hat[sl], x)
             w.finish(meta, result.summary())
         return path
     if path.suffix.lower() == ".npz":
