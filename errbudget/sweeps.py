@@ -82,11 +82,11 @@ _WORK = {"simulate": lambda cfg, opts: cfg.n_samples, "stability": lambda cfg, o
 #: system, 4 KiB, and 32 bytes of text a value) and 8 bytes a value in the result
 _PART_BYTES, _VALUE_BYTES = 4096, 40
 def _config_sections():
-    """The configuration's sections a sweep may set (:data:`errbudget.config` has them; not ``[report]``, which
-    sets no run)."""
-    from .config import _SECTIONS
+    """The configuration's sections a sweep may set (those of :data:`errbudget.config.keys.CONFIG_KEYS`; not
+    ``[report]``, which sets no run)."""
+    from .config.keys import CONFIG_KEYS
 
-    return tuple(s for s in _SECTIONS if s != "report")
+    return tuple(s for s in CONFIG_KEYS if s != "report")
 
 
 # ---------------------------------------------------------------------------------------------------- spec
@@ -294,10 +294,9 @@ def load_sweep(path):
         ``[[axis]]`` (named: ``sweep axis 'array.foo': ...``); a point whose
         configuration the validation refuses (``sweep point 3 (array.l = -1): ...``).
     """
-    from .config import _as_path
-    from .config.files import read_text
+    from .config.files import as_path, read_text
 
-    path = _as_path(path, "path")
+    path = as_path(path, "path")
     text = read_text(path, f"sweep {str(path)!r}")  # a regular file within MAX_FILE_BYTES, checked before it is opened
     try:
         data = tomllib.loads(text)

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +47,7 @@ from ..model.geometry import Array
 from ..model.sources import SOURCES, SensorErrors
 from ..runspec import RUN_KEYS, RunSpec
 from .files import MAX_FILE_BYTES
+from .files import as_path as _as_path
 from .document import defaults_used, describe_errors
 from .files import read_text as _read_text
 from .keys import CONFIG_KEYS, KEY_UNITS, LAYOUTS, MOTION_KINDS, PRESETS, config_keys, key_unit, keys_doc
@@ -83,7 +83,7 @@ __all__ = [
     "report",
 ]
 
-_SECTIONS = ("array", "motion", "sensors", "run", "gyroscope", "report")
+_SECTIONS = tuple(CONFIG_KEYS)  # array, motion, sensors, run, gyroscope, report
 #: the ``[report]`` keys -> the keyword of :meth:`RunConfig.assess` they set
 _REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration",
                 "averaging": "averaging"}
@@ -602,7 +602,7 @@ class RunConfig:
         """
         from .document import document_of
 
-        return document_of(self)
+        return document_of(self, config_from_dict)
 
     def describe(self):
         """One line of text each for the array, motion, sensors and run settings.
@@ -651,13 +651,6 @@ def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs)
 
 
 # ---------------------------------------------------------------------- loading
-def _as_path(value, name):
-    """A path argument (str or os.PathLike of str) as a Path; a TypeError naming ``name`` otherwise."""
-    if not isinstance(value, (str, os.PathLike)) or isinstance(os.fspath(value), bytes):
-        raise TypeError(f"{name}: expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
-    return Path(value)
-
-
 def _overrides(overrides):
     """The overrides mapping (None: no overrides); a TypeError naming ``overrides`` otherwise."""
     if overrides is None:

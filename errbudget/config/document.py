@@ -18,13 +18,16 @@ from .toml import toml_value
 __all__ = ["defaults_used", "describe_errors", "document_of"]
 
 
-def document_of(cfg):
+def document_of(cfg, rebuild):
     """The configuration as a document (TOML-able tables) that rebuilds this run
     (:meth:`errbudget.config.RunConfig.document`, which says what it holds).
 
     Parameters
     ----------
     cfg : errbudget.config.RunConfig
+    rebuild : callable
+        The parser the document must rebuild ``cfg`` with (:func:`errbudget.config.config_from_dict`; passed in,
+        so that this module does not import the package that imports it).
 
     Returns
     -------
@@ -35,8 +38,6 @@ def document_of(cfg):
     ValueError
         As :meth:`errbudget.config.RunConfig.document`.
     """
-    from . import config_from_dict
-
     doc = {k: copy.deepcopy(v) for k, v in cfg.given.items() if k != "run"}
     where = "config [array] file"
     if isinstance(doc.get("array"), dict) and doc["array"].get("layout") == "file":
@@ -71,7 +72,7 @@ def document_of(cfg):
     doc["run"] = run
     # the document must rebuild this configuration: checked here, not found out when a run is rebuilt
     try:
-        back = config_from_dict(doc)
+        back = rebuild(doc)
     except (ValueError, TypeError) as exc:
         if doc.get("array", {}).get("layout") == "elements" and str(exc).startswith("config [array]"):
             raise ValueError(f"{where}: no longer holds the array of this configuration ({exc})") from None

@@ -4,11 +4,35 @@ from __future__ import annotations
 import os
 import re
 import stat
+from pathlib import Path
 
-__all__ = ["MAX_FILE_BYTES", "read_text"]
+__all__ = ["MAX_FILE_BYTES", "as_path", "read_text"]
 
 #: the largest configuration or ``[array] file`` read, bytes (64 MiB)
 MAX_FILE_BYTES = 64 << 20
+
+
+def as_path(value, name):
+    """A path argument (str or os.PathLike of str) as a Path.
+
+    Parameters
+    ----------
+    value : str or os.PathLike
+    name : str
+        The parameter named in the error.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    TypeError
+        Naming ``name``, for anything else (bytes, a number, None...).
+    """
+    if not isinstance(value, (str, os.PathLike)) or isinstance(os.fspath(value), bytes):
+        raise TypeError(f"{name}: expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
+    return Path(value)
 
 
 def read_text(path, label):
