@@ -703,3 +703,22 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     # the paper's configuration at 1 rad/s: none of these
     P = load_config(None).assess(optimise=False, members=1000)
     assert not {"linearisation", "SignFlipWarning", "LinearisationWarning"} & {k for k, _ in P.warnings}
+
+
+def test_the_tolerance_table_has_a_row_per_record_with_a_tolerance(reports):
+    """The report's tolerances are the records' (TOLERANCE_SOURCES, in its order): a source added as one record
+    (the cross-axis sensitivity) has its row, and its size at 10 % grows the total by 1.1."""
+    from errbudget.experiments.assessment import TOLERANCE_SOURCES
+
+    d, cfg = reports["paper"]
+    v = _view(d)
+    assert [t["source"] for t in v["tolerances"]] == list(TOLERANCE_SOURCES)
+    t = next(t for t in v["tolerances"] if t["source"] == "cross_axis")
+    w, a = cfg.motion.sample([0.0])
+    r = cfg.run
+    avg = averaged(cfg.errors, cfg.array, r["dt"], 1.0)
+    grown = eb.budget(cfg.array, w[0], avg.replace(cross_axis=t["size_10pct"]), alpha=a[0], duration=r["duration"],
+                      dt=1.0).total_rms
+    assert grown / t["base_total_rad_s"] == pytest.approx(GROWTH[0], rel=1e-8)
+    md = (d / "report.md").read_text()
+    assert "cross-axis sensitivity" in md.split("Tolerances", 1)[1]

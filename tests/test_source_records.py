@@ -37,7 +37,8 @@ def test_every_record_declares_its_hooks():
             assert s.kind == "process", s.name
         if s.tolerance is not None:
             assert isinstance(s.tolerance, Tolerance) and s.tolerance.keyword in PARAMS, s.name
-    assert [s.name for s in SOURCES if s.constant] == ["position", "misalignment", "scale_factor", "turn_on_bias"]
+    assert [s.name for s in SOURCES if s.constant] == ["position", "misalignment", "scale_factor", "turn_on_bias",
+                                                       "cross_axis"]
     assert [s.name for s in SOURCES if not s.in_formula] == ["range"]
     ranks = [s.tolerance.rank for s in SOURCES if s.tolerance is not None]
     assert len(set(ranks)) == len(ranks)
@@ -55,9 +56,11 @@ def test_tolerance_sources_are_the_records_and_unchanged():
         ("scale_factor", ("scale factor", "1", "scale_factor")),
         ("drift", ("drift rate", "m/s^2/day", "bias")),
         ("turn_on_bias", ("turn-on bias (bias repeatability)", "m/s^2", "turn_on_bias")),
+        ("cross_axis", ("cross-axis sensitivity", "1", "cross_axis")),  # added after them: their seeds unchanged
     ]
     assert assessment._SEARCH_MAX == {t.key: t.search_max for t in tolerances()} == {
-        "position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3, "turn_on_bias": 1e3}
+        "position_error": 10.0, "misalignment": 1.0, "scale_factor": 1.0, "drift": 1e3, "turn_on_bias": 1e3,
+        "cross_axis": 1.0}
 
 
 def _synthetic():
@@ -80,7 +83,8 @@ def test_a_new_record_appears_in_the_tolerances_and_the_constant_offsets():
 
     syn = _synthetic()
     table = tolerance_table((*SOURCES, syn))
-    assert list(table) == ["position_error", "misalignment", "scale_factor", "synthetic", "drift", "turn_on_bias"]
+    assert list(table) == ["position_error", "misalignment", "scale_factor", "synthetic", "drift", "turn_on_bias",
+                           "cross_axis"]
     assert table["synthetic"] == ("a synthetic error", "m", "position_error")
     v = np.arange(6.0)
     got = constant_offsets([syn], {"synthetic_offsets": v})

@@ -30,7 +30,7 @@ def test_every_record_is_complete():
     comp = compiled_for(eb.Array.paper(1.0))
     sizes = {b: comp.slices[b].stop - comp.slices[b].start for b in BLOCKS}
     assert sizes == {"noise": 12, "bias": 12, "position": 12, "misalignment": 12, "scale_factor": 12,
-                     "specific_force": 3}
+                     "specific_force": 3, "cross_axis": 36}
     for p in params:
         assert p in SensorErrors.__doc__
 

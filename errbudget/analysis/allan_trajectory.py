@@ -173,7 +173,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         X = np.empty((m, 12))
         fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
         with np.errstate(all="ignore"):  # a singular linearisation: refused just below
-            _, J = comp.jacobians_many(om, al, X[:, 9:12])
+            _, J = comp.jacobians_many(om, al, X[:, 9:12], blocks={"noise"}.union(b for b, _, _ in constant))
         Jn = J["noise"]  # (m, 3, E)
         if not np.all(np.isfinite(Jn)):
             i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])

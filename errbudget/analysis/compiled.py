@@ -537,6 +537,7 @@ class CompiledArray:
         self._estimator = _estimator_function(name, array.mode == "offdiag", angle)
         self._element = element_function()
         self._maps = {}
+        self._selections = {}
 
     def jacobians(self, omega, alpha=None, specific_force=None):
         """omega_hat at zero error and its Jacobian for one configuration.
@@ -561,7 +562,25 @@ class CompiledArray:
                                        None if specific_force is None else np.reshape(specific_force, (1, 3)))
         return w_hat[0], {k: v[0] for k, v in J.items()}
 
-    def jacobians_many(self, omega, alpha=None, specific_force=None):
+    def _entries(self, blocks):
+        """The entries (columns of J) of ``blocks`` (None: all) and their column ranges, cached per selection."""
+        key = None if blocks is None else tuple(b for b in BLOCKS if b in set(blocks))
+        if key not in self._selections:
+            if key is None:
+                idx, slices = np.arange(self.n_inputs), self.slices
+            else:
+                if set(blocks) - set(BLOCKS):
+                    raise ValueError(f"blocks: expected names of {BLOCKS}, got {sorted(set(blocks) - set(BLOCKS))}")
+                idx = np.concatenate([np.arange(self.slices[b].start, self.slices[b].stop) for b in key]
+                                     + [np.zeros(0, np.int64)])
+                edges = np.cumsum([0] + [self.slices[b].stop - self.slices[b].start for b in key])
+                slices = {b: slice(int(lo), int(hi)) for b, lo, hi in zip(key, edges[:-1], edges[1:])}
+            self._selections[key] = (np.ascontiguousarray(self._entry_col[idx]),
+                                     np.ascontiguousarray(self._entry_count[idx]),
+                                     np.ascontiguousarray(self._entry_elems[idx]), slices)
+        return self._selections[key]
+
+    def jacobians_many(self, omega, alpha=None, specific_force=None, blocks=None):
         """Vectorised :meth:`jacobians` over n configurations (``Function.map``).
 
         Parameters
@@ -570,11 +589,16 @@ class CompiledArray:
             rad/s.
         alpha, specific_force : array_like, shape (n, 3) or (3,), optional
             rad/s^2, m/s^2.
+        blocks : iterable of str, optional
+            Only these blocks of :data:`BLOCKS` (default all): the chain rule costs in proportion to the
+            blocks' columns, so a budget assembles the blocks of its sources only (each block's numbers
+            are the same either way).
 
         Returns
         -------
         omega_hat : ndarray, shape (n, 3)
         J : dict of ndarray, each (n, 3, size)
+            By block name.
         """
         from ..model.kinematics import W_matrix
 
@@ -592,16 +616,17 @@ class CompiledArray:
         til = lambda v: np.tile(v, (n, 1))  # noqa: E731
         Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,
                       self._maps, batch=ELEMENT_BATCH).reshape(n, E, -1)
-        out = np.empty((n, 3, self.n_inputs))
+        entry_col, entry_count, entry_elems, slices = self._entries(blocks)
+        out = np.empty((n, 3, len(entry_col)))
         if n <= SMALL:  # numpy: a first budget in a new process does not pay numba's start-up (~0.7 s)
             FW = est[:, 3:].reshape(n, 9, 3).transpose(0, 2, 1)
             Jy = FW @ self._P9
-            for k, (col, cnt) in enumerate(zip(self._entry_col, self._entry_count)):
-                e = self._entry_elems[k, :cnt]
+            for k, (col, cnt) in enumerate(zip(entry_col, entry_count)):
+                e = entry_elems[k, :cnt]
                 out[:, :, k] = np.einsum("nie,ne->ni", Jy[:, :, e], Dy[:, e, col])
         else:
-            _chain(est, self._P9, Dy, self._entry_col, self._entry_count, self._entry_elems, out)
-        return est[:, :3], {k: out[:, :, sl] for k, sl in self.slices.items()}
+            _chain(est, self._P9, Dy, entry_col, entry_count, entry_elems, out)
+        return est[:, :3], {k: out[:, :, sl] for k, sl in slices.items()}
 
 
 def _groups(array, per):

@@ -479,8 +479,10 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     s_force = np.zeros(3) if errors.specific_force is None else errors.specific_force
     if errors.gravity is not None:
         s_force = s_force - errors.gravity  # body = world frame at t = 0
+    # the blocks of the sources switched on (and the noise block, which carries the estimator's singular points)
+    blocks = {"noise"}.union(*(src.budget_blocks() for src in errors.active_sources()))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a singular linearisation: refused below
-        _, J = comp.jacobians_many(w, al, s_force)
+        _, J = comp.jacobians_many(w, al, s_force, blocks=blocks)
     _refuse_singular(J, w, record, array.mode)
     worst = worst_axis_for(errors, array, w, estimator)
     real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])

@@ -281,6 +281,14 @@ class Source:
         """
         return []
 
+    def budget_blocks(self):
+        """The Jacobian blocks :meth:`moments` reads (tuple of str): its own, or ``'noise'`` without one.
+
+        The linearised budget assembles the blocks of the sources switched on only; a source whose rows read
+        other blocks of ``ctx['blocks']`` names them here.
+        """
+        return (self.name,) if self.has_block else ("noise",)
+
     def block_vector(self, values):
         """Static sources with a block: the block's values of one draw, shape (block size,), or None.
 
