@@ -93,7 +93,7 @@ def test_the_linearised_row_agrees_with_the_monte_carlo():
 def test_the_allan_budget_and_the_trajectory_route_take_it():
     arr = eb.Array.paper(1.0)
     e = eb.SensorErrors(cross_axis=1e-4, gravity=[0, 0, -9.8], noise=1e-6)
-    ab = eb.allan_budget(arr, e, omega=[0, 0.005, 0.01], dt=0.25)
+    ab = eb.allan_budget(arr, e.replace(cross_axis=1e-6), omega=[0, 0.5, 1.0], dt=0.25)
     assert ("cross_axis", "periodic") in {(t.source, t.process) for t in ab.terms}  # gravity turning
     assert "cross_axis" in {o.source for o in ab.offsets}  # its constant bias
     mot = eb.paper_trajectory(1.0, 400.0)
