@@ -84,8 +84,9 @@ def main():
     devs, zs = np.array(devs), np.array(zs)
     print(f"worst |linear/MC - 1| = {100 * worst[0]:.2f} % (configuration {worst[1]}, {worst[2]:.2f} s.e.); "
           f"largest |z| over all {devs.size} ratios = {np.abs(zs).max():.2f}")
-    print(f"pooled mean (linear/MC - 1) = {100 * devs.mean():+.3f} % +- {100 * devs.std(ddof=1) / np.sqrt(devs.size):.3f}"
-          " % (s.e. of the mean; the components of one configuration are correlated)")
+    se_mean = devs.std(ddof=1) / np.sqrt(devs.size)
+    print(f"pooled mean (linear/MC - 1) = {100 * devs.mean():+.3f} % +- {100 * se_mean:.3f} % (s.e. of the mean; the "
+          "components of one configuration are correlated)")
     print(f"within 5 % on every ratio: {bool(worst[0] <= 0.05)} (goal)")
 
 

@@ -146,3 +146,21 @@ def test_the_chain_assembles_the_blocks_asked_for_with_the_same_numbers():
             np.testing.assert_array_equal(J_some[b], J_all[b])
     with pytest.raises(ValueError, match="blocks"):
         comp.jacobians_many(w[:3], blocks={"nonsense"})
+
+
+def test_a_budget_assembles_the_blocks_of_its_sources_only(monkeypatch):
+    """A source switched off costs a budget nothing: its Jacobian block is not assembled."""
+    from errbudget.analysis.compiled import CompiledArray
+
+    asked = []
+    real = CompiledArray.jacobians_many
+
+    def spy(self, *args, blocks=None, **kw):
+        asked.append(None if blocks is None else set(blocks))
+        return real(self, *args, blocks=blocks, **kw)
+
+    monkeypatch.setattr(CompiledArray, "jacobians_many", spy)
+    arr, w = eb.Array.paper(1.0), [0.3, 0.2, 0.1]
+    eb.budget(arr, w, eb.SensorErrors(noise=1e-5))
+    eb.budget(arr, w, eb.SensorErrors(noise=1e-5, cross_axis=1e-4, misalignment=1e-4))
+    assert asked == [{"noise"}, {"noise", "cross_axis", "misalignment"}]
