@@ -136,7 +136,8 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     gsum, models = {}, {}
     for n0 in range(0, n, chunk):
         m = min(chunk, n - n0)
-        t, J, Jn = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m)
+        blocks = {"noise"}.union(b for b, _, _ in constant)
+        t, J, Jn = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks)
         add = model.additive(n0, m)
         err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
         v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
@@ -192,7 +193,7 @@ def _deterministic_inputs(array, errors, vals, dt):
     return ramp, sig2, constant
 
 
-def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m):
+def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
     """``(t, J, J['noise'])`` for samples ``n0 .. n0 + m - 1``: the Jacobians at the trajectory's omega, alpha
     and specific force; a ValueError naming ``motion`` where omega is zero or the linearisation singular."""
     from ..model.readings import fill_x_true
