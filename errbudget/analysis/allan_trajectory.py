@@ -211,7 +211,7 @@ def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
     X = np.empty((m, 12))
     fill_x_true(om, al, sf, gb, dt, X)  # the specific force of each sample, gravity turning with the body
     with np.errstate(all="ignore"):  # a singular linearisation: refused just below
-        _, J = comp.jacobians_many(om, al, X[:, 9:12])
+        _, J = comp.jacobians_many(om, al, X[:, 9:12], blocks=blocks)
     Jn = J["noise"]  # (m, 3, E)
     if not np.all(np.isfinite(Jn)):
         i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
