@@ -116,12 +116,12 @@ _report_package.__class__ = _ReportPackage  # submodule imports keep the attribu
 #: public name -> module that defines it
 _NAMES = {
     "Array": "errbudget.model.geometry",
-    "IllConditionedArrayWarning": "errbudget.model.geometry",
-    "SignFlipWarning": "errbudget._validate",
-    "ValidityWarning": "errbudget._validate",
-    "LinearisationWarning": "errbudget._validate",
-    "ImplausibleInputWarning": "errbudget._validate",
-    "ShortRunWarning": "errbudget._validate",
+    "IllConditionedArrayWarning": "errbudget.errors",
+    "SignFlipWarning": "errbudget.errors",
+    "ValidityWarning": "errbudget.errors",
+    "LinearisationWarning": "errbudget.errors",
+    "ImplausibleInputWarning": "errbudget.errors",
+    "ShortRunWarning": "errbudget.errors",
     "W_matrix": "errbudget.model.kinematics",
     "W_paper": "errbudget.model.kinematics",
     "omega_squared": "errbudget.model.kinematics",

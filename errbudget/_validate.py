@@ -1,11 +1,14 @@
 """Validation at the boundary: one helper per kind of input.
 
-Every error names the parameter, what was expected and what was found, and is a
-:class:`ValueError` (or :class:`TypeError` for a wrong type), so that a user never
-sees a bare traceback from inside numpy.
+Every error names the parameter, what was expected and what was found, and is an
+:class:`~errbudget.errors.InputError` (a :class:`ValueError`; an
+:class:`~errbudget.errors.InputTypeError`, a :class:`TypeError`, for a wrong type) carrying the
+parameter's name and unit, so that a user never sees a bare traceback from inside numpy and a
+caller re-labels it without reading its text. Public functions check their inputs with these
+helpers once; the private helpers they call trust what they are given.
 
 Validity warnings (one home): a figure that is computed but not valid for its input
-is returned with a warning of a subclass of :class:`ValidityWarning`
+is returned with a warning of a subclass of :class:`~errbudget.errors.ValidityWarning`
 (:class:`LinearisationWarning`, :class:`SignFlipWarning`,
 :class:`ImplausibleInputWarning`, :class:`ShortRunWarning`), emitted by
 :func:`warn_validity` at the user's line, its message one line with the reason and
@@ -17,6 +20,9 @@ import numbers
 import os
 
 import numpy as np
+
+from .errors import (ImplausibleInputWarning, InputError, InputTypeError, LinearisationWarning,  # noqa: F401
+                     ShortRunWarning, SignFlipWarning, ValidityWarning)
 
 __all__ = ["as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
            "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes",
@@ -52,21 +58,21 @@ def as_array(x, name, shape=None, ndim=None):
     try:
         a = np.asarray(x, dtype=float)
     except OverflowError:
-        raise ValueError(f"{name}: an entry is too large for a float (beyond 1.8e308)") from None
+        raise InputError(name, "an entry is too large for a float (beyond 1.8e308)") from None
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name}: expected an array of numbers, got {type(x).__name__} ({exc})") from None
+        raise InputTypeError(name, f"expected an array of numbers, got {type(x).__name__} ({exc})") from None
     if ndim is not None:
         allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
         if a.ndim not in allowed:
-            raise ValueError(f"{name}: expected {' or '.join(map(str, allowed))} dimensions, got shape {a.shape}")
+            raise InputError(name, f"expected {' or '.join(map(str, allowed))} dimensions, got shape {a.shape}")
     if shape is not None:
         ok = a.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, a.shape))
         if not ok:
             want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
-            raise ValueError(f"{name}: expected shape {want}, got {a.shape}")
+            raise InputError(name, f"expected shape {want}, got {a.shape}")
     if not np.all(np.isfinite(a)):
         bad = int(np.size(a) - np.count_nonzero(np.isfinite(a)))
-        raise ValueError(f"{name}: expected finite values, found {bad} NaN or infinite entr{'y' if bad == 1 else 'ies'}")
+        raise InputError(name, f"expected finite values, found {bad} NaN or infinite entr{'y' if bad == 1 else 'ies'}")
     return a
 
 
@@ -93,7 +99,7 @@ def as_vectors(x, name):
     """
     a = as_array(x, name, ndim=(1, 2))
     if a.shape[-1] != 3:
-        raise ValueError(f"{name}: expected shape (3,) or (n, 3), got {a.shape}")
+        raise InputError(name, f"expected shape (3,) or (n, 3), got {a.shape}")
     return a
 
 
@@ -112,7 +118,7 @@ def as_nonnegative(x, name, unit="", scalar=True):
     """
     a = as_float(x, name, unit) if scalar else as_array(x, name)
     if np.any(a < 0):
-        raise ValueError(f"{name}: expected a value >= 0{' ' + unit if unit else ''}, got {x!r}")
+        raise InputError(name, f"expected a value >= 0{' ' + unit if unit else ''}, got {x!r}", unit or None)
     return a if np.ndim(a) else float(a)
 
 
@@ -131,7 +137,7 @@ def as_positive(x, name, unit="", scalar=True):
     """
     a = as_float(x, name, unit) if scalar else as_array(x, name)
     if np.any(a <= 0):
-        raise ValueError(f"{name}: expected a value > 0{' ' + unit if unit else ''}, got {x!r}")
+        raise InputError(name, f"expected a value > 0{' ' + unit if unit else ''}, got {x!r}", unit or None)
     return a if np.ndim(a) else float(a)
 
 
@@ -151,12 +157,12 @@ def as_int(x, name, minimum=None, maximum=None):
         if isinstance(x, (float, np.floating)) and float(x).is_integer():
             x = int(x)
         else:
-            raise TypeError(f"{name}: expected an integer, got {x!r}")
+            raise InputTypeError(name, f"expected an integer, got {x!r}")
     x = int(x)
     if minimum is not None and x < minimum:
-        raise ValueError(f"{name}: expected an integer >= {minimum}, got {x}")
+        raise InputError(name, f"expected an integer >= {minimum}, got {x}")
     if maximum is not None and x > maximum:
-        raise ValueError(f"{name}: expected an integer <= {maximum}, got {x}")
+        raise InputError(name, f"expected an integer <= {maximum}, got {x}")
     return x
 
 
@@ -179,14 +185,14 @@ def as_float(x, name, unit=""):
         if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "fiu":
             x = x.item()
         else:
-            raise TypeError(f"{name}: expected a number{' in ' + unit if unit else ''}, got {type(x).__name__} "
-                            f"{x!r:.60}")
+            raise InputTypeError(name, f"expected a number{' in ' + unit if unit else ''}, got {type(x).__name__} "
+                                       f"{x!r:.60}", unit or None)
     try:
         v = float(x)
     except OverflowError:
-        raise ValueError(f"{name}: {x!r:.60} is too large for a float") from None
+        raise InputError(name, f"{x!r:.60} is too large for a float", unit or None) from None
     if not np.isfinite(v):
-        raise ValueError(f"{name}: expected a finite number, got {v!r}")
+        raise InputError(name, f"expected a finite number, got {v!r}", unit or None)
     return v
 
 
@@ -204,7 +210,7 @@ def as_bool(x, name):
     bool
     """
     if not isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected true or false, got {type(x).__name__} {x!r:.60}")
+        raise InputTypeError(name, f"expected true or false, got {type(x).__name__} {x!r:.60}")
     return bool(x)
 
 
@@ -224,7 +230,7 @@ def as_choice(x, name, choices):
     """
     choices = tuple(choices)
     if not isinstance(x, str) or x not in choices:
-        raise ValueError(f"{name}: expected one of {', '.join(map(repr, choices))}, got {x!r:.60}")
+        raise InputError(name, f"expected one of {', '.join(map(repr, choices))}, got {x!r:.60}")
     return x
 
 
@@ -250,10 +256,10 @@ def as_seed(seed, name="seed"):
     ints = seed if isinstance(seed, (list, tuple)) and seed else [seed]
     for v in ints:
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Integral, np.integer)):
-            raise TypeError(f"{name}: expected a non-negative integer, a sequence of them or a "
+            raise InputTypeError(name, f"expected a non-negative integer, a sequence of them or a "
                             f"numpy.random.SeedSequence, got {type(seed).__name__} {seed!r:.60}")
         if v < 0:
-            raise ValueError(f"{name}: expected a non-negative integer, got {seed!r:.60}")
+            raise InputError(name, f"expected a non-negative integer, got {seed!r:.60}")
     return np.random.SeedSequence([int(v) for v in ints] if isinstance(seed, (list, tuple)) else int(seed))
 
 
@@ -324,7 +330,7 @@ def check_memory(nbytes, name, what, hint=""):
     """
     limit = memory_limit()
     if not nbytes <= limit:  # also NaN
-        raise ValueError(f"{name}: {what} needs {format_bytes(nbytes)} (limit {format_bytes(limit)}; "
+        raise InputError(name, f"{what} needs {format_bytes(nbytes)} (limit {format_bytes(limit)}; "
                          f"ERRBUDGET_MEMORY_LIMIT sets it){'; ' + hint if hint else ''}")
 
 
@@ -405,7 +411,7 @@ def check_disk(nbytes, path, name, what, hint=""):
     """
     limit, where = disk_limit(path)
     if not nbytes <= limit:  # also NaN
-        raise ValueError(f"{name}: {what} needs {format_bytes(nbytes)} in {where} (limit {format_bytes(limit)}, the "
+        raise InputError(name, f"{what} needs {format_bytes(nbytes)} in {where} (limit {format_bytes(limit)}, the "
                          f"free space less a margin; ERRBUDGET_DISK_LIMIT sets it){'; ' + hint if hint else ''}")
 
 
@@ -459,7 +465,7 @@ def check_work(n_samples, name, what, hint=""):
     """
     limit = work_limit()
     if not n_samples <= limit:  # also NaN
-        raise ValueError(f"{name}: {what} needs {n_samples:.3g} samples, about {format_duration(n_samples / WORK_RATE)} "
+        raise InputError(name, f"{what} needs {n_samples:.3g} samples, about {format_duration(n_samples / WORK_RATE)} "
                          f"at {WORK_RATE:.2g} a second (limit {limit:.3g}; ERRBUDGET_WORK_LIMIT sets it)"
                          f"{'; ' + hint if hint else ''}")
 
@@ -498,56 +504,6 @@ def validity_of(relative):
         return "doubtful", (f"one sample of omega_hat errs by {pct} of |omega| (over {100 * CAUTION:g} %): "
                             f"second-order terms of about {100 * r * r:.2g} % and more are left out")
     return "valid", f"first order holds: one sample of omega_hat errs by {pct} of |omega|"
-
-
-class ValidityWarning(UserWarning):
-    """A figure errbudget prints or returns that is not valid for the given input.
-
-    The base of every validity warning: the number is still computed (and returned),
-    but the model behind it does not hold there. The message gives the reason and
-    the figures on one line. ``warnings.simplefilter('error', ValidityWarning)`` makes
-    every one of them an error; ``warnings.catch_warnings(record=True)`` collects them
-    (as the reports do).
-    """
-
-
-class LinearisationWarning(ValidityWarning):
-    """The error of omega_hat is not small against ``|omega|``: first order does not hold.
-
-    Emitted when the rms error of omega_hat exceeds :data:`DOUBTFUL` (10 %) of
-    ``|omega|``: by :func:`errbudget.budget` (the linearised rms error), by
-    :func:`errbudget.simulate` (the rms error of the run's samples) and, as
-    :class:`errbudget.analysis.allan_budget.FirstOrderWarning`, by the analytic
-    Allan budget.
-    """
-
-
-class SignFlipWarning(ValidityWarning):
-    """A run whose omega_hat has the wrong sign (``omega_hat . omega < 0``) on too many samples.
-
-    The prior has lost the sign of omega, so those samples are off by about
-    ``2 |omega|`` and the run's figures measure the lost sign rather than the array
-    (emitted by :func:`errbudget.simulate` above
-    :data:`errbudget.analysis.simulation.SIGN_FLIP_LIMIT`).
-    """
-
-
-class ImplausibleInputWarning(ValidityWarning):
-    """An input far outside the range of real sensors: most likely a unit slip.
-
-    The value is kept (it may be meant: a stress test), but the message says how far it
-    is beyond the plausible bound of its kind and what the number would be in the usual
-    unit (emitted when :class:`errbudget.SensorErrors` is built; the bounds are
-    :data:`errbudget.model.sources.PLAUSIBLE`).
-    """
-
-
-class ShortRunWarning(ValidityWarning):
-    """A reported figure rests on too few samples or averaging times to mean what it says.
-
-    For example the drift fitted to the Allan deviation's ramp region when that region
-    holds only a point or two (:func:`errbudget.experiments.paper.fig3a`).
-    """
 
 
 def _package_dir():

@@ -230,13 +230,14 @@ class SweepSpec:
             The configuration's own, prefixed ``sweep point <index> (<key> = <value>, ...)``.
         """
         from .config import config_from_dict
+        from .errors import prefixed
 
         values = self.point_values()[index] if values is None else values
         try:
             return config_from_dict(self.config_document(values), source=self.source)
         except (ValueError, TypeError) as exc:
             where = ", ".join(f"{a.key} = {_show(v)}" for a, v in zip(self.axes, values))
-            raise type(exc)(f"sweep point {index} ({where}): {exc}") from None
+            raise prefixed(exc, f"sweep point {index} ({where})") from None
 
     def options_for(self):
         """The task's options, with the defaults that depend on the base (the tau grid)."""

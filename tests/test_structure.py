@@ -25,7 +25,7 @@ import pytest
 import errbudget
 
 ROOT = Path(errbudget.__file__).resolve().parent
-LAYERS = ["errbudget._version", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.runspec",
+LAYERS = ["errbudget._version", "errbudget.errors", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.runspec",
           "errbudget.model", "errbudget.estimation",
           "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.workflows", "errbudget.config",
           "errbudget.sweeps", "errbudget.commands",

@@ -9,24 +9,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import LinearisationWarning, ValidityWarning, as_array, as_choice, as_int, as_positive, validity_of
+from ..errors import AllanMismatchWarning, FirstOrderWarning
+from .._validate import as_array, as_choice, as_int, as_positive, validity_of
 from ..model.noise import TAU_LIMIT, check_time
 
 __all__ = ["AllanBudget", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "FLICKER_FACTOR", "FirstOrderWarning",
            "GyroDatasheet", "MINIMUM_RISE", "OVER", "TAU_MAX", "sphere_directions"]
-
-
-class FirstOrderWarning(LinearisationWarning):
-    """An analytic Allan budget where one sample of omega_hat errs by more than :data:`DOUBTFUL` of
-    ``|omega|`` (:meth:`AllanBudget.sample_rms`): first order is doubtful (emitted by :func:`allan_budget`,
-    also in its assumptions). A :class:`errbudget.LinearisationWarning` (hence a
-    :class:`errbudget.ValidityWarning`)."""
-
-
-class AllanMismatchWarning(ValidityWarning):
-    """A simulated run's Allan deviation outside the analytic budget's intervals at more points than chance
-    allows (:func:`compare_with_run`): the budget leaves out what the run has (a second-order term, a
-    static error turning with a quantity the budget holds fixed, a process it does not model)."""
 
 
 #: the longest averaging time the datasheet searches by default, s

@@ -12,26 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import ValidityWarning
+from ..errors import RelaxationWarning
 
 __all__ = ["RELAXATION_GAP", "RelaxationWarning", "certify_relaxation"]
-
-
-class RelaxationWarning(ValidityWarning):
-    """The convex relaxation of :func:`~errbudget.analysis.design.optimize` is not certified to :data:`RELAXATION_GAP`.
-
-    The solver's weights are checked independently (:func:`certify_relaxation`): the
-    criterion at the weights made feasible is an upper bound on the relaxation's optimum,
-    and its linearisation (convexity) gives a lower bound. When the two differ by more
-    than :data:`RELAXATION_GAP`, or the solver's value lies outside them, ``Design.relaxed``
-    is a lower bound on the criterion only to that accuracy. The rounded and refined
-    designs are evaluated exactly, whatever the outcome.
-
-    The status ``'optimal_inaccurate'`` alone is no reason to warn: CLARABEL ends with
-    it on most of these problems (their optimal face is degenerate: every weighting
-    with the same information is optimal) while the certificate bounds the value well
-    within :data:`RELAXATION_GAP` (how and how closely: :doc:`/theory/notes`).
-    """
 
 
 #: the certified relative gap (to max(|criterion|, 1); the relaxation is solved at unit size and noise) up to which

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import os
 
+from ..errors import UnsecuredSchedulerWarning
+
 __all__ = ["CONNECT_TIMEOUT", "WORKER_ENV", "PlanBatch", "UnsecuredSchedulerWarning", "connect", "local_cluster",
            "local_cluster_with", "refuse_lone_security", "run_plans", "scheduler_security"]
 
@@ -30,8 +32,6 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
               "MALLOC_TRIM_THRESHOLD_": str(1 << 30), "MALLOC_MMAP_THRESHOLD_": str(1 << 25)}
 
 
-class UnsecuredSchedulerWarning(UserWarning):
-    """A scheduler given by address is reached without encryption or authentication (``tcp://``, no TLS)."""
 
 
 #: the address schemes of :mod:`distributed` that are encrypted (TLS)

@@ -68,6 +68,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import as_array, as_bool, as_float, as_int, as_positive
+from ..errors import IllConditionedArrayWarning
 
 __all__ = ["Array", "check_array", "design_rows", "model_rows", "N_UNKNOWNS", "COND_WARN", "COND_MAX",
            "EXTENT_RANGE", "IllConditionedArrayWarning"]
@@ -95,9 +96,6 @@ def _size(value, name, extent_per_unit=1.0):
     return value
 
 
-class IllConditionedArrayWarning(RuntimeWarning):
-    """An array whose scaled design has a condition number above :data:`COND_WARN`: it
-    amplifies the readings' noise that many times more than a well-conditioned layout."""
 
 
 def check_array(array):

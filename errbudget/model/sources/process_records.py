@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 
+from ...errors import prefixed, relabel
 from .base import Source, budget_row
 from .drift import BiasDrift
 from .gains import process_gains
@@ -48,7 +49,7 @@ class _ProcessRecord(Source):
             try:
                 return spec(v)
             except (TypeError, ValueError) as exc:  # the spec names 'size': name the keyword
-                raise type(exc)(f"{name}: {str(exc).removeprefix('size: ')}") from None
+                raise relabel(exc, {"size": name}) or prefixed(exc, name) from None
 
         self.params = (Param(name, None, f"{spec.__name__}{' or float or str' if plain else ''}, optional", doc,
                              check, PLAUSIBLE.get(name, ())),)
