@@ -35,6 +35,7 @@ import signal
 import tempfile
 import threading
 from pathlib import Path
+from .errors import InputError, InputTypeError
 
 __all__ = ["HANDLED_SIGNALS", "Interrupted", "atomic_dir", "atomic_path", "atomic_write", "check_interrupt",
            "check_writable", "committed", "held", "hold_signals", "ignore_signals", "received", "release_signals",
@@ -322,12 +323,12 @@ def check_writable(path, overwrite=False, name="path"):
         system such as ``/proc``: a file is created there and removed to find out).
     """
     if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"{name}: expected a path (str or os.PathLike), got {type(path).__name__} {path!r:.60}")
+        raise InputTypeError(name, f"expected a path (str or os.PathLike), got {type(path).__name__} {path!r:.60}")
     text = os.fspath(path)
     if not isinstance(text, str):
-        raise TypeError(f"{name}: expected a str path, got {type(text).__name__} {text!r:.60}")
+        raise InputTypeError(name, f"expected a str path, got {type(text).__name__} {text!r:.60}")
     if "\x00" in text:
-        raise ValueError(f"{name}: {text!r:.80} holds a NUL byte, which no file name can")
+        raise InputError(name, f"{text!r:.80} holds a NUL byte, which no file name can")
     path = Path(text)
     if path.name:  # lengths first: stat() of an over-long name is itself an error
         base, below = _nearest_existing(path)
@@ -338,31 +339,31 @@ def check_writable(path, overwrite=False, name="path"):
                 what = (f"the file name {part[:40]!r}... is {n - _PART_EXTRA} bytes long; with the temporary "
                         f"file's {_PART_EXTRA} more" if i == len(below) - 1 else f"the directory name "
                         f"{part[:40]!r}... is {n} bytes long;")
-                raise ValueError(f"{name}: {what} it exceeds the {name_max} bytes a name can have in "
+                raise InputError(name, f"{what} it exceeds the {name_max} bytes a name can have in "
                                  f"{str(base)!r}")
         full = len(os.fsencode(os.path.abspath(text))) + _PART_EXTRA
         path_max = _limit(base, "PC_PATH_MAX", 4096)
         if full >= path_max:
-            raise ValueError(f"{name}: the path is {full - _PART_EXTRA} bytes long (with the temporary file's "
+            raise InputError(name, f"the path is {full - _PART_EXTRA} bytes long (with the temporary file's "
                              f"{_PART_EXTRA} more, {full}); its file system takes fewer than {path_max}")
     if path.is_dir():
-        raise ValueError(f"{name}: {str(path)!r} is a directory")
+        raise InputError(name, f"{str(path)!r} is a directory")
     if path.exists() or path.is_symlink():
         if not overwrite:
-            raise ValueError(f"{name}: {str(path)!r} exists (overwrite it with --force, or overwrite=True)")
+            raise InputError(name, f"{str(path)!r} exists (overwrite it with --force, or overwrite=True)")
     parent = path.parent
     if parent.exists() and not parent.is_dir():
-        raise ValueError(f"{name}: {str(parent)!r} is not a directory")
+        raise InputError(name, f"{str(parent)!r} is not a directory")
     base, _ = _nearest_existing(path.parent)
     if not base.is_dir():
-        raise ValueError(f"{name}: {str(base)!r} is not a directory")
+        raise InputError(name, f"{str(base)!r} is not a directory")
     try:  # the one reliable test (root passes every permission check; /proc refuses any new file)
         with _signals_held():
             fd, probe = tempfile.mkstemp(prefix=".errbudget-check.", suffix=".part", dir=base)
             os.close(fd)
             os.unlink(probe)
     except OSError as exc:
-        raise ValueError(f"{name}: cannot create a file in {str(base)!r} ({exc.strerror or exc})") from None
+        raise InputError(name, f"cannot create a file in {str(base)!r} ({exc.strerror or exc})") from None
     return path
 
 
@@ -392,7 +393,7 @@ def atomic_write(path, mode="wb", overwrite=False, name="path"):
         See :func:`check_writable`.
     """
     if mode not in ("wb", "w"):
-        raise ValueError(f"mode: expected 'wb' or 'w', got {mode!r}")
+        raise InputError("mode", f"expected 'wb' or 'w', got {mode!r}")
     with atomic_path(path, overwrite, name) as tmp:
         with (open(tmp, mode) if mode == "wb" else open(tmp, mode, encoding="utf-8", newline="\n")) as fh:
             yield fh
@@ -441,7 +442,7 @@ def atomic_path(path, overwrite=False, name="path"):
             os.close(fd)
         with _signals_held():
             if not overwrite and (path.exists() or path.is_symlink()):
-                raise ValueError(f"{name}: {str(path)!r} appeared while it was being written; not replaced")
+                raise InputError(name, f"{str(path)!r} appeared while it was being written; not replaced")
             os.chmod(tmp, 0o666 & ~_umask())
             os.replace(tmp, path)
             done = True
@@ -494,7 +495,7 @@ def atomic_dir(path):
 
     path = Path(os.path.abspath(path))
     if path.parent == path:
-        raise ValueError(f"path: {str(path)!r} is the root directory; a directory result needs a name of its own")
+        raise InputError("path", f"{str(path)!r} is the root directory; a directory result needs a name of its own")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp, done = None, False
     try:

@@ -283,9 +283,9 @@ def memory_limit():
     try:
         v = float(raw[:-1] if mult > 1 else raw) * mult
     except ValueError:
-        raise ValueError(f"ERRBUDGET_MEMORY_LIMIT: expected a number of bytes (e.g. 4G), got {raw!r}") from None
+        raise InputError("ERRBUDGET_MEMORY_LIMIT", f"expected a number of bytes (e.g. 4G), got {raw!r}") from None
     if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"ERRBUDGET_MEMORY_LIMIT: expected a positive number of bytes, got {raw!r}")
+        raise InputError("ERRBUDGET_MEMORY_LIMIT", f"expected a positive number of bytes, got {raw!r}")
     return int(v)
 
 
@@ -356,9 +356,9 @@ def _env_amount(var, default, suffixes):
     try:
         v = float(raw[:-1] if mult > 1 else raw) * mult
     except ValueError:
-        raise ValueError(f"{var}: expected a positive number (e.g. 4G), got {raw!r}") from None
+        raise InputError(var, f"expected a positive number (e.g. 4G), got {raw!r}") from None
     if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{var}: expected a positive number, got {raw!r}")
+        raise InputError(var, f"expected a positive number, got {raw!r}")
     return v
 
 
@@ -530,7 +530,7 @@ def warn_validity(message, category=ValidityWarning):
     import warnings
 
     if not (isinstance(category, type) and issubclass(category, ValidityWarning)):
-        raise TypeError(f"category: expected a subclass of ValidityWarning, got {category!r:.60}")
+        raise InputTypeError("category", f"expected a subclass of ValidityWarning, got {category!r:.60}")
     pkg = _package_dir()
     level, f = 1, sys._getframe(0)
     while f is not None and os.path.abspath(f.f_code.co_filename).startswith(pkg):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 __all__ = ["AllanMismatchWarning", "FirstOrderWarning", "IllConditionedArrayWarning", "ImplausibleInputWarning",
            "InputError", "InputTypeError", "LinearisationWarning", "RelaxationWarning", "ShortRunWarning",
-           "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "prefixed", "relabel"]
+           "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "kind_name", "prefixed", "relabel"]
 
 
 class _Labelled:
@@ -120,6 +120,25 @@ def prefixed(exc, label):
     if isinstance(exc, _Labelled):
         return type(exc)(label, str(exc), exc.unit)
     return type(exc)(f"{label}: {exc}")
+
+
+def kind_name(exc):
+    """The name of the kind of ``exc`` shown in a message or a record: ``'ValueError'`` for an
+    :class:`InputError`, ``'TypeError'`` for an :class:`InputTypeError`, else its class's name.
+
+    Parameters
+    ----------
+    exc : BaseException
+
+    Returns
+    -------
+    str
+    """
+    if isinstance(exc, InputTypeError):
+        return "TypeError"
+    if isinstance(exc, InputError):
+        return "ValueError"
+    return type(exc).__name__
 
 
 # ------------------------------------------------------------------------ warnings

@@ -47,6 +47,7 @@ True
 from __future__ import annotations
 
 # the readers live with the writers, in errbudget.analysis.runfiles; re-exported here
+from .errors import InputError
 from .analysis.runfiles import CSV_COLUMNS, LOAD_FORMATS, MAX_COMPRESSION, NPZ_ARRAYS, load, metadata_of  # noqa: F401
 from .config import config_from_dict
 
@@ -83,9 +84,9 @@ def load_config_of(path):
     doc = meta.get("config")
     if not isinstance(doc, dict):
         has = ", ".join(sorted(meta)) or "none"
-        raise ValueError(f"path: {str(path)!r} stores no configuration document (a file written before errbudget "
+        raise InputError("path", f"{str(path)!r} stores no configuration document (a file written before errbudget "
                          f"recorded it, or not by errbudget simulate); the settings it has: {has}")
     try:
         return config_from_dict(doc)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"path: {str(path)!r}: its configuration document does not validate: {exc}") from None
+        raise InputError("path", f"{str(path)!r}: its configuration document does not validate: {exc}") from None

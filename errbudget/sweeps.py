@@ -54,6 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import InputError, InputTypeError, kind_name
 from ._io import replace_text
 from ._validate import check_disk, check_work
 from .analysis.runfiles import open_dataset as _open
@@ -322,7 +323,7 @@ def sweep_from_dict(data, source=None):
     SweepSpec
     """
     if not isinstance(data, dict):
-        raise TypeError(f"sweep: expected a table, got {type(data).__name__}")
+        raise InputTypeError("sweep", f"expected a table, got {type(data).__name__}")
     sections = _config_sections()
     known = {"sweep", "task", "axis", *sections}
     for k in data:
@@ -415,30 +416,30 @@ def sweep_from_dict(data, source=None):
 def _axis(ax, i, sampling):
     where = f"sweep [[axis]] {i}"
     if not isinstance(ax, dict):
-        raise ValueError(f"{where}: expected a table with key and values")
+        raise InputError(where, "expected a table with key and values")
     for k in ax:
         if k not in ("key", "values", "lo", "hi", "scale"):
-            raise ValueError(f"{where} {k}: unknown key; expected key, values, lo, hi or scale")
+            raise InputError(f"{where} {k}", "unknown key; expected key, values, lo, hi or scale")
     key = ax.get("key")
     if not isinstance(key, str) or "." not in key or key.split(".", 1)[0] not in _config_sections():
-        raise ValueError(f"{where} key: expected 'section.key' with a section of "
+        raise InputError(f"{where} key", "expected 'section.key' with a section of "
                          f"{', '.join(_config_sections())}, got {key!r}")
     where = f"sweep axis {key!r}"
     if sampling == "grid":
         values = ax.get("values")
         if not isinstance(values, list) or not values:
-            raise ValueError(f"{where} values: expected a non-empty list of values, got {values!r}")
+            raise InputError(f"{where} values", f"expected a non-empty list of values, got {values!r}")
         return Axis(key, values)
     lo, hi, scale = ax.get("lo"), ax.get("hi"), ax.get("scale", "linear")
     for name, v in (("lo", lo), ("hi", hi)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ValueError(f"{where} {name}: expected a number for sampling {sampling!r}, got {v!r}")
+            raise InputError(f"{where} {name}", f"expected a number for sampling {sampling!r}, got {v!r}")
     if not lo < hi:
-        raise ValueError(f"{where}: expected lo < hi, got {lo!r}, {hi!r}")
+        raise InputError(where, f"expected lo < hi, got {lo!r}, {hi!r}")
     if scale not in ("linear", "log"):
-        raise ValueError(f"{where} scale: expected 'linear' or 'log', got {scale!r}")
+        raise InputError(f"{where} scale", f"expected 'linear' or 'log', got {scale!r}")
     if scale == "log" and not lo > 0:
-        raise ValueError(f"{where} lo: a log scale needs lo > 0, got {lo!r}")
+        raise InputError(f"{where} lo", f"a log scale needs lo > 0, got {lo!r}")
     return Axis(key, [], float(lo), float(hi), scale)
 
 
@@ -488,7 +489,7 @@ def run_point(spec_doc, index):
         values = {k: np.asarray(vals[k], float).tolist() for k in outputs}
         return {"index": int(index), "values": values, "error": ""}
     except Exception as exc:  # noqa: BLE001 - a point's failure is its result, the sweep goes on
-        return {"index": int(index), "values": None, "error": f"{type(exc).__name__}: {' '.join(str(exc).split())}"}
+        return {"index": int(index), "values": None, "error": f"{kind_name(exc)}: {' '.join(str(exc).split())}"}
 
 
 _SPEC_CACHE = {}
@@ -522,7 +523,7 @@ class _Parts:
                 known = None
             if known != self.spec.digest:
                 if not overwrite:
-                    raise ValueError(f"out: {self.dir} holds the points of another sweep (refused; --overwrite "
+                    raise InputError("out", f"{self.dir} holds the points of another sweep (refused; --overwrite "
                                      "replaces it)")
                 shutil.rmtree(self.dir)
         self.dir.mkdir(parents=True, exist_ok=True)
@@ -612,7 +613,7 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
         spec = load_sweep(spec)
     out = Path(out)
     if out.suffix not in (".nc", ".zarr"):
-        raise ValueError(f"out: expected a .nc (NetCDF) or .zarr (Zarr) path, got {str(out)!r}")
+        raise InputError("out", f"expected a .nc (NetCDF) or .zarr (Zarr) path, got {str(out)!r}")
     if out.exists():
         ds = _open(out)
         same = ds.attrs.get("sweep_digest") == spec.digest
@@ -620,7 +621,7 @@ def sweep(spec, out, client=None, scheduler=None, n_workers=None, overwrite=Fals
             return ds
         ds.close()
         if not overwrite:
-            raise ValueError(f"out: {out} holds the results of another sweep (refused; --overwrite replaces it)")
+            raise InputError("out", f"{out} holds the results of another sweep (refused; --overwrite replaces it)")
     check_disk(spec.output_bytes(), out, "out", f"the result of {math.prod(spec.shape())} points and their parts")
     parts = _Parts(out, spec)
     parts.open(overwrite)

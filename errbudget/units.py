@@ -104,6 +104,7 @@ from decimal import ROUND_HALF_EVEN, Context, Decimal, localcontext
 
 import numpy as np
 
+from .errors import InputError, InputTypeError
 from ._validate import as_array, as_bool, as_choice
 
 __all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "from_si", "convert", "format_quantity",
@@ -336,8 +337,8 @@ def _unit_error(name, exc, unit, shown):
 
     if isinstance(exc, pint.errors.UndefinedUnitError):
         names = exc.unit_names if isinstance(exc.unit_names, (list, tuple)) else [exc.unit_names]
-        return ValueError(f"{name}: unknown unit {', '.join(repr(str(n)) for n in names)} in {shown!r}")
-    return ValueError(f"{name}: cannot read the unit {unit!r} in {shown!r} ({exc})")
+        return InputError(name, f"unknown unit {', '.join(repr(str(n)) for n in names)} in {shown!r}")
+    return InputError(name, f"cannot read the unit {unit!r} in {shown!r} ({exc})")
 
 
 def _factor(unit, name, shown):
@@ -352,7 +353,7 @@ def _kind(kind):
     if isinstance(kind, Dimension):
         return kind
     if not isinstance(kind, str) or kind not in DIMENSIONS:
-        raise ValueError(f"kind: expected one of {', '.join(map(repr, DIMENSIONS))}, got {kind!r:.60}")
+        raise InputError("kind", f"expected one of {', '.join(map(repr, DIMENSIONS))}, got {kind!r:.60}")
     return DIMENSIONS[kind]
 
 
@@ -381,7 +382,7 @@ def _unit_of_kind(unit, kind, name):
     """The factor to SI of ``unit``, checked to be of ``kind``'s dimension (``name`` names the argument)."""
     factor, dims = _factor(unit, name, unit)
     if dims != _unit(kind.si)[1]:
-        raise ValueError(f"{name}: expected a unit of dimension {kind.dimension} ({kind.si}), got {unit!r} "
+        raise InputError(name, f"expected a unit of dimension {kind.dimension} ({kind.si}), got {unit!r} "
                          f"({_describe(dims)})")
     return factor
 
@@ -398,12 +399,12 @@ def _check(v, raw, target, name, minimum, strictly_positive):
     """Finite, > 0, >= minimum: the checks every converted value passes (v float or ndarray, target units)."""
     shown = f"{raw!r:.80}"
     if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name}: expected a finite value, got {shown}")
+        raise InputError(name, f"expected a finite value, got {shown}")
     there = f" ({v:.6g} {target.unit})" if np.ndim(v) == 0 and isinstance(raw, str) else ""
     if strictly_positive and np.any(v <= 0):
-        raise ValueError(f"{name}: expected a value > 0 {target.unit}, got {shown}{there}")
+        raise InputError(name, f"expected a value > 0 {target.unit}, got {shown}{there}")
     if minimum is not None and np.any(v < minimum):
-        raise ValueError(f"{name}: expected a value >= {minimum:g} {target.unit}, got {shown}{there}")
+        raise InputError(name, f"expected a value >= {minimum:g} {target.unit}, got {shown}{there}")
     return v
 
 
@@ -416,18 +417,18 @@ def _scalar(value, target, name):
     """One value (not a list): a number, a string or a pint Quantity -> a float (or ndarray for an array Quantity)."""
     kind = target.kind
     if isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), "
+        raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), "
                         f"got bool {value!r}")
     if isinstance(value, (numbers.Real, np.integer, np.floating)):
         try:
             return _plain(value, target)
         except OverflowError:
-            raise ValueError(f"{name}: {value!r:.60} is too large for a float") from None
+            raise InputError(name, f"{value!r:.60} is too large for a float") from None
     if isinstance(value, str):
         return _from_string(value, target, name)
     if _is_quantity(value):
         return _from_quantity(value, target, name)
-    raise TypeError(f"{name}: expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), got "
+    raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), got "
                     f"{type(value).__name__} {value!r:.60}")
 
 
@@ -435,12 +436,12 @@ def _from_string(text, target, name):
     kind = target.kind
     m = _NUMBER.fullmatch(text)
     if m is None:
-        raise ValueError(f"{name}: expected a number and a unit, e.g. {kind.example!r}, got {text!r:.80}")
+        raise InputError(name, f"expected a number and a unit, e.g. {kind.example!r}, got {text!r:.80}")
     number, unit = m.group(1), m.group(2).strip()
     if not math.isfinite(float(number)):
         if unit:
             _check_dimension(unit, kind, name, text)
-        raise ValueError(f"{name}: expected a finite value, got {text!r:.80}")
+        raise InputError(name, f"expected a finite value, got {text!r:.80}")
     if not unit:  # a number in a string: a plain number
         return _plain(float(number), target)
     factor = _check_dimension(unit, kind, name, text)
@@ -450,7 +451,7 @@ def _from_string(text, target, name):
 def _check_dimension(unit, kind, name, shown):
     factor, dims = _factor(unit, name, shown)
     if dims != _unit(kind.si)[1]:
-        raise ValueError(f"{name}: expected {_expected(kind)}, got {shown!r:.80} ({_describe(dims)})")
+        raise InputError(name, f"expected {_expected(kind)}, got {shown!r:.80} ({_describe(dims)})")
     return factor
 
 
@@ -463,14 +464,14 @@ def _from_quantity(q, target, name):
         unit = " * ".join(f"({n})**({float(e)!r})" for n, e in q.unit_items()) or ""
     factor, dims = _factor(unit, name, shown)
     if dims != _unit(kind.si)[1]:
-        raise ValueError(f"{name}: expected {_expected(kind)}, got {shown} ({_describe(dims)})")
+        raise InputError(name, f"expected {_expected(kind)}, got {shown} ({_describe(dims)})")
     mag = q.magnitude
     if isinstance(mag, (bool, np.bool_)) or (isinstance(mag, np.ndarray) and mag.dtype.kind == "b"):
-        raise TypeError(f"{name}: expected a real magnitude, got {shown}")
+        raise InputTypeError(name, f"expected a real magnitude, got {shown}")
     try:
         a = np.asarray(mag, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected a real magnitude, got {shown}") from None
+        raise InputTypeError(name, f"expected a real magnitude, got {shown}") from None
     if a.ndim == 0:
         v = float(a)
         return _convert_to(v, factor, target) if math.isfinite(v) else v
@@ -487,14 +488,14 @@ def _elements(value, target, name):
                 return a
             return np.array([_plain(x, target) for x in a.ravel().tolist()]).reshape(a.shape)
         if value.dtype.kind == "b":
-            raise TypeError(f"{name}: expected numbers or strings with units, got an array of bool")
+            raise InputTypeError(name, "expected numbers or strings with units, got an array of bool")
         return np.array([_scalar(x.item() if isinstance(x, np.generic) else x, target, f"{name}[{i}]")
                          for i, x in enumerate(value.ravel())], dtype=float).reshape(value.shape)
     if isinstance(value, (list, tuple)):
         return [_elements(x, target, f"{name}[{i}]") for i, x in enumerate(value)]
     v = _scalar(value, target, name)
     if np.ndim(v):
-        raise ValueError(f"{name}: expected one value per element, got an array Quantity inside a list")
+        raise InputError(name, "expected one value per element, got an array Quantity inside a list")
     return v
 
 
@@ -503,13 +504,13 @@ def _run(value, target, name, minimum, strictly_positive):
     if minimum is not None:
         if isinstance(minimum, (bool, np.bool_)) or not isinstance(minimum, (numbers.Real, np.integer, np.floating)) \
                 or not math.isfinite(minimum):
-            raise TypeError(f"minimum: expected a finite number, got {minimum!r:.60}")
+            raise InputTypeError("minimum", f"expected a finite number, got {minimum!r:.60}")
     if isinstance(value, (list, tuple, np.ndarray)):
         nested = _elements(value, target, name)
         try:
             v = np.array(nested, dtype=float)
         except ValueError:
-            raise ValueError(f"{name}: expected a rectangular list (every row the same length), got {value!r:.80}") \
+            raise InputError(name, f"expected a rectangular list (every row the same length), got {value!r:.80}") \
                 from None
     else:
         v = _scalar(value, target, name)
@@ -518,13 +519,13 @@ def _run(value, target, name, minimum, strictly_positive):
 
 def _unit_string(unit, name):
     if not isinstance(unit, str):
-        raise TypeError(f"{name}: expected a unit string, got {type(unit).__name__} {unit!r:.60}")
+        raise InputTypeError(name, f"expected a unit string, got {type(unit).__name__} {unit!r:.60}")
     return unit.strip()
 
 
 def _check_name(name):
     if not isinstance(name, str):
-        raise TypeError(f"name: expected the parameter's name (a string), got {type(name).__name__} {name!r:.60}")
+        raise InputTypeError("name", f"expected the parameter's name (a string), got {type(name).__name__} {name!r:.60}")
 
 
 def to_si(value, kind, name, plain_unit=None, minimum=None, strictly_positive=False):
@@ -629,26 +630,26 @@ def to_unit(value, kind, name, unit, minimum=None, strictly_positive=False):
 # ----------------------------------------------------------------------------- from_si, convert, format
 def _numbers(value, name):
     if isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected a number, got bool {value!r}")
+        raise InputTypeError(name, f"expected a number, got bool {value!r}")
     if isinstance(value, (numbers.Real, np.integer, np.floating)):
         try:
             v = float(value)
         except OverflowError:  # an integer beyond the float range
-            raise ValueError(f"{name}: expected a finite number, got an integer of {len(str(abs(int(value))))} "
+            raise InputError(name, f"expected a finite number, got an integer of {len(str(abs(int(value))))} "
                              "digits") from None
         if not math.isfinite(v):
-            raise ValueError(f"{name}: expected a finite number, got {v!r}")
+            raise InputError(name, f"expected a finite number, got {v!r}")
         return v
     if isinstance(value, np.ndarray) and value.dtype.kind == "b":
-        raise TypeError(f"{name}: expected numbers, got an array of bool")
+        raise InputTypeError(name, "expected numbers, got an array of bool")
     if isinstance(value, (list, tuple, np.ndarray)):
         return as_array(value, name)
-    raise TypeError(f"{name}: expected a number or an array of numbers, got {type(value).__name__} {value!r:.60}")
+    raise InputTypeError(name, f"expected a number or an array of numbers, got {type(value).__name__} {value!r:.60}")
 
 
 def _unit_arg(unit, name):
     if not isinstance(unit, str):
-        raise TypeError(f"{name}: expected a unit string, got {type(unit).__name__} {unit!r:.60}")
+        raise InputTypeError(name, f"expected a unit string, got {type(unit).__name__} {unit!r:.60}")
     return _factor(unit, name, unit)
 
 
@@ -670,7 +671,7 @@ def kind_of_unit(unit):
     ('drift_rate', 'angular_rate', None)
     """
     if not isinstance(unit, str):
-        raise TypeError(f"unit: expected a str, got {type(unit).__name__}")
+        raise InputTypeError("unit", f"expected a str, got {type(unit).__name__}")
     try:
         dims = _unit(unit)[1]
     except Exception:
@@ -715,7 +716,7 @@ def _from_si(v, unit, vname, uname):
     """:func:`from_si` of checked numbers ``v``, naming ``vname`` and ``uname`` in its errors."""
     factor, dims = _unit_arg(unit, uname)
     if dims not in _kind_dimensionalities():  # 'ab' (an area to pint), 'gram': no quantity errbudget has
-        raise ValueError(f"{uname}: expected a unit of a quantity errbudget reads ({', '.join(DIMENSIONS)}), got "
+        raise InputError(uname, f"expected a unit of a quantity errbudget reads ({', '.join(DIMENSIONS)}), got "
                          f"{unit!r} ({_describe(dims)})")
     out = (np.array([_from_si1(x, factor) for x in v.ravel().tolist()]).reshape(v.shape) if np.ndim(v)
            else _from_si1(v, factor))
@@ -726,7 +727,7 @@ def _finite_result(out, v, unit, vname):
     """``out`` (v in ``unit``), refused naming ``vname`` if a finite ``v`` became infinite (beyond 1.8e308)."""
     if not np.all(np.isfinite(out)):
         i = int(np.argmin(np.isfinite(np.ravel(out))))
-        raise ValueError(f"{vname}: {float(np.ravel(v)[i]):.6g} is beyond the float range (1.8e308) in {unit!r}")
+        raise InputError(vname, f"{float(np.ravel(v)[i]):.6g} is beyond the float range (1.8e308) in {unit!r}")
     return out
 
 
@@ -760,7 +761,7 @@ def convert(value, from_unit, to_unit):
     f_from, d_from = _unit_arg(from_unit, "from_unit")
     f_to, d_to = _unit_arg(to_unit, "to_unit")
     if d_from != d_to:
-        raise ValueError(f"to_unit: expected a unit of the dimension of {from_unit!r} ({_describe(d_from)}), got "
+        raise InputError("to_unit", f"expected a unit of the dimension of {from_unit!r} ({_describe(d_from)}), got "
                          f"{to_unit!r} ({_describe(d_to)})")
     with localcontext(_CONTEXT):
         ratio = f_from / f_to
@@ -795,7 +796,7 @@ def format_quantity(value_si, unit, digits=3):
     digits = as_int(digits, "digits", minimum=1, maximum=17)
     v = _from_si(_numbers(value_si, "value_si"), unit, "value_si", "unit")
     if np.ndim(v):
-        raise TypeError(f"value_si: expected a single number, got an array of shape {np.shape(v)}")
+        raise InputTypeError("value_si", f"expected a single number, got an array of shape {np.shape(v)}")
     if digits > 15 and float(f"{v:.15g}") == v:  # a 15-digit decimal: its digits, not the binary's noise after them
         digits = 15
     return f"{v:.{digits}g} {unit}" if unit else f"{v:.{digits}g}"
@@ -809,12 +810,12 @@ def _noise_args(x, dt, convention, xname):
     try:
         np.broadcast_shapes(np.shape(x), np.shape(dt))
     except ValueError:
-        raise ValueError(f"dt: expected a shape that broadcasts with {xname}'s {np.shape(x)}, got {np.shape(dt)}") \
+        raise InputError("dt", f"expected a shape that broadcasts with {xname}'s {np.shape(x)}, got {np.shape(dt)}") \
             from None
     if np.any(x < 0):
-        raise ValueError(f"{xname}: expected a value >= 0, got {x!r:.60}")
+        raise InputError(xname, f"expected a value >= 0, got {x!r:.60}")
     if np.any(dt <= 0):
-        raise ValueError(f"dt: expected a sample interval > 0 s, got {dt!r:.60}")
+        raise InputError("dt", f"expected a sample interval > 0 s, got {dt!r:.60}")
     return x, dt, convention
 
 
@@ -853,7 +854,7 @@ def white_sigma(density, dt, convention="ieee952"):
 
 def _finite_noise(out, xname, what):
     if not np.all(np.isfinite(out)):
-        raise ValueError(f"{xname}: {what} is beyond the float range (1.8e308)")
+        raise InputError(xname, f"{what} is beyond the float range (1.8e308)")
 
 
 def white_density(sigma, dt, convention="ieee952"):

@@ -8,6 +8,7 @@ section (:func:`check_report_work`, called by the parser).
 """
 from __future__ import annotations
 
+from .errors import InputError
 from ._validate import check_work
 
 __all__ = ["assess_config", "check_report_work", "report_config"]
@@ -45,7 +46,7 @@ def assess_config(cfg, mc=False, **kwargs):
         for name, sec in (("motion:", "motion"), ("errors:", "sensors"), ("omega:", "array"),
                           ("array:", "array")):
             if msg.startswith(name):
-                raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+                raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
         raise
 
 

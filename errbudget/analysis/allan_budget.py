@@ -60,6 +60,7 @@ import warnings
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_positive, as_vector
 from ..model.geometry import check_array
 from ..model.noise import DT_RANGE, TAU_LIMIT, check_dt as _check_dt, check_time
@@ -132,29 +133,29 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     """
     check_array(array)
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     est = _check_estimator(estimator)
     est.check(array)
     dt = _check_dt(dt)
     T = None if duration is None else check_time(as_positive(duration, "duration", "s"), "duration")
     if (omega is None) == (rates is None):
-        raise ValueError("omega: give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
+        raise InputError("omega", "give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
     if omega is not None:
         if direction is not None:
-            raise ValueError("direction: give it with rates, not with omega")
+            raise InputError("direction", "give it with rates, not with omega")
         w = as_vector(omega, "omega")
         speed = float(np.hypot.reduce(w))
         if not speed > 0:
-            raise ValueError("omega: |omega| = 0; the gyroscope's budget needs a rotation")
+            raise InputError("omega", "|omega| = 0; the gyroscope's budget needs a rotation")
         rates_a, u = np.array([speed]), w / speed
     else:
         rates_a = np.atleast_1d(as_positive(rates, "rates", "rad/s", scalar=False)).astype(float)
         if rates_a.ndim != 1 or rates_a.size == 0:
-            raise ValueError(f"rates: expected one or more rates, shape (R,), got {rates_a.shape}")
+            raise InputError("rates", f"expected one or more rates, shape (R,), got {rates_a.shape}")
         u = np.ones(3) / np.sqrt(3.0) if direction is None else as_vector(direction, "direction")
         nu = float(np.hypot.reduce(u))
         if not nu > 0:
-            raise ValueError("direction: expected a non-zero vector")
+            raise InputError("direction", "expected a non-zero vector")
         u = u / nu
     grid = sphere_directions(n_directions)
     R, D = len(rates_a), len(grid)
@@ -170,7 +171,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         try:
             real0 = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
         except ValueError as exc:
-            raise ValueError(f"errors: {exc}") from None
+            raise InputError("errors", f"{exc}") from None
         s = white_sigma_of(real0.values, dt)
         sigma = s if np.all(s > 0) else None
     with np.errstate(all="ignore"):  # the given direction is refused if singular, grid directions dropped
@@ -191,7 +192,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     try:
         real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     except ValueError as exc:  # a size of the wrong length for this array: the errors do not fit it
-        raise ValueError(f"errors: {exc}") from None
+        raise InputError("errors", f"{exc}") from None
     ctx = {"array": array, "dt": dt, "worst_axes": worst}
     E = array.n_elements
     terms = []
@@ -208,7 +209,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
                                grid_g.copy(), t["gains"].reshape(R, 1 + D, 3, 3)[:, 0].copy()))
     bad_given = [t for t in terms if not np.all(np.isfinite(t.matrix))]
     if bad_given:
-        raise ValueError(f"omega: the linearisation at the given direction "
+        raise InputError("omega", "the linearisation at the given direction "
                          f"{np.array2string(u, precision=6)} is (nearly) singular for the {est.name!r} estimator: the "
                          f"gains of {bad_given[0].key!r} exceed the float range (a direction in or near a plane where "
                          "the estimator loses omega); the simulator gives the error there")

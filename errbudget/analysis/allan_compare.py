@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_choice, as_float, as_int
 from .allan_records import AllanBudget, AllanMismatchWarning, FirstOrderWarning
 from .linear_budget import DOUBTFUL
@@ -119,22 +120,22 @@ def compare_with_run(budget, adev, which="total", ci=0.99, min_edf=10.0, rate_in
     from .allan import AllanDeviation, edf_greenhall
 
     if not isinstance(budget, AllanBudget):
-        raise TypeError(f"budget: expected an AllanBudget, got {type(budget).__name__}")
+        raise InputTypeError("budget", f"expected an AllanBudget, got {type(budget).__name__}")
     if not isinstance(adev, AllanDeviation):
-        raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
+        raise InputTypeError("adev", f"expected an AllanDeviation, got {type(adev).__name__}")
     ci = as_float(ci, "ci")
     if not 0 < ci < 1:
-        raise ValueError(f"ci: expected a level in (0, 1), got {ci!r}")
+        raise InputError("ci", f"expected a level in (0, 1), got {ci!r}")
     min_edf = as_float(min_edf, "min_edf")
     if not budget.terms:
-        raise ValueError("budget: its errors have no noise process, so it has no Allan deviation to compare with")
+        raise InputError("budget", "its errors have no noise process, so it has no Allan deviation to compare with")
     r = as_int(rate_index, "rate_index", minimum=0, maximum=len(budget.rates) - 1)
     tau = np.asarray(adev.tau, float)
     m = np.asarray(adev.m)
     if adev.dev.shape[1] != 3:
-        raise ValueError(f"adev: expected three components, got {adev.dev.shape[1]}")
+        raise InputError("adev", f"expected three components, got {adev.dev.shape[1]}")
     if not np.allclose(tau / budget.dt, m, rtol=1e-9):
-        raise ValueError(f"adev: its tau0 differs from the budget's dt = {budget.dt:g} s")
+        raise InputError("adev", f"its tau0 differs from the budget's dt = {budget.dt:g} s")
     T = (int(adev.n_phase) - 1) * budget.dt
     rel = float(budget.sample_rms(T)[r] / budget.rates[r])
     if rel > DOUBTFUL:

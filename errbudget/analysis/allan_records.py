@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import AllanMismatchWarning, FirstOrderWarning
+from ..errors import AllanMismatchWarning, FirstOrderWarning, InputError
 from .._validate import as_array, as_choice, as_int, as_positive, validity_of
 from ..model.noise import TAU_LIMIT, check_time
 
@@ -380,15 +380,15 @@ class AllanBudget:
         keys = self.keys()
         sel = [t for t in self.terms if t.key == source or t.source == source or t.process == source]
         if not sel:
-            raise ValueError(f"source: expected one of {keys} (or a source or process name), got {source!r:.60}")
+            raise InputError("source", f"expected one of {keys} (or a source or process name), got {source!r:.60}")
         return sel
 
     def _tau(self, tau):
         tau = np.atleast_1d(as_array(tau, "tau")).astype(float)
         if tau.ndim != 1 or tau.size == 0 or not np.all(tau > 0):
-            raise ValueError("tau: expected averaging times > 0 s, shape (k,)")
+            raise InputError("tau", "expected averaging times > 0 s, shape (k,)")
         if np.max(tau) > TAU_LIMIT:
-            raise ValueError(f"tau: expected averaging times <= {TAU_LIMIT:g} s, got {float(np.max(tau)):g}")
+            raise InputError("tau", f"expected averaging times <= {TAU_LIMIT:g} s, got {float(np.max(tau)):g}")
         return tau
 
     def _unit(self, terms, tau, envelope=False):
@@ -400,13 +400,13 @@ class AllanBudget:
 
     def _check_grid(self, over):
         if over != "given" and len(self.grid) == 0:
-            raise ValueError(f"over: {over!r} needs the grid of directions, and every grid direction was dropped "
+            raise InputError("over", f"{over!r} needs the grid of directions, and every grid direction was dropped "
                              "(the estimator's linearisation is singular there); use over='given'")
 
     @staticmethod
     def _finite(v, tau):
         if not np.all(np.isfinite(v)):
-            raise ValueError(f"tau: the Allan variance up to tau = {float(np.max(tau)):g} s exceeds the float64 "
+            raise InputError("tau", f"the Allan variance up to tau = {float(np.max(tau)):g} s exceeds the float64 "
                              "range")
         return v
 
@@ -479,9 +479,9 @@ class AllanBudget:
         """
         tau_max = max(TAU_MAX, 1e6 * self.dt) if tau_max is None else as_positive(tau_max, "tau_max", "s")
         if tau_max > TAU_LIMIT:
-            raise ValueError(f"tau_max: expected a time <= {TAU_LIMIT:g} s, got {tau_max:g}")
+            raise InputError("tau_max", f"expected a time <= {TAU_LIMIT:g} s, got {tau_max:g}")
         if tau_max <= self.dt:
-            raise ValueError(f"tau_max: expected a time > dt = {self.dt:g} s, got {tau_max:g}")
+            raise InputError("tau_max", f"expected a time > dt = {self.dt:g} s, got {tau_max:g}")
         k = as_int(per_decade, "per_decade", minimum=1, maximum=1000)
         n = int(np.ceil(np.log10(tau_max / self.dt) * k)) + 1
         return self.dt * np.unique(np.round(np.logspace(0, np.log10(tau_max / self.dt), n)))
@@ -503,7 +503,7 @@ class AllanBudget:
         """
         tau = self._tau(tau)
         if not self.terms:
-            raise ValueError("errors: no noise process given, so no term dominates the Allan variance (its static "
+            raise InputError("errors", "no noise process given, so no term dominates the Allan variance (its static "
                              "errors have none)")
         per = np.stack([self.avar(tau, t.key, over, which, envelope=True) for t in self.terms])  # (T, R, k)
         keys = self.keys()
@@ -537,7 +537,7 @@ class AllanBudget:
         self._check_grid(over)
         taus = self.taus(tau_max)
         if not self.terms:
-            raise ValueError("errors: no noise process given, so there is no datasheet")
+            raise InputError("errors", "no noise process given, so there is no datasheet")
         with np.errstate(over="ignore", invalid="ignore"):  # periodic terms by their envelope: no notch is a floor
             unit = self._finite(self._unit(self.terms, taus, envelope=True)[:, r], taus)  # (T, k)
         if over == "given":

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_choice, as_int, as_seed, check_memory
 from ..model.noise import check_dt as _check_dt
 from ..model.sources import constant_offsets, white_sigma_of
@@ -71,7 +72,7 @@ class TrajectoryAllan:
         keys = list(self.parts) if parts is None else list(parts)
         bad = [k for k in keys if k not in self.parts]
         if bad:
-            raise ValueError(f"parts: expected keys of {sorted(self.parts)}, got {bad[0]!r:.60}")
+            raise InputError("parts", f"expected keys of {sorted(self.parts)}, got {bad[0]!r:.60}")
         v = sum((self.parts[k] for k in keys), np.zeros((len(self.tau), 3)))
         which = as_choice(which, "which", ("total", "axis", "components"))
         return v.sum(axis=1) if which == "total" else v.mean(axis=1) if which == "axis" else v
@@ -121,12 +122,12 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     errors = _check_models(array, motion, errors)
     est = _check_estimator(estimator)
     if est.consumes != "W":
-        raise ValueError(f"estimator: the trajectory route uses the compiled Jacobians of an estimator from W, not "
+        raise InputError("estimator", "the trajectory route uses the compiled Jacobians of an estimator from W, not "
                          f"{est.name!r}")
     n = sample_count(duration, dt)
     dt = _check_dt(dt)
     if n < 3:
-        raise ValueError(f"duration: {n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
+        raise InputError("duration", f"{n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
     check_memory(8.0 * n * 3 * 4, "duration", f"the error series of {n:.4g} samples (three components, kept with "
                  "their white variance, deterministic part and phase)")
     motion.check_duration((n - 1) * dt)
@@ -166,7 +167,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         at_rest = np.all(om == 0, axis=1)
         if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
             i = int(np.flatnonzero(at_rest)[0])
-            raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
+            raise InputError("motion", f"|omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
                              "sensitivity needs a direction of omega (the centripetal estimators do not observe "
                              "omega at rest), so the linearised route has no Allan deviation there; use "
                              "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
@@ -177,7 +178,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         Jn = J["noise"]  # (m, 3, E)
         if not np.all(np.isfinite(Jn)):
             i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
-            raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
+            raise InputError("motion", f"at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
                              f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
                              "there); the simulator gives the error")
         add = model.additive(n0, m)

@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from .._validate import as_array, as_vectors
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
@@ -393,7 +394,7 @@ def _check_estimator(estimator):
     record = estimator if isinstance(estimator, Estimator) else ESTIMATORS.get(estimator) \
         if isinstance(estimator, str) else None
     if record is None or record.linearisation != "jacobian":
-        raise ValueError(f"estimator: expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
+        raise InputError("estimator", f"expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
                          "maximum-likelihood estimator's sensitivity is errbudget.analysis.sensitivity."
                          "readings_jacobian; it attains errbudget.design.crb to first order)")
     _RECORDS.setdefault(record.key, record)
@@ -510,7 +511,7 @@ class CompiledArray:
         check_array(array)
         name, angle = _check_estimator(estimator)
         if array.mode == "nonlinear":
-            raise ValueError(f"array: {array.name!r} observes omega only nonlinearly (mode 'nonlinear'): there is no "
+            raise InputError("array", f"{array.name!r} observes omega only nonlinearly (mode 'nonlinear'): there is no "
                              f"least-squares W for the {name!r} estimator; use errbudget.design.crb for the "
                              "bound that the 'ml' estimator attains")
         self.array, self.estimator, self.frame_angle = array, name, angle
@@ -584,7 +585,7 @@ class CompiledArray:
         s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(as_array(specific_force, "specific_force"),
                                                                           (n, 3))
         if np.any(np.all(w == 0, axis=1)):
-            raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
+            raise InputError("omega", "|omega| = 0; the estimator's Jacobian needs a direction")
         arr = self.array
         E = arr.n_elements
         est = evaluate(self._estimator, (W_matrix(w).reshape(n, 9), w), 30, self._maps)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_nonnegative, as_vector, as_vectors
 from ..model.geometry import Array, check_array, model_rows
 
@@ -65,7 +66,7 @@ def _overflow(array, w, what):
     size = float(np.max(np.abs(array.positions))) if array.positions.size else 0.0
     speed = float(np.max(np.abs(w)))
     name = "omega" if speed > 1 else "array"
-    return ValueError(f"{name}: {what} exceed the float64 range (max |omega| component {speed:.3g} rad/s, largest "
+    return InputError(name, f"{what} exceed the float64 range (max |omega| component {speed:.3g} rad/s, largest "
                       f"position coordinate {size:.3g} m)")
 
 
@@ -91,19 +92,19 @@ def check_sigma(sigma, n_elements, name="sigma"):
         Naming ``name``.
     """
     if isinstance(sigma, (bool, np.bool_)) or (isinstance(sigma, np.ndarray) and sigma.dtype == bool):
-        raise TypeError(f"{name}: expected white noise in m/s^2 (a number or one per element), got {sigma!r:.60}")
+        raise InputTypeError(name, f"expected white noise in m/s^2 (a number or one per element), got {sigma!r:.60}")
     sig = as_array(sigma, name)
     if sig.ndim == 0:
         sig = np.full(n_elements, float(sig))
     elif sig.shape != (n_elements,):
-        raise ValueError(f"{name}: expected a number or one value per element, shape ({n_elements},), got shape "
+        raise InputError(name, f"expected a number or one value per element, shape ({n_elements},), got shape "
                          f"{sig.shape}")
     if np.any(sig <= 0):
-        raise ValueError(f"{name}: expected white noise > 0 m/s^2, got {sigma!r:.60}")
+        raise InputError(name, f"expected white noise > 0 m/s^2, got {sigma!r:.60}")
     with np.errstate(over="ignore", under="ignore", divide="ignore"):
         ok = np.isfinite(sig**2) & np.isfinite(1.0 / sig**2) & (sig**2 > 0)
     if not np.all(ok):
-        raise ValueError(f"{name}: expected white noise within the float range (sigma^2 and the information "
+        raise InputError(name, "expected white noise within the float range (sigma^2 and the information "
                          f"1/sigma^2 finite: about 1e-154 < sigma < 1e154 m/s^2), got {sig[~ok][0]:.3g} m/s^2")
     return sig
 
@@ -114,11 +115,11 @@ def _check_gyro(gyro_sigma):
         return None
     g = as_nonnegative(gyro_sigma, "gyro_sigma", "rad/s")
     if g == 0:
-        raise ValueError("gyro_sigma: expected > 0 rad/s (None for no gyro)")
+        raise InputError("gyro_sigma", "expected > 0 rad/s (None for no gyro)")
     with np.errstate(over="ignore", under="ignore"):
         info = np.float64(1.0 / g) ** 2  # a huge sigma gives no information (0), not an OverflowError
     if not np.isfinite(info):
-        raise ValueError(f"gyro_sigma: its information 1/gyro_sigma^2 overflows float64 (gyro_sigma = {g:.3g} rad/s; "
+        raise InputError("gyro_sigma", f"its information 1/gyro_sigma^2 overflows float64 (gyro_sigma = {g:.3g} rad/s; "
                          "expected more than about 1e-154 rad/s)")
     return float(info)
 
@@ -209,12 +210,12 @@ class CRB:
         """
         wh = as_array(omega_hat, "omega_hat", ndim=2)
         if wh.shape[1] != 3 or len(wh) < 2:
-            raise ValueError(f"omega_hat: expected shape (n, 3) with n >= 2 independent estimates, got {wh.shape}")
+            raise InputError("omega_hat", f"expected shape (n, 3) with n >= 2 independent estimates, got {wh.shape}")
         e = wh - as_vector(omega, "omega")
         with np.errstate(over="ignore"):
             var = e.var(axis=0, ddof=1)
         if np.any(var == 0):
-            raise ValueError(f"omega_hat: component {int(np.flatnonzero(var == 0)[0])} does not vary over the "
+            raise InputError("omega_hat", f"component {int(np.flatnonzero(var == 0)[0])} does not vary over the "
                              f"{len(wh)} estimates (variance 0): the efficiency needs independent noisy samples")
         return np.diag(self.omega) / var
 
@@ -261,12 +262,12 @@ def crb(array, omega, sigma, gyro_sigma=None):
     d = np.sqrt(np.diag(F))
     unobserved = "the array does not observe omega there (|omega| = 0, or an information that underflows)"
     if not np.all(d > 0):
-        raise ValueError(f"omega: the Fisher information is singular at omega = {w.tolist()} (parameter "
+        raise InputError("omega", f"the Fisher information is singular at omega = {w.tolist()} (parameter "
                          f"{int(np.flatnonzero(~(d > 0))[0])} carries none); {unobserved}")
     Fs = F / d[:, None] / d[None, :]
     sv = np.linalg.svd(Fs, compute_uv=False)
     if sv[-1] <= 1e-12 * sv[0]:
-        raise ValueError(f"omega: the Fisher information is singular at omega = {w.tolist()} (smallest singular value "
+        raise InputError("omega", f"the Fisher information is singular at omega = {w.tolist()} (smallest singular value "
                          f"{sv[-1]:.2g} of {sv[0]:.2g}, after scaling to a unit diagonal); {unobserved}")
     with np.errstate(over="ignore", invalid="ignore"):
         C = np.linalg.inv(Fs) / d[:, None] / d[None, :]

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_array, as_bool, as_choice, as_int, as_positive, as_seed, check_memory, warn_validity
 from ..model.geometry import COND_MAX, Array, check_array, design_rows, model_rows
 from .cramer_rao import CRB, check_sigma, crb, fisher_information, model_jacobian
@@ -55,21 +56,21 @@ def _region(region):
         if region[0] == "box":
             half = as_array(region[1], "region")
             if half.shape not in ((), (3,)):
-                raise ValueError(f"region: the box's half-sides are one number or three, got shape {half.shape}")
+                raise InputError("region", f"the box's half-sides are one number or three, got shape {half.shape}")
             half = np.broadcast_to(half, (3,))
             if np.any(half <= 0):
-                raise ValueError(f"region: the box's half-sides must be > 0 m, got {region[1]!r}")
+                raise InputError("region", f"the box's half-sides must be > 0 m, got {region[1]!r}")
             L = float(half.max())
             return ("box", half / L), L
-        raise ValueError(f"region: expected ('sphere', R), ('box', half_sides) or an (M, 3) list of positions, "
+        raise InputError("region", "expected ('sphere', R), ('box', half_sides) or an (M, 3) list of positions, "
                          f"got {region[0]!r}")
     pts = as_array(region, "region", ndim=2)
     if pts.shape[1] != 3 or len(pts) == 0:
-        raise ValueError(f"region: expected ('sphere', R), ('box', half_sides) or an (M, 3) list of positions, "
+        raise InputError("region", "expected ('sphere', R), ('box', half_sides) or an (M, 3) list of positions, "
                          f"got shape {pts.shape}")
     L = float(np.max(np.hypot.reduce(pts, axis=1)))
     if not L > 0:
-        raise ValueError("region: every candidate position is at the origin")
+        raise InputError("region", "every candidate position is at the origin")
     return pts / L, L
 
 
@@ -181,7 +182,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     dirs = _directions(omega)
     rng = np.random.default_rng(as_seed(seed))
     if n_candidates < N:
-        raise ValueError(f"n_candidates: expected at least n_sensors = {N}, got {n_candidates!r}")
+        raise InputError("n_candidates", f"expected at least n_sensors = {N}, got {n_candidates!r}")
     spec, L = _region(region)
     check_memory(8.0 * 3 * n_candidates * len(dirs) * (144 if criterion == "budget" else 81), "n_candidates",
                  f"the information of {n_candidates} candidates for {len(dirs)} omega directions")
@@ -189,7 +190,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     place = _Placement(kind, objective, criterion, worst, dirs, cand, cdir)
     prob, wvar, cons, terms, eig_cons, blocks = _relaxation(place, N)
     if not np.isfinite(place.value(*place.pick(np.arange(len(cand))))):  # even every candidate at once
-        raise ValueError(f"region: its {len(cand)} candidate positions do not observe omega (coplanar, or all on a "
+        raise InputError("region", f"its {len(cand)} candidate positions do not observe omega (coplanar, or all on a "
                          "line?): no choice of sensors among them has a finite criterion")
     _solve(prob, wvar, len(cand))
     status, solver, iterations, gap, verified = _certified(prob, wvar, cons, terms, eig_cons, blocks, N, place)
@@ -221,12 +222,12 @@ def _checked_settings(n_sensors, sigma, n_candidates, roundings, refine, kind, c
     criterion = as_choice(criterion, "criterion", ("fisher", "budget"))
     objective = as_choice(objective, "objective", OBJECTIVES)
     if criterion == "budget" and (objective != "A" or kind != "triads"):
-        raise ValueError("criterion: 'budget' goes with objective 'A' and kind 'triads' (the linearised noise "
+        raise InputError("criterion", "'budget' goes with objective 'A' and kind 'triads' (the linearised noise "
                          "covariance of the rotated-frame estimator)")
     if kind == "triads" and N < 4:
-        raise ValueError(f"n_sensors: at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
+        raise InputError("n_sensors", f"at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
     if kind == "single" and N < 9:
-        raise ValueError(f"n_sensors: at least 9 single-axis elements are needed to observe (omega, alpha, s), "
+        raise InputError("n_sensors", "at least 9 single-axis elements are needed to observe (omega, alpha, s), "
                          f"got {n_sensors!r}")
     return N, sigma_in, n_candidates, roundings, refine, kind, criterion, objective
 
@@ -243,9 +244,9 @@ def _candidate_set(spec, kind, n_candidates, N, rng):
         cand = np.repeat(pos, len(sdir), axis=0)
         cdir = np.tile(sdir, (len(pos), 1))
     if len(cand) < N:
-        raise ValueError(f"region: {len(cand)} candidate positions for {N} sensors")
+        raise InputError("region", f"{len(cand)} candidate positions for {N} sensors")
     if kind == "triads" and np.linalg.matrix_rank(np.column_stack([cand, np.ones(len(cand))])) < 4:
-        raise ValueError("region: its candidate positions are coplanar (or collinear): triads need four off one "
+        raise InputError("region", "its candidate positions are coplanar (or collinear): triads need four off one "
                          "plane to determine W")
     return cand, cdir
 
@@ -374,7 +375,7 @@ def _solve(prob, wvar, n_cand):
         except cp.error.SolverError:
             # the data are of unit scale (region and sigma normalised): what is left is the geometry of the
             # candidates (SCS, the other conic solver installed, takes minutes on such a problem)
-            raise ValueError(f"region: the convex relaxation over its {n_cand} candidates did not solve (CLARABEL "
+            raise InputError("region", f"the convex relaxation over its {n_cand} candidates did not solve (CLARABEL "
                              "failed): a region this thin, or this few candidates, makes it numerically ill-posed; "
                              "widen the region or give more candidates") from None
     if wvar.value is None:
@@ -419,7 +420,7 @@ def _rounded(place, weights, N, roundings, rng):
         if v < best_val:
             best, best_val = idx, v
     if not np.isfinite(best_val):
-        raise ValueError(f"region: no rounding of the relaxation to {N} sensors observes omega (try more "
+        raise InputError("region", f"no rounding of the relaxation to {N} sensors observes omega (try more "
                          "roundings or candidates)")
     P0, D0 = place.pick(best)
     return P0, D0, best_val
@@ -475,7 +476,7 @@ def _design_array(place, P, Dd, L, N, omega, region):
         pe, de = place.elements(P, Dd)
         return Array(pe * L, de, name=label, nonlinear=True)
     except ValueError as exc:  # the optimum of this region is no array errbudget can read
-        raise ValueError(f"region: the best {N} {place.kind} found in {region!r:.60} do not make an observable "
+        raise InputError("region", f"the best {N} {place.kind} found in {region!r:.60} do not make an observable "
                          f"array ({exc})") from None
 
 

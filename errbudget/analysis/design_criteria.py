@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_array, as_bool, as_choice, as_positive, as_vector, as_vectors
 from ..model.geometry import Array, check_array, model_rows
 from .cramer_rao import check_sigma, crb
@@ -52,7 +53,7 @@ def omega_directions(spec, n=12):
     """
     if isinstance(spec, str):
         if spec not in ("average", "worst"):
-            raise ValueError(f"omega: expected a direction (3,), 'average' or 'worst', got {spec!r}")
+            raise InputError("omega", f"expected a direction (3,), 'average' or 'worst', got {spec!r}")
         k = np.arange(n) + 0.5
         z = 1 - 2 * k / n
         phi = np.pi * (1 + 5**0.5) * k
@@ -61,7 +62,7 @@ def omega_directions(spec, n=12):
     w = as_vector(spec, "omega")
     big = np.max(np.abs(w))
     if big == 0:
-        raise ValueError("omega: expected a non-zero direction")
+        raise InputError("omega", "expected a non-zero direction")
     u = w / big  # largest component 1: the norm neither overflows (1e300) nor underflows (1e-320)
     return (u / np.linalg.norm(u))[None, :]
 
@@ -100,13 +101,13 @@ def design_objective(positions, directions, omegas, objective="A", worst=False, 
     """
     P = as_array(positions, "positions", ndim=2)
     if P.shape[1] != 3 or len(P) == 0:
-        raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {P.shape}")
+        raise InputError("positions", f"expected shape (E, 3) with E >= 1, got {P.shape}")
     Dd = as_array(directions, "directions", ndim=2)
     if Dd.shape != P.shape:
-        raise ValueError(f"directions: expected shape {P.shape} (one per position), got {Dd.shape}")
+        raise InputError("directions", f"expected shape {P.shape} (one per position), got {Dd.shape}")
     O = as_vectors(omegas, "omegas").reshape(-1, 3)
     if len(O) == 0:
-        raise ValueError("omegas: expected at least one direction, got shape (0, 3)")
+        raise InputError("omegas", "expected at least one direction, got shape (0, 3)")
     objective = as_choice(objective, "objective", OBJECTIVES)
     worst = as_bool(worst, "worst")
     sigma = float(check_sigma(as_positive(sigma, "sigma", "m/s^2"), 1)[0])
@@ -155,7 +156,7 @@ def rescale_criterion(v, objective, sigma, L):
         else:
             out = v * (sigma / L) * (sigma / L)
     if not np.isfinite(out) or (out == 0 and v != 0):
-        raise ValueError(f"sigma: the criterion {v:.3g} of the unit problem, scaled by (sigma / L)^2 with sigma = "
+        raise InputError("sigma", f"the criterion {v:.3g} of the unit problem, scaled by (sigma / L)^2 with sigma = "
                          f"{sigma:.3g} m/s^2 and the array's size L = {L:.3g} m, is beyond the float range")
     return float(out)
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_int, as_nonnegative, as_seed, as_vector, check_memory
 from ..estimation.priors import run_prior
 from ..model.geometry import check_array
@@ -125,27 +126,27 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     """
     check_array(array)
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     w = as_vector(omega, "omega")
     if not np.any(w):  # exactly zero (a norm of 1e-300 rad/s would underflow to 0)
-        raise ValueError("omega: |omega| = 0; the estimator needs a direction")
+        raise InputError("omega", "|omega| = 0; the estimator needs a direction")
     lo, hi = OMEGA_RANGE
     if not lo <= _norm(w) <= hi:
-        raise ValueError(f"omega: |omega| = {_norm(w):.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] "
+        raise InputError("omega", f"|omega| = {_norm(w):.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] "
                          "rad/s (its square, in W, would underflow or overflow)")
     al = np.zeros(3) if alpha is None else as_vector(alpha, "alpha")
     if not _norm(al) <= ALPHA_MAX:
-        raise ValueError(f"alpha: |alpha| = {_norm(al):.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
+        raise InputError("alpha", f"|alpha| = {_norm(al):.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
     n = as_int(n, "n", minimum=1)
     est = _check_estimator(estimator)
     if est.is_filter:
-        raise ValueError(f"estimator: {est.name!r} is a filter over a time series; the members of an ensemble are "
+        raise InputError("estimator", f"{est.name!r} is a filter over a time series; the members of an ensemble are "
                          "independent samples (use simulate)")
     est.check(array)
     T = 0.0 if duration is None else as_nonnegative(duration, "duration", "s")
     b = errors.bias
     if b is not None and not b.rate * T + b.walk * np.sqrt(T) <= SOURCE_MAX:
-        raise ValueError(f"duration: the bias drift after {T:g} s ({b.rate * T + b.walk * np.sqrt(T):.3g} m/s^2) is "
+        raise InputError("duration", f"the bias drift after {T:g} s ({b.rate * T + b.walk * np.sqrt(T):.3g} m/s^2) is "
                          f"beyond the largest error source ({SOURCE_MAX:g} m/s^2)")
     T = check_time(T, "duration")  # at most TAU_LIMIT, as the processes' second moments take
     root = as_seed(seed)

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_float, as_int, as_positive, as_vector
 from ..estimation.w_estimators import WEstimator
 from ..estimation.w_estimators import rotation_to_equal_components
@@ -74,10 +75,10 @@ def frame_jacobian(omega, angle=0.0):
     m = float(np.abs(w).max())
     n = m * float(np.linalg.norm(w / m)) if m > 0 else 0.0  # |omega| without the overflow of omega . omega
     if not n > 0:
-        raise ValueError("omega: |omega| = 0; the rotated frame needs a direction")
+        raise InputError("omega", "|omega| = 0; the rotated frame needs a direction")
     lo, hi = OMEGA_RANGE
     if not lo <= n <= hi:
-        raise ValueError(f"omega: |omega| = {n:.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] rad/s")
+        raise InputError("omega", f"|omega| = {n:.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] rad/s")
     Q = rotation_to_equal_components(w, angle)
     # q^T dM q = (q kron q) . vec(dW) - tr(dW)/2 |q|^2, |q| = 1
     rows = [np.outer(q, np.kron(q, q) - 0.5 * _VEC_I) for q in Q]
@@ -106,12 +107,12 @@ def frame_covariance(array, omega, sigma, angle=0.0):
     """
     check_array(array)
     if array.mode != "full":
-        raise ValueError(f"array: {array.name!r} is in mode {array.mode!r}; the frame's covariance here needs the "
+        raise InputError("array", f"{array.name!r} is in mode {array.mode!r}; the frame's covariance here needs the "
                          "full least-squares W (mode 'full'); use errbudget.budget with WEstimator('rotated', "
                          "frame_angle=...)")
     sig = np.asarray(as_positive(sigma, "sigma", "m/s^2", scalar=False), float)
     if sig.ndim > 1 or (sig.ndim == 1 and sig.shape != (array.n_elements,)):
-        raise ValueError(f"sigma: expected a float or {array.n_elements} values (one per element), got shape "
+        raise InputError("sigma", f"expected a float or {array.n_elements} values (one per element), got shape "
                          f"{sig.shape}")
     sig = np.broadcast_to(sig, (array.n_elements,))
     G = frame_jacobian(omega, angle) @ array.pinv[:9]  # (3, E)
@@ -119,7 +120,7 @@ def frame_covariance(array, omega, sigma, angle=0.0):
         Gs = G * sig
         cov = Gs @ Gs.T
     if not np.all(np.isfinite(cov)):
-        raise ValueError(f"sigma: the covariance of omega_hat at this sigma (max {float(sig.max()):.3g} m/s^2) and "
+        raise InputError("sigma", f"the covariance of omega_hat at this sigma (max {float(sig.max()):.3g} m/s^2) and "
                          "|omega| is beyond the float range (1.8e308 (rad/s)^2)")
     return cov
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_positive
 from ..model.geometry import Array
 from ..model.sources import PAPER_RESOLUTION
@@ -51,7 +52,7 @@ def bounding_sphere(points):
     """
     P = as_array(points, "points", ndim=2)
     if P.shape[1] != 3 or len(P) == 0:
-        raise ValueError(f"points: expected shape (n, 3) with n >= 1, got {P.shape}")
+        raise InputError("points", f"expected shape (n, 3) with n >= 1, got {P.shape}")
     P = np.unique(P, axis=0)
     P = P[np.random.default_rng(0).permutation(len(P))]  # the expected linear time; the ball is unique
     scale = float(np.max(np.abs(P - P[0]))) if len(P) > 1 else 0.0
@@ -184,7 +185,7 @@ def compare_layouts(design_or_array, radius=None, sigma=PAPER_SIGMA, w=1.0, omeg
     elif isinstance(design_or_array, Array):
         arr, settings = design_or_array, {}
     else:
-        raise TypeError(f"design_or_array: expected a Design or an errbudget.Array, got "
+        raise InputTypeError("design_or_array", "expected a Design or an errbudget.Array, got "
                         f"{type(design_or_array).__name__}")
     sig = float(check_sigma(as_positive(sigma, "sigma", "m/s^2"), 1)[0])
     w = as_positive(w, "w", "rad/s")
@@ -199,12 +200,12 @@ def compare_layouts(design_or_array, radius=None, sigma=PAPER_SIGMA, w=1.0, omeg
     else:
         R = as_positive(radius, "radius", "m")
         if r_arr > R * (1 + 1e-9):
-            raise ValueError(f"radius: the array's sensors need a sphere of radius {r_arr:.6g} m (their smallest "
+            raise InputError("radius", f"the array's sensors need a sphere of radius {r_arr:.6g} m (their smallest "
                              f"bounding sphere), more than the {R:.6g} m given")
     try:
         layouts = [Array.tetrahedron(R), Array.octahedron(R), Array.cube(R), _paper_in_sphere(R)]
     except ValueError as exc:
-        raise ValueError(f"radius: the standard layouts of radius {R:.3g} m are no arrays ({exc})") from None
+        raise InputError("radius", f"the standard layouts of radius {R:.3g} m are no arrays ({exc})") from None
     ref = rms_bound(arr, sig, w, omega)
     rows = []
     for a in [arr] + layouts:

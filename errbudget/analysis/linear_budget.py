@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from ..errors import InputError, InputTypeError
 from .._validate import (DOUBTFUL, LinearisationWarning, as_array, as_int, as_positive, as_seed, as_vector, as_vectors,
                          check_memory, warn_validity)
 from ..estimation.base import Estimator
@@ -88,12 +89,12 @@ def mean_norm(mean, cov, n=1 << 14, seed=20261213):
     """
     mean = as_array(mean, "mean")
     if mean.ndim == 0 or mean.shape[-1] != 3:
-        raise ValueError(f"mean: expected shape (..., 3), got {mean.shape}")
+        raise InputError("mean", f"expected shape (..., 3), got {mean.shape}")
     L = cov_factor(cov)
     try:
         batch = np.broadcast_shapes(mean.shape[:-1], L.shape[:-2])
     except ValueError:
-        raise ValueError(f"cov: expected a stack (..., 3, 3) matching mean {mean.shape}, got {L.shape}") from None
+        raise InputError("cov", f"expected a stack (..., 3, 3) matching mean {mean.shape}, got {L.shape}") from None
     return MeanNorm(L, n, seed, batch, factored=True)(mean)
 
 
@@ -127,13 +128,13 @@ class MeanNorm:
     def __init__(self, cov, n=1 << 14, seed=20261213, batch=None, factored=False):
         L = as_array(cov, "cov") if factored else cov_factor(cov)
         if L.ndim < 2 or L.shape[-2:] != (3, 3):
-            raise ValueError(f"cov: expected shape (..., 3, 3), got {L.shape}")
+            raise InputError("cov", f"expected shape (..., 3, 3), got {L.shape}")
         n = as_int(n, "n", minimum=2)
         batch = L.shape[:-2] if batch is None else tuple(batch)
         try:
             Lb = np.broadcast_to(L, batch + (3, 3))
         except ValueError:
-            raise ValueError(f"cov: expected a stack (..., 3, 3) broadcasting to {batch}, got {L.shape}") from None
+            raise InputError("cov", f"expected a stack (..., 3, 3) broadcasting to {batch}, got {L.shape}") from None
         check_memory(8.0 * 4 * max(int(np.prod(batch)), 1) * (n // 2) * 3, "n", f"{n} draws per Gaussian")
         rng = np.random.default_rng(as_seed(seed))
         self.batch, self.n = batch, n
@@ -164,11 +165,11 @@ class MeanNorm:
         """
         mean = as_array(mean, "mean")
         if mean.ndim == 0 or mean.shape[-1] != 3:
-            raise ValueError(f"mean: expected shape (..., 3), got {mean.shape}")
+            raise InputError("mean", f"expected shape (..., 3), got {mean.shape}")
         try:
             mb = np.broadcast_to(mean, self.batch + (3,))
         except ValueError:
-            raise ValueError(f"mean: expected a stack broadcasting to {self.batch + (3,)}, got {mean.shape}") from None
+            raise InputError("mean", f"expected a stack broadcasting to {self.batch + (3,)}, got {mean.shape}") from None
         e = self._exponent(np.maximum(self.big, np.max(np.abs(mb), axis=-1)))
         m = mb * np.ldexp(1.0, -e)[..., None]
         f = np.ldexp(1.0, self.e - e)  # <= 1: the draws' rescaling, a power of two
@@ -179,7 +180,7 @@ class MeanNorm:
         with np.errstate(over="ignore"):
             out = np.ldexp(r.reshape(self.batch), e)
         if not np.all(np.isfinite(out)):
-            raise ValueError("mean: E ||x|| exceeds the float64 range")
+            raise InputError("mean", "E ||x|| exceeds the float64 range")
         return out
 
 
@@ -218,7 +219,7 @@ def cov_factor(cov):
     """
     c = as_array(cov, "cov")
     if c.ndim < 2 or c.shape[-2:] != (3, 3):
-        raise ValueError(f"cov: expected shape (..., 3, 3), got {c.shape}")
+        raise InputError("cov", f"expected shape (..., 3, 3), got {c.shape}")
     big = np.max(np.abs(c), axis=(-1, -2)) if c.size else np.zeros(c.shape[:-2])
     e = np.clip(np.where(big > 0, np.frexp(big)[1], 0), -1020, 1020) & ~1  # even: sqrt(2^-e) = 2^(-e/2)
     vals, vecs = np.linalg.eigh(c * np.ldexp(1.0, -e)[..., None, None])
@@ -349,7 +350,7 @@ class Budget:
             ``source`` not a string.
         """
         if not isinstance(source, str):
-            raise TypeError(f"source: expected a source key (a string), got {type(source).__name__} {source!r:.60}")
+            raise InputTypeError("source", f"expected a source key (a string), got {type(source).__name__} {source!r:.60}")
         for r in self.rows:
             if r.source == source:
                 return r
@@ -400,7 +401,7 @@ def _refuse_singular(J, w, estimator, mode):
     if np.isfinite(col).all():
         return
     bad = np.flatnonzero(~np.all(np.isfinite(col), axis=1))
-    raise ValueError(f"omega: the linearised budget is singular at {_where(bad, w)}: "
+    raise InputError("omega", f"the linearised budget is singular at {_where(bad, w)}: "
                      f"{_singular_reason(w[bad[0]], estimator, mode)}; the Monte Carlo (errbudget.ensemble) "
                      "gives the error there")
 
@@ -422,7 +423,7 @@ def _refuse_overflow(rows, J, w, al, s_force, estimator, mode, duration):
     with np.errstate(invalid="ignore"):
         big = max(float(np.max(np.abs(v[i]), initial=0.0)) for v in J.values())  # NaN/inf when not finite
     if np.isnan(big):  # a NaN of the chain that the scanned column did not carry
-        raise ValueError(f"omega: the linearised budget is singular at {_where(idx, w)}: "
+        raise InputError("omega", f"the linearised budget is singular at {_where(idx, w)}: "
                          f"{_singular_reason(w[i], estimator, mode)}; the Monte Carlo (errbudget.ensemble) "
                          "gives the error there")
     if not big <= _J_MAX:
@@ -434,11 +435,11 @@ def _refuse_overflow(rows, J, w, al, s_force, estimator, mode, duration):
             reason = _singular_reason(w[i], estimator, mode)
             name, why = "omega", (f"|omega| = {np.hypot.reduce(w[i]):.3g} rad/s" if reason == _GENERIC else
                                   f"|omega| = {np.hypot.reduce(w[i]):.3g} rad/s, near a singular point ({reason})")
-        raise ValueError(f"{name}: the sensitivity of omega_hat reaches {big:.3g} at {_where(idx, w)}, from {why}: "
+        raise InputError(name, f"the sensitivity of omega_hat reaches {big:.3g} at {_where(idx, w)}, from {why}: "
                          "the second moments of the budget are beyond the float range")
     r = next(r for r in rows if not (np.all(np.isfinite(r["covariance"][i])) and np.all(np.isfinite(r["offset"][i]))))
     name = "duration" if r["source"].startswith("bias") and duration is not None else "errors"
-    raise ValueError(f"{name}: the {r['label']!r} row overflows float64 (size {r['size']:.3g} {r['unit']}, at "
+    raise InputError(name, f"the {r['label']!r} row overflows float64 (size {r['size']:.3g} {r['unit']}, at "
                      f"{_where(idx, w)}); its second moment is beyond the float range")
 
 
@@ -446,7 +447,7 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     """The rows of every active source for n configurations, and the assumptions stated."""
     check_array(array)
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     w = as_vectors(omega, "omega").reshape(-1, 3)
     n = len(w)
     # the peak of the rows and Jacobians of n configurations (measured with tracemalloc: 4.6 kB a configuration for
@@ -454,17 +455,17 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     check_memory(256.0 * (8 + array.n_elements) * n, "omega", f"the budgets of {n:.4g} configurations of "
                  f"{array.n_elements} elements", hint="pass omega in batches")
     if n == 0:
-        raise ValueError("omega: expected at least one configuration, got shape (0, 3)")
+        raise InputError("omega", "expected at least one configuration, got shape (0, 3)")
     if np.any(np.all(w == 0, axis=1)):
         i = int(np.flatnonzero(np.all(w == 0, axis=1))[0])
-        raise ValueError(f"omega: |omega| = 0{'' if n == 1 else f' at index {i}'}; a budget needs a non-zero "
+        raise InputError("omega", f"|omega| = 0{'' if n == 1 else f' at index {i}'}; a budget needs a non-zero "
                          "angular velocity")
     if alpha is None:
         al = np.zeros((n, 3))
     else:
         al = as_vectors(alpha, "alpha")
         if al.ndim == 2 and len(al) != n:
-            raise ValueError(f"alpha: expected shape (3,) or ({n}, 3) (one per omega), got {al.shape}")
+            raise InputError("alpha", f"expected shape (3,) or ({n}, 3) (one per omega), got {al.shape}")
         al = np.broadcast_to(al, (n, 3))
     average = as_int(average, "average", minimum=1)
     if duration is not None:  # at most TAU_LIMIT, as the processes' second moments take
@@ -472,7 +473,7 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     if dt is not None:
         dt = as_positive(dt, "dt", "s")
     if not (isinstance(estimator, str) or isinstance(estimator, Estimator) and estimator.linearisation == "jacobian"):
-        raise TypeError(f"estimator: expected a name (one of {', '.join(W_METHODS)}) or a WEstimator, got "
+        raise InputTypeError("estimator", f"expected a name (one of {', '.join(W_METHODS)}) or a WEstimator, got "
                         f"{type(estimator).__name__} {estimator!r:.60}")
     comp = compiled_for(array, estimator)  # checks the estimator and the array's mode
     record = comp.record  # its singular points named in messages
@@ -501,7 +502,7 @@ def _total(rows, n):
         total = cov + np.einsum("ni,nj->nij", offset, offset)
         ok = np.isfinite(total.sum()) or np.all(np.isfinite(total))
     if not ok:
-        raise ValueError("errors: the total second moment of the rows overflows float64 (sizes near the float "
+        raise InputError("errors", "the total second moment of the rows overflows float64 (sizes near the float "
                          "range)")
     return total, offset
 
@@ -603,30 +604,30 @@ def _steady_state_budget(array, w, errors, estimator, dt, alpha=None, average=1,
     from ..model.sources import white_sigma_of
 
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     if alpha is not None:
         as_vector(alpha, "alpha")
     as_int(average, "average", minimum=1)
     if duration is not None:
         as_positive(duration, "duration", "s")
     if dt is None:
-        raise ValueError(f"dt: the {estimator.name} filter's steady state depends on the sample interval; give dt")
+        raise InputError("dt", f"the {estimator.name} filter's steady state depends on the sample interval; give dt")
     dt = as_positive(dt, "dt", "s")
     if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
-        raise ValueError(f"dt: expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
+        raise InputError("dt", f"expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
     check_array(array)
     estimator.check(array)
     if not np.any(w != 0):
-        raise ValueError(f"omega: |omega| = 0: the {estimator.name} filter's update carries no information there "
+        raise InputError("omega", f"|omega| = 0: the {estimator.name} filter's update carries no information there "
                          "(H = 0) and its covariance has no steady state (it grows as a random walk)")
     real = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
     with np.errstate(all="ignore"):
         sigma = np.broadcast_to(np.asarray(white_sigma_of(real.values, dt), float), (array.n_elements,))
     if not np.all(sigma > 0):
-        raise ValueError(f"errors: the {estimator.name} filter's budget is its steady state under white noise; give "
+        raise InputError("errors", f"the {estimator.name} filter's budget is its steady state under white noise; give "
                          "noise > 0")
     if not np.all(np.isfinite(sigma)):
-        raise ValueError(f"errors: the white noise per sample at dt = {dt:g} s is beyond the float range")
+        raise InputError("errors", f"the white noise per sample at dt = {dt:g} s is beyond the float range")
     ss = estimator.steady_state(array, w, np.array(sigma), dt)
     size = float(sigma.max())
     row = BudgetRow("noise", f"white noise ({estimator.name} filter, steady state)", size, "m/s^2", "random", ss.std,

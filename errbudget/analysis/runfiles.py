@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError, kind_name
 from .._io import _signals_held, atomic_dir, atomic_path, atomic_write
 from .._validate import as_bool, check_memory, format_bytes
 
@@ -60,10 +61,10 @@ def check_result_path(path, name="path"):
     from pathlib import Path
 
     if not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
-        raise TypeError(f"{name}: expected a file name (str or path-like), got {type(path).__name__} {path!r:.60}")
+        raise InputTypeError(name, f"expected a file name (str or path-like), got {type(path).__name__} {path!r:.60}")
     suffix = Path(path).suffix.lower()
     if suffix not in RESULT_FORMATS:
-        raise ValueError(f"{name}: {str(path)!r} has extension {suffix or '(none)'!r}; expected one of "
+        raise InputError(name, f"{str(path)!r} has extension {suffix or '(none)'!r}; expected one of "
                          f"{', '.join(RESULT_FORMATS)}")
 
 
@@ -146,7 +147,7 @@ class NetCDFWriter:
         """
         m = len(ch.t)
         if ch.start != self.next or ch.start + m > self.n:
-            raise ValueError(f"chunk: samples {ch.start}..{ch.start + m} do not follow {self.next} of {self.n}")
+            raise InputError("chunk", f"samples {ch.start}..{ch.start + m} do not follow {self.next} of {self.n}")
         sl = slice(ch.start, ch.start + m)
         v = self.vars
         v["t"][sl] = ch.t
@@ -168,7 +169,7 @@ class NetCDFWriter:
             Its :meth:`~errbudget.analysis.simulation.SimulationResult.summary`.
         """
         if self.next != self.n:
-            raise ValueError(f"chunk: {self.next} of {self.n} samples written")
+            raise InputError("chunk", f"{self.next} of {self.n} samples written")
         for key, value in _nc_attrs(meta, summary).items():
             self.f.attrs[key] = value
         self.finished = True
@@ -205,7 +206,7 @@ def netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
             w = NetCDFWriter(f, n, dt, keep_W)
             yield w
             if not w.finished:
-                raise ValueError(f"{name}: the run ended before its last sample; nothing written")
+                raise InputError(name, "the run ended before its last sample; nothing written")
         finally:  # held: an interrupt inside h5netcdf's close left it half done, and its __del__ then raised
             with _signals_held():
                 f.close()
@@ -274,7 +275,7 @@ def write_result(result, path, metadata=None, overwrite=False):
     path = Path(path)
     overwrite = as_bool(overwrite, "overwrite")
     if metadata is not None and not isinstance(metadata, dict):
-        raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
+        raise InputTypeError("metadata", f"expected a dict, got {type(metadata).__name__}")
     meta = {**result.meta, **(metadata or {})}
     if path.suffix.lower() == ".nc":
         n = len(result.omega_hat)
@@ -316,18 +317,18 @@ LOAD_FORMATS = (".nc", ".zarr", ".npz", ".csv")
 def _path(path, name="path"):
     """``path`` checked: a str or path-like naming an existing file (a directory for ``.zarr``) of a known extension."""
     if not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
-        raise TypeError(f"{name}: expected a file name (str or path-like), got {type(path).__name__} {path!r:.60}")
+        raise InputTypeError(name, f"expected a file name (str or path-like), got {type(path).__name__} {path!r:.60}")
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in LOAD_FORMATS:
-        raise ValueError(f"{name}: {str(p)!r} has extension {suffix or '(none)'!r}; expected one of "
+        raise InputError(name, f"{str(p)!r} has extension {suffix or '(none)'!r}; expected one of "
                          f"{', '.join(LOAD_FORMATS)}")
     if not p.exists():
-        raise ValueError(f"{name}: {str(p)!r} does not exist")
+        raise InputError(name, f"{str(p)!r} does not exist")
     if suffix == ".zarr" and not p.is_dir():
-        raise ValueError(f"{name}: {str(p)!r} is not a Zarr store (a directory)")
+        raise InputError(name, f"{str(p)!r} is not a Zarr store (a directory)")
     if suffix != ".zarr" and not p.is_file():
-        raise ValueError(f"{name}: {str(p)!r} is not a regular file")
+        raise InputError(name, f"{str(p)!r} is not a regular file")
     return p, suffix
 
 
@@ -361,8 +362,8 @@ def _budget(nbytes, what):
 
 
 def _damaged(p, suffix, exc):
-    what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-    return ValueError(f"path: {str(p)!r} is not a readable errbudget result: it cannot be read as {suffix} "
+    what = f"{kind_name(exc)}: {exc}" if str(exc) else kind_name(exc)
+    return InputError("path", f"{str(p)!r} is not a readable errbudget result: it cannot be read as {suffix} "
                       f"({' '.join(what.split())[:300]})")
 
 
@@ -557,7 +558,7 @@ def metadata_of(path):
         if not isinstance(meta, dict):
             raise ValueError(f"meta_json is a JSON {type(meta).__name__}, not an object")
     except ValueError as exc:
-        raise ValueError(f"path: {str(p)!r}: its settings cannot be read ({exc})") from None
+        raise InputError("path", f"{str(p)!r}: its settings cannot be read ({exc})") from None
     return {k: _decode(v) for k, v in meta.items()}
 
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_bool, as_positive, as_vector, as_vectors
 from ..estimation.base import Estimator
 from ..estimation.registry import METHODS, get_estimator
@@ -50,7 +51,7 @@ def _check_estimator(estimator):
     """The estimator of a name or an Estimator; TypeError naming ``estimator`` for anything else
     (a list, None...), ValueError for an unknown name."""
     if not isinstance(estimator, (str, Estimator)):
-        raise TypeError(f"estimator: expected a name (one of {', '.join(METHODS)}) or an "
+        raise InputTypeError("estimator", f"expected a name (one of {', '.join(METHODS)}) or an "
                         f"Estimator, got {type(estimator).__name__} {estimator!r:.60}")
     return get_estimator(estimator)
 
@@ -75,7 +76,7 @@ def _check_finite_jacobian(J, w, estimator, single):
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
         at = np.array2string(w[i], precision=6) + ("" if single else f" (row {i})")
-        raise ValueError(f"omega: the {estimator!r} estimator has no finite first-order sensitivity at omega = {at} "
+        raise InputError("omega", f"the {estimator!r} estimator has no finite first-order sensitivity at omega = {at} "
                          "rad/s: it is singular there (the naive estimator where a component of omega vanishes, the "
                          "rank-one completion of an 'offdiag' array where omega lies on a body plane); give a "
                          "direction away from it, or another estimator")
@@ -111,16 +112,16 @@ def estimator_jacobian(omega, estimator="rotated", offdiag=False):
     w = as_vectors(omega, "omega")
     est = _check_estimator(estimator)
     if est.is_filter:
-        raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's W "
+        raise InputError("estimator", f"{est.name!r} is a filter: its error is not a function of one sample's W "
                          "(its steady state is errbudget.estimation.fusion's)")
     if est.consumes != "W":
-        raise ValueError(f"estimator: {est.name!r} works on the readings and has no d omega_hat / d W; use "
+        raise InputError("estimator", f"{est.name!r} works on the readings and has no d omega_hat / d W; use "
                          "readings_jacobian")
     offdiag = as_bool(offdiag, "offdiag")
     single = w.ndim == 1
     w = w.reshape(-1, 3)
     if np.any(np.all(w == 0, axis=1)):
-        raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
+        raise InputError("omega", "|omega| = 0; the estimator's Jacobian needs a direction")
     u, k = _binary_scale(w)  # exact: W(u) = W(w) 4^-k neither overflows nor underflows
     W = W_matrix(u).reshape(-1, 9)
     out = evaluate(estimator_function(est, offdiag), (W, u), 30)
@@ -159,7 +160,7 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
     est = _check_estimator(estimator)
     w = as_vectors(omega, "omega")
     if est.is_filter:
-        raise ValueError(f"estimator: {est.name!r} is a filter: its error is not a function of one sample's readings")
+        raise InputError("estimator", f"{est.name!r} is a filter: its error is not a function of one sample's readings")
     if est.consumes == "W":
         est.check(array)
         FW = estimator_jacobian(w, est, array.mode == "offdiag")
@@ -173,13 +174,13 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
     else:
         sig = np.asarray(as_positive(sigma, "sigma", "m/s^2", scalar=False), float)
         if sig.ndim > 1 or (sig.ndim == 1 and sig.shape != (E,)):
-            raise ValueError(f"sigma: expected a float or {E} values (one per element), got shape {sig.shape}")
+            raise InputError("sigma", f"expected a float or {E} values (one per element), got shape {sig.shape}")
         sig = np.broadcast_to(sig, (E,))
         sig = np.ldexp(sig, -np.frexp(sig.max())[1])  # the weights' scale cancels: exact, and no overflow
     single = w.ndim == 1
     w2 = w.reshape(-1, 3)
     if np.any(np.all(w2 == 0, axis=1)):
-        raise ValueError("omega: |omega| = 0; the maximum-likelihood model needs a direction")
+        raise InputError("omega", "|omega| = 0; the maximum-likelihood model needs a direction")
     # homogeneous: the omega rows of the weighted least squares scale as 1/|omega| (A(c u) = A(u) diag(c I3, I9))
     u, k = _binary_scale(w2)
     A = model_rows(array.positions, array.directions, u) / sig[:, None]  # (n, E, 9), whitened
@@ -191,7 +192,7 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
     J = G[..., :3, :] / sig
     if not np.all(np.isfinite(J)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(J.reshape(len(J), -1)), axis=1))[0])
-        raise ValueError(f"omega: the maximum-likelihood model of array {array.name!r} does not observe omega to "
+        raise InputError("omega", f"the maximum-likelihood model of array {array.name!r} does not observe omega to "
                          f"first order at omega = {np.array2string(w2[bad], precision=6)} rad/s (singular normal "
                          "equations)")
     J = _unscale(J, k)
@@ -222,7 +223,7 @@ def drift_gain_matrix(array, omega, estimator="rotated", sigma=None):
     check_array(array)
     w = as_vector(omega, "omega")
     if not np.any(w):
-        raise ValueError("omega: |omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
+        raise InputError("omega", "|omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
     if sigma is not None:  # checked even where the estimator does not weigh by it
         as_positive(sigma, "sigma", "m/s^2", scalar=False)
     return _pattern_gain(array, w, estimator, sigma)
@@ -274,7 +275,7 @@ def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
         except np.linalg.LinAlgError:  # finite but so large (a near-singular point) that LAPACK gives up
             finite = False
     if not finite:
-        raise ValueError(f"omega: the {estimator!r} estimator's drift sensitivity at omega = "
+        raise InputError("omega", f"the {estimator!r} estimator's drift sensitivity at omega = "
                          f"{np.array2string(np.asarray(omega, dtype=float), precision=6)} rad/s is beyond the float "
                          "range (the point is all but singular), so there is no worst axis; give "
                          "BiasDrift(axis=...) or an omega away from it")
@@ -316,7 +317,7 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
         See :func:`worst_bias_axis`; pass it to :meth:`errbudget.SensorErrors.realize`.
     """
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     if not errors.needs_worst_axis:
         return None
     w = as_vectors(omega, "omega")
@@ -324,6 +325,6 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
     if w.ndim == 1:
         return worst_bias_axis(array, w, estimator, sigma)[0]
     if np.any(np.all(w == 0, axis=1)):
-        raise ValueError("omega: |omega| = 0 in a row, so there is no worst drift axis; give BiasDrift(axis=...)")
+        raise InputError("omega", "|omega| = 0 in a row, so there is no worst drift axis; give BiasDrift(axis=...)")
     _, sv, Vt = np.linalg.svd(_pattern_gain(array, w, estimator, sigma))  # (n, 3, 3)
     return np.stack([_canonical_axis(sv[i], Vt[i]) for i in range(len(sv))])

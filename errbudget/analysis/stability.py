@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_int, as_nonnegative, check_memory
 from .allan.confidence import AllanDeviation
 from .allan.core import check_component, pow2_exponent
@@ -46,7 +47,7 @@ __all__ = ["Datasheet", "LineFit", "StabilityRun", "angle_random_walk", "bias_in
 
 def _curve(adev, which):
     if not isinstance(adev, AllanDeviation):
-        raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
+        raise InputTypeError("adev", f"expected an AllanDeviation, got {type(adev).__name__}")
     which = check_component(which, np.shape(adev.dev)[1])
     dev = adev.total if which == "total" else adev.dev[:, which]
     return np.asarray(adev.tau, dtype=float), dev, np.asarray(adev.edf(0, which=which), dtype=float)
@@ -54,7 +55,7 @@ def _curve(adev, which):
 
 def _finite(value, what):
     if not np.all(np.isfinite(value)):
-        raise ValueError(f"adev: {what} exceeds the float64 range")
+        raise InputError("adev", f"{what} exceeds the float64 range")
     return value
 
 
@@ -226,7 +227,7 @@ class LineFit:
         if e.ndim == 1 and self.C == 1:
             e = e[:, None]
         if e.shape != (len(t), self.C):
-            raise ValueError(f"e: expected shape ({len(t)}, {self.C}) (a row per time, a column per component), "
+            raise InputError("e", f"expected shape ({len(t)}, {self.C}) (a row per time, a column per component), "
                              f"got {e.shape}")
         if not len(t):
             return
@@ -262,8 +263,8 @@ class LineFit:
         """:meth:`slope`, its errors naming ``name`` (``'t'``, or ``'fit'`` for :func:`datasheet`)."""
         n = self._n
         if n < 3:
-            raise ValueError(f"{name}: a straight-line fit needs at least 3 samples, got {n}")
-        overflow = ValueError(f"{name}: the fit's sums overflow float64 (times or errors grew by more than 1e150 times the "
+            raise InputError(name, f"a straight-line fit needs at least 3 samples, got {n}")
+        overflow = InputError(name, "the fit's sums overflow float64 (times or errors grew by more than 1e150 times the "
                               "scale of the first chunk)")
         if not all(np.all(np.isfinite(v)) for v in (self._sums, self._se, self._ste, self._see)):
             raise overflow
@@ -271,7 +272,7 @@ class LineFit:
         with np.errstate(over="ignore", invalid="ignore"):
             sxx = stt - st**2 / n
             if not sxx > 0:
-                raise ValueError(f"{name}: expected at least two distinct times (a slope needs a spread of t)")
+                raise InputError(name, "expected at least two distinct times (a slope needs a spread of t)")
             b = (self._ste - st * self._se / n) / sxx
             a = (self._se - b * st) / n
             sse = self._see - 2 * a * self._se - 2 * b * self._ste + n * a**2 + 2 * a * b * st + b**2 * stt
@@ -309,7 +310,7 @@ def drift_from_fit(t, error):
     e = as_array(error, "error", ndim=(1, 2))
     e = e[:, None] if e.ndim == 1 else e
     if len(e) != len(t) or e.shape[1] == 0:
-        raise ValueError(f"error: expected shape ({len(t)}, C) or ({len(t)},) (a row per time), got {e.shape}")
+        raise InputError("error", f"expected shape ({len(t)}, C) or ({len(t)},) (a row per time), got {e.shape}")
     fit = LineFit(e.shape[1])
     fit.update(t, e)
     return fit.slope()
@@ -365,16 +366,16 @@ def datasheet(adev, fit=None):
     Datasheet
     """
     if not isinstance(adev, AllanDeviation):
-        raise TypeError(f"adev: expected an AllanDeviation, got {type(adev).__name__}")
+        raise InputTypeError("adev", f"expected an AllanDeviation, got {type(adev).__name__}")
     if fit is not None:  # checked before the Allan figures are worked out
         if isinstance(fit, LineFit):
             b, be = fit._slope("fit")
         elif isinstance(fit, (tuple, list)) and len(fit) == 2:
             b, be = as_array(fit[0], "fit", ndim=1), as_array(fit[1], "fit", ndim=1)
             if b.shape != be.shape or b.size == 0:
-                raise ValueError(f"fit: expected (b, b_err) of equal shape (C,), got {b.shape} and {be.shape}")
+                raise InputError("fit", f"expected (b, b_err) of equal shape (C,), got {b.shape} and {be.shape}")
         else:
-            raise TypeError(f"fit: expected a LineFit or a tuple (b, b_err), got {type(fit).__name__}")
+            raise InputTypeError("fit", f"expected a LineFit or a tuple (b, b_err), got {type(fit).__name__}")
     N, ntaus = angle_random_walk(adev)
     smin, tmin, _ = bias_instability(adev)
     R, R_err, _ = drift_from_allan(adev, arw=N)
@@ -449,19 +450,19 @@ def stability_run(array, motion, errors, duration, dt, taus="octave", progress=F
     from .simulation import iter_simulate
 
     if progress is not False and not callable(progress):
-        raise TypeError(f"progress: expected a callable (called with each chunk's sample count) or False, got "
+        raise InputTypeError("progress", "expected a callable (called with each chunk's sample count) or False, got "
                         f"{type(progress).__name__} {progress!r:.60}")
     for key in simulate_kw:
         if key not in _SIMULATE_KW:
-            raise TypeError(f"{key}: not a keyword of stability_run (it passes {', '.join(_SIMULATE_KW)} to "
+            raise InputTypeError(key, f"not a keyword of stability_run (it passes {', '.join(_SIMULATE_KW)} to "
                             "errbudget.iter_simulate)")
     chunks = iter_simulate(array, motion, errors, duration, dt, **simulate_kw)  # checks duration and dt
     n = int(round(duration / dt))
     if n < 3:
-        raise ValueError(f"duration: {n} sample{'s' if n != 1 else ''} of dt = {dt:g} s; an Allan deviation needs at "
+        raise InputError("duration", f"{n} sample{'s' if n != 1 else ''} of dt = {dt:g} s; an Allan deviation needs at "
                          f"least 3 (duration >= 3 dt)")
     if n >= 1 << 53:
-        raise ValueError(f"duration: {n} samples of dt = {dt:g} s; an Allan deviation takes fewer than 2**53")
+        raise InputError("duration", f"{n} samples of dt = {dt:g} s; an Allan deviation takes fewer than 2**53")
     check_phase_room(n, 6, averaging_factors(n, dt, taus), StreamingAllan.RAM_BYTES, None, phase_buffer, "duration")
     acc = StreamingAllan(dt, n, taus=taus, n_components=3, phase_buffer=phase_buffer)
     fit = LineFit(3)

@@ -23,6 +23,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import sympy as sp
+from ..errors import InputError
 
 __all__ = [
     "M_expr",
@@ -187,7 +188,7 @@ def nullspace_first_order(w, dM, magnitude="eigen"):
     sympy.Matrix (3, 1)
     """
     if magnitude not in ("eigen", "trace"):
-        raise ValueError(f"magnitude: expected 'eigen' or 'trace', got {magnitude!r}")
+        raise InputError("magnitude", f"expected 'eigen' or 'trace', got {magnitude!r}")
     n = sp.sqrt(w.dot(w))
     h = w / n
     P = sp.eye(3) - h * h.T

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from ..errors import InputError
 from ..estimation.priors import PRIORS
 from ..estimation.registry import METHODS
 from .common import FORCE as _FORCE
@@ -69,7 +70,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
                 msg = str(exc)
                 for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
                     if msg.startswith(name):
-                        raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+                        raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
                 raise
         else:
             result = cfg.simulate(progress=not no_progress)
@@ -136,18 +137,18 @@ def _parse_rates(text):
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
-            raise ValueError(f"{label}: expected lo:hi:n (a log-spaced range) or a comma-separated list, got {text!r}")
+            raise InputError(label, f"expected lo:hi:n (a log-spaced range) or a comma-separated list, got {text!r}")
         lo, hi = (float(to_si(p.strip(), "angular_rate", label, strictly_positive=True)) for p in parts[:2])
         try:
             n = int(parts[2])
         except ValueError:
-            raise ValueError(f"{label}: the count n of lo:hi:n must be an integer, got {parts[2]!r}") from None
+            raise InputError(label, f"the count n of lo:hi:n must be an integer, got {parts[2]!r}") from None
         if not (hi > lo and 2 <= n <= 1000):
-            raise ValueError(f"{label}: expected lo < hi and 2 <= n <= 1000, got {text!r}")
+            raise InputError(label, f"expected lo < hi and 2 <= n <= 1000, got {text!r}")
         return np.geomspace(lo, hi, n)
     items = [t.strip() for t in text.split(",") if t.strip()]
     if not items:
-        raise ValueError(f"{label}: expected at least one rate (rad/s)")
+        raise InputError(label, "expected at least one rate (rad/s)")
     return np.array([float(to_si(t, "angular_rate", label, strictly_positive=True)) for t in items])
 
 

@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_bool
 from ..estimation.priors import PRIORS, GyroPrior
 from ..estimation.registry import METHODS, get_estimator
@@ -113,7 +114,7 @@ def _parse_array(table, base_dir):
             return getattr(Array, layout)(r)
         if layout == "triads":
             if "positions" not in rest:
-                raise ValueError(f"{where} positions: required by layout 'triads' (S rows [x, y, z], m)")
+                raise InputError(f"{where} positions", "required by layout 'triads' (S rows [x, y, z], m)")
             return Array.triads(_matrix(rest["positions"], f"{where} positions", unit="m"))
         if layout == "elements":
             return _elements(rest, where, "elements", "required by layout 'elements'")
@@ -123,18 +124,18 @@ def _parse_array(table, base_dir):
         if str(exc).startswith("config "):
             raise
         msg = str(exc)
-        raise ValueError(f"{where}: {msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
+        raise InputError(where, f"{msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
 
 
 def _elements(data, where, name, required):
     """An Array of single-axis elements from a table with positions, directions, sensor."""
     for key in ("positions", "directions"):
         if key not in data:
-            raise ValueError(f"{where} {key}: {required} (E rows [x, y, z])")
+            raise InputError(f"{where} {key}", f"{required} (E rows [x, y, z])")
     pos = _matrix(data["positions"], f"{where} positions", unit="m")
     dirs = _matrix(data["directions"], f"{where} directions")
     if len(dirs) != len(pos):
-        raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
+        raise InputError(f"{where} directions", f"expected {len(pos)} rows (one per position), got {len(dirs)}")
     sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{where} sensor", len(pos))
     nonlinear = as_bool(data.get("nonlinear", False), f"{where} nonlinear")  # bool("false") would be True
     return Array(pos, dirs, sensor, name=name, nonlinear=nonlinear)
@@ -142,16 +143,16 @@ def _elements(data, where, name, required):
 
 def _int_list(value, label, n):
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise ValueError(f"{label}: expected a list of {n} integers (one per element), got {value!r}")
+        raise InputError(label, f"expected a list of {n} integers (one per element), got {value!r}")
     return np.array([_integer(v, label, minimum=0) for v in value], dtype=np.int64)
 
 
 def _array_from_file(rest, base_dir, where):
     if "file" not in rest:
-        raise ValueError(f"{where} file: required by layout 'file' (a TOML or JSON file of Array.to_dict() keys)")
+        raise InputError(f"{where} file", "required by layout 'file' (a TOML or JSON file of Array.to_dict() keys)")
     name = rest["file"]
     if not isinstance(name, str):
-        raise ValueError(f"{where} file: expected a path string, got {name!r}")
+        raise InputError(f"{where} file", f"expected a path string, got {name!r}")
     path = Path(name)
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
@@ -170,7 +171,7 @@ def _array_from_file(rest, base_dir, where):
     _check_keys(data, _ARRAY_FILE_KEYS, fwhere)
     aname = data.get("name", path.stem)
     if not isinstance(aname, str):
-        raise ValueError(f"{fwhere} name: expected a string, got {aname!r}")
+        raise InputError(f"{fwhere} name", f"expected a string, got {aname!r}")
     return _elements(data, fwhere.rstrip(":"), aname, "required")
 
 
@@ -183,7 +184,7 @@ def _parse_motion(table):
     try:
         if kind == "constant":
             if "omega" in rest and "w" in rest:
-                raise ValueError(f"{where} w: give either omega (rad/s, 3 numbers) or w (rad/s), not both")
+                raise InputError(f"{where} w", "give either omega (rad/s, 3 numbers) or w (rad/s), not both")
             if "omega" in rest:
                 omega = _vector(rest["omega"], f"{where} omega", unit="rad/s")
                 from ..model.motion import ConstantRotation  # after the values are read (see the imports)
@@ -207,7 +208,7 @@ def _parse_motion(table):
     except (ValueError, TypeError) as exc:
         if str(exc).startswith("config "):
             raise
-        raise ValueError(f"{where}: {exc}") from None
+        raise InputError(where, f"{exc}") from None
 
 
 def _parse_sensors(table, array):
@@ -221,7 +222,7 @@ def _parse_sensors(table, array):
     try:
         return SensorErrors(**kw)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"{where}: {exc}") from None
+        raise InputError(where, f"{exc}") from None
 
 
 def _parse_run(table, label):
@@ -242,7 +243,7 @@ def _parse_run(table, label):
         elif key == "chunk":
             out[key] = _integer(value, lab, minimum=1)
         else:
-            raise ValueError(f"{lab}: unknown key; expected one of {_choices(_RUN_KEYS)}")
+            raise InputError(lab, f"unknown key; expected one of {_choices(_RUN_KEYS)}")
     return out
 
 
@@ -253,9 +254,9 @@ def _parse_gyroscope(table):
     for key, value in table.items():
         where = f"config [gyroscope] {key}"
         if key not in KEY_UNITS["gyroscope"]:
-            raise ValueError(f"{where}: unknown key; expected one of {_choices(tuple(KEY_UNITS['gyroscope']))}")
+            raise InputError(where, f"unknown key; expected one of {_choices(tuple(KEY_UNITS['gyroscope']))}")
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-            raise ValueError(f"{where}: expected a number or a string with a unit, got {type(value).__name__}")
+            raise InputError(where, f"expected a number or a string with a unit, got {type(value).__name__}")
     try:
         return Gyroscope.from_datasheet(**table)
     except (ValueError, TypeError) as exc:
@@ -273,29 +274,29 @@ def _parse_report(table, run, motion):
             elif isinstance(value, list) and value and all(isinstance(v, str) for v in value):
                 out["compare"] = tuple(_string(v, lab, tuple(sorted(METHODS))) for v in value)
             else:
-                raise ValueError(f"{lab}: expected \"all\" or a non-empty list of estimator names "
+                raise InputError(lab, "expected \"all\" or a non-empty list of estimator names "
                                  f"({_choices(tuple(sorted(METHODS)))}), got {value!r:.60}")
             gyro = [n for n in out["compare"] if get_estimator(n).needs_gyroscope] if value != "all" else []
             if gyro and isinstance(run["prior"], (str, GyroPrior)):
-                raise ValueError(f"{lab}: {gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
+                raise InputError(lab, f"{gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
                                  "section and prior = \"gyro\"")
         elif key == "runs":
             out["compare_runs"] = _integer(value, lab, minimum=2)
         elif key == "duration":
             d = _number(value, lab, minimum=0.0, strict=True, unit="s")
             if not d <= motion.duration * (1 + 1e-12):
-                raise ValueError(f"{lab}: {d:g} s is longer than the motion {motion!r}, defined for "
+                raise InputError(lab, f"{d:g} s is longer than the motion {motion!r}, defined for "
                                  f"{motion.duration:g} s")
             if d / run["dt"] < 4:
-                raise ValueError(f"{lab}: {d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
+                raise InputError(lab, f"{d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
             out["compare_duration"] = d
         elif key == "averaging":
             a = _number(value, lab, minimum=0.0, strict=True, unit="s")
             if a < run["dt"]:
-                raise ValueError(f"{lab}: {a:g} s is shorter than one sample (dt = {run['dt']:g} s)")
+                raise InputError(lab, f"{a:g} s is shorter than one sample (dt = {run['dt']:g} s)")
             out["averaging"] = a
         else:
-            raise ValueError(f"{lab}: unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
+            raise InputError(lab, f"unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
     if "runs" in table or "estimators" in table:
         from ..workflows import check_report_work
 
@@ -447,7 +448,7 @@ class RunConfig:
             msg = str(exc)
             for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
                 if msg.startswith(name):
-                    raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
+                    raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
             raise
 
     def defaults_for(self, run_keys):
@@ -654,7 +655,7 @@ def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs)
 def _as_path(value, name):
     """A path argument (str or os.PathLike of str) as a Path; a TypeError naming ``name`` otherwise."""
     if not isinstance(value, (str, os.PathLike)) or isinstance(os.fspath(value), bytes):
-        raise TypeError(f"{name}: expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
+        raise InputTypeError(name, f"expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
     return Path(value)
 
 
@@ -663,7 +664,7 @@ def _overrides(overrides):
     if overrides is None:
         return {}
     if not isinstance(overrides, dict) or not all(isinstance(k, str) for k in overrides):
-        raise TypeError(f"overrides: expected a dict of [run] keys, got {type(overrides).__name__} "
+        raise InputTypeError("overrides", f"expected a dict of [run] keys, got {type(overrides).__name__} "
                         f"{overrides!r:.60}")
     return overrides
 
@@ -710,7 +711,7 @@ def config_from_dict(data, source=None, overrides=None):
     data = _table(data, "config")
     for key, value in data.items():
         if key not in _SECTIONS:
-            raise ValueError(f"config [{key}]: unknown section; expected one of "
+            raise InputError(f"config [{key}]", "unknown section; expected one of "
                              + ", ".join(f"[{s}]" for s in _SECTIONS))
         _table(value, f"config [{key}]")
     source = None if source is None else _as_path(source, "source")
@@ -769,7 +770,7 @@ def load_config(path=None, overrides=None):
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{label}: invalid TOML: {exc}") from None
+        raise InputError(label, f"invalid TOML: {exc}") from None
     except RecursionError:
-        raise ValueError(f"{label}: invalid TOML: nested too deeply") from None
+        raise InputError(label, "invalid TOML: nested too deeply") from None
     return config_from_dict(data, source=path, overrides=overrides)

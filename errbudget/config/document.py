@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
 from ..estimation.priors import GyroPrior
 from ..model.sources import SOURCES
 from .files import read_text
@@ -48,15 +49,15 @@ def document_of(cfg):
         try:
             data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
         except (ValueError, RecursionError) as exc:
-            raise ValueError(f"{where}: {str(path)!r} is no longer valid ({exc})") from None
+            raise InputError(where, f"{str(path)!r} is no longer valid ({exc})") from None
         if not isinstance(data, dict):
-            raise ValueError(f"{where}: {str(path)!r} no longer holds a table")
+            raise InputError(where, f"{str(path)!r} no longer holds a table")
         doc["array"] = {"layout": "elements", **{k: copy.deepcopy(data[k]) for k in
                                                  ("positions", "directions", "sensor", "nonlinear")
                                                  if data.get(k) is not None}}
     r = cfg.run
     if not isinstance(r.get("seed"), int) or isinstance(r.get("seed"), bool):
-        raise ValueError(f"config: [run] seed {r.get('seed')!r} is not an integer: no document holds it")
+        raise InputError("config", f"[run] seed {r.get('seed')!r} is not an integer: no document holds it")
     prior = r["prior"]
     run = {"duration": float(r["duration"]), "dt": float(r["dt"]), "estimator": r["estimator"],
            "prior": prior if isinstance(prior, str) else "gyro", "seed": int(r["seed"]),
@@ -74,27 +75,27 @@ def document_of(cfg):
         back = config_from_dict(doc)
     except (ValueError, TypeError) as exc:
         if doc.get("array", {}).get("layout") == "elements" and str(exc).startswith("config [array]"):
-            raise ValueError(f"{where}: no longer holds the array of this configuration ({exc})") from None
-        raise ValueError(f"config: the document does not rebuild this configuration ({exc})") from None
+            raise InputError(where, f"no longer holds the array of this configuration ({exc})") from None
+        raise InputError("config", f"the document does not rebuild this configuration ({exc})") from None
     a, b = cfg.array, back.array
     if not (a.positions.shape == b.positions.shape and np.array_equal(a.positions, b.positions)
             and np.array_equal(a.directions, b.directions) and np.array_equal(a.sensor, b.sensor)
             and a.nonlinear == b.nonlinear):
         what = where if cfg.given.get("array", {}).get("layout") == "file" else "config [array]"
-        raise ValueError(f"{what}: the document gives another array than this configuration's "
+        raise InputError(what, "the document gives another array than this configuration's "
                          f"({b!r} against {a!r}): the file was edited since it was read, or the array was "
                          "not read from a document")
     for key, mine, theirs in (("motion", repr(cfg.motion), repr(back.motion)),
                               ("sensors", describe_errors(cfg.errors), describe_errors(back.errors))):
         if mine != theirs:
-            raise ValueError(f"config: the document's [{key}] gives {theirs}, this configuration has {mine} "
+            raise InputError("config", f"the document's [{key}] gives {theirs}, this configuration has {mine} "
                              "(a RunConfig built from objects that no document describes)")
     rb = back.run
     same_prior = (rb["prior"] == prior if not isinstance(prior, GyroPrior) else
                   isinstance(rb["prior"], GyroPrior) and rb["prior"].sigma == prior.sigma)
     if {k: v for k, v in rb.items() if k != "prior"} != {k: v for k, v in r.items() if k != "prior"} or (
             not same_prior):
-        raise ValueError(f"config: the document's [run] gives {rb}, this configuration has {r}")
+        raise InputError("config", f"the document's [run] gives {rb}, this configuration has {r}")
     return doc
 
 

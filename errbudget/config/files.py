@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+from ..errors import InputError
 
 __all__ = ["MAX_FILE_BYTES", "read_text"]
 
@@ -46,9 +47,9 @@ def read_text(path, label):
             if fd is not None:
                 os.close(fd)
     except OSError as exc:
-        raise ValueError(f"{label}: cannot read it ({exc.strerror or exc})") from None
+        raise InputError(label, f"cannot read it ({exc.strerror or exc})") from None
     if len(raw) > MAX_FILE_BYTES:
-        raise ValueError(f"{label}: larger than the limit of {MAX_FILE_BYTES} bytes (64 MiB)")
+        raise InputError(label, f"larger than the limit of {MAX_FILE_BYTES} bytes (64 MiB)")
     return _decode(raw, label)
 
 
@@ -57,9 +58,9 @@ def _check_regular(st, path, label):
         kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode) else
                 "a device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else
                 "a socket" if stat.S_ISSOCK(st.st_mode) else "not a regular file")
-        raise ValueError(f"{label}: expected a regular file, got {kind}")
+        raise InputError(label, f"expected a regular file, got {kind}")
     if st.st_size > MAX_FILE_BYTES:
-        raise ValueError(f"{label}: {st.st_size} bytes, larger than the limit of {MAX_FILE_BYTES} bytes (64 MiB)")
+        raise InputError(label, f"{st.st_size} bytes, larger than the limit of {MAX_FILE_BYTES} bytes (64 MiB)")
 
 
 _HEADER = re.compile(r"^\s*\[+\s*([^\]]*?)\s*\]+")
@@ -69,10 +70,10 @@ _KEY = re.compile(r"^\s*([A-Za-z0-9_.\-\"' ]+?)\s*=")
 def _decode(raw, label):
     """UTF-8 text of ``raw``; an error names the file and, for a bad byte, its line, section and key."""
     if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        raise ValueError(f"{label}: not UTF-8 text (it starts with a UTF-16 byte-order mark); save it as UTF-8")
+        raise InputError(label, "not UTF-8 text (it starts with a UTF-16 byte-order mark); save it as UTF-8")
     if b"\x00" in raw:
         line = raw[:raw.index(b"\x00")].count(b"\n") + 1
-        raise ValueError(f"{label}: not UTF-8 text (NUL bytes from line {line}: UTF-16 or binary?); save it as UTF-8")
+        raise InputError(label, f"not UTF-8 text (NUL bytes from line {line}: UTF-16 or binary?); save it as UTF-8")
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -85,5 +86,5 @@ def _decode(raw, label):
         m = _KEY.match(before[-1])
         where = (f", in [{section}]" if section is not None else ", before any section") \
             + (f" {m.group(1).strip()}" if m else "")
-        raise ValueError(f"{label}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at line {len(before)}, column "
+        raise InputError(label, f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at line {len(before)}, column "
                          f"{len(before[-1]) + 1}{where}); save it as UTF-8") from None

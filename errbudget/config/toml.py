@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from ..errors import InputError, InputTypeError
 
 __all__ = ["toml_document", "toml_value"]
 
@@ -50,7 +51,7 @@ def toml_value(value, float_format=None):
 def _key(key):
     """A key as written: bare where TOML allows it, else quoted."""
     if not isinstance(key, str):
-        raise TypeError(f"key: expected a str, got {type(key).__name__} {key!r:.60}")
+        raise InputTypeError("key", f"expected a str, got {type(key).__name__} {key!r:.60}")
     return key if _BARE_KEY.match(key) else json.dumps(key, ensure_ascii=False)
 
 
@@ -82,15 +83,15 @@ def toml_document(tables, comments=(), float_format=None):
         A comment line holding a line break.
     """
     if not isinstance(tables, dict):
-        raise TypeError(f"tables: expected a dict of tables, got {type(tables).__name__}")
+        raise InputTypeError("tables", f"expected a dict of tables, got {type(tables).__name__}")
     lines = []
     for c in comments:
         if "\n" in c or "\r" in c:
-            raise ValueError(f"comments: a line holds a line break: {c!r:.60}")
+            raise InputError("comments", f"a line holds a line break: {c!r:.60}")
         lines.append("# " + c)
     for i, (name, table) in enumerate(tables.items()):
         if not isinstance(table, dict):
-            raise TypeError(f"tables: [{name}] is a {type(table).__name__}, not a table")
+            raise InputTypeError("tables", f"[{name}] is a {type(table).__name__}, not a table")
         if i:
             lines.append("")
         lines.append(f"[{_key(name)}]")

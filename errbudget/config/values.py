@@ -9,6 +9,7 @@ import math
 import numbers
 
 import numpy as np
+from ..errors import InputError
 
 __all__ = ["UNIT_KINDS", "check_keys", "check_used", "choices", "integer", "matrix", "number", "string", "table",
            "vector"]
@@ -45,7 +46,7 @@ def check_keys(table, allowed, where):
     """
     for key in table:
         if key not in allowed:
-            raise ValueError(f"{where} {key}: unknown key; expected one of {choices(allowed)}")
+            raise InputError(f"{where} {key}", f"unknown key; expected one of {choices(allowed)}")
 
 
 def check_used(table, used, where, what):
@@ -69,7 +70,7 @@ def check_used(table, used, where, what):
     for key in table:
         if key not in used:
             hint = f"keys for {what}: {choices(used)}" if used else f"{what} takes no other keys"
-            raise ValueError(f"{where} {key}: not used by {what} ({hint})")
+            raise InputError(f"{where} {key}", f"not used by {what} ({hint})")
 
 
 #: the plain unit of a key -> the kind of quantity a string with a unit may give for it (errbudget.units)
@@ -107,17 +108,17 @@ def number(value, label, *, minimum=None, strict=False, unit=""):
 
         value = to_unit(value, UNIT_KINDS[unit], label, unit)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{label}: expected a number{' (' + unit + ')' if unit else ''}, got {value!r}")
+        raise InputError(label, f"expected a number{' (' + unit + ')' if unit else ''}, got {value!r}")
     try:
         x = float(value)
     except OverflowError:  # an integer beyond the float range
-        raise ValueError(f"{label}: expected a finite number, got an integer of {len(str(abs(value)))} "
+        raise InputError(label, f"expected a finite number, got an integer of {len(str(abs(value)))} "
                          "digits") from None
     if not math.isfinite(x):
-        raise ValueError(f"{label}: expected a finite number, got {value!r}")
+        raise InputError(label, f"expected a finite number, got {value!r}")
     if minimum is not None and (x <= minimum if strict else x < minimum):
         op = ">" if strict else ">="
-        raise ValueError(f"{label}: expected a value {op} {minimum:g}{' ' + unit if unit else ''}, got {value!r}")
+        raise InputError(label, f"expected a value {op} {minimum:g}{' ' + unit if unit else ''}, got {value!r}")
     return x
 
 
@@ -137,9 +138,9 @@ def integer(value, label, *, minimum=None):
     int
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{label}: expected an integer, got {value!r}")
+        raise InputError(label, f"expected an integer, got {value!r}")
     if minimum is not None and value < minimum:
-        raise ValueError(f"{label}: expected an integer >= {minimum}, got {value!r}")
+        raise InputError(label, f"expected an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
@@ -158,9 +159,9 @@ def string(value, label, names):
     str
     """
     if not isinstance(value, str):
-        raise ValueError(f"{label}: expected a string, one of {choices(names)}, got {value!r}")
+        raise InputError(label, f"expected a string, one of {choices(names)}, got {value!r}")
     if value not in names:
-        raise ValueError(f"{label}: expected one of {choices(names)}, got {value!r}")
+        raise InputError(label, f"expected one of {choices(names)}, got {value!r}")
     return value
 
 
@@ -181,10 +182,10 @@ def matrix(value, label, cols=3, unit=""):
     numpy.ndarray
     """
     if not isinstance(value, (list, tuple)) or not value:
-        raise ValueError(f"{label}: expected a non-empty list of [{', '.join(['x'] * cols)}] rows, got {value!r}")
+        raise InputError(label, f"expected a non-empty list of [{', '.join(['x'] * cols)}] rows, got {value!r}")
     for i, row in enumerate(value):
         if not isinstance(row, (list, tuple)) or len(row) != cols:
-            raise ValueError(f"{label}: row {i}: expected a list of {cols} numbers, got {row!r}")
+            raise InputError(label, f"row {i}: expected a list of {cols} numbers, got {row!r}")
     return np.array([[number(v, f"{label}: row {i}", unit=unit) for v in row] for i, row in enumerate(value)],
                     dtype=float)
 
@@ -205,7 +206,7 @@ def vector(value, label, unit=""):
     numpy.ndarray
     """
     if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise ValueError(f"{label}: expected a list of 3 numbers, got {value!r}")
+        raise InputError(label, f"expected a list of 3 numbers, got {value!r}")
     return np.array([number(v, label, unit=unit) for v in value])
 
 
@@ -223,5 +224,5 @@ def table(value, label):
     dict
     """
     if not isinstance(value, dict):
-        raise ValueError(f"{label}: expected a table, got {type(value).__name__} {value!r}")
+        raise InputError(label, f"expected a table, got {type(value).__name__} {value!r}")
     return value

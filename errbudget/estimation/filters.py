@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .base import Estimator, EstimatorRun
 from .fusion import (N_FUSED_STATE, SINGULAR_CONDITION, fused_noise, initial_state, measurement_jacobian,
                      noise_condition, run_chunk, solve_steady_state)
@@ -96,7 +97,7 @@ def filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0,
             if cs > cond:
                 cond, which = cs, "innovation covariance S"
     if np.all(np.isfinite(readings)) and np.isfinite(rate) and rate > 1e3 and 10.0 * gyro_std >= rate:
-        return ValueError(f"prior: the gyroscope's error (white noise per sample and bias, {gyro_std:.3g} rad/s) "
+        return InputError("prior", f"the gyroscope's error (white noise per sample and bias, {gyro_std:.3g} rad/s) "
                           f"puts the {what}'s omega at {rate:.3g} rad/s {at}, beyond its numerical range for this "
                           f"array, noise and dt (the update's condition number {cond:.3g}); give a gyroscope of "
                           "realistic figures")
@@ -104,17 +105,17 @@ def filter_failure(what, k, t, omega, readings, Q, R, C, dt, P=None, per_axis=0,
         part = ("update's noise covariance R_e (whose angular-acceleration part grows as |omega|^2)" if which == "R_e"
                 else "update's innovation covariance S (omega's variance times |omega|^2 against the readings' "
                      "noise)")
-        return ValueError(f"motion: |omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
+        return InputError("motion", f"|omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
                           f"array, noise and dt: its {part} has condition number {cond:.3g} > "
                           f"{SINGULAR_CONDITION:.2g}, singular in float64; use a W estimator ('rotated') at such "
                           "rates")
     if np.all(np.isfinite(readings)) and np.isfinite(rate) and rate > 1e3:
         # finite readings at a high rate: the update lost positive definiteness by rounding (its condition
         # number just below the threshold): the motion's rate is the cause, not the readings
-        return ValueError(f"motion: |omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
+        return InputError("motion", f"|omega| = {rate:.3g} rad/s {at} is beyond the {what}'s numerical range for this "
                           f"array, noise and dt: its covariance lost positive definiteness in float64 (condition "
                           f"number {cond:.3g}); use a W estimator ('rotated') at such rates")
-    return ValueError(f"readings: the {what}'s state became non-finite or its covariance lost positive "
+    return InputError("readings", f"the {what}'s state became non-finite or its covariance lost positive "
                       f"definiteness {at}; the readings there are "
                       f"{'not finite' if not np.all(np.isfinite(readings)) else 'finite'}")
 
@@ -131,7 +132,7 @@ def noise_needed(name):
     -------
     ValueError
     """
-    return ValueError(f"errors: the {name!r} filter derives its noise covariances from the elements' white noise; "
+    return InputError("errors", f"the {name!r} filter derives its noise covariances from the elements' white noise; "
                       "give noise > 0")
 
 
@@ -190,13 +191,13 @@ class FusedEstimator(Estimator):
     def __init__(self, P0=None):
         if P0 is not None:
             if np.iscomplexobj(P0) or isinstance(P0, complex):
-                raise TypeError("P0: expected a real 3x3 covariance, (rad/s)^2, got complex values")
+                raise InputTypeError("P0", "expected a real 3x3 covariance, (rad/s)^2, got complex values")
             try:
                 P = np.asarray(P0, dtype=float) if not isinstance(P0, (str, bytes)) else None
             except (TypeError, ValueError, OverflowError):
                 P = None
             if P is None or P.shape != (3, 3) or not np.all(np.isfinite(P)):
-                raise ValueError(f"P0: expected a finite 3x3 covariance, got {P0!r:.60}")
+                raise InputError("P0", f"expected a finite 3x3 covariance, got {P0!r:.60}")
             # judged on the correlations D^-1/2 P D^-1/2 (D = diag P; positive definite iff P is), whose entries
             # are near 1 whatever P's scale: P's own products and eigenvalues may overflow (1e300 * ones)
             d = np.sqrt(np.abs(np.diag(P)))
@@ -207,11 +208,11 @@ class FusedEstimator(Estimator):
                 if not ok:
                     shown = ", ".join(f"{v:.6g}" for v in np.linalg.eigvalsh(0.5 * P + 0.5 * P.T))
             if not ok:
-                raise ValueError(f"P0: expected a symmetric positive-definite covariance (its eigenvalues [{shown}] "
+                raise InputError("P0", f"expected a symmetric positive-definite covariance (its eigenvalues [{shown}] "
                                  "are not all > 0, or it is not symmetric)")
             tiny = np.finfo(float).tiny
             if np.min(np.diag(P)) < tiny:  # the update reads the information 1/P0: it must be a float
-                raise ValueError(f"P0: expected variances >= {tiny:.3g} (rad/s)^2 (the filter's update reads its "
+                raise InputError("P0", f"expected variances >= {tiny:.3g} (rad/s)^2 (the filter's update reads its "
                                  f"inverse, beyond the float range below), got {float(np.min(np.diag(P))):.3g}")
             P0 = 0.5 * (P + P.T)
         self.P0 = P0
@@ -226,7 +227,7 @@ class FusedEstimator(Estimator):
             White noise per element, m/s^2.
         """
         if array.mode != "full":
-            raise ValueError(f"estimator: the {self.name!r} filter reads the whole least-squares W; array "
+            raise InputError("estimator", f"the {self.name!r} filter reads the whole least-squares W; array "
                              f"{array.name!r} is in mode {array.mode!r}")
         if sigma is not None and not np.all(np.asarray(sigma) > 0):
             raise noise_needed(self.name)

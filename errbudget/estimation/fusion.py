@@ -71,6 +71,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from ..errors import InputError, InputTypeError
 
 __all__ = ["N_FUSED_STATE", "RICCATI_RESIDUAL", "S_INDEX", "SINGULAR_CONDITION", "SteadyState", "alpha_of",
            "check_sigma", "cholesky_in_place", "correlated_noise", "forward_substitute", "fused_noise", "initial_state",
@@ -260,13 +261,13 @@ def check_sigma(sigma, n_elements, name="sigma"):
     from .._validate import as_array
 
     if np.iscomplexobj(sigma) or isinstance(sigma, complex):
-        raise TypeError(f"{name}: expected real white noise per element, m/s^2, got complex values")
+        raise InputTypeError(name, "expected real white noise per element, m/s^2, got complex values")
     s = as_array(sigma, name, ndim=(0, 1))
     if s.ndim == 1 and s.shape != (n_elements,):
-        raise ValueError(f"{name}: expected a number or one value per element, shape ({n_elements},), got shape "
+        raise InputError(name, f"expected a number or one value per element, shape ({n_elements},), got shape "
                          f"{s.shape}")
     if not np.all(s > 0):
-        raise ValueError(f"{name}: expected white noise > 0 m/s^2 on every element, got {float(np.min(s)):.3g}")
+        raise InputError(name, f"expected white noise > 0 m/s^2 on every element, got {float(np.min(s)):.3g}")
     return np.broadcast_to(s, (n_elements,)).copy()
 
 
@@ -323,15 +324,15 @@ def steady_state(array, omega, sigma, dt):
 
     check_array(array)
     if array.mode != "full":
-        raise ValueError(f"array: the fused filter reads the whole least-squares W; array {array.name!r} is in "
+        raise InputError("array", f"the fused filter reads the whole least-squares W; array {array.name!r} is in "
                          f"mode {array.mode!r}")
     w = as_vector(omega, "omega")
     if not np.any(w != 0):
-        raise ValueError("omega: |omega| = 0: the update carries no information there (H = 0) and the filter's "
+        raise InputError("omega", "|omega| = 0: the update carries no information there (H = 0) and the filter's "
                          "covariance has no steady state (it grows as a random walk)")
     dt = as_positive(dt, "dt", "s")
     if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
-        raise ValueError(f"dt: expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
+        raise InputError("dt", f"expected a sample interval in [{DT_RANGE[0]:g}, {DT_RANGE[1]:g}] s, got {dt:g}")
     return solve_steady_state(array, w, check_sigma(sigma, array.n_elements), dt)
 
 

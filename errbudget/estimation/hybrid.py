@@ -52,6 +52,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from ..model.noise import Flicker
 from .base import Estimator, EstimatorRun
 from .filters import FusedEstimator, filter_failure, filter_rows, noise_needed
@@ -90,16 +91,16 @@ def hybrid_model(array, sigma, gyroscope, dt):
         (the random walk's set by :func:`run_hybrid_chunk`'s caller).
     """
     if not gyroscope.arw > 0:
-        raise ValueError("prior: the 'hybrid' estimator weighs the gyroscope's readings by its white noise; give "
+        raise InputError("prior", "the 'hybrid' estimator weighs the gyroscope's readings by its white noise; give "
                          "the Gyroscope an arw > 0")
     arw, rrw, bi = float(gyroscope.arw), float(gyroscope.rate_random_walk), float(gyroscope.bias_instability)
     var_g = arw * arw / dt  # (float products: 0 or inf beyond the range, no OverflowError)
     if not np.finfo(float).tiny <= var_g < np.inf:
-        raise ValueError(f"prior: the gyroscope's white noise per sample, arw/sqrt(dt) = {arw:.3g}/sqrt({dt:.3g} s), "
+        raise InputError("prior", f"the gyroscope's white noise per sample, arw/sqrt(dt) = {arw:.3g}/sqrt({dt:.3g} s), "
                          f"has a variance ({var_g:.3g} (rad/s)^2) beyond the float range: the 'hybrid' filter weighs "
                          "its readings by its inverse")
     if not (rrw * rrw * dt < np.inf and bi * bi < np.inf):
-        raise ValueError(f"prior: the gyroscope's rate random walk ({rrw:.3g}) or bias instability ({bi:.3g}) has a "
+        raise InputError("prior", f"the gyroscope's rate random walk ({rrw:.3g}) or bias instability ({bi:.3g}) has a "
                          "variance beyond the float range")
     Qw, Rs, Cs = fused_noise(array, sigma, dt)
     if gyroscope.bias_instability > 0:
@@ -296,7 +297,7 @@ def _back_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
 class _HybridRun(EstimatorRun):
     def __init__(self, array, prior, dt, sigma, turn_on_bias=None):
         if prior.gyroscope is None:
-            raise ValueError("prior: the 'hybrid' estimator fuses a gyroscope with the array; give "
+            raise InputError("prior", "the 'hybrid' estimator fuses a gyroscope with the array; give "
                              "prior=Gyroscope(...)")
         self.gyro, self.dt, self.turn_on_bias = prior.gyroscope, float(dt), turn_on_bias
         self.P = np.ascontiguousarray(array.pinv)
@@ -392,7 +393,7 @@ class HybridEstimator(Estimator):
 
         self.turn_on_bias = None if turn_on_bias is None else as_nonnegative(turn_on_bias, "turn_on_bias", "rad/s")
         if self.turn_on_bias is not None and self.turn_on_bias > TURN_ON_BIAS_MAX:
-            raise ValueError(f"turn_on_bias: expected at most {TURN_ON_BIAS_MAX:g} rad/s (its variance, the filter's "
+            raise InputError("turn_on_bias", f"expected at most {TURN_ON_BIAS_MAX:g} rad/s (its variance, the filter's "
                              f"initial one, must leave the float range room), got {self.turn_on_bias:.3g}")
 
     def check(self, array, sigma=None):

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from .._validate import as_array, as_int
 from ..model.geometry import check_array
 from .base import Estimator, EstimatorRun
@@ -205,25 +206,25 @@ def estimate_ml(readings, array, sigma, prior, dt=None, prior0=None, iters=6):
     iters = as_int(iters, "iters", minimum=1, maximum=MAX_ITERS)
     Y = np.ascontiguousarray(as_array(readings, "readings", ndim=2))
     if Y.shape[1] != array.n_elements:
-        raise ValueError(f"readings: expected {array.n_elements} columns (elements), got {Y.shape}")
+        raise InputError("readings", f"expected {array.n_elements} columns (elements), got {Y.shape}")
     sig = as_array(sigma, "sigma")
     if sig.shape not in ((), (1,), (array.n_elements,)):
-        raise ValueError(f"sigma: expected a number or {array.n_elements} values (one per element), got shape "
+        raise InputError("sigma", f"expected a number or {array.n_elements} values (one per element), got shape "
                          f"{sig.shape}")
     sig = np.broadcast_to(sig, (array.n_elements,))
     if np.any(sig <= 0):
-        raise ValueError("sigma: the weights need white noise > 0 m/s^2")
+        raise InputError("sigma", "the weights need white noise > 0 m/s^2")
     n = len(Y)
     p, kind, dt = parse_prior(prior, n, dt, prior0, need_direction=True)
     out_w, out_a = np.empty((n, 3)), np.empty((n, 3))
     with np.errstate(over="ignore", under="ignore", divide="ignore"):
         winv = 1.0 / sig**2
     if not (np.all(np.isfinite(winv)) and np.all(winv > 0)):
-        raise ValueError(f"sigma: the weights 1/sigma^2 are not floats for sigma {float(sig.min()):.3g} .. "
+        raise InputError("sigma", f"the weights 1/sigma^2 are not floats for sigma {float(sig.min()):.3g} .. "
                          f"{float(sig.max()):.3g} m/s^2 (keep it within 1e-150 .. 1e150)")
     _ml_stack(Y, array.positions, array.directions, winv, kind, p, float(dt), np.zeros(10), iters, out_w, out_a)
     if not (np.all(np.isfinite(out_w)) and np.all(np.isfinite(out_a))):
-        raise ValueError("readings: the maximum-likelihood search ended in non-finite values (readings too large "
+        raise InputError("readings", "the maximum-likelihood search ended in non-finite values (readings too large "
                          "for the quadratic model's arithmetic)")
     return out_w, out_a
 
@@ -235,7 +236,7 @@ class _MLRun(EstimatorRun):
         with np.errstate(over="ignore", under="ignore", divide="ignore"):
             self.winv = 1.0 / sigma**2
         if not (np.all(np.isfinite(self.winv)) and np.all(self.winv > 0)):
-            raise ValueError(f"errors: the 'ml' estimator weighs the readings by 1/noise^2, which is not a float "
+            raise InputError("errors", "the 'ml' estimator weighs the readings by 1/noise^2, which is not a float "
                              f"for noise {float(sigma.min()):.3g} .. {float(sigma.max()):.3g} m/s^2 (keep it within "
                              "1e-150 .. 1e150)")
         self.state = np.zeros(10)
@@ -246,7 +247,7 @@ class _MLRun(EstimatorRun):
         _ml_stack(np.ascontiguousarray(Y), self.array.positions, self.array.directions, self.winv, self.prior.kind,
                   np.ascontiguousarray(prior), self.dt, self.state, self.iters, w, a)
         if not np.all(np.isfinite(w)):
-            raise ValueError("readings: the maximum-likelihood search did not converge to finite values")
+            raise InputError("readings", "the maximum-likelihood search did not converge to finite values")
         return w, a, None
 
 
@@ -276,10 +277,10 @@ class MLEstimator(Estimator):
             White noise per element, m/s^2.
         """
         if sigma is not None and not np.all(np.asarray(sigma) > 0):
-            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+            raise InputError("errors", "the 'ml' estimator weighs the readings by their white noise; give noise > 0")
 
     def start(self, array, prior, dt, sigma=None):
         if sigma is None:
-            raise ValueError("errors: the 'ml' estimator weighs the readings by their white noise; give noise > 0")
+            raise InputError("errors", "the 'ml' estimator weighs the readings by their white noise; give noise > 0")
         self.check(array, sigma)
         return _MLRun(array, prior, dt, sigma, self.iters)

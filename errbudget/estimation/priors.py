@@ -18,6 +18,7 @@ an array of directions
 hands each chunk's directions to the estimator (:mod:`errbudget.estimation.protocol`).
 """
 from __future__ import annotations
+from ..errors import InputError, InputTypeError
 
 # numpy is imported where it is used: the command line reads PRIORS without loading it
 # (errbudget --help stays under 0.3 s)
@@ -149,15 +150,15 @@ def run_prior(prior, omega0, prior0=None, dt=None):
     from ..model.gyro import Gyroscope
 
     if not isinstance(prior, (str, GyroPrior, Gyroscope)):
-        raise TypeError(f"prior: expected 'true', 'self', GyroPrior(sigma) or a Gyroscope, got "
+        raise InputTypeError("prior", "expected 'true', 'self', GyroPrior(sigma) or a Gyroscope, got "
                         f"{type(prior).__name__} {prior!r:.60}")
     if prior0 is not None and not (isinstance(prior, str) and prior == "self"):
-        raise ValueError(f"prior0: only the self-contained prior ('self') starts from prior0; got prior={prior!r}")
+        raise InputError("prior0", f"only the self-contained prior ('self') starts from prior0; got prior={prior!r}")
     if isinstance(prior, GyroPrior):
         return RunPrior("gyro", sigma=prior.sigma)
     if isinstance(prior, Gyroscope):
         if dt is None:
-            raise ValueError("dt: a gyroscope's noise processes need the sample interval")
+            raise InputError("dt", "a gyroscope's noise processes need the sample interval")
         return RunPrior("gyro", gyroscope=prior, dt=float(dt))
     if prior == "true":
         return RunPrior("true")
@@ -168,9 +169,9 @@ def run_prior(prior, omega0, prior0=None, dt=None):
             name = "prior0"
         p0 = as_vector(prior0, "prior0")
         if not np.any(p0):  # not the norm: it overflows for 1e154 (1,1,1)
-            raise ValueError(f"{name}: |omega| = 0, the self-contained prior needs a starting direction")
+            raise InputError(name, "|omega| = 0, the self-contained prior needs a starting direction")
         return RunPrior("self", start=p0)
-    raise ValueError(f"prior: expected 'true', 'self' or GyroPrior(sigma), got {prior!r:.60}")
+    raise InputError("prior", f"expected 'true', 'self' or GyroPrior(sigma), got {prior!r:.60}")
 
 
 def parse_prior(prior, n, dt, prior0, need_direction):
@@ -202,25 +203,25 @@ def parse_prior(prior, n, dt, prior0, need_direction):
     from .._validate import as_array, as_positive, as_vector
 
     if prior is None:
-        raise TypeError("prior: expected 'self' or an array of directions, got None")
+        raise InputTypeError("prior", "expected 'self' or an array of directions, got None")
     if isinstance(prior, str):
         if prior != "self":
-            raise ValueError(f"prior: expected 'self' or an array of directions, got {prior!r:.60}")
+            raise InputError("prior", f"expected 'self' or an array of directions, got {prior!r:.60}")
         if dt is None or prior0 is None:
-            raise ValueError("prior: 'self' needs dt (s) and prior0 (rad/s, shape (3,))")
+            raise InputError("prior", "'self' needs dt (s) and prior0 (rad/s, shape (3,))")
         dt = as_positive(dt, "dt", "s")
         p = as_vector(prior0, "prior0").reshape(1, 3)
         if not np.any(p):  # not the norm: it overflows for 1e154 (1,1,1)
-            raise ValueError("prior0: |prior0| = 0, the self-contained prior needs a direction")
+            raise InputError("prior0", "|prior0| = 0, the self-contained prior needs a direction")
         return p, KIND_SELF, float(dt)
     if prior0 is not None:
-        raise ValueError("prior0: only the self-contained prior ('self') starts from prior0; the prior given here "
+        raise InputError("prior0", "only the self-contained prior ('self') starts from prior0; the prior given here "
                          "is an array of directions")
     if dt is not None:  # not needed by given directions, but a NaN or negative dt is still a mistake
         as_positive(dt, "dt", "s")
     p = as_array(prior, "prior", ndim=(1, 2))
     if p.shape[-1] != 3 or (p.ndim == 2 and len(p) not in (1, n)):
-        raise ValueError(f"prior: expected shape (3,) or ({n}, 3), got {p.shape}")
+        raise InputError("prior", f"expected shape (3,) or ({n}, 3), got {p.shape}")
     p = np.ascontiguousarray(np.broadcast_to(p, (n, 3)))
     if need_direction:
         check_directions(p, "prior")
@@ -245,5 +246,5 @@ def check_directions(p, name="prior", t=None, what="a direction"):
     zero = np.flatnonzero((p[:, 0] == 0) & (p[:, 1] == 0) & (p[:, 2] == 0))
     if zero.size:
         when = "" if t is None else f" at t = {t[zero[0]]:g} s"
-        raise ValueError(f"{name}: {what} is zero{when}; the estimator needs a non-zero direction (the rotated "
+        raise InputError(name, f"{what} is zero{when}; the estimator needs a non-zero direction (the rotated "
                          "frame of 'rotated', the start of the 'ml' search)")

@@ -28,6 +28,7 @@ from its name. A new estimator is its module and one line of :data:`_ENTRIES`;
 :func:`register` adds one at run time.
 """
 from __future__ import annotations
+from ..errors import InputError, InputTypeError
 
 # numpy is imported where it is used: the command line reads METHODS without loading it
 
@@ -91,10 +92,10 @@ def register(estimator):
     from .base import Estimator
 
     if not isinstance(estimator, Estimator):
-        raise TypeError(f"estimator: expected an Estimator, got {type(estimator).__name__}")
+        raise InputTypeError("estimator", f"expected an Estimator, got {type(estimator).__name__}")
     known = _estimators()
     if not isinstance(estimator.name, str) or not estimator.name or estimator.name in known:
-        raise ValueError(f"estimator: expected a new name, got {estimator.name!r:.60} (registered: {sorted(known)})")
+        raise InputError("estimator", f"expected a new name, got {estimator.name!r:.60} (registered: {sorted(known)})")
     known[estimator.name] = estimator
     return estimator
 
@@ -107,7 +108,7 @@ def unregister(name):
     name : str
     """
     if name in METHODS:
-        raise ValueError(f"name: {name!r} is a built-in estimator")
+        raise InputError("name", f"{name!r} is a built-in estimator")
     _estimators().pop(name, None)
 
 
@@ -136,9 +137,9 @@ def get_estimator(name):
         return name
     known = _estimators()
     if not isinstance(name, str):
-        raise TypeError(f"estimator: expected a name, one of {sorted(known)}, or an Estimator; got "
+        raise InputTypeError("estimator", f"expected a name, one of {sorted(known)}, or an Estimator; got "
                         f"{type(name).__name__} {name!r:.60}")
     try:
         return known[name]
     except KeyError:
-        raise ValueError(f"estimator: expected one of {sorted(known)}, got {name!r:.60}") from None
+        raise InputError("estimator", f"expected one of {sorted(known)}, got {name!r:.60}") from None

@@ -80,6 +80,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_bool, as_vector
 from .base import Estimator, EstimatorRun
 from .priors import parse_prior
@@ -400,11 +401,11 @@ def check_W_total(total, X, name):
     finite = np.isfinite(W)
     if not finite.all():
         bad = int(W.size - np.count_nonzero(finite))
-        raise ValueError(f"{name}: expected finite values, found {bad} NaN or infinite entr"
+        raise InputError(name, f"expected finite values, found {bad} NaN or infinite entr"
                          f"{'y' if bad == 1 else 'ies'} of W")
     big = float(np.abs(W).max())
     if big > W_MAX:
-        raise ValueError(f"{name}: an entry of W is {big:.3g} 1/s^2, beyond the estimators' range "
+        raise InputError(name, f"an entry of W is {big:.3g} 1/s^2, beyond the estimators' range "
                          f"{W_MAX:g} 1/s^2 (|omega| ~ 1e150 rad/s)")
 
 
@@ -447,9 +448,9 @@ def estimate(W, prior, estimator="rotated", dt=None, prior0=None, offdiag=False)
     try:
         W = np.asarray(W, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"W: expected an array of numbers, got {type(W).__name__} ({exc})") from None
+        raise InputTypeError("W", f"expected an array of numbers, got {type(W).__name__} ({exc})") from None
     if W.ndim not in (2, 3) or W.shape[-2:] != (3, 3):
-        raise ValueError(f"W: expected shape (3, 3) or (n, 3, 3), got {W.shape}")
+        raise InputError("W", f"expected shape (3, 3) or (n, 3, 3), got {W.shape}")
     offdiag = as_bool(offdiag, "offdiag")
     single = W.ndim == 2
     n = 1 if single else len(W)
@@ -481,7 +482,7 @@ def rotation_to_equal_components(u, frame_angle=0.0):
     u = as_vector(u, "u")
     m = np.abs(u).max()
     if m == 0:
-        raise ValueError("u: expected a non-zero direction")
+        raise InputError("u", "expected a non-zero direction")
     # the same construction as the compiled kernel (_omega_from_x, method 1)
     with np.errstate(over="ignore", under="ignore"):
         nu2 = float(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
@@ -616,7 +617,7 @@ class _WRun(EstimatorRun):
                                 self.state, w, a, self.frame)
         if not total <= W_MAX:
             if not np.all(np.isfinite(X[:, :9])):
-                raise ValueError("readings: non-finite readings (NaN or infinite) reached the estimator")
+                raise InputError("readings", "non-finite readings (NaN or infinite) reached the estimator")
             check_W_total(total, X, "readings")
         return w, a, X
 
@@ -646,13 +647,13 @@ class WEstimator(Estimator):
 
         if form is None:
             if not isinstance(name, str) or name not in W_FORMS:
-                raise ValueError(f"name: expected one of {', '.join(map(repr, W_FORMS))}, got {name!r:.60}")
+                raise InputError("name", f"expected one of {', '.join(map(repr, W_FORMS))}, got {name!r:.60}")
             form = W_FORMS[name]
         elif not isinstance(form, WForm) or not isinstance(name, str) or not name:
-            raise TypeError(f"form: expected a WForm and a name, got {type(form).__name__} for {name!r:.60}")
+            raise InputTypeError("form", f"expected a WForm and a name, got {type(form).__name__} for {name!r:.60}")
         angle = as_float(frame_angle, "frame_angle", "rad")
         if angle != 0 and not form.has_frame:
-            raise ValueError(f"frame_angle: only the 'rotated' estimator has a frame to turn, not {name!r}")
+            raise InputError("frame_angle", f"only the 'rotated' estimator has a frame to turn, not {name!r}")
         self.name, self.form = name, form
         self.code = form.code
         self.needs_direction = form.needs_direction
@@ -698,7 +699,7 @@ class WEstimator(Estimator):
             Unused.
         """
         if array.mode == "nonlinear":
-            raise ValueError(f"estimator: array {array.name!r} observes omega only nonlinearly (mode "
+            raise InputError("estimator", f"array {array.name!r} observes omega only nonlinearly (mode "
                              f"'nonlinear'); {self.name!r} needs W, use estimator='ml'")
 
     def start(self, array, prior, dt, sigma=None):
@@ -719,12 +720,12 @@ def _w_estimator(estimator):
     if isinstance(estimator, WEstimator):
         return estimator
     if isinstance(estimator, Estimator):
-        raise ValueError(f"estimator: {estimator.name!r} works on the readings, not on W; use estimate_ml()")
+        raise InputError("estimator", f"{estimator.name!r} works on the readings, not on W; use estimate_ml()")
     if not isinstance(estimator, str):
-        raise TypeError(f"estimator: expected a name, one of {sorted(W_FORMS)}, or a WEstimator; got "
+        raise InputTypeError("estimator", f"expected a name, one of {sorted(W_FORMS)}, or a WEstimator; got "
                         f"{type(estimator).__name__} {estimator!r:.60}")
     if estimator not in W_FORMS:
-        raise ValueError(f"estimator: expected one of the estimators from W {sorted(W_FORMS)}, got {estimator!r:.60} "
+        raise InputError("estimator", f"expected one of the estimators from W {sorted(W_FORMS)}, got {estimator!r:.60} "
                          "(the maximum-likelihood estimator on the readings is estimate_ml())")
     if estimator not in _W_RECORDS:
         _W_RECORDS[estimator] = WEstimator(estimator)

@@ -65,6 +65,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegative, as_positive, as_seed
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
@@ -298,7 +299,7 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
         lo, hi = (grid[k - 1], grid[k]) if k > 0 else (grid[0] * 1e-3, grid[0])
         while total(lo) / base >= g:  # grown already at the search's smallest size: look further down
             if lo < 1e-280:
-                raise ValueError(f"averaging: at this averaging time the white noise is so small that a {source} "
+                raise InputError("averaging", f"at this averaging time the white noise is so small that a {source} "
                                  f"of {lo:.3g} {unit} already grows the error by {g:g}; no tolerance is defined "
                                  "(give a shorter averaging time)")
             lo, hi = lo * 1e-3, lo
@@ -436,9 +437,9 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
     """
     check_array(array)
     if not isinstance(motion, Motion):
-        raise TypeError(f"motion: expected a Motion, got {type(motion).__name__}")
+        raise InputTypeError("motion", f"expected a Motion, got {type(motion).__name__}")
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected a SensorErrors, got {type(errors).__name__}")
     T = as_nonnegative(duration, "duration", "s")
     dt = as_positive(dt, "dt", "s")
     mc = as_bool(mc, "mc")
@@ -510,7 +511,7 @@ def _configured_point(motion):
     omega, alpha = np.asarray(w[0], float), np.asarray(a[0], float)
     w0 = float(np.linalg.norm(omega))
     if not w0 > 0:
-        raise ValueError("motion: |omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
+        raise InputError("motion", "|omega| = 0 at t = 0; the report assesses a rotating array (the centripetal "
                          "estimators do not observe omega at rest): give a rate")
     return omega, alpha, w0
 
@@ -523,7 +524,7 @@ def _instant_errors(errors, array, dt, tau):
     if quantised:  # one instant has no sample interval: the ensemble cannot draw quantisation (see Notes)
         errors_tau = errors_tau.replace(quantisation=None)
         if not list(errors_tau.active_sources()):
-            raise ValueError("errors: velocity quantisation is the only error source, and the report's error "
+            raise InputError("errors", "velocity quantisation is the only error source, and the report's error "
                              "against |omega| and tolerances draw the readings at one instant, where one sample of "
                              "it needs a sample interval: add another source, or use errbudget.allan_budget or "
                              "errbudget.simulate")
@@ -545,7 +546,7 @@ def _configured_run(array, motion, errors, omega, alpha, opt, s_run):
         except ValueError as e:  # the budget's omega is the motion's at t = 0 here
             if not str(e).startswith("omega:"):
                 raise
-            raise ValueError(f"motion: at t = 0, {str(e)[len('omega: '):]}") from None
+            raise InputError("motion", f"at t = 0, {str(e)[len('omega: '):]}") from None
         allan = allan_budget(array, errors, omega, estimator=lin_est, dt=dt)
         gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
         seed_run = int(s_run.generate_state(1)[0])
@@ -622,13 +623,13 @@ def _check_rates(rates):
     """The window's ``|omega|`` grid: shape (k,), k >= 1, each in :data:`OMEGA_RANGE` (rad/s)."""
     r = as_array(rates, "rates", ndim=1)
     if not r.size:
-        raise ValueError("rates: expected at least one |omega|, got none")
+        raise InputError("rates", "expected at least one |omega|, got none")
     lo, hi = OMEGA_RANGE
     bad = (r < lo) | (r > hi)
     if np.any(bad):
         x = float(r[np.flatnonzero(bad)[0]])
         why = " (the centripetal estimators do not observe omega at rest)" if x == 0 else ""
-        raise ValueError(f"rates: expected each |omega| in [{lo:g}, {hi:g}] rad/s{why}, got {x:g}")
+        raise InputError("rates", f"expected each |omega| in [{lo:g}, {hi:g}] rad/s{why}, got {x:g}")
     return r
 
 
@@ -653,18 +654,18 @@ def _compare_names(compare, configured, filt, gyroscope):
         compare = "all"
     if isinstance(compare, str):
         if compare != "all":
-            raise ValueError(f"compare: expected 'all' or a list of estimator names, got {compare!r}")
+            raise InputError("compare", f"expected 'all' or a list of estimator names, got {compare!r}")
         compare = COMPARE_ALL + (("hybrid",) if gyroscope is not None else ())
     names = [configured]
     for n in compare:
         if not isinstance(n, str):
-            raise TypeError(f"compare: expected estimator names, got {type(n).__name__}")
+            raise InputTypeError("compare", f"expected estimator names, got {type(n).__name__}")
         n = get_estimator(n).name
         if n not in names:
             names.append(n)
     gyro = [n for n in names if get_estimator(n).needs_gyroscope]
     if gyro and gyroscope is None:
-        raise ValueError(f"compare: {gyro[0]!r} fuses a classical gyroscope with the array; give the run a "
+        raise InputError("compare", f"{gyro[0]!r} fuses a classical gyroscope with the array; give the run a "
                          "Gyroscope as its prior ([gyroscope] section and prior = \"gyro\")")
     return tuple(names)
 

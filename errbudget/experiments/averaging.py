@@ -47,6 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_int, as_positive
 from ..analysis.simulation import simulate
 
@@ -85,9 +86,9 @@ def moving_average(x, window, centred=False):
     """
     x = np.asarray(x, float)
     if x.ndim < 1 or len(x) == 0:
-        raise ValueError(f"x: expected a non-empty series (time first), got shape {x.shape}")
+        raise InputError("x", f"expected a non-empty series (time first), got shape {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise ValueError("x: expected finite values")
+        raise InputError("x", "expected finite values")
     N = as_int(window, "window", minimum=1)
     if N == 1:
         return x.copy()
@@ -137,7 +138,7 @@ def averaged_estimate(W, window, prior, estimator="rotated", centred=False, dt=N
 
     W = np.asarray(W, float)
     if W.ndim != 3 or W.shape[1:] != (3, 3):
-        raise ValueError(f"W: expected shape (n, 3, 3), got {W.shape}")
+        raise InputError("W", f"expected shape (n, 3, 3), got {W.shape}")
     return estimate(moving_average(W, window, centred), prior, estimator=estimator, dt=dt, prior0=prior0)[0]
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..analysis.sensitivity import readings_jacobian
 from ..model.sources import BiasDrift, RealizedErrors
 
@@ -64,7 +65,7 @@ def first_order_drift(array, omega, directions, rate=1.0, estimator="rotated"):
     """
     b = np.asarray(directions, float)
     if b.shape[-2:] != (array.n_sensors, 3):
-        raise ValueError(f"directions: expected shape ({array.n_sensors}, 3) or (n, {array.n_sensors}, 3), "
+        raise InputError("directions", f"expected shape ({array.n_sensors}, 3) or (n, {array.n_sensors}, 3), "
                          f"got {b.shape}")
     b = b / np.linalg.norm(b, axis=-1, keepdims=True)
     B = RealizedErrors({"bias_directions": b}).bias_map(array)  # (..., E, S)

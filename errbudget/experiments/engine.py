@@ -12,8 +12,8 @@ connecting), or a client given.
 from __future__ import annotations
 
 import os
+from ..errors import InputError, InputTypeError, UnsecuredSchedulerWarning, kind_name
 
-from ..errors import UnsecuredSchedulerWarning
 
 __all__ = ["CONNECT_TIMEOUT", "WORKER_ENV", "PlanBatch", "UnsecuredSchedulerWarning", "connect", "local_cluster",
            "local_cluster_with", "refuse_lone_security", "run_plans", "scheduler_security"]
@@ -68,21 +68,21 @@ def scheduler_security(scheduler, security):
     if security is None:
         security = Security()  # Dask's configuration: distributed.comm.tls.*, DASK_DISTRIBUTED__COMM__TLS__...
     elif not isinstance(security, Security):
-        raise TypeError(f"security: expected a distributed.security.Security or None, got "
+        raise InputTypeError("security", "expected a distributed.security.Security or None, got "
                         f"{type(security).__name__}")
     if not isinstance(scheduler, str):
-        raise TypeError(f"scheduler: expected an address string, got {type(scheduler).__name__}")
+        raise InputTypeError("scheduler", f"expected an address string, got {type(scheduler).__name__}")
     try:
         scheme = parse_address(scheduler)[0]
     except ValueError as exc:
-        raise ValueError(f"scheduler: not a scheduler address: {scheduler!r} ({exc})") from None
+        raise InputError("scheduler", f"not a scheduler address: {scheduler!r} ({exc})") from None
     encrypted = scheme in _ENCRYPTED_SCHEMES
     if encrypted and not (security.tls_ca_file and security.tls_client_cert):
-        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://: it needs the cluster's CA and a client "
+        raise InputError("scheduler", f"{scheduler!r} is {scheme}://: it needs the cluster's CA and a client "
                          "certificate it signed (security=; on the command line --tls-ca-file, --tls-cert, "
                          "--tls-key; or Dask's configuration distributed.comm.tls.ca-file, .client.cert, .client.key)")
     if not encrypted and security.require_encryption:
-        raise ValueError(f"scheduler: {scheduler!r} is {scheme}://, not encrypted, and the security "
+        raise InputError("scheduler", f"{scheduler!r} is {scheme}://, not encrypted, and the security "
                          "configuration requires encryption: give the scheduler's tls:// address")
     if encrypted:  # the files are read here, so that a bad one is named, not reported as an unreachable scheduler
         _check_tls_files(security)
@@ -97,19 +97,19 @@ def _check_tls_files(security):
     try:
         ssl.create_default_context(**({"cadata": ca} if "\n" in ca else {"cafile": ca}))
     except (OSError, ValueError) as exc:  # ssl.SSLError is an OSError
-        raise ValueError(f"security: tls_ca_file {_shown(ca)}: not a readable PEM CA certificate "
+        raise InputError("security", f"tls_ca_file {_shown(ca)}: not a readable PEM CA certificate "
                          f"({_detail(exc)})") from None
     try:
         security.get_connection_args("client")
     except (OSError, ValueError) as exc:
         key = security.tls_client_key
         key = "no key file: the key in the certificate's" if key is None else f"key {_shown(key)}"
-        raise ValueError(f"security: tls_client_cert {_shown(security.tls_client_cert)} ({key}): not a readable "
+        raise InputError("security", f"tls_client_cert {_shown(security.tls_client_cert)} ({key}): not a readable "
                          f"PEM certificate and its private key ({_detail(exc)})") from None
 
 
 def _detail(exc):
-    return f"{type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
+    return f"{kind_name(exc)}: {' '.join(str(exc).split())[:200]}"
 
 
 def _shown(value):
@@ -134,7 +134,7 @@ def refuse_lone_security(client, scheduler, security):
         ``security`` given without ``scheduler``, or with ``client``.
     """
     if security is not None and (scheduler is None or client is not None):
-        raise ValueError("security: applies to a scheduler given by address only (the local cluster makes "
+        raise InputError("security", "applies to a scheduler given by address only (the local cluster makes "
                          "its own credentials; a client= has its own)")
 
 
@@ -180,11 +180,11 @@ def connect(client, scheduler, n_workers, security=None):
         except (OSError, TimeoutError) as exc:
             detail = " ".join(str(exc).split())[:200]
             if encrypted and "TLS" in detail:
-                raise ValueError(f"scheduler: {scheduler!r} refused the TLS credentials, or they do not match "
+                raise InputError("scheduler", f"{scheduler!r} refused the TLS credentials, or they do not match "
                                  f"its certificate ({type(exc).__name__}: {detail})") from None
             hint = ("; a TLS scheduler? give its tls:// address and credentials"
                     if not encrypted and "reset by peer" in detail else "")
-            raise ValueError(f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT:g} s "
+            raise InputError("scheduler", f"cannot reach {scheduler!r} within {CONNECT_TIMEOUT:g} s "
                              f"({type(exc).__name__}: {detail}{hint})") from None
         if not encrypted:
             warnings.warn(f"scheduler {scheduler}: neither encrypted nor authenticated: anyone who can connect to "

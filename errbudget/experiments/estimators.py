@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_int, as_positive
 from ..analysis.simulation import simulate
 from ..estimation.hybrid import HybridEstimator
@@ -199,7 +200,7 @@ class EstimatorComparison:
         """
         for n in (name, against):
             if n not in self.mean_error:
-                raise ValueError(f"estimator: {n!r} is not compared; expected one of {', '.join(self.estimators)}")
+                raise InputError("estimator", f"{n!r} is not compared; expected one of {', '.join(self.estimators)}")
         return self.mean_error[against] / self.mean_error[name]
 
     def best(self):
@@ -228,32 +229,32 @@ def compare_plan(array, motion, errors, estimators, rates=None, runs=8, duration
     """
     check_array(array)
     if not isinstance(motion, Motion):
-        raise TypeError(f"motion: expected a Motion, got {type(motion).__name__}")
+        raise InputTypeError("motion", f"expected a Motion, got {type(motion).__name__}")
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected a SensorErrors, got {type(errors).__name__}")
     if isinstance(estimators, str) or not len(estimators):
-        raise ValueError("estimators: expected a non-empty list of estimator names")
+        raise InputError("estimators", "expected a non-empty list of estimator names")
     names = []
     for n in estimators:
         get_estimator(n)  # names an unknown one
         if n not in METHODS:
-            raise ValueError(f"estimators: expected names of estimators, got {n!r}")
+            raise InputError("estimators", f"expected names of estimators, got {n!r}")
         if n not in names:
             names.append(n)
     gyro = [n for n in names if get_estimator(n).needs_gyroscope]
     if gyro and not isinstance(gyroscope, Gyroscope):
-        raise ValueError(f"gyroscope: the {gyro[0]!r} estimator fuses a classical gyroscope with the array; give a "
+        raise InputError("gyroscope", f"the {gyro[0]!r} estimator fuses a classical gyroscope with the array; give a "
                          "Gyroscope")
     runs = as_int(runs, "runs", minimum=2)
     duration = as_positive(duration, "duration", "s")
     dt = as_positive(dt, "dt", "s")
     if duration / dt < 4:
-        raise ValueError(f"duration: {duration:g} s is fewer than 4 samples at dt = {dt:g} s")
+        raise InputError("duration", f"{duration:g} s is fewer than 4 samples at dt = {dt:g} s")
     motion.check_duration(duration)
     w0 = float(np.linalg.norm(motion.sample([0.0])[0][0]))
     grid = np.asarray(COMPARE_RATES if rates is None else rates, float)
     if grid.ndim != 1 or not grid.size or not np.all(np.isfinite(grid)) or np.any(grid <= 0):
-        raise ValueError("rates: expected a non-empty list of positive rates (rad/s)")
+        raise InputError("rates", "expected a non-empty list of positive rates (rad/s)")
     grid = np.unique(np.append(grid, w0)) if w0 > 0 else np.unique(grid)
     motions = [motion.at_rate(float(w)) for w in grid]
     calls = [Call(mean_errors, dict(array=array, motion=m, errors=errors, estimator=n,
@@ -437,12 +438,12 @@ def hybrid_allan(array, motion, errors, gyroscope, duration, dt, seed=0, turn_on
     HybridAllan
     """
     if not isinstance(gyroscope, Gyroscope):
-        raise TypeError(f"gyroscope: expected a Gyroscope, got {type(gyroscope).__name__}")
+        raise InputTypeError("gyroscope", f"expected a Gyroscope, got {type(gyroscope).__name__}")
     duration = as_positive(duration, "duration", "s")
     dt = as_positive(dt, "dt", "s")
     n = int(round(duration / dt))
     if n < 16:
-        raise ValueError(f"duration: {duration:g} s is {n} samples at dt = {dt:g} s; the Allan deviation needs 16")
+        raise InputError("duration", f"{duration:g} s is {n} samples at dt = {dt:g} s; the Allan deviation needs 16")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         hyb = simulate(array, motion, errors, duration, dt, estimator=HybridEstimator(turn_on_bias), prior=gyroscope,

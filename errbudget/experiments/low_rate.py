@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_int, as_positive
 from ..analysis.simulation import simulate
 from ..estimation.fusion import steady_state
@@ -419,11 +420,11 @@ def equal_memory_plan(rates=(0.01, 0.1), runs=20, duration=2000.0, seed=0):
     """
     rates = np.atleast_1d(np.asarray(rates, float))
     if rates.ndim != 1 or not rates.size or not np.all(np.isfinite(rates)) or np.any(rates <= 0):
-        raise ValueError("rates: expected a non-empty list of positive rates (rad/s)")
+        raise InputError("rates", "expected a non-empty list of positive rates (rad/s)")
     runs = as_int(runs, "runs", minimum=2)
     duration = as_positive(duration, "duration", "s")
     if runs > TUNE_OFFSET:
-        raise ValueError(f"runs: at most {TUNE_OFFSET} (the tuning runs' seeds start {TUNE_OFFSET} after)")
+        raise InputError("runs", f"at most {TUNE_OFFSET} (the tuning runs' seeds start {TUNE_OFFSET} after)")
     grid = window_grid(duration, DT)
     memory = [_memory(float(w)) for w in rates]
     tune_seed = seed + TUNE_OFFSET

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import ShortRunWarning, as_int, as_positive, warn_validity
 from ..analysis.allan_budget import allan_budget
 from ..analysis.sensitivity import drift_gain_matrix, worst_bias_axis
@@ -302,7 +303,7 @@ def _axis(axis, omega, array):
     if isinstance(axis, str) and axis == "along":
         return e, e, f"{_vec(e)}, along omega"
     if isinstance(axis, str):
-        raise ValueError(f"axis: expected 'worst', 'along' or a vector, got {axis!r}")
+        raise InputError("axis", f"expected 'worst', 'along' or a vector, got {axis!r}")
     a = np.asarray(axis, float)
     return a, a / np.linalg.norm(a), _vec(a / np.linalg.norm(a))
 

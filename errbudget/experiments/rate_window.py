@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_positive, as_vector
 from ..analysis.ensemble import ensemble
 from ..analysis.linear_budget import budget
@@ -134,7 +135,7 @@ def range_limit(array, errors, direction, full_scale):
     fs = as_positive(full_scale, "full_scale", "m/s^2")
     u = as_vector(direction, "direction")
     if not np.any(u):
-        raise ValueError("direction: expected a non-zero vector")
+        raise InputError("direction", "expected a non-zero vector")
     u = u / np.linalg.norm(u)
     a, b, c = _reading_terms(array, errors, u)
     if np.any(np.abs(b) + c > fs):

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..errors import InputError
 from .._validate import LinearisationWarning, as_int, as_positive
 from ..analysis.compiled import compiled_for
 from ..analysis.ensemble import ensemble
@@ -242,7 +243,7 @@ def fig4_plan(panel, values=None, magnitudes=(0.5, 1.0, 2.0), runs=25, duration=
         Assembling a :class:`Fig4Result`.
     """
     if panel not in PANELS:
-        raise ValueError(f"panel: expected one of {sorted(PANELS)}, got {panel!r}")
+        raise InputError("panel", f"expected one of {sorted(PANELS)}, got {panel!r}")
     if values is None:
         values = np.geomspace(0.1, 2.0, 6) if panel == "a" else np.geomspace(1e-7, 1e-2, 11)
     values = np.asarray(values, float)
@@ -341,7 +342,7 @@ def thresholds_plan(panel, mag=1.0, runs=25, duration=2e3, dt=0.25, stride=8, va
         Assembling the dict of :func:`thresholds`.
     """
     if panel not in ("b", "c", "c_gravity"):
-        raise ValueError(f"panel: expected 'b', 'c' or 'c_gravity', got {panel!r}")
+        raise InputError("panel", f"expected 'b', 'c' or 'c_gravity', got {panel!r}")
     if values is None:
         values = np.geomspace(1e-9, 1e-4, 21) if panel == "c_gravity" else np.geomspace(1e-7, 1e-2, 21)
     values = np.asarray(values, float)

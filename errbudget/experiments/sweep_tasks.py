@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from ..errors import InputError
 
 __all__ = ["TASKS", "Output"]
 
@@ -51,7 +52,7 @@ def _task_datasheet(cfg, seed, opts):
     taus = np.asarray(opts["taus"], float)
     at = _multiples(taus, b.dt)  # the sampled series has no other averaging times: NaN at the others
     if not at.any():
-        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {b.dt:g} s")
+        raise InputError("taus", f"none of the averaging times is a multiple of this point's dt = {b.dt:g} s")
     adev = np.full(len(taus), np.nan)
     adev[at] = b.adev(taus[at], None, "given", opts.get("which", "axis"))[0]
     return {"angle_random_walk": ds.angle_random_walk, "bias_instability": ds.bias_instability,
@@ -90,7 +91,7 @@ def _task_stability(cfg, seed, opts):
     taus = np.asarray(opts["taus"], float)
     at = _multiples(taus, dt)  # the tau grid is the sweep's (the first point's dt): this point's run has only
     if not at.any():  # its own multiples of dt, so it is reduced at those, NaN at the others
-        raise ValueError(f"taus: none of the averaging times is a multiple of this point's dt = {dt:g} s")
+        raise InputError("taus", f"none of the averaging times is a multiple of this point's dt = {dt:g} s")
     st = stability_run(cfg.array, cfg.motion, cfg.errors, r["duration"], dt, taus=taus[at],
                        estimator=r["estimator"], prior=r["prior"], seed=seed)
     dev = np.full(len(taus), np.nan)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_positive
 from ..model.geometry import check_array
 from ..model.noise import DT_RANGE
@@ -48,7 +49,7 @@ def averaged(errors, array, dt, tau):
     dt = _check_dt(dt)
     tau = as_positive(tau, "tau", "s")
     if tau < dt:
-        raise ValueError(f"tau: expected an averaging time >= dt = {dt:g} s, got {tau:g}")
+        raise InputError("tau", f"expected an averaging time >= dt = {dt:g} s, got {tau:g}")
     if errors.noise is None and errors.noise_density is None:
         return errors
     sigma = _white_sigma(errors, array, dt) * math.sqrt(dt / tau)
@@ -60,12 +61,12 @@ def _white_sigma(errors, array, dt):
     try:
         return element_white_sigma(errors, array, dt)
     except ValueError as e:
-        raise ValueError(f"errors: does not fit array {array.name!r} ({array.n_elements} elements): {e}") from None
+        raise InputError("errors", f"does not fit array {array.name!r} ({array.n_elements} elements): {e}") from None
 
 
 def _check_errors_array(errors, array):
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected a SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected a SensorErrors, got {type(errors).__name__}")
     check_array(array)
 
 
@@ -74,7 +75,7 @@ def _check_dt(dt):
     dt = as_positive(dt, "dt", "s")
     lo, hi = DT_RANGE
     if not lo <= dt <= hi:
-        raise ValueError(f"dt: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
+        raise InputError("dt", f"expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
     return dt
 
 
@@ -84,7 +85,7 @@ def _with_noise(errors, sigma, dt):
     try:
         return errors.replace(noise=sigma, noise_density=None, noise_convention="ieee952")
     except ValueError as e:
-        raise ValueError(f"errors: its white noise per sample at dt = {dt:g} s is out of range ({e})") from None
+        raise InputError("errors", f"its white noise per sample at dt = {dt:g} s is out of range ({e})") from None
 
 
 def per_sample(errors, array, dt):

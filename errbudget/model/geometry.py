@@ -67,8 +67,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import IllConditionedArrayWarning, InputError, InputTypeError
 from .._validate import as_array, as_bool, as_float, as_int, as_positive
-from ..errors import IllConditionedArrayWarning
 
 __all__ = ["Array", "check_array", "design_rows", "model_rows", "N_UNKNOWNS", "COND_WARN", "COND_MAX",
            "EXTENT_RANGE", "IllConditionedArrayWarning"]
@@ -91,7 +91,7 @@ def _size(value, name, extent_per_unit=1.0):
     value = as_positive(value, name, "m")
     lo, hi = EXTENT_RANGE
     if not lo <= value * extent_per_unit <= hi:
-        raise ValueError(f"{name}: {value:.3g} m gives an array extent of {value * extent_per_unit:.3g} m, outside "
+        raise InputError(name, f"{value:.3g} m gives an array extent of {value * extent_per_unit:.3g} m, outside "
                          f"the accepted range [{lo:g}, {hi:g}] m")
     return value
 
@@ -111,7 +111,7 @@ def check_array(array):
         ``array`` itself.
     """
     if not isinstance(array, Array):
-        raise TypeError(f"array: expected an errbudget.Array, got {type(array).__name__}")
+        raise InputTypeError("array", f"expected an errbudget.Array, got {type(array).__name__}")
     return array
 
 
@@ -222,14 +222,14 @@ class Array:
 
     def __post_init__(self):
         if not isinstance(self.name, str):
-            raise TypeError(f"name: expected a string, got {type(self.name).__name__}")
+            raise InputTypeError("name", f"expected a string, got {type(self.name).__name__}")
         nonlinear = as_bool(self.nonlinear, "nonlinear")
         pos = as_array(self.positions, "positions", ndim=2)
         if pos.shape[1] != 3 or pos.shape[0] == 0:
-            raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {pos.shape}")
+            raise InputError("positions", f"expected shape (E, 3) with E >= 1, got {pos.shape}")
         scale = float(np.abs(pos).max())
         if not EXTENT_RANGE[0] <= scale <= EXTENT_RANGE[1]:
-            raise ValueError(f"positions: the array's extent max |r| = {scale:.3g} m is outside the accepted range "
+            raise InputError("positions", f"the array's extent max |r| = {scale:.3g} m is outside the accepted range "
                              f"[{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m")
         dirs = as_array(self.directions, "directions", shape=(pos.shape[0], 3))
         with np.errstate(over="ignore"):
@@ -240,7 +240,7 @@ class Array:
             dirs[big] /= np.abs(dirs[big]).max(axis=1)[:, None]
             norms[big] = np.linalg.norm(dirs[big], axis=1)
         if np.any(norms < 1e-12):
-            raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
+            raise InputError("directions", f"element {int(np.argmin(norms))} has a zero sensing direction")
         dirs = dirs / norms[:, None]
         if self.sensor is None:
             sensor = np.arange(len(pos))
@@ -248,17 +248,17 @@ class Array:
             try:
                 sensor = np.asarray(self.sensor)
             except ValueError:  # ragged: numpy's 'inhomogeneous shape' message
-                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got a ragged sequence "
+                raise InputError("sensor", f"expected {len(pos)} integer head indices, got a ragged sequence "
                                  f"{self.sensor!r:.60}") from None
             if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
-                raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
+                raise InputError("sensor", f"expected {len(pos)} integer head indices, got {sensor!r}")
             uniq = np.unique(sensor)
             if uniq[0] != 0 or uniq[-1] != len(uniq) - 1:
-                raise ValueError(f"sensor: head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
+                raise InputError("sensor", f"head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
         for k in np.unique(sensor):
             p = pos[sensor == k]
             if np.ptp(p, axis=0).max() > 1e-12 * scale:
-                raise ValueError(f"sensor: the elements of head {int(k)} are not at one position")
+                raise InputError("sensor", f"the elements of head {int(k)} are not at one position")
         G = design_rows(pos, dirs)
         # the scaled design G_s = G D^-1, D = diag(scale (9 times), 1, 1, 1): rank, condition and least-squares
         # map are computed on it (its columns are of one size whatever the array's size)
@@ -299,7 +299,7 @@ class Array:
                        "; it does not observe (omega, alpha, s) nonlinearly either (Fisher information rank < 9).")
                 )
         if cond > COND_MAX and mode != "nonlinear":
-            raise ValueError(f"positions: the array is ill-conditioned, cond = {cond:.3g} (scaled design; limit "
+            raise InputError("positions", f"the array is ill-conditioned, cond = {cond:.3g} (scaled design; limit "
                              f"{COND_MAX:g}): its least-squares map would amplify the readings' noise {cond:.2g} "
                              "times. Move the sensors off the near-degenerate plane or line")
         if cond > COND_WARN and mode != "nonlinear":
@@ -368,10 +368,10 @@ class Array:
         """
         W = as_array(W, "W", ndim=(2, 3))
         if W.shape[-2:] != (3, 3):
-            raise ValueError(f"W: expected shape (3, 3) or (n, 3, 3), got {W.shape}")
+            raise InputError("W", f"expected shape (3, 3) or (n, 3, 3), got {W.shape}")
         s = np.zeros(W.shape[:-2] + (3,)) if s is None else as_array(s, "s")
         if s.shape not in ((3,), W.shape[:-2] + (3,)):
-            raise ValueError(f"s: expected shape (3,){'' if W.ndim == 2 else f' or {W.shape[:-2] + (3,)}'}, "
+            raise InputError("s", f"expected shape (3,){'' if W.ndim == 2 else f' or {W.shape[:-2] + (3,)}'}, "
                              f"got {s.shape}")
         x = np.concatenate([W.reshape(W.shape[:-2] + (9,)), np.broadcast_to(s, W.shape[:-2] + (3,))], axis=-1)
         return x @ self.design.T
@@ -393,10 +393,10 @@ class Array:
             m/s^2.
         """
         if self.mode == "nonlinear":
-            raise ValueError("array: mode 'nonlinear' does not observe W linearly; use estimator 'ml'")
+            raise InputError("array", "mode 'nonlinear' does not observe W linearly; use estimator 'ml'")
         y = as_array(readings, "readings", ndim=(1, 2))
         if y.shape[-1] != self.n_elements:
-            raise ValueError(f"readings: expected last axis of length {self.n_elements} (elements), got {y.shape}")
+            raise InputError("readings", f"expected last axis of length {self.n_elements} (elements), got {y.shape}")
         x = y @ self._pinv.T
         return x[..., :9].reshape(x.shape[:-1] + (3, 3)), x[..., 9:]
 
@@ -418,7 +418,7 @@ class Array:
         """
         p = as_array(positions, "positions", ndim=2)
         if p.shape[1] != 3:
-            raise ValueError(f"positions: expected shape (S, 3), got {p.shape}")
+            raise InputError("positions", f"expected shape (S, 3), got {p.shape}")
         S = len(p)
         return cls(np.repeat(p, 3, axis=0), np.tile(np.eye(3), (S, 1)), np.repeat(np.arange(S), 3), name)
 
@@ -527,23 +527,23 @@ class Array:
             ``rng`` not a ``numpy.random.Generator``.
         """
         if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+            raise InputTypeError("rng", f"expected a numpy.random.Generator, got {type(rng).__name__}")
         n_min = as_int(n_min, "n_min", minimum=4, maximum=10_000)
         n_max = as_int(n_max, "n_max", minimum=n_min, maximum=10_000)
         size = as_positive(size, "size", "m")
         if not 10 * EXTENT_RANGE[0] <= size <= EXTENT_RANGE[1]:
-            raise ValueError(f"size: expected {10 * EXTENT_RANGE[0]:g} .. {EXTENT_RANGE[1]:g} m (the drawn "
+            raise InputError("size", f"expected {10 * EXTENT_RANGE[0]:g} .. {EXTENT_RANGE[1]:g} m (the drawn "
                              f"array's extent must lie in [{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m), got {size:g}")
         flatness = as_float(flatness, "flatness")
         if not 0 <= flatness <= 0.9:
-            raise ValueError(f"flatness: expected a fraction in [0, 0.9], got {flatness!r}")
+            raise InputError("flatness", f"expected a fraction in [0, 0.9], got {flatness!r}")
         for _ in range(10_000):
             S = int(rng.integers(n_min, n_max + 1))
             pos = rng.uniform(-size, size, size=(S, 3))
             sv = np.linalg.svd(pos - pos.mean(axis=0), compute_uv=False)
             if sv[-1] > flatness * sv[0]:
                 return cls.triads(pos, name=f"random {S} triads")
-        raise ValueError(f"flatness: no random array of {n_min}..{n_max} triads as flat as {flatness:g} in 10000 "
+        raise InputError("flatness", f"no random array of {n_min}..{n_max} triads as flat as {flatness:g} in 10000 "
                          "draws")
 
     # ------------------------------------------------------------------- I/O
@@ -568,10 +568,10 @@ class Array:
             ``nonlinear`` (a bool).
         """
         if not isinstance(d, dict):
-            raise TypeError(f"d: expected a dict, got {type(d).__name__}")
+            raise InputTypeError("d", f"expected a dict, got {type(d).__name__}")
         missing = [k for k in ("positions", "directions") if k not in d]
         if missing:
-            raise ValueError(f"d: missing key {missing[0]!r} (an array needs 'positions' and 'directions')")
+            raise InputError("d", f"missing key {missing[0]!r} (an array needs 'positions' and 'directions')")
         sensor = np.asarray(d["sensor"]) if d.get("sensor") is not None else None
         return cls(d["positions"], d["directions"], sensor, d.get("name", "array"), d.get("nonlinear", False))
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_nonnegative
 from .noise import Flicker, RandomWalkProcess, Ramp, White, check_dt as _check_dt, check_tau as _check_tau
 
@@ -72,7 +73,7 @@ class Gyroscope:
         for name, _, unit in _FIELDS:
             v = as_nonnegative(getattr(self, name), name, unit)
             if v > SOURCE_MAX:
-                raise ValueError(f"{name}: expected a value <= {SOURCE_MAX:g} {unit}, got {v:g}")
+                raise InputError(name, f"expected a value <= {SOURCE_MAX:g} {unit}, got {v:g}")
             object.__setattr__(self, name, v)
 
     @classmethod
@@ -94,7 +95,7 @@ class Gyroscope:
         kinds = {name: kind for name, kind, _ in _FIELDS}
         unknown = sorted(set(figures) - set(kinds))
         if unknown:
-            raise ValueError(f"{unknown[0]}: not a gyroscope figure (expected {', '.join(kinds)})")
+            raise InputError(f"{unknown[0]}", f"not a gyroscope figure (expected {', '.join(kinds)})")
         return cls(**{k: to_si(v, kinds[k], k, minimum=0.0) for k, v in figures.items()})
 
     @classmethod
@@ -161,7 +162,7 @@ class Gyroscope:
         """
         dt = _check_dt(dt)
         if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+            raise InputTypeError("rng", f"expected a numpy.random.Generator, got {type(rng).__name__}")
         procs = self.processes()
         seeds = rng.bit_generator.seed_seq.spawn(len(procs)) if procs else []
         streams = [p.stream(np.full(3, s), dt, np.random.default_rng(ss)) for (p, s), ss in zip(procs, seeds)]

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_array, as_vectors
 
 __all__ = ["skew", "vee", "omega_squared", "W_matrix", "W_paper", "split_W"]
@@ -32,7 +33,7 @@ def _last3(x, name):
     """A finite float array of shape (..., 3) (ValueError/TypeError naming ``name``)."""
     a = as_array(x, name)
     if a.ndim == 0 or a.shape[-1] != 3:
-        raise ValueError(f"{name}: expected shape (..., 3), got {a.shape}")
+        raise InputError(name, f"expected shape (..., 3), got {a.shape}")
     return a
 
 
@@ -40,7 +41,7 @@ def _last33(x, name):
     """A finite float array of shape (..., 3, 3) (ValueError/TypeError naming ``name``)."""
     a = as_array(x, name)
     if a.ndim < 2 or a.shape[-2:] != (3, 3):
-        raise ValueError(f"{name}: expected shape (..., 3, 3), got {a.shape}")
+        raise InputError(name, f"expected shape (..., 3, 3), got {a.shape}")
     return a
 
 
@@ -109,14 +110,14 @@ def omega_squared(omega):
 def _check_square(out, name):
     """Refuse (naming ``name``) a result that overflowed: ``|omega|^2`` beyond the float range."""
     if not np.all(np.isfinite(out)):
-        raise ValueError(f"{name}: |omega|^2 overflows (|omega| above ~1.3e154 rad/s)")
+        raise InputError(name, "|omega|^2 overflows (|omega| above ~1.3e154 rad/s)")
 
 
 def _alpha_like(alpha, w):
     """alpha (3,) or (n, 3) that broadcasts with omega ``w`` (ValueError naming ``alpha`` otherwise)."""
     a = as_vectors(alpha, "alpha")
     if a.ndim == 2 and (len(a) == 0 or (w.ndim == 2 and len(a) not in (1, len(w)))):  # would not broadcast
-        raise ValueError(f"alpha: expected shape (3,) or ({len(w) if w.ndim == 2 else 'n'}, 3) like omega, got "
+        raise InputError("alpha", f"expected shape (3,) or ({len(w) if w.ndim == 2 else 'n'}, 3) like omega, got "
                          f"{a.shape}")
     return a
 
@@ -149,7 +150,7 @@ def W_matrix(omega, alpha=None):
         with np.errstate(over="ignore", invalid="ignore"):
             W = W + skew(a)
         if not np.all(np.isfinite(W)):
-            raise ValueError("alpha: [alpha]x + [omega]x^2 overflows")
+            raise InputError("alpha", "[alpha]x + [omega]x^2 overflows")
     return W
 
 
@@ -176,7 +177,7 @@ def W_paper(omega, alpha=None):
         with np.errstate(over="ignore", invalid="ignore"):
             W = W - skew(_alpha_like(alpha, w))
         if not np.all(np.isfinite(W)):
-            raise ValueError("alpha: Omega^2 - [alpha]x overflows")
+            raise InputError("alpha", "Omega^2 - [alpha]x overflows")
     return W
 
 

@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import CubicSpline
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_float, as_int, as_nonnegative, as_positive, as_seed, as_vector, check_memory
 
 __all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory", "load_trajectory",
@@ -58,7 +59,7 @@ def _check_magnitude(value, name, what="|omega|"):
     """Refuse a non-zero magnitude (rad/s) outside :data:`OMEGA_RANGE`."""
     lo, hi = OMEGA_RANGE
     if value != 0 and not lo <= value <= hi:
-        raise ValueError(f"{name}: {what} = {value:.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] rad/s "
+        raise InputError(name, f"{what} = {value:.3g} rad/s is outside the accepted range [{lo:g}, {hi:g}] rad/s "
                          "(its square, in W, would underflow or overflow)")
 
 
@@ -113,7 +114,7 @@ class Motion:
         ValueError
             ``w`` out of range; a motion without a rate to set (named ``motion``).
         """
-        raise ValueError(f"motion: {self!r} has no |omega| to set")
+        raise InputError("motion", f"{self!r} has no |omega| to set")
 
     def check_duration(self, duration):
         """Raise ValueError if the motion is not defined up to ``duration`` (or it exceeds :data:`TIME_MAX`).
@@ -125,7 +126,7 @@ class Motion:
         """
         duration = as_float(duration, "duration", "s")
         if not duration <= TIME_MAX:
-            raise ValueError(f"duration: {duration:g} s is beyond the motions' range of times ({TIME_MAX:g} s)")
+            raise InputError("duration", f"{duration:g} s is beyond the motions' range of times ({TIME_MAX:g} s)")
         if duration > self.duration * (1 + 1e-12):
             raise ValueError(
                 f"duration: {duration:g} s is longer than the motion {self!r}, defined for {self.duration:g} s"
@@ -201,7 +202,7 @@ class ConstantRotation(Motion):
         w = _rate(w)
         norm = float(_norms(self.omega)[0])
         if not norm > 0:
-            raise ValueError(f"motion: {self!r} is at rest; it has no axis to rotate about at {w:g} rad/s")
+            raise InputError("motion", f"{self!r} is at rest; it has no axis to rotate about at {w:g} rad/s")
         return ConstantRotation(self.omega / norm * w)
 
     def __repr__(self):
@@ -216,7 +217,7 @@ def _normalised(v, dv, magnitude, t):
     nv = np.linalg.norm(v, axis=1, keepdims=True)
     zero = np.flatnonzero(nv[:, 0] == 0)
     if zero.size:
-        raise ValueError(f"t: the interpolated omega is zero at t = {t[zero[0]]:g} s, so its direction (and "
+        raise InputError("t", f"the interpolated omega is zero at t = {t[zero[0]]:g} s, so its direction (and "
                          f"omega = magnitude v/|v|) is undefined there")
     u = v / nv
     du = (dv - u * np.sum(u * dv, axis=1, keepdims=True)) / nv
@@ -304,7 +305,7 @@ class RandomRotation(Motion):
         _check_magnitude(self.magnitude, "magnitude")
         self.timescale = as_positive(timescale, "timescale", "s")
         if not self.magnitude / self.timescale <= ALPHA_MAX:
-            raise ValueError(f"timescale: |omega|/timescale = {self.magnitude / self.timescale:.3g} rad/s^2, the "
+            raise InputError("timescale", f"|omega|/timescale = {self.magnitude / self.timescale:.3g} rad/s^2, the "
                              f"scale of alpha, exceeds {ALPHA_MAX:g} rad/s^2")
         K = as_int(n_modes, "n_modes", minimum=1, maximum=MAX_MODES)
         check_memory(7.0 * 8.0 * K, "n_modes", f"a random rotation of {K} Fourier modes")
@@ -336,11 +337,11 @@ class RandomRotation(Motion):
         """
         t = np.ascontiguousarray(as_array(t, "t", ndim=1))
         if t.size and not np.abs(t).max() <= TIME_MAX:
-            raise ValueError(f"t: times up to {np.abs(t).max():g} s are beyond the motions' range ({TIME_MAX:g} s)")
+            raise InputError("t", f"times up to {np.abs(t).max():g} s are beyond the motions' range ({TIME_MAX:g} s)")
         w, a = np.empty((len(t), 3)), np.empty((len(t), 3))
         bad = _fourier_sample(t, self._a, self._b, self._nu, self.magnitude, w, a)
         if bad >= 0:
-            raise ValueError(f"t: the random series v(t) is zero at t = {t[bad]:g} s, so the direction of omega is "
+            raise InputError("t", f"the random series v(t) is zero at t = {t[bad]:g} s, so the direction of omega is "
                              "undefined there")
         return w, a
 
@@ -358,7 +359,7 @@ class RandomRotation(Motion):
         """
         w = _rate(w)
         if not w / self.timescale <= ALPHA_MAX:
-            raise ValueError(f"w: |omega|/timescale = {w / self.timescale:.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
+            raise InputError("w", f"|omega|/timescale = {w / self.timescale:.3g} rad/s^2 exceeds {ALPHA_MAX:g} rad/s^2")
         out = copy.copy(self)
         out.magnitude = w
         return out
@@ -403,16 +404,16 @@ class SampledTrajectory(Motion):
         t = as_array(t, "t", ndim=1)
         w = as_array(omega, "omega", shape=(len(t), 3))
         if len(t) < 4:
-            raise ValueError(f"t: need at least 4 samples for a cubic spline, got {len(t)}")
+            raise InputError("t", f"need at least 4 samples for a cubic spline, got {len(t)}")
         with np.errstate(over="ignore", invalid="ignore"):
             dt = np.diff(t)
             if np.any(dt <= 0):
-                raise ValueError("t: sample times must be strictly increasing")
+                raise InputError("t", "sample times must be strictly increasing")
             if not (np.abs(t[0]) <= TIME_MAX and np.abs(t[-1]) <= TIME_MAX):
-                raise ValueError(f"t: the times span {t[0]:g} .. {t[-1]:g} s, beyond the motions' range "
+                raise InputError("t", f"the times span {t[0]:g} .. {t[-1]:g} s, beyond the motions' range "
                                  f"(|t| <= {TIME_MAX:g} s)")
             if np.min(dt) < _MIN_SPACING:
-                raise ValueError(f"t: samples {np.min(dt):g} s apart; a spline needs them at least "
+                raise InputError("t", f"samples {np.min(dt):g} s apart; a spline needs them at least "
                                  f"{_MIN_SPACING:g} s apart")
             norms = _norms(w)
             out = np.flatnonzero((norms != 0) & ((norms < OMEGA_RANGE[0]) | (norms > OMEGA_RANGE[1])))
@@ -420,7 +421,7 @@ class SampledTrajectory(Motion):
                 _check_magnitude(float(norms[out[0]]), "omega", f"|omega| of sample {int(out[0])}")
             slope = float(np.max(_norms(np.diff(w, axis=0)) / dt))
         if not slope <= ALPHA_MAX:
-            raise ValueError(f"t: omega changes by up to {slope:.3g} rad/s^2 between samples, beyond "
+            raise InputError("t", f"omega changes by up to {slope:.3g} rad/s^2 between samples, beyond "
                              f"{ALPHA_MAX:g} rad/s^2")
         self.t0, self.t1 = float(t[0]), float(t[-1])
         self.duration = self.t1 - self.t0
@@ -429,10 +430,10 @@ class SampledTrajectory(Motion):
             _check_magnitude(self.magnitude, "magnitude")
             zero = np.flatnonzero(norms == 0)
             if zero.size:
-                raise ValueError(f"omega: sample {int(zero[0])} (t = {t[zero[0]]:g} s) is zero: it has no direction "
+                raise InputError("omega", f"sample {int(zero[0])} (t = {t[zero[0]]:g} s) is zero: it has no direction "
                                  f"to rescale to |omega| = {self.magnitude:g} rad/s")
         if not isinstance(name, str):
-            raise TypeError(f"name: expected a string, got {type(name).__name__}")
+            raise InputTypeError("name", f"expected a string, got {type(name).__name__}")
         self.name = name
         self._spline = CubicSpline(t - self.t0, w, axis=0)
         self._dspline = self._spline.derivative()
@@ -454,7 +455,7 @@ class SampledTrajectory(Motion):
         """
         t = as_array(t, "t", ndim=1)
         if t.size and (t.min() < -1e-9 or t.max() > self.duration * (1 + 1e-12) + 1e-9):
-            raise ValueError(f"t: times must lie in [0, {self.duration:g}] s for {self!r}")
+            raise InputError("t", f"times must lie in [0, {self.duration:g}] s for {self!r}")
         v, dv = self._spline(t), self._dspline(t)
         if self.magnitude is None:
             return v, dv
@@ -483,7 +484,7 @@ class SampledTrajectory(Motion):
         samples = self._spline(self._spline.x)
         peak = float(np.max(_norms(samples)))
         if not peak > 0:
-            raise ValueError(f"motion: {self!r} is at rest at every sample; it has no rate to scale")
+            raise InputError("motion", f"{self!r} is at rest at every sample; it has no rate to scale")
         out._spline = CubicSpline(self._spline.x, samples * (w / peak), axis=0)
         out._dspline = out._spline.derivative()
         return out
@@ -532,7 +533,7 @@ def paper_trajectory(magnitude=1.0, duration=2000.0):
     duration = as_positive(duration, "duration", "s")
     w = load_paper_omega()
     if not duration <= TIME_MAX or not duration / (len(w) - 1) >= _MIN_SPACING:
-        raise ValueError(f"duration: {duration:g} s for the {len(w)} rows: expected at most {TIME_MAX:g} s, with "
+        raise InputError("duration", f"{duration:g} s for the {len(w)} rows: expected at most {TIME_MAX:g} s, with "
                          f"rows at least {_MIN_SPACING:g} s apart")
     t = np.linspace(0.0, duration, len(w))
     return SampledTrajectory(t, w, magnitude=magnitude, name="paper Fig. 2")
@@ -559,9 +560,9 @@ def load_trajectory(name, magnitude=1.0, duration=2000.0):
     SampledTrajectory
     """
     if not isinstance(name, str):
-        raise TypeError(f"name: expected a string, one of {sorted(TRAJECTORIES)}, got {type(name).__name__}")
+        raise InputTypeError("name", f"expected a string, one of {sorted(TRAJECTORIES)}, got {type(name).__name__}")
     try:
         make = TRAJECTORIES[name]
     except KeyError:
-        raise ValueError(f"name: expected one of {sorted(TRAJECTORIES)}, got {name!r}") from None
+        raise InputError("name", f"expected one of {sorted(TRAJECTORIES)}, got {name!r}") from None
     return make(magnitude=magnitude, duration=duration)

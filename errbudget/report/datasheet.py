@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from ..units import from_si
 
 __all__ = ["GRADES_SOURCE", "GRADE_COLOURS", "GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure",
@@ -275,12 +276,12 @@ def datasheet_text(budget, datasheets, errors):
     from ..model.sources import SensorErrors
 
     if not isinstance(budget, AllanBudget):
-        raise TypeError(f"budget: expected an AllanBudget (errbudget.allan_budget), got {type(budget).__name__}")
+        raise InputTypeError("budget", f"expected an AllanBudget (errbudget.allan_budget), got {type(budget).__name__}")
     if not isinstance(datasheets, (list, tuple)) or not all(isinstance(d, GyroDatasheet) for d in datasheets):
-        raise TypeError("datasheets: expected a list of GyroDatasheet (AllanBudget.datasheet), got "
+        raise InputTypeError("datasheets", "expected a list of GyroDatasheet (AllanBudget.datasheet), got "
                         f"{type(datasheets).__name__}")
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected the SensorErrors of the budget, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected the SensorErrors of the budget, got {type(errors).__name__}")
     lines = [f"errbudget datasheet: array {budget.array_name}, estimator {budget.estimator!r}, dt = {budget.dt:g} s", "",
              "Accelerometer (each element):"]
     acc = accelerometer_rows(errors, budget.dt)
@@ -353,11 +354,11 @@ def datasheet_dict(budget, datasheets, errors, defaults=()):
 def _check_defaults(defaults):
     """``defaults`` as a list of str, or a TypeError naming it (a str is one value, not a sequence of them)."""
     if isinstance(defaults, (str, bytes)) or not isinstance(defaults, (list, tuple)):
-        raise TypeError(f"defaults: expected a sequence of str (a list or a tuple; empty for none), got "
+        raise InputTypeError("defaults", "expected a sequence of str (a list or a tuple; empty for none), got "
                         f"{type(defaults).__name__}")
     bad = [type(d).__name__ for d in defaults if not isinstance(d, str)]
     if bad:
-        raise TypeError(f"defaults: expected a sequence of str, got an entry of type {bad[0]}")
+        raise InputTypeError("defaults", f"expected a sequence of str, got an entry of type {bad[0]}")
     return list(defaults)
 
 
@@ -418,11 +419,11 @@ def allan_figure(budget, rate_index=0, over="given", which="total", tau_max=None
     elif isinstance(rate_index, (list, tuple, range, np.ndarray)):
         indices = [as_int(r, "rate_index", minimum=0, maximum=n_rates - 1) for r in rate_index]
         if not indices:
-            raise ValueError("rate_index: expected at least one rate index")
+            raise InputError("rate_index", "expected at least one rate index")
     else:
         indices = [as_int(rate_index, "rate_index", minimum=0, maximum=n_rates - 1)]
     if comparison is not None and len(indices) > 1:
-        raise ValueError(f"comparison: one simulated run compares with one rate, got {len(indices)} rates")
+        raise InputError("comparison", f"one simulated run compares with one rate, got {len(indices)} rates")
     taus = budget.taus(tau_max)
     tot = budget.adev(taus, None, over, which)[indices]  # (k, n)
     ylim = (np.min(tot) / 30, np.max(tot) * 30)  # shared: the panels compare at a glance

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._io import atomic_write
 from .provenance import Provenance
 
@@ -59,13 +60,13 @@ def _number(x, name):
     if x is None:
         return None
     if isinstance(x, (bool, np.bool_, str, bytes)):
-        raise TypeError(f"{name}: expected a number or None, got {type(x).__name__} {x!r:.40}")
+        raise InputTypeError(name, f"expected a number or None, got {type(x).__name__} {x!r:.40}")
     if isinstance(x, np.ndarray) and x.shape == ():
         x = x.item()
     try:
         return float(x)
     except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected a number or None, got {type(x).__name__} {x!r:.40}") from None
+        raise InputTypeError(name, f"expected a number or None, got {type(x).__name__} {x!r:.40}") from None
 
 
 def sig(x, digits=4):
@@ -90,7 +91,7 @@ def sig(x, digits=4):
     ('7.215e-05', '10.03', '1.000', '0.001235', '1.235e+04', '–', '25')
     """
     if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or digits < 1:
-        raise ValueError(f"digits: expected an integer >= 1, got {digits!r}")
+        raise InputError("digits", f"expected an integer >= 1, got {digits!r}")
     digits = int(digits)
     if isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and abs(int(x)) < 10**4:
         return str(int(x))
@@ -128,7 +129,7 @@ def pct(x, digits=3):
     ('5 %', '12.3 %', '–')
     """
     if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or digits < 1:
-        raise ValueError(f"digits: expected an integer >= 1, got {digits!r}")
+        raise InputError("digits", f"expected an integer >= 1, got {digits!r}")
     v = _number(x, "x")
     if v is None or math.isnan(v):
         return DASH
@@ -238,7 +239,7 @@ def render(template, **context):
     str
     """
     if not isinstance(template, str):
-        raise TypeError(f"template: expected a template name (str), got {type(template).__name__}")
+        raise InputTypeError("template", f"expected a template name (str), got {type(template).__name__}")
     return environment().get_template(template).render(**context)
 
 
@@ -246,7 +247,7 @@ def _figure(fig):
     from matplotlib.figure import Figure
 
     if not isinstance(fig, Figure):
-        raise TypeError(f"fig: expected a matplotlib Figure, got {type(fig).__name__}")
+        raise InputTypeError("fig", f"expected a matplotlib Figure, got {type(fig).__name__}")
     return fig
 
 
@@ -333,9 +334,9 @@ def write_html(path, text, prov, overwrite=False):
     Path
     """
     if not isinstance(prov, Provenance):
-        raise TypeError(f"prov: expected a Provenance, got {type(prov).__name__}")
+        raise InputTypeError("prov", f"expected a Provenance, got {type(prov).__name__}")
     if not isinstance(text, str):
-        raise TypeError(f"text: expected str, got {type(text).__name__}")
+        raise InputTypeError("text", f"expected str, got {type(text).__name__}")
     path = Path(path)
     with atomic_write(path, "w", overwrite, "path") as fh:
         fh.write(prov.markdown_comment())

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputTypeError
 from ..experiments.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, ATOMIC_GYRO_RECORDS,
                                  PAPER_FIG3_CAPTION_DRIFT, PAPER_FIG3A, PAPER_RANDOM_DIRECTIONS_FACTOR,
                                  PAPER_SINGLE_SHOT, PAPER_SOURCE_ONLY_DRIFTS, RATIO_PERCENTILES)
@@ -593,7 +594,7 @@ def paper_html(prov, **results):
 
     unknown = sorted(set(results) - set(PARTS))
     if unknown:
-        raise TypeError(f"results: unexpected part(s) {', '.join(unknown)}; expected some of {', '.join(PARTS)}")
+        raise InputTypeError("results", f"unexpected part(s) {', '.join(unknown)}; expected some of {', '.join(PARTS)}")
     rows = reproduction_rows(**results)
     sections = []
     for r in rows:

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._io import atomic_write
 from .._io import write_text as _io_write_text
 
@@ -205,7 +206,7 @@ def provenance(command):
 
 def _prov(prov):
     if not isinstance(prov, Provenance):
-        raise TypeError(f"prov: expected a Provenance, got {type(prov).__name__}")
+        raise InputTypeError("prov", f"expected a Provenance, got {type(prov).__name__}")
     return prov
 
 
@@ -240,16 +241,16 @@ def check_outputs(out_dir, names, overwrite=False, name="out_dir"):
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"{name}: {str(out)!r} exists and is not a directory")
+        raise InputError(name, f"{str(out)!r} exists and is not a directory")
     paths = [out / n for n in names]
     for p in paths:
         if p.is_dir():
-            raise ValueError(f"{name}: {str(p)!r} is a directory")
+            raise InputError(name, f"{str(p)!r} is a directory")
     if not overwrite:
         there = [p.name for p in paths if p.exists() or p.is_symlink()]
         if there:
             shown = ", ".join(there[:6]) + (f" and {len(there) - 6} more" if len(there) > 6 else "")
-            raise ValueError(f"{name}: {str(out)!r} already holds {shown} (overwrite with --force, or "
+            raise InputError(name, f"{str(out)!r} already holds {shown} (overwrite with --force, or "
                              "overwrite=True)")
     return paths
 

@@ -10,6 +10,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from ..errors import InputError
 
 __all__ = ["REPORT_MARKER", "check_report_dir", "report_marker"]
 
@@ -113,21 +114,21 @@ def check_report_dir(out, force, name="out"):
     """
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"{name}: {out} is a file, not a directory")
+        raise InputError(name, f"{out} is a file, not a directory")
     here, target = Path.cwd().resolve(), out.resolve()
     if target == here or target in here.parents:
-        raise ValueError(f"{name}: {str(out)!r} is the current directory or one of its parents; the report is "
+        raise InputError(name, f"{str(out)!r} is the current directory or one of its parents; the report is "
                          "written into a directory of its own, replaced whole (give a new one, e.g. "
                          "errbudget-report)")
     if out.is_dir():
         entries = sorted(os.listdir(out))
         if entries and not force:
-            raise ValueError(f"{name}: {out} exists and is not empty (refused; --force replaces a previous report)")
+            raise InputError(name, f"{out} exists and is not empty (refused; --force replaces a previous report)")
         foreign = _foreign_entries(out, entries) if entries else []
         if foreign:
             why = ("it has no errbudget report marker " + REPORT_MARKER if report_marker(out) is None
                    else f"its marker {REPORT_MARKER} does not list them as errbudget's")
-            raise ValueError(f"{name}: {out} holds files errbudget did not write: {_names(foreign, out)} ({why}); "
+            raise InputError(name, f"{out} holds files errbudget did not write: {_names(foreign, out)} ({why}); "
                              "--force replaces only a previous report, so this directory is left as it is (give "
                              "another directory, or move these files)")
     probe = target.parent
@@ -136,5 +137,5 @@ def check_report_dir(out, force, name="out"):
     try:  # a real try (permission bits say nothing to root, nor about a read-only or virtual file system)
         os.rmdir(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".probe", dir=probe))
     except OSError as exc:
-        raise ValueError(f"{name}: {out} cannot be written ({exc.strerror or exc} in {probe})") from None
+        raise InputError(name, f"{out} cannot be written ({exc.strerror or exc} in {probe})") from None
     return out

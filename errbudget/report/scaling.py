@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InputError
 from .provenance import check_outputs, provenance, write_text
 
 __all__ = ["scaling_files", "scaling_table", "write_scaling"]
@@ -15,12 +16,12 @@ __all__ = ["scaling_files", "scaling_table", "write_scaling"]
 
 def _run(rows):
     if not rows:
-        raise ValueError("rows: expected at least one row of paper_rows()")
+        raise InputError("rows", "expected at least one row of paper_rows()")
     keys = ("l", "duration", "dt", "seed", "resolution", "estimator", "prior", "array", "sensors", "call")
     first = {k: rows[0][k] for k in keys}
     for r in rows[1:]:
         if any(r[k] != first[k] for k in keys):
-            raise ValueError("rows: expected the rows of one paper_rows() call (the same run settings)")
+            raise InputError("rows", "expected the rows of one paper_rows() call (the same run settings)")
     return first
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputTypeError
 from .._validate import validity_of
 
 __all__ = ["budget_markdown", "budget_text"]
@@ -30,7 +31,7 @@ def _budget(budget):
     from ..analysis.linear_budget import Budget
 
     if not isinstance(budget, Budget):
-        raise TypeError(f"budget: expected an errbudget.Budget (from errbudget.budget), got {type(budget).__name__} "
+        raise InputTypeError("budget", f"expected an errbudget.Budget (from errbudget.budget), got {type(budget).__name__} "
                         f"{budget!r:.60}")
     return budget
 

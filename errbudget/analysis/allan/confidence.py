@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import InputError
 from ..._validate import as_array, as_choice, as_float, as_int
 from .core import MAX_PHASE, MIN_SAMPLES, check_alpha, check_component, check_factors, check_flag, pow2_exponent, \
     scaled_deviations
@@ -82,7 +83,7 @@ def edf_simple(n_phase, m, alpha=0):
     N = float(as_int(n_phase, "n_phase", minimum=MIN_SAMPLES + 1, maximum=MAX_PHASE))
     m = check_factors(m).astype(float)
     if np.any(N - 2 * m < 2):
-        raise ValueError(f"m: a factor needs at least 2 second differences (n_phase - 2 m >= 2; n_phase = "
+        raise InputError("m", "a factor needs at least 2 second differences (n_phase - 2 m >= 2; n_phase = "
                          f"{int(N)}), got m up to {int(m.max())}")
     alpha = check_alpha(alpha)
     if alpha == 2:
@@ -275,9 +276,9 @@ def edf_greenhall(alpha, d, m, n_phase, overlapping=True, modified=False):
     try:
         d = as_int(d, "d", minimum=1, maximum=3)
     except ValueError:
-        raise ValueError(f"d: expected 1, 2 or 3 (the order of the difference), got {d!r}") from None
+        raise InputError("d", f"expected 1, 2 or 3 (the order of the difference), got {d!r}") from None
     if alpha + 2 * d <= 1:
-        raise ValueError(f"alpha: the variance of order d = {d} needs alpha + 2 d > 1 (it diverges for that "
+        raise InputError("alpha", f"the variance of order d = {d} needs alpha + 2 d > 1 (it diverges for that "
                          f"noise), got alpha = {alpha}")
     N = as_int(n_phase, "n_phase", minimum=2, maximum=MAX_PHASE)
     overlapping = check_flag(overlapping, "overlapping")
@@ -285,7 +286,7 @@ def edf_greenhall(alpha, d, m, n_phase, overlapping=True, modified=False):
     m = check_factors(m)
     span = m * d + (m if modified else 1)  # L = m d + m / F, the filter's span
     if np.any(span > N):
-        raise ValueError(f"m: each factor needs one difference, n_phase >= m d + {'m' if modified else '1'} "
+        raise InputError("m", f"each factor needs one difference, n_phase >= m d + {'m' if modified else '1'} "
                          f"(n_phase = {N}, d = {d}), got m up to {int(m.max())}")
     edf = np.array([_gh_edf_one(alpha, d, int(k), N, overlapping, modified) for k in m.reshape(-1)])
     return edf.reshape(m.shape) if m.ndim else float(edf[0])
@@ -374,7 +375,7 @@ class AllanDeviation:
         if total_edf == "auto":
             total_edf = "covariance" if self.corr is not None else "one"
         if total_edf == "covariance" and self.corr is None:
-            raise ValueError("total_edf: 'covariance' needs the Allan covariance (oadev/StreamingAllan with "
+            raise InputError("total_edf", "'covariance' needs the Allan covariance (oadev/StreamingAllan with "
                              "covariance=True)")
         if which is not None:
             which = check_component(which, self.dev.shape[1])
@@ -425,14 +426,14 @@ class AllanDeviation:
 
         ci = as_float(ci, "ci")
         if not 0 < ci < 1:
-            raise ValueError(f"ci: expected a confidence level in (0, 1), got {ci!r}")
+            raise InputError("ci", f"expected a confidence level in (0, 1), got {ci!r}")
         which = check_component(which, self.dev.shape[1])
         dev = self.total if which == "total" else self.dev[:, which]
         edf = self.edf(alpha, method=method, which=which, total_edf=total_edf)
         lo = dev * np.sqrt(edf / chi2.ppf(0.5 + ci / 2, edf))  # dev outside the square root: no overflow
         hi = dev * np.sqrt(edf / chi2.ppf(0.5 - ci / 2, edf))
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise ValueError(f"ci: the interval at ci = {ci:g} exceeds the float64 range (a curve near 1e308, or a "
+            raise InputError("ci", f"the interval at ci = {ci:g} exceeds the float64 range (a curve near 1e308, or a "
                              "level too close to 1)")
         return lo, hi
 
@@ -490,12 +491,12 @@ def edf_satterthwaite(v, edf):
     """
     v = as_array(v, "v", ndim=2)
     if np.any(v < 0):
-        raise ValueError("v: expected variances >= 0")
+        raise InputError("v", "expected variances >= 0")
     nu = as_array(edf, "edf", ndim=(1, 2))
     if nu.shape[0] != v.shape[0] or (nu.ndim == 2 and nu.shape != v.shape):
-        raise ValueError(f"edf: expected shape ({v.shape[0]},) or {v.shape}, got {nu.shape}")
+        raise InputError("edf", f"expected shape ({v.shape[0]},) or {v.shape}, got {nu.shape}")
     if np.any(nu <= 0):
-        raise ValueError("edf: expected degrees of freedom > 0")
+        raise InputError("edf", "expected degrees of freedom > 0")
     nu = nu[:, None] if nu.ndim == 1 else nu
     nu = np.broadcast_to(nu, v.shape)
     mx = v.max(axis=1, keepdims=True) if v.size else np.zeros((len(v), 1))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_int
 
 __all__ = ["MAX_PHASE", "MIN_SAMPLES", "REF_SAMPLES", "as_series", "check_alpha", "check_component", "check_factors",
@@ -121,14 +122,14 @@ def check_component(which, n_components):
     want = f"'total' or a component index 0 .. {n_components - 1}"
     if isinstance(which, str):
         if which != "total":
-            raise ValueError(f"which: expected {want}, got {which!r:.60}")
+            raise InputError("which", f"expected {want}, got {which!r:.60}")
         return which
     try:
         return as_int(which, "which", minimum=0, maximum=n_components - 1)
     except TypeError:
-        raise TypeError(f"which: expected {want}, got {type(which).__name__} {which!r:.60}") from None
+        raise InputTypeError("which", f"expected {want}, got {type(which).__name__} {which!r:.60}") from None
     except ValueError:
-        raise ValueError(f"which: expected {want}, got {which!r}") from None
+        raise InputError("which", f"expected {want}, got {which!r}") from None
 
 
 def check_alpha(alpha, choices=(2, 1, 0, -1, -2)):
@@ -154,9 +155,9 @@ def check_alpha(alpha, choices=(2, 1, 0, -1, -2)):
     try:
         alpha = as_int(alpha, "alpha")
     except TypeError:
-        raise TypeError(f"alpha: expected {want}, got {type(alpha).__name__} {alpha!r:.60}") from None
+        raise InputTypeError("alpha", f"expected {want}, got {type(alpha).__name__} {alpha!r:.60}") from None
     if alpha not in choices:
-        raise ValueError(f"alpha: expected {want}, got {alpha!r:.60}")
+        raise InputError("alpha", f"expected {want}, got {alpha!r:.60}")
     return alpha
 
 
@@ -175,7 +176,7 @@ def check_flag(x, name):
     bool
     """
     if not isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name}: expected True or False, got {type(x).__name__} {x!r:.60}")
+        raise InputTypeError(name, f"expected True or False, got {type(x).__name__} {x!r:.60}")
     return bool(x)
 
 
@@ -197,12 +198,12 @@ def check_factors(m):
         Naming ``m``.
     """
     if isinstance(m, (bool, np.bool_)) or (isinstance(m, np.ndarray) and m.dtype == bool):
-        raise TypeError(f"m: expected integer averaging factors, got {m!r:.60}")
+        raise InputTypeError("m", f"expected integer averaging factors, got {m!r:.60}")
     m = as_array(m, "m", ndim=(0, 1))
     if m.size == 0:
-        raise ValueError("m: expected at least one averaging factor, got an empty array")
+        raise InputError("m", "expected at least one averaging factor, got an empty array")
     if np.any(m != np.round(m)) or np.any(m < 1) or np.any(m > MAX_PHASE):
-        raise ValueError(f"m: expected integers in 1 .. 2^53, got {m!r:.60}")
+        raise InputError("m", f"expected integers in 1 .. 2^53, got {m!r:.60}")
     return m.astype(np.int64)
 
 
@@ -224,7 +225,7 @@ def as_series(y, name="y"):
     y = as_array(y, name, ndim=(1, 2))
     y = y[:, None] if y.ndim == 1 else y
     if y.shape[1] == 0:
-        raise ValueError(f"{name}: expected at least one column (component), got shape {y.shape}")
+        raise InputError(name, f"expected at least one column (component), got shape {y.shape}")
     return y
 
 

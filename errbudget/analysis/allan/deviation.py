@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_choice, as_int, as_positive, check_memory
 from .confidence import AllanDeviation
 from .core import MAX_PHASE, MIN_SAMPLES, REF_SAMPLES, as_series, check_flag, column_scale, d2_sums, scaled_deviations
@@ -57,13 +58,13 @@ def averaging_factors(n, tau0, taus="octave"):
             maxn = int(np.floor(np.log10(n_phase)))
             m = np.array([f * 10.0**k for k in range(maxn + 1) for f in (1, 2, 4)])
         else:
-            raise ValueError(f"taus: expected 'octave', 'decade' or an array of times in s, got {taus!r}")
+            raise InputError("taus", f"expected 'octave', 'decade' or an array of times in s, got {taus!r}")
     else:
         t = as_array(taus, "taus", ndim=1)
         if t.size == 0:
-            raise ValueError("taus: expected at least one averaging time, got an empty array")
+            raise InputError("taus", "expected at least one averaging time, got an empty array")
         if np.any(t <= 0):
-            raise ValueError("taus: averaging times must be > 0 s")
+            raise InputError("taus", "averaging times must be > 0 s")
         with np.errstate(over="ignore"):  # a ratio beyond the float range is a factor beyond the run
             m = np.round(t / tau0)
     m = m[(m > 0) & (m < n_phase)]
@@ -72,7 +73,7 @@ def averaging_factors(n, tau0, taus="octave"):
     with np.errstate(over="ignore"):
         top = np.float64(m[-1]) * tau0 if m.size else 0.0
     if not np.isfinite(top):
-        raise ValueError(f"tau0: the averaging times m tau0 overflow float64 (tau0 = {tau0:g} s, m up to {m[-1]})")
+        raise InputError("tau0", f"the averaging times m tau0 overflow float64 (tau0 = {tau0:g} s, m up to {m[-1]})")
     return m
 
 
@@ -103,9 +104,9 @@ def run_factors(n, tau0, taus, name):
     ms = averaging_factors(n, tau0, taus)
     if ms.size == 0:
         if n < MIN_SAMPLES:
-            raise ValueError(f"{name}: expected at least {MIN_SAMPLES} samples for an Allan deviation, got {n} "
+            raise InputError(name, f"expected at least {MIN_SAMPLES} samples for an Allan deviation, got {n} "
                              "(too few)")
-        raise ValueError(f"taus: no averaging time fits a run of {n} samples of {tau0:g} s (each needs "
+        raise InputError("taus", f"no averaging time fits a run of {n} samples of {tau0:g} s (each needs "
                          f"tau0 <= tau < {n / 2 * tau0:g} s, to have 2 second differences)")
     return ms
 
@@ -232,7 +233,7 @@ def record_from_sums(S, ms, n, tau0, exponent):
     with np.errstate(over="ignore", invalid="ignore"):  # refused just below
         dev = np.ldexp(np.sqrt(S / (2.0 * n_terms[:, None])) / ms[:, None], exponent[None, :])
     if not np.all(np.isfinite(dev)):
-        raise ValueError("y: the Allan deviation exceeds the float64 range (a series near 1e308, or one that "
+        raise InputError("y", "the Allan deviation exceeds the float64 range (a series near 1e308, or one that "
                          "grew by more than 1e150 times the scale of its first samples)")
     return AllanDeviation(ms * tau0, ms, n_terms, n + 1, dev)
 
@@ -319,25 +320,25 @@ def oadev(y=None, tau0=None, taus="octave", *, rate=None, data_type=None, data=N
     """
     if data is not None:
         if y is not None:
-            raise TypeError("data: give the series once, as the first argument or as data=, not both")
+            raise InputTypeError("data", "give the series once, as the first argument or as data=, not both")
         y = data
     if y is None:
-        raise TypeError("y: missing the series (the first argument)")
+        raise InputTypeError("y", "missing the series (the first argument)")
     if rate is not None or data_type is not None:
         if tau0 is not None:
-            raise TypeError("rate: give either tau0 (s; this module's form, returns an AllanDeviation) or rate= (Hz) "
+            raise InputTypeError("rate", "give either tau0 (s; this module's form, returns an AllanDeviation) or rate= (Hz) "
                             "and data_type= (allantools' form, returns (taus, dev, err, n)), not both")
         return _oadev_allantools(y, 1.0 if rate is None else rate, "phase" if data_type is None else data_type, taus)
     if tau0 is None:
-        raise TypeError("tau0: expected the sample interval in s (or rate= in Hz and data_type= for allantools' "
+        raise InputTypeError("tau0", "expected the sample interval in s (or rate= in Hz and data_type= for allantools' "
                         "call form)")
     if isinstance(taus, str) and taus in ("phase", "freq"):
-        raise ValueError(f"taus: {taus!r} is a data_type: allantools' form takes rate= (Hz) and data_type= by "
+        raise InputError("taus", f"{taus!r} is a data_type: allantools' form takes rate= (Hz) and data_type= by "
                          "keyword (the second positional argument here is tau0, s)")
     y = as_series(y)
     tau0 = as_positive(tau0, "tau0", "s")
     if len(y) < MIN_SAMPLES:
-        raise ValueError(f"y: expected at least {MIN_SAMPLES} samples for an Allan deviation, got {len(y)} "
+        raise InputError("y", f"expected at least {MIN_SAMPLES} samples for an Allan deviation, got {len(y)} "
                          "(too few)")
     ms = run_factors(len(y), tau0, taus, "y")
     C = y.shape[1]
@@ -370,7 +371,7 @@ def _allantools_factors(n_phase, rate, taus):
             top = np.log10(n_phase)
             m = np.round((1.0 / rate) * np.logspace(0, top, int(10 * top), base=10.0) * rate)
         else:
-            raise ValueError(f"taus: expected None, 'octave', 'decade', 'all', 'log10' or an array of times in s, "
+            raise InputError("taus", "expected None, 'octave', 'decade', 'all', 'log10' or an array of times in s, "
                              f"got {taus!r:.60}")
     else:
         t = as_array(taus, "taus", ndim=(0, 1)).reshape(-1)
@@ -379,7 +380,7 @@ def _allantools_factors(n_phase, rate, taus):
     m = np.unique(m[(m > 0) & (m < n_phase)]).astype(np.int64)
     m = m[n_phase - 2 * m > 1]
     if m.size == 0:
-        raise ValueError(f"taus: no averaging time fits {n_phase} phase points at {rate:g} Hz (each needs "
+        raise InputError("taus", f"no averaging time fits {n_phase} phase points at {rate:g} Hz (each needs "
                          f"1/rate <= tau < {(n_phase - 1) / 2 / rate:g} s, to have 2 second differences)")
     return m
 
@@ -392,14 +393,14 @@ def _oadev_allantools(data, rate, data_type, taus):
     flat = z.ndim == 1
     z = z[:, None] if flat else z
     if z.shape[1] == 0:
-        raise ValueError(f"data: expected at least one column (component), got shape {z.shape}")
+        raise InputError("data", f"expected at least one column (component), got shape {z.shape}")
     freq = data_type == "freq"
     n_phase = len(z) + 1 if freq else len(z)
     if n_phase < MIN_SAMPLES + 1:
-        raise ValueError(f"data: expected at least {MIN_SAMPLES} frequency samples or {MIN_SAMPLES + 1} phase "
+        raise InputError("data", f"expected at least {MIN_SAMPLES} frequency samples or {MIN_SAMPLES + 1} phase "
                          f"points for an Allan deviation, got {len(z)} ({data_type}; too few)")
     if n_phase > MAX_PHASE:
-        raise ValueError(f"data: expected at most 2^53 phase points, got {n_phase}")
+        raise InputError("data", f"expected at most 2^53 phase points, got {n_phase}")
     ms = _allantools_factors(n_phase, rate, taus)
     scale, e = column_scale(z)
     if freq:  # phase in units of 1/rate (as this module's form)
@@ -413,7 +414,7 @@ def _oadev_allantools(data, rate, data_type, taus):
         dev = np.ldexp(np.sqrt(S / (2.0 * n[:, None])) / ms[:, None], e[None, :]) * unit
         err = dev / np.sqrt(n)[:, None]
     if not np.all(np.isfinite(dev)):
-        raise ValueError("data: the Allan deviation exceeds the float64 range (a series near 1e308, or phase data "
+        raise InputError("data", "the Allan deviation exceeds the float64 range (a series near 1e308, or phase data "
                          "at a rate that takes it beyond)")
     if flat:
         dev, err = dev[:, 0], err[:, 0]

@@ -14,6 +14,7 @@ import tempfile
 import numpy as np
 from numba import njit
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_int, as_positive, check_memory, format_bytes, memory_limit
 from .core import MAX_PHASE, REF_SAMPLES, as_series, column_scale, d2_sums, sq2
 from .deviation import augment_pairs, record_from_sums, run_factors, split_covariance, want_covariance
@@ -105,7 +106,7 @@ def check_phase_room(n, C, ms, ram_bytes, spill_dir, phase_buffer, name):
     where = tempfile.gettempdir() if spill_dir is None else os.fspath(spill_dir)
     free = shutil.disk_usage(where).free
     if nbytes > free:
-        raise ValueError(f"{name}: the phase of {n} samples x {C} components needs {format_bytes(nbytes)} on disk "
+        raise InputError(name, f"the phase of {n} samples x {C} components needs {format_bytes(nbytes)} on disk "
                          f"in {where} ({format_bytes(free)} free){'; spill_dir sets the directory' if name == 'n' else ''}")
     return where
 
@@ -176,24 +177,24 @@ class StreamingAllan:
         self.n_out = as_int(n_components, "n_components", minimum=1, maximum=1 << 40)
         self.covariance = want_covariance(covariance, self.n_out)
         if self.covariance and self.n_out > 1000:
-            raise ValueError(f"covariance: the covariance of {self.n_out} components takes "
+            raise InputError("covariance", f"the covariance of {self.n_out} components takes "
                              f"{self.n_out * (self.n_out + 1) // 2} columns; give covariance=False")
         self.C = self.n_out * (self.n_out + 1) // 2 if self.covariance else self.n_out
         self.ms = run_factors(self.n, self.tau0, taus, "n")
         ram_bytes = as_positive(ram_bytes, "ram_bytes", "bytes")
         if spill_dir is not None:
             if not isinstance(spill_dir, (str, os.PathLike)):
-                raise TypeError(f"spill_dir: expected a directory path, got {type(spill_dir).__name__} "
+                raise InputTypeError("spill_dir", f"expected a directory path, got {type(spill_dir).__name__} "
                                 f"{spill_dir!r:.60}")
             if not os.path.isdir(spill_dir):
-                raise ValueError(f"spill_dir: {os.fspath(spill_dir)!r} is not a directory")
+                raise InputError("spill_dir", f"{os.fspath(spill_dir)!r} is not a directory")
         buf = phase_buffer
         if buf is not None:
             if not isinstance(buf, np.ndarray):
-                raise TypeError(f"phase_buffer: expected a float64 ndarray, got {type(buf).__name__}")
+                raise InputTypeError("phase_buffer", f"expected a float64 ndarray, got {type(buf).__name__}")
             if buf.dtype != np.float64 or buf.ndim != 2 or buf.shape[0] != self.C or buf.shape[1] < self.n + 1 \
                     or not buf.flags.writeable:
-                raise ValueError(f"phase_buffer: expected a writeable float64 array of shape ({self.C}, >= "
+                raise InputError("phase_buffer", f"expected a writeable float64 array of shape ({self.C}, >= "
                                  f"{self.n + 1}), got {buf.dtype} {buf.shape}")
         short = 2 * self.ms <= self._SHORT
         self._ms_ring, self._ms_long = self.ms[short], self.ms[~short]
@@ -235,11 +236,11 @@ class StreamingAllan:
         """
         y = as_series(y)
         if y.shape[1] != self.n_out:
-            raise ValueError(f"y: expected {self.n_out} columns, got shape {y.shape}")
+            raise InputError("y", f"expected {self.n_out} columns, got shape {y.shape}")
         if self.covariance:
             y = augment_pairs(y)
         if self.count + sum(len(a) for a in self._first) + len(y) > self.n:
-            raise ValueError(f"y: more samples than the n = {self.n} announced")
+            raise InputError("y", f"more samples than the n = {self.n} announced")
         if not len(y):
             return
         if self._ref is None:
@@ -281,7 +282,7 @@ class StreamingAllan:
         if self._first:  # fewer samples than the reference window: flush them
             self._add(self._start())
         if self.count != self.n:
-            raise ValueError(f"n: announced {self.n} samples, received {self.count}")
+            raise InputError("n", f"announced {self.n} samples, received {self.count}")
         S = np.zeros((len(self.ms), self.C))
         S[: len(self._ms_ring)] = self._S_ring  # ms is sorted: the short factors come first
         long_rows = slice(len(self._ms_ring), len(self.ms))

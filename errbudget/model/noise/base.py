@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_int, check_memory
 from .theory import averaging_factors, check_dt, check_tau, check_time
 
@@ -24,7 +25,7 @@ def check_scale(scale):
     """
     s = as_array(scale, "scale", ndim=(0, 1))
     if np.any(s < 0):
-        raise ValueError(f"scale: expected amplitudes >= 0 (one per channel), got {s.min()!r}")
+        raise InputError("scale", f"expected amplitudes >= 0 (one per channel), got {s.min()!r}")
     return np.atleast_1d(s).copy()
 
 
@@ -40,7 +41,7 @@ def check_rng(rng):
     numpy.random.Generator
     """
     if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
+        raise InputTypeError("rng", f"expected a numpy.random.Generator, got {type(rng).__name__}")
     return rng
 
 
@@ -52,7 +53,7 @@ class ChunkOrder:
 
     def __call__(self, n0, m):
         if n0 != self.next:
-            raise ValueError(f"n0: expected the chunk that starts at sample {self.next} (time order), got {n0}")
+            raise InputError("n0", f"expected the chunk that starts at sample {self.next} (time order), got {n0}")
         self.next = n0 + m
 
 
@@ -190,7 +191,7 @@ class NoiseProcess:
         if not np.all(np.isfinite(out)):  # 1/tau, 3/tau^2 beyond the float range at a subnormal tau
             t = np.atleast_1d(np.asarray(tau, float))  # out is (k,) or, for several frequencies, (R, k)
             bad = t[~np.all(np.isfinite(np.reshape(out, (-1, t.size))), axis=0)][0]
-            raise ValueError(f"tau: the {self.name} Allan variance at {float(bad):g} s is beyond the float range")
+            raise InputError("tau", f"the {self.name} Allan variance at {float(bad):g} s is beyond the float range")
         return out
 
     def adev(self, tau, dt=None):

@@ -8,6 +8,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import nnls
 
+from ...errors import InputError
 from ..._validate import as_int, as_positive
 from .base import NoiseProcess, ar1_stream
 from .theory import FLICKER_FACTOR, check_tau, g_over_x2, gm_discrete
@@ -80,13 +81,13 @@ class Flicker(NoiseProcess):
         lo = as_positive(self.tau_min, "tau_min", "s")
         hi = as_positive(self.tau_max, "tau_max", "s")
         if not lo < hi:
-            raise ValueError(f"tau_min: expected tau_min < tau_max, got tau_min = {lo!r} s, tau_max = {hi!r} s")
+            raise InputError("tau_min", f"expected tau_min < tau_max, got tau_min = {lo!r} s, tau_max = {hi!r} s")
         if hi / lo > 1e30:
-            raise ValueError(f"tau_max: expected at most 30 decades above tau_min, got {hi / lo:.3g}")
+            raise InputError("tau_max", f"expected at most 30 decades above tau_min, got {hi / lo:.3g}")
         p = as_int(self.per_decade, "per_decade", minimum=1, maximum=10)
         dt = None if self.dt is None else as_positive(self.dt, "dt", "s")
         if dt is not None and lo < dt:
-            raise ValueError(f"tau_min: expected tau_min >= dt = {dt!r} s, got {lo!r} s")
+            raise InputError("tau_min", f"expected tau_min >= dt = {dt!r} s, got {lo!r} s")
         tc, w = _flicker_fit(lo, hi, p, dt)
         tc, w = tc.copy(), w.copy()
         tc.flags.writeable = False
@@ -171,7 +172,7 @@ class Flicker(NoiseProcess):
 
     def _stream(self, scale, dt, rng):
         if self.dt is not None and not math.isclose(dt, self.dt, rel_tol=1e-12):
-            raise ValueError(f"dt: this Flicker was fitted for dt = {self.dt!r} s, got {dt!r} s (make one with "
+            raise InputError("dt", f"this Flicker was fitted for dt = {self.dt!r} s, got {dt!r} s (make one with "
                              f"Flicker(..., dt={dt!r}), or dt=None for any dt)")
         return ar1_stream(self.tc, self.variances, scale, dt, rng)
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_nonnegative
 from .base import ChunkOrder, NoiseProcess, ar1_stream
 from .theory import X_TINY, averaging_factors, check_dt, check_tau, check_tc, g_over_x2, gm_discrete
@@ -167,11 +168,11 @@ class QuantisationProcess(NoiseProcess):
         """
         if np.ndim(q):
             if not isinstance(q, (list, tuple, np.ndarray)):
-                raise TypeError(f"q: expected a number or an array of numbers in m/s, got {type(q).__name__}")
+                raise InputTypeError("q", f"expected a number or an array of numbers in m/s, got {type(q).__name__}")
             try:
                 a = np.asarray(q, float)
             except (TypeError, ValueError):
-                raise TypeError(f"q: expected a number or an array of numbers in m/s, got {q!r:.60}") from None
+                raise InputTypeError("q", f"expected a number or an array of numbers in m/s, got {q!r:.60}") from None
             return as_nonnegative(a, "q", "m/s", scalar=False) / math.sqrt(12.0)
         return as_nonnegative(q, "q", "m/s") / math.sqrt(12.0)
 
@@ -281,7 +282,7 @@ class Periodic(NoiseProcess):
     def __post_init__(self):
         w = np.asarray(as_array(self.omega, "omega", ndim=(0, 1)), float)
         if not np.all(w > 0):
-            raise ValueError(f"omega: expected angular frequencies > 0 rad/s, got {w!r}")
+            raise InputError("omega", f"expected angular frequencies > 0 rad/s, got {w!r}")
         object.__setattr__(self, "omega", w)
 
     def _avar(self, tau):
@@ -298,7 +299,7 @@ class Periodic(NoiseProcess):
         with np.errstate(over="ignore"):  # refused just below
             th = np.multiply.outer(self.omega, np.ones_like(m)) * dt
         if not np.all(np.isfinite(th)):
-            raise ValueError(f"omega: omega dt beyond the float range (omega up to {float(np.max(self.omega)):g} "
+            raise InputError("omega", f"omega dt beyond the float range (omega up to {float(np.max(self.omega)):g} "
                              f"rad/s, dt = {dt:g} s)")
         half = np.sin(0.5 * th)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a tiny theta: just below
@@ -348,7 +349,7 @@ class Periodic(NoiseProcess):
 
     def _stream(self, scale, dt, rng):
         if self.omega.ndim:
-            raise ValueError("omega: a stream has one frequency")
+            raise InputError("omega", "a stream has one frequency")
         order = ChunkOrder()
         w = float(self.omega)
 

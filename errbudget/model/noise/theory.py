@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from ...errors import InputError
 from ..._validate import as_array, as_float, as_nonnegative, as_positive
 
 __all__ = ["DT_RANGE", "FLICKER_FACTOR", "TAU_LIMIT", "X_TINY", "averaging_factors", "avar_from_autocovariance",
@@ -175,10 +176,10 @@ def avar_from_autocovariance(acov, m):
     acov = as_array(acov, "acov", ndim=1)
     m = np.atleast_1d(np.asarray(m))
     if m.ndim != 1 or m.dtype.kind not in "iu" or m.size == 0 or np.any(m < 1):
-        raise ValueError(f"m: expected a non-empty 1-d array of integers >= 1, got {m!r:.80}")
+        raise InputError("m", f"expected a non-empty 1-d array of integers >= 1, got {m!r:.80}")
     need = 2 * int(m.max())
     if len(acov) < need:
-        raise ValueError(f"acov: expected at least 2 max(m) = {need} lags, got {len(acov)}")
+        raise InputError("acov", f"expected at least 2 max(m) = {need} lags, got {len(acov)}")
     r = acov[:need]
     # D(n) - D(n-1) = R(0) + 2 sum_{0<k<n} R(k) = 2 C(n-1) - R(0), C(j) = sum_{k<=j} R(k)
     inc = 2.0 * np.cumsum(r) - r[0]
@@ -202,7 +203,7 @@ def check_tc(tc):
     """
     tc = as_float(tc, "tc", "s")
     if not tc > 0:
-        raise ValueError(f"tc: expected a correlation time > 0 s, got {tc!r}")
+        raise InputError("tc", f"expected a correlation time > 0 s, got {tc!r}")
     return tc
 
 
@@ -220,9 +221,9 @@ def check_tau(tau):
     """
     tau = as_array(tau, "tau", ndim=(0, 1))
     if np.any(tau <= 0):
-        raise ValueError(f"tau: expected averaging times > 0 s, got {tau.min()!r}")
+        raise InputError("tau", f"expected averaging times > 0 s, got {tau.min()!r}")
     if np.any(tau > TAU_LIMIT):
-        raise ValueError(f"tau: expected averaging times <= {TAU_LIMIT:g} s, got {float(tau.max()):g}")
+        raise InputError("tau", f"expected averaging times <= {TAU_LIMIT:g} s, got {float(tau.max()):g}")
     return tau
 
 
@@ -249,7 +250,7 @@ def check_dt(dt, name="dt"):
     dt = as_positive(dt, name, "s")
     lo, hi = DT_RANGE
     if not lo <= dt <= hi:
-        raise ValueError(f"{name}: expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
+        raise InputError(name, f"expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
     return dt
 
 
@@ -275,7 +276,7 @@ def check_time(t, name="t"):
     """
     t = as_nonnegative(t, name, "s")
     if t > TAU_LIMIT:
-        raise ValueError(f"{name}: expected a time <= {TAU_LIMIT:g} s, got {t:g}")
+        raise InputError(name, f"expected a time <= {TAU_LIMIT:g} s, got {t:g}")
     return t
 
 
@@ -298,6 +299,6 @@ def averaging_factors(tau, dt):
     m = np.rint(tau / dt)
     bad = (m < 1) | (np.abs(tau / dt - m) > 1e-9 * np.maximum(m, 1.0))
     if np.any(bad):
-        raise ValueError(f"tau: expected multiples m dt (m >= 1) of dt = {dt!r} s, got "
+        raise InputError("tau", f"expected multiples m dt (m >= 1) of dt = {dt!r} s, got "
                          f"{float(np.atleast_1d(tau)[np.atleast_1d(bad)][0])!r} s")
     return m

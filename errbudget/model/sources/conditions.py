@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError
 from ..._validate import as_nonnegative
 from .base import Source, column
 from .params import ConfigKey, Param, bounded, cfg_quantity, cfg_vector, optional_vector
@@ -86,7 +87,7 @@ def _check_range(value):
         value = to_si(value, "acceleration", "full_scale", strictly_positive=True)
     x = as_nonnegative(value, "full_scale", "m/s^2")
     if not x > 0:
-        raise ValueError(f"full_scale: expected a range > 0 m/s^2 (None: unlimited), got {value!r}")
+        raise InputError("full_scale", f"expected a range > 0 m/s^2 (None: unlimited), got {value!r}")
     return bounded(x, "full_scale", "m/s^2")
 
 

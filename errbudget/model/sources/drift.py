@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_nonnegative, as_vector
 from .base import Source, Tolerance, budget_row, random_cov, systematic
 from .gains import channel_columns, random_head_gains
@@ -58,12 +59,12 @@ class BiasDrift:
             ax = as_vector(self.axis, "axis")
             big = np.max(np.abs(ax))
             if big == 0 or np.linalg.norm(ax / big) * big < 1e-12:  # scaled first: |1e154 (1,1,1)| overflows
-                raise ValueError("axis: expected a non-zero vector")
+                raise InputError("axis", "expected a non-zero vector")
             ax = ax / big
             object.__setattr__(self, "axis", ax / np.linalg.norm(ax))
         if isinstance(self.direction, str):
             if self.direction not in ("worst", "random", "same"):
-                raise ValueError(f"direction: expected 'worst', 'random', 'same' or an (S, 3) array, "
+                raise InputError("direction", "expected 'worst', 'random', 'same' or an (S, 3) array, "
                                  f"got {self.direction!r}")
         else:
             object.__setattr__(self, "direction", check_directions(self.direction, "direction"))
@@ -141,14 +142,14 @@ class BiasDrift:
             if self.direction == "worst":
                 axis = self.axis if self.axis is not None else worst_axis
                 if axis is None:
-                    raise ValueError("axis: 'worst' needs an axis, or worst_axis from worst_bias_axis()")
+                    raise InputError("axis", "'worst' needs an axis, or worst_axis from worst_bias_axis()")
             else:
                 axis = self.axis if self.axis is not None else np.ones(3) / np.sqrt(3)
             d = self.signs(n_sensors)[:, None] * np.asarray(axis, dtype=float)
         else:
             d = self.direction
             if len(d) != n_sensors:
-                raise ValueError(f"direction: expected shape ({n_sensors}, 3) (one per sensor head), got {d.shape}")
+                raise InputError("direction", f"expected shape ({n_sensors}, 3) (one per sensor head), got {d.shape}")
         return np.broadcast_to(d, lead_shape(members) + d.shape).copy()
 
     def __repr__(self):
@@ -159,7 +160,7 @@ class BiasDrift:
 
 def _check_bias(value):
     if value is not None and not isinstance(value, BiasDrift):
-        raise TypeError(f"bias: expected a BiasDrift, got {type(value).__name__}")
+        raise InputTypeError("bias", f"expected a BiasDrift, got {type(value).__name__}")
     return value
 
 
@@ -309,7 +310,7 @@ class _Bias(Source):
                                ("worst", "random", "same"))
         axis = cfg_vector(table["drift_axis"], f"{where} drift_axis") if "drift_axis" in table else None
         if axis is not None and np.linalg.norm(axis) == 0:
-            raise ValueError(f"{where} drift_axis: expected a non-zero vector")
+            raise InputError(f"{where} drift_axis", "expected a non-zero vector")
         if drift == 0 and walk == 0:
             return {"bias": None}
         return {"bias": BiasDrift.per_day(drift, walk=walk, direction=direction, axis=axis)}

@@ -5,6 +5,7 @@ import inspect
 
 import numpy as np
 
+from ...errors import InputTypeError
 from ..._validate import ImplausibleInputWarning, warn_validity
 from .drift import BIAS, BiasDrift
 from .params import PAPER_RESOLUTION, noise_from_resolution
@@ -90,7 +91,7 @@ class SensorErrors:
             changed = {ALIASES.get(k, k) for k in changed}
         for key in kw:
             if key not in PARAMS:
-                raise TypeError(f"{key}: unknown error parameter; expected one of {', '.join(PARAMS)}")
+                raise InputTypeError(key, f"unknown error parameter; expected one of {', '.join(PARAMS)}")
         for name, p in PARAMS.items():
             value = kw.get(name, p.default)
             object.__setattr__(self, name, p.check(value) if value is not None or p.default is not None

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import InputError
 from ..._validate import as_array, as_nonnegative, as_vector
 
 __all__ = ["DAY", "STANDARD_GRAVITY", "PAPER_RESOLUTION", "PAPER_DRIFT_PER_DAY", "SOURCE_MAX", "ConfigKey", "Param",
@@ -47,7 +48,7 @@ def bounded(a, name, unit):
         ``a`` itself.
     """
     if np.any(np.asarray(a) > SOURCE_MAX):
-        raise ValueError(f"{name}: expected a value <= {SOURCE_MAX:g}{' ' + unit if unit else ''}, got "
+        raise InputError(name, f"expected a value <= {SOURCE_MAX:g}{' ' + unit if unit else ''}, got "
                          f"{float(np.max(a)):g}")
     return a
 
@@ -118,9 +119,9 @@ def cfg_number(value, label, unit="", minimum=0.0):
     except OverflowError:  # an integer beyond float range
         finite = False
     if not finite:
-        raise ValueError(f"{label}: expected a finite number{' (' + unit + ')' if unit else ''}, got {value!r:.60}")
+        raise InputError(label, f"expected a finite number{' (' + unit + ')' if unit else ''}, got {value!r:.60}")
     if minimum is not None and value < minimum:
-        raise ValueError(f"{label}: expected a value >= {minimum:g}{' ' + unit if unit else ''}, got {value!r:.60}")
+        raise InputError(label, f"expected a value >= {minimum:g}{' ' + unit if unit else ''}, got {value!r:.60}")
     return float(value)
 
 
@@ -157,7 +158,7 @@ def cfg_quantity(value, label, kind, plain_unit=None, per=None, of="", minimum=0
 
     if per is not None and isinstance(value, (list, tuple)):
         if len(value) != per:
-            raise ValueError(f"{label}: expected one value or {per} (one per element of {of}), got {len(value)}")
+            raise InputError(label, f"expected one value or {per} (one per element of {of}), got {len(value)}")
         return np.array([cfg_quantity(v, label, kind, plain_unit, minimum=minimum) for v in value])
     if isinstance(value, str):
         try:
@@ -183,7 +184,7 @@ def cfg_vector(value, label):
     ndarray, shape (3,)
     """
     if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise ValueError(f"{label}: expected a list of 3 numbers, got {value!r}")
+        raise InputError(label, f"expected a list of 3 numbers, got {value!r}")
     return np.array([cfg_number(v, label, minimum=None) for v in value])
 
 
@@ -204,7 +205,7 @@ def cfg_choice(value, label, names):
     str
     """
     if not isinstance(value, str) or value not in names:
-        raise ValueError(f"{label}: expected one of {', '.join(map(repr, names))}, got {value!r}")
+        raise InputError(label, f"expected one of {', '.join(map(repr, names))}, got {value!r}")
     return value
 
 
@@ -262,12 +263,12 @@ def directions_of(value, n, rng, name, members=None):
     """
     if isinstance(value, str):
         if value != "random":
-            raise ValueError(f"{name}: expected 'random' or an array of shape ({n}, 3), got {value!r}")
+            raise InputError(name, f"expected 'random' or an array of shape ({n}, 3), got {value!r}")
         return unit_rows(rng, n, members)
     d = as_array(value, name, shape=(n, 3))
     nrm = np.linalg.norm(d, axis=1)
     if np.any(nrm < 1e-12):
-        raise ValueError(f"{name}: direction {int(np.argmin(nrm))} is zero")
+        raise InputError(name, f"direction {int(np.argmin(nrm))} is zero")
     return d / nrm[:, None]
 
 
@@ -287,14 +288,14 @@ def check_directions(value, name):
     """
     if isinstance(value, str):
         if value != "random":
-            raise ValueError(f"{name}: expected 'random' or an array of shape (S, 3), got {value!r}")
+            raise InputError(name, f"expected 'random' or an array of shape (S, 3), got {value!r}")
         return value
     d = as_array(value, name, ndim=2)
     if d.shape[1] != 3:
-        raise ValueError(f"{name}: expected shape (S, 3), got {d.shape}")
+        raise InputError(name, f"expected shape (S, 3), got {d.shape}")
     nrm = np.linalg.norm(d, axis=1)
     if np.any(nrm < 1e-12):
-        raise ValueError(f"{name}: direction {int(np.argmin(nrm))} is zero")
+        raise InputError(name, f"direction {int(np.argmin(nrm))} is zero")
     return d / nrm[:, None]
 
 

@@ -5,7 +5,7 @@ import dataclasses
 
 import numpy as np
 
-from ...errors import prefixed, relabel
+from ...errors import InputError, InputTypeError, prefixed, relabel
 from .base import Source, budget_row
 from .drift import BiasDrift
 from .gains import process_gains
@@ -42,9 +42,9 @@ class _ProcessRecord(Source):
             if v is None or isinstance(v, spec):
                 return v
             if isinstance(v, (ProcessSpec, BiasDrift)):
-                raise TypeError(f"{name}: expected a {spec.__name__} or a size, got a {type(v).__name__}")
+                raise InputTypeError(name, f"expected a {spec.__name__} or a size, got a {type(v).__name__}")
             if not plain:
-                raise TypeError(f"{name}: expected a {spec.__name__}(size, tc=...), got {type(v).__name__} "
+                raise InputTypeError(name, f"expected a {spec.__name__}(size, tc=...), got {type(v).__name__} "
                                 f"{v!r:.60}")
             try:
                 return spec(v)
@@ -84,10 +84,10 @@ class _ProcessRecord(Source):
         size = np.asarray(p.size, float)
         if not p.per_head:
             if size.ndim == 1 and size.shape != (E,):
-                raise ValueError(f"{self.name}: expected one size or {E} (one per element), got shape {size.shape}")
+                raise InputError(self.name, f"expected one size or {E} (one per element), got shape {size.shape}")
             return {kc: np.broadcast_to(size, lead + (E,)).copy(), kch: np.arange(E), kn: E, km: p.model()}
         if size.ndim == 1 and size.shape != (S,):
-            raise ValueError(f"{self.name}: expected one size or {S} (one per head, pattern {p._pattern_repr()}), "
+            raise InputError(self.name, f"expected one size or {S} (one per head, pattern {p._pattern_repr()}), "
                              f"got shape {size.shape}")
         b = p.head_directions(S, rng, worst_axis, members)  # (lead, S, 3)
         k = array.sensor
@@ -152,7 +152,7 @@ class _ProcessRecord(Source):
         kc, kch, kn, km = self._keys()
         var = values[km].second_moment(duration, None)
         if var is None:
-            raise ValueError(f"{self.name}: one sample of it needs a sample interval; use simulate()")
+            raise InputError(self.name, "one sample of it needs a sample interval; use simulate()")
         coef = values[kc]  # (n, E)
         z = rng.standard_normal(coef.shape[:1] + (values[kn],))
         return np.sqrt(var) * z[:, values[kch]] * coef
@@ -166,7 +166,7 @@ class _ProcessRecord(Source):
         fields = [f.name for f in dataclasses.fields(self.spec)]
         unknown = sorted(set(v) - set(fields))
         if unknown:
-            raise ValueError(f"{label}: unknown key {unknown[0]!r}; expected {', '.join(fields)}")
+            raise InputError(label, f"unknown key {unknown[0]!r}; expected {', '.join(fields)}")
         kw = dict(v)
         if "axis" in kw:
             kw["axis"] = cfg_vector(kw["axis"], f"{label}.axis")

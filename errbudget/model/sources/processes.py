@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_bool, as_vector
 from .drift import BiasDrift
 from .params import bounded, check_directions
@@ -28,7 +29,7 @@ PATTERNS = ("independent", "worst", "random", "same")
 def _check_pattern(pattern, name):
     if isinstance(pattern, str):
         if pattern not in PATTERNS:
-            raise ValueError(f"{name}: expected one of {', '.join(map(repr, PATTERNS))} or an (S, 3) array of "
+            raise InputError(name, f"expected one of {', '.join(map(repr, PATTERNS))} or an (S, 3) array of "
                              f"directions, got {pattern!r:.60}")
         return pattern
     return check_directions(pattern, name)
@@ -40,7 +41,7 @@ def _check_axis(axis, name):
     ax = as_vector(axis, name)
     big = np.max(np.abs(ax))
     if big == 0:
-        raise ValueError(f"{name}: expected a non-zero vector")
+        raise InputError(name, "expected a non-zero vector")
     ax = ax / big
     return ax / np.linalg.norm(ax)
 
@@ -50,11 +51,11 @@ def _check_size(value, name, kind):
     from ...units import to_si
 
     if isinstance(value, bool):
-        raise TypeError(f"{name}: expected a number or a quantity, got a bool")
+        raise InputTypeError(name, "expected a number or a quantity, got a bool")
     a = to_si(value, kind, name, minimum=0.0)
     a = bounded(a, name, "SI")
     if np.ndim(a) > 1 or (np.ndim(a) == 1 and np.size(a) == 0):
-        raise ValueError(f"{name}: expected one value, or one per element or head (shape (E,) or (S,)), got shape "
+        raise InputError(name, "expected one value, or one per element or head (shape (E,) or (S,)), got shape "
                          f"{np.shape(a)}")
     return a if np.ndim(a) == 0 else np.asarray(a, float)
 
@@ -98,7 +99,7 @@ class ProcessSpec:
         object.__setattr__(self, "axis", _check_axis(self.axis, "axis"))
         object.__setattr__(self, "common", as_bool(self.common, "common"))
         if not self.per_head and self.common:
-            raise ValueError("common: a process shared by every head needs a head pattern ('worst', 'random', "
+            raise InputError("common", "a process shared by every head needs a head pattern ('worst', 'random', "
                              "'same' or directions), not 'independent'")
 
     @property
@@ -156,10 +157,10 @@ def _time(value, name, default):
     if value is None:
         return default
     if isinstance(value, bool):
-        raise TypeError(f"{name}: expected a time (s or a quantity such as '100 s'), got a bool")
+        raise InputTypeError(name, "expected a time (s or a quantity such as '100 s'), got a bool")
     t = to_si(value, "time", name, strictly_positive=True)
     if np.ndim(t) != 0:
-        raise ValueError(f"{name}: expected one time, got shape {np.shape(t)}")
+        raise InputError(name, f"expected one time, got shape {np.shape(t)}")
     return bounded(float(t), name, "s")
 
 
@@ -246,7 +247,7 @@ class GaussMarkov(ProcessSpec):
 
         self._init_pattern()
         if self.tc is None:
-            raise TypeError("tc: GaussMarkov needs a correlation time tc (s), e.g. GaussMarkov('0.1 mg', tc='100 s')")
+            raise InputTypeError("tc", "GaussMarkov needs a correlation time tc (s), e.g. GaussMarkov('0.1 mg', tc='100 s')")
         tc = _time(self.tc, "tc", None)
         object.__setattr__(self, "tc", tc)
         object.__setattr__(self, "_model", GaussMarkovProcess(tc))
@@ -281,5 +282,5 @@ class Quantisation(ProcessSpec):
 
         self._init_pattern()
         if self.per_head:
-            raise ValueError("pattern: quantisation is a property of each element's output: 'independent' only")
+            raise InputError("pattern", "quantisation is a property of each element's output: 'independent' only")
         object.__setattr__(self, "_model", QuantisationProcess())

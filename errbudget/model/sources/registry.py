@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from .conditions import GRAVITY, RANGE, SPECIFIC_FORCE
 from .drift import BIAS
 from .process_records import BIAS_INSTABILITY, GAUSS_MARKOV, QUANTISATION, RANDOM_WALK
@@ -37,11 +38,11 @@ def source(name):
     Source
     """
     if not isinstance(name, str):
-        raise TypeError(f"name: expected a string, one of {sorted(_BY_NAME)}, got {type(name).__name__}")
+        raise InputTypeError("name", f"expected a string, one of {sorted(_BY_NAME)}, got {type(name).__name__}")
     try:
         return _BY_NAME[name]
     except KeyError:
-        raise ValueError(f"name: expected one of {sorted(_BY_NAME)}, got {name!r:.60}") from None
+        raise InputError("name", f"expected one of {sorted(_BY_NAME)}, got {name!r:.60}") from None
 
 
 #: other names of keywords of :class:`SensorErrors`: a datasheet's name -> the keyword (the value is the same)
@@ -64,11 +65,11 @@ def resolve_aliases(kw):
     for alias, key in ALIASES.items():
         if alias in out:
             if key in out:
-                raise ValueError(f"{alias}: give either {key} or {alias} (the datasheet's name of the same figure), "
+                raise InputError(alias, f"give either {key} or {alias} (the datasheet's name of the same figure), "
                                  "not both")
             value = out.pop(alias)
             if value is not None and not (np.ndim(value) == 0 or isinstance(value, str)):
-                raise ValueError(f"{alias}: expected one rms (a datasheet figure), got shape {np.shape(value)}; give "
+                raise InputError(alias, f"expected one rms (a datasheet figure), got shape {np.shape(value)}; give "
                                  f"the offsets of the elements as {key}")
             out[key] = value
     return out

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError
 from ..._validate import as_array
 from .base import Source, Tolerance, budget_row, column, random_cov, systematic
 from .params import ConfigKey, Param, cfg_quantity, check_directions, directions_of, lead_shape, nonneg
@@ -33,10 +34,10 @@ def rotation_about(axis, angle):
 
     a = as_array(axis, "axis")
     if a.ndim == 0 or a.shape[-1] != 3:
-        raise ValueError(f"axis: expected shape (..., 3), got {a.shape}")
+        raise InputError("axis", f"expected shape (..., 3), got {a.shape}")
     m = np.abs(a).max(axis=-1, keepdims=True) if a.size else np.ones(a.shape[:-1] + (1,))
     if np.any(m == 0):
-        raise ValueError("axis: a rotation axis is zero")
+        raise InputError("axis", "a rotation axis is zero")
     a = a / m  # |a|^2 neither under- nor overflows
     a = a / np.linalg.norm(a, axis=-1, keepdims=True)
     K = skew(a)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from .base import Source, Tolerance, budget_row, random_cov, systematic
 from .params import ConfigKey, Param, bounded, cfg_quantity, lead_shape
 from .plausibility import PLAUSIBLE
@@ -15,19 +16,19 @@ def _check_turn_on(value):
     from ...units import to_si
 
     if isinstance(value, bool):
-        raise TypeError("turn_on_bias: expected a number, a quantity or one offset per element, got a bool")
+        raise InputTypeError("turn_on_bias", "expected a number, a quantity or one offset per element, got a bool")
     try:
         scalar = np.ndim(value) == 0 or isinstance(value, str)
     except ValueError:  # a ragged nested list
-        raise TypeError(f"turn_on_bias: expected a number or a flat list of numbers, got {value!r:.60}") from None
+        raise InputTypeError("turn_on_bias", f"expected a number or a flat list of numbers, got {value!r:.60}") from None
     if scalar:
         return float(bounded(to_si(value, "acceleration", "turn_on_bias", minimum=0.0), "turn_on_bias", "m/s^2"))
     a = np.asarray(to_si(list(value) if not isinstance(value, np.ndarray) else value, "acceleration",
                          "turn_on_bias"), float)
     if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"turn_on_bias: expected one rms or one offset per element (shape (E,)), got shape {a.shape}")
+        raise InputError("turn_on_bias", f"expected one rms or one offset per element (shape (E,)), got shape {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise ValueError("turn_on_bias: expected finite offsets (m/s^2)")
+        raise InputError("turn_on_bias", "expected finite offsets (m/s^2)")
     bounded(np.abs(a), "turn_on_bias", "m/s^2")
     return a
 
@@ -74,7 +75,7 @@ class _TurnOnBias(Source):
             return {"turn_on_offsets": np.zeros(lead + (E,))}
         if self.fixed(errors):
             if v.shape != (E,):
-                raise ValueError(f"turn_on_bias: expected one rms or {E} offsets (one per element), got shape "
+                raise InputError("turn_on_bias", f"expected one rms or {E} offsets (one per element), got shape "
                                  f"{v.shape}")
             return {"turn_on_offsets": np.broadcast_to(v, lead + (E,)).copy()}
         return {"turn_on_offsets": v * rng.standard_normal(lead + (E,))}
@@ -123,16 +124,16 @@ class _TurnOnBias(Source):
         if not given:
             return {}
         if len(given) > 1:
-            raise ValueError(f"{where} bias_repeatability: give either turn_on_bias or bias_repeatability (the "
+            raise InputError(f"{where} bias_repeatability", "give either turn_on_bias or bias_repeatability (the "
                              "datasheet's name of the same rms), not both")
         key = given[0]
         value = table[key]
         if isinstance(value, (list, tuple)):
             if key == "bias_repeatability":
-                raise ValueError(f"{where} bias_repeatability: expected one rms (a datasheet figure); give the "
+                raise InputError(f"{where} bias_repeatability", "expected one rms (a datasheet figure); give the "
                                  "offsets of the elements as turn_on_bias")
             if len(value) != array.n_elements:
-                raise ValueError(f"{where} turn_on_bias: expected one rms or {array.n_elements} offsets (one per "
+                raise InputError(f"{where} turn_on_bias", f"expected one rms or {array.n_elements} offsets (one per "
                                  f"element of {array.name}), got {len(value)}")
             return {"turn_on_bias": cfg_quantity(value, f"{where} turn_on_bias", "acceleration",
                                                  per=array.n_elements, of=array.name, minimum=None)}

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import InputError, InputTypeError
 from ..._validate import as_choice, as_nonnegative
 from .base import Source, budget_row, gram
 from .params import ConfigKey, Param, bounded, cfg_choice, cfg_quantity, lead_shape, noise_from_resolution
@@ -16,12 +17,12 @@ def _check_noise(value):
     try:
         scalar = np.ndim(value) == 0 or isinstance(value, str)
     except ValueError:  # a ragged nested list: numpy cannot tell its dimensions
-        raise TypeError(f"noise: expected a number or a flat list of numbers, got {value!r:.60}") from None
+        raise InputTypeError("noise", f"expected a number or a flat list of numbers, got {value!r:.60}") from None
     if scalar:
         return bounded(as_nonnegative(value, "noise", "m/s^2"), "noise", "m/s^2")
     a = bounded(as_nonnegative(value, "noise", "m/s^2", scalar=False), "noise", "m/s^2")
     if a.ndim != 1 or a.size == 0:
-        raise ValueError(f"noise: expected a number or one value per element (shape (E,)), got shape {a.shape}")
+        raise InputError("noise", f"expected a number or one value per element (shape (E,)), got shape {a.shape}")
     return a
 
 
@@ -47,10 +48,10 @@ def _check_density(value):
     from ...units import to_si
 
     if isinstance(value, bool):
-        raise TypeError("noise_density: expected a number or a quantity, got a bool")
+        raise InputTypeError("noise_density", "expected a number or a quantity, got a bool")
     a = bounded(to_si(value, "noise_density", "noise_density", minimum=0.0), "noise_density", "m/s^2/sqrt(Hz)")
     if np.ndim(a) > 1 or (np.ndim(a) == 1 and np.size(a) == 0):
-        raise ValueError(f"noise_density: expected a number or one value per element (shape (E,)), got shape "
+        raise InputError("noise_density", "expected a number or one value per element (shape (E,)), got shape "
                          f"{np.shape(a)}")
     return a if np.ndim(a) == 0 else np.asarray(a, float)
 
@@ -88,7 +89,7 @@ class _Noise(Source):
 
     def check(self, errors):
         if errors.noise is not None and errors.noise_density is not None:
-            raise ValueError("noise_density: give either noise (m/s^2 per sample) or noise_density "
+            raise InputError("noise_density", "give either noise (m/s^2 per sample) or noise_density "
                              "(m/s^2/sqrt(Hz)), not both")
 
     def active(self, errors):
@@ -102,7 +103,7 @@ class _Noise(Source):
         for key, v in (("sigma", errors.noise), ("white_density", errors.noise_density)):
             if np.ndim(v) > 1 or (np.ndim(v) == 1 and np.shape(v) != (E,)):
                 name = "noise" if key == "sigma" else "noise_density"
-                raise ValueError(f"{name}: expected a float or {E} values (one per element), got shape {np.shape(v)}")
+                raise InputError(name, f"expected a float or {E} values (one per element), got shape {np.shape(v)}")
             a = np.zeros(E) if v is None else np.broadcast_to(np.asarray(v, float), (E,))
             if key == "white_density" and v is not None:  # IEEE 952's N, whatever the reading
                 a = white_density(white_sigma(a, 1.0, errors.noise_convention), 1.0)
@@ -125,7 +126,7 @@ class _Noise(Source):
 
     def marginal(self, values, array, duration, rng):
         if np.any(values["white_density"] > 0):
-            raise ValueError("noise_density: one sample of white noise given as a density needs a sample "
+            raise InputError("noise_density", "one sample of white noise given as a density needs a sample "
                              "interval; give noise (m/s^2 per sample) or use simulate()")
         sigma = values["sigma"]  # (n, E)
         return sigma * rng.standard_normal(sigma.shape)
@@ -147,7 +148,7 @@ class _Noise(Source):
     def moments(self, errors, values, J, ctx):
         average = ctx["average"]
         if np.any(values["white_density"] > 0) and ctx.get("dt") is None:
-            raise ValueError("dt: white noise given as a density (noise_density) needs the sample interval dt (s) "
+            raise InputError("dt", "white noise given as a density (noise_density) needs the sample interval dt (s) "
                              "for the budget of a sample")
         sigma = white_sigma_of(values, ctx.get("dt"))
         cov = gram(J, sigma**2 / average)
@@ -158,7 +159,7 @@ class _Noise(Source):
     def from_config(self, table, array, where):
         given = [k for k in ("resolution", "noise", "noise_density") if k in table]
         if len(given) > 1:
-            raise ValueError(f"{where} {given[1]}: give either resolution (m/s^2, norm), noise (m/s^2 per element "
+            raise InputError(f"{where} {given[1]}", "give either resolution (m/s^2, norm), noise (m/s^2 per element "
                              f"and sample) or noise_density (m/s^2/sqrt(Hz)), not {' and '.join(given)}")
         conv = {}
         if "noise_convention" in table:
@@ -168,12 +169,12 @@ class _Noise(Source):
             return {"noise_density": cfg_quantity(table["noise_density"], f"{where} noise_density",
                                                   "noise_density", per=array.n_elements, of=array.name), **conv}
         if conv:
-            raise ValueError(f"{where} noise_convention: applies to noise_density only")
+            raise InputError(f"{where} noise_convention", "applies to noise_density only")
         if "noise" in table:
             value = table["noise"]
             if isinstance(value, (list, tuple)):
                 if len(value) != array.n_elements:
-                    raise ValueError(f"{where} noise: expected one number or {array.n_elements} numbers "
+                    raise InputError(f"{where} noise", f"expected one number or {array.n_elements} numbers "
                                      f"(one per element of {array.name}), got {len(value)}")
                 return {"noise": np.array([cfg_quantity(v, f"{where} noise", "acceleration") for v in value])}
             return {"noise": cfg_quantity(value, f"{where} noise", "acceleration")}
