@@ -16,7 +16,8 @@ from __future__ import annotations
 
 __all__ = ["AllanMismatchWarning", "FirstOrderWarning", "IllConditionedArrayWarning", "ImplausibleInputWarning",
            "InputError", "InputTypeError", "LinearisationWarning", "RelaxationWarning", "ShortRunWarning",
-           "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "kind_name", "prefixed", "relabel"]
+           "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "is_labelled", "kind_name", "prefixed",
+           "relabel", "relabel_legacy"]
 
 
 class _Labelled:
@@ -98,6 +99,49 @@ def relabel(exc, names):
     """
     if isinstance(exc, _Labelled) and exc.parameter in names:
         return exc.relabel(names[exc.parameter])
+    return None
+
+
+def is_labelled(exc, prefix=""):
+    """Whether ``exc`` is an :class:`InputError` or :class:`InputTypeError` whose parameter starts with ``prefix``.
+
+    Parameters
+    ----------
+    exc : BaseException
+    prefix : str
+        ``'config '``: the error already names a configuration key.
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(exc, _Labelled) and exc.parameter.startswith(prefix)
+
+
+def relabel_legacy(exc, names):
+    """:func:`relabel`, also for a plain :class:`ValueError` whose text starts with ``"<name>:"``.
+
+    The one reading of a message's text left in the package: the bridge for the raises of
+    :mod:`errbudget.analysis.simulation` that are not :class:`InputError` yet (``motion: ...``,
+    ``errors: ...``); it goes once they are.
+
+    Parameters
+    ----------
+    exc : BaseException
+    names : dict of str to str
+        As for :func:`relabel`.
+
+    Returns
+    -------
+    InputError or InputTypeError or None
+    """
+    new = relabel(exc, names)
+    if new is not None or isinstance(exc, _Labelled) or type(exc) is not ValueError:
+        return new
+    text = str(exc)
+    for name, label in names.items():
+        if text.startswith(name + ":"):
+            return InputError(label, text[len(name) + 1:].lstrip())
     return None
 
 

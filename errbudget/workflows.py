@@ -8,10 +8,15 @@ section (:func:`check_report_work`, called by the parser).
 """
 from __future__ import annotations
 
-from .errors import InputError
+from .errors import relabel_legacy
 from ._validate import check_work
 
-__all__ = ["assess_config", "check_report_work", "report_config"]
+__all__ = ["ASSESS_LABELS", "assess_config", "check_report_work", "report_config"]
+
+#: the parameters of :func:`errbudget.experiments.assessment.assess` a configuration's sections give -> their
+#: labels in messages
+ASSESS_LABELS = {"motion": "config [motion]", "errors": "config [sensors]", "omega": "config [array]",
+                 "array": "config [array]"}
 
 
 def assess_config(cfg, mc=False, **kwargs):
@@ -41,13 +46,11 @@ def assess_config(cfg, mc=False, **kwargs):
                       estimator=r["estimator"], prior=r["prior"], seed=r["seed"], mc=mc,
                       full_scale=getattr(cfg.errors, "full_scale", None),
                       **{**cfg.report_options, **kwargs})
-    except ValueError as exc:
-        msg = str(exc)
-        for name, sec in (("motion:", "motion"), ("errors:", "sensors"), ("omega:", "array"),
-                          ("array:", "array")):
-            if msg.startswith(name):
-                raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
-        raise
+    except ValueError as exc:  # the parameters of assess that the configuration's sections give
+        new = relabel_legacy(exc, ASSESS_LABELS)
+        if new is None:
+            raise
+        raise new from None
 
 
 def report_config(cfg, out, mc=False, force=False, command=None, date=None, **kwargs):

@@ -236,24 +236,25 @@ def cluster_errors(given_tls):
     -------
     contextlib.AbstractContextManager
     """
-    prefixes = {"scheduler:": "option --scheduler:", "out:": "option --out:"}
+    from ..errors import relabel
+
+    labels = {"scheduler": "option --scheduler", "out": "option --out"}
     if given_tls:
-        prefixes.update({"security: tls_ca_file": "option --tls-ca-file:",
-                         "security: tls_client_cert": "option --tls-cert (or --tls-key):"})
+        labels.update({"security.tls_ca_file": "option --tls-ca-file",
+                       "security.tls_client_cert": "option --tls-cert (or --tls-key)"})
     else:
-        prefixes.update({"security: tls_ca_file": "Dask's configuration distributed.comm.tls.ca-file:",
-                         "security: tls_client_cert": "Dask's configuration distributed.comm.tls.client.cert:"})
+        labels.update({"security.tls_ca_file": "Dask's configuration distributed.comm.tls.ca-file",
+                       "security.tls_client_cert": "Dask's configuration distributed.comm.tls.client.cert"})
 
     @contextlib.contextmanager
     def ctx():
         try:
             yield
         except ValueError as exc:
-            msg = str(exc)
-            for name, option in prefixes.items():
-                if msg.startswith(name):
-                    raise ValueError(f"{option}{msg[len(name):].removeprefix(':')}") from None
-            raise
+            new = relabel(exc, labels)
+            if new is None:
+                raise
+            raise new from None
     return ctx()
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, relabel_legacy
 from ..estimation.priors import PRIORS
 from ..estimation.registry import METHODS
 from .common import FORCE as _FORCE
@@ -67,11 +67,12 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
                 s = simulate_to_file(path, cfg.array, cfg.motion, cfg.errors, **cfg.run, progress=not no_progress,
                                      metadata=meta, overwrite=force)
             except ValueError as exc:  # the motion and the errors are the configuration's (as RunConfig.simulate)
-                msg = str(exc)
-                for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
-                    if msg.startswith(name):
-                        raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
-                raise
+                from ..config import SIMULATE_LABELS
+
+                new = relabel_legacy(exc, SIMULATE_LABELS)
+                if new is None:
+                    raise
+                raise new from None
         else:
             result = cfg.simulate(progress=not no_progress)
             result.save(path, metadata=meta, overwrite=force)

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from ..errors import InputError, InputTypeError, is_labelled, relabel_legacy
 from .._validate import as_bool
 from ..estimation.priors import PRIORS, GyroPrior
 from ..estimation.registry import METHODS, get_estimator
@@ -76,6 +76,7 @@ __all__ = [
     "MOTION_KINDS",
     "PRIORS",
     "RunConfig",
+    "SIMULATE_LABELS",
     "config_from_dict",
     "config_keys",
     "describe_errors",
@@ -95,6 +96,8 @@ _RUN_KEYS = tuple(k.key for k in CONFIG_KEYS["run"])
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor", "nonlinear")
 
 _RUN_DEFAULTS = {k.key: k.default for k in CONFIG_KEYS["run"]}
+#: the parameters of :func:`errbudget.simulate` a configuration's sections give -> their labels in messages
+SIMULATE_LABELS = {"motion": "config [motion]", "errors": "config [sensors]"}
 
 
 # ----------------------------------------------------------------- value checks
@@ -121,10 +124,9 @@ def _parse_array(table, base_dir):
         # layout == "file"
         return _array_from_file(rest, base_dir, where)
     except (ValueError, TypeError) as exc:
-        if str(exc).startswith("config "):
+        if is_labelled(exc, "config "):  # a key of the section named already
             raise
-        msg = str(exc)
-        raise InputError(where, f"{msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
+        raise InputError(where, exc.message if is_labelled(exc) and exc.parameter == "array" else str(exc)) from None
 
 
 def _elements(data, where, name, required):
@@ -156,18 +158,17 @@ def _array_from_file(rest, base_dir, where):
     path = Path(name)
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
-    label = f"{where} file: {str(path)!r}"
-    text = _read_text(path, label)
+    text = _read_text(path, f"{where} file: {str(path)!r}")
     kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
         data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except ValueError as exc:  # also tomllib.TOMLDecodeError, json.JSONDecodeError
-        raise ValueError(f"{label} is not valid {kind} ({exc})") from None
+        raise InputError(f"{where} file", f"{str(path)!r} is not valid {kind} ({exc})") from None
     except RecursionError:
-        raise ValueError(f"{label} is not valid {kind} (nested too deeply)") from None
+        raise InputError(f"{where} file", f"{str(path)!r} is not valid {kind} (nested too deeply)") from None
     fwhere = f"{where} file {path.name}:"
     if not isinstance(data, dict):
-        raise ValueError(f"{fwhere} expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
+        raise InputError(fwhere[:-1], f"expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
     _check_keys(data, _ARRAY_FILE_KEYS, fwhere)
     aname = data.get("name", path.stem)
     if not isinstance(aname, str):
@@ -206,9 +207,9 @@ def _parse_motion(table):
 
         return paper_trajectory(w, duration=span)
     except (ValueError, TypeError) as exc:
-        if str(exc).startswith("config "):
+        if is_labelled(exc, "config "):  # a key of the section named already
             raise
-        raise InputError(where, f"{exc}") from None
+        raise InputError(where, str(exc)) from None
 
 
 def _parse_sensors(table, array):
@@ -260,6 +261,8 @@ def _parse_gyroscope(table):
     try:
         return Gyroscope.from_datasheet(**table)
     except (ValueError, TypeError) as exc:
+        if isinstance(exc, (InputError, InputTypeError)):  # the datasheet's key, in the section
+            raise InputError(f"config [gyroscope] {exc.parameter}", exc.message, exc.unit) from None
         raise ValueError(f"config [gyroscope] {exc}") from None
 
 
@@ -312,27 +315,27 @@ def _run_kwargs(settings, motion, label, gyroscope=None):
     ratio = s["duration"] / s["dt"]
     if not ratio <= MAX_SAMPLES:  # also inf (dt = 5e-324, duration = 1e300): no int(inf)
         first, second = sorted((label("duration"), label("dt")), key=lambda x: not x.startswith("option"))
-        raise ValueError(f"{first}, {second}: {s['duration']:g} s at dt = {s['dt']:g} s is "
+        raise InputError(f"{first}, {second}", f"{s['duration']:g} s at dt = {s['dt']:g} s is "
                          f"{ratio:.3g} samples, more than {MAX_SAMPLES:.3g}")
     n = int(round(ratio))
     if n < 1:
-        raise ValueError(f"{label('duration')}: {s['duration']:g} s is shorter than one sample (dt = {s['dt']:g} s)")
+        raise InputError(label("duration"), f"{s['duration']:g} s is shorter than one sample (dt = {s['dt']:g} s)")
     last = (n - 1) * s["dt"]
     if last > motion.duration * (1 + 1e-12):
-        raise ValueError(f"{label('duration')}: {s['duration']:g} s (last sample at {last:g} s) is longer than "
+        raise InputError(label("duration"), f"{s['duration']:g} s (last sample at {last:g} s) is longer than "
                          f"the motion {motion!r}, defined for {motion.duration:g} s")
     if gyroscope is not None:
         if s["prior"] != "gyro":
-            raise ValueError(f"{label('prior')}: the [gyroscope] section is the run's prior only with prior = "
+            raise InputError(label("prior"), f"the [gyroscope] section is the run's prior only with prior = "
                              f"\"gyro\", got {s['prior']!r}")
         if "gyro_noise" in settings:
-            raise ValueError(f"{label('gyro_noise')}: the [gyroscope] section gives the gyroscope; leave gyro_noise "
+            raise InputError(label("gyro_noise"), "the [gyroscope] section gives the gyroscope; leave gyro_noise "
                              "out")
         prior = gyroscope
     else:
         prior = GyroPrior(s["gyro_noise"]) if s["prior"] == "gyro" else s["prior"]
     if get_estimator(s["estimator"]).needs_gyroscope and gyroscope is None:
-        raise ValueError(f"{label('estimator')}: {s['estimator']!r} fuses a gyroscope with the array; give a "
+        raise InputError(label("estimator"), f"{s['estimator']!r} fuses a gyroscope with the array; give a "
                          "[gyroscope] section and prior = \"gyro\"")
     return {"duration": s["duration"], "dt": s["dt"], "estimator": s["estimator"], "prior": prior,
             "seed": s["seed"], "chunk": s["chunk"]}
@@ -445,11 +448,10 @@ class RunConfig:
         try:
             return simulate(self.array, self.motion, self.errors, **{**self.run, **kwargs}, progress=progress)
         except ValueError as exc:  # the motion and the errors are the configuration's
-            msg = str(exc)
-            for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
-                if msg.startswith(name):
-                    raise InputError(f"config [{sec}]", f"{msg[len(name):].lstrip()}") from None
-            raise
+            new = relabel_legacy(exc, SIMULATE_LABELS)
+            if new is None:
+                raise
+            raise new from None
 
     def defaults_for(self, run_keys):
         """:attr:`defaults` without the ``[run]`` keys a result does not use.

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, is_labelled
 from ..estimation.priors import GyroPrior
 from ..model.sources import SOURCES
 from .files import read_text
@@ -74,7 +74,7 @@ def document_of(cfg):
     try:
         back = config_from_dict(doc)
     except (ValueError, TypeError) as exc:
-        if doc.get("array", {}).get("layout") == "elements" and str(exc).startswith("config [array]"):
+        if doc.get("array", {}).get("layout") == "elements" and is_labelled(exc, "config [array]"):
             raise InputError(where, f"no longer holds the array of this configuration ({exc})") from None
         raise InputError("config", f"the document does not rebuild this configuration ({exc})") from None
     a, b = cfg.array, back.array

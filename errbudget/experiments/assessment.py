@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from ..errors import InputError, InputTypeError, is_labelled
 from .._validate import SignFlipWarning, as_array, as_bool, as_int, as_nonnegative, as_positive, as_seed
 from ..analysis.allan_budget import allan_budget, compare_with_run
 from ..analysis.ensemble import ensemble
@@ -544,9 +544,9 @@ def _configured_run(array, motion, errors, omega, alpha, opt, s_run):
         try:
             b = budget(array, omega, errors, alpha=alpha, estimator=lin_est, duration=T, dt=dt)
         except ValueError as e:  # the budget's omega is the motion's at t = 0 here
-            if not str(e).startswith("omega:"):
+            if not (is_labelled(e) and e.parameter == "omega"):
                 raise
-            raise InputError("motion", f"at t = 0, {str(e)[len('omega: '):]}") from None
+            raise InputError("motion", f"at t = 0, {e.message}") from None
         allan = allan_budget(array, errors, omega, estimator=lin_est, dt=dt)
         gyro = GyroscopeSection(allan, allan.datasheet(0, "given", "axis"), allan.datasheet(0, "given", "total"))
         seed_run = int(s_run.generate_state(1)[0])

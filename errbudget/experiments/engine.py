@@ -97,14 +97,14 @@ def _check_tls_files(security):
     try:
         ssl.create_default_context(**({"cadata": ca} if "\n" in ca else {"cafile": ca}))
     except (OSError, ValueError) as exc:  # ssl.SSLError is an OSError
-        raise InputError("security", f"tls_ca_file {_shown(ca)}: not a readable PEM CA certificate "
+        raise InputError("security.tls_ca_file", f"{_shown(ca)}: not a readable PEM CA certificate "
                          f"({_detail(exc)})") from None
     try:
         security.get_connection_args("client")
     except (OSError, ValueError) as exc:
         key = security.tls_client_key
         key = "no key file: the key in the certificate's" if key is None else f"key {_shown(key)}"
-        raise InputError("security", f"tls_client_cert {_shown(security.tls_client_cert)} ({key}): not a readable "
+        raise InputError("security.tls_client_cert", f"{_shown(security.tls_client_cert)} ({key}): not a readable "
                          f"PEM certificate and its private key ({_detail(exc)})") from None
 
 

@@ -288,8 +288,8 @@ class Array:
                 mode = "nonlinear"
                 pinv = np.zeros((N_UNKNOWNS, len(pos)))
             else:
-                raise ValueError(
-                    f"array: the readings determine rank {rank} of the 12 unknowns "
+                raise InputError(
+                    "array", f"the readings determine rank {rank} of the 12 unknowns "
                     f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
                     f"unobserved (nine single-axis layout). "
                     + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")

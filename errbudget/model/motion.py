@@ -128,8 +128,8 @@ class Motion:
         if not duration <= TIME_MAX:
             raise InputError("duration", f"{duration:g} s is beyond the motions' range of times ({TIME_MAX:g} s)")
         if duration > self.duration * (1 + 1e-12):
-            raise ValueError(
-                f"duration: {duration:g} s is longer than the motion {self!r}, defined for {self.duration:g} s"
+            raise InputError(
+                "duration", f"{duration:g} s is longer than the motion {self!r}, defined for {self.duration:g} s"
             )
 
 

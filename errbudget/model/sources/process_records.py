@@ -175,6 +175,8 @@ class _ProcessRecord(Source):
         try:
             return {self.name: self.spec(**kw)}
         except (TypeError, ValueError) as exc:  # the spec names its field
+            if isinstance(exc, (InputError, InputTypeError)):
+                raise InputError(f"{label}.{exc.parameter}", exc.message, exc.unit) from None
             raise ValueError(f"{label}.{exc}") from None
 
     def describe(self, errors):
