@@ -65,7 +65,7 @@ import click
 
 from ._version import __version__
 from .commands.common import OUTPUTS as _OUTPUTS
-from .commands.common import InputError
+from .commands.common import UsageInputError
 from .commands.common import input_errors as _input_errors  # noqa: F401  (tests/test_cli.py)
 from .commands.common import interrupted as _interrupted
 from .commands.paper import (all_cmd, directions_cmd, fig3a_cmd, fig3b_cmd, fig4_cmd,  # noqa: F401  (cli.fig3a_cmd)
@@ -73,7 +73,7 @@ from .commands.paper import (all_cmd, directions_cmd, fig3a_cmd, fig3b_cmd, fig4
 from .commands.run import budget_cmd, datasheet_cmd, report_cmd, simulate_cmd
 from .commands.sweep_design import design_cmd, sweep_cmd
 
-__all__ = ["InputError", "main"]
+__all__ = ["UsageInputError", "main"]
 
 
 # ------------------------------------------------------------------------------ signals and exit statuses

@@ -499,9 +499,9 @@ def test_an_error_raised_while_ctrl_c_is_handled_is_still_the_interrupt(tmp_path
                                                   "as it was).", res.output
     assert list(tmp_path.iterdir()) == []
     # the mechanism is zipfile's: without the interrupt's context the same ValueError is an input error
-    from errbudget.cli import InputError, _input_errors
+    from errbudget.cli import UsageInputError, _input_errors
 
-    with pytest.raises(InputError):
+    with pytest.raises(UsageInputError):
         with _input_errors():
             raise ValueError("Can't close the ZIP file")
 

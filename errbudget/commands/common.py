@@ -8,12 +8,13 @@ from pathlib import Path
 
 import click
 
-__all__ = ["FORCE", "OUTPUTS", "TLS_OPTIONS", "InputError", "check_outputs", "cluster_errors", "g", "input_errors",
-           "interrupted", "invocation", "security_from_options", "tls", "vec", "will_write", "wrote"]
+__all__ = ["FORCE", "OUTPUTS", "TLS_OPTIONS", "UsageInputError", "check_outputs", "cluster_errors", "g",
+           "input_errors", "interrupted", "invocation", "security_from_options", "tls", "vec", "will_write", "wrote"]
 
 
-class InputError(click.ClickException):
-    """A bad input reported as ``Error: <message>`` on one line, exit code 2.
+class UsageInputError(click.ClickException):
+    """A bad input reported as ``Error: <message>`` on one line, exit code 2 (click's form of the library's
+    :class:`errbudget.errors.InputError`, which :func:`input_errors` turns into this).
 
     Parameters
     ----------
@@ -29,7 +30,7 @@ class InputError(click.ClickException):
 
 @contextlib.contextmanager
 def input_errors():
-    """Turn the library's ValueError/TypeError (and file errors) into :class:`InputError`; an error raised while an
+    """Turn the library's ValueError/TypeError (and file errors) into :class:`UsageInputError`; an error raised while an
     interrupt was being handled stays the interrupt (exit status 128 + its signal, see :mod:`errbudget.cli`).
 
     Yields
@@ -44,13 +45,13 @@ def input_errors():
         ki = interrupted(exc)
         if ki is not None:
             raise Interrupted(getattr(ki, "signum", signal.SIGINT)) from exc
-        raise InputError(str(exc)) from None
+        raise UsageInputError(str(exc)) from None
     except OSError as exc:
         ki = interrupted(exc)
         if ki is not None:
             raise Interrupted(getattr(ki, "signum", signal.SIGINT)) from exc
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        raise InputError(f"{where}{exc.strerror or exc}") from None
+        raise UsageInputError(f"{where}{exc.strerror or exc}") from None
 
 
 def interrupted(exc, start="context"):
