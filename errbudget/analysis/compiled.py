@@ -562,7 +562,7 @@ class CompiledArray:
                                        None if specific_force is None else np.reshape(specific_force, (1, 3)))
         return w_hat[0], {k: v[0] for k, v in J.items()}
 
-    def jacobians_many(self, omega, alpha=None, specific_force=None):
+    def jacobians_many(self, omega, alpha=None, specific_force=None, *, checked=False):
         """Vectorised :meth:`jacobians` over n configurations (``Function.map``).
 
         Parameters
@@ -571,6 +571,9 @@ class CompiledArray:
             rad/s.
         alpha, specific_force : array_like, shape (n, 3) or (3,), optional
             rad/s^2, m/s^2.
+        checked : bool
+            The inputs are checked already (finite float ndarrays, ``omega`` of shape (n, 3)): the caller, a
+            public function, validated them once.
 
         Returns
         -------
@@ -579,16 +582,17 @@ class CompiledArray:
         """
         from ..model.kinematics import W_matrix
 
-        w = as_vectors(omega, "omega").reshape(-1, 3)
+        check = (lambda x, name: x) if checked else as_array  # noqa: E731
+        w = omega if checked else as_vectors(omega, "omega").reshape(-1, 3)
         n = len(w)
-        a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(as_array(alpha, "alpha"), (n, 3))
-        s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(as_array(specific_force, "specific_force"),
+        a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(check(alpha, "alpha"), (n, 3))
+        s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(check(specific_force, "specific_force"),
                                                                           (n, 3))
         if np.any(np.all(w == 0, axis=1)):
             raise InputError("omega", "|omega| = 0; the estimator's Jacobian needs a direction")
         arr = self.array
         E = arr.n_elements
-        est = evaluate(self._estimator, (W_matrix(w).reshape(n, 9), w), 30, self._maps)
+        est = evaluate(self._estimator, (W_matrix(w, checked=True).reshape(n, 9), w), 30, self._maps)
         rep = lambda v: np.repeat(v, E, axis=0)  # noqa: E731  (configuration-major, element-minor)
         til = lambda v: np.tile(v, (n, 1))  # noqa: E731
         Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,

@@ -443,12 +443,15 @@ def _refuse_overflow(rows, J, w, al, s_force, estimator, mode, duration):
                      f"{_where(idx, w)}); its second moment is beyond the float range")
 
 
-def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None):
-    """The rows of every active source for n configurations, and the assumptions stated."""
+def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None, single=False):
+    """The rows of every active source for n configurations, and the assumptions stated: the checks of
+    :func:`budget` (``single``: omega of shape (3,)) and :func:`covariances_many`, made once; what it calls trusts
+    them."""
+    w = as_vector(omega, "omega") if single else None  # in the order budget() has always checked them
     check_array(array)
     if not isinstance(errors, SensorErrors):
         raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
-    w = as_vectors(omega, "omega").reshape(-1, 3)
+    w = (as_vectors(omega, "omega") if w is None else w).reshape(-1, 3)
     n = len(w)
     # the peak of the rows and Jacobians of n configurations (measured with tracemalloc: 4.6 kB a configuration for
     # the paper's 12 elements, 28 kB for 120): 256 (8 + E) bytes
@@ -481,9 +484,9 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None)
     if errors.gravity is not None:
         s_force = s_force - errors.gravity  # body = world frame at t = 0
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # a singular linearisation: refused below
-        _, J = comp.jacobians_many(w, al, s_force)
+        _, J = comp.jacobians_many(w, al, s_force, checked=True)
     _refuse_singular(J, w, record, array.mode)
-    worst = worst_axis_for(errors, array, w, estimator)
+    worst = worst_axis_for(errors, array, w, estimator, checked=True)
     real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     ctx = {"average": average, "duration": duration, "dt": dt, "worst_axes": worst, "array": array,
            "s_force": s_force, "blocks": J, "assumptions": []}
@@ -570,7 +573,7 @@ def budget(array, omega, errors, alpha=None, estimator="rotated", average=1, dur
     record = ESTIMATORS.get(estimator) if isinstance(estimator, str) else estimator
     if isinstance(record, Estimator) and record.linearisation == "steady_state":
         return _steady_state_budget(array, as_vector(omega, "omega"), errors, record, dt, alpha, average, duration)
-    w, rows, assumptions = _moments(array, as_vector(omega, "omega"), errors, alpha, estimator, average, duration, dt)
+    w, rows, assumptions = _moments(array, omega, errors, alpha, estimator, average, duration, dt, single=True)
     if not rows:
         assumptions.append("no error source given")
     cov, offset = _total(rows, 1)

@@ -107,10 +107,13 @@ def estimator_jacobian(omega, estimator="rotated", offdiag=False):
     TypeError
         Naming ``estimator`` or ``offdiag``: a wrong type.
     """
+    return _estimator_jacobian(as_vectors(omega, "omega"), _check_estimator(estimator), offdiag)
+
+
+def _estimator_jacobian(w, est, offdiag):
+    """:func:`estimator_jacobian` of a checked omega (3,) or (n, 3) and estimator."""
     from .compiled import estimator_function, evaluate
 
-    w = as_vectors(omega, "omega")
-    est = _check_estimator(estimator)
     if est.is_filter:
         raise InputError("estimator", f"{est.name!r} is a filter: its error is not a function of one sample's W "
                          "(its steady state is errbudget.estimation.fusion's)")
@@ -123,7 +126,7 @@ def estimator_jacobian(omega, estimator="rotated", offdiag=False):
     if np.any(np.all(w == 0, axis=1)):
         raise InputError("omega", "|omega| = 0; the estimator's Jacobian needs a direction")
     u, k = _binary_scale(w)  # exact: W(u) = W(w) 4^-k neither overflows nor underflows
-    W = W_matrix(u).reshape(-1, 9)
+    W = W_matrix(u, checked=True).reshape(-1, 9)
     out = evaluate(estimator_function(est, offdiag), (W, u), 30)
     J = _unscale(out[:, 3:].reshape(-1, 9, 3).transpose(0, 2, 1), k)
     _check_finite_jacobian(out[:, 3:], w, est.name, single)
@@ -158,12 +161,16 @@ def readings_jacobian(array, omega, estimator="rotated", sigma=None):
     """
     check_array(array)
     est = _check_estimator(estimator)
-    w = as_vectors(omega, "omega")
+    return _readings_jacobian(array, as_vectors(omega, "omega"), est, sigma)
+
+
+def _readings_jacobian(array, w, est, sigma):
+    """:func:`readings_jacobian` of a checked array, omega (3,) or (n, 3) and estimator."""
     if est.is_filter:
         raise InputError("estimator", f"{est.name!r} is a filter: its error is not a function of one sample's readings")
     if est.consumes == "W":
         est.check(array)
-        FW = estimator_jacobian(w, est, array.mode == "offdiag")
+        FW = _estimator_jacobian(w, est, array.mode == "offdiag")
         with np.errstate(over="ignore", invalid="ignore"):  # finite FW whose product overflows: refused below
             J = FW @ array.pinv[:9]
         _check_finite_jacobian(J.reshape(-1, *J.shape[-2:]), w.reshape(-1, 3), est.name, w.ndim == 1)
@@ -221,7 +228,11 @@ def drift_gain_matrix(array, omega, estimator="rotated", sigma=None):
         rad/s per (m/s^2).
     """
     check_array(array)
-    w = as_vector(omega, "omega")
+    return _drift_gain(array, as_vector(omega, "omega"), estimator, sigma)
+
+
+def _drift_gain(array, w, estimator, sigma):
+    """:func:`drift_gain_matrix` of a checked array and omega (3,)."""
     if not np.any(w):
         raise InputError("omega", "|omega| = 0 at t = 0, so there is no worst drift axis; give BiasDrift(axis=...)")
     if sigma is not None:  # checked even where the estimator does not weigh by it
@@ -230,9 +241,10 @@ def drift_gain_matrix(array, omega, estimator="rotated", sigma=None):
 
 
 def _pattern_gain(array, omega, estimator, sigma):
-    """The drift gain of the paper's pattern, for omega (3,) or a stack (n, 3): shape (3, 3) or (n, 3, 3)."""
+    """The drift gain of the paper's pattern, for a checked omega (3,) or a stack (n, 3): shape (3, 3) or
+    (n, 3, 3)."""
     sign = np.where(array.sensor == 0, 1.0, -1.0)
-    J = readings_jacobian(array, omega, estimator, sigma)
+    J = _readings_jacobian(array, omega, _check_estimator(estimator), sigma)
     with np.errstate(over="ignore", invalid="ignore"):  # a product beyond float range: the callers refuse it
         return J @ (array.directions * sign[:, None])
 
@@ -267,7 +279,13 @@ def worst_bias_axis(array, omega, estimator="rotated", sigma=None):
         Naming ``omega``: ``|omega| = 0``, or a point where the estimator has no finite
         sensitivity (no worst axis exists there: give ``BiasDrift(axis=...)``).
     """
-    J = drift_gain_matrix(array, omega, estimator, sigma)
+    check_array(array)
+    return _worst_bias_axis(array, as_vector(omega, "omega"), estimator, sigma)
+
+
+def _worst_bias_axis(array, omega, estimator, sigma):
+    """:func:`worst_bias_axis` of a checked array and omega (3,)."""
+    J = _drift_gain(array, omega, estimator, sigma)
     with np.errstate(over="ignore", invalid="ignore"):
         finite = bool(np.all(np.isfinite(J)))
         try:
@@ -300,7 +318,7 @@ def _canonical_axis(sv, Vt, rtol=1e-9):
     return u if first > 0 else -u
 
 
-def worst_axis_for(errors, array, omega, estimator="rotated"):
+def worst_axis_for(errors, array, omega, estimator="rotated", *, checked=False):
     """The axis a 'worst' drift without one takes for this array at ``omega``, else None.
 
     Parameters
@@ -310,6 +328,9 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
     omega : array_like, shape (3,) or (n, 3)
         rad/s: the run's initial omega, or one per configuration.
     estimator : str
+    checked : bool
+        ``omega`` is checked already (a finite float ndarray of shape (3,) or (n, 3)) and ``array`` an Array: the
+        caller, a public function, validated them once.
 
     Returns
     -------
@@ -320,10 +341,12 @@ def worst_axis_for(errors, array, omega, estimator="rotated"):
         raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     if not errors.needs_worst_axis:
         return None
-    w = as_vectors(omega, "omega")
+    w = omega if checked else as_vectors(omega, "omega")
+    if not checked:
+        check_array(array)
     sigma = errors.noise if errors.noise is not None and np.all(np.asarray(errors.noise) > 0) else None
     if w.ndim == 1:
-        return worst_bias_axis(array, w, estimator, sigma)[0]
+        return _worst_bias_axis(array, w, estimator, sigma)[0]
     if np.any(np.all(w == 0, axis=1)):
         raise InputError("omega", "|omega| = 0 in a row, so there is no worst drift axis; give BiasDrift(axis=...)")
     _, sv, Vt = np.linalg.svd(_pattern_gain(array, w, estimator, sigma))  # (n, 3, 3)

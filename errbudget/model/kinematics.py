@@ -99,7 +99,11 @@ def omega_squared(omega):
     -------
     ndarray, shape (..., 3, 3)
     """
-    w = _last3(omega, "omega")
+    return _omega_squared(_last3(omega, "omega"))
+
+
+def _omega_squared(w):
+    """:func:`omega_squared` of a checked float array (..., 3)."""
     with np.errstate(over="ignore", invalid="ignore"):
         outer = w[..., :, None] * w[..., None, :]
         out = outer - np.einsum("...i,...i->...", w, w)[..., None, None] * np.eye(3)
@@ -122,7 +126,7 @@ def _alpha_like(alpha, w):
     return a
 
 
-def W_matrix(omega, alpha=None):
+def W_matrix(omega, alpha=None, *, checked=False):
     """The matrix W of the package convention, ``[alpha]x + [omega]x^2``.
 
     Parameters
@@ -131,6 +135,9 @@ def W_matrix(omega, alpha=None):
         Angular velocity in the body frame, rad/s.
     alpha : array_like, shape (3,) or (n, 3), optional
         Angular acceleration in the body frame, rad/s^2 (default zero).
+    checked : bool
+        ``omega`` is checked already (a finite float ndarray of shape (3,) or (n, 3)): the caller, a public
+        function, validated it once.
 
     Returns
     -------
@@ -143,8 +150,8 @@ def W_matrix(omega, alpha=None):
         If ``omega`` or ``alpha`` is not finite or has the wrong shape, or W overflows
         (``|omega|`` above ~1.3e154 rad/s).
     """
-    w = as_vectors(omega, "omega")
-    W = omega_squared(w)
+    w = omega if checked else as_vectors(omega, "omega")
+    W = _omega_squared(w)
     if alpha is not None:
         a = _alpha_like(alpha, w)
         with np.errstate(over="ignore", invalid="ignore"):
