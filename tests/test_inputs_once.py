@@ -97,3 +97,72 @@ def test_the_checks_still_refuse_a_bad_omega():
         eb.budget(array, [0.5, np.nan, 0.3], errors)
     with pytest.raises(ValueError, match=r"^omega: \|omega\| = 0; a budget needs a non-zero angular velocity$"):
         eb.budget(array, [0.0, 0.0, 0.0], errors)
+
+
+# ----------------------------------------------------------------------------- the noise density
+def test_a_configured_noise_density_is_parsed_once(monkeypatch, tmp_path):
+    """The text of ``noise_density`` is read once (by the configuration), whatever the run does with it after."""
+    from errbudget import units
+    from errbudget.config import load_config
+
+    parsed = Counter()
+    original = units._from_string
+
+    def counting(text, target, name):
+        parsed[(target.kind.name, name)] += 1
+        return original(text, target, name)
+
+    monkeypatch.setattr(units, "_from_string", counting)
+    path = tmp_path / "c.toml"
+    path.write_text('[sensors]\npreset = "paper"\nnoise_density = "25 ug/sqrt(Hz)"\n'
+                    '[run]\nduration = 20.0\ndt = 0.25\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cfg = load_config(path)
+        eb.budget(cfg.array, [0.5, 0.4, 0.3], cfg.errors, dt=0.25, duration=20.0)
+        cfg.simulate()
+    assert parsed == Counter({("noise_density", "config [sensors] noise_density"): 1}), parsed
+    assert cfg.errors.noise_density == units.to_si("25 ug/sqrt(Hz)", "noise_density", "noise_density")
+
+
+def test_the_white_noise_per_sample_is_units_white_sigma(monkeypatch):
+    """Every per-sample sigma of a density comes from errbudget.units.white_sigma (the one conversion)."""
+    from errbudget import units
+    from errbudget.model.sources import element_white_sigma
+    from errbudget.model.noise import White
+
+    calls = Counter()
+    original = units.white_sigma
+
+    def counting(density, dt, convention="ieee952"):
+        calls["white_sigma"] += 1
+        return original(density, dt, convention)
+
+    for modname, mod in list(sys.modules.items()):
+        if (modname == "errbudget" or modname.startswith("errbudget.")) and vars(mod).get("white_sigma") is original:
+            monkeypatch.setattr(mod, "white_sigma", counting)
+    array = eb.Array.paper(1.0)
+    errors = eb.SensorErrors(noise_density="25 ug/sqrt(Hz)")
+    calls.clear()
+    sigma = element_white_sigma(errors, array, 0.25)
+    assert calls["white_sigma"] >= 1
+    assert np.array_equal(sigma, np.full(array.n_elements, original(errors.noise_density, 0.25)))
+    calls.clear()
+    draw, value = White().stream(np.array([2.0, 3.0]), 0.25, np.random.default_rng(0))
+    assert calls["white_sigma"] == 1
+    z = draw(0, 4)
+    assert np.array_equal(value(0, 4, z.copy()), z * original(np.array([2.0, 3.0]), 0.25))
+
+
+def test_no_module_but_units_divides_by_sqrt_dt():
+    """The conversion N / sqrt(dt) is written once, in errbudget.units (a source scan of the package)."""
+    import re
+    from pathlib import Path
+
+    root = Path(eb.__file__).parent
+    pattern = re.compile(r"/\s*(np|math|numpy)\.sqrt\(\s*(self\.)?dt\s*\)")
+    found = [f"{p.relative_to(root)}:{i}" for p in sorted(root.rglob("*.py")) if p.name != "units.py"
+             for i, line in enumerate(p.read_text().splitlines(), 1)
+             if pattern.search(line.split("#")[0]) and not line.lstrip().startswith(('"', "'", "``"))]
+    assert not found, found
+    assert pattern.search("sigma = density / np.sqrt(dt)")  # the scan sees the form it forbids

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError, InputTypeError
-from ..units import from_si
+from ..units import from_si, white_density
 
 __all__ = ["GRADES_SOURCE", "GRADE_COLOURS", "GYRO_GRADES", "GYRO_UNITS", "accelerometer_rows", "allan_figure",
            "datasheet_dict", "datasheet_rows", "datasheet_text",
@@ -115,7 +115,7 @@ def accelerometer_rows(errors, dt):
             conv = errors.noise_convention
             note = "IEEE 952 N" if conv == "ieee952" else "one-sided ASD"
         else:
-            d = np.atleast_1d(errors.noise).astype(float) * np.sqrt(dt)
+            d = white_density(np.atleast_1d(errors.noise).astype(float), dt)
             note = f"from {float(np.max(errors.noise)):.3g} m/s^2 per sample at dt = {dt:g} s"
         rows.append(("white noise density", f"{_rng(d, 'ug/sqrt(Hz)')} ug/sqrt(Hz) ({note})"))
     b = errors.bias

@@ -13,6 +13,7 @@ import numpy as np
 
 from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_nonnegative
+from ...units import white_sigma
 from .base import ChunkOrder, NoiseProcess, ar1_stream
 from .theory import X_TINY, averaging_factors, check_dt, check_tau, check_tc, g_over_x2, gm_discrete
 
@@ -36,10 +37,10 @@ class White(NoiseProcess):
         return 1.0 / tau
 
     def _second_moment(self, t, dt):
-        return None if dt is None else 1.0 / dt  # sigma = N / sqrt(dt)
+        return None if dt is None else 1.0 / dt  # sigma^2 = N^2 / dt (errbudget.units.white_sigma, squared)
 
     def _stream(self, scale, dt, rng):
-        gain = scale / math.sqrt(dt)
+        gain = white_sigma(scale, dt)  # N / sqrt(dt): the one conversion
         C = len(scale)
         order = ChunkOrder()
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_nonnegative, as_vector
 
 __all__ = ["DAY", "STANDARD_GRAVITY", "PAPER_RESOLUTION", "PAPER_DRIFT_PER_DAY", "SOURCE_MAX", "ConfigKey", "Param",
@@ -163,6 +163,8 @@ def cfg_quantity(value, label, kind, plain_unit=None, per=None, of="", minimum=0
     if isinstance(value, str):
         try:
             return float(to_unit(value, kind, label, plain_unit or DIMENSIONS[kind].si, minimum=minimum))
+        except InputTypeError as exc:  # a configuration's bad value is a ValueError, its parameter kept
+            raise InputError(exc.parameter, exc.message, exc.unit) from None
         except TypeError as exc:
             raise ValueError(str(exc)) from None
     unit = plain_unit or DIMENSIONS[kind].si

@@ -28,7 +28,7 @@ def _check_noise(value):
 
 def white_sigma_of(values, dt):
     """White noise per sample of each element (m/s^2), shape (..., E): ``noise``, or ``N / sqrt(dt)`` of
-    ``noise_density`` (:func:`errbudget.units.white_sigma`; N already IEEE 952's).
+    ``noise_density`` (:func:`errbudget.units.white_sigma`, the one conversion; N already IEEE 952's).
 
     Parameters
     ----------
@@ -37,10 +37,12 @@ def white_sigma_of(values, dt):
     dt : float or None
         Sample interval, s (needed only for a density).
     """
+    from ...units import white_sigma
+
     dens = values["white_density"]
     if not np.any(dens > 0):
         return values["sigma"]
-    return values["sigma"] + dens / np.sqrt(dt)
+    return values["sigma"] + white_sigma(dens, dt)
 
 
 def _check_density(value):
@@ -135,8 +137,11 @@ class _Noise(Source):
         terms["add"] = terms["add"] + sym[0]
 
     def density(self, values, dt):
-        """IEEE 952's N of each element (m/s^2/sqrt(Hz)), shape (E,): given, or ``sigma sqrt(dt)``."""
-        return np.where(values["white_density"] > 0, values["white_density"], values["sigma"] * np.sqrt(dt))
+        """IEEE 952's N of each element (m/s^2/sqrt(Hz)), shape (E,): given, or ``sigma sqrt(dt)``
+        (:func:`errbudget.units.white_density`)."""
+        from ...units import white_density
+
+        return np.where(values["white_density"] > 0, values["white_density"], white_density(values["sigma"], dt))
 
     def allan_terms(self, errors, values, J, ctx):
         from ..noise import White
