@@ -24,7 +24,7 @@ import numpy as np
 from .errors import (ImplausibleInputWarning, InputError, InputTypeError, LinearisationWarning,  # noqa: F401
                      ShortRunWarning, SignFlipWarning, ValidityWarning)
 
-__all__ = ["as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
+__all__ = ["finite_real", "integer_digits", "as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
            "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes",
            "disk_limit", "check_disk", "work_limit", "check_work", "format_duration", "DOUBTFUL", "ValidityWarning",
            "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity",
@@ -166,6 +166,47 @@ def as_int(x, name, minimum=None, maximum=None):
     return x
 
 
+def finite_real(x):
+    """Read one real number: the package's one number parser (:func:`as_float`, the configuration's
+    ``number`` and ``cfg_number``, :mod:`errbudget.units`' plain numbers call it and word its refusal).
+
+    Parameters
+    ----------
+    x : object
+        A real number: an int or float, numpy's, a Fraction (not a bool, a string, a list or an array).
+
+    Returns
+    -------
+    (float or None, str or None)
+        The float and None; else the reason it is not a finite real number: ``(None, 'type')`` (not a real
+        number, or a bool), ``(None, 'overflow')`` (an integer beyond the float range) or ``(v, 'nonfinite')``
+        (NaN or infinite).
+    """
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+        return None, "type"
+    try:
+        v = float(x)
+    except OverflowError:  # an integer beyond the float range
+        return None, "overflow"
+    if not np.isfinite(v):
+        return v, "nonfinite"
+    return v, None
+
+
+def integer_digits(x):
+    """The number of decimal digits of an integer too large for a float, for messages.
+
+    Parameters
+    ----------
+    x : int
+
+    Returns
+    -------
+    int
+    """
+    return len(str(abs(int(x))))
+
+
 def as_float(x, name, unit=""):
     """A single finite real number (not a bool, a string, a list or an array).
 
@@ -181,17 +222,15 @@ def as_float(x, name, unit=""):
     -------
     float
     """
-    if isinstance(x, (bool, np.bool_)) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
-        if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "fiu":
-            x = x.item()
-        else:
-            raise InputTypeError(name, f"expected a number{' in ' + unit if unit else ''}, got {type(x).__name__} "
-                                       f"{x!r:.60}", unit or None)
-    try:
-        v = float(x)
-    except OverflowError:
-        raise InputError(name, f"{x!r:.60} is too large for a float", unit or None) from None
-    if not np.isfinite(v):
+    if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "fiu":
+        x = x.item()
+    v, why = finite_real(x)
+    if why == "type":
+        raise InputTypeError(name, f"expected a number{' in ' + unit if unit else ''}, got {type(x).__name__} "
+                                   f"{x!r:.60}", unit or None)
+    if why == "overflow":
+        raise InputError(name, f"{x!r:.60} is too large for a float", unit or None)
+    if why == "nonfinite":
         raise InputError(name, f"expected a finite number, got {v!r}", unit or None)
     return v
 

@@ -105,7 +105,7 @@ from decimal import ROUND_HALF_EVEN, Context, Decimal, localcontext
 import numpy as np
 
 from .errors import InputError, InputTypeError
-from ._validate import as_array, as_bool, as_choice
+from ._validate import as_array, as_bool, as_choice, finite_real, integer_digits
 
 __all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "from_si", "convert", "format_quantity",
            "kind_of_unit", "white_sigma", "white_density", "unit_registry"]
@@ -631,14 +631,12 @@ def to_unit(value, kind, name, unit, minimum=None, strictly_positive=False):
 def _numbers(value, name):
     if isinstance(value, (bool, np.bool_)):
         raise InputTypeError(name, f"expected a number, got bool {value!r}")
-    if isinstance(value, (numbers.Real, np.integer, np.floating)):
-        try:
-            v = float(value)
-        except OverflowError:  # an integer beyond the float range
-            raise InputError(name, f"expected a finite number, got an integer of {len(str(abs(int(value))))} "
-                             "digits") from None
-        if not math.isfinite(v):
-            raise InputError(name, f"expected a finite number, got {v!r}")
+    v, why = finite_real(value)  # the one number parser
+    if why == "overflow":
+        raise InputError(name, f"expected a finite number, got an integer of {integer_digits(value)} digits")
+    if why == "nonfinite":
+        raise InputError(name, f"expected a finite number, got {v!r}")
+    if why is None:
         return v
     if isinstance(value, np.ndarray) and value.dtype.kind == "b":
         raise InputTypeError(name, "expected numbers, got an array of bool")

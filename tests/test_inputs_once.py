@@ -166,3 +166,28 @@ def test_no_module_but_units_divides_by_sqrt_dt():
              if pattern.search(line.split("#")[0]) and not line.lstrip().startswith(('"', "'", "``"))]
     assert not found, found
     assert pattern.search("sigma = density / np.sqrt(dt)")  # the scan sees the form it forbids
+
+
+# ----------------------------------------------------------------------------- one number parser
+@pytest.mark.parametrize("value, why", [(2, None), (2.5, None), (np.float32(0.5), None), (np.int64(3), None),
+                                        (True, "type"), (np.bool_(False), "type"), ("1", "type"), ([1.0], "type"),
+                                        (None, "type"), (10 ** 400, "overflow"), (float("nan"), "nonfinite"),
+                                        (float("inf"), "nonfinite")])
+def test_the_number_readers_agree_with_the_one_parser(value, why):
+    """as_float, the configuration's number and cfg_number and units' plain numbers read a number as
+    errbudget._validate.finite_real does, each in its own words."""
+    from errbudget._validate import as_float, finite_real
+    from errbudget.config.values import number
+    from errbudget.model.sources.params import cfg_number
+    from errbudget.units import from_si
+
+    assert finite_real(value)[1] == why
+    readers = [lambda v: as_float(v, "x"), lambda v: number(v, "x"), lambda v: cfg_number(v, "x", minimum=None)]
+    if not isinstance(value, (str, list)):  # from_si reads a list as an array
+        readers.append(lambda v: from_si(v, "m"))
+    for read in readers:
+        if why is None:
+            assert read(value) == float(value)
+        else:
+            with pytest.raises((ValueError, TypeError), match=r"^(x|value): "):
+                read(value)

@@ -5,10 +5,10 @@ Each raises a ValueError whose message starts with the label it is given
 """
 from __future__ import annotations
 
-import math
 import numbers
 
 import numpy as np
+from .._validate import finite_real, integer_digits
 from ..errors import InputError
 
 __all__ = ["UNIT_KINDS", "check_keys", "check_used", "choices", "integer", "matrix", "number", "string", "table",
@@ -78,7 +78,8 @@ UNIT_KINDS = {"s": "time", "m": "length", "rad/s": "angular_rate"}
 
 
 def number(value, label, *, minimum=None, strict=False, unit=""):
-    """A finite real number (TOML integer or float, not a boolean), optionally bounded; for a key with a unit,
+    """A finite real number (TOML integer or float, not a boolean; read by :func:`errbudget._validate.finite_real`),
+    optionally bounded; for a key with a unit,
     also a string with a unit (``"2000 s"``, ``"5 cm"``, ``"0.01 deg/h"``), converted to the key's unit
     (:func:`errbudget.units.to_unit`: rounded to 15 significant digits, so that the same figure written
     either way gives the same float).
@@ -107,14 +108,12 @@ def number(value, label, *, minimum=None, strict=False, unit=""):
         from ..units import to_unit
 
         value = to_unit(value, UNIT_KINDS[unit], label, unit)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    x, why = finite_real(value)
+    if why == "type":
         raise InputError(label, f"expected a number{' (' + unit + ')' if unit else ''}, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:  # an integer beyond the float range
-        raise InputError(label, f"expected a finite number, got an integer of {len(str(abs(value)))} "
-                         "digits") from None
-    if not math.isfinite(x):
+    if why == "overflow":
+        raise InputError(label, f"expected a finite number, got an integer of {integer_digits(value)} digits")
+    if why == "nonfinite":
         raise InputError(label, f"expected a finite number, got {value!r}")
     if minimum is not None and (x <= minimum if strict else x < minimum):
         op = ">" if strict else ">="

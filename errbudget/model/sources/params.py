@@ -6,14 +6,13 @@ configuration's ``[sensors]`` table; the helpers below are the checks the record
 """
 from __future__ import annotations
 
-import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...errors import InputError, InputTypeError
-from ..._validate import as_array, as_nonnegative, as_vector
+from ..._validate import as_array, as_nonnegative, as_vector, finite_real
 
 __all__ = ["DAY", "STANDARD_GRAVITY", "PAPER_RESOLUTION", "PAPER_DRIFT_PER_DAY", "SOURCE_MAX", "ConfigKey", "Param",
            "bounded", "cfg_choice", "cfg_number", "cfg_quantity", "cfg_vector", "check_directions", "directions_of",
@@ -97,7 +96,8 @@ def optional_vector(name):
 
 
 def cfg_number(value, label, unit="", minimum=0.0):
-    """A finite real number >= minimum from a TOML value (not a boolean).
+    """A finite real number >= minimum from a TOML value (not a boolean; read by
+    :func:`errbudget._validate.finite_real`).
 
     Parameters
     ----------
@@ -114,11 +114,7 @@ def cfg_number(value, label, unit="", minimum=0.0):
     -------
     float
     """
-    try:
-        finite = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(float(value))
-    except OverflowError:  # an integer beyond float range
-        finite = False
-    if not finite:
+    if finite_real(value)[1] is not None:
         raise InputError(label, f"expected a finite number{' (' + unit + ')' if unit else ''}, got {value!r:.60}")
     if minimum is not None and value < minimum:
         raise InputError(label, f"expected a value >= {minimum:g}{' ' + unit if unit else ''}, got {value!r:.60}")
