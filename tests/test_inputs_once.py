@@ -191,3 +191,45 @@ def test_the_number_readers_agree_with_the_one_parser(value, why):
         else:
             with pytest.raises((ValueError, TypeError), match=r"^(x|value): "):
                 read(value)
+
+
+# ----------------------------------------------------------------------------- errors with structure
+def test_an_input_error_carries_its_parameter_and_unit():
+    import pickle
+
+    from errbudget._validate import as_positive
+    from errbudget.errors import InputError, InputTypeError, kind_name, prefixed, relabel
+
+    with pytest.raises(InputError) as info:
+        as_positive(-1.0, "dt", "s")
+    e = info.value
+    assert (e.parameter, e.unit, e.message) == ("dt", "s", "expected a value > 0 s, got -1.0")
+    assert str(e) == "dt: expected a value > 0 s, got -1.0" and isinstance(e, ValueError)
+    back = pickle.loads(pickle.dumps(e))  # across processes (a cluster's workers)
+    assert type(back) is InputError and (back.parameter, back.unit, str(back)) == ("dt", "s", str(e))
+    moved = relabel(e, {"dt": "config [run] dt"})
+    assert str(moved) == "config [run] dt: expected a value > 0 s, got -1.0" and moved.unit == "s"
+    assert relabel(e, {"duration": "x"}) is None and relabel(ValueError("dt: no"), {"dt": "x"}) is None
+    assert str(prefixed(e, "sweep point 3")) == "sweep point 3: dt: expected a value > 0 s, got -1.0"
+    t = InputTypeError("seed", "expected an integer")
+    assert isinstance(t, TypeError) and not isinstance(t, ValueError)
+    assert (kind_name(e), kind_name(t), kind_name(KeyError("k"))) == ("ValueError", "TypeError", "KeyError")
+
+
+def test_the_warnings_live_in_errbudget_errors_and_are_the_same_objects_where_they_were():
+    import errbudget.errors as E
+    from errbudget import _validate
+    from errbudget.analysis import allan_budget, relaxation
+    from errbudget.experiments import engine
+    from errbudget.model import geometry
+
+    pairs = [(_validate, "ValidityWarning"), (_validate, "LinearisationWarning"), (_validate, "SignFlipWarning"),
+             (_validate, "ImplausibleInputWarning"), (_validate, "ShortRunWarning"),
+             (geometry, "IllConditionedArrayWarning"), (allan_budget, "FirstOrderWarning"),
+             (allan_budget, "AllanMismatchWarning"), (relaxation, "RelaxationWarning"),
+             (engine, "UnsecuredSchedulerWarning"), (eb, "LinearisationWarning"), (eb, "IllConditionedArrayWarning")]
+    for mod, name in pairs:
+        assert getattr(mod, name) is getattr(E, name), (mod.__name__, name)
+        assert getattr(E, name).__module__ == "errbudget.errors"
+    assert issubclass(E.FirstOrderWarning, E.LinearisationWarning)
+    assert issubclass(E.RelaxationWarning, E.ValidityWarning)

@@ -263,9 +263,11 @@ def _grid_jacobians(array, w_all, est, sigma, R, D):
     return J, ok
 
 
-# every public class and function is documented (and pickled) under this module's name, as before the split
+# every public class and function is documented (and pickled) under this module's name, as before the split (the
+# warnings stay errbudget.errors')
 for _name in __all__:
     _obj = globals()[_name]
-    if isinstance(_obj, type) or callable(_obj) and hasattr(_obj, "__code__"):
+    if (isinstance(_obj, type) or callable(_obj) and hasattr(_obj, "__code__")) and \
+            getattr(_obj, "__module__", None) != "errbudget.errors":
         _obj.__module__ = __name__
 del _name, _obj

@@ -244,7 +244,7 @@ class Design:
         ``gap <= RELAXATION_GAP`` (:data:`~errbudget.analysis.relaxation.RELAXATION_GAP`)
         and the solver's value within the certified bounds (else
         :func:`~errbudget.analysis.design.optimize` warns,
-        :class:`~errbudget.analysis.relaxation.RelaxationWarning`, whatever the status).
+        :class:`~errbudget.errors.RelaxationWarning`, whatever the status).
 
     Notes
     -----
