@@ -24,7 +24,8 @@ import numpy as np
 from .errors import (ImplausibleInputWarning, InputError, InputTypeError, LinearisationWarning,  # noqa: F401
                      ShortRunWarning, SignFlipWarning, ValidityWarning)
 
-__all__ = ["finite_real", "integer_digits", "as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative", "as_int", "as_float", "as_bool",
+__all__ = ["finite_real", "integer_digits", "as_array", "as_vector", "as_vectors", "as_positive", "as_nonnegative",
+           "as_int", "as_float", "as_bool",
            "as_choice", "as_seed", "memory_limit", "check_memory", "format_bytes",
            "disk_limit", "check_disk", "work_limit", "check_work", "format_duration", "DOUBTFUL", "ValidityWarning",
            "LinearisationWarning", "SignFlipWarning", "ImplausibleInputWarning", "ShortRunWarning", "warn_validity",

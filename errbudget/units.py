@@ -417,7 +417,8 @@ def _scalar(value, target, name):
     """One value (not a list): a number, a string or a pint Quantity -> a float (or ndarray for an array Quantity)."""
     kind = target.kind
     if isinstance(value, (bool, np.bool_)):
-        raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), "
+        raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit "
+                             f"(e.g. {kind.example!r}), "
                         f"got bool {value!r}")
     if isinstance(value, (numbers.Real, np.integer, np.floating)):
         try:
@@ -428,7 +429,8 @@ def _scalar(value, target, name):
         return _from_string(value, target, name)
     if _is_quantity(value):
         return _from_quantity(value, target, name)
-    raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit (e.g. {kind.example!r}), got "
+    raise InputTypeError(name, f"expected a number ({target.unit}) or a string with a unit "
+                         f"(e.g. {kind.example!r}), got "
                     f"{type(value).__name__} {value!r:.60}")
 
 
@@ -525,7 +527,8 @@ def _unit_string(unit, name):
 
 def _check_name(name):
     if not isinstance(name, str):
-        raise InputTypeError("name", f"expected the parameter's name (a string), got {type(name).__name__} {name!r:.60}")
+        raise InputTypeError("name", f"expected the parameter's name (a string), got {type(name).__name__} "
+                             f"{name!r:.60}")
 
 
 def to_si(value, kind, name, plain_unit=None, minimum=None, strictly_positive=False):

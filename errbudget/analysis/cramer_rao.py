@@ -267,7 +267,8 @@ def crb(array, omega, sigma, gyro_sigma=None):
     Fs = F / d[:, None] / d[None, :]
     sv = np.linalg.svd(Fs, compute_uv=False)
     if sv[-1] <= 1e-12 * sv[0]:
-        raise InputError("omega", f"the Fisher information is singular at omega = {w.tolist()} (smallest singular value "
+        raise InputError("omega", f"the Fisher information is singular at omega = {w.tolist()} (smallest singular "
+                         "value "
                          f"{sv[-1]:.2g} of {sv[0]:.2g}, after scaling to a unit diagonal); {unobserved}")
     with np.errstate(over="ignore", invalid="ignore"):
         C = np.linalg.inv(Fs) / d[:, None] / d[None, :]

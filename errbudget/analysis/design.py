@@ -225,7 +225,8 @@ def _checked_settings(n_sensors, sigma, n_candidates, roundings, refine, kind, c
         raise InputError("criterion", "'budget' goes with objective 'A' and kind 'triads' (the linearised noise "
                          "covariance of the rotated-frame estimator)")
     if kind == "triads" and N < 4:
-        raise InputError("n_sensors", f"at least 4 triads (off one plane) are needed to observe omega, got {n_sensors!r}")
+        raise InputError("n_sensors", "at least 4 triads (off one plane) are needed to observe omega, got "
+                         f"{n_sensors!r}")
     if kind == "single" and N < 9:
         raise InputError("n_sensors", "at least 9 single-axis elements are needed to observe (omega, alpha, s), "
                          f"got {n_sensors!r}")

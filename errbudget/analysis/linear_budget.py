@@ -169,7 +169,8 @@ class MeanNorm:
         try:
             mb = np.broadcast_to(mean, self.batch + (3,))
         except ValueError:
-            raise InputError("mean", f"expected a stack broadcasting to {self.batch + (3,)}, got {mean.shape}") from None
+            raise InputError("mean", f"expected a stack broadcasting to {self.batch + (3,)}, got "
+                             f"{mean.shape}") from None
         e = self._exponent(np.maximum(self.big, np.max(np.abs(mb), axis=-1)))
         m = mb * np.ldexp(1.0, -e)[..., None]
         f = np.ldexp(1.0, self.e - e)  # <= 1: the draws' rescaling, a power of two
@@ -350,7 +351,8 @@ class Budget:
             ``source`` not a string.
         """
         if not isinstance(source, str):
-            raise InputTypeError("source", f"expected a source key (a string), got {type(source).__name__} {source!r:.60}")
+            raise InputTypeError("source", f"expected a source key (a string), got {type(source).__name__} "
+                                 f"{source!r:.60}")
         for r in self.rows:
             if r.source == source:
                 return r

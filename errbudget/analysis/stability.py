@@ -264,7 +264,8 @@ class LineFit:
         n = self._n
         if n < 3:
             raise InputError(name, f"a straight-line fit needs at least 3 samples, got {n}")
-        overflow = InputError(name, "the fit's sums overflow float64 (times or errors grew by more than 1e150 times the "
+        overflow = InputError(name, "the fit's sums overflow float64 (times or errors grew by more than 1e150 "
+                              "times the "
                               "scale of the first chunk)")
         if not all(np.all(np.isfinite(v)) for v in (self._sums, self._se, self._ste, self._see)):
             raise overflow

@@ -657,7 +657,8 @@ def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs)
 def _as_path(value, name):
     """A path argument (str or os.PathLike of str) as a Path; a TypeError naming ``name`` otherwise."""
     if not isinstance(value, (str, os.PathLike)) or isinstance(os.fspath(value), bytes):
-        raise InputTypeError(name, f"expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
+        raise InputTypeError(name, f"expected a file path (str or os.PathLike), got {type(value).__name__} "
+                             f"{value!r:.60}")
     return Path(value)
 
 

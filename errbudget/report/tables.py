@@ -31,7 +31,8 @@ def _budget(budget):
     from ..analysis.linear_budget import Budget
 
     if not isinstance(budget, Budget):
-        raise InputTypeError("budget", f"expected an errbudget.Budget (from errbudget.budget), got {type(budget).__name__} "
+        raise InputTypeError("budget", "expected an errbudget.Budget (from errbudget.budget), got "
+                             f"{type(budget).__name__} "
                         f"{budget!r:.60}")
     return budget
 

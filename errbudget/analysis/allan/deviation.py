@@ -326,7 +326,8 @@ def oadev(y=None, tau0=None, taus="octave", *, rate=None, data_type=None, data=N
         raise InputTypeError("y", "missing the series (the first argument)")
     if rate is not None or data_type is not None:
         if tau0 is not None:
-            raise InputTypeError("rate", "give either tau0 (s; this module's form, returns an AllanDeviation) or rate= (Hz) "
+            raise InputTypeError("rate", "give either tau0 (s; this module's form, returns an AllanDeviation) or "
+                                 "rate= (Hz) "
                             "and data_type= (allantools' form, returns (taus, dev, err, n)), not both")
         return _oadev_allantools(y, 1.0 if rate is None else rate, "phase" if data_type is None else data_type, taus)
     if tau0 is None:

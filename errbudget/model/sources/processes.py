@@ -247,7 +247,8 @@ class GaussMarkov(ProcessSpec):
 
         self._init_pattern()
         if self.tc is None:
-            raise InputTypeError("tc", "GaussMarkov needs a correlation time tc (s), e.g. GaussMarkov('0.1 mg', tc='100 s')")
+            raise InputTypeError("tc", "GaussMarkov needs a correlation time tc (s), e.g. GaussMarkov('0.1 mg', "
+                                 "tc='100 s')")
         tc = _time(self.tc, "tc", None)
         object.__setattr__(self, "tc", tc)
         object.__setattr__(self, "_model", GaussMarkovProcess(tc))

@@ -20,13 +20,15 @@ def _check_turn_on(value):
     try:
         scalar = np.ndim(value) == 0 or isinstance(value, str)
     except ValueError:  # a ragged nested list
-        raise InputTypeError("turn_on_bias", f"expected a number or a flat list of numbers, got {value!r:.60}") from None
+        raise InputTypeError("turn_on_bias", f"expected a number or a flat list of numbers, got "
+                             f"{value!r:.60}") from None
     if scalar:
         return float(bounded(to_si(value, "acceleration", "turn_on_bias", minimum=0.0), "turn_on_bias", "m/s^2"))
     a = np.asarray(to_si(list(value) if not isinstance(value, np.ndarray) else value, "acceleration",
                          "turn_on_bias"), float)
     if a.ndim != 1 or a.size == 0:
-        raise InputError("turn_on_bias", f"expected one rms or one offset per element (shape (E,)), got shape {a.shape}")
+        raise InputError("turn_on_bias", "expected one rms or one offset per element (shape (E,)), got shape "
+                         f"{a.shape}")
     if not np.all(np.isfinite(a)):
         raise InputError("turn_on_bias", "expected finite offsets (m/s^2)")
     bounded(np.abs(a), "turn_on_bias", "m/s^2")
