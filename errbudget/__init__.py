@@ -42,7 +42,8 @@ Randomness
     ``numpy.random.SeedSequence(seed).spawn(...)`` streams, one per use with a fixed
     index. Same seed, same numbers, whatever the chunk size.
 Errors
-    Bad input raises ValueError (TypeError for a wrong type) naming the parameter;
+    Bad input raises ValueError (TypeError for a wrong type) naming the parameter
+    (``errbudget.errors.InputError``, which carries the parameter's name and unit);
     finite valid input never gives NaN or inf (a singular linearisation, a lost sign,
     an ill-conditioned array are refused or warned: ``IllConditionedArrayWarning``,
     ``SignFlipWarning``).
