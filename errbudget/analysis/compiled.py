@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from .._validate import as_array, as_vectors
 from ..model.geometry import check_array
 from ..model.sources import SOURCES
@@ -393,7 +394,7 @@ def _check_estimator(estimator):
     record = estimator if isinstance(estimator, Estimator) else ESTIMATORS.get(estimator) \
         if isinstance(estimator, str) else None
     if record is None or record.linearisation != "jacobian":
-        raise ValueError(f"estimator: expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
+        raise InputError("estimator", f"expected one of {', '.join(map(repr, W_METHODS))}, got {estimator!r} (the "
                          "maximum-likelihood estimator's sensitivity is errbudget.analysis.sensitivity."
                          "readings_jacobian; it attains errbudget.design.crb to first order)")
     _RECORDS.setdefault(record.key, record)
@@ -510,7 +511,7 @@ class CompiledArray:
         check_array(array)
         name, angle = _check_estimator(estimator)
         if array.mode == "nonlinear":
-            raise ValueError(f"array: {array.name!r} observes omega only nonlinearly (mode 'nonlinear'): there is no "
+            raise InputError("array", f"{array.name!r} observes omega only nonlinearly (mode 'nonlinear'): there is no "
                              f"least-squares W for the {name!r} estimator; use errbudget.design.crb for the "
                              "bound that the 'ml' estimator attains")
         self.array, self.estimator, self.frame_angle = array, name, angle
@@ -570,7 +571,7 @@ class CompiledArray:
                 idx, slices = np.arange(self.n_inputs), self.slices
             else:
                 if set(blocks) - set(BLOCKS):
-                    raise ValueError(f"blocks: expected names of {BLOCKS}, got {sorted(set(blocks) - set(BLOCKS))}")
+                    raise InputError("blocks", f"expected names of {BLOCKS}, got {sorted(set(blocks) - set(BLOCKS))}")
                 idx = np.concatenate([np.arange(self.slices[b].start, self.slices[b].stop) for b in key]
                                      + [np.zeros(0, np.int64)])
                 edges = np.cumsum([0] + [self.slices[b].stop - self.slices[b].start for b in key])
@@ -580,7 +581,7 @@ class CompiledArray:
                                      np.ascontiguousarray(self._entry_elems[idx]), slices)
         return self._selections[key]
 
-    def jacobians_many(self, omega, alpha=None, specific_force=None, blocks=None):
+    def jacobians_many(self, omega, alpha=None, specific_force=None, blocks=None, *, checked=False):
         """Vectorised :meth:`jacobians` over n configurations (``Function.map``).
 
         Parameters
@@ -593,6 +594,9 @@ class CompiledArray:
             Only these blocks of :data:`BLOCKS` (default all): the chain rule costs in proportion to the
             blocks' columns, so a budget assembles the blocks of its sources only (each block's numbers
             are the same either way).
+        checked : bool
+            The inputs are checked already (finite float ndarrays, ``omega`` of shape (n, 3)): the caller, a
+            public function, validated them once.
 
         Returns
         -------
@@ -602,16 +606,17 @@ class CompiledArray:
         """
         from ..model.kinematics import W_matrix
 
-        w = as_vectors(omega, "omega").reshape(-1, 3)
+        check = (lambda x, name: x) if checked else as_array  # noqa: E731
+        w = omega if checked else as_vectors(omega, "omega").reshape(-1, 3)
         n = len(w)
-        a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(as_array(alpha, "alpha"), (n, 3))
-        s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(as_array(specific_force, "specific_force"),
+        a = np.zeros((n, 3)) if alpha is None else np.broadcast_to(check(alpha, "alpha"), (n, 3))
+        s = np.zeros((n, 3)) if specific_force is None else np.broadcast_to(check(specific_force, "specific_force"),
                                                                           (n, 3))
         if np.any(np.all(w == 0, axis=1)):
-            raise ValueError("omega: |omega| = 0; the estimator's Jacobian needs a direction")
+            raise InputError("omega", "|omega| = 0; the estimator's Jacobian needs a direction")
         arr = self.array
         E = arr.n_elements
-        est = evaluate(self._estimator, (W_matrix(w).reshape(n, 9), w), 30, self._maps)
+        est = evaluate(self._estimator, (W_matrix(w, checked=True).reshape(n, 9), w), 30, self._maps)
         rep = lambda v: np.repeat(v, E, axis=0)  # noqa: E731  (configuration-major, element-minor)
         til = lambda v: np.tile(v, (n, 1))  # noqa: E731
         Dy = evaluate(self._element, (rep(w), rep(a), rep(s), til(arr.positions), til(arr.directions)), None,

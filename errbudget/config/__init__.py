@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError, is_labelled, relabel_legacy
 from .._validate import as_bool
 from ..estimation.priors import PRIORS, GyroPrior
 from ..estimation.registry import METHODS, get_estimator
@@ -75,6 +76,7 @@ __all__ = [
     "MOTION_KINDS",
     "PRIORS",
     "RunConfig",
+    "SIMULATE_LABELS",
     "config_from_dict",
     "config_keys",
     "describe_errors",
@@ -94,6 +96,8 @@ _RUN_KEYS = tuple(k.key for k in CONFIG_KEYS["run"])
 _ARRAY_FILE_KEYS = ("name", "positions", "directions", "sensor", "nonlinear")
 
 _RUN_DEFAULTS = {k.key: k.default for k in CONFIG_KEYS["run"]}
+#: the parameters of :func:`errbudget.simulate` a configuration's sections give -> their labels in messages
+SIMULATE_LABELS = {"motion": "config [motion]", "errors": "config [sensors]"}
 
 
 # ----------------------------------------------------------------- value checks
@@ -113,28 +117,27 @@ def _parse_array(table, base_dir):
             return getattr(Array, layout)(r)
         if layout == "triads":
             if "positions" not in rest:
-                raise ValueError(f"{where} positions: required by layout 'triads' (S rows [x, y, z], m)")
+                raise InputError(f"{where} positions", "required by layout 'triads' (S rows [x, y, z], m)")
             return Array.triads(_matrix(rest["positions"], f"{where} positions", unit="m"))
         if layout == "elements":
             return _elements(rest, where, "elements", "required by layout 'elements'")
         # layout == "file"
         return _array_from_file(rest, base_dir, where)
     except (ValueError, TypeError) as exc:
-        if str(exc).startswith("config "):
+        if is_labelled(exc, "config "):  # a key of the section named already
             raise
-        msg = str(exc)
-        raise ValueError(f"{where}: {msg[len('array: '):] if msg.startswith('array: ') else msg}") from None
+        raise InputError(where, exc.message if is_labelled(exc) and exc.parameter == "array" else str(exc)) from None
 
 
 def _elements(data, where, name, required):
     """An Array of single-axis elements from a table with positions, directions, sensor."""
     for key in ("positions", "directions"):
         if key not in data:
-            raise ValueError(f"{where} {key}: {required} (E rows [x, y, z])")
+            raise InputError(f"{where} {key}", f"{required} (E rows [x, y, z])")
     pos = _matrix(data["positions"], f"{where} positions", unit="m")
     dirs = _matrix(data["directions"], f"{where} directions")
     if len(dirs) != len(pos):
-        raise ValueError(f"{where} directions: expected {len(pos)} rows (one per position), got {len(dirs)}")
+        raise InputError(f"{where} directions", f"expected {len(pos)} rows (one per position), got {len(dirs)}")
     sensor = None if data.get("sensor") is None else _int_list(data["sensor"], f"{where} sensor", len(pos))
     nonlinear = as_bool(data.get("nonlinear", False), f"{where} nonlinear")  # bool("false") would be True
     return Array(pos, dirs, sensor, name=name, nonlinear=nonlinear)
@@ -142,35 +145,34 @@ def _elements(data, where, name, required):
 
 def _int_list(value, label, n):
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise ValueError(f"{label}: expected a list of {n} integers (one per element), got {value!r}")
+        raise InputError(label, f"expected a list of {n} integers (one per element), got {value!r}")
     return np.array([_integer(v, label, minimum=0) for v in value], dtype=np.int64)
 
 
 def _array_from_file(rest, base_dir, where):
     if "file" not in rest:
-        raise ValueError(f"{where} file: required by layout 'file' (a TOML or JSON file of Array.to_dict() keys)")
+        raise InputError(f"{where} file", "required by layout 'file' (a TOML or JSON file of Array.to_dict() keys)")
     name = rest["file"]
     if not isinstance(name, str):
-        raise ValueError(f"{where} file: expected a path string, got {name!r}")
+        raise InputError(f"{where} file", f"expected a path string, got {name!r}")
     path = Path(name)
     if not path.is_absolute() and base_dir is not None:
         path = Path(base_dir) / path
-    label = f"{where} file: {str(path)!r}"
-    text = _read_text(path, label)
+    text = _read_text(path, f"{where} file: {str(path)!r}")
     kind = "JSON" if path.suffix.lower() == ".json" else "TOML"
     try:
         data = json.loads(text) if kind == "JSON" else tomllib.loads(text)
     except ValueError as exc:  # also tomllib.TOMLDecodeError, json.JSONDecodeError
-        raise ValueError(f"{label} is not valid {kind} ({exc})") from None
+        raise InputError(f"{where} file", f"{str(path)!r} is not valid {kind} ({exc})") from None
     except RecursionError:
-        raise ValueError(f"{label} is not valid {kind} (nested too deeply)") from None
+        raise InputError(f"{where} file", f"{str(path)!r} is not valid {kind} (nested too deeply)") from None
     fwhere = f"{where} file {path.name}:"
     if not isinstance(data, dict):
-        raise ValueError(f"{fwhere} expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
+        raise InputError(fwhere[:-1], f"expected a table with keys {_choices(_ARRAY_FILE_KEYS)}")
     _check_keys(data, _ARRAY_FILE_KEYS, fwhere)
     aname = data.get("name", path.stem)
     if not isinstance(aname, str):
-        raise ValueError(f"{fwhere} name: expected a string, got {aname!r}")
+        raise InputError(f"{fwhere} name", f"expected a string, got {aname!r}")
     return _elements(data, fwhere.rstrip(":"), aname, "required")
 
 
@@ -183,7 +185,7 @@ def _parse_motion(table):
     try:
         if kind == "constant":
             if "omega" in rest and "w" in rest:
-                raise ValueError(f"{where} w: give either omega (rad/s, 3 numbers) or w (rad/s), not both")
+                raise InputError(f"{where} w", "give either omega (rad/s, 3 numbers) or w (rad/s), not both")
             if "omega" in rest:
                 omega = _vector(rest["omega"], f"{where} omega", unit="rad/s")
                 from ..model.motion import ConstantRotation  # after the values are read (see the imports)
@@ -205,9 +207,9 @@ def _parse_motion(table):
 
         return paper_trajectory(w, duration=span)
     except (ValueError, TypeError) as exc:
-        if str(exc).startswith("config "):
+        if is_labelled(exc, "config "):  # a key of the section named already
             raise
-        raise ValueError(f"{where}: {exc}") from None
+        raise InputError(where, str(exc)) from None
 
 
 def _parse_sensors(table, array):
@@ -221,7 +223,7 @@ def _parse_sensors(table, array):
     try:
         return SensorErrors(**kw)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"{where}: {exc}") from None
+        raise InputError(where, f"{exc}") from None
 
 
 def _parse_run(table, label):
@@ -242,7 +244,7 @@ def _parse_run(table, label):
         elif key == "chunk":
             out[key] = _integer(value, lab, minimum=1)
         else:
-            raise ValueError(f"{lab}: unknown key; expected one of {_choices(_RUN_KEYS)}")
+            raise InputError(lab, f"unknown key; expected one of {_choices(_RUN_KEYS)}")
     return out
 
 
@@ -253,12 +255,14 @@ def _parse_gyroscope(table):
     for key, value in table.items():
         where = f"config [gyroscope] {key}"
         if key not in KEY_UNITS["gyroscope"]:
-            raise ValueError(f"{where}: unknown key; expected one of {_choices(tuple(KEY_UNITS['gyroscope']))}")
+            raise InputError(where, f"unknown key; expected one of {_choices(tuple(KEY_UNITS['gyroscope']))}")
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-            raise ValueError(f"{where}: expected a number or a string with a unit, got {type(value).__name__}")
+            raise InputError(where, f"expected a number or a string with a unit, got {type(value).__name__}")
     try:
         return Gyroscope.from_datasheet(**table)
     except (ValueError, TypeError) as exc:
+        if isinstance(exc, (InputError, InputTypeError)):  # the datasheet's key, in the section
+            raise InputError(f"config [gyroscope] {exc.parameter}", exc.message, exc.unit) from None
         raise ValueError(f"config [gyroscope] {exc}") from None
 
 
@@ -273,29 +277,29 @@ def _parse_report(table, run, motion):
             elif isinstance(value, list) and value and all(isinstance(v, str) for v in value):
                 out["compare"] = tuple(_string(v, lab, tuple(sorted(METHODS))) for v in value)
             else:
-                raise ValueError(f"{lab}: expected \"all\" or a non-empty list of estimator names "
+                raise InputError(lab, "expected \"all\" or a non-empty list of estimator names "
                                  f"({_choices(tuple(sorted(METHODS)))}), got {value!r:.60}")
             gyro = [n for n in out["compare"] if get_estimator(n).needs_gyroscope] if value != "all" else []
             if gyro and isinstance(run["prior"], (str, GyroPrior)):
-                raise ValueError(f"{lab}: {gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
+                raise InputError(lab, f"{gyro[0]!r} fuses a classical gyroscope with the array; give a [gyroscope] "
                                  "section and prior = \"gyro\"")
         elif key == "runs":
             out["compare_runs"] = _integer(value, lab, minimum=2)
         elif key == "duration":
             d = _number(value, lab, minimum=0.0, strict=True, unit="s")
             if not d <= motion.duration * (1 + 1e-12):
-                raise ValueError(f"{lab}: {d:g} s is longer than the motion {motion!r}, defined for "
+                raise InputError(lab, f"{d:g} s is longer than the motion {motion!r}, defined for "
                                  f"{motion.duration:g} s")
             if d / run["dt"] < 4:
-                raise ValueError(f"{lab}: {d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
+                raise InputError(lab, f"{d:g} s is fewer than 4 samples at dt = {run['dt']:g} s")
             out["compare_duration"] = d
         elif key == "averaging":
             a = _number(value, lab, minimum=0.0, strict=True, unit="s")
             if a < run["dt"]:
-                raise ValueError(f"{lab}: {a:g} s is shorter than one sample (dt = {run['dt']:g} s)")
+                raise InputError(lab, f"{a:g} s is shorter than one sample (dt = {run['dt']:g} s)")
             out["averaging"] = a
         else:
-            raise ValueError(f"{lab}: unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
+            raise InputError(lab, f"unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
     if "runs" in table or "estimators" in table:
         from ..workflows import check_report_work
 
@@ -311,27 +315,27 @@ def _run_kwargs(settings, motion, label, gyroscope=None):
     ratio = s["duration"] / s["dt"]
     if not ratio <= MAX_SAMPLES:  # also inf (dt = 5e-324, duration = 1e300): no int(inf)
         first, second = sorted((label("duration"), label("dt")), key=lambda x: not x.startswith("option"))
-        raise ValueError(f"{first}, {second}: {s['duration']:g} s at dt = {s['dt']:g} s is "
+        raise InputError(f"{first}, {second}", f"{s['duration']:g} s at dt = {s['dt']:g} s is "
                          f"{ratio:.3g} samples, more than {MAX_SAMPLES:.3g}")
     n = int(round(ratio))
     if n < 1:
-        raise ValueError(f"{label('duration')}: {s['duration']:g} s is shorter than one sample (dt = {s['dt']:g} s)")
+        raise InputError(label("duration"), f"{s['duration']:g} s is shorter than one sample (dt = {s['dt']:g} s)")
     last = (n - 1) * s["dt"]
     if last > motion.duration * (1 + 1e-12):
-        raise ValueError(f"{label('duration')}: {s['duration']:g} s (last sample at {last:g} s) is longer than "
+        raise InputError(label("duration"), f"{s['duration']:g} s (last sample at {last:g} s) is longer than "
                          f"the motion {motion!r}, defined for {motion.duration:g} s")
     if gyroscope is not None:
         if s["prior"] != "gyro":
-            raise ValueError(f"{label('prior')}: the [gyroscope] section is the run's prior only with prior = "
+            raise InputError(label("prior"), f"the [gyroscope] section is the run's prior only with prior = "
                              f"\"gyro\", got {s['prior']!r}")
         if "gyro_noise" in settings:
-            raise ValueError(f"{label('gyro_noise')}: the [gyroscope] section gives the gyroscope; leave gyro_noise "
+            raise InputError(label("gyro_noise"), "the [gyroscope] section gives the gyroscope; leave gyro_noise "
                              "out")
         prior = gyroscope
     else:
         prior = GyroPrior(s["gyro_noise"]) if s["prior"] == "gyro" else s["prior"]
     if get_estimator(s["estimator"]).needs_gyroscope and gyroscope is None:
-        raise ValueError(f"{label('estimator')}: {s['estimator']!r} fuses a gyroscope with the array; give a "
+        raise InputError(label("estimator"), f"{s['estimator']!r} fuses a gyroscope with the array; give a "
                          "[gyroscope] section and prior = \"gyro\"")
     return {"duration": s["duration"], "dt": s["dt"], "estimator": s["estimator"], "prior": prior,
             "seed": s["seed"], "chunk": s["chunk"]}
@@ -444,11 +448,10 @@ class RunConfig:
         try:
             return simulate(self.array, self.motion, self.errors, **{**self.run, **kwargs}, progress=progress)
         except ValueError as exc:  # the motion and the errors are the configuration's
-            msg = str(exc)
-            for name, sec in (("motion:", "motion"), ("errors:", "sensors")):
-                if msg.startswith(name):
-                    raise ValueError(f"config [{sec}]: {msg[len(name):].lstrip()}") from None
-            raise
+            new = relabel_legacy(exc, SIMULATE_LABELS)
+            if new is None:
+                raise
+            raise new from None
 
     def defaults_for(self, run_keys):
         """:attr:`defaults` without the ``[run]`` keys a result does not use.
@@ -656,7 +659,7 @@ def _overrides(overrides):
     if overrides is None:
         return {}
     if not isinstance(overrides, dict) or not all(isinstance(k, str) for k in overrides):
-        raise TypeError(f"overrides: expected a dict of [run] keys, got {type(overrides).__name__} "
+        raise InputTypeError("overrides", f"expected a dict of [run] keys, got {type(overrides).__name__} "
                         f"{overrides!r:.60}")
     return overrides
 
@@ -703,7 +706,7 @@ def config_from_dict(data, source=None, overrides=None):
     data = _table(data, "config")
     for key, value in data.items():
         if key not in _SECTIONS:
-            raise ValueError(f"config [{key}]: unknown section; expected one of "
+            raise InputError(f"config [{key}]", "unknown section; expected one of "
                              + ", ".join(f"[{s}]" for s in _SECTIONS))
         _table(value, f"config [{key}]")
     source = None if source is None else _as_path(source, "source")
@@ -762,7 +765,7 @@ def load_config(path=None, overrides=None):
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{label}: invalid TOML: {exc}") from None
+        raise InputError(label, f"invalid TOML: {exc}") from None
     except RecursionError:
-        raise ValueError(f"{label}: invalid TOML: nested too deeply") from None
+        raise InputError(label, "invalid TOML: nested too deeply") from None
     return config_from_dict(data, source=path, overrides=overrides)
