@@ -52,7 +52,8 @@ Randomness
     ``numpy.random.SeedSequence(seed).spawn(...)`` streams, one per use with a fixed
     index. Same seed, same numbers, whatever the chunk size.
 Errors
-    Bad input raises ValueError (TypeError for a wrong type) naming the parameter;
+    Bad input raises ValueError (TypeError for a wrong type) naming the parameter
+    (``errbudget.errors.InputError``, which carries the parameter's name and unit);
     finite valid input never gives NaN or inf (a singular linearisation, a lost sign,
     an ill-conditioned array are refused or warned: ``IllConditionedArrayWarning``,
     ``SignFlipWarning``).
@@ -126,12 +127,12 @@ _report_package.__class__ = _ReportPackage  # submodule imports keep the attribu
 #: public name -> module that defines it
 _NAMES = {
     "Array": "errbudget.model.geometry",
-    "IllConditionedArrayWarning": "errbudget.model.geometry",
-    "SignFlipWarning": "errbudget._validate",
-    "ValidityWarning": "errbudget._validate",
-    "LinearisationWarning": "errbudget._validate",
-    "ImplausibleInputWarning": "errbudget._validate",
-    "ShortRunWarning": "errbudget._validate",
+    "IllConditionedArrayWarning": "errbudget.errors",
+    "SignFlipWarning": "errbudget.errors",
+    "ValidityWarning": "errbudget.errors",
+    "LinearisationWarning": "errbudget.errors",
+    "ImplausibleInputWarning": "errbudget.errors",
+    "ShortRunWarning": "errbudget.errors",
     "W_matrix": "errbudget.model.kinematics",
     "W_paper": "errbudget.model.kinematics",
     "omega_squared": "errbudget.model.kinematics",

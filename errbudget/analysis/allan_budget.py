@@ -60,6 +60,7 @@ import warnings
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_positive, as_vector
 from ..model.geometry import check_array
 from ..model.noise import DT_RANGE, TAU_LIMIT, check_dt as _check_dt, check_time
@@ -132,7 +133,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     """
     check_array(array)
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     est = check_estimator(estimator)
     est.check(array)
     dt = _check_dt(dt)
@@ -159,7 +160,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     try:
         real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     except ValueError as exc:  # a size of the wrong length for this array: the errors do not fit it
-        raise ValueError(f"errors: {exc}") from None
+        raise InputError("errors", f"{exc}") from None
     ctx = {"array": array, "dt": dt, "worst_axes": worst}
     E = array.n_elements
     with np.errstate(over="ignore", invalid="ignore"):  # gains beyond float range: refused or dropped below
@@ -171,7 +172,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
     terms = _terms_at(raw, R, D, ok)
     bad_given = [t for t in terms if not np.all(np.isfinite(t.matrix))]
     if bad_given:
-        raise ValueError(f"omega: the linearisation at the given direction "
+        raise InputError("omega", "the linearisation at the given direction "
                          f"{np.array2string(u, precision=6)} is (nearly) singular for the {est.name!r} estimator: the "
                          f"gains of {bad_given[0].key!r} exceed the float range (a direction in or near a plane where "
                          "the estimator loses omega); the simulator gives the error there")
@@ -296,9 +297,11 @@ def _grid_jacobians(array, w_all, est, sigma, R, D):
     return J, ok
 
 
-# every public class and function is documented (and pickled) under this module's name, as before the split
+# every public class and function is documented (and pickled) under this module's name, as before the split (the
+# warnings stay errbudget.errors')
 for _name in __all__:
     _obj = globals()[_name]
-    if isinstance(_obj, type) or callable(_obj) and hasattr(_obj, "__code__"):
+    if (isinstance(_obj, type) or callable(_obj) and hasattr(_obj, "__code__")) and \
+            getattr(_obj, "__module__", None) != "errbudget.errors":
         _obj.__module__ = __name__
 del _name, _obj

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_choice, as_int, as_seed, check_memory
 from ..model.noise import check_dt as _check_dt
 from ..model.sources import constant_offsets, white_sigma_of
@@ -71,7 +72,7 @@ class TrajectoryAllan:
         keys = list(self.parts) if parts is None else list(parts)
         bad = [k for k in keys if k not in self.parts]
         if bad:
-            raise ValueError(f"parts: expected keys of {sorted(self.parts)}, got {bad[0]!r:.60}")
+            raise InputError("parts", f"expected keys of {sorted(self.parts)}, got {bad[0]!r:.60}")
         v = sum((self.parts[k] for k in keys), np.zeros((len(self.tau), 3)))
         which = as_choice(which, "which", ("total", "axis", "components"))
         return v.sum(axis=1) if which == "total" else v.mean(axis=1) if which == "axis" else v

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from .._validate import as_array, as_vectors
 
 __all__ = ["skew", "vee", "omega_squared", "W_matrix", "W_paper", "split_W"]
@@ -32,7 +33,7 @@ def _last3(x, name):
     """A finite float array of shape (..., 3) (ValueError/TypeError naming ``name``)."""
     a = as_array(x, name)
     if a.ndim == 0 or a.shape[-1] != 3:
-        raise ValueError(f"{name}: expected shape (..., 3), got {a.shape}")
+        raise InputError(name, f"expected shape (..., 3), got {a.shape}")
     return a
 
 
@@ -40,7 +41,7 @@ def _last33(x, name):
     """A finite float array of shape (..., 3, 3) (ValueError/TypeError naming ``name``)."""
     a = as_array(x, name)
     if a.ndim < 2 or a.shape[-2:] != (3, 3):
-        raise ValueError(f"{name}: expected shape (..., 3, 3), got {a.shape}")
+        raise InputError(name, f"expected shape (..., 3, 3), got {a.shape}")
     return a
 
 
@@ -98,7 +99,11 @@ def omega_squared(omega):
     -------
     ndarray, shape (..., 3, 3)
     """
-    w = _last3(omega, "omega")
+    return _omega_squared(_last3(omega, "omega"))
+
+
+def _omega_squared(w):
+    """:func:`omega_squared` of a checked float array (..., 3)."""
     with np.errstate(over="ignore", invalid="ignore"):
         outer = w[..., :, None] * w[..., None, :]
         out = outer - np.einsum("...i,...i->...", w, w)[..., None, None] * np.eye(3)
@@ -109,19 +114,19 @@ def omega_squared(omega):
 def _check_square(out, name):
     """Refuse (naming ``name``) a result that overflowed: ``|omega|^2`` beyond the float range."""
     if not np.all(np.isfinite(out)):
-        raise ValueError(f"{name}: |omega|^2 overflows (|omega| above ~1.3e154 rad/s)")
+        raise InputError(name, "|omega|^2 overflows (|omega| above ~1.3e154 rad/s)")
 
 
 def _alpha_like(alpha, w):
     """alpha (3,) or (n, 3) that broadcasts with omega ``w`` (ValueError naming ``alpha`` otherwise)."""
     a = as_vectors(alpha, "alpha")
     if a.ndim == 2 and (len(a) == 0 or (w.ndim == 2 and len(a) not in (1, len(w)))):  # would not broadcast
-        raise ValueError(f"alpha: expected shape (3,) or ({len(w) if w.ndim == 2 else 'n'}, 3) like omega, got "
+        raise InputError("alpha", f"expected shape (3,) or ({len(w) if w.ndim == 2 else 'n'}, 3) like omega, got "
                          f"{a.shape}")
     return a
 
 
-def W_matrix(omega, alpha=None):
+def W_matrix(omega, alpha=None, *, checked=False):
     """The matrix W of the package convention, ``[alpha]x + [omega]x^2``.
 
     Parameters
@@ -130,6 +135,9 @@ def W_matrix(omega, alpha=None):
         Angular velocity in the body frame, rad/s.
     alpha : array_like, shape (3,) or (n, 3), optional
         Angular acceleration in the body frame, rad/s^2 (default zero).
+    checked : bool
+        ``omega`` is checked already (a finite float ndarray of shape (3,) or (n, 3)): the caller, a public
+        function, validated it once.
 
     Returns
     -------
@@ -142,14 +150,14 @@ def W_matrix(omega, alpha=None):
         If ``omega`` or ``alpha`` is not finite or has the wrong shape, or W overflows
         (``|omega|`` above ~1.3e154 rad/s).
     """
-    w = as_vectors(omega, "omega")
-    W = omega_squared(w)
+    w = omega if checked else as_vectors(omega, "omega")
+    W = _omega_squared(w)
     if alpha is not None:
         a = _alpha_like(alpha, w)
         with np.errstate(over="ignore", invalid="ignore"):
             W = W + skew(a)
         if not np.all(np.isfinite(W)):
-            raise ValueError("alpha: [alpha]x + [omega]x^2 overflows")
+            raise InputError("alpha", "[alpha]x + [omega]x^2 overflows")
     return W
 
 
@@ -176,7 +184,7 @@ def W_paper(omega, alpha=None):
         with np.errstate(over="ignore", invalid="ignore"):
             W = W - skew(_alpha_like(alpha, w))
         if not np.all(np.isfinite(W)):
-            raise ValueError("alpha: Omega^2 - [alpha]x overflows")
+            raise InputError("alpha", "Omega^2 - [alpha]x overflows")
     return W
 
 

@@ -6,13 +6,13 @@ configuration's ``[sensors]`` table; the helpers below are the checks the record
 """
 from __future__ import annotations
 
-import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..._validate import as_array, as_nonnegative, as_vector
+from ...errors import InputError, InputTypeError
+from ..._validate import as_array, as_nonnegative, as_vector, finite_real
 
 __all__ = ["DAY", "STANDARD_GRAVITY", "PAPER_RESOLUTION", "PAPER_DRIFT_PER_DAY", "SOURCE_MAX", "ConfigKey", "Param",
            "bounded", "cfg_choice", "cfg_number", "cfg_quantity", "cfg_vector", "check_directions", "directions_of",
@@ -47,7 +47,7 @@ def bounded(a, name, unit):
         ``a`` itself.
     """
     if np.any(np.asarray(a) > SOURCE_MAX):
-        raise ValueError(f"{name}: expected a value <= {SOURCE_MAX:g}{' ' + unit if unit else ''}, got "
+        raise InputError(name, f"expected a value <= {SOURCE_MAX:g}{' ' + unit if unit else ''}, got "
                          f"{float(np.max(a)):g}")
     return a
 
@@ -96,7 +96,8 @@ def optional_vector(name):
 
 
 def cfg_number(value, label, unit="", minimum=0.0):
-    """A finite real number >= minimum from a TOML value (not a boolean).
+    """A finite real number >= minimum from a TOML value (not a boolean; read by
+    :func:`errbudget._validate.finite_real`).
 
     Parameters
     ----------
@@ -113,14 +114,10 @@ def cfg_number(value, label, unit="", minimum=0.0):
     -------
     float
     """
-    try:
-        finite = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(float(value))
-    except OverflowError:  # an integer beyond float range
-        finite = False
-    if not finite:
-        raise ValueError(f"{label}: expected a finite number{' (' + unit + ')' if unit else ''}, got {value!r:.60}")
+    if finite_real(value)[1] is not None:
+        raise InputError(label, f"expected a finite number{' (' + unit + ')' if unit else ''}, got {value!r:.60}")
     if minimum is not None and value < minimum:
-        raise ValueError(f"{label}: expected a value >= {minimum:g}{' ' + unit if unit else ''}, got {value!r:.60}")
+        raise InputError(label, f"expected a value >= {minimum:g}{' ' + unit if unit else ''}, got {value!r:.60}")
     return float(value)
 
 
@@ -157,11 +154,13 @@ def cfg_quantity(value, label, kind, plain_unit=None, per=None, of="", minimum=0
 
     if per is not None and isinstance(value, (list, tuple)):
         if len(value) != per:
-            raise ValueError(f"{label}: expected one value or {per} (one per element of {of}), got {len(value)}")
+            raise InputError(label, f"expected one value or {per} (one per element of {of}), got {len(value)}")
         return np.array([cfg_quantity(v, label, kind, plain_unit, minimum=minimum) for v in value])
     if isinstance(value, str):
         try:
             return float(to_unit(value, kind, label, plain_unit or DIMENSIONS[kind].si, minimum=minimum))
+        except InputTypeError as exc:  # a configuration's bad value is a ValueError, its parameter kept
+            raise InputError(exc.parameter, exc.message, exc.unit) from None
         except TypeError as exc:
             raise ValueError(str(exc)) from None
     unit = plain_unit or DIMENSIONS[kind].si
@@ -183,7 +182,7 @@ def cfg_vector(value, label):
     ndarray, shape (3,)
     """
     if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise ValueError(f"{label}: expected a list of 3 numbers, got {value!r}")
+        raise InputError(label, f"expected a list of 3 numbers, got {value!r}")
     return np.array([cfg_number(v, label, minimum=None) for v in value])
 
 
@@ -204,7 +203,7 @@ def cfg_choice(value, label, names):
     str
     """
     if not isinstance(value, str) or value not in names:
-        raise ValueError(f"{label}: expected one of {', '.join(map(repr, names))}, got {value!r}")
+        raise InputError(label, f"expected one of {', '.join(map(repr, names))}, got {value!r}")
     return value
 
 
@@ -262,12 +261,12 @@ def directions_of(value, n, rng, name, members=None):
     """
     if isinstance(value, str):
         if value != "random":
-            raise ValueError(f"{name}: expected 'random' or an array of shape ({n}, 3), got {value!r}")
+            raise InputError(name, f"expected 'random' or an array of shape ({n}, 3), got {value!r}")
         return unit_rows(rng, n, members)
     d = as_array(value, name, shape=(n, 3))
     nrm = np.linalg.norm(d, axis=1)
     if np.any(nrm < 1e-12):
-        raise ValueError(f"{name}: direction {int(np.argmin(nrm))} is zero")
+        raise InputError(name, f"direction {int(np.argmin(nrm))} is zero")
     return d / nrm[:, None]
 
 
@@ -287,14 +286,14 @@ def check_directions(value, name):
     """
     if isinstance(value, str):
         if value != "random":
-            raise ValueError(f"{name}: expected 'random' or an array of shape (S, 3), got {value!r}")
+            raise InputError(name, f"expected 'random' or an array of shape (S, 3), got {value!r}")
         return value
     d = as_array(value, name, ndim=2)
     if d.shape[1] != 3:
-        raise ValueError(f"{name}: expected shape (S, 3), got {d.shape}")
+        raise InputError(name, f"expected shape (S, 3), got {d.shape}")
     nrm = np.linalg.norm(d, axis=1)
     if np.any(nrm < 1e-12):
-        raise ValueError(f"{name}: direction {int(np.argmin(nrm))} is zero")
+        raise InputError(name, f"direction {int(np.argmin(nrm))} is zero")
     return d / nrm[:, None]
 
 
