@@ -66,6 +66,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._io import check_interrupt, check_writable
 from .._validate import (DOUBTFUL, SignFlipWarning, as_bool, as_int, as_positive, as_seed, as_vector, check_disk,
                          check_memory, check_work, format_bytes)
@@ -299,12 +300,12 @@ def sample_count(duration, dt):
     dt = as_positive(dt, "dt", "s")
     q = duration / dt
     if not q <= MAX_SAMPLES:
-        raise ValueError(f"duration: {duration:g} s at dt = {dt:g} s is {q:.4g} samples, more than the "
-                         f"{MAX_SAMPLES:.4g} (2**53) whose indices and times a run can represent exactly; "
-                         "shorten duration or lengthen dt")
+        raise InputError("duration", f"{duration:g} s at dt = {dt:g} s is {q:.4g} samples, more than the "
+                                     f"{MAX_SAMPLES:.4g} (2**53) whose indices and times a run can represent "
+                                     "exactly; shorten duration or lengthen dt")
     n = int(round(q))
     if n < 1:
-        raise ValueError(f"duration: {duration:g} s is shorter than one sample (dt = {dt:g} s)")
+        raise InputError("duration", f"{duration:g} s is shorter than one sample (dt = {dt:g} s)")
     return n
 
 
@@ -339,22 +340,23 @@ def _check_prior(prior, prior0):
     from ..model.gyro import Gyroscope
 
     if not isinstance(prior, (str, GyroPrior, Gyroscope)):
-        raise TypeError(f"prior: expected 'true', 'self', GyroPrior(sigma) or a Gyroscope, got "
-                        f"{type(prior).__name__} {prior!r:.60}")
+        raise InputTypeError("prior", f"expected 'true', 'self', GyroPrior(sigma) or a Gyroscope, got "
+                             f"{type(prior).__name__} {prior!r:.60}")
     if prior0 is not None:
         as_vector(prior0, "prior0")
         if not (isinstance(prior, str) and prior == "self"):
-            raise ValueError(f"prior0: only the self-contained prior ('self') starts from prior0; got "
-                             f"prior={prior!r}")
+            raise InputError("prior0", f"only the self-contained prior ('self') starts from prior0; got "
+                                       f"prior={prior!r}")
 
 
 def _check_observed(array, motion):
     """Refuse a constant rotation that a nine-single-axis ('offdiag') array never observes.
 
-    The layout reads only the off-diagonal entries of M; its W estimators complete the diagonal of M as ``M_ii = M_ij M_ik / M_jk``: with a
-    component of omega zero (omega in a body plane, or on an axis) a denominator is
-    zero, the completion reads 0 for a diagonal entry that is not, and every sample of
-    a constant rotation is wrong by O(|omega|) (the budget refuses the same point). A
+    The layout reads only the off-diagonal entries of M; its W estimators complete the
+    diagonal of M as ``M_ii = M_ij M_ik / M_jk``: with a component of omega zero (omega
+    in a body plane, or on an axis) a denominator is zero, the completion reads 0 for a
+    diagonal entry that is not, and every sample of a constant rotation is wrong by
+    O(|omega|) (the budget refuses the same point). A
     varying motion only passes through such planes (the spikes the module of the
     estimators documents). Maximum likelihood fares no better there: its Gauss-Newton
     steps diverge along the unobserved direction (errors of 5e4 rad/s at omega =
@@ -364,10 +366,10 @@ def _check_observed(array, motion):
         return
     w = np.asarray(motion.omega, dtype=float)
     if np.any(np.abs(w) <= 1e-12 * np.max(np.abs(w))):
-        raise ValueError(f"motion: omega = {np.array2string(w, precision=6)} rad/s has a zero component: the "
-                         f"nine-single-axis ('offdiag') layout {array.name!r} does not observe it (its completion "
-                         "of M divides by omega_j omega_k), and every sample would be wrong by about |omega|; give "
-                         "an omega off the body planes, or another layout")
+        raise InputError("motion", f"omega = {np.array2string(w, precision=6)} rad/s has a zero component: the "
+                                   f"nine-single-axis ('offdiag') layout {array.name!r} does not observe it (its "
+                                   "completion of M divides by omega_j omega_k), and every sample would be wrong by "
+                                   "about |omega|; give an omega off the body planes, or another layout")
 
 
 class _Plan:
@@ -388,7 +390,7 @@ class _Plan:
         self.est.check(array)
         _check_observed(array, motion)
         if self.keep_W and self.est.consumes != "W":
-            raise ValueError(f"keep_W: the {self.est.name!r} estimator works on the readings and forms no W")
+            raise InputError("keep_W", f"the {self.est.name!r} estimator works on the readings and forms no W")
         m = min(self.chunk, self.n)
         self.chunk_bytes = chunk_bytes(m, array.n_elements)
         check_memory(self.chunk_bytes, "chunk", f"a chunk of {m} samples x {array.n_elements} elements (with the "
@@ -487,8 +489,8 @@ def _check_progress(progress):
         return progress
     if isinstance(progress, (bool, np.bool_)) and not progress:
         return None
-    raise TypeError(f"progress: expected a callable (called with each chunk's sample count, e.g. a tqdm bar's "
-                    f"update) or False, got {type(progress).__name__} {progress!r:.60}")
+    raise InputTypeError("progress", "expected a callable (called with each chunk's sample count, e.g. a tqdm "
+                         f"bar's update) or False, got {type(progress).__name__} {progress!r:.60}")
 
 
 def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="self", seed=0,
@@ -679,7 +681,7 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
     overwrite = as_bool(overwrite, "overwrite")
     progress = _check_progress(progress)
     if metadata is not None and not isinstance(metadata, dict):
-        raise TypeError(f"metadata: expected a dict, got {type(metadata).__name__}")
+        raise InputTypeError("metadata", f"expected a dict, got {type(metadata).__name__}")
     path = Path(path)
     if path.suffix.lower() not in STREAM_FORMATS:
         check_writable(path, overwrite, "path")  # before the run

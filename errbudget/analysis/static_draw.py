@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError
 from .._validate import as_seed
 from ..estimation.registry import get_estimator
 from ..model.geometry import check_array
@@ -50,10 +51,11 @@ def check_models(array, motion, errors):
     """
     check_array(array)
     if not isinstance(motion, Motion):
-        raise TypeError(f"motion: expected an errbudget motion (ConstantRotation, ...), got {type(motion).__name__}")
+        raise InputTypeError("motion", "expected an errbudget motion (ConstantRotation, ...), got "
+                             f"{type(motion).__name__}")
     errors = SensorErrors() if errors is None else errors
     if not isinstance(errors, SensorErrors):
-        raise TypeError(f"errors: expected SensorErrors, got {type(errors).__name__}")
+        raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
     return errors
 
 
@@ -108,11 +110,11 @@ def realize_static(array, motion, errors, streams, estimator):
         msg = str(exc)
         if not msg.startswith("omega:"):
             raise
-        raise ValueError("motion: at t = 0 s, " + msg[len("omega:"):].lstrip()) from None
+        raise InputError("motion", "at t = 0 s, " + msg[len("omega:"):].lstrip()) from None
     try:
         return errors.realize(array, np.random.default_rng(streams[STATIC_STREAM]), worst)
     except ValueError as exc:  # a size or directions that do not fit the array
-        raise ValueError(f"errors: {exc}") from None
+        raise InputError("errors", str(exc)) from None
 
 
 def static_errors(array, motion, errors, seed=0, estimator="rotated"):
