@@ -51,9 +51,8 @@ after its last chunk.
 
 Result files. :meth:`SimulationResult.save` writes ``.npz``, ``.csv`` or ``.nc``
 (NetCDF4 through h5netcdf); :func:`simulate_to_file` streams a run into a ``.nc`` file
-chunk by chunk, in memory bounded by the chunk whatever the run's length (measured
-peak RSS of ``errbudget simulate --out run.nc``: 239 MB at 2e5 samples, 239 MB at 2e6,
-242 MB at 2e7, most of it the imported libraries; ``.npz``: 232 MB and 422 MB). Every
+chunk by chunk, in memory bounded by the chunk whatever the run's length (the
+measured peaks: :doc:`/theory/notes`). Every
 file goes to a temporary file in the target's directory, renamed over it when
 complete. :mod:`errbudget.results` reads them back, with the configuration that made
 them.
