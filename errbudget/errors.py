@@ -167,8 +167,10 @@ def prefixed(exc, label):
 
 
 def kind_name(exc):
-    """The name of the kind of ``exc`` shown in a message or a record: ``'ValueError'`` for an
-    :class:`InputError`, ``'TypeError'`` for an :class:`InputTypeError`, else its class's name.
+    """The name of the kind of ``exc`` that a message or a record shows.
+
+    ``'ValueError'`` for an :class:`InputError`, ``'TypeError'`` for an :class:`InputTypeError`,
+    else its class's name.
 
     Parameters
     ----------

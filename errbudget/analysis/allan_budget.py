@@ -74,8 +74,8 @@ from .allan_trajectory import EXACT_PARTS, TrajectoryAllan, trajectory_allan
 from .linear_budget import DOUBTFUL
 from .sensitivity import check_estimator, readings_jacobian, worst_axis_for
 
-__all__ = ["AllanBudget", "AllanComparison", "AllanMismatchWarning", "AllanOffset", "AllanTerm", "EXACT_PARTS",
-           "DT_RANGE", "FirstOrderWarning", "MINIMUM_RISE", "PROCESS_ALPHA", "TAU_LIMIT", "TAU_MAX",
+__all__ = ["AllanBudget", "AllanComparison", "AllanOffset", "AllanTerm", "EXACT_PARTS",
+           "DT_RANGE", "MINIMUM_RISE", "PROCESS_ALPHA", "TAU_LIMIT", "TAU_MAX",
            "compare_with_run", "mismatch_allowed", "GyroDatasheet", "TrajectoryAllan", "allan_budget", "sphere_directions",
            "trajectory_allan"]
 

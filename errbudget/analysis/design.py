@@ -34,7 +34,7 @@ from .relaxation import RELAXATION_GAP, RelaxationWarning, certify_relaxation
 from .sensitivity import estimator_jacobian
 
 __all__ = ["ALREADY_OPTIMAL", "CRB", "Design", "LayoutRow", "LIKE_CANDIDATES", "MAX_CANDIDATES", "MAX_ROUNDINGS", "OBJECTIVES",
-           "OptimalLike", "PAPER_SIGMA", "RELAXATION_GAP", "RelaxationWarning", "bounding_sphere", "certify_relaxation",
+           "OptimalLike", "PAPER_SIGMA", "RELAXATION_GAP", "bounding_sphere", "certify_relaxation",
            "compare_layouts", "crb", "design_objective", "fisher_information", "layouts_text", "model_jacobian",
            "optimal_like", "optimize", "rms_bound"]
 

@@ -22,7 +22,7 @@ layers above read those declarations, never its name (:data:`CAPABILITIES`):
 :meth:`Estimator.start` returns an :class:`EstimatorRun`, which carries the
 estimator's state from chunk to chunk and turns each chunk of readings into omega_hat
 and alpha_hat. Each record lives beside its kernel (:mod:`.w_estimators`, :mod:`.ml`,
-:mod:`.fusion`, :mod:`.hybrid`); :mod:`.registry` lists them. This module imports
+:mod:`.fusion`, :mod:`.hybrid`); :mod:`errbudget.estimation.registry` lists them. This module imports
 neither (nor numpy).
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The records of the fused filter and of angular-acceleration integration, and what the filters share.
 
-The kernels are :mod:`.fusion`'s (this module is their adapter to :mod:`.base`'s
+The kernels are :mod:`.fusion`'s (this module is their adapter to :mod:`errbudget.estimation.base`'s
 interface, kept apart for the size of :mod:`.fusion`); :mod:`.hybrid` reads the shared
 pieces: :func:`filter_rows` (the checked least squares of a chunk), :func:`filter_failure`
 (the error of a filter stopped at a sample) and :func:`noise_needed`.

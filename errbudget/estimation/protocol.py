@@ -1,7 +1,7 @@
 """One protocol for every estimator of omega: the interface and the registry under one name.
 
-The interface is :mod:`.base` (:class:`Estimator`, :class:`EstimatorRun`, the declared
-:class:`Capabilities`); the registry is :mod:`.registry` (:data:`ESTIMATORS`,
+The interface is :mod:`errbudget.estimation.base` (:class:`Estimator`, :class:`EstimatorRun`, the declared
+:class:`Capabilities`); the registry is :mod:`errbudget.estimation.registry` (:data:`ESTIMATORS`,
 :data:`METHODS`, :func:`get_estimator`); each record lives beside its kernel
 (:class:`WEstimator` in :mod:`.w_estimators`, :class:`MLEstimator` in :mod:`.ml`,
 :class:`FusedEstimator` and :class:`IntegrateEstimator` in :mod:`.filters`,

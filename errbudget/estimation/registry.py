@@ -1,4 +1,4 @@
-"""Every estimator of omega, by name: the registry of the records of :mod:`.base`.
+"""Every estimator of omega, by name: the registry of the records of :mod:`errbudget.estimation.base`.
 
 Each record lives beside its kernel; this module lists where. Its names
 (:data:`METHODS`) are read without importing any kernel (the command line's choices,

@@ -583,7 +583,7 @@ class WForm:
 
 
 #: the estimators from W, by name: a new one is a branch of :func:`_omega_from_x` and an entry here (and its name
-#: in :mod:`.registry`)
+#: in :mod:`errbudget.estimation.registry`)
 W_FORMS = {
     "naive": WForm(0, False, False, _naive_form,
                    "the naive estimator's square root sqrt(M_ii) has an infinite slope where a component of omega is "
