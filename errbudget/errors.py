@@ -210,7 +210,7 @@ class LinearisationWarning(ValidityWarning):
 
 
 class SignFlipWarning(ValidityWarning):
-    """A run whose omega_hat has the wrong sign (``omega_hat . omega < 0``) on too many samples.
+    """A run whose omega_hat has the wrong sign (``dot(omega_hat, omega) < 0``) on too many samples.
 
     The prior has lost the sign of omega, so those samples are off by about
     ``2 |omega|`` and the run's figures measure the lost sign rather than the array
