@@ -42,6 +42,9 @@ extensions = [
     "plain_pipes",
     "python_warnings",  # numpydoc's Python warnings (an unknown section) as Sphinx's: -W makes them errors
 ]
+# a name a module re-exports (its __all__ lists it) is documented there as well as in its defining module:
+# viewcode's back-links from the defining module's source to such a copy point at the wrong page, so none is made
+viewcode_follow_imported_members = False
 html_math_renderer = "mathml"  # MathML made at build time (docs/_ext/mathml.py): no MathJax from a CDN
 
 templates_path = ["_templates"]
