@@ -578,7 +578,7 @@ def to_si(value, kind, name, plain_unit=None, minimum=None, strictly_positive=Fa
     >>> to_si("25 ug", "noise_density", "noise")
     Traceback (most recent call last):
     ...
-    ValueError: noise: expected a quantity of dimension acceleration/sqrt(frequency) (m/s^2/sqrt(Hz), \
+    errbudget.errors.InputError: noise: expected a quantity of dimension acceleration/sqrt(frequency) (m/s^2/sqrt(Hz), \
 e.g. '25 ug/sqrt(Hz)'), got '25 ug' (an acceleration)
     """
     _check_name(name)

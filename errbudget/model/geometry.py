@@ -514,10 +514,10 @@ def _checked_positions(positions):
     """``(pos, scale)``: the positions (m, shape (E, 3)) and the array's extent ``max |r|`` (m), checked."""
     pos = as_array(positions, "positions", ndim=2)
     if pos.shape[1] != 3 or pos.shape[0] == 0:
-        raise ValueError(f"positions: expected shape (E, 3) with E >= 1, got {pos.shape}")
+        raise InputError("positions", f"expected shape (E, 3) with E >= 1, got {pos.shape}")
     scale = float(np.abs(pos).max())
     if not EXTENT_RANGE[0] <= scale <= EXTENT_RANGE[1]:
-        raise ValueError(f"positions: the array's extent max |r| = {scale:.3g} m is outside the accepted range "
+        raise InputError("positions", f"the array's extent max |r| = {scale:.3g} m is outside the accepted range "
                          f"[{EXTENT_RANGE[0]:g}, {EXTENT_RANGE[1]:g}] m")
     return pos, scale
 
@@ -533,7 +533,7 @@ def _unit_directions(directions, n):
         dirs[big] /= np.abs(dirs[big]).max(axis=1)[:, None]
         norms[big] = np.linalg.norm(dirs[big], axis=1)
     if np.any(norms < 1e-12):
-        raise ValueError(f"directions: element {int(np.argmin(norms))} has a zero sensing direction")
+        raise InputError("directions", f"element {int(np.argmin(norms))} has a zero sensing direction")
     return dirs / norms[:, None]
 
 
@@ -546,17 +546,17 @@ def _checked_sensor(given, pos, scale):
         try:
             sensor = np.asarray(given)
         except ValueError:  # ragged: numpy's 'inhomogeneous shape' message
-            raise ValueError(f"sensor: expected {len(pos)} integer head indices, got a ragged sequence "
+            raise InputError("sensor", f"expected {len(pos)} integer head indices, got a ragged sequence "
                              f"{given!r:.60}") from None
         if sensor.shape != (len(pos),) or not np.issubdtype(sensor.dtype, np.integer):
-            raise ValueError(f"sensor: expected {len(pos)} integer head indices, got {sensor!r}")
+            raise InputError("sensor", f"expected {len(pos)} integer head indices, got {sensor!r}")
         uniq = np.unique(sensor)
         if uniq[0] != 0 or uniq[-1] != len(uniq) - 1:
-            raise ValueError(f"sensor: head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
+            raise InputError("sensor", f"head indices must be 0..S-1 without gaps, got {uniq.tolist()}")
     for k in np.unique(sensor):
         p = pos[sensor == k]
         if np.ptp(p, axis=0).max() > 1e-12 * scale:
-            raise ValueError(f"sensor: the elements of head {int(k)} are not at one position")
+            raise InputError("sensor", f"the elements of head {int(k)} are not at one position")
     return sensor
 
 
@@ -592,8 +592,8 @@ def _least_squares_map(pos, dirs, G, scale, nonlinear):
             mode = "nonlinear"
             pinv = np.zeros((N_UNKNOWNS, len(pos)))
         else:
-            raise ValueError(
-                f"array: the readings determine rank {rank} of the 12 unknowns "
+            raise InputError(
+                "array", f"the readings determine rank {rank} of the 12 unknowns "
                 f"(9 of W, 3 of s); omega needs rank 12, or rank 9 with only the diagonal of W "
                 f"unobserved (nine single-axis layout). "
                 + ("The sensor positions are coplanar or collinear. " if _coplanar(pos) else "")
