@@ -102,7 +102,7 @@ def test_the_checks_still_refuse_a_bad_omega():
 # ----------------------------------------------------------------------------- the noise density
 def test_a_configured_noise_density_is_parsed_once(monkeypatch, tmp_path):
     """The text of ``noise_density`` is read once (by the configuration), whatever the run does with it after."""
-    from errbudget import units
+    from errbudget.units import reading as units
     from errbudget.config import load_config
 
     parsed = Counter()
@@ -155,13 +155,13 @@ def test_the_white_noise_per_sample_is_units_white_sigma(monkeypatch):
 
 
 def test_no_module_but_units_divides_by_sqrt_dt():
-    """The conversion N / sqrt(dt) is written once, in errbudget.units (a source scan of the package)."""
+    """The conversion N / sqrt(dt) is written once, in errbudget.units.writing (a source scan of the package)."""
     import re
     from pathlib import Path
 
     root = Path(eb.__file__).parent
     pattern = re.compile(r"/\s*(np|math|numpy)\.sqrt\(\s*(self\.)?dt\s*\)")
-    found = [f"{p.relative_to(root)}:{i}" for p in sorted(root.rglob("*.py")) if p.name != "units.py"
+    found = [f"{p.relative_to(root)}:{i}" for p in sorted(root.rglob("*.py")) if p.relative_to(root).as_posix() != "units/writing.py"
              for i, line in enumerate(p.read_text().splitlines(), 1)
              if pattern.search(line.split("#")[0]) and not line.lstrip().startswith(('"', "'", "``"))]
     assert not found, found

@@ -491,9 +491,7 @@ def prints_and_progress(source):
 # The KNOWN lists: the violations of main at 4a16f9b, to be emptied by issue 25 (delete an entry
 # when its module is split or its function shortened; never add one: an entry only moves, with the code
 # it stands for).
-KNOWN_LONG_MODULES = {  # module: lines at 4a16f9b (only the names are compared)
-    "errbudget.units": 884,
-}
+KNOWN_LONG_MODULES = {}  # module: lines (only the names are compared)
 KNOWN_LONG_FUNCTIONS = {}  # module:qualname: code lines at 4a16f9b (only the names are compared)
 # Numba kernels over the limit, by function name (not module, so that moving one needs no edit):
 # a kernel is one compiled loop, and splitting it costs a call per sample. This is the rule's one

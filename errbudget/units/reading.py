@@ -1,96 +1,5 @@
-"""Datasheet units: quantities such as ``"25 ug/sqrt(Hz)"`` or ``"0.01 deg/h"`` read into SI floats.
-
-Configs and the Python API accept a number (SI), a string with a unit, or a pint
-Quantity for every physical parameter; :func:`to_si` turns any of them into an SI
-float (or an ndarray, elementwise), checked against a named kind of
-:data:`DIMENSIONS` (``'noise_density'``, ``'angle_random_walk'``, ...).
-
-``g`` IS STANDARD GRAVITY, NOT THE GRAM
----------------------------------------
-Accelerometer datasheets write accelerations in g, standard gravity
-(9.80665 m/s^2): ``"ug"``, ``"mg"``, ``"ng"`` are micro-, milli- and nano-g,
-``"kg"`` is kilo-g (9806.65 m/s^2, shock ratings), never the kilogram. errbudget
-never needs masses, so in errbudget's unit registry the symbol ``g`` (with every
-prefix) is standard gravity; the gram exists only spelled out (``gram``, a mass,
-which no kind accepts). A pint Quantity made with another registry (where ``g`` is
-the gram) is read through its unit names: its ``microgram`` is a mass and is
-refused with a message saying so; write ``standard_gravity`` or ``g0`` there.
-
-Other symbols: ``h`` is the hour, ``d`` and ``day`` the day, ``deg`` (``°``) the
-degree, ``arcsec``/``arcmin``, ``mdeg``, ``urad`` (``µrad``), ``um`` (``µm``),
-``ppm``, ``%``, ``Gal``; the rest is pint's default registry. Angles are a
-dimension of their own here (pint makes the radian dimensionless, which would
-let ``"10 Hz"`` pass for an angular rate or ``"100 ppm"`` for an angle): ``rad/s``
-and ``Hz`` do not convert into each other, ``rpm`` is ``2 pi rad/min``.
-
-Square roots
-------------
-pint cannot read ``sqrt(Hz)``; datasheets write it many ways, all accepted:
-``sqrt(Hz)``, ``√Hz``, ``√(Hz)``, ``rtHz``, ``rt(Hz)``, ``Hz^0.5``, ``Hz**0.5``,
-``Hz^(1/2)`` (``sqrt(...)``, ``√`` and ``rt`` are rewritten to ``(...)**0.5``,
-``^`` to ``**``). Division chains left to right: ``deg/h/sqrt(h)`` is
-``deg h^-1.5``; ``(m/s)/sqrt(h)`` is a velocity random walk (the same dimension
-as ``m/s^2/sqrt(Hz)``).
-
-Exactness
----------
-A value read with a unit is converted in 34-digit decimal arithmetic (the
-registry's factors are Decimals, from pint's definitions: pi to 50 digits, g0 =
-9.80665 exactly) and then rounded to 15 significant decimal digits,
-``float(f"{x:.15g}")`` of the exactly converted x, so that the same physical value
-written in datasheet units or as its SI decimal gives the same float, bit for bit:
-``to_si("25 ug/sqrt(Hz)", ...)`` is ``float("2.4516625e-4")``. (pint's chain of
-float factors alone can be a few ulp off -- its factor for ``ug`` is not
-``float("9.80665e-6")`` -- and a config that said ``2.4516625e-4`` would then not
-reproduce a run that said ``25 ug/sqrt(Hz)``.) The rounding moves a value by at
-most 5e-15 of itself (half a unit in the 15th digit), ten orders of magnitude
-below any datasheet's precision; a value that is not a short decimal (``"1 deg/h"``
-is pi/648000 rad/s) becomes the 15-digit decimal nearest to it. Plain numbers in
-SI are returned unchanged (only made float). :func:`from_si` is the quotient by
-the unit's factor (correctly rounded), or its 15-digit decimal when :func:`to_si`
-reads that back as the same float (``from_si(9.80665e-6, "ug")`` is 1.0), so
-that ``to_si(f"{from_si(x, u)!r} {u}")`` gives back ``x`` exactly for every SI
-value ``x`` with at most 15 significant digits.
-
-White-noise conventions (stated here once)
-------------------------------------------
-A white noise is specified by a density N (units/sqrt(Hz), e.g. m/s^2/sqrt(Hz)
-or rad/s/sqrt(Hz) = rad/sqrt(s)). errbudget draws white samples at interval
-``dt`` with a per-sample standard deviation sigma; two readings of the datasheet
-number are supported by name (:data:`NOISE_CONVENTIONS`):
-
-``"ieee952"`` (the default)
-    IEEE Std 952-1997 (Annex C): for white rate noise the Allan deviation is
-    ``sigma_Allan(tau) = N / sqrt(tau)`` (N is the angle / velocity random walk
-    coefficient; equivalently the two-sided amplitude spectral density). The mean
-    of m = tau/dt samples of standard deviation sigma has standard deviation
-    ``sigma / sqrt(m)``, so ``sigma_Allan(tau) = sigma sqrt(dt / tau)`` and
-    ``sigma = N / sqrt(dt)``.
-``"asd_one_sided"``
-    The datasheet gives the one-sided amplitude spectral density
-    ``ASD = S1^(1/2)``, whose square integrated over ``[0, 1/(2 dt)]`` is the
-    variance. White samples have ``S1 = 2 sigma^2 dt`` up to Nyquist, so
-    ``sigma = ASD / sqrt(2 dt)``: the IEEE 952 coefficient is ``N = ASD / sqrt(2)``
-    (``sigma_Allan(tau) = ASD / sqrt(2 tau)``).
-
-:func:`white_sigma` gives sigma from a density, :func:`white_density` the inverse.
-
-pint is imported only when a string or a Quantity is converted (``import errbudget``
-and plain numbers never import it); the registry is built once.
-
-Examples
---------
->>> to_si("25 ug/sqrt(Hz)", "noise_density", "noise") == 2.4516625e-4
-True
->>> to_si("5.9e-7 m/s^2/day", "drift_rate", "drift")
-6.8287037037037e-12
->>> to_si(["0.15 mg", 1e-3], "acceleration", "bias").tolist()
-[0.0014709975, 0.001]
->>> format_quantity(to_si("0.15 deg/sqrt(h)", "angle_random_walk", "arw"), "deg/sqrt(h)")
-'0.15 deg/sqrt(h)'
->>> white_sigma(2.5e-4, 0.25)  # m/s^2/sqrt(Hz) sampled at 4 Hz: m/s^2 per sample
-0.0005
-"""
+"""Datasheet strings and Quantities read into SI (:func:`to_si`, :func:`to_unit`), on the dimensions
+of :data:`DIMENSIONS` and pint's registry (the conventions: :mod:`errbudget.units`)."""
 from __future__ import annotations
 
 import functools
@@ -104,11 +13,10 @@ from decimal import ROUND_HALF_EVEN, Context, Decimal, localcontext
 
 import numpy as np
 
-from .errors import InputError, InputTypeError
-from ._validate import as_array, as_bool, as_choice, finite_real, integer_digits
+from ..errors import InputError, InputTypeError
+from .._validate import as_array, as_bool, as_choice, finite_real, integer_digits
 
-__all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "from_si", "convert", "format_quantity",
-           "kind_of_unit", "white_sigma", "white_density", "unit_registry"]
+__all__ = ["Dimension", "DIMENSIONS", "NOISE_CONVENTIONS", "to_si", "to_unit", "unit_registry", "DECIMAL_CONTEXT", "SQRT2", "describe_dimensionality", "divide_by", "multiply_by", "unit_factor", "kind_dimensionalities", "parse_unit"]
 
 
 @dataclass(frozen=True)
@@ -193,9 +101,9 @@ DIMENSIONS = _dims(
 #: names of the white-noise conventions (see the module docstring)
 NOISE_CONVENTIONS = ("ieee952", "asd_one_sided")
 
-_SQRT2 = math.sqrt(2.0)
+SQRT2 = math.sqrt(2.0)
 #: the decimal arithmetic of unit factors (pint's definitions give pi to 50 digits)
-_CONTEXT = Context(prec=34, rounding=ROUND_HALF_EVEN)
+DECIMAL_CONTEXT = Context(prec=34, rounding=ROUND_HALF_EVEN)
 
 
 # ----------------------------------------------------------------------------- the registry
@@ -225,7 +133,7 @@ def unit_registry():
     text = _replace_once(text, "@import constants_en.txt", constants)
     text = _replace_once(text, "\ngram = [mass] = g\n", "\ngram = [mass]\n")
     text = _replace_once(text, "\nradian = [] = rad\n", "\nradian = [angle] = rad\n")
-    with localcontext(_CONTEXT):
+    with localcontext(DECIMAL_CONTEXT):
         ureg = pint.UnitRegistry(None, cache_folder=None, non_int_type=Decimal)
         ureg.load_definitions(text.splitlines())
         ureg._build_cache()
@@ -266,13 +174,13 @@ class _UnitSyntax(Exception):
 
 
 @functools.lru_cache(maxsize=512)
-def _unit(unit):
+def parse_unit(unit):
     """(factor to coherent SI, pint dimensionality) of a unit string; raises _UnitSyntax or pint's errors."""
     ureg = unit_registry()
     import pint
 
     text = _rewrite(unit)
-    with localcontext(_CONTEXT):
+    with localcontext(DECIMAL_CONTEXT):
         return _parse(ureg, pint, text)
 
 
@@ -299,30 +207,64 @@ def _parse(ureg, pint, text):
 
 
 @functools.cache
-def _kind_dimensionalities():
-    return {_unit(k.si)[1]: k for k in DIMENSIONS.values()}
+def kind_dimensionalities():
+    return {parse_unit(k.si)[1]: k for k in DIMENSIONS.values()}
 
 
-def _mul(x, factor):
-    """``x * factor`` (x a float or a decimal string, factor a Decimal), in 34 digits, rounded to 15 digits: a float."""
-    with localcontext(_CONTEXT):
+def multiply_by(x, factor):
+    """``x * factor`` in 34 digits, rounded to 15 digits: a float.
+
+    Parameters
+    ----------
+    x : float or str
+        A float or a decimal string.
+    factor : decimal.Decimal
+        A unit's factor to SI.
+
+    Returns
+    -------
+    float
+        inf beyond the decimals' exponent range.
+    """
+    with localcontext(DECIMAL_CONTEXT):
         try:
             return float(format(Decimal(x) * factor, ".15g"))
         except ArithmeticError:  # beyond the decimals' exponent range (1e999999): not finite, refused later
             return math.inf
 
 
-def _div(x, factor):
-    """``x / factor``, correctly rounded to a float."""
-    with localcontext(_CONTEXT):
+def divide_by(x, factor):
+    """``x / factor``, correctly rounded to a float.
+
+    Parameters
+    ----------
+    x : float or str
+    factor : decimal.Decimal
+
+    Returns
+    -------
+    float
+        inf beyond the decimals' exponent range.
+    """
+    with localcontext(DECIMAL_CONTEXT):
         try:
             return float(Decimal(x) / factor)
         except ArithmeticError:
             return math.inf
 
 
-def _describe(dimensionality):
-    kind = _kind_dimensionalities().get(dimensionality)
+def describe_dimensionality(dimensionality):
+    """Words for a dimensionality in a message: its kind's noun, or the dimension (with the gram's note).
+
+    Parameters
+    ----------
+    dimensionality : pint.util.UnitsContainer
+
+    Returns
+    -------
+    str
+    """
+    kind = kind_dimensionalities().get(dimensionality)
     if kind is not None:
         return kind.noun
     text = f"dimension {dimensionality}"
@@ -341,9 +283,29 @@ def _unit_error(name, exc, unit, shown):
     return InputError(name, f"cannot read the unit {unit!r} in {shown!r} ({exc})")
 
 
-def _factor(unit, name, shown):
+def unit_factor(unit, name, shown):
+    """:func:`parse_unit` of ``unit``, its failure as an error naming ``name``.
+
+    Parameters
+    ----------
+    unit : str
+    name : str
+        The parameter the unit belongs to.
+    shown : str
+        The text shown in the message.
+
+    Returns
+    -------
+    tuple
+        :func:`parse_unit`'s (factor, dimensionality).
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``.
+    """
     try:
-        return _unit(unit)
+        return parse_unit(unit)
     except Exception as exc:
         raise _unit_error(name, exc, unit, shown) from None
 
@@ -380,19 +342,19 @@ class _Target:
 @functools.lru_cache(maxsize=128)
 def _unit_of_kind(unit, kind, name):
     """The factor to SI of ``unit``, checked to be of ``kind``'s dimension (``name`` names the argument)."""
-    factor, dims = _factor(unit, name, unit)
-    if dims != _unit(kind.si)[1]:
+    factor, dims = unit_factor(unit, name, unit)
+    if dims != parse_unit(kind.si)[1]:
         raise InputError(name, f"expected a unit of dimension {kind.dimension} ({kind.si}), got {unit!r} "
-                         f"({_describe(dims)})")
+                         f"({describe_dimensionality(dims)})")
     return factor
 
 
 def _convert_to(number, factor, target):
     """``number`` (a float or a decimal string) in a unit of factor ``factor``, in the target unit, rounded."""
     if target.out is None:
-        return _mul(number, factor)
-    with localcontext(_CONTEXT):
-        return _mul(number, factor / target.out)
+        return multiply_by(number, factor)
+    with localcontext(DECIMAL_CONTEXT):
+        return multiply_by(number, factor / target.out)
 
 
 def _check(v, raw, target, name, minimum, strictly_positive):
@@ -410,7 +372,7 @@ def _check(v, raw, target, name, minimum, strictly_positive):
 
 def _plain(x, target):
     """A plain number: unchanged (only made float), or times the plain factor and rounded."""
-    return float(x) if target.plain is None else _mul(float(x), target.plain)
+    return float(x) if target.plain is None else multiply_by(float(x), target.plain)
 
 
 def _scalar(value, target, name):
@@ -451,9 +413,9 @@ def _from_string(text, target, name):
 
 
 def _check_dimension(unit, kind, name, shown):
-    factor, dims = _factor(unit, name, shown)
-    if dims != _unit(kind.si)[1]:
-        raise InputError(name, f"expected {_expected(kind)}, got {shown!r:.80} ({_describe(dims)})")
+    factor, dims = unit_factor(unit, name, shown)
+    if dims != parse_unit(kind.si)[1]:
+        raise InputError(name, f"expected {_expected(kind)}, got {shown!r:.80} ({describe_dimensionality(dims)})")
     return factor
 
 
@@ -464,9 +426,9 @@ def _from_quantity(q, target, name):
         unit = str(q.units)
     else:  # another registry: its unit names, one by one (its own formatting may be pretty-printed)
         unit = " * ".join(f"({n})**({float(e)!r})" for n, e in q.unit_items()) or ""
-    factor, dims = _factor(unit, name, shown)
-    if dims != _unit(kind.si)[1]:
-        raise InputError(name, f"expected {_expected(kind)}, got {shown} ({_describe(dims)})")
+    factor, dims = unit_factor(unit, name, shown)
+    if dims != parse_unit(kind.si)[1]:
+        raise InputError(name, f"expected {_expected(kind)}, got {shown} ({describe_dimensionality(dims)})")
     mag = q.magnitude
     if isinstance(mag, (bool, np.bool_)) or (isinstance(mag, np.ndarray) and mag.dtype.kind == "b"):
         raise InputTypeError(name, f"expected a real magnitude, got {shown}")
@@ -628,259 +590,3 @@ def to_unit(value, kind, name, unit, minimum=None, strictly_positive=False):
     unit = _unit_string(unit, "unit")
     out = None if unit == kind.si else _unit_of_kind(unit, kind, "unit")
     return _run(value, _Target(kind, unit, out, None), name, minimum, strictly_positive)
-
-
-# ----------------------------------------------------------------------------- from_si, convert, format
-def _numbers(value, name):
-    if isinstance(value, (bool, np.bool_)):
-        raise InputTypeError(name, f"expected a number, got bool {value!r}")
-    v, why = finite_real(value)  # the one number parser
-    if why == "overflow":
-        raise InputError(name, f"expected a finite number, got an integer of {integer_digits(value)} digits")
-    if why == "nonfinite":
-        raise InputError(name, f"expected a finite number, got {v!r}")
-    if why is None:
-        return v
-    if isinstance(value, np.ndarray) and value.dtype.kind == "b":
-        raise InputTypeError(name, "expected numbers, got an array of bool")
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return as_array(value, name)
-    raise InputTypeError(name, f"expected a number or an array of numbers, got {type(value).__name__} {value!r:.60}")
-
-
-def _unit_arg(unit, name):
-    if not isinstance(unit, str):
-        raise InputTypeError(name, f"expected a unit string, got {type(unit).__name__} {unit!r:.60}")
-    return _factor(unit, name, unit)
-
-
-def kind_of_unit(unit):
-    """The kind of quantity (a key of :data:`DIMENSIONS`) whose dimension ``unit`` has, or None.
-
-    Parameters
-    ----------
-    unit : str
-        A unit (``'m/s^2/day'``, ``'ug/sqrt(Hz)'``, ``''`` for a plain number).
-
-    Returns
-    -------
-    str or None
-
-    Examples
-    --------
-    >>> kind_of_unit("m/s^2/day"), kind_of_unit("deg/h"), kind_of_unit("m*s")
-    ('drift_rate', 'angular_rate', None)
-    """
-    if not isinstance(unit, str):
-        raise InputTypeError("unit", f"expected a str, got {type(unit).__name__}")
-    try:
-        dims = _unit(unit)[1]
-    except Exception:
-        return None
-    kind = _kind_dimensionalities().get(dims)
-    return None if kind is None else next(k for k, v in DIMENSIONS.items() if v is kind)
-
-
-def from_si(value, unit):
-    """An SI value expressed in ``unit``: the quotient by the unit's factor, or its 15-digit decimal if that reads back.
-
-    Parameters
-    ----------
-    value : float or array_like
-        SI (the coherent SI unit of ``unit``'s dimension).
-    unit : str
-        A unit string, as :func:`to_si` reads them (``'deg/sqrt(h)'``, ``'ug/rtHz'``).
-
-    Returns
-    -------
-    float or ndarray of float
-        The 15-digit decimal of the quotient ``x / factor`` when :func:`to_si` reads it back as ``x`` (so that
-        9.80665e-6 m/s^2 is 1.0 ug, not 1.0000000000000002, and ``to_si('0.15 deg/sqrt(h)')`` is 0.15 deg/sqrt(h),
-        not 0.14999999999999986), else the quotient itself, correctly rounded:
-        ``to_si(f"{from_si(x, u)!r} {u}", ...)`` is ``x`` exactly when ``x`` has at most 15 significant digits.
-
-    Raises
-    ------
-    ValueError
-        Naming ``unit``: a unit errbudget cannot read, or of no kind of :data:`DIMENSIONS` (``'ab'``, an area
-        squared); naming ``value``: a result beyond the float range (``from_si(4, '1e-400 ug')``).
-
-    Examples
-    --------
-    >>> from_si(9.80665e-6, "ug")
-    1.0
-    """
-    return _from_si(_numbers(value, "value"), unit, "value", "unit")
-
-
-def _from_si(v, unit, vname, uname):
-    """:func:`from_si` of checked numbers ``v``, naming ``vname`` and ``uname`` in its errors."""
-    factor, dims = _unit_arg(unit, uname)
-    if dims not in _kind_dimensionalities():  # 'ab' (an area to pint), 'gram': no quantity errbudget has
-        raise InputError(uname, f"expected a unit of a quantity errbudget reads ({', '.join(DIMENSIONS)}), got "
-                         f"{unit!r} ({_describe(dims)})")
-    out = (np.array([_from_si1(x, factor) for x in v.ravel().tolist()]).reshape(v.shape) if np.ndim(v)
-           else _from_si1(v, factor))
-    return _finite_result(out, v, unit, vname)
-
-
-def _finite_result(out, v, unit, vname):
-    """``out`` (v in ``unit``), refused naming ``vname`` if a finite ``v`` became infinite (beyond 1.8e308)."""
-    if not np.all(np.isfinite(out)):
-        i = int(np.argmin(np.isfinite(np.ravel(out))))
-        raise InputError(vname, f"{float(np.ravel(v)[i]):.6g} is beyond the float range (1.8e308) in {unit!r}")
-    return out
-
-
-def _from_si1(x, factor):
-    q = _div(x, factor)
-    short = float(f"{q:.15g}")  # 1 ug, 0.15 deg/sqrt(h): the short decimal when to_si reads it back to x
-    return short if short != q and _mul(repr(short), factor) == _mul(x, Decimal(1)) else q
-
-
-def convert(value, from_unit, to_unit):
-    """A value from one unit to another of the same dimension, rounded to 15 significant digits like :func:`to_si`.
-
-    Parameters
-    ----------
-    value : float or array_like
-        In ``from_unit``.
-    from_unit, to_unit : str
-        Unit strings (``'ug/sqrt(Hz)'``, ``'m/s^2/sqrt(Hz)'``).
-
-    Returns
-    -------
-    float or ndarray of float
-        In ``to_unit``.
-
-    Examples
-    --------
-    >>> convert(0.01, "deg/h", "urad/s")
-    0.0484813681109536
-    """
-    v = _numbers(value, "value")
-    f_from, d_from = _unit_arg(from_unit, "from_unit")
-    f_to, d_to = _unit_arg(to_unit, "to_unit")
-    if d_from != d_to:
-        raise InputError("to_unit", f"expected a unit of the dimension of {from_unit!r} ({_describe(d_from)}), got "
-                         f"{to_unit!r} ({_describe(d_to)})")
-    with localcontext(_CONTEXT):
-        ratio = f_from / f_to
-    out = np.array([_mul(x, ratio) for x in v.ravel().tolist()]).reshape(v.shape) if np.ndim(v) else _mul(v, ratio)
-    return _finite_result(out, v, to_unit, "value")
-
-
-def format_quantity(value_si, unit, digits=3):
-    """An SI value as a string in ``unit``: ``'0.0123 deg/sqrt(h)'``.
-
-    Parameters
-    ----------
-    value_si : float
-        SI.
-    unit : str
-        The unit to write it in (as written in the result).
-    digits : int
-        Significant digits (``'g'`` format; 17 round-trips every float, and a value that is a 15-digit decimal is
-        written with those 15 digits at most).
-
-    Returns
-    -------
-    str
-
-    Examples
-    --------
-    >>> format_quantity(2.4516625e-4, "ug/sqrt(Hz)")
-    '25 ug/sqrt(Hz)'
-    """
-    from ._validate import as_int
-
-    digits = as_int(digits, "digits", minimum=1, maximum=17)
-    v = _from_si(_numbers(value_si, "value_si"), unit, "value_si", "unit")
-    if np.ndim(v):
-        raise InputTypeError("value_si", f"expected a single number, got an array of shape {np.shape(v)}")
-    if digits > 15 and float(f"{v:.15g}") == v:  # a 15-digit decimal: its digits, not the binary's noise after them
-        digits = 15
-    return f"{v:.{digits}g} {unit}" if unit else f"{v:.{digits}g}"
-
-
-# ----------------------------------------------------------------------------- white noise
-def _noise_args(x, dt, convention, xname):
-    convention = as_choice(convention, "convention", NOISE_CONVENTIONS)
-    x = _numbers(x, xname)
-    dt = _numbers(dt, "dt")
-    try:
-        np.broadcast_shapes(np.shape(x), np.shape(dt))
-    except ValueError:
-        raise InputError("dt", f"expected a shape that broadcasts with {xname}'s {np.shape(x)}, got {np.shape(dt)}") \
-            from None
-    if np.any(x < 0):
-        raise InputError(xname, f"expected a value >= 0, got {x!r:.60}")
-    if np.any(dt <= 0):
-        raise InputError("dt", f"expected a sample interval > 0 s, got {dt!r:.60}")
-    return x, dt, convention
-
-
-def white_sigma(density, dt, convention="ieee952"):
-    """The per-sample standard deviation of white noise of a given density, sampled at interval ``dt``.
-
-    Parameters
-    ----------
-    density : float or array_like
-        The density, SI (m/s^2/sqrt(Hz), rad/s/sqrt(Hz), ...), >= 0.
-    dt : float or array_like
-        Sample interval, s, > 0 (broadcast with ``density``).
-    convention : {'ieee952', 'asd_one_sided'}
-        How to read ``density`` (module docstring): the IEEE 952 coefficient N (``sigma = N / sqrt(dt)``, the
-        Allan deviation at tau is ``N / sqrt(tau)``) or the one-sided amplitude spectral density
-        (``sigma = ASD / sqrt(2 dt)``, i.e. ``N = ASD / sqrt(2)``).
-
-    Returns
-    -------
-    float or ndarray of float
-        sigma, the unit of ``density`` times sqrt(Hz).
-
-    Examples
-    --------
-    >>> white_sigma(1e-3, 0.01), white_sigma(1e-3, 0.01, "asd_one_sided")
-    (0.01, 0.0070710678118654745)
-    """
-    density, dt, convention = _noise_args(density, dt, convention, "density")
-    with np.errstate(over="ignore"):
-        sigma = density / np.sqrt(dt)
-    if convention == "asd_one_sided":
-        sigma = sigma / _SQRT2
-    _finite_noise(sigma, "density", "density / sqrt(dt)")
-    return sigma if np.ndim(sigma) else float(sigma)
-
-
-def _finite_noise(out, xname, what):
-    if not np.all(np.isfinite(out)):
-        raise InputError(xname, f"{what} is beyond the float range (1.8e308)")
-
-
-def white_density(sigma, dt, convention="ieee952"):
-    """The density of white noise whose samples at interval ``dt`` have standard deviation ``sigma``.
-
-    The inverse of :func:`white_sigma`.
-
-    Parameters
-    ----------
-    sigma : float or array_like
-        Per-sample standard deviation, >= 0.
-    dt : float or array_like
-        Sample interval, s, > 0.
-    convention : {'ieee952', 'asd_one_sided'}
-        The reading of the density returned: ``N = sigma sqrt(dt)`` or ``ASD = sigma sqrt(2 dt)``.
-
-    Returns
-    -------
-    float or ndarray of float
-        The density, the unit of ``sigma`` per sqrt(Hz).
-    """
-    sigma, dt, convention = _noise_args(sigma, dt, convention, "sigma")
-    with np.errstate(over="ignore"):
-        density = sigma * np.sqrt(dt)
-        if convention == "asd_one_sided":
-            density = density * _SQRT2
-    _finite_noise(density, "sigma", "sigma sqrt(dt)")
-    return density if np.ndim(density) else float(density)
