@@ -12,7 +12,7 @@ import math
 from ..errors import InputError, InputTypeError
 from .._validate import as_positive
 from ..model.geometry import check_array
-from ..model.noise import DT_RANGE
+from ..model.noise import check_dt
 from ..model.sources import SensorErrors, element_white_sigma
 
 __all__ = ["averaged", "per_sample"]
@@ -46,7 +46,7 @@ def averaged(errors, array, dt, tau):
         Naming the parameter.
     """
     _check_errors_array(errors, array)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     tau = as_positive(tau, "tau", "s")
     if tau < dt:
         raise InputError("tau", f"expected an averaging time >= dt = {dt:g} s, got {tau:g}")
@@ -68,15 +68,6 @@ def _check_errors_array(errors, array):
     if not isinstance(errors, SensorErrors):
         raise InputTypeError("errors", f"expected a SensorErrors, got {type(errors).__name__}")
     check_array(array)
-
-
-def _check_dt(dt):
-    """A sample interval in :data:`errbudget.model.noise.DT_RANGE`, s (a ValueError naming ``dt``)."""
-    dt = as_positive(dt, "dt", "s")
-    lo, hi = DT_RANGE
-    if not lo <= dt <= hi:
-        raise InputError("dt", f"expected a sample interval in [{lo:g}, {hi:g}] s, got {dt:g}")
-    return dt
 
 
 def _with_noise(errors, sigma, dt):
@@ -108,7 +99,7 @@ def per_sample(errors, array, dt):
         Naming the parameter.
     """
     _check_errors_array(errors, array)
-    dt = _check_dt(dt)
+    dt = check_dt(dt)
     if errors.noise_density is None:
         return errors
     return _with_noise(errors, _white_sigma(errors, array, dt), dt)
