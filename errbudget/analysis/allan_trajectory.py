@@ -114,7 +114,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         Naming the parameter; ``motion``: ``|omega| = 0`` at a sample (the estimator's
         first-order sensitivity needs a direction of omega), or a singular linearisation.
     """
-    from ..model.readings import ReadingModel
+    from ..model.readings import ReadingModel, head_delays
     from .compiled import compiled_for
     from .static_draw import realize_static
 
@@ -127,6 +127,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     gb = g.copy() if np.any(g != 0) else np.zeros(0)  # gravity in the body frame, turned sample by sample
     vals = real.values
     ramp, sig2, constant = _deterministic_inputs(array, errors, vals, dt)
+    delays = head_delays(array, real)[array.sensor]  # (E,), s: every 'schedule' record's, to first order
     w0 = motion.sample(np.zeros(1))[0][0]
     worst = worst_axis_for(errors, array, w0, est.name)
     ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
@@ -138,10 +139,13 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     for n0 in range(0, n, chunk):
         m = min(chunk, n - n0)
         blocks = {"noise"}.union(b for b, _, _ in constant)
-        t, J, Jn = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks)
+        t, J, Jn, om, X = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks)
         add = model.additive(n0, m)
         err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
         v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
+        if np.any(delays):  # a head read late: delay * dy/dt, not in the additive part
+            det[n0:n0 + m] += np.einsum("nie,ne->ni", Jn, delays * _reading_rates(motion, model.design, om, X, sf, gb,
+                                                                                  t, (n - 1) * dt))
         for block, v, additive in constant:
             if additive:
                 continue
@@ -195,9 +199,31 @@ def _deterministic_inputs(array, errors, vals, dt):
     return ramp, sig2, constant
 
 
+def _reading_rates(motion, design, om, X, sf, gb, t, t_end):
+    """``dy_e/dt`` of the true elements along the motion, (m, E), m/s^3: ``G_true dx/dt``, ``dW/dt`` by a central
+    difference of the motion (the angular jerk included; one-sided at the run's ends) and ``ds/dt = omega x
+    g_body`` from the gravity of each sample (``gb`` non-empty: ``g_body = sf - s``)."""
+    from ..model.readings import fill_x_true
+
+    h = 1e-6 * max(t_end, 1.0)
+    lo, hi = np.maximum(t - h, 0.0), np.minimum(t + h, t_end)
+    W = []
+    for ts in (lo, hi):
+        o, a = motion.sample(ts)
+        Xs = np.empty((len(ts), 12))
+        fill_x_true(np.ascontiguousarray(o, float), np.ascontiguousarray(a, float), np.zeros(3), np.zeros(0), 1.0, Xs)
+        W.append(Xs[:, :9])
+    xdot = np.zeros((len(t), 12))
+    xdot[:, :9] = (W[1] - W[0]) / (hi - lo)[:, None]
+    if gb.size:
+        xdot[:, 9:] = np.cross(om, sf - X[:, 9:12])
+    return xdot @ design.T
+
+
 def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
-    """``(t, J, J['noise'])`` for samples ``n0 .. n0 + m - 1``: the Jacobians at the trajectory's omega, alpha
-    and specific force; a ValueError naming ``motion`` where omega is zero or the linearisation singular."""
+    """``(t, J, J['noise'], omega, X)`` for samples ``n0 .. n0 + m - 1``: the Jacobians at the trajectory's omega,
+    alpha and specific force (``X`` (m, 12), ``[vec W; s]``); a ValueError naming ``motion`` where omega is zero or
+    the linearisation singular."""
     from ..model.readings import fill_x_true
 
     t = (n0 + np.arange(m)) * dt
@@ -220,7 +246,7 @@ def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
         raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
                          f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
                          "there); the simulator gives the error")
-    return t, J, Jn
+    return t, J, Jn, om, X
 
 
 def _add_process_gains(colored, errors, vals, Jn, ctx, gsum, models):

@@ -484,7 +484,7 @@ def _moments(array, omega, errors, alpha, estimator, average, duration, dt=None,
     worst = worst_axis_for(errors, array, w, estimator, checked=True)
     real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     ctx = {"average": average, "duration": duration, "dt": dt, "worst_axes": worst, "array": array,
-           "s_force": s_force, "blocks": J, "assumptions": []}
+           "s_force": s_force, "blocks": J, "omega": w, "alpha": al, "assumptions": []}
     rows = []
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing row is refused just below
         for src in errors.active_sources():  # a process without a block of its own reads ctx['blocks']

@@ -30,11 +30,14 @@ The sensor pipeline
    carried from chunk to chunk). *May not*: mix elements, draw random numbers, or
    change the number of samples.
 3. **The sampling schedule** (:class:`UniformSchedule`). The sample instants of each
-   head: ``t_n = n dt`` for ``n = 0 .. N - 1``, the same for every head today
-   (``common``), so that the motion is sampled once per instant; per-head offsets and
-   dead time next (``head_times`` is (m, S)). *May*: set the instants per head, from
-   the sample index alone. *May not*: depend on the motion or on random numbers (a
-   random clock jitter would be an error process of its own stream).
+   head: ``t_n = n dt`` for ``n = 0 .. N - 1`` plus the head's delay, the sum of the
+   ``'schedule'`` records' :meth:`~errbudget.model.sources.Source.sample_delays` (zero
+   unless a delay is given: every head then reads at the same instants, ``common``,
+   and the motion is sampled once per instant); dead time next (``head_times`` is
+   (m, S)). A delayed head's specific force is stage 1 at its own instants, its attitude
+   carried from its first one. *May*: set the instants per head, from the sample index
+   and the static draw. *May not*: depend on the motion or on random numbers (a random
+   clock jitter would be an error process of its own stream).
 4. **The error processes** (:class:`ErrorProcesses`). Every ``kind == 'process'``
    source (white noise, bias drift and walk, bias instability, random walk,
    Gauss-Markov, quantisation noise...) adds its values, in the fixed order of
@@ -57,7 +60,8 @@ Where a new source or sensor plugs in: a static error of the geometry or the gai
 displacement, a misalignment, a cross-axis sensitivity) is a ``static`` source record
 applied by :func:`true_design` (stage 1); a noise or drift that adds to the reading is a
 ``process`` record (stage 4); a sensor that averages the signal over a window replaces
-stage 2; a head sampled late or with dead time is a schedule (stage 3); saturation,
+stage 2; a head sampled late is a ``'schedule'`` record with
+:meth:`~errbudget.model.sources.Source.sample_delays` (stage 3; dead time next); saturation,
 digitisation and phase wrapping are stage 5. The estimators see only the readings
 ``Y`` (m, E) and the nominal array.
 """
@@ -70,7 +74,30 @@ from .geometry import design_rows
 from .sources import SOURCES
 
 __all__ = ["ErrorProcesses", "InstantaneousTransfer", "Kinematics", "OutputMapping", "ReadingModel", "UniformSchedule",
-           "apply_design", "fill_x_true", "true_design"]
+           "apply_design", "fill_x_true", "head_delays", "true_design"]
+
+
+def head_delays(array, real):
+    """Each head's sampling delay after ``n dt``: the sum of the records' :meth:`~errbudget.model.sources.Source.sample_delays`.
+
+    Parameters
+    ----------
+    array : errbudget.Array
+        The nominal array.
+    real : errbudget.model.sources.RealizedErrors
+        One draw of the static errors.
+
+    Returns
+    -------
+    ndarray, shape (S,)
+        s (zeros: every head on time).
+    """
+    out = np.zeros(array.n_sensors)
+    for s in SOURCES:
+        d = s.sample_delays(real.values, array)
+        if d is not None:
+            out = out + d
+    return out
 
 
 def true_design(array, real):
@@ -201,6 +228,10 @@ class Kinematics:
     constant_omega : ndarray, shape (3,), optional
         The angular velocity of a constant rotation, rad/s: without gravity every sample
         then reads the same, computed once (:attr:`constant`).
+    start : tuple, optional
+        ``(omega0, alpha0, delay)``: the first sample is ``delay`` s after ``t = 0``, where the
+        motion is ``omega0, alpha0`` ((3,), rad/s and rad/s^2): the gravity it sees is turned
+        by one step of ``delay`` (a delayed head, stage 3). Default: the first sample at 0.
 
     Attributes
     ----------
@@ -210,13 +241,17 @@ class Kinematics:
         The specific force of every sample of a constant rotation without gravity, m/s^2.
     """
 
-    def __init__(self, array, real, dt, constant_omega=None):
+    def __init__(self, array, real, dt, constant_omega=None, start=None):
         self.dt = float(dt)
         self.design = true_design(array, real)
         self.n_elements = array.n_elements
         self._sf = np.asarray(real.specific_force, float)
         g = np.asarray(real.gravity, float)
         self._gb = g.copy() if np.any(g != 0) else np.zeros(0)  # body = world frame at t = 0
+        if start is not None and self._gb.size:  # the attitude at the first sample, ``delay`` after t = 0
+            omega0, alpha0, delay = start
+            fill_x_true(np.reshape(omega0, (1, 3)), np.reshape(alpha0, (1, 3)), self._sf, self._gb, float(delay),
+                        np.empty((1, 12)))
         self.constant = None
         if constant_omega is not None and self._gb.size == 0:
             x0 = np.empty((1, 12))
@@ -285,9 +320,9 @@ class InstantaneousTransfer:
 class UniformSchedule:
     """Stage 3: the sample instants, ``t_n = n dt``, the same for every head.
 
-    A schedule sets each head's instants from the sample index alone (not from the motion
-    or from random numbers). Today all heads share them (:attr:`common`), so the motion is
-    sampled once per instant; per-head offsets and dead time next.
+    A schedule sets each head's instants from the sample index and the static draw (not from
+    the motion or from random numbers). Without a delay all heads share them (:attr:`common`),
+    so the motion is sampled once per instant; dead time next.
 
     Parameters
     ----------
@@ -295,20 +330,21 @@ class UniformSchedule:
         Sample interval, s.
     n_heads : int
         S, the array's sensor heads.
+    offsets : array_like, shape (S,), optional
+        Each head's delay after ``n dt``, s (default zeros).
 
     Attributes
     ----------
     common : bool
-        True: every head samples at :meth:`times`.
+        True: every head samples at :meth:`times` (no delay).
     offsets : ndarray, shape (S,)
-        Each head's delay after ``n dt``, s (zeros).
+        Each head's delay after ``n dt``, s.
     """
 
-    common = True
-
-    def __init__(self, dt, n_heads):
+    def __init__(self, dt, n_heads, offsets=None):
         self.dt = float(dt)
-        self.offsets = np.zeros(int(n_heads))
+        self.offsets = np.zeros(int(n_heads)) if offsets is None else np.asarray(offsets, float).reshape(int(n_heads))
+        self.common = not np.any(self.offsets)
 
     def times(self, n0, m):
         """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``.
@@ -537,9 +573,11 @@ class ReadingModel:
         self.array, self.real, self.dt = array, real, float(dt)
         self.kinematics = Kinematics(array, real, dt, constant_omega)
         self.transfer = InstantaneousTransfer()
-        self.schedule = UniformSchedule(dt, array.n_sensors)
+        self.schedule = UniformSchedule(dt, array.n_sensors, head_delays(array, real))
         self.processes = ErrorProcesses(array, real, dt, streams)
         self.output = OutputMapping()
+        self._constant_omega = constant_omega
+        self._delayed = None  # [(delay, element columns, Kinematics)] of a delayed schedule, made at the first chunk
 
     @property
     def design(self):
@@ -587,7 +625,9 @@ class ReadingModel:
         return np.zeros((m, self.array.n_elements)) if add is None else add
 
     def readings(self, omega, alpha, n0=0, drawn=None):
-        """The readings of a chunk of samples, in time order.
+        """The readings of a chunk of samples, in time order, every head at the common instants.
+
+        A delayed schedule (stage 3) needs the motion at each head's instants: :meth:`sample`.
 
         Parameters
         ----------
@@ -632,4 +672,24 @@ class ReadingModel:
         """
         t = self.schedule.times(n0, m)
         omega, alpha = motion.sample(t)
-        return t, omega, alpha, self.readings(omega, alpha, n0, drawn)
+        if self.schedule.common:
+            return t, omega, alpha, self.readings(omega, alpha, n0, drawn)
+        add = self.processes.values(n0, m, drawn)
+        F = self.transfer(self._delayed_force(motion, t, omega, alpha), n0)
+        return t, omega, alpha, self.output(_add(F, add))
+
+    def _delayed_force(self, motion, t, omega, alpha):
+        """Stage 1 at each head's own instants (a delayed schedule): ``F`` (m, E), m/s^2."""
+        offsets = self.schedule.offsets
+        if self._delayed is None:  # one Kinematics per distinct delay, its attitude from its first instant
+            w0, a0 = motion.sample(np.zeros(1))
+            self._delayed = [(d, np.flatnonzero(offsets[self.array.sensor] == d),
+                              self.kinematics if d == 0 else
+                              Kinematics(self.array, self.real, self.dt, self._constant_omega, (w0[0], a0[0], d)))
+                             for d in np.unique(offsets)]
+        motion.check_duration(float(t[-1] + offsets.max()))  # a head read after the motion's end: named
+        F = np.empty((len(t), self.array.n_elements))
+        for d, cols, kin in self._delayed:
+            om, al = (omega, alpha) if d == 0 else motion.sample(t + d)
+            F[:, cols] = kin(om, al)[:, cols]
+        return F

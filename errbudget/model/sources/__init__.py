@@ -47,8 +47,8 @@ iterate over the table and never name a source:
 :class:`SensorErrors` takes the parameters of every record as keywords. What a source can
 express, and the stage of the reading it acts at, is said by :class:`Source`.
 
-The package's modules: :mod:`~errbudget.model.sources.base` (the record, :class:`Source`, and the
-helpers of its budget rows), :mod:`~errbudget.model.sources.params` (keywords, configuration keys,
+The package's modules: :mod:`~errbudget.model.sources.base` (the record, :class:`Source`),
+:mod:`~errbudget.model.sources.rows` (the helpers of its budget rows), :mod:`~errbudget.model.sources.params` (keywords, configuration keys,
 their checks), :mod:`~errbudget.model.sources.plausibility` (:data:`PLAUSIBLE`),
 :mod:`~errbudget.model.sources.processes` (the process specifications) and
 :mod:`~errbudget.model.sources.gains` (their gains on omega_hat), one module per family

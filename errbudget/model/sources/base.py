@@ -10,17 +10,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
 
-__all__ = ["STAGES", "Source", "Tolerance", "budget_row", "column", "gram", "random_cov", "systematic"]
+__all__ = ["STAGES", "Source", "Tolerance", "column"]
 
 #: the stages of a reading a source acts at, in the order the reading is made (see :class:`Source`)
 STAGES = {
     "force": "the specific force at the body origin (a condition of the run: it sets s)",
     "geometry": "the true position, sensing direction and gain of each element (static: the reading formula's "
                 "factors, drawn once per run)",
-    "schedule": "the instants each head is sampled at (none today: every head reads at t_n = n dt)",
+    "schedule": "the instant each head is sampled at: t_n = n dt, or a stated delay after it "
+                "(:meth:`Source.sample_delays`)",
     "additive": "an error added to each element's reading, sample by sample (white noise, drift, the noise "
                 "processes, the turn-on bias)",
     "output": "the mapping of the sensed value to the output (the range; nothing is clipped today)",
@@ -71,9 +70,11 @@ class Source:
     Jacobians, the linearised budget and the Allan budget see it with no change of theirs; its
     static draw enters through :meth:`apply_design` (``'geometry'``) or its series through
     :meth:`process` (``'additive'``). A source outside the formula (a per-head time offset, a
-    clipping range) changes when or how the formula is read; the simulator's stage must then
-    apply it, and the linearised consumers do not see it (today only the range, which changes no
-    reading). A source fixed within a run (:attr:`constant`) is a constant offset of omega_hat at
+    clipping range) changes when or how the formula is read; the simulator's stage applies it.
+    A delay (stage ``'schedule'``) says each element's delay (:meth:`sample_delays`): the
+    simulator reads the formula at the delayed instant, the linearised consumers take
+    ``delay * dy/dt`` (the budget from the configuration's omega and alpha, the trajectory route
+    along the motion). The range changes no reading. A source fixed within a run (:attr:`constant`) is a constant offset of omega_hat at
     a constant rotation: it reaches omega_hat through the Jacobian block :attr:`offset_block`
     with the vector :meth:`offset_vector`, which is how the analytic Allan budget and the
     trajectory route take it (every such source, without naming it). A source varied by the
@@ -186,6 +187,26 @@ class Source:
         """
         return positions, directions, gain
 
+    def sample_delays(self, values, array):
+        """Stage ``'schedule'``: each head's sampling delay after ``n dt`` in one draw, or None (on time).
+
+        A delayed head's elements read the formula at ``t_n + delay`` (the simulator samples the
+        motion there, :class:`errbudget.model.readings.ReadingModel`); the linearised consumers
+        take ``delay * dy/dt`` as an error of their readings. The default: None.
+
+        Parameters
+        ----------
+        values : dict of ndarray
+            One static draw (:meth:`realize`).
+        array : errbudget.Array
+
+        Returns
+        -------
+        ndarray, shape (S,) or None
+            s.
+        """
+        return None
+
     def process(self, values, array, dt, rng):
         """Processes: the two steps of one run's additive readings, or None when they are zero.
 
@@ -271,7 +292,9 @@ class Source:
             d omega_hat / d (this block) at zero error.
         ctx : dict
             ``average`` (samples of white-noise averaging), ``duration`` (s or None),
-            ``worst_axes`` ((n, 3) or None), ``array``, ``s_force`` (m/s^2).
+            ``worst_axes`` ((n, 3) or None), ``array``, ``s_force`` (m/s^2), ``omega`` and
+            ``alpha`` ((n, 3), rad/s and rad/s^2), ``blocks`` (every Jacobian block assembled),
+            ``assumptions`` (a list a row may append its approximation to).
 
         Returns
         -------
@@ -386,101 +409,6 @@ class Source:
         errors : SensorErrors
         """
         return None
-
-
-def budget_row(source, label, size, unit, kind, cov, offset):
-    """One row of the linearised budget (:meth:`Source.moments`).
-
-    Parameters
-    ----------
-    source : str
-        The source's name.
-    label : str
-        The row's words.
-    size : float
-        The source's size, in ``unit``.
-    unit : str
-    kind : {'random', 'systematic'}
-    cov : ndarray, shape (n, 3, 3)
-        Covariance of omega_hat, (rad/s)^2.
-    offset : ndarray, shape (n, 3)
-        Offset of omega_hat, rad/s.
-
-    Returns
-    -------
-    dict
-    """
-    return {"source": source, "label": label, "size": float(size), "unit": unit, "kind": kind,
-            "covariance": cov, "offset": offset}
-
-
-def gram(J, weights=None):
-    """``J diag(weights) J^T`` for a stack J (n, 3, k), shape (n, 3, 3).
-
-    numpy's batched product loops over the n tiny matrices; beyond 256 of them this is one
-    compiled pass.
-
-    Parameters
-    ----------
-    J : ndarray, shape (n, 3, k)
-    weights : array_like, shape (k,), optional
-        Default ones.
-
-    Returns
-    -------
-    ndarray, shape (n, 3, 3)
-    """
-    w = np.ones(J.shape[2]) if weights is None else np.ascontiguousarray(np.broadcast_to(weights, J.shape[2:]))
-    if J.shape[0] <= 256:  # a few configurations: numpy (no numba start-up for a single budget)
-        return (J * w) @ np.swapaxes(J, 1, 2)
-    out = np.empty((J.shape[0], 3, 3))
-    _gram_kernel(J, w, out)
-    return out
-
-
-@njit(cache=True, nogil=True)
-def _gram_kernel(J, w, out):
-    n, _, k = J.shape
-    for c in range(n):
-        for i in range(3):
-            for j in range(i, 3):
-                acc = 0.0
-                for q in range(k):
-                    acc += J[c, i, q] * w[q] * J[c, j, q]
-                out[c, i, j] = acc
-                out[c, j, i] = acc
-
-
-def random_cov(scale2, J):
-    """``scale2 * J J^T`` for a stack J (n, 3, k).
-
-    Parameters
-    ----------
-    scale2 : float
-        The variance of each entry of the block.
-    J : ndarray, shape (n, 3, k)
-
-    Returns
-    -------
-    ndarray, shape (n, 3, 3)
-    """
-    return scale2 * gram(J)
-
-
-def systematic(J, v):
-    """Offset ``J v`` (n, 3) and its outer product (n, 3, 3) for a stack J (n, 3, k).
-
-    Parameters
-    ----------
-    J : ndarray, shape (n, 3, k)
-    v : ndarray, shape (k,) or (n, k)
-
-    Returns
-    -------
-    (ndarray, shape (n, 3, 3), ndarray, shape (n, 3))
-    """
-    m = np.einsum("nik,nk->ni", J, np.broadcast_to(v, J.shape[:1] + J.shape[2:]))
-    return np.einsum("ni,nj->nij", m, m), m
 
 
 def column(sym):

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Source, Tolerance, budget_row, column, random_cov
+from .base import Source, Tolerance, column
+from .rows import budget_row, random_cov
 from .params import ConfigKey, Param, cfg_quantity, lead_shape, nonneg
 from .plausibility import Plausible
 

@@ -6,7 +6,8 @@ import dataclasses
 import numpy as np
 
 from ...errors import InputError, InputTypeError, prefixed, relabel
-from .base import Source, budget_row
+from .base import Source
+from .rows import budget_row
 from .drift import BiasDrift
 from .gains import process_gains
 from .params import ConfigKey, Param, cfg_vector, lead_shape

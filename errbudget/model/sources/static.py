@@ -9,7 +9,8 @@ import numpy as np
 
 from ...errors import InputError
 from ..._validate import as_array
-from .base import Source, Tolerance, budget_row, column, random_cov, systematic
+from .base import Source, Tolerance, column
+from .rows import budget_row, random_cov, systematic
 from .params import ConfigKey, Param, cfg_quantity, check_directions, directions_of, lead_shape, nonneg
 from .plausibility import PLAUSIBLE
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError, InputTypeError
-from .base import Source, Tolerance, budget_row, random_cov, systematic
+from .base import Source, Tolerance
+from .rows import budget_row, random_cov, systematic
 from .params import ConfigKey, Param, bounded, cfg_quantity, lead_shape
 from .plausibility import PLAUSIBLE
 

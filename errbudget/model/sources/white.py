@@ -5,7 +5,8 @@ import numpy as np
 
 from ...errors import InputError, InputTypeError
 from ..._validate import as_choice, as_nonnegative
-from .base import Source, budget_row, gram
+from .base import Source
+from .rows import budget_row, gram
 from .params import ConfigKey, Param, bounded, cfg_choice, cfg_quantity, lead_shape, noise_from_resolution
 from .plausibility import PLAUSIBLE
 
