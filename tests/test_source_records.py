@@ -39,7 +39,9 @@ def test_every_record_declares_its_hooks():
             assert isinstance(s.tolerance, Tolerance) and s.tolerance.keyword in PARAMS, s.name
     assert [s.name for s in SOURCES if s.constant] == ["position", "misalignment", "scale_factor", "turn_on_bias",
                                                        "cross_axis"]
-    assert [s.name for s in SOURCES if not s.in_formula] == ["range"]
+    assert [s.name for s in SOURCES if not s.in_formula] == ["range", "head_delay"]
+    # outside the formula, a source says how it is read: a delay by its schedule, the range by changing nothing
+    assert [s.name for s in SOURCES if s.stage == "schedule"] == ["head_delay"]
     ranks = [s.tolerance.rank for s in SOURCES if s.tolerance is not None]
     assert len(set(ranks)) == len(ranks)
 

@@ -9,6 +9,7 @@ from .cross_axis import CROSS_AXIS
 from .drift import BIAS
 from .process_records import BIAS_INSTABILITY, GAUSS_MARKOV, QUANTISATION, RANDOM_WALK
 from .static import MISALIGNMENT, POSITION, SCALE_FACTOR
+from .timing import HEAD_DELAY
 from .turn_on import TURN_ON_BIAS
 from .white import NOISE
 
@@ -18,7 +19,7 @@ __all__ = ["ALIASES", "N_STATIC_STREAMS", "PARAMS", "SOURCES", "constant_offsets
 #: every error source and reading condition, in block order (the Jacobian blocks, the budget's rows and the
 #: simulator's order of drawing follow it; each record's random streams are its own, by index)
 SOURCES = (NOISE, BIAS, POSITION, MISALIGNMENT, SCALE_FACTOR, SPECIFIC_FORCE, GRAVITY, RANGE, BIAS_INSTABILITY,
-           RANDOM_WALK, GAUSS_MARKOV, QUANTISATION, TURN_ON_BIAS, CROSS_AXIS)
+           RANDOM_WALK, GAUSS_MARKOV, QUANTISATION, TURN_ON_BIAS, CROSS_AXIS, HEAD_DELAY)
 _BY_NAME = {s.name: s for s in SOURCES}
 #: every keyword of :class:`~errbudget.model.sources.SensorErrors` by name (the records' parameters, in block order)
 PARAMS = {p.name: p for s in SOURCES for p in s.params}
