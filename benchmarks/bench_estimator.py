@@ -59,7 +59,7 @@ from _machine import machine_facts  # noqa: E402
 from errbudget.estimation.priors import KIND_SELF  # noqa: E402
 from errbudget.estimation.protocol import ESTIMATORS, W_METHODS  # noqa: E402
 from errbudget.estimation.w_estimators import N_STATE, NO_FRAME, _estimate_stack  # noqa: E402  (kernel, for information only)
-from errbudget.model.sources import PAPER_RESOLUTION, noise_from_resolution  # noqa: E402
+from errbudget.model.paper import PAPER_SIGMA  # noqa: E402
 
 GOAL_RATE = 1.5e7  # samples/s, one core
 DT = 0.25  # s
@@ -149,7 +149,7 @@ def main(argv=None):
     n = args.n or (200_000 if args.quick else 8_000_000)
     nb = min(n, args.baseline_n or (2_000 if args.quick else 20_000))
     repeat = max(1, args.repeat or (2 if args.quick else 5))
-    sigma = noise_from_resolution(PAPER_RESOLUTION)
+    sigma = PAPER_SIGMA
 
     print("bench_estimator: rotated-frame estimator, self-contained prior, one core")
     for line in machine_facts():

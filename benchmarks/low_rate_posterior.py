@@ -57,7 +57,7 @@ from _machine import machine_facts
 from errbudget.analysis.simulation import simulate
 from errbudget.estimation.fusion import (alpha_of, cholesky_in_place, correlated_noise, forward_substitute, fused_noise,
                                         initial_state, ws_jacobian, ws_residual)
-from errbudget.experiments.resolution import SIGMA
+from errbudget.model.paper import PAPER_SIGMA as SIGMA
 from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation
 from errbudget.model.sources import SensorErrors

@@ -32,7 +32,7 @@ from errbudget.analysis.simulation import simulate
 from errbudget.estimation.smoother import BYTES_PER_SAMPLE, rts_smooth
 from errbudget.experiments.averaging import averaged_estimate, window_samples
 from errbudget.experiments.low_rate import DT, MOTIONS
-from errbudget.experiments.resolution import SIGMA
+from errbudget.model.paper import PAPER_SIGMA as SIGMA
 from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation, paper_trajectory
 from errbudget.model.sources import SensorErrors

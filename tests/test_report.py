@@ -96,7 +96,7 @@ def test_fig3a_text_and_title_follow_l(fig3a_l2, tmp_path):
 
 def test_fig3a_quotes_paper_constants(fig3a_l2):
     md = rp.fig3a_markdown(fig3a_l2)
-    p = paper.PAPER_FIG3A
+    from errbudget.model.paper import PAPER_FIG3A as p
     assert f"{p['drift_per_day']:.1e}" in md and f"{p['tau_bias_limit_s']:.0e}" in md
 
 

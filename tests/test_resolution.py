@@ -34,7 +34,9 @@ def test_thresholds_linear_in_paper_range():
     reduced runs; the full-scale figures are in reports/paper/fig4.md)."""
     t = R.thresholds("b", runs=3, duration=250.0, values=np.geomspace(1e-6, 1e-3, 7))
     x10, x2 = t["linear"]
-    lo, hi = R.PAPER_FIG4["threshold_range"]
+    from errbudget.model.paper import PAPER_FIG4
+
+    lo, hi = PAPER_FIG4["threshold_range"]
     assert lo < x10 < hi and x10 < x2
     assert len(t["mc"]) == len(R.THRESHOLD_LEVELS)
 

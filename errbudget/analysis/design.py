@@ -29,12 +29,12 @@ from ..model.geometry import COND_MAX, Array, check_array, design_rows, model_ro
 from .cramer_rao import CRB, check_sigma, crb, fisher_information, model_jacobian
 from .design_criteria import OBJECTIVES, Design, design_objective, rescale_criterion, rms_bound, unit_criterion
 from .design_criteria import omega_directions as _directions
-from .layouts import ALREADY_OPTIMAL, PAPER_SIGMA, LayoutRow, bounding_sphere, compare_layouts, layouts_text
+from .layouts import ALREADY_OPTIMAL, LayoutRow, bounding_sphere, compare_layouts, layouts_text
 from .relaxation import RELAXATION_GAP, RelaxationWarning, certify_relaxation
 from .sensitivity import estimator_jacobian
 
 __all__ = ["ALREADY_OPTIMAL", "CRB", "Design", "LayoutRow", "LIKE_CANDIDATES", "MAX_CANDIDATES", "MAX_ROUNDINGS", "OBJECTIVES",
-           "OptimalLike", "PAPER_SIGMA", "RELAXATION_GAP", "bounding_sphere", "certify_relaxation",
+           "OptimalLike", "RELAXATION_GAP", "bounding_sphere", "certify_relaxation",
            "compare_layouts", "crb", "design_objective", "fisher_information", "layouts_text", "model_jacobian",
            "optimal_like", "optimize", "rms_bound"]
 

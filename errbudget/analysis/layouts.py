@@ -15,15 +15,12 @@ import numpy as np
 from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_positive
 from ..model.geometry import Array
-from ..model.sources import PAPER_RESOLUTION
+from ..model.paper import PAPER_SIGMA
 from .cramer_rao import check_sigma
 from .design_criteria import Design, omega_directions, rms_bound
 
-__all__ = ["ALREADY_OPTIMAL", "LayoutRow", "PAPER_SIGMA", "bounding_sphere", "compare_layouts", "layouts_text"]
+__all__ = ["ALREADY_OPTIMAL", "LayoutRow", "bounding_sphere", "compare_layouts", "layouts_text"]
 
-#: the paper's white noise per element, m/s^2: its single-shot norm resolution 7.6e-5 m/s^2 over sqrt(3)
-#: (:func:`errbudget.noise_from_resolution`)
-PAPER_SIGMA = PAPER_RESOLUTION / np.sqrt(3)
 #: a gain (a layout's bound over the optimum's) up to which an array counts as already optimal: the optimiser's
 #: own tolerance is about 1e-5, and a 1 % better bound is no reason to rebuild an array
 ALREADY_OPTIMAL = 1.01
@@ -160,7 +157,7 @@ def compare_layouts(design_or_array, radius=None, sigma=PAPER_SIGMA, w=1.0, omeg
         smallest sphere that bounds the array's sensors (:func:`bounding_sphere`).
         The array's sensors must fit in a sphere of radius R.
     sigma : float
-        White noise per element, m/s^2 (default :data:`PAPER_SIGMA`, the paper's
+        White noise per element, m/s^2 (default :data:`errbudget.model.sources.PAPER_SIGMA`, the paper's
         7.6e-5/sqrt(3)).
     w : float
         ``|omega|``, rad/s (> 0).

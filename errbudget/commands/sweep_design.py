@@ -108,7 +108,8 @@ def design_cmd(n_sensors, radius, box, objective, omega_dirs, candidates, kind, 
     """
     from .._io import check_writable, write_text
     from .._validate import as_positive
-    from ..analysis.design import ALREADY_OPTIMAL, PAPER_SIGMA, bounding_sphere, compare_layouts, layouts_text, optimize
+    from ..analysis.design import ALREADY_OPTIMAL, bounding_sphere, compare_layouts, layouts_text, optimize
+    from ..model.paper import PAPER_SIGMA
     from ..config.toml import toml_document
 
     with _input_errors():

@@ -7,7 +7,8 @@ docstring and the documentation's page read it.
 from __future__ import annotations
 
 from ..estimation.registry import METHODS
-from ..model.sources import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, SOURCES, ConfigKey
+from ..model.paper import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION
+from ..model.sources import SOURCES, ConfigKey
 from ..runspec import RUN_DEFAULTS
 from .values import string
 

@@ -43,12 +43,12 @@ from ..analysis.simulation import simulate
 from ..estimation.fusion import steady_state
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, paper_trajectory
+from ..model.paper import PAPER_SIGMA
 from ..model.sources import SensorErrors
 from .averaging import TUNE_OFFSET, averaging_errors, filter_memory, window_grid
 from .estimators import mean_errors
 from .paper import call_text
 from .plan import Call, Plan
-from .resolution import SIGMA
 
 __all__ = ["BOOTSTRAP", "ESTIMATORS", "EqualMemoryResult", "FIXED_WINDOW", "LowRateResult", "MOTIONS",
            "equal_memory", "equal_memory_plan", "low_rate", "low_rate_plan"]
@@ -72,7 +72,7 @@ def _motion(kind, rate):
 def _mean_errors(kind, rate, estimator, runs, duration, seed):
     """Mean |error| over the second half of each run, one per run, rad/s (:func:`.estimators.mean_errors`)."""
     est, prior = ESTIMATORS[estimator]
-    return mean_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA), est, prior, runs, duration,
+    return mean_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=PAPER_SIGMA), est, prior, runs, duration,
                        DT, seed)[:, 0]
 
 
@@ -81,7 +81,7 @@ def _own_against_mc(kind, rate, runs, duration, seed):
     :class:`LowRateResult`): ``(consistency (3,), own_rms (3,), mc_rms (3,), sign_flips, riccati (3,),
     consistency_se (3,))``, rad/s; the Riccati steady state for the constant rotation only (NaN for the trajectory);
     the standard error of the consistency by a bootstrap over the runs (:data:`BOOTSTRAP` resamples, seeded)."""
-    arr, m, err = Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA)
+    arr, m, err = Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=PAPER_SIGMA)
     final, own = np.empty((runs, 3)), np.empty((runs, 3))
     flips = 0
     with warnings.catch_warnings():
@@ -92,7 +92,7 @@ def _own_against_mc(kind, rate, runs, duration, seed):
             if kind == "constant" and np.linalg.norm(e + 2 * w) < np.linalg.norm(e):
                 e, flips = e + 2 * w, flips + 1  # the nearer of +omega and -omega: the sign is not observable
             final[r], own[r] = e, res.omega_std[-1]
-    ric = steady_state(arr, m.omega, SIGMA, DT).std if kind == "constant" else np.full(3, np.nan)
+    ric = steady_state(arr, m.omega, PAPER_SIGMA, DT).std if kind == "constant" else np.full(3, np.nan)
     z2 = (final / own) ** 2
     idx = np.random.default_rng(seed).integers(0, runs, size=(BOOTSTRAP, runs))
     boot = 1.0 / np.sqrt(z2[idx].mean(axis=1))  # (BOOTSTRAP, 3)
@@ -207,7 +207,7 @@ def low_rate_plan(rates=None, runs=20, mc_runs=400, duration=2000.0, seed=0):
              for m, e in keys for w in rates]
     calls += [Call(_own_against_mc, dict(kind=m, rate=float(w), runs=mc_runs, duration=duration, seed=seed + 10_000))
               for m in MOTIONS for w in rates]
-    settings = {"runs": runs, "mc_runs": mc_runs, "duration": duration, "dt": DT, "sigma": SIGMA, "seed": seed,
+    settings = {"runs": runs, "mc_runs": mc_runs, "duration": duration, "dt": DT, "sigma": PAPER_SIGMA, "seed": seed,
                 "call": call_text("errbudget.experiments.low_rate.low_rate", rates=rates, runs=runs, mc_runs=mc_runs,
                                   duration=duration, seed=seed)}
 
@@ -389,13 +389,13 @@ class EqualMemoryResult:
 
 
 def _memory(rate):
-    return filter_memory(Array.paper(1.0), ConstantRotation.paper(rate).omega, SensorErrors(noise=SIGMA), DT)
+    return filter_memory(Array.paper(1.0), ConstantRotation.paper(rate).omega, SensorErrors(noise=PAPER_SIGMA), DT)
 
 
 def _averaging(kind, rate, runs, duration, seed, windows, centred):
     """:func:`.averaging.averaging_errors` on the paper's layout and white noise: the mean errors only,
     ``(fused (runs,), per_sample (runs,), averaged (runs, len(windows)))``, rad/s."""
-    f, p, a = averaging_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=SIGMA), runs, duration, DT,
+    f, p, a = averaging_errors(Array.paper(1.0), _motion(kind, rate), SensorErrors(noise=PAPER_SIGMA), runs, duration, DT,
                                seed, windows, centred)
     return f[:, 0], p[:, 0], a[:, :, 0]
 
@@ -439,7 +439,7 @@ def equal_memory_plan(rates=(0.01, 0.1), runs=20, duration=2000.0, seed=0):
         for w in rates:
             calls.append(Call(_averaging, dict(kind=m, rate=float(w), runs=runs, duration=duration, seed=tune_seed,
                                                windows=tuple(grid), centred=a == "centred")))
-    settings = {"runs": runs, "duration": duration, "dt": DT, "sigma": SIGMA, "seed": seed, "tune_seed": tune_seed,
+    settings = {"runs": runs, "duration": duration, "dt": DT, "sigma": PAPER_SIGMA, "seed": seed, "tune_seed": tune_seed,
                 "call": call_text("errbudget.experiments.low_rate.equal_memory", rates=rates, runs=runs,
                                   duration=duration, seed=seed)}
 

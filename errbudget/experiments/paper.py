@@ -32,24 +32,19 @@ from ..analysis.simulation import iter_simulate
 from ..analysis.stability import drift_from_allan, stability_run
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation, load_paper_omega, paper_trajectory
-from ..model.sources import DAY, PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, BiasDrift, SensorErrors, noise_from_resolution
+from ..model.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, ATOMIC_GYRO_RECORDS,  # noqa: F401
+                           PAPER_DRIFT_PER_DAY, PAPER_FIG3A, PAPER_FIG3_CAPTION_DRIFT, PAPER_RANDOM_DIRECTIONS_FACTOR,
+                           PAPER_RATES, PAPER_RESOLUTION, PAPER_SIGMA, PAPER_SINGLE_SHOT, PAPER_SOURCE_ONLY_DRIFTS)
+from ..model.sources import DAY, BiasDrift, SensorErrors
 from .drift import first_order_drift, pattern_directions
 from .plan import Call, Plan
 
 __all__ = [
-    "ATOMIC_GYRO_DRIFTS_PER_DAY",
-    "ATOMIC_GYRO_LIMIT_PER_DAY",
-    "ATOMIC_GYRO_RECORDS",
     "DRIFT_MIN_POINTS",
     "DRIFT_MIN_SPAN",
     "DirectionsResult",
     "Fig3aResult",
     "Fig3bResult",
-    "PAPER_FIG3A",
-    "PAPER_FIG3_CAPTION_DRIFT",
-    "PAPER_RANDOM_DIRECTIONS_FACTOR",
-    "PAPER_SINGLE_SHOT",
-    "PAPER_SOURCE_ONLY_DRIFTS",
     "RATIO_PERCENTILES",
     "call_text",
     "fig3a",
@@ -63,28 +58,6 @@ __all__ = [
     "random_directions",
 ]
 
-#: bias drifts of atomic gyroscopes, rad/s/day (paper, introduction: 1e-5 to 1e-9)
-ATOMIC_GYRO_DRIFTS_PER_DAY = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
-#: hypothesised stability limit of atomic gyroscopes, rad/s/day (paper, introduction)
-ATOMIC_GYRO_LIMIT_PER_DAY = 7e-8
-#: the gyroscopes that surpassed that limit (paper, introduction, its Refs. dutta2016continuous and
-#: savoie2018interleaved), with the figures those references report (not stated in the paper)
-ATOMIC_GYRO_RECORDS = (("Dutta et al. 2016", "1 nrad/s after 1e4 s"), ("Savoie et al. 2018", "3e-10 rad/s"))
-#: what the paper states about its Fig. 3a: the bias limits the accuracy after about
-#: ``tau_bias_limit_s`` whatever w; at ``w = drift_w_rad_s``, ``l = drift_l_m`` the drift is about
-#: ``drift_per_day`` (rad/s/day); ``drift_ratio_per_decade_of_w`` times w gives that many times less drift
-PAPER_FIG3A = {"tau_bias_limit_s": 3e4, "drift_per_day": 1.2e-7, "drift_w_rad_s": 5.0, "drift_l_m": 1.0,
-               "drift_ratio_per_decade_of_w": 10.0}
-#: the paper's improvement of random drift directions on its worst case, "on average"
-PAPER_RANDOM_DIRECTIONS_FACTOR = float(np.sqrt(2.0))
-#: drifts of omega_hat (rad/s/day) the paper's LaTeX source states only in a paragraph commented out
-#: before the published one (which keeps 1.2e-7 at w = 5 rad/s, l = 1 m alone): (w rad/s, l m, drift)
-PAPER_SOURCE_ONLY_DRIFTS = ((5.0, 2.0, 4.3e-8), (1.0, 2.0, 2.9e-7), (1.0, 1.0, 4.3e-7))
-#: single-shot resolutions the paper quotes (Sec. "Resolution analysis", its Fig. 4a): the AAA's
-#: ~1e-5 rad/s "even for very large arrays with l = 2.0 m", the atomic gyroscopes' 1e-9 to 1e-8 rad/s
-PAPER_SINGLE_SHOT = {"aaa_rad_s": 1e-5, "aaa_l_m": 2.0, "atomic_rad_s": (1e-9, 1e-8)}
-#: the drift rate in the caption of the paper's Fig. 3, m/s^2/day (its text and our runs: 5.9e-7)
-PAPER_FIG3_CAPTION_DRIFT = 6e-7
 #: percentiles of worst/random that :meth:`DirectionsResult.factors` gives (``..._p5``, ``..._p95``)
 RATIO_PERCENTILES = (5.0, 95.0)
 #: the fewest averaging times the drift fitted to the Allan ramp (at and beyond the curve's minimum,
@@ -131,7 +104,7 @@ def call_text(func, **kwargs):
 
 
 def _paper_errors(noise=True, axis=None):
-    return SensorErrors(noise=noise_from_resolution(PAPER_RESOLUTION) if noise else None,
+    return SensorErrors(noise=PAPER_SIGMA if noise else None,
                         bias=BiasDrift.per_day(PAPER_DRIFT_PER_DAY, axis=axis))
 
 
@@ -272,7 +245,7 @@ class Fig3aResult:
         return float(self.gains[k, 1] * l * w), float(self.gains[k, 2] * l * w)
 
     def source_only_drifts(self):
-        """The drifts of :data:`PAPER_SOURCE_ONLY_DRIFTS` to first order, at this run's drift rate (no run).
+        """The drifts of :data:`~errbudget.model.paper.PAPER_SOURCE_ONLY_DRIFTS` to first order, at this run's drift rate (no run).
 
         Returns
         -------
@@ -360,7 +333,7 @@ def fig3a_analytic(array, ws, axes, dt, tau):
             "sigma_min_fine": np.array([a.min() for g, a in fine]), "sample_rms_rel": np.array(rel), "wall_s": wall}
 
 
-def fig3a(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, taus="octave", progress=False):
+def fig3a(duration=2e6, dt=0.25, ws=PAPER_RATES, l=1.0, seed=0, axis=None, taus="octave", progress=False):
     """Run the paper's Fig. 3a.
 
     Parameters
@@ -442,7 +415,7 @@ def _fig3a_run(l, w, axis, duration, dt, taus, seed, last=True):
     return run, gains, ax, text, time.perf_counter() - t0
 
 
-def fig3a_plan(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=None, taus="octave"):
+def fig3a_plan(duration=2e6, dt=0.25, ws=PAPER_RATES, l=1.0, seed=0, axis=None, taus="octave"):
     """:func:`fig3a` as a :class:`~errbudget.experiments.plan.Plan`: one call per w.
 
     Parameters
@@ -475,7 +448,7 @@ def fig3a_plan(duration=2e6, dt=0.25, ws=(0.05, 0.5, 5.0), l=1.0, seed=0, axis=N
         analytic = fig3a_analytic(arr, ws, axes, dt, runs[0].adev.tau)
         analytic["mc_wall_s"] = float(sum(r[4] for r in results))
         settings = {"duration": duration, "dt": dt, "l": float(l), "seed": seed, "taus": tau_arg,
-                    "noise": noise_from_resolution(PAPER_RESOLUTION), "resolution": PAPER_RESOLUTION,
+                    "noise": PAPER_SIGMA, "resolution": PAPER_RESOLUTION,
                     "drift_per_day": PAPER_DRIFT_PER_DAY, "estimator": "rotated", "prior": "self",
                     "axis_text": text, "axis_name": name, "axis": None if axis is None or isinstance(axis, str) else
                     np.asarray(axis, float) / np.linalg.norm(axis),

@@ -43,7 +43,8 @@ from ..analysis.linear_budget import MeanNorm, budget, cov_factor
 from ..analysis.simulation import simulate, static_errors
 from ..model.geometry import Array
 from ..model.motion import paper_trajectory
-from ..model.sources import PAPER_RESOLUTION, SensorErrors, noise_from_resolution
+from ..model.paper import PAPER_FIG4, PAPER_RESOLUTION, PAPER_SIGMA
+from ..model.sources import SensorErrors
 from .paper import call_text
 from .plan import Call, Plan
 
@@ -54,8 +55,6 @@ __all__ = [
     "LINEARISATION_TOLERANCE",
     "L_PANELS",
     "PANELS",
-    "PAPER_FIG4",
-    "SIGMA",
     "THRESHOLD_LEVELS",
     "closed_forms",
     "fig4",
@@ -76,22 +75,17 @@ PANELS = {
 }
 #: gravity of panel c_gravity, m/s^2, world frame
 GRAVITY = np.array([0.0, 0.0, -9.81])
-#: the paper's white noise per component, m/s^2
-SIGMA = noise_from_resolution(PAPER_RESOLUTION)
 #: separation of panels b and c (and of the thresholds, the linearisation curve), m
 L_PANELS = 1.0
 #: the thresholds: the mean error exceeds its noise-only value by these factors (+10 %, x 2)
 THRESHOLD_LEVELS = (1.1, 2.0)
 #: linearisation holds where MC std / linearised std is within this of 1
 LINEARISATION_TOLERANCE = 0.05
-#: what the paper states about its Fig. 4b and 4c: at ``l = l_m`` the thresholds of delta_r (m)
-#: and theta (rad) lie in ``threshold_range``
-PAPER_FIG4 = {"l_m": 1.0, "threshold_range": (1e-5, 1e-4)}
 _LIN_DIR = np.array([1.0, 2.0, 3.0])  # omega direction of the linearisation curve
 
 
 def _errors(panel, value):
-    kw = {"noise": SIGMA}
+    kw = {"noise": PAPER_SIGMA}
     if panel in ("b",):
         kw["position_error"] = value
     if panel in ("c", "c_gravity"):
@@ -125,7 +119,7 @@ class _Linear:
             s = r.s_hat[::stride]
         _, self.J = compiled_for(self.arr).jacobians_many(w, a, s)
         Jn = self.J["noise"]
-        self.noise_cov = SIGMA**2 * np.einsum("nie,nje->nij", Jn, Jn)
+        self.noise_cov = PAPER_SIGMA**2 * np.einsum("nie,nje->nij", Jn, Jn)
         self.duration, self.dt = duration, dt
         self._L = cov_factor(self.noise_cov)
         self._samplers = {}  # (n, seed) -> MeanNorm: the draws of run r, made once for every value
@@ -389,7 +383,7 @@ def linearisation_curve(magnitudes=None, n=4000, seed=0):
     """
     mags = np.geomspace(1e-3, 3.0, 13) if magnitudes is None else np.asarray(magnitudes, float)
     u = _LIN_DIR / np.linalg.norm(_LIN_DIR)
-    err = SensorErrors(noise=SIGMA)
+    err = SensorErrors(noise=PAPER_SIGMA)
     ratio = np.empty((len(mags), 3))
     for k, m in enumerate(mags):
         with warnings.catch_warnings():  # the curve measures where the linearisation fails: below, it warns
@@ -581,7 +575,7 @@ def fig4_study_plan(quick=False, runs=None, duration=None, dt=0.25, stride=8, ma
     single = Plan("fig4 curves", [Call(linearisation_curve, dict(magnitudes=linearisation_magnitudes, n=n_lin)),
                                   Call(closed_forms, dict(w=threshold_mag, l=L_PANELS, g=grav))], list)
     settings = {"quick": bool(quick), "runs": runs, "duration": duration, "dt": dt, "stride": stride,
-                "magnitudes": mags, "threshold_mag": float(threshold_mag), "l": L_PANELS, "sigma": SIGMA,
+                "magnitudes": mags, "threshold_mag": float(threshold_mag), "l": L_PANELS, "sigma": PAPER_SIGMA,
                 "resolution": PAPER_RESOLUTION, "gravity": grav, "levels": THRESHOLD_LEVELS,
                 "tolerance": LINEARISATION_TOLERANCE, "n_linearisation": n_lin,
                 "linearisation_direction": _LIN_DIR / np.linalg.norm(_LIN_DIR),

@@ -15,17 +15,15 @@ from .._validate import as_positive
 from ..analysis.simulation import simulate
 from ..model.geometry import Array
 from ..model.motion import ConstantRotation
-from ..model.sources import PAPER_RESOLUTION, SOURCES, SensorErrors
+from ..model.paper import PAPER_RATES, PAPER_RESOLUTION
+from ..model.sources import SOURCES, SensorErrors
 from .paper import call_text
 from .plan import Call, Plan
 
-__all__ = ["PAPER_W", "paper_rows", "scaling_plan"]
-
-#: |omega| of the ``paper`` command's runs, rad/s
-PAPER_W = (0.05, 0.5, 5.0)
+__all__ = ["paper_rows", "scaling_plan"]
 
 
-def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
+def paper_rows(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_RATES):
     """The ``paper scaling`` table: mean error and the scaling-law constant per w.
 
     Parameters
@@ -62,7 +60,7 @@ def _scaling_row(l, w, duration, dt, seed):
     return float(en.mean()), len(en)
 
 
-def scaling_plan(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_W):
+def scaling_plan(duration=2e4, dt=0.25, seed=0, l=1.0, ws=PAPER_RATES):
     """:func:`paper_rows` as a :class:`~errbudget.experiments.plan.Plan`: one call per w.
 
     Parameters

@@ -98,7 +98,7 @@ def report_view(assessment, inputs, prov, date=None):
     dict
     """
     from ..experiments.assessment import GROWTH
-    from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
+    from ..model.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
     A = assessment
     arr = A.array

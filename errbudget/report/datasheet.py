@@ -467,7 +467,7 @@ def _allan_panel(ax, budget, rate_index, over, which, taus, comparison, referenc
 
     from matplotlib.patches import Patch
 
-    from ..experiments.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
+    from ..model.paper import ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
 
     handles = []  # (artist, label): every entry of the legend, in order
     tot = budget.adev(taus, None, over, which)[rate_index]

@@ -20,9 +20,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ..experiments.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, PAPER_FIG3A,
-                                 PAPER_RANDOM_DIRECTIONS_FACTOR)
-from ..experiments.resolution import PANELS, PAPER_FIG4, THRESHOLD_LEVELS
+from ..experiments.resolution import PANELS, THRESHOLD_LEVELS
+from ..model.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, PAPER_FIG3A, PAPER_FIG4,
+                           PAPER_RANDOM_DIRECTIONS_FACTOR)
 from ..model.sources import DAY
 
 __all__ = ["FONT", "directions_figure", "fig3a_figure", "fig3b_figure", "fig4_figure", "linearisation_figure"]

@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputTypeError
-from ..experiments.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, ATOMIC_GYRO_RECORDS,
-                                 PAPER_FIG3_CAPTION_DRIFT, PAPER_FIG3A, PAPER_RANDOM_DIRECTIONS_FACTOR,
-                                 PAPER_SINGLE_SHOT, PAPER_SOURCE_ONLY_DRIFTS, RATIO_PERCENTILES)
+from ..experiments.paper import RATIO_PERCENTILES
+from ..model.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, ATOMIC_GYRO_RECORDS,
+                           PAPER_FIG3_CAPTION_DRIFT, PAPER_FIG3A, PAPER_RANDOM_DIRECTIONS_FACTOR, PAPER_SINGLE_SHOT,
+                           PAPER_SOURCE_ONLY_DRIFTS)
 from ..model.sources import DAY
 from .figures import directions_figure, fig3a_figure, fig3b_figure
 from .provenance import check_outputs, provenance, save_png, snap_figure, write_csv, write_markdown, write_text

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..experiments.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, PAPER_FIG3A,
-                                 PAPER_RANDOM_DIRECTIONS_FACTOR, PAPER_SINGLE_SHOT, PAPER_SOURCE_ONLY_DRIFTS,
-                                 RATIO_PERCENTILES)
-from ..experiments.resolution import PANELS, PAPER_FIG4
+from ..experiments.paper import RATIO_PERCENTILES
+from ..experiments.resolution import PANELS
+from ..model.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY, PAPER_FIG3A, PAPER_FIG4,
+                           PAPER_RANDOM_DIRECTIONS_FACTOR, PAPER_SINGLE_SHOT, PAPER_SOURCE_ONLY_DRIFTS)
 from .html import DASH, sig
 
 __all__ = ["REPRODUCTION_COLUMNS", "axis_words", "between_words", "reproduction_cells", "reproduction_csv",

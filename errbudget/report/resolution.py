@@ -5,7 +5,7 @@
 :class:`errbudget.experiments.resolution.Fig4Study` (every panel, the linearisation
 curve and ``fig4.md`` with the thresholds and the closed forms). Every number comes
 from the study; the paper's statements from
-:data:`errbudget.experiments.resolution.PAPER_FIG4`. Files are written atomically and
+:data:`errbudget.model.paper.PAPER_FIG4`. Files are written atomically and
 existing ones refused unless ``overwrite=True`` (all of a call's files checked before
 the first is written); ``fig4_files`` and ``fig4_panel_files`` name them.
 """
@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..experiments.resolution import PANELS, PAPER_FIG4
+from ..experiments.resolution import PANELS
+from ..model.paper import PAPER_FIG4
 from .figures import fig4_figure, linearisation_figure
 from .provenance import check_outputs, provenance, save_png, write_csv, write_markdown
 

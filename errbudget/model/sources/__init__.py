@@ -61,6 +61,7 @@ name is imported from the package, ``from errbudget.model.sources import SensorE
 """
 from __future__ import annotations
 
+from ..paper import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION, PAPER_SIGMA  # noqa: F401 (their home: model.paper)
 from . import base, params, plausibility, processes, registry
 from .base import Source, Tolerance
 from .drift import BiasDrift
@@ -90,10 +91,6 @@ PLAUSIBLE = plausibility.PLAUSIBLE
 DAY = params.DAY
 #: g, m/s^2 (the 'g' of accelerometer datasheets; the plausibility bounds use it)
 STANDARD_GRAVITY = params.STANDARD_GRAVITY
-#: single-shot norm resolution of the paper's sensors, m/s^2
-PAPER_RESOLUTION = params.PAPER_RESOLUTION
-#: the paper's bias drift rate, m/s^2/day
-PAPER_DRIFT_PER_DAY = params.PAPER_DRIFT_PER_DAY
 #: the largest size of an error source (SI); larger sizes are refused
 SOURCE_MAX = params.SOURCE_MAX
 
@@ -101,8 +98,6 @@ __all__ = [
     "ALIASES",
     "DAY",
     "SOURCE_MAX",
-    "PAPER_RESOLUTION",
-    "PAPER_DRIFT_PER_DAY",
     "PLAUSIBLE",
     "Plausible",
     "STAGES",

@@ -10,7 +10,8 @@ from ..._validate import as_nonnegative, as_vector
 from .base import Source, Tolerance
 from .rows import budget_row, random_cov, systematic
 from .gains import channel_columns, random_head_gains
-from .params import (DAY, PAPER_DRIFT_PER_DAY, ConfigKey, Param, bounded, cfg_choice, cfg_quantity, cfg_vector,
+from ..paper import PAPER_DRIFT_PER_DAY
+from .params import (DAY, ConfigKey, Param, bounded, cfg_choice, cfg_quantity, cfg_vector,
                      check_directions, lead_shape, nonneg, unit_rows)
 from .plausibility import PLAUSIBLE
 

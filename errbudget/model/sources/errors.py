@@ -8,7 +8,7 @@ import numpy as np
 from ...errors import InputTypeError
 from ..._validate import ImplausibleInputWarning, warn_validity
 from .drift import BIAS, BiasDrift
-from .params import PAPER_RESOLUTION, noise_from_resolution
+from ..paper import PAPER_SIGMA
 from .registry import ALIASES, N_STATIC_STREAMS, PARAMS, SOURCES, resolve_aliases, source
 from .white import white_sigma_of
 
@@ -172,7 +172,7 @@ class SensorErrors:
         **kw
             Further keywords of :class:`SensorErrors`.
         """
-        return cls(noise=noise_from_resolution(PAPER_RESOLUTION) if noise else None,
+        return cls(noise=PAPER_SIGMA if noise else None,
                    bias=BiasDrift.paper() if bias else None, **kw)
 
     def active_sources(self):

@@ -14,14 +14,12 @@ import numpy as np
 from ...errors import InputError, InputTypeError
 from ..._validate import as_array, as_nonnegative, as_vector, finite_real
 
-__all__ = ["DAY", "STANDARD_GRAVITY", "PAPER_RESOLUTION", "PAPER_DRIFT_PER_DAY", "SOURCE_MAX", "ConfigKey", "Param",
+__all__ = ["DAY", "STANDARD_GRAVITY", "SOURCE_MAX", "ConfigKey", "Param",
            "bounded", "cfg_choice", "cfg_number", "cfg_quantity", "cfg_vector", "check_directions", "directions_of",
            "lead_shape", "noise_from_resolution", "nonneg", "optional_vector", "unit_rows"]
 
 DAY = 86400.0  #: seconds per day, for drift rates given per day
 STANDARD_GRAVITY = 9.80665  #: g, m/s^2 (the 'g' of accelerometer datasheets; the plausibility bounds use it)
-PAPER_RESOLUTION = 7.6e-5  #: single-shot norm resolution of the paper's sensors, m/s^2
-PAPER_DRIFT_PER_DAY = 5.9e-7  #: the paper's bias drift rate, m/s^2/day
 
 
 #: the largest size of an error source (SI: m/s^2, m, rad, relative): far beyond any sensor, and small
@@ -314,6 +312,7 @@ def noise_from_resolution(resolution):
         sigma per component, m/s^2.
     """
     return bounded(as_nonnegative(resolution, "resolution", "m/s^2"), "resolution", "m/s^2") / np.sqrt(3.0)
+
 
 
 @dataclass(frozen=True)
