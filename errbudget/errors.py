@@ -17,7 +17,7 @@ from __future__ import annotations
 __all__ = ["AllanMismatchWarning", "FirstOrderWarning", "IllConditionedArrayWarning", "ImplausibleInputWarning",
            "InputError", "InputTypeError", "LinearisationWarning", "RelaxationWarning", "ShortRunWarning",
            "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "is_labelled", "kind_name", "prefixed",
-           "relabel", "relabel_legacy"]
+           "relabel"]
 
 
 class _Labelled:
@@ -116,33 +116,6 @@ def is_labelled(exc, prefix=""):
     bool
     """
     return isinstance(exc, _Labelled) and exc.parameter.startswith(prefix)
-
-
-def relabel_legacy(exc, names):
-    """:func:`relabel`, also for a plain :class:`ValueError` whose text starts with ``"<name>:"``.
-
-    The one reading of a message's text left in the package: the bridge for the raises of
-    :mod:`errbudget.analysis.simulation` that are not :class:`InputError` yet (``motion: ...``,
-    ``errors: ...``); it goes once they are.
-
-    Parameters
-    ----------
-    exc : BaseException
-    names : dict of str to str
-        As for :func:`relabel`.
-
-    Returns
-    -------
-    InputError or InputTypeError or None
-    """
-    new = relabel(exc, names)
-    if new is not None or isinstance(exc, _Labelled) or type(exc) is not ValueError:
-        return new
-    text = str(exc)
-    for name, label in names.items():
-        if text.startswith(name + ":"):
-            return InputError(label, text[len(name) + 1:].lstrip())
-    return None
 
 
 def prefixed(exc, label):

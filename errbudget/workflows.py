@@ -8,7 +8,7 @@ section (:func:`check_report_work`, called by the parser).
 """
 from __future__ import annotations
 
-from .errors import relabel_legacy
+from .errors import relabel
 from ._validate import check_work
 
 __all__ = ["ASSESS_LABELS", "assess_config", "check_report_work", "report_config"]
@@ -47,7 +47,7 @@ def assess_config(cfg, mc=False, **kwargs):
                       full_scale=getattr(cfg.errors, "full_scale", None),
                       **{**cfg.report_options, **kwargs})
     except ValueError as exc:  # the parameters of assess that the configuration's sections give
-        new = relabel_legacy(exc, ASSESS_LABELS)
+        new = relabel(exc, ASSESS_LABELS)
         if new is None:
             raise
         raise new from None

@@ -196,22 +196,22 @@ def _rates_and_direction(omega, rates, direction):
     """``(rates, u)``: the rates ``|omega|`` (rad/s, shape (R,)) and the unit direction of :func:`allan_budget`'s
     ``omega`` or ``rates`` and ``direction``, checked."""
     if (omega is None) == (rates is None):
-        raise ValueError("omega: give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
+        raise InputError("omega", "give either omega (rad/s, shape (3,)) or rates (|omega|, rad/s) with a direction")
     if omega is not None:
         if direction is not None:
-            raise ValueError("direction: give it with rates, not with omega")
+            raise InputError("direction", "give it with rates, not with omega")
         w = as_vector(omega, "omega")
         speed = float(np.hypot.reduce(w))
         if not speed > 0:
-            raise ValueError("omega: |omega| = 0; the gyroscope's budget needs a rotation")
+            raise InputError("omega", "|omega| = 0; the gyroscope's budget needs a rotation")
         return np.array([speed]), w / speed
     rates_a = np.atleast_1d(as_positive(rates, "rates", "rad/s", scalar=False)).astype(float)
     if rates_a.ndim != 1 or rates_a.size == 0:
-        raise ValueError(f"rates: expected one or more rates, shape (R,), got {rates_a.shape}")
+        raise InputError("rates", f"expected one or more rates, shape (R,), got {rates_a.shape}")
     u = np.ones(3) / np.sqrt(3.0) if direction is None else as_vector(direction, "direction")
     nu = float(np.hypot.reduce(u))
     if not nu > 0:
-        raise ValueError("direction: expected a non-zero vector")
+        raise InputError("direction", "expected a non-zero vector")
     return rates_a, u / nu
 
 
@@ -225,7 +225,7 @@ def _readings_sigma(array, errors, est, dt):
     try:
         real0 = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
     except ValueError as exc:
-        raise ValueError(f"errors: {exc}") from None
+        raise InputError("errors", f"{exc}") from None
     s = white_sigma_of(real0.values, dt)
     return s if np.all(s > 0) else None
 

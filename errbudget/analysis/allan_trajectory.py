@@ -170,12 +170,12 @@ def _checked_run(array, motion, errors, duration, dt, estimator, seed, chunk):
     errors = check_models(array, motion, errors)
     est = check_estimator(estimator)
     if est.consumes != "W":
-        raise ValueError(f"estimator: the trajectory route uses the compiled Jacobians of an estimator from W, not "
+        raise InputError("estimator", f"the trajectory route uses the compiled Jacobians of an estimator from W, not "
                          f"{est.name!r}")
     n = sample_count(duration, dt)
     dt = _check_dt(dt)
     if n < 3:
-        raise ValueError(f"duration: {n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
+        raise InputError("duration", f"{n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
     check_memory(8.0 * n * 3 * 4, "duration", f"the error series of {n:.4g} samples (three components, kept with "
                  "their white variance, deterministic part and phase)")
     motion.check_duration((n - 1) * dt)
@@ -232,7 +232,7 @@ def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
     at_rest = np.all(om == 0, axis=1)
     if np.any(at_rest):  # the Jacobians' own refusal would name their omega, not a parameter of this function
         i = int(np.flatnonzero(at_rest)[0])
-        raise ValueError(f"motion: |omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
+        raise InputError("motion", f"|omega| = 0 at t = {t[i]:g} s; the {est.name!r} estimator's first-order "
                          "sensitivity needs a direction of omega (the centripetal estimators do not observe "
                          "omega at rest), so the linearised route has no Allan deviation there; use "
                          "errbudget.simulate and errbudget.analysis.allan.oadev of its error")
@@ -243,7 +243,7 @@ def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
     Jn = J["noise"]  # (m, 3, E)
     if not np.all(np.isfinite(Jn)):
         i = int(np.flatnonzero(~np.all(np.isfinite(Jn.reshape(m, -1)), axis=1))[0])
-        raise ValueError(f"motion: at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
+        raise InputError("motion", f"at t = {t[i]:g} s, omega = {np.array2string(np.asarray(om[i]), precision=6)} "
                          f"rad/s, the {est.name!r} estimator has no finite first-order sensitivity (singular "
                          "there); the simulator gives the error")
     return t, J, Jn, om, X

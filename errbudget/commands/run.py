@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..errors import InputError, relabel_legacy
+from ..errors import InputError, relabel
 from ..estimation.priors import PRIORS
 from ..estimation.registry import METHODS
 from .common import FORCE as _FORCE
@@ -102,7 +102,7 @@ def simulate_cmd(config, out, duration, dt, seed, estimator, prior, no_progress,
                 except ValueError as exc:  # the motion and the errors are the configuration's (as RunConfig.simulate)
                     from ..config import SIMULATE_LABELS
 
-                    new = relabel_legacy(exc, SIMULATE_LABELS)
+                    new = relabel(exc, SIMULATE_LABELS)
                     if new is None:
                         raise
                     raise new from None

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError, is_labelled, relabel_legacy
+from ..errors import InputError, InputTypeError, is_labelled, relabel
 from .._validate import as_bool
 from ..estimation.priors import PRIORS, GyroPrior
 from ..estimation.registry import METHODS, get_estimator
@@ -449,7 +449,7 @@ class RunConfig:
         try:
             return simulate(self.array, self.motion, self.errors, **{**self.run, **kwargs}, progress=progress)
         except ValueError as exc:  # the motion and the errors are the configuration's
-            new = relabel_legacy(exc, SIMULATE_LABELS)
+            new = relabel(exc, SIMULATE_LABELS)
             if new is None:
                 raise
             raise new from None

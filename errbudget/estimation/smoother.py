@@ -61,6 +61,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from .._validate import check_memory
 from .base import EstimatorRun
 from .filters import FusedEstimator, filter_failure, filter_rows, noise_needed
@@ -285,7 +286,7 @@ def _refusal(bad, where, t, omega, readings, Q, R, C, dt):
     """The ValueError of the smoother stopped at sample ``bad`` (``omega``: the filter's state there, rad/s)."""
     if where == "forward":
         return filter_failure("RTS smoother's forward pass (the fused filter)", bad, t, omega, readings, Q, R, C, dt)
-    return ValueError(f"readings: the RTS smoother's covariance of omega lost positive definiteness at sample {bad} "
+    return InputError("readings", f"the RTS smoother's covariance of omega lost positive definiteness at sample {bad} "
                       f"(t = {t:.6g} s): the filter's linearisation does not hold there")
 
 
@@ -342,7 +343,7 @@ def rts_smooth(W, array, sigma, dt, direction=None, P0=None):
     est.check(array)
     Wa = np.asarray(W) if not isinstance(W, (str, bytes)) else None
     if Wa is None or Wa.ndim != 3 or Wa.shape[1:] != (3, 3) or len(Wa) < 1:
-        raise ValueError(f"W: expected the least-squares W of each sample, shape (n, 3, 3) with n >= 1, got "
+        raise InputError("W", f"expected the least-squares W of each sample, shape (n, 3, 3) with n >= 1, got "
                          f"{getattr(Wa, 'shape', type(W).__name__)}")
     n = len(Wa)
     copy = 0 if Wa.dtype == np.float64 and Wa.flags.c_contiguous else 72  # W as contiguous (n, 9) rows
@@ -371,7 +372,7 @@ class _SmootherRun(EstimatorRun):
 
     def step(self, Y, prior, t):
         if self.done:
-            raise ValueError("chunk: the 'rts' smoother needs the whole run in one chunk (it was given a second one); "
+            raise InputError("chunk", "the 'rts' smoother needs the whole run in one chunk (it was given a second one); "
                              "give chunk >= the run's samples, or simulate with keep_W=True and smooth the recorded W "
                              "(errbudget.estimation.smoother.rts_smooth)")
         m = len(Y)
