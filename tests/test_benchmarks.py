@@ -71,6 +71,8 @@ EXPECTED = {
     "budget_figures.py": ["linearised std / Monte-Carlo std", "worst |linear/MC - 1| ="],
     "cross_axis_check.py": ["cross_axis_check: linearised row / Monte-Carlo std", "worst |linear/MC - 1| =",
                             "pooled mean (linear/MC - 1) =", "within 5 % on every ratio:"],
+    "head_delay_check.py": ["paper layout, paper trajectory", "traj/sim", "budget/sim",
+                            "worst |ratio - 1|: trajectory route", "(criterion 5 %): pass"],
     "core_figures.py": ["1. noiseless recovery", "worst relative error", "2. omega = (0.8, 0, -0.6)",
                         "3. scaling law", "spread max/min - 1 =", "4. self-contained prior",
                         "mean error self/true over"],
