@@ -17,6 +17,10 @@ Printed per set: the rms of |omega_hat - omega| over the run by the simulator, e
 simulator's (the criterion: within 5 % of 1) and the sample-by-sample relative rms difference. The worst
 ``|ratio - 1|`` of each route closes the table.
 
+The trajectory's rate of change matters to ``budget``, not to the trajectory route: the same paper trajectory
+played ten times faster (``paper_trajectory(1.0, duration=201.0)``, run for 200 s) leaves the trajectory route
+within 0.12 % and budget() 9.5 % off (4 sets), the angular jerk it neglects then no longer small.
+
 Usage: ``python benchmarks/head_delay_check.py [--quick] [--sets 20]`` (``--quick``: 4 sets of 200 s).
 """
 import argparse
@@ -72,7 +76,7 @@ def main():
     a = ap.parse_args()
     sets, duration, dt = (4, 200.0, 0.25) if a.quick else (a.sets, 2000.0, 0.25)
     arr = eb.Array.paper(1.0)
-    motion = paper_trajectory(1.0, duration=duration + 1.0)
+    motion = paper_trajectory(1.0, duration=2001.0)  # the paper's trajectory (--quick: its first 200 s)
     rng = np.random.default_rng(20261224)
     print(f"{eb.__version__}: paper layout, paper trajectory |omega| = 1 rad/s, {duration:g} s at dt = {dt:g} s, "
           f"{sets} delay sets")
