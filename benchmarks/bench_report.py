@@ -61,6 +61,7 @@ def main():
     # the parts, in this process (compiled functions and imports warm)
     import errbudget.experiments.assessment as am
     from errbudget.config import load_config
+    from errbudget.workflows import assess_config
     from errbudget.report import assessment as ra
 
     warnings.simplefilter("ignore")
@@ -77,10 +78,10 @@ def main():
         setattr(am, fname, timed)
     for name, cfg in CONFIGS.items():
         c = load_config(cfg[0] if cfg else None)
-        c.assess()  # warm-up
+        assess_config(c)  # warm-up
         parts.clear()
         t = time.perf_counter()
-        A = c.assess()
+        A = assess_config(c)
         total = time.perf_counter() - t
         t = time.perf_counter()
         figs = ra._figures(A)

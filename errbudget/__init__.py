@@ -77,7 +77,8 @@ Map (layers; each imports only from the layers above it in this list)
 ``model``             what the sensors read: ``kinematics`` (W), ``geometry`` (``Array``),
                       ``motion``, ``noise`` (the noise processes, their Allan variances),
                       ``sources`` (one record per error source, ``SensorErrors``),
-                      ``readings`` (the reading model, written once), ``gyro`` (a classical gyroscope)
+                      ``readings`` (the reading model, written once), ``gyro`` (a classical gyroscope),
+                      ``paper`` (the seed paper's numbers)
 ``estimation``        from readings or W to omega: ``base`` (the estimator interface, what
                       each record declares), ``registry`` (every estimator by name;
                       ``protocol`` re-exports both), ``w_estimators`` (naive, rotated, null
@@ -89,11 +90,14 @@ Map (layers; each imports only from the layers above it in this list)
                       ``allan_budget`` (the analytic Allan budget and the gyroscope's
                       datasheet), ``stability``, ``design`` (Cramer-Rao bound, cvxpy placement),
                       ``frames`` (the free rotation of the rotated frame)
+``config``            TOML run configurations parsed into values (a parser, below the
+                      experiments)
 ``experiments``       the seed paper's experiments by name (``paper``, ``resolution``,
                       ``scaling``), ``assessment`` (the report's numbers), ``estimators`` and
                       ``low_rate`` (estimators compared on simulated runs), ``plan`` (studies as calls)
 ``report``            every table and figure, rendered from results, with provenance
-``config``, ``cli``   TOML run configurations and the ``errbudget`` command; ``sweeps`` (Dask)
+``workflows``         a configuration's assessment and report; ``sweeps`` (Dask); ``cli``
+                      (the ``errbudget`` command)
 ====================  ================================================================
 
 ``import errbudget as eb`` loads none of these until a name is used (PEP 562):
@@ -113,11 +117,11 @@ class _ReportPackage(types.ModuleType):
     ``eb.report(config=None, out='errbudget-report', mc=False, force=False, **kwargs)``
     writes the error-budget report of a configuration (a TOML path, a
     :class:`errbudget.config.RunConfig` or None for the paper's run):
-    :func:`errbudget.config.report`.
+    :func:`errbudget.workflows.report`.
     """
 
     def __call__(self, config=None, out="errbudget-report", mc=False, force=False, **kwargs):
-        from .config import report
+        from .workflows import report
 
         return report(config, out, mc=mc, force=force, **kwargs)
 

@@ -1,17 +1,17 @@
 """The workflows of a run configuration: its assessment and its report.
 
 :class:`errbudget.config.RunConfig` is what a configuration says (parsed and checked:
-:mod:`errbudget.config`); what is done with it lives here, above the experiments and the
-report it calls: :func:`assess_config` (``RunConfig.assess``), :func:`report_config`
-(``RunConfig.report``, ``errbudget report``) and the work budget of the ``[report]``
-section (:func:`check_report_work`, called by the parser).
+:mod:`errbudget.config`, a parser below the experiments); what is done with it lives here,
+above the experiments and the report it calls: :func:`assess_config`, :func:`report_config`
+(``errbudget report``), :func:`report` (``eb.report``) and the work budget of the
+``[report]`` section (:func:`check_report_work`, checked before the work).
 """
 from __future__ import annotations
 
 from .errors import relabel
 from ._validate import check_work
 
-__all__ = ["ASSESS_LABELS", "assess_config", "check_report_work", "report_config"]
+__all__ = ["ASSESS_LABELS", "assess_config", "check_report_work", "report", "report_config"]
 
 #: the parameters of :func:`errbudget.experiments.assessment.assess` a configuration's sections give -> their
 #: labels in messages
@@ -20,7 +20,7 @@ ASSESS_LABELS = {"motion": "config [motion]", "errors": "config [sensors]", "ome
 
 
 def assess_config(cfg, mc=False, **kwargs):
-    """Assess a configuration: the numbers of the error-budget report (:meth:`errbudget.config.RunConfig.assess`).
+    """Assess a configuration: the numbers of the error-budget report.
 
     Parameters
     ----------
@@ -28,24 +28,34 @@ def assess_config(cfg, mc=False, **kwargs):
     mc : bool
         Also simulate the run and compare its Allan deviation with the budget.
     **kwargs
-        Passed to :func:`errbudget.experiments.assessment.assess`, over the
-        configuration's ``report_options``.
+        Passed to :func:`errbudget.experiments.assessment.assess` (``rates``,
+        ``members``, ``optimise``, ``compare``, ...), over the configuration's
+        :attr:`~errbudget.config.RunConfig.report_options`.
 
     Returns
     -------
     errbudget.experiments.assessment.Assessment
+
+    Raises
+    ------
+    ValueError
+        ``config [motion]: ...`` for a configuration the report cannot serve
+        (``|omega| = 0``), ``config [array]: ...`` for an array that does not observe
+        omega, ``config [report] runs: ...`` for a comparison beyond the work budget.
     """
     from .experiments.assessment import assess
 
     r = cfg.run
+    options = {**cfg.report_options, **kwargs}
+    if "compare_runs" in options or "compare" in options:  # the comparison asked for: its work, before it
+        check_report_work(options, r)
     if mc is True:  # the whole run simulated, before the work
         check_work(float(cfg.n_samples), "config [run] duration", f"the report's simulated run of "
                    f"{cfg.n_samples:.4g} samples", hint="a shorter run, or the report without --mc")
     try:
         return assess(cfg.array, cfg.motion, cfg.errors, duration=r["duration"], dt=r["dt"],
                       estimator=r["estimator"], prior=r["prior"], seed=r["seed"], mc=mc,
-                      full_scale=getattr(cfg.errors, "full_scale", None),
-                      **{**cfg.report_options, **kwargs})
+                      full_scale=getattr(cfg.errors, "full_scale", None), **options)
     except ValueError as exc:  # the parameters of assess that the configuration's sections give
         new = relabel(exc, ASSESS_LABELS)
         if new is None:
@@ -54,17 +64,23 @@ def assess_config(cfg, mc=False, **kwargs):
 
 
 def report_config(cfg, out, mc=False, force=False, command=None, date=None, **kwargs):
-    """Write the error-budget report of a configuration into the directory ``out``
-    (:meth:`errbudget.config.RunConfig.report`, which documents the parameters).
+    """Write the error-budget report of a configuration into the directory ``out``.
 
     Parameters
     ----------
     cfg : errbudget.config.RunConfig
     out : str or os.PathLike
+        The directory (``index.html``, ``report.md``, ``report.json``, the figures
+        as PNG); an existing non-empty one is refused unless ``force``.
     mc : bool
+        Add the Monte-Carlo run (see :func:`assess_config`).
     force : bool
+        Replace an existing directory (only once the new one is complete).
     command : str, optional
+        The command line or call recorded as the report's provenance (default: a
+        description of this call).
     date : str, optional
+        The date shown (default: today, ISO 8601, UTC).
     **kwargs
         As for :func:`assess_config`.
 
@@ -79,7 +95,7 @@ def report_config(cfg, out, mc=False, force=False, command=None, date=None, **kw
     from .report.provenance import provenance
 
     check_report_dir(out, force)  # before the work
-    a = cfg.assess(mc=mc, **kwargs)
+    a = assess_config(cfg, mc=mc, **kwargs)
     if command is None:
         command = f"errbudget.report({str(cfg.source) if cfg.source else None!r}, mc={mc})"
     if date is None:
@@ -90,6 +106,30 @@ def report_config(cfg, out, mc=False, force=False, command=None, date=None, **kw
     inputs = {"source": None if cfg.source is None else str(cfg.source), "sensors": cfg.sensor_inputs(),
               "motion": repr(cfg.motion), "defaults": defaults}
     return write_report(a, out, inputs, provenance(command), date=date, force=force)
+
+
+def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs):
+    """Write the error-budget report of a configuration (``eb.report``, ``errbudget report``).
+
+    Parameters
+    ----------
+    config : str or path-like or errbudget.config.RunConfig or None
+        A TOML file, a parsed configuration, or None for the paper's run.
+    out : str or os.PathLike
+        The report's directory (see :func:`report_config`).
+    mc : bool
+    force : bool
+    **kwargs
+        As for :func:`report_config`.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from .config import RunConfig, load_config
+
+    cfg = config if isinstance(config, RunConfig) else load_config(config)
+    return report_config(cfg, out, mc=mc, force=force, **kwargs)
 
 
 def check_report_work(options, run):

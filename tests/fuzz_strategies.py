@@ -1641,6 +1641,7 @@ FRAMES = mod("errbudget.analysis.frames")
 ALLAN_BUDGET_MOD = mod("errbudget.analysis.allan_budget")
 REPORT_DATASHEET = mod("errbudget.report.datasheet")
 CONFIG = mod("errbudget.config")
+WORKFLOWS = mod("errbudget.workflows")
 SWEEPS = mod("errbudget.sweeps")
 
 #: |omega| at the edges (rad/s): accepted by the API, so each must give a clean result or a clean error
@@ -2350,7 +2351,7 @@ _REPORT_CFG = ("[array]\n{array}\n[motion]\nkind = \"constant\"\nw = {w!r}\n[sen
 
 @entry("report", 0.12)
 def _s_report(draw):
-    """config.report with a hostile string in the config's file name, --out, the array's name, the command and
+    """workflows.report (eb.report) with a hostile string in the config's file name, --out, the array's name, the command and
     the date: no marker may be active in index.html or report.md (class 'injection')."""
     payload = draw(st.sampled_from(PAYLOADS))
     fpayload = draw(st.sampled_from(FILE_PAYLOADS))
@@ -2373,7 +2374,7 @@ def _s_report(draw):
     if "date" in where:
         kw["date"] = repr(payload[0])
     used = {payload, fpayload} if "file" in where else {payload}
-    return make_call("report", f"{CONFIG}.report", [f"TMP + {cfg_name!r}"], kw, True, files=files, setup=setup,
+    return make_call("report", f"{WORKFLOWS}.report", [f"TMP + {cfg_name!r}"], kw, True, files=files, setup=setup,
                      payloads=tuple(sorted(used)), extra_names=("config", "command", "date", "optimise", "members"))
 
 

@@ -55,7 +55,7 @@ ISSUE24_API = {
     "experiments.assessment.assess": ["assessment.assess"],
     "analysis.frames.frame_covariance": ["frames.frame_covariance"], "optimal_frame": ["optimal_frame"],
     "results.load": ["load/damaged"], "results.metadata_of": ["metadata_of"],
-    "results.load_config_of": ["load_config_of"], "config.report": ["report"],
+    "results.load_config_of": ["load_config_of"], "workflows.report": ["report"],
     "sweeps.load_sweep": ["load_sweep/files"],
 }
 N_CLI = 10  #: CLI runs

@@ -21,6 +21,7 @@ from errbudget.analysis.simulation import simulate_to_file
 from errbudget.config import config_from_dict
 from errbudget.model import noise
 from errbudget.results import load, load_config_of, metadata_of
+from errbudget.workflows import assess_config
 
 ROOT = Path(__file__).resolve().parents[1]
 DAMAGED = r"^path: .* is not a readable errbudget result"
@@ -304,11 +305,16 @@ def test_sweep_beyond_the_disk_limit_is_refused_before_any_cluster(tmp_path, mon
     assert os.listdir(tmp_path) == []
 
 
-def test_report_runs_beyond_the_work_limit_are_refused():
+def test_report_runs_beyond_the_work_limit_are_refused(monkeypatch):
+    # the configuration parses (config is a parser); the workflow refuses before any work
+    cfg = config_from_dict({"run": {"estimator": "fused"}, "report": {"runs": 10**9}})
+    import errbudget.experiments.assessment as am
+
+    monkeypatch.setattr(am, "assess", lambda *a, **k: pytest.fail("the work began"))
     with pytest.raises(ValueError, match=r"^config \[report\] runs: the comparison of 4 estimators, 1e\+09 runs at "
                                          r"each of 12 rates, of 8000 samples each needs 3\.84e\+14 samples, about "
                                          r"1\.84 years .* \(limit 1e\+11; ERRBUDGET_WORK_LIMIT sets it\)"):
-        config_from_dict({"run": {"estimator": "fused"}, "report": {"runs": 10**9}})
+        assess_config(cfg)
     cfg = config_from_dict({"run": {"estimator": "fused"}, "report": {"runs": 8}})  # the default: accepted
     assert cfg.report_options["compare_runs"] == 8
 
@@ -318,7 +324,7 @@ def test_report_mc_run_beyond_the_work_limit_is_refused(monkeypatch):
     monkeypatch.setenv("ERRBUDGET_WORK_LIMIT", "1000")
     with pytest.raises(ValueError, match=r"^config \[run\] duration: the report's simulated run of 4000 samples "
                                          r"needs 4e\+03 samples"):
-        cfg.assess(mc=True)
+        assess_config(cfg, mc=True)
 
 
 def test_streamed_run_beyond_the_disk_limit_is_refused_before_the_run(tmp_path, monkeypatch):

@@ -182,11 +182,11 @@ def test_a_payload_in_every_free_text_field_is_inert(payload, tmp_path, browser)
 
 
 def test_payloads_in_the_command_and_date_of_the_python_api_are_inert(tmp_path, browser):  # noqa: F811
-    """``RunConfig.report(command=..., date=...)``: both are shown (provenance comment, page, report.md)."""
+    """``eb.report(config, command=..., date=...)``: both are shown (provenance comment, page, report.md)."""
     payload = " ".join(PAYLOADS.values())
     cfg, _ = _case(tmp_path, PAYLOADS["md-link"])
     out = tmp_path / "api"
-    load_config(cfg).report(out, command=payload, date=payload, optimise=False)
+    eb.report(load_config(cfg), out, command=payload, date=payload, optimise=False)
     dom = _check_page(browser, out / "index.html", PAYLOADS["md-link"], [f"on {payload}: {payload}."])
     assert html.unescape(dom["comments"][0]).endswith(f"; command: {_squash(payload)} ")
     md = (out / "report.md").read_text()

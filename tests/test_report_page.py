@@ -19,6 +19,7 @@ from errbudget.cli import main
 from errbudget.config import load_config
 from errbudget.experiments.assessment import AGREE, GROWTH, assess, averaged, range_limit
 from errbudget.report.html import pct, sig
+from errbudget.workflows import assess_config
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _browser import browser  # noqa: E402,F401  (the fixture)
@@ -176,7 +177,7 @@ def test_the_json_numbers_are_those_of_the_api(reports):
     crb = eb.crb(cfg.array, w[0], np.full(12, cfg.errors.noise))
     assert v["geometry"]["crb_rms"] == crb.rms_omega
     # the Monte Carlo numbers: the same call again gives the same ones (seeded)
-    again = cfg.assess(optimise=False)
+    again = assess_config(cfg, optimise=False)
     assert list(again.window.mc) == win["mc_rad_s"]
     assert again.tolerances[0].mc_growth[GROWTH[0]][0] == v["tolerances"][0]["mc_growth_10pct"]
 
@@ -346,7 +347,7 @@ def test_the_verdict_picks_the_least_margin_and_counts_by_severity(reports):
 
     d, cfg = reports["paper"]
     view = copy.deepcopy(_view(d))
-    A = cfg.assess(optimise=False, members=200)
+    A = assess_config(cfg, optimise=False, members=200)
     tols = {t["source"]: t for t in view["tolerances"]}
     tols["position_error"]["current"] = 0.5 * tols["position_error"]["size_10pct"]
     tols["misalignment"]["current"] = 3.0 * tols["misalignment"]["size_10pct"]
@@ -539,7 +540,7 @@ def test_an_error_while_writing_leaves_no_partial_directory(tmp_path, monkeypatc
     monkeypatch.setattr(html, "render", boom)
     out = tmp_path / "r"
     with pytest.raises(OSError):
-        load_config(None).report(out, optimise=False)
+        eb.report(load_config(None), out, optimise=False)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -675,7 +676,7 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     cfg = config_from_dict({"array": {"layout": "octahedron", "radius": "25 mm"},
                             "sensors": {"noise_density": "100 ug/sqrt(Hz)", "drift_per_day": 0.0},
                             "run": {"dt": "10 ms", "duration": "600 s"}})
-    A = cfg.assess(optimise=False, members=1000, averaging=0.01)  # the window judged on one sample
+    A = assess_config(cfg, optimise=False, members=1000, averaging=0.01)  # the window judged on one sample
     kinds = [k for k, _ in A.warnings]
     assert A.relative_error == pytest.approx(0.36, abs=0.005)
     assert "linearisation" in kinds and "SignFlipWarning" in kinds and "window" in kinds
@@ -696,12 +697,12 @@ def test_the_report_warns_where_the_linearisation_and_the_prior_fail():
     assert any(r.startswith("errbudget.simulate") for r in lin["raised_by"])
     # averaged over 1 s (the default) the white noise is 10 times smaller: 1 rad/s is inside the window, but one
     # sample still errs by 36 % and the run still loses the sign
-    B = cfg.assess(optimise=False, members=1000)
+    B = assess_config(cfg, optimise=False, members=1000)
     kinds = [k for k, _ in B.warnings]
     assert B.window.configured_in_window and "window" not in kinds
     assert "linearisation" in kinds and "SignFlipWarning" in kinds
     # the paper's configuration at 1 rad/s: none of these
-    P = load_config(None).assess(optimise=False, members=1000)
+    P = assess_config(load_config(None), optimise=False, members=1000)
     assert not {"linearisation", "SignFlipWarning", "LinearisationWarning"} & {k for k, _ in P.warnings}
 
 

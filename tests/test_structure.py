@@ -31,7 +31,7 @@ import errbudget
 ROOT = Path(errbudget.__file__).resolve().parent
 LAYERS = ["errbudget._version", "errbudget.errors", "errbudget._validate", "errbudget._io", "errbudget.units", "errbudget.runspec",
           "errbudget.model", "errbudget.estimation",
-          "errbudget.analysis", "errbudget.experiments", "errbudget.report", "errbudget.workflows", "errbudget.config",
+          "errbudget.analysis", "errbudget.config", "errbudget.experiments", "errbudget.report", "errbudget.workflows",
           "errbudget.sweeps", "errbudget.commands",
           "errbudget.cli",
           "errbudget"]
@@ -634,4 +634,4 @@ def test_the_print_check_catches_print_and_tqdm():
            "import tqdm\n")
     assert prints_and_progress(src) == [("print", "<module>", 2), ("tqdm", "f", 4), ("print", "f.g", 6),
                                         ("tqdm", "<module>", 8)]
-    assert BELOW_EXPERIMENTS[-1] == "errbudget.analysis" and "errbudget.units" in BELOW_EXPERIMENTS
+    assert BELOW_EXPERIMENTS[-1] == "errbudget.config" and {"errbudget.units", "errbudget.analysis"} <= set(BELOW_EXPERIMENTS)

@@ -44,7 +44,7 @@ fig = allan_figure(budget, 1, "given", "axis")  # at 10 rad/s, where it is valid
 import json
 
 out = Path(tempfile.mkdtemp()) / "cube-report"
-files = cfg.report(out, optimise=False)
+files = eb.report(cfg, out, optimise=False)
 view = json.loads((out / "report.json").read_text())
 print("files:", ", ".join(p.name for p in files))
 print(f"total rms error at {view['budget']['rate_rad_s']:.3g} rad/s: {view['budget']['total_rms_rad_s']:.3g} rad/s")

@@ -293,13 +293,14 @@ def report_cmd(config, out, mc, no_optimise, no_progress, force):
     """
     from ..config import load_config
     from ..report.assessment import check_report_dir
+    from ..workflows import report_config
 
     with _input_errors():
         check_report_dir(out, force, "option --out")
         _will_write(out)
         cfg = load_config(config)
-        paths = cfg.report(out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise,
-                           progress=not no_progress and sys.stderr.isatty())
+        paths = report_config(cfg, out, mc=mc, force=force, command=_invocation(), optimise=not no_optimise,
+                              progress=not no_progress and sys.stderr.isatty())
     a_index = Path(out) / "index.html"
     click.echo(f"report: {a_index} ({a_index.stat().st_size / 1024:.0f} KiB)")
     _wrote(paths)

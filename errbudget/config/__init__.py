@@ -82,11 +82,10 @@ __all__ = [
     "describe_errors",
     "key_unit",
     "load_config",
-    "report",
 ]
 
 _SECTIONS = tuple(CONFIG_KEYS)  # array, motion, sensors, run, gyroscope, report
-#: the ``[report]`` keys -> the keyword of :meth:`RunConfig.assess` they set
+#: the ``[report]`` keys -> the keyword of :func:`errbudget.workflows.assess_config` they set
 _REPORT_KEYS = {"estimators": "compare", "runs": "compare_runs", "duration": "compare_duration",
                 "averaging": "averaging"}
 _ARRAY_KEYS = tuple(k.key for k in CONFIG_KEYS["array"])
@@ -267,7 +266,8 @@ def _parse_gyroscope(table):
 
 
 def _parse_report(table, run, motion):
-    """The ``[report]`` section: keyword arguments of :meth:`RunConfig.assess`, checked against the run."""
+    """The ``[report]`` section: keyword arguments of :func:`errbudget.workflows.assess_config`, checked against the
+    run (its work: :func:`errbudget.workflows.check_report_work`, before the work)."""
     out = {}
     for key, value in table.items():
         lab = f"config [report] {key}"
@@ -300,10 +300,6 @@ def _parse_report(table, run, motion):
             out["averaging"] = a
         else:
             raise InputError(lab, f"unknown key; expected one of {_choices(tuple(_REPORT_KEYS))}")
-    if "runs" in table or "estimators" in table:
-        from ..workflows import check_report_work
-
-        check_report_work(out, run)
     return out
 
 
@@ -367,7 +363,8 @@ class RunConfig:
         The document as read (its tables; empty for the built-in defaults), for reports
         that show the values as written.
     report_options : dict
-        The ``[report]`` section as keyword arguments of :meth:`assess` (``compare``,
+        The ``[report]`` section as keyword arguments of
+        :func:`errbudget.workflows.assess_config` (``compare``,
         ``compare_runs``, ``compare_duration``; absent keys left out).
     defaults : list of str
         The values taken from a default, not written in the configuration (``'[run] dt = 0.25 s'``):
@@ -506,61 +503,6 @@ class RunConfig:
             rows.append(row)
         return rows
 
-    def assess(self, mc=False, **kwargs):
-        """Assess the configuration: the numbers of the error-budget report.
-
-        Parameters
-        ----------
-        mc : bool
-            Also simulate the run and compare its Allan deviation with the budget.
-        **kwargs
-            Passed to :func:`errbudget.experiments.assessment.assess` (``rates``,
-            ``members``, ``optimise``, ``compare``, ...), over :attr:`report_options`.
-
-        Returns
-        -------
-        errbudget.experiments.assessment.Assessment
-
-        Raises
-        ------
-        ValueError
-            ``config [motion]: ...`` for a configuration the report cannot serve
-            (``|omega| = 0``), ``config [array]: ...`` for an array that does not observe
-            omega.
-        """
-        from ..workflows import assess_config
-
-        return assess_config(self, mc, **kwargs)
-
-    def report(self, out, mc=False, force=False, command=None, date=None, **kwargs):
-        """Write the error-budget report of the configuration into the directory ``out``.
-
-        Parameters
-        ----------
-        out : str or os.PathLike
-            The directory (``index.html``, ``report.md``, ``report.json``, the figures
-            as PNG); an existing non-empty one is refused unless ``force``.
-        mc : bool
-            Add the Monte-Carlo run (see :meth:`assess`).
-        force : bool
-            Replace an existing directory (only once the new one is complete).
-        command : str, optional
-            The command line or call recorded as the report's provenance (default: a
-            description of this call).
-        date : str, optional
-            The date shown (default: today, ISO 8601, UTC).
-        **kwargs
-            As for :meth:`assess`.
-
-        Returns
-        -------
-        list of pathlib.Path
-            The files written.
-        """
-        from ..workflows import report_config
-
-        return report_config(self, out, mc, force, command, date, **kwargs)
-
     def document(self):
         """The configuration as a document (TOML-able tables) that rebuilds this run.
 
@@ -630,28 +572,6 @@ class RunConfig:
             "run": (f"duration {r['duration']:g} s, dt {r['dt']:g} s, estimator {r['estimator']}, "
                     f"prior {prior}, seed {r['seed']}"),
         }
-
-
-def report(config=None, out="errbudget-report", mc=False, force=False, **kwargs):
-    """Write the error-budget report of a configuration (``errbudget report``).
-
-    Parameters
-    ----------
-    config : str or path-like or RunConfig or None
-        A TOML file, a parsed configuration, or None for the paper's run.
-    out : str or os.PathLike
-        The report's directory (see :meth:`RunConfig.report`).
-    mc : bool
-    force : bool
-    **kwargs
-        As for :meth:`RunConfig.report`.
-
-    Returns
-    -------
-    list of pathlib.Path
-    """
-    cfg = config if isinstance(config, RunConfig) else load_config(config)
-    return cfg.report(out, mc=mc, force=force, **kwargs)
 
 
 # ---------------------------------------------------------------------- loading
