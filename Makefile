@@ -32,8 +32,10 @@ install: $(RUN)
 paper: $(RUN)
 	$(VENV)/bin/errbudget paper all --force
 
+# two test processes, one per core (pytest-xdist); a module's tests stay in one process, so its
+# module-scoped fixtures (the benchmark smoke runs, the fuzz records, a cluster) are built once
 test: $(TEST)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadscope
 
 docs: $(DOCS)
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html

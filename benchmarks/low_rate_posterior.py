@@ -266,10 +266,10 @@ def main():
     ap.add_argument("--first-samples", type=int, default=200)
     ap.add_argument("--seed", type=int, default=10000)
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
-    ap.add_argument("--quick", action="store_true", help="4 runs of 200 s, 300 particles (3000 for 100 samples)")
+    ap.add_argument("--quick", action="store_true", help="2 runs of 100 s, 200 particles (2000 for 50 samples)")
     args = ap.parse_args()
     if args.quick:
-        args.runs, args.duration, args.particles, args.first_particles, args.first_samples = 4, 200.0, 300, 3000, 100
+        args.runs, args.duration, args.particles, args.first_particles, args.first_samples = 2, 100.0, 200, 2000, 50
     for name in ("runs", "particles", "first_particles", "first_samples", "workers"):
         if getattr(args, name) < 1:
             ap.error(f"--{name.replace('_', '-')} must be >= 1")
