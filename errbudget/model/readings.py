@@ -78,7 +78,9 @@ __all__ = ["ErrorProcesses", "InstantaneousTransfer", "Kinematics", "OutputMappi
 
 
 def head_delays(array, real):
-    """Each head's sampling delay after ``n dt``: the sum of the records' :meth:`~errbudget.model.sources.Source.sample_delays`.
+    """Each head's sampling delay after ``n dt``: the sum of the records' delays.
+
+    Every record's :meth:`~errbudget.model.sources.Source.sample_delays` (stage 3).
 
     Parameters
     ----------
@@ -318,7 +320,7 @@ class InstantaneousTransfer:
 
 
 class UniformSchedule:
-    """Stage 3: the sample instants, ``t_n = n dt``, the same for every head.
+    """Stage 3: the sample instants, ``t_n = n dt`` plus each head's delay (none: the same for every head).
 
     A schedule sets each head's instants from the sample index and the static draw (not from
     the motion or from random numbers). Without a delay all heads share them (:attr:`common`),
