@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
-__all__ = ["STAGES", "Source", "Tolerance", "column"]
+__all__ = ["STAGES", "NoBlock", "Source", "Tolerance", "column"]
 
 #: the stages of a reading a source acts at, in the order the reading is made (see :class:`Source`)
 STAGES = {
@@ -409,6 +409,26 @@ class Source:
         errors : SensorErrors
         """
         return None
+
+
+class NoBlock(Source):
+    """A record without symbols of its own: no Jacobian block and no term in the reading formula's symbols.
+
+    A condition that enters through another block (gravity, through the specific force's), a
+    property that changes no reading (the range), a source outside the formula (a sampling
+    delay, :meth:`Source.sample_delays`).
+    """
+
+    has_block = False
+
+    def symbols(self):
+        return []
+
+    def block_size(self, array):
+        return 0
+
+    def apply_symbolic(self, terms, sym):
+        pass
 
 
 def column(sym):

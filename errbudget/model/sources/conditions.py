@@ -5,7 +5,7 @@ import numpy as np
 
 from ...errors import InputError
 from ..._validate import as_nonnegative
-from .base import Source, column
+from .base import NoBlock, Source, column
 from .params import ConfigKey, Param, bounded, cfg_quantity, cfg_vector, optional_vector
 
 __all__ = ["GRAVITY", "RANGE", "SPECIFIC_FORCE"]
@@ -40,10 +40,9 @@ class _SpecificForce(Source):
         return f"specific force {np.array2string(errors.specific_force, precision=4)} m/s^2"
 
 
-class _Gravity(Source):
+class _Gravity(NoBlock):  # enters through the specific force (its block), not a block of its own
     name, kind, per, dim, stream = "gravity", "condition", "array", 3, 5
     stage = "force"
-    has_block = False
     params = (Param("gravity", None, "array_like, shape (3,), optional",
                     "Gravitational acceleration in the world frame, m/s^2, e.g. ``(0, 0, -9.81)``. The sensors "
                     "feel ``-R(t)^T g``, with the attitude ``R(0) = I`` following the motion (exact for a constant "
@@ -56,15 +55,6 @@ class _Gravity(Source):
 
     def realize(self, errors, array, rng, worst_axis=None, members=None):
         return {"gravity": np.zeros(3) if errors.gravity is None else errors.gravity.copy()}
-
-    def symbols(self):
-        return []  # enters through the specific force (its block), not a block of its own
-
-    def block_size(self, array):
-        return 0
-
-    def apply_symbolic(self, terms, sym):
-        pass
 
     def from_config(self, table, array, where):
         if "gravity" not in table:
@@ -91,7 +81,7 @@ def _check_range(value):
     return bounded(x, "full_scale", "m/s^2")
 
 
-class _Range(Source):
+class _Range(NoBlock):
     """The accelerometers' measurement range: a property of the sensors, not an error.
 
     Each element reads within ``+-full_scale``. The simulator does not clip (a reading
@@ -101,7 +91,6 @@ class _Range(Source):
 
     name, kind, per, dim = "range", "condition", "array", 0
     stage, in_formula = "output", False
-    has_block = False
     params = (Param("full_scale", None, "float or str, optional",
                     "Measurement range of every element, m/s^2 (or a quantity, ``'10 g'``): it reads within "
                     "``+-full_scale``; None (default) is unlimited. Not an error: the simulator does not clip; the "
@@ -111,15 +100,6 @@ class _Range(Source):
 
     def active(self, errors):
         return False  # changes no reading
-
-    def symbols(self):
-        return []
-
-    def block_size(self, array):
-        return 0
-
-    def apply_symbolic(self, terms, sym):
-        pass
 
     def from_config(self, table, array, where):
         if "range" not in table:

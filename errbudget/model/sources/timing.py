@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
-from .base import Source
+from .base import NoBlock
 from .params import ConfigKey, Param, cfg_quantity
 from .rows import budget_row, systematic
 
@@ -87,9 +87,9 @@ def reading_rates(array, omega, alpha, gravity=None):
     return np.einsum("nei,ei->ne", fdot, array.directions)
 
 
-class _HeadDelay(Source):
+class _HeadDelay(NoBlock):
     name, kind, per, dim = "head_delay", "static", "head", 0
-    stage, in_formula, has_block = "schedule", False, False
+    stage, in_formula = "schedule", False
     params = (Param("head_delay", None, "float, str or array_like of shape (S,), optional",
                     "Sampling delay of each head, s (or a quantity, ``'2 ms'``): head h reads its formula "
                     "``tau_h`` after ``n dt`` (one figure for every head, or one per head, each >= 0); None "
@@ -99,15 +99,6 @@ class _HeadDelay(Source):
 
     def active(self, errors):
         return errors.head_delay is not None and bool(np.any(np.asarray(errors.head_delay) != 0))
-
-    def symbols(self):
-        return []
-
-    def block_size(self, array):
-        return 0
-
-    def apply_symbolic(self, terms, sym):
-        pass
 
     def realize(self, errors, array, rng, worst_axis=None, members=None):
         d = np.zeros(array.n_sensors) if errors.head_delay is None else np.asarray(errors.head_delay, float)
