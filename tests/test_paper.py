@@ -7,7 +7,8 @@ from errbudget.analysis.sensitivity import worst_bias_axis
 from errbudget.analysis.simulation import simulate
 from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation
-from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY, BiasDrift, SensorErrors
+from errbudget.model.paper import PAPER_DRIFT_PER_DAY
+from errbudget.model.sources import DAY, BiasDrift, SensorErrors
 from errbudget.report.paper import write_fig3a, write_fig3b
 from errbudget.report.provenance import rounded
 

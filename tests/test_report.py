@@ -17,7 +17,8 @@ from errbudget.experiments import resolution
 from errbudget.experiments.scaling import paper_rows
 from errbudget.model.geometry import Array
 from errbudget.model.motion import ConstantRotation
-from errbudget.model.sources import DAY, PAPER_DRIFT_PER_DAY
+from errbudget.model.paper import PAPER_DRIFT_PER_DAY
+from errbudget.model.sources import DAY
 from errbudget.report import paper as rp
 from errbudget.report import resolution as rr
 from errbudget.report.provenance import Provenance, code_commit, provenance, rounded

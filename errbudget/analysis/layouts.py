@@ -157,7 +157,7 @@ def compare_layouts(design_or_array, radius=None, sigma=PAPER_SIGMA, w=1.0, omeg
         smallest sphere that bounds the array's sensors (:func:`bounding_sphere`).
         The array's sensors must fit in a sphere of radius R.
     sigma : float
-        White noise per element, m/s^2 (default :data:`errbudget.model.sources.PAPER_SIGMA`, the paper's
+        White noise per element, m/s^2 (default :data:`errbudget.model.paper.PAPER_SIGMA`, the paper's
         7.6e-5/sqrt(3)).
     w : float
         ``|omega|``, rad/s (> 0).

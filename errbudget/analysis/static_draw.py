@@ -106,11 +106,10 @@ def realize_static(array, motion, errors, streams, estimator):
         estimator = "rotated"
     try:
         worst = worst_axis_for(errors, array, motion.sample(np.zeros(1))[0][0], estimator)
-    except ValueError as exc:  # the omega it names is the motion's at t = 0
-        msg = str(exc)
-        if not msg.startswith("omega:"):
+    except InputError as exc:  # the omega it names is the motion's at t = 0
+        if exc.parameter != "omega":
             raise
-        raise InputError("motion", "at t = 0 s, " + msg[len("omega:"):].lstrip()) from None
+        raise InputError("motion", "at t = 0 s, " + exc.message, exc.unit) from None
     try:
         return errors.realize(array, np.random.default_rng(streams[STATIC_STREAM]), worst)
     except ValueError as exc:  # a size or directions that do not fit the array

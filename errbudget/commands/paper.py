@@ -158,7 +158,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress, force):
 @_FORCE
 def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
     """Random drift directions against the worst case (the paper's sqrt(2))."""
-    from ..experiments import paper
+    from ..model.paper import PAPER_RANDOM_DIRECTIONS_FACTOR
     from ..report.paper import directions_files, write_directions
 
     with _input_errors():
@@ -168,7 +168,7 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
                                  command=_command_line("directions", **{"n-sets": n_sets}, w=w, seed=seed))
     f = res.factors()
     click.echo(f"worst/mean random {f['worst_over_mean_random']:.3f}; pattern rms/random rms "
-               f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = {paper.PAPER_RANDOM_DIRECTIONS_FACTOR:.3f}); "
+               f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = {PAPER_RANDOM_DIRECTIONS_FACTOR:.3f}); "
                f"n = {f['n']}")
     _wrote(paths)
     return res

@@ -5,7 +5,7 @@ import os
 import re
 import stat
 from pathlib import Path
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 
 __all__ = ["MAX_FILE_BYTES", "as_path", "read_text"]
 
@@ -32,7 +32,8 @@ def as_path(value, name):
         Naming ``name``, for anything else (bytes, a number, None...).
     """
     if not isinstance(value, (str, os.PathLike)) or isinstance(os.fspath(value), bytes):
-        raise TypeError(f"{name}: expected a file path (str or os.PathLike), got {type(value).__name__} {value!r:.60}")
+        raise InputTypeError(name, f"expected a file path (str or os.PathLike), got {type(value).__name__} "
+                             f"{value!r:.60}")
     return Path(value)
 
 

@@ -71,8 +71,8 @@ from ..errors import InputError, InputTypeError
 
 __all__ = ["N_FUSED_STATE", "RICCATI_RESIDUAL", "S_INDEX", "SINGULAR_CONDITION", "SteadyState", "alpha_of",
            "check_sigma", "cholesky_in_place", "correlated_noise", "forward_substitute", "fused_noise", "initial_state",
-           "measurement_jacobian", "noise_condition", "run_chunk", "solve_steady_state", "steady_state", "ws_jacobian",
-           "ws_residual"]
+           "inv3_symmetric", "measurement_jacobian", "noise_condition", "run_chunk", "solve_steady_state",
+           "steady_state", "ws_jacobian", "ws_residual"]
 
 #: the state carried between chunks: xi (3), its covariance P (9, row-major), alpha_hat of the last sample (3), started
 #: flag
@@ -501,7 +501,7 @@ def forward_substitute(L, Y, m, ncols):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _inv3(A, out):  # pragma: no cover - compiled
+def inv3_symmetric(A, out):  # pragma: no cover - compiled
     """``out = A^{-1}`` for a symmetric 3x3 ``A``, by the adjugate; returns a determinant (<= 0: not positive
     definite, ``out`` then undefined).
 
@@ -527,7 +527,7 @@ def _inv3(A, out):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def _inv3_scaled(A, out):  # pragma: no cover - compiled
-    """:func:`_inv3` of an ``A`` whose determinant is out of the normal float range: the adjugate of the
+    """:func:`inv3_symmetric` of an ``A`` whose determinant is out of the normal float range: the adjugate of the
     unit-diagonal ``D^-1/2 A D^-1/2``, scaled back; returns its determinant (<= 0: not positive definite)."""
     if not (A[0, 0] > 0.0 and A[1, 1] > 0.0 and A[2, 2] > 0.0):
         return 0.0
@@ -652,7 +652,7 @@ def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pra
                 Y[m, 4 + i] = M[i, m]
         forward_substitute(L, Y, 6, 7)  # Y = L^-1 [r, H, M^T]: R_e^-1 = L^-T L^-1
         # information: P+ = (P^-1 + H^T R_e^-1 H)^-1, xi+ = xi + P+ H^T R_e^-1 r
-        if not _inv3(P, G) > 0.0:
+        if not inv3_symmetric(P, G) > 0.0:
             bad = k
             break
         for i in range(3):
@@ -671,7 +671,7 @@ def run_chunk(X, Q, R, C, dt, state, out_w, out_a, out_std, update=True):  # pra
                 G[i, j] += acc
                 Qp[i, j] = Q[i, j] - acc1  # Q' = Q - M R_e^-1 M^T
                 JH[i, j] = acc2  # J H = M R_e^-1 H
-        if not _inv3(G, Pp) > 0.0:
+        if not inv3_symmetric(G, Pp) > 0.0:
             bad = k
             break
         for i in range(3):

@@ -66,7 +66,7 @@ from .._validate import check_memory
 from .base import EstimatorRun
 from .filters import FusedEstimator, filter_failure, filter_rows, noise_needed
 from .fusion import (alpha_of, check_sigma, cholesky_in_place, correlated_noise, forward_substitute, fused_noise,
-                     initial_state, run_chunk, ws_jacobian)
+                     initial_state, inv3_symmetric, run_chunk, ws_jacobian)
 
 __all__ = ["BYTES_PER_SAMPLE", "RTSSmoother", "Smoothed", "rts_backward", "rts_smooth"]
 
@@ -93,24 +93,6 @@ class Smoothed:
     alpha_hat: np.ndarray
     filtered: np.ndarray
     filtered_std: np.ndarray
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _inv3(A, out):  # pragma: no cover - compiled
-    """``out = A^-1`` for a symmetric 3x3 ``A`` by the adjugate; returns the determinant (<= 0: not positive definite)."""
-    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[1, 2]
-    c01 = A[0, 2] * A[1, 2] - A[0, 1] * A[2, 2]
-    c02 = A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]
-    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
-    if not det > 0.0 or not np.isfinite(det):
-        return 0.0
-    inv = 1.0 / det
-    out[0, 0], out[0, 1], out[0, 2] = c00 * inv, c01 * inv, c02 * inv
-    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[0, 2]) * inv
-    out[1, 2] = (A[0, 1] * A[0, 2] - A[0, 0] * A[1, 2]) * inv
-    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[0, 1]) * inv
-    out[1, 0], out[2, 0], out[2, 1] = out[0, 1], out[0, 2], out[1, 2]
-    return det
 
 
 @njit(cache=True, nogil=True)
@@ -166,7 +148,7 @@ def _forward(X, Q, R, C, dt, state, w, a, std, xf, xp, Pf, Pn, G):  # pragma: no
                 Y[m, i] = H[m, i]
                 Y[m, 3 + i] = M[i, m]
         forward_substitute(L, Y, 6, 6)
-        if not _inv3(Pm, Im) > 0.0:
+        if not inv3_symmetric(Pm, Im) > 0.0:
             return k
         for i in range(3):
             for j in range(3):
@@ -177,12 +159,12 @@ def _forward(X, Q, R, C, dt, state, w, a, std, xf, xp, Pf, Pn, G):  # pragma: no
                     acc2 += Y[m, 3 + i] * Y[m, j]
                 Im[i, j] += acc  # P^-1 + H^T R_e^-1 H
                 F[i, j] = (1.0 if i == j else 0.0) - acc2  # I - J H
-        if not _inv3(Im, B) > 0.0:
+        if not inv3_symmetric(Im, B) > 0.0:
             return k
         for i in range(3):
             for j in range(3):
                 Pf[k, i, j] = 0.5 * (B[i, j] + B[j, i])
-        if not _inv3(Pn[k], In) > 0.0:
+        if not inv3_symmetric(Pn[k], In) > 0.0:
             return k
         for i in range(3):  # B = P_k|k F^T
             for j in range(3):

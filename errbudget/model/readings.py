@@ -337,8 +337,6 @@ class UniformSchedule:
 
     Attributes
     ----------
-    common : bool
-        True: every head samples at :meth:`times` (no delay).
     offsets : ndarray, shape (S,)
         Each head's delay after ``n dt``, s.
     """
@@ -346,7 +344,11 @@ class UniformSchedule:
     def __init__(self, dt, n_heads, offsets=None):
         self.dt = float(dt)
         self.offsets = np.zeros(int(n_heads)) if offsets is None else np.asarray(offsets, float).reshape(int(n_heads))
-        self.common = not np.any(self.offsets)
+
+    @property
+    def common(self):
+        """True: every head samples at :meth:`times` (no delay)."""
+        return not np.any(self.offsets)
 
     def times(self, n0, m):
         """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``.
@@ -646,9 +648,7 @@ class ReadingModel:
         ndarray, shape (m, E)
             m/s^2, a fresh array.
         """
-        add = self.processes.values(n0, len(omega), drawn)
-        F = self.transfer(self.kinematics(omega, alpha), n0)
-        return self.output(_add(F, add))
+        return self._after_kinematics(self.kinematics(omega, alpha), n0, drawn)
 
     def sample(self, motion, n0, m, drawn=None):
         """One chunk through the whole pipeline: the instants, the motion there, the readings.
@@ -674,11 +674,13 @@ class ReadingModel:
         """
         t = self.schedule.times(n0, m)
         omega, alpha = motion.sample(t)
-        if self.schedule.common:
-            return t, omega, alpha, self.readings(omega, alpha, n0, drawn)
-        add = self.processes.values(n0, m, drawn)
-        F = self.transfer(self._delayed_force(motion, t, omega, alpha), n0)
-        return t, omega, alpha, self.output(_add(F, add))
+        F = self.kinematics(omega, alpha) if self.schedule.common else self._delayed_force(motion, t, omega, alpha)
+        return t, omega, alpha, self._after_kinematics(F, n0, drawn)
+
+    def _after_kinematics(self, F, n0, drawn):
+        """Stages 2, 4 and 5 on stage 1's specific force ``F`` (m, E) of the chunk from ``n0``: the readings."""
+        add = self.processes.values(n0, len(F), drawn)
+        return self.output(_add(self.transfer(F, n0), add))
 
     def _delayed_force(self, motion, t, omega, alpha):
         """Stage 1 at each head's own instants (a delayed schedule): ``F`` (m, E), m/s^2."""

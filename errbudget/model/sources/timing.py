@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
+from ..._validate import as_array
 from .base import NoBlock
 from .params import ConfigKey, Param, cfg_quantity
 from .rows import budget_row, systematic
@@ -45,8 +46,6 @@ def _check_delay(value):
         from ...units import to_si
 
         value = to_si(value, "time", "head_delay")
-    from ..._validate import as_array
-
     a = as_array(value, "head_delay")
     if a.ndim > 1:
         raise InputError("head_delay", f"expected one delay or one per head (shape (S,)), got shape {a.shape}", "s")
