@@ -71,8 +71,9 @@ def main(argv=None):
         modes = None if args.modes is None else [m.strip() for m in args.modes.split(",")]
         if modes is not None and not set(modes) <= set(S.MODES):
             ap.error(f"--modes: expected some of {', '.join(S.MODES)}, got {args.modes!r}")
-        plans = S.plan_trials(args.trials, rng, refs["seconds"], ("SIGINT", "SIGTERM"), modes)
-        plans += S.plan_trials(args.hup, rng, refs["seconds"], ("SIGHUP",), modes)
+        plans = S.plan_trials(args.trials, rng, refs["seconds"], ("SIGINT", "SIGTERM"), modes,
+                              t_stream=refs["stream_seconds"])
+        plans += S.plan_trials(args.hup, rng, refs["seconds"], ("SIGHUP",), modes, t_stream=refs["stream_seconds"])
         modes = {m: sum(1 for p in plans if p["mode"] == m) for m in S.MODES}
         print("plan: " + ", ".join(f"{m} {n}" for m, n in modes.items()) + f"; {len(plans)} trials, "
               f"{sum(p['overwrite'] for p in plans)} of them overwrites (--force)")

@@ -159,32 +159,53 @@ def make_references(work, duration, env=None):
     -------
     dict
         ``ref`` (omega_hat of seed 1), ``prev`` (the path of seed 2's file), ``prev_sha``, ``seconds`` (the
-        longer run's wall time), ``samples``, ``size_mb``.
+        longer run's wall time), ``stream_seconds`` (the shorter run's stream: from its temporary file's first
+        bytes to its exit, as a ``stream`` trial sees it), ``samples``, ``size_mb``.
     """
     out = {}
-    times = []
+    times, streams = [], []
     for name, seed in (("ref", 1), ("prev", 2)):
         d = Path(work) / name
         d.mkdir(parents=True)
         t0 = time.perf_counter()
-        res = subprocess.run(command(simulate_args(duration, seed)), cwd=d, capture_output=True, text=True,
-                             timeout=600, env=env)
-        times.append(time.perf_counter() - t0)
-        if res.returncode != 0:
-            raise RuntimeError(f"reference run failed ({res.returncode}): {res.stderr[-2000:]}")
+        proc = subprocess.Popen(command(simulate_args(duration, seed)), cwd=d, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, env=env)
+        t_stream = _stream_began(proc, d, t0 + 600)
+        _, stderr = proc.communicate(timeout=600)
+        t1 = time.perf_counter()
+        times.append(t1 - t0)
+        streams.append(t1 - (t_stream if t_stream is not None else t0))
+        if proc.returncode != 0:
+            raise RuntimeError(f"reference run failed ({proc.returncode}): {stderr[-2000:]}")
         out[name] = d / "run.nc"
     out["ref"] = load_reference(out["ref"])
     out["prev_sha"] = sha256(out["prev"])
     out["seconds"] = max(times)
+    out["stream_seconds"] = min(streams)
     out["samples"] = len(out["ref"])
     out["size_mb"] = out["prev"].stat().st_size / 1e6
     return out
 
 
-def plan_trials(n_per_signal, rng, t_full, signals=("SIGINT", "SIGTERM"), modes=None):
+def _stream_began(proc, d, deadline):
+    """The moment (``time.perf_counter``) the run in ``d`` began to write its temporary file, or None if it ended
+    (or the deadline passed) before."""
+    while proc.poll() is None and time.perf_counter() < deadline:
+        try:
+            parts = [p for p in os.listdir(d) if p.endswith(".part")]
+            if parts and os.path.getsize(Path(d) / parts[0]) > 0:
+                return time.perf_counter()
+        except FileNotFoundError:
+            pass
+        time.sleep(0.0005)
+    return None
+
+
+def plan_trials(n_per_signal, rng, t_full, signals=("SIGINT", "SIGTERM"), modes=None, t_stream=None):
     """The trials' plans: for each signal ``n_per_signal`` of them, first writes and overwrites alternating, the
     modes in turn (``modes``: the cycle; default :data:`MODES` with ``free`` twice as often) and each one's delay
-    drawn from ``rng``.
+    drawn from ``rng``: over ``1.1 t_full`` for ``free`` (s, an uninterrupted run's wall time), over half the
+    stream for ``stream`` (``t_stream``, s, :func:`make_references`' ``stream_seconds``; default ``t_full - 1``).
 
     Returns
     -------
@@ -201,7 +222,8 @@ def plan_trials(n_per_signal, rng, t_full, signals=("SIGINT", "SIGTERM"), modes=
             if mode == "free":
                 delay = float(rng.uniform(0.0, 1.1 * t_full))
             elif mode == "stream":
-                delay = float(rng.uniform(0.0, 0.5 * max(t_full - 1.0, 0.1)))
+                span = t_full - 1.0 if t_stream is None else t_stream
+                delay = float(rng.uniform(0.0, 0.5 * max(span, 0.1)))
             elif mode == "rename":
                 delay = float(rng.uniform(0.0, 2 * SLOW_S))
             else:
@@ -248,19 +270,15 @@ def run_trial(i, work, plan, refs, duration, env=None):
         time.sleep(plan["delay"])
     else:
         deadline = t0 + 3 * refs["seconds"] + 30 + 4 * SLOW_S
-        while proc.poll() is None and time.perf_counter() < deadline:
-            if mode == "stream":
-                parts = [p for p in os.listdir(d) if p.endswith(".part")]
-                try:
-                    if parts and os.path.getsize(d / parts[0]) > 0:
-                        break
-                except FileNotFoundError:
-                    pass
-            elif marker.exists():
-                break
-            time.sleep(0.0005)
+        if mode == "stream":
+            aimed = _stream_began(proc, d, deadline) is not None
         else:
-            aimed = False
+            while proc.poll() is None and time.perf_counter() < deadline:
+                if marker.exists():
+                    break
+                time.sleep(0.0005)
+            else:
+                aimed = False
         time.sleep(plan["delay"])
     # where the run was when the signal went
     names = os.listdir(d)

@@ -194,7 +194,7 @@ def test_signals_at_random_moments_to_real_processes(tmp_path):
     refs = S.make_references(tmp_path / "refs", DURATION)
     rng = np.random.default_rng(SEED)
     plans = S.plan_trials(PER_SIGNAL, rng, refs["seconds"], ("SIGINT", "SIGTERM", "SIGHUP"),
-                          modes=S.MODES)
+                          modes=S.MODES, t_stream=refs["stream_seconds"])
     work = tmp_path / "trials"
     work.mkdir()
     records = S.run_trials(work, plans, refs, DURATION, workers=2)
