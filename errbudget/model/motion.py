@@ -28,7 +28,6 @@ from importlib import resources
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import CubicSpline
 
 from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_float, as_int, as_nonnegative, as_positive, as_seed, as_vector, check_memory
@@ -435,6 +434,8 @@ class SampledTrajectory(Motion):
         if not isinstance(name, str):
             raise InputTypeError("name", f"expected a string, got {type(name).__name__}")
         self.name = name
+        from scipy.interpolate import CubicSpline  # here: slow to import, and only a trajectory needs it
+
         self._spline = CubicSpline(t - self.t0, w, axis=0)
         self._dspline = self._spline.derivative()
 
@@ -485,6 +486,8 @@ class SampledTrajectory(Motion):
         peak = float(np.max(_norms(samples)))
         if not peak > 0:
             raise InputError("motion", f"{self!r} is at rest at every sample; it has no rate to scale")
+        from scipy.interpolate import CubicSpline
+
         out._spline = CubicSpline(self._spline.x, samples * (w / peak), axis=0)
         out._dspline = out._spline.derivative()
         return out

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import nnls
 
 from ...errors import InputError
 from ..._validate import as_int, as_positive
@@ -39,6 +38,8 @@ def _flicker_fit(tau_min, tau_max, per_decade, dt):
     else:
         m = np.unique(np.rint(tau / dt))
         rows = np.stack([gm_discrete(m, dt / t) for t in tc], axis=1)
+    from scipy.optimize import nnls  # here: scipy.optimize is slow to import, and only flicker needs it
+
     w, _ = nnls(rows / FLICKER_FACTOR, np.ones(rows.shape[0]))
     keep = w > 0
     return tc[keep], w[keep]
