@@ -277,17 +277,42 @@ def _current(errors, source):
 _SEARCH_MAX = {tol.key: tol.search_max for tol in tolerances()}
 
 
-def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
-    label, unit, _ = TOLERANCE_SOURCES[source]
-    base_err = _with_size(errors, source, 0.0)
+#: relative agreement of the quadratic stand-in with the budget at every checked size (else the budget is used)
+_QUADRATIC_RTOL = 1e-9
 
-    def total(s):
-        return budget(array, omega, _with_size(errors, source, s), alpha=alpha, estimator=est, duration=T,
-                      dt=dt).total_rms
 
-    base = total(0.0)
-    cur = _current(errors, source)
-    grid = np.geomspace(1e-15, _SEARCH_MAX[source], 61)
+def _quadratic(total, base, grid):
+    """``total`` as the square root of a quadratic in the size, checked, or None where that does not hold.
+
+    Each row of the linearised budget is linear in a source's size (its offsets) or in its square (its
+    covariance), so the total's square is ``a + b s + c s**2``: fitted from the budgets at 0 (``base``), half
+    the size where the source alone would match the rest, and that size; then checked against the budget at
+    every sixth size of the search ``grid`` (11 sizes over its whole range) to ``_QUADRATIC_RTOL``. A source
+    whose budget is not of that form (a nonlinear row) fails the check, and the search uses the budget itself.
+    """
+    q0, s_max = base * base, float(grid[-1])
+    top = total(s_max)
+    if not (base > 0 and np.isfinite(top) and top > base):
+        return None
+    s1 = min(s_max, s_max * math.sqrt(q0 / (top * top - q0)))
+    q1, q2 = total(0.5 * s1) ** 2, total(s1) ** 2
+    c = 2.0 * (q2 - 2.0 * q1 + q0) / (s1 * s1)
+    b = (q2 - q0) / s1 - c * s1
+
+    def quick(s):
+        return math.sqrt(max(q0 + b * s + c * s * s, 0.0))
+
+    checks = grid[::6]  # its last is s_max
+    if all(abs(quick(s) - t) <= _QUADRATIC_RTOL * t for s, t in zip(checks, [*map(total, checks[:-1]), top])):
+        return quick
+    return None
+
+
+def _growth_sizes(total, base, grid, source, unit):
+    """The sizes at which ``total`` (a size -> total rms function) reaches each growth of :data:`GROWTH` times
+    ``base``, searched on ``grid`` then by Brent's method (None for a growth not reached on the grid)."""
+    from scipy.optimize import brentq
+
     vals = np.array([total(s) for s in grid]) / base
     sizes = {}
     for g in GROWTH:
@@ -303,9 +328,27 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
                                  f"of {lo:.3g} {unit} already grows the error by {g:g}; no tolerance is defined "
                                  "(give a shorter averaging time)")
             lo, hi = lo * 1e-3, lo
-        from scipy.optimize import brentq
-
         sizes[g] = math.exp(brentq(lambda ls: total(math.exp(ls)) / base - g, math.log(lo), math.log(hi), xtol=1e-10))
+    return sizes
+
+
+def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
+    label, unit, _ = TOLERANCE_SOURCES[source]
+    base_err = _with_size(errors, source, 0.0)
+
+    def exact(s):
+        return budget(array, omega, _with_size(errors, source, s), alpha=alpha, estimator=est, duration=T,
+                      dt=dt).total_rms
+
+    base = exact(0.0)
+    cur = _current(errors, source)
+    grid = np.geomspace(1e-15, _SEARCH_MAX[source], 61)
+    total = _quadratic(exact, base, grid) or exact
+    sizes = _growth_sizes(total, base, grid, source, unit)
+    if total is not exact and any(s is not None and abs(exact(s) / base - g) > _QUADRATIC_RTOL * g
+                                  for g, s in sizes.items()):  # the stand-in missed between its checks
+        total = exact
+        sizes = _growth_sizes(total, base, grid, source, unit)
     mc_growth, mc_sizes = {}, {}
     ss = seed  # a SeedSequence: ensemble does not change it, so both runs draw the same numbers
     e0 = ensemble(array, omega, base_err, members, alpha=alpha, duration=T, estimator=est, seed=ss).error
@@ -326,7 +369,7 @@ def _tolerance(array, errors, omega, alpha, est, T, dt, source, seed, members):
     if sizes[GROWTH[-1]] is not None:
         xs = np.geomspace(sizes[GROWTH[-1]] / 1e3, sizes[GROWTH[-1]] * 10, CURVE_POINTS)
         curve = (xs, np.array([total(x) for x in xs]) / base)
-    return Tolerance(source, label, unit, cur, base, total(cur) / base, sizes, mc_growth, mc_sizes, curve)
+    return Tolerance(source, label, unit, cur, base, exact(cur) / base, sizes, mc_growth, mc_sizes, curve)
 
 
 # ---------------------------------------------------------------------------------------------- geometry
