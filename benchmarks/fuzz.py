@@ -48,14 +48,15 @@ def main():
     ap.add_argument("--examples", type=int, default=21000, help="total inputs (default 21000)")
     ap.add_argument("--seed", type=int, default=0, help="hypothesis seed (default 0)")
     ap.add_argument("--cli", type=int, default=60, help="CLI runs (default 60)")
-    ap.add_argument("--quick", action="store_true", help="smoke run: 100 inputs, 2 CLI runs")
+    ap.add_argument("--quick", action="store_true", help="smoke run of the script: every tenth entry point (2 "
+                    "inputs each), 1 CLI run (tests/test_fuzz.py runs them all)")
     ap.add_argument("--strict", action="store_true", help="exit 1 if any failure was found")
     ap.add_argument("--json", type=pathlib.Path, default=None, help="write every record to this file")
     ap.add_argument("--entries", default=None, help="comma-separated entry points (default all)")
     ap.add_argument("--timeout", type=float, default=F.CALL_TIMEOUT, help="s per call (default 20)")
     opts = ap.parse_args()
-    total, n_cli = (100, 2) if opts.quick else (opts.examples, opts.cli)
-    names = opts.entries.split(",") if opts.entries else list(F.ENTRIES)
+    total, n_cli = (0, 1) if opts.quick else (opts.examples, opts.cli)
+    names = opts.entries.split(",") if opts.entries else list(F.ENTRIES)[::10] if opts.quick else list(F.ENTRIES)
     unknown = [n for n in names if n not in F.ENTRIES]
     if unknown:
         ap.error(f"unknown entry points: {unknown}; known: {', '.join(F.ENTRIES)}")

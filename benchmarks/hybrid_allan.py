@@ -37,7 +37,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--w", type=float, nargs="+", default=[1.0, 0.01])
     ap.add_argument("--duration", type=float, default=40000.0)
-    ap.add_argument("--quick", action="store_true", help="2000 s at 1 rad/s")
+    ap.add_argument("--quick", action="store_true", help="2000 s at 1 rad/s; the speed on 4e4 samples")
     ap.add_argument("--turn-on-bias", type=float, default=None,
                     help="the hybrid's initial std of the gyro's constant bias, rad/s (0: known; default from its "
                          "figures)")
@@ -69,7 +69,7 @@ def main():
         if h.crossings.size:
             print(f"  hybrid below both where they cross: {h.below_both_at_crossings()}")
     t0 = time.perf_counter()
-    n = int(4e5)
+    n = int(4e4 if args.quick else 4e5)
     eb.simulate(arr, eb.ConstantRotation.paper(1.0), err, n * DT, DT, estimator="hybrid", prior=g, seed=2)
     took = time.perf_counter() - t0
     print(f"\n  the hybrid's speed: {n} samples in {took:.2f} s, {n / took:.3g} samples/s (one core)")

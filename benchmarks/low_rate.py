@@ -30,11 +30,11 @@ def main():
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--mc-runs", type=int, default=1000)
     ap.add_argument("--duration", type=float, default=2000.0)
-    ap.add_argument("--quick", action="store_true", help="5 rates, 4 runs, 40 Monte-Carlo runs, 500 s")
+    ap.add_argument("--quick", action="store_true", help="3 rates, 3 runs, 20 Monte-Carlo runs, 300 s")
     args = ap.parse_args()
     rates = None
     if args.quick:
-        rates, args.runs, args.mc_runs, args.duration = np.geomspace(1e-3, 10.0, 5), 4, 40, 500.0
+        rates, args.runs, args.mc_runs, args.duration = np.geomspace(1e-3, 10.0, 3), 3, 20, 300.0
     print("low_rate: error against |omega|, paper's layout and white noise, dt = 0.25 s")
     for line in machine_facts():
         print("  " + line)

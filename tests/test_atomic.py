@@ -34,8 +34,9 @@ from errbudget.cli import main
 sys.path.insert(0, str(Path(__file__).parent))
 from _signals import restore_sigint  # noqa: E402
 
-#: interrupted runs in the SIGINT test (first writes and overwrites, half each)
-N_RUNS = 50
+#: interrupted runs in the SIGINT test (first writes and overwrites, half each); benchmarks/signal_trials.py runs
+#: 50 and more per signal
+N_RUNS = 30
 #: run length, s (dt 0.25 s: 1.2e5 samples, a 12.5 MB .npz)
 DURATION = 30000.0
 #: the seed of the random moments
@@ -213,7 +214,7 @@ def test_sigint_never_leaves_a_partial_or_lost_result(tmp_path):
     if bad:  # the whole record, stderr included (an assertion's message would be cut short)
         pytest.fail("\n".join(repr({k: r.get(k) for k in ("i", "phase", "overwrite", "code", "stray", "err")})
                                for r in bad[:3]))
-    assert counts["runs"] >= 50
+    assert counts["runs"] == N_RUNS
     # the moments did reach the write and both sides of it
     assert counts["interrupted during the write"] >= 3, counts
     assert counts["interrupted before the write"] >= 3, counts

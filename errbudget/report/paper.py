@@ -11,6 +11,7 @@ table of :mod:`errbudget.report.reproduction` (its names are importable from her
 """
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from ..model.paper import (ATOMIC_GYRO_DRIFTS_PER_DAY, ATOMIC_GYRO_LIMIT_PER_DAY
                            PAPER_SOURCE_ONLY_DRIFTS)
 from ..model.sources import DAY
 from .figures import directions_figure, fig3a_figure, fig3b_figure
-from .provenance import check_outputs, provenance, save_png, snap_figure, write_csv, write_markdown, write_text
+from .provenance import PNG_DPI, check_outputs, provenance, save_png, snap_figure, write_csv, write_markdown, write_text
 from .reproduction import (REPRODUCTION_COLUMNS, axis_words, between_words, reproduction_cells, reproduction_csv,
                            reproduction_markdown, reproduction_rows)
 
@@ -31,6 +32,9 @@ __all__ = ["FIG3B_STEP", "INDEX_FILES", "PAPER_FIG3_CAPTION_DRIFT", "PAPER_SINGL
            "fig3b_files", "fig3b_markdown", "index_files", "paper_figures", "paper_html", "reproduction_cells",
            "reproduction_csv", "reproduction_markdown", "reproduction_rows", "write_directions", "write_fig3a",
            "write_fig3b", "write_index"]
+
+#: dots per inch of the page's figures (a file's PNG is shown at this size)
+_PAGE_DPI = 110
 
 
 def _command(command, writer, result, **kw):
@@ -495,6 +499,17 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
         ``id`` (the file's stem), ``file`` (the PNG the writers write), ``title``,
         ``caption`` and ``figure`` (a matplotlib Figure), in the page's order.
     """
+    out = []
+    for spec in _figure_specs(fig3a, fig3a_along, fig3b, directions, fig4):
+        fig = spec.pop("draw")()
+        snap_figure(fig)  # drawn from rounded data, as save_png draws the files
+        out.append({**spec, "figure": fig})
+    return out
+
+
+def _figure_specs(fig3a, fig3a_along, fig3b, directions, fig4):
+    """:func:`paper_figures`' items with ``draw`` (a callable returning the Figure) for ``figure``: a figure is
+    drawn only when asked for."""
     from .figures import fig3b_figure as _f3b
     from .resolution import fig4_figures
 
@@ -503,7 +518,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
         if res is None:
             continue
         st = res.settings
-        out.append({"id": name, "file": f"{name}.png", "figure": fig3a_figure(_drawn(res)),
+        out.append({"id": name, "file": f"{name}.png", "draw": lambda res=res: fig3a_figure(_drawn(res)),
                     "title": f"Fig. 3a, drift axis {axis_words(st['axis_name'])}",
                     "caption": f"Total Allan deviation of omega_hat for omega = w (1,1,1)/sqrt(3), w = "
                                f"{', '.join(f'{w:g}' for w in res.ws)} rad/s, l = {st['l']:g} m, T = "
@@ -514,7 +529,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                                "vertical: the paper's ~3e4 s after which the bias limits the accuracy."})
     if fig3b is not None:
         st = fig3b.settings
-        out.append({"id": "fig3b", "file": "fig3b.png", "figure": _f3b(_fig3b_rounded(fig3b)), "title": "Fig. 3b",
+        out.append({"id": "fig3b", "file": "fig3b.png", "draw": lambda: _f3b(_fig3b_rounded(fig3b)), "title": "Fig. 3b",
                     "caption": f"Error of omega_x without white noise, l = {st['l']:g} m, |omega| = {st['w']:g} "
                                f"rad/s, T = {st['duration']:g} s: the constant rotation's error is a ramp; on the "
                                "paper's random motion (its Fig. 2 trajectory, spread over T) it changes sign "
@@ -522,7 +537,7 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                                "with time."})
     if directions is not None:
         f = directions.factors()
-        out.append({"id": "directions", "file": "directions.png", "figure": directions_figure(_drawn(directions)),
+        out.append({"id": "directions", "file": "directions.png", "draw": lambda: directions_figure(_drawn(directions)),
                     "title": "Random drift directions",
                     "caption": f"First-order drift of omega_hat for {f['n']} random direction sets of each kind at "
                                f"|omega| = {directions.w:g} rad/s, l = {directions.l:g} m: independent random "
@@ -540,7 +555,14 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                      "vertical lines: our Monte-Carlo thresholds.",
                 "c_gravity": "As c with gravity (9.81 m/s^2), which the paper leaves out; the shaded range is the "
                              "paper's, for its model without gravity."}
-        for name, fig in fig4_figures(fig4).items():
+        drawn = {}
+
+        def fig4_draw(name):  # the study's figures are drawn together, once
+            if not drawn:
+                drawn.update(fig4_figures(fig4))
+            return drawn[name]
+
+        for name in [f"fig4{panel}" for panel in fig4.panels] + ["linearisation"]:  # fig4_figures' order
             panel = name[4:] if name.startswith("fig4") else None
             if panel is not None:
                 cap = (caps.get(panel, "") + f" Paper layout, its random motion at fixed |omega|, {st['runs']} runs "
@@ -554,9 +576,8 @@ def paper_figures(fig3a=None, fig3a_along=None, fig3b=None, directions=None, sca
                        + (f"linearisation holds down to {d:.3g} rad/s." if d is not None else
                           "linearisation fails on the whole grid."))
                 title = "Where linearisation breaks down"
-            out.append({"id": name, "file": f"{name}.png", "figure": fig, "title": title, "caption": cap})
-    for item in out:  # drawn from rounded data, as save_png draws the files
-        snap_figure(item["figure"])
+            out.append({"id": name, "file": f"{name}.png", "draw": lambda name=name: fig4_draw(name), "title": title,
+                        "caption": cap})
     return out
 
 
@@ -574,7 +595,7 @@ def _scale_notes(fig3a=None, fig3a_along=None, fig3b=None, directions=None, scal
     return notes
 
 
-def paper_html(prov, **results):
+def paper_html(prov, pngs=None, **results):
     """The paper's reproduction page (``index.html``): the table and every figure, self-contained.
 
     Parameters
@@ -585,6 +606,11 @@ def paper_html(prov, **results):
         The parts of ``errbudget paper all`` by name (:data:`PARTS`: ``fig3a``,
         ``fig3a_along``, ``fig3b``, ``directions``, ``scaling``, ``fig4``); a part not
         given is named in a warning on the page.
+    pngs : dict of str to bytes, optional
+        The PNG files already written for these ``results`` (file name, as
+        :func:`paper_figures`' ``file``, to the file's bytes, as
+        :func:`~errbudget.report.provenance.save_png` writes them): embedded as they
+        are instead of drawn again. Figures not in it are drawn.
 
     Returns
     -------
@@ -603,10 +629,17 @@ def paper_html(prov, **results):
             sections.append({"title": r["section"], "rows": []})
         sections[-1]["rows"].append({**r, "cells": reproduction_cells(r)})
     figs = []
-    for f in paper_figures(**results):
-        fig = f.pop("figure")
-        w, h = fig.get_size_inches()
-        figs.append({**f, "uri": png_data_uri(fig), "width": int(round(w * 110)), "height": int(round(h * 110))})
+    for f in _figure_specs(*(results.get(k) for k in ("fig3a", "fig3a_along", "fig3b", "directions", "fig4"))):
+        draw = f.pop("draw")
+        if pngs is not None and f["file"] in pngs:  # the file written for these results: shown at the page's dpi
+            data = pngs[f["file"]]
+            w, h = (int.from_bytes(data[k:k + 4], "big") / PNG_DPI for k in (16, 20))  # the IHDR chunk's size
+            uri = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+        else:
+            fig = draw()
+            snap_figure(fig)  # drawn from rounded data, as save_png draws the files
+            (w, h), uri = fig.get_size_inches(), png_data_uri(fig, _PAGE_DPI)
+        figs.append({**f, "uri": uri, "width": int(round(w * _PAGE_DPI)), "height": int(round(h * _PAGE_DPI))})
     runs = [(PARTS[k], v.settings["call"] if hasattr(v, "settings") else v[0]["call"])
             for k, v in results.items() if v is not None and (hasattr(v, "settings") or v)]
     missing = [PARTS[k] for k in PARTS if results.get(k) is None]
@@ -616,7 +649,7 @@ def paper_html(prov, **results):
                               else None))
 
 
-def write_index(out_dir, command=None, overwrite=False, **results):
+def write_index(out_dir, command=None, overwrite=False, pngs=None, **results):
     """Write ``index.html`` (the reproduction page), ``reproduction.csv`` and ``reproduction.md`` (atomically).
 
     Parameters
@@ -628,6 +661,8 @@ def write_index(out_dir, command=None, overwrite=False, **results):
     overwrite : bool
         Replace existing files; else, if any of them exists, nothing is written
         (ValueError naming ``out_dir``).
+    pngs : dict of str to bytes, optional
+        The PNG files written for these results, embedded as they are (:func:`paper_html`).
     **results
         The parts of ``errbudget paper all``, as in :func:`paper_html`.
 
@@ -645,7 +680,7 @@ def write_index(out_dir, command=None, overwrite=False, **results):
         command = "Python: errbudget.report.paper.write_index(" + ", ".join(calls) + ")"
     prov = provenance(command)
     rows = reproduction_rows(**results)
-    html_text = paper_html(prov, **results)
+    html_text = paper_html(prov, pngs=pngs, **results)
     return [write_html(out / "index.html", html_text, prov, overwrite=overwrite),
             write_text(out / "reproduction.csv", reproduction_csv(rows), prov, overwrite=overwrite),
             write_markdown(out / "reproduction.md", reproduction_markdown(rows), prov, overwrite=overwrite)]

@@ -47,7 +47,7 @@ from ..errors import InputError, InputTypeError
 from .._io import atomic_write
 from .._io import write_text as _io_write_text
 
-__all__ = ["DIGITS", "Provenance", "check_outputs", "code_commit", "provenance", "rounded", "save_png", "snap_figure",
+__all__ = ["DIGITS", "PNG_DPI", "Provenance", "check_outputs", "code_commit", "provenance", "rounded", "save_png", "snap_figure",
            "write_csv", "write_markdown", "write_text"]
 
 #: the paths whose last commit identifies the code (relative to the repository root)
@@ -423,7 +423,11 @@ def write_markdown(path, text, prov, overwrite=False):
     return path
 
 
-def save_png(fig, path, prov, dpi=120, overwrite=False):
+#: dots per inch of the PNG files (:func:`save_png`)
+PNG_DPI = 120
+
+
+def save_png(fig, path, prov, dpi=PNG_DPI, overwrite=False):
     """Save a :class:`matplotlib.figure.Figure` as PNG with the provenance in its metadata (atomically).
 
     The title metadata is the first axes' title (or the figure's suptitle). The figure's
