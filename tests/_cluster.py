@@ -61,6 +61,7 @@ import sys
 import tempfile
 import shutil
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
@@ -333,7 +334,7 @@ print("RESULT " + json.dumps(out))
 """
 
 
-def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
+def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0, only=None):
     """Try, from processes under another uid, to run ``os.getuid`` on the workers of ``address``.
 
     One child process per attempt (so that no attempt inherits another's connections). Each starts as this
@@ -355,6 +356,8 @@ def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
         The other user (also its gid).
     timeout : float
         Bound (s) on each child.
+    only : sequence of str, optional
+        Run only these attempts (names as in the result).
 
     Returns
     -------
@@ -377,11 +380,20 @@ def as_another_user(address, credentials=None, uid=OTHER_UID, timeout=120.0):
         attempts += ["tls_without_certificate", "tls_other_credential", "raw_tls"]
     if credentials is not None:
         attempts.append("tls_given_credential")
+    if only is not None:
+        unknown = set(only) - set(attempts)
+        if unknown:
+            raise ValueError(f"only: {sorted(unknown)} are not attempts against {address} (those: {attempts})")
+        attempts = [a for a in attempts if a in only]
+    def child(what):
+        return subprocess.run([sys.executable, "-c", _INTRUDER, address, str(uid), what],
+                              input=json.dumps(credentials), capture_output=True, text=True, timeout=timeout, cwd="/",
+                              env={**cluster_env(), "TMPDIR": "/tmp"})
+
+    with ThreadPoolExecutor(len(attempts)) as pool:  # at once: most of each attempt is a wait for its refusal
+        procs = list(pool.map(child, attempts))
     out, ids = {}, []
-    for what in attempts:
-        p = subprocess.run([sys.executable, "-c", _INTRUDER, address, str(uid), what],
-                           input=json.dumps(credentials), capture_output=True, text=True, timeout=timeout, cwd="/",
-                           env={**cluster_env(), "TMPDIR": "/tmp"})
+    for what, p in zip(attempts, procs):
         line = next((ln for ln in p.stdout.splitlines() if ln.startswith("RESULT ")), None)
         if line is None:
             raise RuntimeError(f"the child under uid {uid} ({what}) printed no result (exit {p.returncode}):\n"

@@ -455,13 +455,14 @@ def test_paper_all_force_passes_force_to_every_part(tmp_path, monkeypatch):
     for cmd in (cli.fig3a_cmd, cli.fig3b_cmd, cli.directions_cmd, cli.scaling_cmd, cli.fig4_cmd):
         monkeypatch.setattr(cmd, "callback", lambda _n=cmd.name, **kw: calls.append((_n, kw["force"])))
     (tmp_path / "fig4.md").write_text("old")
-    res = CliRunner().invoke(main, ["paper", "all", "--quick", "--force", "--out", str(tmp_path)])
+    # --serial: the route does not change what is passed to the parts (and no cluster computes the plans unused)
+    res = CliRunner().invoke(main, ["paper", "all", "--quick", "--force", "--serial", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     assert calls == [("fig3a", True), ("fig3a", True), ("fig3b", True), ("directions", True), ("scaling", True),
                      ("fig4", True)]
     calls.clear()
     (tmp_path / "fig4.md").unlink()
-    assert CliRunner().invoke(main, ["paper", "all", "--quick", "--out", str(tmp_path)]).exit_code == 0
+    assert CliRunner().invoke(main, ["paper", "all", "--quick", "--serial", "--out", str(tmp_path)]).exit_code == 0
     assert [f for _, f in calls] == [False] * 6
 
 

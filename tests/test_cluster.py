@@ -322,7 +322,7 @@ def test_another_user_cannot_run_code_on_the_sweeps_cluster():
         refused = as_another_user(lc.scheduler_address)
         given = as_another_user(lc.scheduler_address, credentials={
             "tls_ca_file": sec.tls_ca_file, "tls_client_cert": sec.tls_client_cert,
-            "tls_client_key": sec.tls_client_key})
+            "tls_client_key": sec.tls_client_key}, only=["tls_given_credential"])  # the refusals: just above
     assert refused["ids"]["uid"] == OTHER_UID and not refused["ids"]["regained_root"], refused
     assert _refused(refused["tcp"]), refused
     assert _refused(refused["tls_without_certificate"], ("OSError", "TypeError")), refused

@@ -86,12 +86,23 @@ def test_the_files_carry_units_long_names_and_the_sweep(local_runs, tmp_path):
     assert _same(z, runs[1]) and all("long_name" in v.attrs for v in zz.variables.values())
 
 
+#: the sweep the interruption tests stop and resume: 24 points
+_RESUMED = SMALL.format(members=3000).replace("[0.5, 1.0, 2.0]", "[0.5, 1.0, 2.0, 3.0, 4.0, 6.0]").replace(
+    "[0.5, 1.0]", "[0.5, 1.0, 1.5, 2.0]")
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """:data:`_RESUMED` run whole, on 2 local workers (shared by both interruptions)."""
+    d = tmp_path_factory.mktemp("whole")
+    return sweep(_write(d, _RESUMED), d / "whole.nc", n_workers=2, progress=False)
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "killed client"])
-def test_an_interrupted_sweep_resumes_and_gives_the_same_bits(tmp_path, sig):
+def test_an_interrupted_sweep_resumes_and_gives_the_same_bits(tmp_path, sig, uninterrupted):
     """Ctrl-C (SIGINT) or SIGKILL of the client at about half, then the same command again: only the missing
     points run, and the result equals an uninterrupted run's bit for bit."""
-    spec = _write(tmp_path, SMALL.format(members=3000).replace("[0.5, 1.0, 2.0]", "[0.5, 1.0, 2.0, 3.0, 4.0, 6.0]")
-                  .replace("[0.5, 1.0]", "[0.5, 1.0, 1.5, 2.0]"))
+    spec = _write(tmp_path, _RESUMED)
     out = tmp_path / "r.nc"
     cmd = [sys.executable, "-m", "errbudget", "sweep", str(spec), "--out", str(out), "--workers", "1",
            "--no-progress"]
@@ -108,9 +119,8 @@ def test_an_interrupted_sweep_resumes_and_gives_the_same_bits(tmp_path, sig):
     r = CliRunner().invoke(main, ["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"])
     assert r.exit_code == 0, r.output
     assert not parts.exists()
-    whole = sweep(spec, tmp_path / "whole.nc", n_workers=2, progress=False)
     with xr.open_dataset(out, engine="h5netcdf") as resumed:
-        assert _same(resumed.load(), whole)
+        assert _same(resumed.load(), uninterrupted)
 
 
 _NAIVE = """
@@ -245,16 +255,19 @@ def test_bad_axes_are_named(tmp_path):
     assert not (tmp_path / "o.nc").exists() and not (tmp_path / "o.nc.parts").exists()
 
 
-def test_an_unreachable_scheduler_is_a_clear_error_within_a_timeout(tmp_path):
+def test_an_unreachable_scheduler_is_a_clear_error_within_a_timeout(tmp_path, monkeypatch):
     import socket
+
+    from errbudget.experiments import engine
 
     s = socket.socket()
     s.bind(("127.0.0.1", 0))
     port = s.getsockname()[1]
     s.close()  # nothing listens there now
-    # it returns (the connection's 10 s timeout ends it: measured 11 s wall for the command), with a clear error
+    # it returns (the connection's timeout ends it: CONNECT_TIMEOUT, 10 s, set to 2 s here), with a clear error
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 2.0)
     out = _error(tmp_path, SMALL.format(members=100), "--scheduler", f"tcp://127.0.0.1:{port}")
-    assert out.startswith("Error: option --scheduler: cannot reach") and "within 10 s" in out
+    assert out.startswith("Error: option --scheduler: cannot reach") and "within 2 s" in out
 
 
 def test_an_output_of_another_sweep_is_refused_unless_overwrite(tmp_path):
