@@ -16,6 +16,8 @@ our thresholds and tolerances beside them.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -44,8 +46,10 @@ def _style(ax, title, xlabel, ylabel):
     ax.grid(True, which="major", alpha=0.3)
 
 
+@functools.lru_cache(maxsize=1024)
 def _text_width(text, size):
-    """Width of a text line in points (its glyphs' extent; mathtext is measured as written)."""
+    """Width of a text line in points (its glyphs' extent; mathtext is measured as written). Kept per (text, size):
+    the path of the glyphs is slow to build, and the same labels return in every figure of a kind."""
     from matplotlib.textpath import TextPath
 
     return TextPath((0, 0), text, size=size).get_extents().width
