@@ -21,8 +21,9 @@ and returns an :class:`Assessment`, the data of ``errbudget report``
 ``tolerances``
     For position error, misalignment, scale factor, drift rate and turn-on bias, the size
     at which the total rms error grows by 10 % and by a factor 2 over the total without
-    that source (linearised: the root of the budget's total), each checked by a paired
-    Monte Carlo (the same seed with and without the source).
+    that source (linearised: the root of the budget's total, found on its square's
+    quadratic in the size, which is checked against the budget itself), each checked by a
+    paired Monte Carlo (the same seed with and without the source).
 
 ``geometry``
     The estimator's efficiency against the Cramer-Rao bound (white noise;
