@@ -152,8 +152,6 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
     Re = np.zeros((9, 9))
     K = np.zeros((n, 9))
     r = np.zeros(9)
-    KH = np.zeros((n, n))
-    A = np.zeros((n, n))
     P2 = np.zeros((n, n))
     Hw = np.zeros((9, 3))
     Mw = np.zeros((3, 9))
@@ -227,13 +225,17 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
         dx = np.dot(K, r)
         for i in range(n):
             x[i] += dx[i]
-        # Joseph form: P+ = (I - K H) P (I - K H)^T + K R_e K^T
-        np.dot(K, H, KH)
+        # Joseph form: P+ = (I - K H) P (I - K H)^T + K R_e K^T, by its rank-9 factors: (I - K H) P = P - K (P H^T)^T,
+        # then that times (I - K H)^T = itself - (itself H^T) K^T (9 n^2 each, not n^3)
+        np.dot(K, PHt.T, P2)
         for i in range(n):
             for j in range(n):
-                A[i, j] = (1.0 if i == j else 0.0) - KH[i, j]
-        np.dot(A, P, P2)
-        np.dot(P2, A.T, P)
+                P2[i, j] = P[i, j] - P2[i, j]
+        np.dot(P2, Ht, PHt)
+        np.dot(PHt, K.T, P)
+        for i in range(n):
+            for j in range(n):
+                P[i, j] = P2[i, j] - P[i, j]
         KR = np.dot(K, Re)
         P += np.dot(KR, K.T)
         # the correlations: J = M R_e^-1 (omega's rows), e_hat = r - H dx
@@ -258,15 +260,17 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
             if not (np.isfinite(out_w[k, i]) and v > 0.0 and np.isfinite(v)):
                 ok = False
         # before the next prediction: xi+ + J e_hat, (I - JH) P+ (I - JH)^T + Q' (the bias states' Q at the prediction)
-        for i in range(n):
-            for j in range(n):
-                A[i, j] = 1.0 if i == j else 0.0
+        # (I - JH) P+ (I - JH)^T with JH nonzero in omega's 3 rows only: those rows of P, then those columns
         for i in range(3):
             x[i] += d[i]
+        EP = np.dot(JH, P)
+        for i in range(3):
             for j in range(n):
-                A[i, j] -= JH[i, j]
-        np.dot(A, P, P2)
-        np.dot(P2, A.T, P)
+                P[i, j] -= EP[i, j]
+        PE = np.dot(P, JH.T)
+        for i in range(n):
+            for j in range(3):
+                P[i, j] -= PE[i, j]
         for i in range(3):
             for j in range(3):
                 P[i, j] += Qp[i, j]
