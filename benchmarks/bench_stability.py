@@ -50,8 +50,10 @@ def main():
     ap.add_argument("--quick", action="store_true",
                     help="smoke test: 8e5 samples for the Allan deviation, T = 2e4 s for Fig. 3a, 5e4 s for the "
                          "long run")
-    ap.add_argument("--repeat", type=int, default=3, help="repeats per timing, best kept (default 3)")
+    ap.add_argument("--repeat", type=int, default=None, help="repeats per timing, best kept (default 3, --quick 1)")
     args = ap.parse_args()
+    if args.repeat is None:
+        args.repeat = 1 if args.quick else 3
     scale = 0.1 if args.quick else 1.0  # the Allan deviation
     import allantools
 

@@ -52,8 +52,9 @@ def test_the_stand_in_is_the_budget_to_1e9_over_the_whole_range(array, source):
         assert s is None or math.isclose(exact(s) / base, g, rel_tol=1e-9), (source, g, s)
 
 
-@pytest.mark.parametrize("total", [lambda s: math.sqrt(1.0 + s**4), lambda s: 1.0 + math.sqrt(s), lambda s: math.hypot(1.0, s)
-                                   if s < 1e-3 else 2.0, lambda s: 1.0])
+@pytest.mark.parametrize("total", [lambda s: math.sqrt(1.0 + s**4), lambda s: 1.0 + math.sqrt(s),
+                                   lambda s: math.hypot(1.0, s) if s < 1e-3 else 2.0, lambda s: 1.0],
+                         ids=["quartic", "root", "kink", "flat"])
 def test_a_total_of_another_form_is_refused(total):
     assert A._quadratic(total, total(0.0), np.geomspace(1e-15, 1.0, 61)) is None
 
