@@ -13,7 +13,7 @@
 4. Solve time for N = 24 with 1000 candidates (goal < 30 s).
 
 Usage: ``python benchmarks/design_figures.py [--quick] [--candidates N]`` (``--quick``:
-100 candidates, 5000 samples for the efficiencies, D and E only for N = 4 in 2, 2 seeds
+100 candidates, 5000 samples for the efficiencies, objective A only in 2, 2 seeds
 of T = 500 s for the Monte Carlo, N = 8 and objective A only for the solve times; a
 smoke test, the figures are not the benchmark's).
 """
@@ -74,7 +74,7 @@ def main():
     designs = {}
     print(f"   {'N':>2} {'obj':>3} {'relaxed':>10} {'optimised':>10} {'polyhedron':>11} {'ratio':>7} {'paper layout (N=4)':>19}")
     for N, poly in ((4, eb.Array.tetrahedron(1.0)), (6, eb.Array.octahedron(1.0)), (8, eb.Array.cube(1.0))):
-        for obj in ("A", "D", "E") if N == 4 or not args.quick else ("A",):
+        for obj in ("A",) if args.quick else ("A", "D", "E"):
             d = optimize(N, ("sphere", 1.0), obj, n_candidates=nc)
             if obj == "A":
                 designs[N] = d.array
