@@ -55,7 +55,7 @@ def main():
     ap.add_argument("--entries", default=None, help="comma-separated entry points (default all)")
     ap.add_argument("--timeout", type=float, default=F.CALL_TIMEOUT, help="s per call (default 20)")
     opts = ap.parse_args()
-    total, n_cli = (0, 1) if opts.quick else (opts.examples, opts.cli)
+    total, n_cli = (0, 1) if opts.quick else (opts.examples, opts.cli)  # 0: allocate's least, 2 per entry
     names = opts.entries.split(",") if opts.entries else list(F.ENTRIES)[::10] if opts.quick else list(F.ENTRIES)
     unknown = [n for n in names if n not in F.ENTRIES]
     if unknown:

@@ -27,16 +27,6 @@ _OUT = click.option("--out", "out_dir", type=click.Path(file_okay=False, path_ty
 _SEED = click.option("--seed", type=int, default=RUN_DEFAULTS["seed"], show_default=True, help="Random seed.")
 _QUIET = click.option("--no-progress", is_flag=True, help="No progress bars on stderr.")
 _PAPER_ALL = "errbudget.paper.command"  # ctx.meta key: the command line of ``paper all``, for its files
-_PAPER_PNGS = "errbudget.paper.pngs"  # ctx.meta key: under ``paper all``, the PNG files its parts wrote, by name
-
-
-def _wrote_part(paths):
-    """Say a part's files were written; under ``paper all`` keep its PNGs for index.html (not drawn twice)."""
-    _wrote(paths)
-    ctx = click.get_current_context(silent=True)
-    pngs = ctx.meta.get(_PAPER_PNGS) if ctx is not None else None
-    if pngs is not None:
-        pngs.update({Path(p).name: Path(p) for p in paths if Path(p).suffix == ".png"})
 
 
 def _command_line(name, **options):
@@ -120,7 +110,7 @@ def fig3a_cmd(duration, dt, axis, seed, out_dir, no_progress, force):
         paths = write_fig3a(res, out_dir, name, overwrite=force,
                             command=_command_line("fig3a", duration=duration, dt=dt, axis=axis, seed=seed))
     click.echo(_fig3a_text(res))
-    _wrote_part(paths)
+    _wrote(paths)
     return res
 
 
@@ -155,7 +145,7 @@ def fig3b_cmd(duration, dt, seed, out_dir, no_progress, force):
         res = _paper_result("fig3b", not no_progress, duration=duration, dt=dt, seed=seed)
         paths = write_fig3b(res, out_dir, overwrite=force,
                             command=_command_line("fig3b", duration=duration, dt=dt, seed=seed))
-    _wrote_part(paths)
+    _wrote(paths)
     return res
 
 
@@ -180,7 +170,7 @@ def directions_cmd(n_sets, w, seed, out_dir, no_progress, force):
     click.echo(f"worst/mean random {f['worst_over_mean_random']:.3f}; pattern rms/random rms "
                f"{f['pattern_rms_over_random_rms']:.3f} (sqrt(2) = {PAPER_RANDOM_DIRECTIONS_FACTOR:.3f}); "
                f"n = {f['n']}")
-    _wrote_part(paths)
+    _wrote(paths)
     return res
 
 
@@ -202,7 +192,7 @@ def scaling_cmd(duration, dt, seed, out_dir, force):
         paths = write_scaling(rows, out_dir, overwrite=force,
                               command=_command_line("scaling", duration=duration, dt=dt, seed=seed))
     click.echo("\n".join(scaling_table(rows)))
-    _wrote_part(paths)
+    _wrote(paths)
     return rows
 
 
@@ -220,7 +210,7 @@ def fig4_cmd(quick, out_dir, no_progress, force):
         study = _paper_result("fig4", not no_progress, quick=quick)
         paths = write_fig4(study, out_dir, overwrite=force, command=_command_line("fig4", quick=quick))
     click.echo(fig4_markdown(study))
-    _wrote_part(paths)
+    _wrote(paths)
     return study
 
 
@@ -264,9 +254,9 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
             raise ValueError("option --serial: runs in this process; leave out --workers, --scheduler and "
                              "--tls-ca-file/--tls-cert/--tls-key")
         security = _security_from_options(scheduler, tls_ca_file, tls_cert, tls_key)
-        _check_outputs(out_dir, [*fig3a_files(_fig3a_name("worst")), *fig3a_files(_fig3a_name("along")),
-                                 *fig3b_files(), *directions_files(), *scaling_files(), *fig4_files(),
-                                 *index_files()], force)
+        parts_files = [*fig3a_files(_fig3a_name("worst")), *fig3a_files(_fig3a_name("along")), *fig3b_files(),
+                       *directions_files(), *scaling_files(), *fig4_files()]
+        _check_outputs(out_dir, [*parts_files, *index_files()], force)
     ctx.meta[_PAPER_ALL] = _command_line("all", quick=quick, seed=seed)
     T = 2e5 if quick else 2e6
     parts = [("fig3a", fig3a_cmd, dict(duration=T, dt=_DT, axis="worst", seed=seed)),  # the longest first
@@ -276,7 +266,6 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
              ("scaling", scaling_cmd, dict(duration=2e4, dt=_DT, seed=seed)),
              ("fig4", fig4_cmd, dict(quick=quick))]
     results = {}
-    ctx.meta[_PAPER_PNGS] = {}
     with contextlib.ExitStack() as stack:
         if not serial:
             with _input_errors(), _cluster_errors(security is not None):
@@ -289,14 +278,14 @@ def all_cmd(ctx, quick, seed, out_dir, no_progress, force, workers, scheduler, t
             quiet = {} if cmd is scaling_cmd else {"no_progress": no_progress or not serial}
             results[key] = ctx.invoke(cmd, **kw, out_dir=out_dir, force=force, **quiet)
         ctx.meta.pop(_PAPER_BATCH, None)
-    pngs = {name: path.read_bytes() for name, path in ctx.meta.pop(_PAPER_PNGS).items()}
     missing = [k for k, v in results.items() if v is None]
     if missing:  # a part that returns no result (replaced, as in a test): no page from part of the run
         warnings.warn(f"index.html, reproduction.csv and reproduction.md not written: no result from "
                       f"{', '.join(missing)}")
         return None
+    # the page shows the PNG files the parts have just written (not drawn a second time)
+    pngs = {name: (Path(out_dir) / name).read_bytes() for name in parts_files if name.endswith(".png")}
     with _input_errors():
-        paths = write_index(out_dir, command=ctx.meta[_PAPER_ALL], overwrite=force,
-                            pngs=pngs, **results)
+        paths = write_index(out_dir, command=ctx.meta[_PAPER_ALL], overwrite=force, pngs=pngs, **results)
     _wrote(paths)
     return results

@@ -153,6 +153,8 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
     K = np.zeros((n, 9))
     r = np.zeros(9)
     P2 = np.zeros((n, n))
+    EP = np.zeros((3, n))
+    PE = np.zeros((n, 3))
     Hw = np.zeros((9, 3))
     Mw = np.zeros((3, 9))
     JH = np.zeros((3, n))
@@ -263,11 +265,11 @@ def run_hybrid_chunk(X, G, phi, Q, R, C, per_axis, dt, x, P, prev_a, started, ou
         # (I - JH) P+ (I - JH)^T with JH nonzero in omega's 3 rows only: those rows of P, then those columns
         for i in range(3):
             x[i] += d[i]
-        EP = np.dot(JH, P)
+        np.dot(JH, P, EP)
         for i in range(3):
             for j in range(n):
                 P[i, j] -= EP[i, j]
-        PE = np.dot(P, JH.T)
+        np.dot(P, JH.T, PE)
         for i in range(n):
             for j in range(3):
                 P[i, j] -= PE[i, j]

@@ -26,6 +26,7 @@ from ..units import from_si
 from .assessment_figures import (array_figure, estimators_figure, gyroscope_figure, hybrid_figure, tolerance_figure,
                                  window_figure)
 from .datasheet import GYRO_GRADES, gyroscope_text
+from .html import PAGE_DPI, png_uri, render, sig
 from .report_dir import REPORT_MARKER, check_report_dir, report_marker
 
 __all__ = ["FIGURES", "REPORT_MARKER", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure",
@@ -348,8 +349,6 @@ def verdict_lines(verdict):
     list of dict
         ``{key, label, text}``: ``gyroscope``, ``window``, ``dominant``, ``tolerance``, ``validity``.
     """
-    from .html import sig
-
     g, w, t, v = verdict["gyroscope"], verdict["window"], verdict["tolerance"], verdict["validity"]
     parts = []
     if g["arw_deg_sqrt_h"] is not None:
@@ -572,7 +571,7 @@ def _figures(assessment):
     return {k: make[k](assessment) for k in _figure_names(assessment)}
 
 
-def _png(fig, prov, dpi=110):
+def _png(fig, prov, dpi=PAGE_DPI):
     """A figure as PNG bytes with the provenance in its metadata (as :func:`errbudget.report.provenance.save_png`)."""
     import io
 
@@ -623,10 +622,7 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
     OSError
         ``out``: its parent is not writable.
     """
-    import base64
-
     from .._io import atomic_dir
-    from .html import render
 
     out = check_report_dir(out, force)
     view = report_view(assessment, inputs, prov, date)
@@ -641,7 +637,7 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
         for name, fig in figs.items():  # rendered once: the file and the page's image are the same bytes
             data = _png(fig, prov)
             put(f"{name}.png", data)
-            images[name] = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+            images[name] = png_uri(data)
         put("report.json", json.dumps(view, indent=1, default=_json_default, allow_nan=False) + "\n")
         head = prov.markdown_comment()  # the provenance as the first line, as every Markdown file of errbudget
         put("report.md", head + render("report.md", v=view, prov=prov))

@@ -49,7 +49,8 @@ from ..errors import InputError, InputTypeError
 from .._io import atomic_write
 from .provenance import Provenance
 
-__all__ = ["environment", "markdown_text", "pct", "png_bytes", "png_data_uri", "render", "sig", "svg_inline",
+__all__ = ["PAGE_DPI", "environment", "markdown_text", "pct", "png_bytes", "png_data_uri", "png_pixels", "png_uri",
+           "render", "sig", "svg_inline",
            "write_html"]
 
 DASH = "\u2013"
@@ -251,7 +252,11 @@ def _figure(fig):
     return fig
 
 
-def png_bytes(fig, dpi=110):
+#: dots per inch of the figures on a page (a PNG drawn at another dpi is shown at this size: :func:`png_pixels`)
+PAGE_DPI = 110
+
+
+def png_bytes(fig, dpi=PAGE_DPI):
     """A figure as PNG bytes, without metadata (the same figure gives the same bytes).
 
     Parameters
@@ -270,7 +275,7 @@ def png_bytes(fig, dpi=110):
     return buf.getvalue()
 
 
-def png_data_uri(fig, dpi=110):
+def png_data_uri(fig, dpi=PAGE_DPI):
     """A figure as a ``data:image/png;base64,...`` URI, for ``<img src=...>``.
 
     Parameters
@@ -282,7 +287,38 @@ def png_data_uri(fig, dpi=110):
     -------
     str
     """
-    return "data:image/png;base64," + base64.b64encode(png_bytes(fig, dpi)).decode("ascii")
+    return png_uri(png_bytes(fig, dpi))
+
+
+def png_uri(data):
+    """A PNG's bytes as a ``data:image/png;base64,...`` URI, for ``<img src=...>``.
+
+    Parameters
+    ----------
+    data : bytes
+        A PNG file's content.
+
+    Returns
+    -------
+    str
+    """
+    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def png_pixels(data):
+    """A PNG's width and height in pixels, from its header (the IHDR chunk).
+
+    Parameters
+    ----------
+    data : bytes
+        A PNG file's content.
+
+    Returns
+    -------
+    tuple of int
+        ``(width, height)``.
+    """
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
 _SVG_DROP = (re.compile(r"<metadata>.*?</metadata>\s*", re.S), re.compile(r'\s+xmlns(:xlink)?="[^"]*"'))

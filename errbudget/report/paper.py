@@ -11,7 +11,6 @@ table of :mod:`errbudget.report.reproduction` (its names are importable from her
 """
 from __future__ import annotations
 
-import base64
 from pathlib import Path
 
 import numpy as np
@@ -32,9 +31,6 @@ __all__ = ["FIG3B_STEP", "INDEX_FILES", "PAPER_FIG3_CAPTION_DRIFT", "PAPER_SINGL
            "fig3b_files", "fig3b_markdown", "index_files", "paper_figures", "paper_html", "reproduction_cells",
            "reproduction_csv", "reproduction_markdown", "reproduction_rows", "write_directions", "write_fig3a",
            "write_fig3b", "write_index"]
-
-#: dots per inch of the page's figures (a file's PNG is shown at this size)
-_PAGE_DPI = 110
 
 
 def _command(command, writer, result, **kw):
@@ -617,7 +613,7 @@ def paper_html(prov, pngs=None, **results):
     str
         The page, figures embedded as PNG ``data:`` URIs; no date.
     """
-    from .html import png_data_uri, render
+    from .html import PAGE_DPI, png_data_uri, png_pixels, png_uri, render
 
     unknown = sorted(set(results) - set(PARTS))
     if unknown:
@@ -632,14 +628,12 @@ def paper_html(prov, pngs=None, **results):
     for f in _figure_specs(*(results.get(k) for k in ("fig3a", "fig3a_along", "fig3b", "directions", "fig4"))):
         draw = f.pop("draw")
         if pngs is not None and f["file"] in pngs:  # the file written for these results: shown at the page's dpi
-            data = pngs[f["file"]]
-            w, h = (int.from_bytes(data[k:k + 4], "big") / PNG_DPI for k in (16, 20))  # the IHDR chunk's size
-            uri = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+            (w, h), uri = (v / PNG_DPI for v in png_pixels(pngs[f["file"]])), png_uri(pngs[f["file"]])
         else:
             fig = draw()
             snap_figure(fig)  # drawn from rounded data, as save_png draws the files
-            (w, h), uri = fig.get_size_inches(), png_data_uri(fig, _PAGE_DPI)
-        figs.append({**f, "uri": uri, "width": int(round(w * _PAGE_DPI)), "height": int(round(h * _PAGE_DPI))})
+            (w, h), uri = fig.get_size_inches(), png_data_uri(fig)
+        figs.append({**f, "uri": uri, "width": int(round(w * PAGE_DPI)), "height": int(round(h * PAGE_DPI))})
     runs = [(PARTS[k], v.settings["call"] if hasattr(v, "settings") else v[0]["call"])
             for k, v in results.items() if v is not None and (hasattr(v, "settings") or v)]
     missing = [PARTS[k] for k in PARTS if results.get(k) is None]
