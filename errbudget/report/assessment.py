@@ -26,7 +26,7 @@ from ..units import from_si
 from .assessment_figures import (array_figure, estimators_figure, gyroscope_figure, hybrid_figure, tolerance_figure,
                                  window_figure)
 from .datasheet import GYRO_GRADES, gyroscope_text
-from .html import PAGE_DPI, png_uri, render, sig
+from .html import PAGE_DPI
 from .report_dir import REPORT_MARKER, check_report_dir, report_marker
 
 __all__ = ["FIGURES", "REPORT_MARKER", "SEVERITIES", "array_figure", "check_report_dir", "estimators_figure",
@@ -349,6 +349,8 @@ def verdict_lines(verdict):
     list of dict
         ``{key, label, text}``: ``gyroscope``, ``window``, ``dominant``, ``tolerance``, ``validity``.
     """
+    from .html import sig
+
     g, w, t, v = verdict["gyroscope"], verdict["window"], verdict["tolerance"], verdict["validity"]
     parts = []
     if g["arw_deg_sqrt_h"] is not None:
@@ -623,6 +625,7 @@ def write_report(assessment, out, inputs, prov, date=None, force=False):
         ``out``: its parent is not writable.
     """
     from .._io import atomic_dir
+    from .html import png_uri, render
 
     out = check_report_dir(out, force)
     view = report_view(assessment, inputs, prov, date)
