@@ -26,9 +26,9 @@ def paper_all_quick(tmp_path_factory):
     """``errbudget paper all --quick --no-progress --out DIR [extra...]``, run once per distinct ``extra`` in
     the session (the Click runner, in this process): ``paper_all_quick(*extra)`` returns ``(result, DIR)``.
 
-    ``paper all --quick`` is among the longest runs of the suite; tests/test_cli.py and
-    tests/test_paper_engine.py both check the default route's files. The files are shared: read them, never
-    change them.
+    ``paper all --quick`` is among the longest runs of the suite; the tests of tests/test_paper_engine.py read
+    the default route's files (one module: one xdist worker, so one run). The files are shared: read them,
+    never change them.
     """
     from click.testing import CliRunner
 

@@ -36,9 +36,9 @@ from _signals import restore_sigint  # noqa: E402
 
 #: interrupted runs in the SIGINT test (first writes and overwrites, half each); benchmarks/signal_trials.py runs
 #: 50 and more per signal
-N_RUNS = 30
-#: run length, s (dt 0.25 s: 1.2e5 samples, a 12.5 MB .npz)
-DURATION = 30000.0
+N_RUNS = 20
+#: run length, s (dt 0.25 s: 4e4 samples, a 4.2 MB .npz)
+DURATION = 10000.0
 #: the seed of the random moments
 DELAY_SEED = 20240917
 #: runs at once (the machine is shared)

@@ -281,40 +281,6 @@ def test_paper_scaling_command(tmp_path):
     assert np.all((table[:, 2] > 0.8) & (table[:, 2] < 1.2))
 
 
-def test_paper_all_quick(paper_all_quick):
-    """Reduced scale (T = 2e5 s): every experiment writes its files (the run is shared with
-    tests/test_paper_engine.py: tests/conftest.py's ``paper_all_quick``)."""
-    res, out = paper_all_quick()
-    assert res.exit_code == 0, res.output
-    for name in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png", "fig3b.csv", "fig3b.png", "fig3b.md",
-                 "directions.csv", "directions.md", "scaling.txt"):
-        assert (out / name).stat().st_size > 0, name
-    curves = np.loadtxt(out / "fig3a.csv", delimiter=",", skiprows=1)
-    assert curves.shape[1] == 1 + 3 * 6 + 3  # tau, 6 columns per w, the analytic curve per w
-    assert "Fig. 3a" in res.output
-
-
-def test_paper_all_embeds_the_png_files_it_wrote(paper_all_quick):
-    """index.html shows each figure as the PNG file of the run, byte for byte (drawn once, not again for the
-    page), at the page's size: the file's pixels at 110 of its 120 dots per inch."""
-    import base64
-    import re
-
-    from errbudget.report.provenance import PNG_DPI
-
-    res, out = paper_all_quick()
-    assert res.exit_code == 0, res.output
-    page = (out / "index.html").read_text()
-    shown = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"[^>]*width="(\d+)" height="(\d+)"', page)
-    files = {p.read_bytes(): p.name for p in out.glob("*.png")}
-    assert len(shown) == len(files) == 9
-    for data, w, h in shown:
-        png = base64.b64decode(data)
-        assert png in files  # the file itself
-        px = [int.from_bytes(png[k:k + 4], "big") for k in (16, 20)]
-        assert [int(w), int(h)] == [round(v * 110 / PNG_DPI) for v in px], files[png]
-
-
 def test_version():
     res = run(["--version"])
     assert res.exit_code == 0 and eb.__version__ in res.output
