@@ -107,7 +107,8 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
     Convex relaxation over a candidate grid: weights ``0 <= w_i <= 1``, ``sum w = N``,
     information ``F(w) = sum_i w_i F_i`` (F_i of a triad at candidate i) and, for each
     omega direction, the omega block's information ``S <= F_ww - F_wp F_pp^-1 F_pw``
-    as an LMI. A: minimise ``sum_j matrix_frac(e_j, F)``; D: maximise ``log det S``;
+    as an LMI. A: minimise ``trace(E^T F^-1 E)`` (E the omega columns: one ``matrix_frac``, one
+    LMI per direction); D: maximise ``log det S``;
     E: maximise ``lambda_min(S)`` (averaged over the directions, or their worst case).
     The relaxation is rounded to N sensors (the best of ``roundings`` draws in
     proportion to the weights, and the N largest), then the positions are refined
@@ -156,7 +157,7 @@ def optimize(n_sensors, region=("sphere", 1.0), objective="A", omega="average", 
         ``'budget'``: the white-noise row of the linearised budget of the rotated-frame
         estimator, ``trace(F_W [(G^T G)^-1]_WW F_W^T) sigma^2`` (F_W the estimator's
         sensitivity to W at omega, :mod:`errbudget.analysis.compiled`; G the design rows), with
-        objective 'A' only: it is ``sum_j matrix_frac(f_j, G^T G)``, convex in the weights.
+        objective 'A' only: it is ``matrix_frac(F_W^T, G^T G)``, convex in the weights.
 
     Returns
     -------
@@ -334,7 +335,7 @@ def _fisher_terms(place, wvar, cons):
         Fw = cp.reshape(F_stack.reshape(len(cand), 81).T @ wvar, (9, 9), order="C")
         Fw = 0.5 * (Fw + Fw.T)
         if place.objective == "A":
-            terms.append(sum(cp.matrix_frac(np.eye(9)[:, j], Fw) for j in range(3)))
+            terms.append(cp.matrix_frac(np.eye(9)[:, :3], Fw))  # trace(E^T F^-1 E): one LMI, not one per column
             continue
         S = cp.Variable((3, 3), symmetric=True)
         cons.append(cp.bmat([[Fw[:3, :3] - S, Fw[:3, 3:]], [Fw[3:, :3], Fw[3:, 3:]]]) >> 0)
@@ -348,7 +349,7 @@ def _fisher_terms(place, wvar, cons):
 
 
 def _budget_terms(place, wvar):
-    """The relaxation's terms of the 'budget' criterion, ``sum_j matrix_frac(f_j, G^T G)`` per direction, and the
+    """The relaxation's terms of the 'budget' criterion, ``matrix_frac(F_W^T, G^T G)`` per direction, and the
     certificate's blocks."""
     import cvxpy as cp
 
@@ -360,7 +361,7 @@ def _budget_terms(place, wvar):
     terms = []
     for FW in place.FWs:
         f = np.hstack([FW, np.zeros((3, 3))])
-        terms.append(sum(cp.matrix_frac(f[j], GG) for j in range(3)))
+        terms.append(cp.matrix_frac(f.T, GG))  # sum_j f_j^T (G^T G)^-1 f_j as one LMI
     blocks = [(Gk, np.hstack([FW, np.zeros((3, 3))]).T) for FW in place.FWs]
     return terms, blocks
 
