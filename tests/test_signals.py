@@ -27,9 +27,9 @@ from errbudget.cli import main
 sys.path.insert(0, str(Path(__file__).parent))
 import _signals as S  # noqa: E402
 
-#: trials per signal (one per mode) and the run's length, s (2e5 samples: about 0.7 s, 21 MB)
+#: trials per signal (one per mode) and the run's length, s (4e5 samples: about 1.3 s, 42 MB)
 PER_SIGNAL = 7
-DURATION = 5e4
+DURATION = 1e5
 #: the seed of the moments
 SEED = 20250125
 
