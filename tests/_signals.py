@@ -262,6 +262,9 @@ def run_trial(i, work, plan, refs, duration, env=None):
     if overwrite:
         shutil.copyfile(refs["prev"], target)
     st0 = os.stat(target) if overwrite else None
+    # Python's fault handler in the child: a crash (SIGSEGV in the NetCDF write, seen once in 1,004 trials of 5e4 s,
+    # under make test's load) then leaves its Python stack on stderr, which the record keeps
+    env = {**(os.environ if env is None else env), "PYTHONFAULTHANDLER": "1"}
     proc = subprocess.Popen(command(simulate_args(duration, 1, overwrite), mode, marker), cwd=d, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=restore_signals)
     t0 = time.perf_counter()
