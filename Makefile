@@ -33,10 +33,10 @@ paper: $(RUN)
 	$(VENV)/bin/errbudget paper all --force
 
 # two test processes, one per core (pytest-xdist); a module's tests stay in one process, so its
-# module-scoped fixtures (the benchmark smoke runs, the fuzz records, a cluster) are built once
-# The package, its tests and benchmarks are byte-compiled first: the suite starts about 240 Python
-# processes (CLI runs, benchmark scripts, Dask workers), and with PYTHONDONTWRITEBYTECODE set
-# each would otherwise compile errbudget's sources again (stale files are ignored).
+# module-scoped fixtures (the benchmark smoke runs, the fuzz records, a cluster) are built once.
+# The sources are byte-compiled first: the suite starts about 240 Python processes (CLI runs,
+# benchmark scripts, Dask workers), and with PYTHONDONTWRITEBYTECODE set each would otherwise
+# compile errbudget's sources again (stale .pyc files are ignored).
 test: $(TEST)
 	$(PY) -m compileall -q -j 0 errbudget tests benchmarks
 	$(PY) -m pytest -q -n 2 --dist loadscope

@@ -358,11 +358,11 @@ def _budget_terms(place, wvar):
     Mk = np.einsum("mki,mkj->mij", Gk, Gk).reshape(len(cand), 144)
     GG = cp.reshape(Mk.T @ wvar, (12, 12), order="C")
     GG = 0.5 * (GG + GG.T)
-    terms = []
+    terms, blocks = [], []
     for FW in place.FWs:
-        f = np.hstack([FW, np.zeros((3, 3))])
-        terms.append(cp.matrix_frac(f.T, GG))  # sum_j f_j^T (G^T G)^-1 f_j as one LMI
-    blocks = [(Gk, np.hstack([FW, np.zeros((3, 3))]).T) for FW in place.FWs]
+        sel = np.hstack([FW, np.zeros((3, 3))]).T  # (12, 3): F_W on W's 9 entries, 0 on the 3 others
+        terms.append(cp.matrix_frac(sel, GG))  # sum_j f_j^T (G^T G)^-1 f_j as one LMI
+        blocks.append((Gk, sel))
     return terms, blocks
 
 

@@ -50,8 +50,7 @@ from .._io import atomic_write
 from .provenance import Provenance
 
 __all__ = ["PAGE_DPI", "environment", "markdown_text", "pct", "png_bytes", "png_data_uri", "png_pixels", "png_uri",
-           "render", "sig", "svg_inline",
-           "write_html"]
+           "render", "sig", "svg_inline", "write_html"]
 
 DASH = "\u2013"
 

@@ -628,7 +628,8 @@ def paper_html(prov, pngs=None, **results):
     for f in _figure_specs(*(results.get(k) for k in ("fig3a", "fig3a_along", "fig3b", "directions", "fig4"))):
         draw = f.pop("draw")
         if pngs is not None and f["file"] in pngs:  # the file written for these results: shown at the page's dpi
-            (w, h), uri = (v / PNG_DPI for v in png_pixels(pngs[f["file"]])), png_uri(pngs[f["file"]])
+            data = pngs[f["file"]]
+            (w, h), uri = (v / PNG_DPI for v in png_pixels(data)), png_uri(data)
         else:
             fig = draw()
             snap_figure(fig)  # drawn from rounded data, as save_png draws the files
