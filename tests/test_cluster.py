@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from _cluster import Cluster, ClusterError, DaskMissing, cluster, find_dask, require_dask, unreachable_address  # noqa: F401
+from _cluster import (BLAS_THREAD_VARIABLES, Cluster, ClusterError, DaskMissing, cluster, cluster_env,  # noqa: F401
+                      find_dask, require_dask, unreachable_address)
 
 N_TASKS = 40
 KILL_AFTER = 10
@@ -78,6 +79,17 @@ def test_scheduler_and_workers_are_separate_processes(shared_cluster):
     for omp, openblas, path in env.values():
         assert omp == openblas == "1"
         assert Path(path).resolve().is_relative_to(root)
+
+
+def test_cluster_env_sets_one_thread_whatever_it_inherits(monkeypatch):
+    """``make test`` itself runs with one BLAS thread, so the workers' ``"1"`` above could be inherited: the
+    cluster's environment must set it over any other inherited value (and keep the rest of the environment)."""
+    for name in BLAS_THREAD_VARIABLES:
+        monkeypatch.setenv(name, "3")
+    monkeypatch.setenv("ERRBUDGET_PROBE", "kept")
+    env = cluster_env()
+    assert {name: env[name] for name in BLAS_THREAD_VARIABLES} == dict.fromkeys(BLAS_THREAD_VARIABLES, "1")
+    assert env["ERRBUDGET_PROBE"] == "kept"
 
 
 def test_map_runs_on_both_workers(shared_cluster):
