@@ -116,6 +116,35 @@ def test_a_signal_in_the_rename_is_delivered_after_it_and_the_rename_recorded(tm
     assert _io.committed() == [str(target.resolve())]
 
 
+def test_a_signal_inside_an_h5netcdf_write_lands_after_the_chunk_and_leaves_no_file(tmp_path, sticky, monkeypatch):
+    """Every h5netcdf call of the NetCDF writer runs with the signals held: a SIGINT that arrives inside h5py's
+    write of one variable is raised once the whole chunk is written (never between h5py's own steps), and the
+    writer's clean-up leaves no file."""
+    import h5netcdf
+
+    from errbudget.analysis import runfiles
+
+    real = h5netcdf.Variable.__setitem__
+    written = []
+
+    def setitem(self, key, value):
+        if self.name.lstrip("/") == "omega":
+            os.kill(os.getpid(), signal.SIGINT)  # would be raised at the next bytecode, were it not held
+            for _ in range(1000):
+                pass
+        real(self, key, value)
+        written.append(self.name.lstrip("/"))
+
+    monkeypatch.setattr(h5netcdf.Variable, "__setitem__", setitem)
+    m, z = 8, np.zeros((8, 3))
+    with pytest.raises(_io.Interrupted) as info:
+        with runfiles.netcdf_writer(tmp_path / "run.nc", m, 0.5, False, False) as w:
+            w.write_samples(0, np.arange(m) * 0.5, z, z, z, z)
+    assert info.value.signum == signal.SIGINT
+    assert written[-5:] == ["t", "omega", "alpha", "omega_hat", "alpha_hat"]
+    assert os.listdir(tmp_path) == []
+
+
 def _simulate(tmp_path, *extra):
     return CliRunner().invoke(main, ["simulate", "--duration", "100", "--no-progress", "--out",
                                      str(tmp_path / "run.nc"), *extra])

@@ -169,12 +169,13 @@ class NetCDFWriter:
             raise InputError("chunk", f"samples {start}..{start + m} do not follow {self.next} of {self.n}")
         sl = slice(start, start + m)
         v = self.vars
-        v["t"][sl] = t
-        v["omega"][sl], v["alpha"][sl] = omega, alpha
-        v["omega_hat"][sl], v["alpha_hat"][sl] = omega_hat, alpha_hat
-        if "W_hat" in v:
-            v["W_hat"][sl] = x_hat[:, :9].reshape(m, 3, 3)
-            v["s_hat"][sl] = x_hat[:, 9:]
+        with signals_held():  # see netcdf_writer
+            v["t"][sl] = t
+            v["omega"][sl], v["alpha"][sl] = omega, alpha
+            v["omega_hat"][sl], v["alpha_hat"][sl] = omega_hat, alpha_hat
+            if "W_hat" in v:
+                v["W_hat"][sl] = x_hat[:, :9].reshape(m, 3, 3)
+                v["s_hat"][sl] = x_hat[:, 9:]
         self.next += m
 
     def finish(self, meta, summary):
@@ -189,8 +190,10 @@ class NetCDFWriter:
         """
         if self.next != self.n:
             raise InputError("chunk", f"{self.next} of {self.n} samples written")
-        for key, value in _nc_attrs(meta, summary).items():
-            self.f.attrs[key] = value
+        attrs = _nc_attrs(meta, summary)
+        with signals_held():
+            for key, value in attrs.items():
+                self.f.attrs[key] = value
         self.finished = True
 
 
@@ -220,15 +223,20 @@ def netcdf_writer(path, n, dt, keep_W, overwrite, name="path"):
     import h5netcdf
 
     with atomic_path(path, overwrite, name) as tmp:
-        f = h5netcdf.File(tmp, "w")
+        f = None
         try:
-            w = NetCDFWriter(f, n, dt, keep_W)
+            # every h5netcdf call runs with the signals held: an interrupt lands between calls, never inside
+            # h5py's bookkeeping (inside close it once left the file half closed, and its __del__ then raised)
+            with signals_held():
+                f = h5netcdf.File(tmp, "w")
+                w = NetCDFWriter(f, n, dt, keep_W)
             yield w
             if not w.finished:
                 raise InputError(name, "the run ended before its last sample; nothing written")
-        finally:  # held: an interrupt inside h5netcdf's close left it half done, and its __del__ then raised
-            with signals_held():
-                f.close()
+        finally:
+            if f is not None:
+                with signals_held():
+                    f.close()
 
 
 def _nc_attr(value):
