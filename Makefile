@@ -34,14 +34,15 @@ paper: $(RUN)
 
 # two test processes, one per core (pytest-xdist); a module's tests stay in one process, so its
 # module-scoped fixtures (the benchmark smoke runs, the fuzz records, a cluster) are built once.
-# The sources are byte-compiled first: the suite starts about 240 Python processes (CLI runs,
-# benchmark scripts, Dask workers), and with PYTHONDONTWRITEBYTECODE set each would otherwise
-# compile errbudget's sources again (stale .pyc files are ignored). One BLAS/OpenMP thread per
-# process: the two test processes already fill both cores, and a BLAS pool of two threads in each
-# (and in every child) would only spin against the other (measured: about 12 % of the suite's CPU).
+# Bytecode is written (PYTHONDONTWRITEBYTECODE cleared, where a machine sets it): the suite starts
+# about 240 Python processes (CLI runs, benchmark scripts, Dask workers) that would each compile
+# errbudget's sources again, and pytest caches its rewritten test modules only where bytecode is
+# written (else both test processes rewrite all of them at every run: about 5 s each). One
+# BLAS/OpenMP thread per process: the two test processes already fill both cores, and a BLAS pool
+# of two threads in each (and in every child) would only spin against the other.
 test: $(TEST)
-	$(PY) -m compileall -q -j 0 errbudget tests benchmarks
-	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 $(PY) -m pytest -q -n 2 --dist loadscope
+	PYTHONDONTWRITEBYTECODE= OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
+	    $(PY) -m pytest -q -n 2 --dist loadscope
 
 docs: $(DOCS)
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html

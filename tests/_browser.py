@@ -26,6 +26,7 @@ Example (in a test)::
 """
 from __future__ import annotations
 
+import base64
 import contextlib
 import io
 import os
@@ -492,7 +493,7 @@ class Browser:
         """
         return self._driver.execute_script(script, *args)
 
-    def inspect(self, path, screenshot=None):
+    def inspect(self, path, screenshot=None, full=True):
         """Open a page from its ``file://`` URL and report what the browser saw.
 
         Parameters
@@ -500,7 +501,12 @@ class Browser:
         path : str or os.PathLike
             The HTML file.
         screenshot : str or os.PathLike or None
-            When given, the full-page screenshot is also written there (PNG).
+            When given, the screenshot is also written there (PNG).
+        full : bool
+            The screenshot covers the whole page (up to :data:`MAX_SCREENSHOT_HEIGHT`). False: the window
+            is grown to the page just the same (the same layout), but only its first ``height`` CSS px are
+            captured: enough for the blank check, and far cheaper on a long page (a 1200 x 20000 px capture
+            takes about 2.5 s, a 1200 x 900 one 0.1 s).
 
         Returns
         -------
@@ -541,7 +547,11 @@ class Browser:
         target = min(MAX_SCREENSHOT_HEIGHT, max(int(info["height"]), 1)) + frame
         if target != self.height:
             d.set_window_size(self.width, target)
-        png = d.get_screenshot_as_png()
+        if full:
+            png = d.get_screenshot_as_png()
+        else:
+            clip = {"x": 0, "y": 0, "width": self.width, "height": min(self.height, target), "scale": 1}
+            png = base64.b64decode(d.execute_cdp_cmd("Page.captureScreenshot", {"format": "png", "clip": clip})["data"])
 
         errors = [e["message"] for e in d.get_log("browser") if e.get("level") == "SEVERE"]
         # the hook's errors the browser log has not reported already (e.g. a page's onerror returned true)

@@ -123,6 +123,12 @@ def test_the_screenshot_covers_the_whole_page(browser, tmp_path):
         assert im.size == (browser.width, 3000)
         # the last band (i = 29) is at the bottom of the screenshot
         assert im.convert("RGB").getpixel((browser.width - 1, 2990)) == (145, 0, 0)
+    # full=False: the first screen only, of the same (grown) window: its bottom row is band 8, not a scroll bar
+    rep = browser.inspect(_page(tmp_path, body, "tall.html", head="<style>body{margin:0}</style>"), full=False)
+    with Image.open(io.BytesIO(rep.screenshot_png)) as im:
+        assert im.size == (browser.width, browser.height) == (browser.width, 900)
+        assert im.convert("RGB").getpixel((browser.width - 1, 890)) == (40, 0, 0)
+    assert not rep.blank and browser.inspect(_page(tmp_path, "", "empty.html"), full=False).blank
 
 
 def test_one_browser_keeps_pages_apart(browser, tmp_path):
@@ -265,7 +271,7 @@ def test_the_docs_pages_clip_nothing(width, tmp_path):
     with B.Browser(width=width) as b:
         for page in pages:
             shot = tmp_path / f"{page.stem}-{width}.png" if page in (pages[0], root / DOCS_PAGES[1]) else None
-            rep = b.inspect(page, screenshot=shot)
+            rep = b.inspect(page, screenshot=shot, full=shot is not None)  # the blank check: the first screen
             assert rep.console_errors == [] and not rep.blank, page
             # a data table or a display formula wider than the text scrolls (MathML does not break lines); code,
             # output, titles, signatures, links and the sidebars wrap

@@ -487,16 +487,11 @@ def test_an_existing_non_empty_out_is_refused_and_force_replaces_only_a_report(t
     r = CliRunner().invoke(main, ["report", "--out", str(f / "sub")])
     assert r.exit_code == 2 and r.output.startswith("Error: option --out:") and r.output.count("\n") == 1
     assert "cannot be written" in r.output
-    # --force replaces a previous report only (tests/test_report.py: test_force_*): keep.txt is not errbudget's
+    # --force replaces a previous report only: keep.txt is not errbudget's. (That an empty directory needs no
+    # --force and that --force replaces a report whole: tests/test_report.py, test_force_replaces_*.)
     r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])
     assert r.exit_code == 2 and "holds files errbudget did not write: 'keep.txt'" in r.output, r.output
     assert (out / "keep.txt").read_text() == "mine" and sorted(p.name for p in out.iterdir()) == ["keep.txt"]
-    (out / "keep.txt").unlink()
-    r = CliRunner().invoke(main, ["report", "--out", str(out), "--no-optimise"])  # empty: no --force needed
-    assert r.exit_code == 0, r.output
-    r = CliRunner().invoke(main, ["report", "--out", str(out), "--force", "--no-optimise"])  # a report: replaced
-    assert r.exit_code == 0, r.output
-    assert (out / "index.html").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "r"]  # no temporary directory left
 
 
