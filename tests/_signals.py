@@ -17,7 +17,8 @@ recorded), sends one signal at a seeded moment and checks afterwards:
 - the exit status says which (the table of ``errbudget.cli``): 0 exactly when the new result is complete,
   otherwise 128 + N; the one other ending allowed is a signal in Python's own start-up, before errbudget has set
   a handler: the default action (killed by the signal; for SIGINT a KeyboardInterrupt traceback in the import
-  machinery, exit 1) with no errbudget frame and nothing written, counted apart ("killed in start-up");
+  machinery) with no errbudget frame but module bodies being imported, and nothing written, counted apart
+  ("killed in start-up", :func:`before_the_handler`);
 - the last line on stderr says it in words, and no traceback comes with it: with the new result complete, none
   (the signal came too late) or "Interrupted (SIG...) after the output was complete: run.nc written." (or
   "... after the command had finished ..."); otherwise "Interrupted (SIG...): run.nc not written (any previous
@@ -44,6 +45,7 @@ Where the signal is aimed (``mode``):
 """
 import hashlib
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -317,8 +319,7 @@ def run_trial(i, work, plan, refs, duration, env=None):
     lines = [ln for ln in err.splitlines() if ln.strip()]
     last = lines[-1] if lines else ""
     name = plan["signal"]
-    startup = (code in (-sig, 1) and "Interrupted (" not in err and "errbudget/cli.py" not in err
-               and "errbudget/_io.py" not in err)
+    startup = code in (-sig, 1) and before_the_handler(err)
     if state == "new":
         status_ok = code == 0
         line_ok = not lines or last in (f"Interrupted ({name}) after the output was complete: run.nc written.",
@@ -340,6 +341,26 @@ def run_trial(i, work, plan, refs, duration, env=None):
     shutil.rmtree(d)
     shutil.rmtree(hooks)
     return rec
+
+
+_ERRBUDGET_FRAME = re.compile(r'File "[^"]*errbudget/([\w/]+)\.py", line \d+, in (\S+)')
+
+
+def before_the_handler(err):
+    """Whether a child's stderr ``err`` shows Python's own ending for a signal, before errbudget set its handler.
+
+    Nothing, or a plain ``KeyboardInterrupt`` traceback (the default SIGINT handler) whose only errbudget frames
+    are module bodies being imported (``in <module>``: ``errbudget/__main__.py`` imports ``errbudget._io``, and
+    the handler is set once that import is done). Any frame of a running errbudget function (the command line,
+    ``_io``'s handler), the handler's ``Interrupted`` or its line means errbudget had the say.
+    """
+    if "Interrupted" in err:
+        return False
+    frames = _ERRBUDGET_FRAME.findall(err)
+    if any(func != "<module>" or module == "cli" for module, func in frames):
+        return False
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    return not lines or lines[-1] == "KeyboardInterrupt"
 
 
 def run_trials(work, plans, refs, duration, workers=2, env=None):

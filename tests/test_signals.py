@@ -145,6 +145,39 @@ def test_a_signal_inside_an_h5netcdf_write_lands_after_the_chunk_and_leaves_no_f
     assert os.listdir(tmp_path) == []
 
 
+#: stderr of a trial's child that SIGINT reached while errbudget/__main__.py imported errbudget._io (its
+#: module body importing tempfile), before the handler was set: Python's own ending (seen under load, 0.07 s in)
+BEFORE_THE_HANDLER = """Traceback (most recent call last):
+  File "<frozen runpy>", line 198, in _run_module_as_main
+  File "<frozen runpy>", line 88, in _run_code
+  File "/work/main/errbudget/__main__.py", line 4, in <module>
+    from . import _io
+  File "/work/main/errbudget/_io.py", line 35, in <module>
+    import tempfile
+  File "/root/.pyenv/versions/3.11.7/lib/python3.11/tempfile.py", line 48, in <module>
+    import weakref as _weakref
+  File "<frozen importlib._bootstrap>", line 1176, in _find_and_load
+KeyboardInterrupt
+"""
+
+
+def test_the_start_up_ending_is_told_from_errbudget_having_the_say():
+    """Python's default ending (before the handler) is 'killed in start-up' only when no running errbudget function
+    and none of errbudget's own words are in it."""
+    assert S.before_the_handler("") and S.before_the_handler(BEFORE_THE_HANDLER)
+    in_cli = BEFORE_THE_HANDLER.replace("from . import _io\n  File \"/work/main/errbudget/_io.py\", line 35",
+                                        "from .cli import main\n  File \"/work/main/errbudget/cli.py\", line 9")
+    assert in_cli != BEFORE_THE_HANDLER and not S.before_the_handler(in_cli)  # the handler was set by then
+    running = BEFORE_THE_HANDLER.replace("line 35, in <module>", "line 300, in atomic_path")
+    assert running != BEFORE_THE_HANDLER and not S.before_the_handler(running)
+    handler = ('Traceback (most recent call last):\n  File "<frozen importlib._bootstrap>", line 1165, in '
+               '_find_and_load\n  File "/work/main/errbudget/_io.py", line 100, in _sticky_handler\n    raise '
+               'Interrupted(signum)\nerrbudget._io.Interrupted: SIGINT\n')
+    assert not S.before_the_handler(handler)
+    assert not S.before_the_handler("Interrupted (SIGINT): stopped before the end; no file written.\n")
+    assert not S.before_the_handler(BEFORE_THE_HANDLER.replace("KeyboardInterrupt", "ValueError: x"))
+
+
 def _simulate(tmp_path, *extra):
     return CliRunner().invoke(main, ["simulate", "--duration", "100", "--no-progress", "--out",
                                      str(tmp_path / "run.nc"), *extra])
