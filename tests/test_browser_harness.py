@@ -260,8 +260,8 @@ DOCS_PAGES = ("generated/api/errbudget.experiments.assessment.html", "generated/
 def test_the_docs_pages_clip_nothing(width, tmp_path):
     """The built site (make docs; .ci/run builds it before the tests): at 1200 and 800 px no code block or output is
     cut or scrolls sideways, no title overflows, no element runs past the window, and every display formula that
-    fits is centred (docs/_static/errbudget.css). Screenshots of the first tutorial and of a module page are
-    written to the test's temporary directory."""
+    fits is centred (docs/_static/errbudget.css). Screenshots of the first tutorial (the whole page) and of a
+    module page (its first screen) are written to the test's temporary directory."""
     root = B.require_docs()
     B.require_browser()
     pages = sorted((root / "generated" / "tutorials").glob("plot_*.html"))
@@ -271,7 +271,8 @@ def test_the_docs_pages_clip_nothing(width, tmp_path):
     with B.Browser(width=width) as b:
         for page in pages:
             shot = tmp_path / f"{page.stem}-{width}.png" if page in (pages[0], root / DOCS_PAGES[1]) else None
-            rep = b.inspect(page, screenshot=shot, full=shot is not None)  # the blank check: the first screen
+            # the blank check needs the first screen only; the tutorial's screenshot is the whole page
+            rep = b.inspect(page, screenshot=shot, full=page == pages[0])
             assert rep.console_errors == [] and not rep.blank, page
             # a data table or a display formula wider than the text scrolls (MathML does not break lines); code,
             # output, titles, signatures, links and the sidebars wrap
