@@ -12,7 +12,11 @@ The files are then compared line by line, the provenance lines (which name the c
 commit) left out: the numbers must be the same (goal: identical; wall time goal for the
 default route: <= 60 s on 2 cores).
 
-Usage: ``python benchmarks/bench_paper.py [--before TREE] [--quick]``.
+With ``--keep DIR`` the routes' directories stay (``DIR/serial``, ``DIR/cluster``, ``DIR/before``), each
+beside its command's standard output (``DIR/serial.out``, ...): ``tests/test_paper_engine.py`` reads the
+``--quick`` run's files instead of running ``paper all --quick`` twice more.
+
+Usage: ``python benchmarks/bench_paper.py [--before TREE] [--quick] [--keep DIR]``.
 """
 import argparse
 import os
@@ -39,6 +43,7 @@ def _run(out, extra=(), pythonpath=None, quick=False):
     wall = time.perf_counter() - t
     if res.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{res.stderr[-2000:]}")
+    out.with_name(out.name + ".out").write_text(res.stdout)
     return wall
 
 
@@ -59,12 +64,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--before", type=Path, default=None, help="a checkout whose paper all is timed too")
     ap.add_argument("--quick", action="store_true", help="paper all --quick (a check of the benchmark)")
+    ap.add_argument("--keep", type=Path, default=None,
+                    help="a new or empty directory that keeps the routes' files and standard outputs")
     args = ap.parse_args()
+    if args.keep is not None and args.keep.exists() and (not args.keep.is_dir() or any(args.keep.iterdir())):
+        ap.error(f"--keep: {args.keep} exists and is not an empty directory")
     print("bench_paper: errbudget paper all, the sweep engine against the single-process route")
     for line in machine_facts():
         print("  " + line)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        if args.keep is not None:
+            args.keep.mkdir(parents=True, exist_ok=True)
+            tmp = args.keep
         walls = {"serial": _run(tmp / "serial", ["--serial"], quick=args.quick),
                  "cluster": _run(tmp / "cluster", quick=args.quick)}
         if args.before is not None:

@@ -19,29 +19,3 @@ def _no_global_dask_client():
 
         left = dask.config.get("scheduler", None)
         assert left is None, f"the test left Dask's global scheduler configuration at {left!r}"
-
-
-@pytest.fixture(scope="session")
-def paper_all_quick(tmp_path_factory):
-    """``errbudget paper all --quick --no-progress --out DIR [extra...]``, run once per distinct ``extra`` in
-    the session (the Click runner, in this process): ``paper_all_quick(*extra)`` returns ``(result, DIR)``.
-
-    ``paper all --quick`` is among the longest runs of the suite; the tests of tests/test_paper_engine.py read
-    the default route's files (one module: one xdist worker, so one run). The files are shared: read them,
-    never change them.
-    """
-    from click.testing import CliRunner
-
-    from errbudget.cli import main
-
-    runs = {}
-
-    def run(*extra):
-        if extra not in runs:
-            out = tmp_path_factory.mktemp("paper-all-quick") / "out"
-            res = CliRunner().invoke(main, ["paper", "all", "--quick", "--no-progress", "--out", str(out), *extra],
-                                     catch_exceptions=False)
-            runs[extra] = (res, out)
-        return runs[extra]
-
-    return run

@@ -6,108 +6,25 @@ figures are there (the figures ``benchmarks/compare.py`` reads are parsed with i
 own patterns). Timings are never asserted: the machine is shared and noisy.
 
 The scripts run two at a time (they are independent processes), so the file takes
-about half their summed run time. ``compare.py`` itself needs a worktree of the base
+about half their summed run time. ``bench_paper.py`` (two ``paper all --quick`` runs)
+is run and checked by tests/test_paper_engine.py, which also reads its routes' files. ``compare.py`` itself needs a worktree of the base
 commit; only its ``--help`` and ``--dry-run`` are run here.
 """
 from __future__ import annotations
 
-import importlib.util
-import os
 import subprocess
-import sys
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-BENCH = ROOT / "benchmarks"
-TIMEOUT = 300  # s per script
+from _bench import BENCH, EXPECTED, ROOT, check_quick, has_quick
+from _bench import load_compare as _load_compare
+from _bench import run_script as _run
 
-#: script -> substrings its --quick output must contain (besides compare.py's figures)
-EXPECTED = {
-    "allan_budget_check.py": ["made by errbudget", "command:", "worst a/MC", "summary per process",
-                              "all cases", "total where first order holds:", "points outside the 99 % intervals"],
-    "bench_allan_budget.py": ["made by errbudget", "1. Fig. 3a analytic", "cold (fresh interpreter)",
-                              "warm, median of", "(goal < 0.1 s)", "2. Fig. 3a Monte Carlo",
-                              "ratio analytic (warm) / MC (extrapolated, full size):", "3. allan_budget and datasheet",
-                              "allan_budget, 200 directions (default)", "datasheet(over='worst')"],
-    "fuzz.py": ["total inputs:", "failure root causes:", "CLI runs:", "fuzz total:"],
-    "bench_estimator.py": ["errbudget.estimate  rotated, prior 'self'", "compiled kernel only",
-                           "baseline (per-sample Python + numpy", "speed-up (errbudget/baseline) :",
-                           "max |omega_hat difference|", "goal >= 1.5e+07 samples/s on one core"],
-    "bench_simulate.py": ["numpy standard_normal", "simulate, constant omega (paper Fig. 3a)",
-                          "simulate, random motion (paper Fig. 2)", "imports only (reference)",
-                          "peak memory of the child, constant omega", "wall time / numpy normal draws, random motion"],
-    "bench_stability.py": ["1. overlapping ADEV", "max relative difference", "2. Fig. 3a", "ratio", "(goal <= 1.5)",
-                           "computation alone", "3. peak memory", "imports only (reference)", "Fig. 3a (T =",
-                           "one run, T ="],
-    "estimator_efficiency.py": ["estimator_efficiency: tr(CRB) / tr(cov)", "1. linearised and Monte Carlo",
-                                "(linearised / MC)", "random arrays", "nullspace / nullspace_trace: median"],
-    "bench_fused.py": ["bench_fused: the fused filter", "errbudget fused (least squares + filter):",
-                       "compiled filter alone", "baseline (per-sample numpy)", "speed-up (errbudget/baseline)",
-                       "max |omega_hat difference| against the baseline"],
-    "low_rate.py": ["low_rate: error against |omega|", "motion: constant", "motion: paper", "paper/fused",
-                    "never worse beyond 3 SE at every rate:", "own/MC", "Riccati/MC rms", "within 10 %:"],
-    "fused_memory.py": ["fused_memory: the fused filter against averaged W at equal memory", "equal-memory table",
-                        "filter's window: its time constant", "best avg at constant (window)",
-                        "each over the fused filter's mean error", "variance-equivalent window T_var", "an unknown rate: on the trajectory",
-                        "a centred (non-causal) average", "the scan: averaged W (trailing) against the window"],
-    "rts_smoother.py": ["rts_smoother: the RTS smoother of the fused filter", "the smoother's working memory",
-                        "avg400 trailing", "avg400 centred", "ratios of the second-half means", "rts / fused",
-                        "rts / avg400 trailing", "own/error"],
-    "low_rate_posterior.py": ["low_rate_posterior: the fused filter (EKF) and a particle filter", "pooled",
-                              "particle filter ", "fused (EKF) ", "samples/s per worker",
-                              "particle filter: within 10 % on", "fused (EKF): within 10 % on"],
-    "hybrid_allan.py": ["hybrid_allan: gyroscope alone", "Honeywell HG1700", "hyb/lower",
-                        "hybrid within 10 % of the lower at every tau:"],
-    "bench_paper.py": ["bench_paper: errbudget paper all", "--serial (one process):", "default (local cluster,",
-                       "the serial route", "files of the two routes identical (provenance aside):"],
-    "bench_budget.py": ["budgets/s", "MC/linear", "paper layout (4 triads)", "12 triads"],
-    "bench_startup.py": ["bench_startup: fresh-process start-up costs", "import errbudget:",
-                         "errbudget --help (whole process):", "first cached budget() (imports included):"],
-    "static_allan.py": ["cube 10 cm, dt 0.005 s", "own draw: out/used", "design: out", "no gravity: out",
-                        "sample err"],
-    "budget_figures.py": ["linearised std / Monte-Carlo std", "worst |linear/MC - 1| ="],
-    "cross_axis_check.py": ["cross_axis_check: linearised row / Monte-Carlo std", "worst |linear/MC - 1| =",
-                            "pooled mean (linear/MC - 1) =", "within 5 % on every ratio:"],
-    "head_delay_check.py": ["paper layout, paper trajectory", "traj/sim", "budget/sim",
-                            "worst |ratio - 1|: trajectory route", "(criterion 5 %): pass"],
-    "core_figures.py": ["1. noiseless recovery", "worst relative error", "2. omega = (0.8, 0, -0.6)",
-                        "3. scaling law", "spread max/min - 1 =", "4. self-contained prior",
-                        "mean error self/true over"],
-    "design_figures.py": ["analytic vs finite-difference Fisher information", "efficiency", "2. known optima",
-                          "3. Monte Carlo on the paper's trajectory", "4. solve time", "A on the linearised budget:",
-                          "single-axis elements with free directions"],
-}
+#: scripts whose --quick run is another module's (the module checks it with check_quick): script -> module
+RUN_ELSEWHERE = {"bench_paper.py": "tests/test_paper_engine.py"}  # its paper all --quick files are that module's
 
-
-def _load_compare():
-    spec = importlib.util.spec_from_file_location("_bench_compare", BENCH / "compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def _env():
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
-    return env
-
-
-def _run(args, timeout=TIMEOUT):
-    try:
-        return subprocess.run([sys.executable, *args], cwd=ROOT, env=_env(), stdout=subprocess.PIPE,
-                              stderr=subprocess.PIPE, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired as exc:
-        return exc
-
-
-def _has_quick(path):
-    return path.name != "compare.py" and "--quick" in path.read_text()
-
-
-QUICK_SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if not p.name.startswith("_") and _has_quick(p))
+QUICK_SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if not p.name.startswith("_") and has_quick(p))
 
 
 def test_every_quick_script_is_checked():
@@ -118,25 +35,22 @@ def test_every_quick_script_is_checked():
 def outputs():
     """Every --quick script's CompletedProcess (or TimeoutExpired), two at a time."""
     with ThreadPoolExecutor(max_workers=2) as pool:
-        futs = {name: pool.submit(_run, [str(BENCH / name), "--quick"]) for name in QUICK_SCRIPTS}
+        futs = {name: pool.submit(_run, [str(BENCH / name), "--quick"]) for name in QUICK_SCRIPTS
+                if name not in RUN_ELSEWHERE}
         return {name: f.result() for name, f in futs.items()}
 
 
-@pytest.mark.parametrize("name", QUICK_SCRIPTS)
+@pytest.mark.parametrize("name", [n for n in QUICK_SCRIPTS if n not in RUN_ELSEWHERE])
 def test_quick_script(outputs, name):
-    p = outputs[name]
-    assert not isinstance(p, subprocess.TimeoutExpired), f"{name} --quick took more than {TIMEOUT} s"
-    assert p.returncode == 0, f"{name} --quick exited with {p.returncode}:\n{p.stderr[-3000:]}"
-    missing = [s for s in EXPECTED[name] if s not in p.stdout]
-    assert not missing, f"{name}: lines not printed: {missing}\n{p.stdout[-3000:]}"
-    assert "Traceback" not in p.stderr
-    if name == "bench_estimator.py":
-        assert "WARNING" not in p.stdout  # baseline and errbudget agree (a correctness check, not a timing)
-    compare = _load_compare()
-    for key, label, script, _, _ in compare.FIGURES:
-        if script == name:
-            v = compare.parse(p.stdout, key)
-            assert v is not None and v > 0, f"compare.py cannot read {label!r} from {name}"
+    check_quick(name, outputs[name])
+
+
+def test_the_scripts_run_elsewhere_are_checked_there():
+    """A script of RUN_ELSEWHERE is a --quick script whose module runs it and checks it with check_quick."""
+    for name, module in RUN_ELSEWHERE.items():
+        assert name in QUICK_SCRIPTS
+        text = (ROOT / module).read_text()
+        assert f'check_quick("{name}"' in text and f'"{name}"' in text, (name, module)
 
 
 def test_compare_parses_both_formats():

@@ -122,21 +122,40 @@ def test_mean_norm_sampler_is_mean_norm():
         MeanNorm(np.eye(2))
 
 
-def test_paper_all_quick(paper_all_quick):
-    """Reduced scale (T = 2e5 s): every experiment writes its files (the run is the default route of
-    :func:`test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route`: tests/conftest.py's
-    ``paper_all_quick``)."""
-    res, out = paper_all_quick()
-    assert res.exit_code == 0, res.output
+@pytest.fixture(scope="module")
+def bench_paper_quick(tmp_path_factory):
+    """``benchmarks/bench_paper.py --quick --keep DIR``, run once: ``(process, DIR)``. ``DIR/serial`` and
+    ``DIR/cluster`` are ``paper all --quick`` by the single-process route and by the default local cluster, each
+    a fresh process, beside its standard output (``serial.out``, ``cluster.out``). The files are shared: read
+    them, never change them."""
+    from _bench import BENCH, run_script
+
+    keep = tmp_path_factory.mktemp("bench-paper") / "keep"
+    return run_script([str(BENCH / "bench_paper.py"), "--quick", "--keep", str(keep)]), keep
+
+
+def test_bench_paper_quick(bench_paper_quick):
+    """The benchmark's --quick check (tests/test_benchmarks.py leaves this script to this module)."""
+    from _bench import check_quick
+
+    check_quick("bench_paper.py", bench_paper_quick[0])
+
+
+def test_paper_all_quick(bench_paper_quick):
+    """Reduced scale (T = 2e5 s): every experiment writes its files (the default route's run of
+    ``bench_paper_quick``)."""
+    p, keep = bench_paper_quick
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = keep / "cluster"
     for name in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png", "fig3b.csv", "fig3b.png", "fig3b.md",
                  "directions.csv", "directions.md", "scaling.txt"):
         assert (out / name).stat().st_size > 0, name
     curves = np.loadtxt(out / "fig3a.csv", delimiter=",", skiprows=1)
     assert curves.shape[1] == 1 + 3 * 6 + 3  # tau, 6 columns per w, the analytic curve per w
-    assert "Fig. 3a" in res.output
+    assert "Fig. 3a" in (keep / "cluster.out").read_text()
 
 
-def test_paper_all_embeds_the_png_files_it_wrote(paper_all_quick):
+def test_paper_all_embeds_the_png_files_it_wrote(bench_paper_quick):
     """index.html shows each figure as the PNG file of the run, byte for byte (drawn once, not again for the
     page), at the page's size: the file's pixels at 110 of its 120 dots per inch."""
     import base64
@@ -144,8 +163,9 @@ def test_paper_all_embeds_the_png_files_it_wrote(paper_all_quick):
 
     from errbudget.report.provenance import PNG_DPI
 
-    res, out = paper_all_quick()
-    assert res.exit_code == 0, res.output
+    p, keep = bench_paper_quick
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = keep / "cluster"
     page = (out / "index.html").read_text()
     shown = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"[^>]*width="(\d+)" height="(\d+)"', page)
     files = {p.read_bytes(): p.name for p in out.glob("*.png")}
@@ -157,18 +177,21 @@ def test_paper_all_embeds_the_png_files_it_wrote(paper_all_quick):
         assert [int(w), int(h)] == [round(v * 110 / PNG_DPI) for v in px], files[png]
 
 
-def test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route(tmp_path, paper_all_quick):
-    """``paper all --quick``: one process, the default local cluster (one worker per core), and a scheduler with 2
-    workers started as separate processes on 127.0.0.1 (tests/_cluster.py), through --scheduler: the same files,
-    byte for byte. The default route's run is shared with tests/test_cli.py (tests/conftest.py)."""
+def test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route(tmp_path, bench_paper_quick):
+    """``paper all --quick``: one process, the default local cluster (one worker per core; those two are
+    ``bench_paper_quick``'s runs), and a scheduler with 2 workers started as separate processes on 127.0.0.1
+    (tests/_cluster.py), through --scheduler (in this process): the same files, byte for byte."""
     from _cluster import Cluster, require_dask
 
     require_dask()
-    runs = {}
+    p, keep = bench_paper_quick
+    assert p.returncode == 0, p.stderr[-3000:]
+    runs = {"serial": keep / "serial", "local": keep / "cluster"}
     with Cluster(n_workers=2) as cl:
-        for name, extra in (("serial", ["--serial"]), ("local", []), ("scheduler", ["--scheduler", cl.address])):
-            res, runs[name] = paper_all_quick(*extra)
-            assert res.exit_code == 0, res.output
+        runs["scheduler"] = tmp_path / "scheduler"
+        res = CliRunner().invoke(main, ["paper", "all", "--quick", "--no-progress", "--out", str(runs["scheduler"]),
+                                        "--scheduler", cl.address], catch_exceptions=False)
+        assert res.exit_code == 0, res.output
     names = sorted(p.name for p in runs["serial"].iterdir())
     assert "index.html" in names and len(names) > 20
     for other in ("local", "scheduler"):
