@@ -50,7 +50,7 @@ def test_the_scripts_run_elsewhere_are_checked_there():
     for name, module in RUN_ELSEWHERE.items():
         assert name in QUICK_SCRIPTS
         text = (ROOT / module).read_text()
-        assert f'check_quick("{name}"' in text and f'"{name}"' in text, (name, module)
+        assert f'check_quick("{name}"' in text, (name, module)
 
 
 def test_compare_parses_both_formats():
