@@ -36,12 +36,23 @@ SEED = 20250125
 
 @pytest.fixture
 def sticky():
-    """The command line's handlers in this process for the test, and the caller's back after it."""
+    """The command line's handlers in this process for the test, and the caller's back after it.
+
+    The handled signals are first put back to Python's defaults: a suite started with SIGINT ignored (a background
+    job of a shell without job control, ``make test &`` in a script) would otherwise keep it ignored, as errbudget
+    leaves an ignored signal ignored, and the tests below would see no interrupt."""
+    before = {s: signal.getsignal(s) for s in _io.HANDLED_SIGNALS}
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for s in _io.HANDLED_SIGNALS:
+        if s != signal.SIGINT:
+            signal.signal(s, signal.SIG_DFL)
     saved = _io.sticky_signals()
     try:
         yield
     finally:
         _io.restore_signals(saved)
+        for s, h in before.items():
+            signal.signal(s, h)
 
 
 def test_interrupted_is_a_keyboard_interrupt_with_its_signal():
