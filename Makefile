@@ -42,7 +42,7 @@ paper: $(RUN)
 # of two threads in each (and in every child) would only spin against the other.
 test: $(TEST)
 	PYTHONDONTWRITEBYTECODE= OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 \
-	    $(PY) -m pytest -q -n 2 --dist loadscope
+	    $(PY) -m pytest -q -n 2 --dist loadscope --no-loadscope-reorder
 
 docs: $(DOCS)
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
