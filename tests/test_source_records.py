@@ -166,3 +166,30 @@ def test_the_old_import_paths_hold():
     for name in allan_budget.__all__:
         assert getattr(allan_budget, name) is not None
     assert allan_budget.AllanBudget.__module__ == "errbudget.analysis.allan_budget"
+
+
+def test_a_source_is_one_module_the_registry_finds_it(tmp_path, monkeypatch):
+    """A record in a module of its own is found without a line in the registry, after the listed ones, in
+    module-name order; the infrastructure modules are not imported; the listed records are not repeated."""
+    from errbudget.model.sources import registry
+    from errbudget.model.sources.base import NoBlock
+
+    pkg = tmp_path / "fake_sources"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    record = ("from errbudget.model.sources.base import NoBlock\n"
+              "class _{0}(NoBlock):\n    name, kind, per, dim = '{1}', 'static', 'head', 0\n"
+              "    stage, in_formula = 'schedule', False\n    params = ()\n"
+              "{2} = _{0}()\n")
+    (pkg / "b_second.py").write_text(record.format("Second", "second", "SECOND") + "from .a_first import FIRST\n")
+    (pkg / "a_first.py").write_text(record.format("First", "first", "FIRST"))
+    (pkg / "errors.py").write_text("raise RuntimeError('an infrastructure module was imported')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    found = registry.discovered(listed=(), package="fake_sources", skip=("errors",))
+    assert [r.name for r in found] == ["first", "second"]  # FIRST imported into b_second is not taken twice
+    assert all(isinstance(r, NoBlock) for r in found)
+    # the package's own: the two records with no registry line, after the listed ones, at the indices they had
+    names = [s.name for s in registry.SOURCES]
+    assert names[:len(registry.LISTED)] == [s.name for s in registry.LISTED]
+    assert names[len(registry.LISTED):] == ["cross_axis", "head_delay"]
+    assert len(set(names)) == len(names)

@@ -4,22 +4,63 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError, InputTypeError
+from .base import Source
 from .conditions import GRAVITY, RANGE, SPECIFIC_FORCE
-from .cross_axis import CROSS_AXIS
 from .drift import BIAS
 from .process_records import BIAS_INSTABILITY, GAUSS_MARKOV, QUANTISATION, RANDOM_WALK
 from .static import MISALIGNMENT, POSITION, SCALE_FACTOR
-from .timing import HEAD_DELAY
 from .turn_on import TURN_ON_BIAS
 from .white import NOISE
 
-__all__ = ["ALIASES", "N_STATIC_STREAMS", "PARAMS", "SOURCES", "constant_offsets", "resolve_aliases", "source",
-           "tolerance_table", "tolerances"]
+__all__ = ["ALIASES", "INFRASTRUCTURE", "LISTED", "N_STATIC_STREAMS", "PARAMS", "SOURCES", "constant_offsets",
+           "discovered", "resolve_aliases", "source", "tolerance_table", "tolerances"]
+
+#: the records listed here, in block order; every later record is found in its own module (:func:`discovered`)
+LISTED = (NOISE, BIAS, POSITION, MISALIGNMENT, SCALE_FACTOR, SPECIFIC_FORCE, GRAVITY, RANGE, BIAS_INSTABILITY,
+          RANDOM_WALK, GAUSS_MARKOV, QUANTISATION, TURN_ON_BIAS)
+#: the package's modules that hold no record (the errors module imports this one: it is never imported from here)
+INFRASTRUCTURE = ("base", "errors", "gains", "params", "plausibility", "processes", "registry", "rows")
+
+
+def discovered(listed=LISTED, package=__package__, skip=INFRASTRUCTURE):
+    """The records of the package's other modules: a new source is one module, with no line here.
+
+    Every module of ``package`` but ``skip`` is imported, in module-name order, and each module-level
+    :class:`~errbudget.model.sources.base.Source` whose class it defines is taken, in the module's order; the
+    records already in ``listed`` are left out. The order fixes each record's index, so a new module's records
+    come after the existing ones only if its name sorts after theirs (``cross_axis``, then ``timing``).
+
+    Parameters
+    ----------
+    listed : tuple of Source
+    package : str
+        The package's dotted name.
+    skip : tuple of str
+        Module names that hold no record.
+
+    Returns
+    -------
+    tuple of Source
+    """
+    import importlib
+    import pkgutil
+
+    path = importlib.import_module(package).__path__
+    found = []
+    for info in sorted(pkgutil.iter_modules(path), key=lambda m: m.name):
+        if info.name in skip or info.ispkg:
+            continue
+        module = importlib.import_module(f"{package}.{info.name}")
+        for value in vars(module).values():
+            if (isinstance(value, Source) and type(value).__module__ == module.__name__
+                    and not any(value is r for r in listed) and not any(value is r for r in found)):
+                found.append(value)
+    return tuple(found)
+
 
 #: every error source and reading condition, in block order (the Jacobian blocks, the budget's rows and the
 #: simulator's order of drawing follow it; each record's random streams are its own, by index)
-SOURCES = (NOISE, BIAS, POSITION, MISALIGNMENT, SCALE_FACTOR, SPECIFIC_FORCE, GRAVITY, RANGE, BIAS_INSTABILITY,
-           RANDOM_WALK, GAUSS_MARKOV, QUANTISATION, TURN_ON_BIAS, CROSS_AXIS, HEAD_DELAY)
+SOURCES = LISTED + discovered()
 _BY_NAME = {s.name: s for s in SOURCES}
 #: every keyword of :class:`~errbudget.model.sources.SensorErrors` by name (the records' parameters, in block order)
 PARAMS = {p.name: p for s in SOURCES for p in s.params}
