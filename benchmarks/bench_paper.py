@@ -19,6 +19,7 @@ beside its command's standard output (``DIR/serial.out``, ...): ``tests/test_pap
 Usage: ``python benchmarks/bench_paper.py [--before TREE] [--quick] [--keep DIR]``.
 """
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -72,11 +73,10 @@ def main():
     print("bench_paper: errbudget paper all, the sweep engine against the single-process route")
     for line in machine_facts():
         print("  " + line)
-    with tempfile.TemporaryDirectory() as tmp:
+    if args.keep is not None:
+        args.keep.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() if args.keep is None else contextlib.nullcontext(args.keep) as tmp:
         tmp = Path(tmp)
-        if args.keep is not None:
-            args.keep.mkdir(parents=True, exist_ok=True)
-            tmp = args.keep
         walls = {"serial": _run(tmp / "serial", ["--serial"], quick=args.quick),
                  "cluster": _run(tmp / "cluster", quick=args.quick)}
         if args.before is not None:

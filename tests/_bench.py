@@ -2,6 +2,7 @@
 ``bench_paper.py`` are tests/test_paper_engine.py's, which reads their files)."""
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 import subprocess
@@ -70,7 +71,9 @@ EXPECTED = {
 }
 
 
+@functools.lru_cache(maxsize=None)
 def load_compare():
+    """``benchmarks/compare.py`` as a module (loaded once per process)."""
     spec = importlib.util.spec_from_file_location("_bench_compare", BENCH / "compare.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -93,7 +96,6 @@ def run_script(args, timeout=TIMEOUT):
 
 def has_quick(path):
     return path.name != "compare.py" and "--quick" in path.read_text()
-
 
 
 def check_quick(name, p):

@@ -17,14 +17,13 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from _bench import BENCH, EXPECTED, ROOT, check_quick, has_quick
-from _bench import load_compare as _load_compare
-from _bench import run_script as _run
+from _bench import BENCH, EXPECTED, ROOT, check_quick, has_quick, load_compare, run_script
 
 #: scripts whose --quick run is another module's (the module checks it with check_quick): script -> module
 RUN_ELSEWHERE = {"bench_paper.py": "tests/test_paper_engine.py"}  # its paper all --quick files are that module's
 
 QUICK_SCRIPTS = sorted(p.name for p in BENCH.glob("*.py") if not p.name.startswith("_") and has_quick(p))
+RUN_HERE = [name for name in QUICK_SCRIPTS if name not in RUN_ELSEWHERE]
 
 
 def test_every_quick_script_is_checked():
@@ -35,12 +34,11 @@ def test_every_quick_script_is_checked():
 def outputs():
     """Every --quick script's CompletedProcess (or TimeoutExpired), two at a time."""
     with ThreadPoolExecutor(max_workers=2) as pool:
-        futs = {name: pool.submit(_run, [str(BENCH / name), "--quick"]) for name in QUICK_SCRIPTS
-                if name not in RUN_ELSEWHERE}
+        futs = {name: pool.submit(run_script, [str(BENCH / name), "--quick"]) for name in RUN_HERE}
         return {name: f.result() for name, f in futs.items()}
 
 
-@pytest.mark.parametrize("name", [n for n in QUICK_SCRIPTS if n not in RUN_ELSEWHERE])
+@pytest.mark.parametrize("name", RUN_HERE)
 def test_quick_script(outputs, name):
     check_quick(name, outputs[name])
 
@@ -55,7 +53,7 @@ def test_the_scripts_run_elsewhere_are_checked_there():
 
 def test_compare_parses_both_formats():
     """compare.py reads the base's format (7eb9380's scripts, as printed there) and the current one."""
-    compare = _load_compare()
+    compare = load_compare()
     base = {
         "estimator": "  errbudget rotated/self        : 1.726e+07 samples/s\n",
         "simulate": "wall time / numpy normal draws, constant omega           1.303      <= 1.5   yes\n",
@@ -70,7 +68,7 @@ def test_compare_parses_both_formats():
 
 
 def test_compare_help():
-    p = _run([str(BENCH / "compare.py"), "--help"], timeout=60)
+    p = run_script([str(BENCH / "compare.py"), "--help"], timeout=60)
     assert p.returncode == 0
     for opt in ("--base", "--repeat", "--quick", "--dry-run"):
         assert opt in p.stdout
@@ -78,13 +76,13 @@ def test_compare_help():
 
 def test_compare_dry_run():
     """The plan for the default base: no worktree is created, nothing is run."""
-    compare = _load_compare()
+    compare = load_compare()
     ok = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{compare.DEFAULT_BASE}^{{commit}}"], cwd=ROOT,
                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     if ok.returncode != 0:
         pytest.skip(f"base commit {compare.DEFAULT_BASE} not in this clone")
     before = subprocess.run(["git", "worktree", "list"], cwd=ROOT, stdout=subprocess.PIPE, text=True).stdout
-    p = _run([str(BENCH / "compare.py"), "--dry-run", "--quick", "--repeat", "2"], timeout=60)
+    p = run_script([str(BENCH / "compare.py"), "--dry-run", "--quick", "--repeat", "2"], timeout=60)
     assert p.returncode == 0, p.stderr
     after = subprocess.run(["git", "worktree", "list"], cwd=ROOT, stdout=subprocess.PIPE, text=True).stdout
     assert before == after

@@ -134,6 +134,13 @@ def bench_paper_quick(tmp_path_factory):
     return run_script([str(BENCH / "bench_paper.py"), "--quick", "--keep", str(keep)]), keep
 
 
+def _kept(bench_paper_quick):
+    """The run's kept directory, once its run has passed."""
+    p, keep = bench_paper_quick
+    assert p.returncode == 0, p.stderr[-3000:]
+    return keep
+
+
 def test_bench_paper_quick(bench_paper_quick):
     """The benchmark's --quick check (tests/test_benchmarks.py leaves this script to this module)."""
     from _bench import check_quick
@@ -144,8 +151,7 @@ def test_bench_paper_quick(bench_paper_quick):
 def test_paper_all_quick(bench_paper_quick):
     """Reduced scale (T = 2e5 s): every experiment writes its files (the default route's run of
     ``bench_paper_quick``)."""
-    p, keep = bench_paper_quick
-    assert p.returncode == 0, p.stderr[-3000:]
+    keep = _kept(bench_paper_quick)
     out = keep / "cluster"
     for name in ("fig3a.csv", "fig3a_table.csv", "fig3a.md", "fig3a.png", "fig3b.csv", "fig3b.png", "fig3b.md",
                  "directions.csv", "directions.md", "scaling.txt"):
@@ -163,9 +169,7 @@ def test_paper_all_embeds_the_png_files_it_wrote(bench_paper_quick):
 
     from errbudget.report.provenance import PNG_DPI
 
-    p, keep = bench_paper_quick
-    assert p.returncode == 0, p.stderr[-3000:]
-    out = keep / "cluster"
+    out = _kept(bench_paper_quick) / "cluster"
     page = (out / "index.html").read_text()
     shown = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"[^>]*width="(\d+)" height="(\d+)"', page)
     files = {p.read_bytes(): p.name for p in out.glob("*.png")}
@@ -184,8 +188,7 @@ def test_paper_all_on_a_cluster_writes_the_files_of_the_serial_route(tmp_path, b
     from _cluster import Cluster, require_dask
 
     require_dask()
-    p, keep = bench_paper_quick
-    assert p.returncode == 0, p.stderr[-3000:]
+    keep = _kept(bench_paper_quick)
     runs = {"serial": keep / "serial", "local": keep / "cluster"}
     with Cluster(n_workers=2) as cl:
         runs["scheduler"] = tmp_path / "scheduler"

@@ -46,13 +46,11 @@ def sticky():
     for s in _io.HANDLED_SIGNALS:
         if s != signal.SIGINT:
             signal.signal(s, signal.SIG_DFL)
-    saved = _io.sticky_signals()
+    _io.sticky_signals()
     try:
         yield
     finally:
-        _io.restore_signals(saved)
-        for s, h in before.items():
-            signal.signal(s, h)
+        _io.restore_signals(before)
 
 
 def test_interrupted_is_a_keyboard_interrupt_with_its_signal():

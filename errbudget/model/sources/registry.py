@@ -1,6 +1,9 @@
 """The registry of the error sources: :data:`SOURCES`, in block order, and what is derived from it."""
 from __future__ import annotations
 
+import importlib
+import pkgutil
+
 import numpy as np
 
 from ...errors import InputError, InputTypeError
@@ -33,6 +36,7 @@ def discovered(listed=LISTED, package=__package__, skip=INFRASTRUCTURE):
     Parameters
     ----------
     listed : tuple of Source
+        The records already listed (left out).
     package : str
         The package's dotted name.
     skip : tuple of str
@@ -42,18 +46,15 @@ def discovered(listed=LISTED, package=__package__, skip=INFRASTRUCTURE):
     -------
     tuple of Source
     """
-    import importlib
-    import pkgutil
-
     path = importlib.import_module(package).__path__
-    found = []
+    found, seen = [], {id(r) for r in listed}
     for info in sorted(pkgutil.iter_modules(path), key=lambda m: m.name):
         if info.name in skip or info.ispkg:
             continue
         module = importlib.import_module(f"{package}.{info.name}")
         for value in vars(module).values():
-            if (isinstance(value, Source) and type(value).__module__ == module.__name__
-                    and not any(value is r for r in listed) and not any(value is r for r in found)):
+            if isinstance(value, Source) and type(value).__module__ == module.__name__ and id(value) not in seen:
+                seen.add(id(value))
                 found.append(value)
     return tuple(found)
 
