@@ -31,7 +31,9 @@ Where the signal is aimed (``mode``):
     ``python -m errbudget`` as it is; the signal after a delay drawn uniformly over the whole run (start-up,
     the stream, the rename and the exit).
 ``stream``
-    Once the temporary file has begun to grow, after a drawn delay of at most half the stream.
+    Once the temporary file has begun to grow, after a drawn delay of at most half the stream (the shorter
+    reference run's); if the write has ended before the delay is over, the trial is run again with half the delay
+    (:func:`run_trial`).
 ``rename``, ``after``, ``exit``, ``decide``, ``final``
     The same command with one function slowed by ``SLOW_S`` (``python -c``: a wrapper that patches the timing
     and nothing else, then runs the module ``errbudget`` as ``__main__``), which writes a marker file outside the
@@ -251,8 +253,28 @@ def _is_complete(target, ref):
     return got.shape == ref.shape and bool(np.array_equal(got, ref))
 
 
-def run_trial(i, work, plan, refs, duration, env=None):
-    """One trial (see the module docstring); returns the record of what happened, ``ok`` False on any failure."""
+def run_trial(i, work, plan, refs, duration, env=None, reaims=3):
+    """One trial (see the module docstring); returns the record of what happened, ``ok`` False on any failure.
+
+    A ``stream`` trial whose signal missed the write (the run faster this time than the references its delay was
+    drawn from: the write had ended when the delay was over) is run again with half the delay, at most ``reaims``
+    times. Every attempt is checked as a trial of its own, and the record is the last one's: its ``ok`` holds only
+    if every attempt's did, ``reaimed`` counts the attempts before it and ``missed`` gives their phases.
+    """
+    missed, delay = [], plan["delay"]
+    while True:
+        rec = _attempt(i, work, {**plan, "delay": delay}, refs, duration, env)
+        if plan["mode"] != "stream" or rec["phase"] == "during the write" or len(missed) == reaims:
+            break
+        missed.append(rec)
+        delay /= 2
+    rec["reaimed"], rec["missed"] = len(missed), [m["phase"] for m in missed]
+    rec["ok"] = rec["ok"] and all(m["ok"] for m in missed)
+    return rec
+
+
+def _attempt(i, work, plan, refs, duration, env):
+    """One attempt of :func:`run_trial`: the child started, the signal sent as ``plan`` says, the outcome checked."""
     sig = SIGNALS[plan["signal"]]
     mode, overwrite = plan["mode"], plan["overwrite"]
     d = Path(work) / f"t{i:03d}"
@@ -373,8 +395,8 @@ def run_trials(work, plans, refs, duration, workers=2, env=None):
 
 
 def table(records):
-    """The summary: per signal, the trials, partial files, lost previous results, exit-status mismatches, and how
-    the trials ended. Returns (rows, text)."""
+    """The summary: per signal, the trials, partial files, lost previous results, exit-status mismatches, how the
+    trials ended and how many were re-aimed. Returns (rows, text)."""
     rows = []
     for name in SIGNALS:
         rs = [r for r in records if r["signal"] == name]
@@ -392,7 +414,8 @@ def table(records):
                      "before write": c(lambda r: r["phase"] == "before the write"),
                      "during write": c(lambda r: r["phase"] == "during the write"),
                      "after rename": c(lambda r: r["phase"] == "after the rename"),
-                     "finished first": c(lambda r: r["phase"] == "finished")})
+                     "finished first": c(lambda r: r["phase"] == "finished"),
+                     "re-aimed": c(lambda r: r["reaimed"] > 0)})
     keys = list(rows[0]) if rows else []
     width = [max(len(k), 7) for k in keys]
     text = ["  ".join(k.rjust(w) for k, w in zip(keys, width))]

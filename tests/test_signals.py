@@ -289,6 +289,28 @@ def test_signals_at_random_moments_to_real_processes(tmp_path):
         assert all(r["aimed"] and r["phase"] == "during the write" and r["code"] == 128 + sig for r in stream), stream
 
 
+def test_a_stream_trial_that_missed_the_write_is_re_aimed_and_every_attempt_counts(monkeypatch):
+    """A ``stream`` trial whose write ended before its delay (a run faster than the references: it failed CI once,
+    'finished first') runs again at half the delay; a failed attempt fails the trial; other modes are not re-aimed."""
+    seen = []
+
+    def attempt(i, work, plan, refs, duration, env):
+        seen.append(plan["delay"])
+        phase = "finished" if plan["delay"] > 1 else "during the write"
+        return {**plan, "phase": phase, "ok": plan["delay"] != 2.0}
+
+    monkeypatch.setattr(S, "_attempt", attempt)
+    rec = S.run_trial(0, None, {"signal": "SIGINT", "mode": "stream", "delay": 4.0}, None, 1.0)
+    assert seen == [4.0, 2.0, 1.0] and rec["reaimed"] == 2 and rec["missed"] == ["finished", "finished"]
+    assert rec["phase"] == "during the write" and rec["ok"] is False  # the attempt at 2.0 failed its checks
+    seen.clear()
+    rec = S.run_trial(0, None, {"signal": "SIGINT", "mode": "stream", "delay": 64.0}, None, 1.0, reaims=3)
+    assert seen == [64.0, 32.0, 16.0, 8.0] and rec["phase"] == "finished" and rec["reaimed"] == 3  # then it stops
+    seen.clear()
+    rec = S.run_trial(0, None, {"signal": "SIGINT", "mode": "after", "delay": 4.0}, None, 1.0)
+    assert seen == [4.0] and rec["reaimed"] == 0 and rec["ok"] is True
+
+
 def test_sigterm_to_a_sweep_stops_its_workers_and_it_resumes(tmp_path):
     """``errbudget sweep`` on a local cluster sent SIGTERM mid-run (it killed the client on the spot, SIG_DFL):
     exit 143 with its line, the worker processes gone, no output and no temporary file beside the resumable
