@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import importlib
-import pkgutil
+import os
 
 import numpy as np
 
@@ -46,12 +46,13 @@ def discovered(listed=LISTED, package=__package__, skip=INFRASTRUCTURE):
     -------
     tuple of Source
     """
-    path = importlib.import_module(package).__path__
+    (folder,) = importlib.import_module(package).__path__
+    names = sorted(f[:-3] for f in os.listdir(folder) if f.endswith(".py") and f != "__init__.py")
     found, seen = [], {id(r) for r in listed}
-    for info in sorted(pkgutil.iter_modules(path), key=lambda m: m.name):
-        if info.name in skip or info.ispkg:
+    for name in names:
+        if name in skip:
             continue
-        module = importlib.import_module(f"{package}.{info.name}")
+        module = importlib.import_module(f"{package}.{name}")
         for value in vars(module).values():
             if isinstance(value, Source) and type(value).__module__ == module.__name__ and id(value) not in seen:
                 seen.add(id(value))
