@@ -109,3 +109,21 @@ def test_paper_position_and_misalignment_closed_forms_against_ensemble():
         rms = np.sqrt(np.mean(np.sum(e.error**2, axis=1)))
         expr, (sth, sw, sl, sg) = S.paper_misalignment_rms()
         assert rms == pytest.approx(float(expr.subs({sth: th, sw: w, sl: 0.5, sg: g})), rel=0.03)
+
+
+def test_d5_atom_interferometer():
+    """The head's closed forms from the sensitivity function (Cheinet et al. 2008): f, S, int f^2, the second
+    moment, F(w) (Cheinet's form and the library's, against the integral of each piece, 40 digits), the
+    short-pulse limits, Parseval, the vibration and contrast laws, a_max of Rb87."""
+    out = _load("d5_atom_interferometer").main(verbose=False)
+    for key in ("pieces_vs_stated", "derivative", "continuity", "scale_factor_vs_stated", "transfer_short",
+                "parseval_short", "vibration_short", "contrast_law"):
+        assert out[key] is True, key
+    T, tau = sp.symbols("T tau", positive=True)
+    assert out["energy_short"] == 2 * T**3 / 3 and out["moment_short"] == T**4 / 6
+    assert out["library_polynomials"] < 1e-14
+    assert out["transfer_cheinet_vs_integral"] < 1e-30
+    assert out["transfer_library_vs_integral"] < 1e-10
+    assert out["a_max_library"] < 1e-14
+    assert out["a_max_14ms"] == pytest.approx(9.952056e-4, rel=1e-6)
+    assert out["a_max_44ms"] == pytest.approx(1.007543e-4, rel=1e-6)
