@@ -131,12 +131,14 @@ _report_package.__class__ = _ReportPackage  # submodule imports keep the attribu
 #: public name -> module that defines it
 _NAMES = {
     "Array": "errbudget.model.geometry",
+    "AtomHead": "errbudget.model.atom",
     "IllConditionedArrayWarning": "errbudget.errors",
     "SignFlipWarning": "errbudget.errors",
     "ValidityWarning": "errbudget.errors",
     "LinearisationWarning": "errbudget.errors",
     "ImplausibleInputWarning": "errbudget.errors",
     "ShortRunWarning": "errbudget.errors",
+    "FringeWrapWarning": "errbudget.errors",
     "W_matrix": "errbudget.model.kinematics",
     "W_paper": "errbudget.model.kinematics",
     "omega_squared": "errbudget.model.kinematics",

@@ -14,7 +14,7 @@ importable from the module that emits it, as the same object.
 """
 from __future__ import annotations
 
-__all__ = ["AllanMismatchWarning", "FirstOrderWarning", "IllConditionedArrayWarning", "ImplausibleInputWarning",
+__all__ = ["AllanMismatchWarning", "FirstOrderWarning", "FringeWrapWarning", "IllConditionedArrayWarning", "ImplausibleInputWarning",
            "InputError", "InputTypeError", "LinearisationWarning", "RelaxationWarning", "ShortRunWarning",
            "SignFlipWarning", "UnsecuredSchedulerWarning", "ValidityWarning", "is_labelled", "kind_name", "prefixed",
            "relabel"]
@@ -207,6 +207,17 @@ class ShortRunWarning(ValidityWarning):
 
     For example the drift fitted to the Allan deviation's ramp region when that region
     holds only a point or two (:func:`errbudget.experiments.paper.fig3a`).
+    """
+
+
+class FringeWrapWarning(ValidityWarning):
+    """A run whose atom heads read outside their fringe: readings wrapped by whole fringes.
+
+    A pure atom interferometer knows its phase modulo 2 pi, so a reading more than
+    ``a_max = pi / (k_eff S)`` from its set point is off by a whole number of fringes
+    (``2 a_max`` each), silently; a hybrid head wraps when its classical accelerometer errs
+    by more than ``a_max`` over a cycle. Emitted by :func:`errbudget.simulate` with the count
+    (and how many were left after unwrapping, :class:`errbudget.model.atom.AtomHead`).
     """
 
 

@@ -46,7 +46,7 @@ def test_a_delayed_head_reads_the_motion_at_its_own_instant(trajectory):
 
     d = 0.25 * 3  # three samples
     e = SensorErrors(head_delay=[d] * 4)
-    streams = np.random.SeedSequence(0).spawn(8)
+    streams = np.random.SeedSequence(0).spawn(16)
     late = ReadingModel(ARR, realize_static(ARR, trajectory, e, streams, "rotated"), 0.25, streams)
     on_time = ReadingModel(ARR, realize_static(ARR, trajectory, SensorErrors(), streams, "rotated"), 0.25, streams)
     y_late = late.sample(trajectory, 0, 40)[3]

@@ -39,9 +39,13 @@ def test_every_record_declares_its_hooks():
             assert isinstance(s.tolerance, Tolerance) and s.tolerance.keyword in PARAMS, s.name
     assert [s.name for s in SOURCES if s.constant] == ["position", "misalignment", "scale_factor", "turn_on_bias",
                                                        "cross_axis"]
-    assert [s.name for s in SOURCES if not s.in_formula] == ["range", "head_delay"]
-    # outside the formula, a source says how it is read: a delay by its schedule, the range by changing nothing
+    assert [s.name for s in SOURCES if not s.in_formula] == ["range", "fringe", "atom_head", "projection_noise",
+                                                             "coriolis", "atom_technical", "head_delay"]
+    # outside the formula, a source says how it is read: a delay by its schedule, the range by changing nothing,
+    # an atom head by its window (transfer), its shot and technical noise (processes through the readings' block),
+    # its Coriolis bias (a rotation term) and its fringe (the output)
     assert [s.name for s in SOURCES if s.stage == "schedule"] == ["head_delay"]
+    assert [s.name for s in SOURCES if s.stage == "transfer"] == ["atom_head"]
     ranks = [s.tolerance.rank for s in SOURCES if s.tolerance is not None]
     assert len(set(ranks)) == len(ranks)
 
@@ -188,8 +192,11 @@ def test_a_source_is_one_module_the_registry_finds_it(tmp_path, monkeypatch):
     found = registry.discovered(listed=(), package="fake_sources", skip=("errors",))
     assert [r.name for r in found] == ["first", "second"]  # FIRST imported into b_second is not taken twice
     assert all(isinstance(r, NoBlock) for r in found)
-    # the package's own: the two records with no registry line, after the listed ones, at the indices they had
+    # the package's own: the records with no registry line, after the listed ones, in module-name order (the atom
+    # heads' records have no block, no static stream and the last process stream: before cross_axis, they move
+    # no number of a run without them)
     names = [s.name for s in registry.SOURCES]
     assert names[:len(registry.LISTED)] == [s.name for s in registry.LISTED]
-    assert names[len(registry.LISTED):] == ["cross_axis", "head_delay"]
+    assert names[len(registry.LISTED):] == ["fringe", "atom_head", "projection_noise", "coriolis",
+                                            "atom_technical", "cross_axis", "head_delay"]
     assert len(set(names)) == len(names)

@@ -161,7 +161,7 @@ def allan_budget(array, errors, omega=None, rates=None, direction=None, estimato
         real = errors.realize(array, np.random.default_rng(0), None if worst is None else worst[0])
     except ValueError as exc:  # a size of the wrong length for this array: the errors do not fit it
         raise InputError("errors", f"{exc}") from None
-    ctx = {"array": array, "dt": dt, "worst_axes": worst}
+    ctx = {"array": array, "dt": dt, "worst_axes": worst, "omega": w_all}
     E = array.n_elements
     with np.errstate(over="ignore", invalid="ignore"):  # gains beyond float range: refused or dropped below
         raw = [t for src in errors.active_sources() for t in src.allan_terms(errors, real.values, J.reshape(-1, 3, E),
@@ -220,13 +220,13 @@ def _readings_sigma(array, errors, est, dt):
     estimator from W, or an element without white noise)."""
     if est.consumes != "readings":
         return None
-    from ..model.sources import white_sigma_of
+    from ..model.sources import reading_sigma
 
     try:
         real0 = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
     except ValueError as exc:
         raise InputError("errors", f"{exc}") from None
-    s = white_sigma_of(real0.values, dt)
+    s = reading_sigma(real0.values, dt)
     return s if np.all(s > 0) else None
 
 

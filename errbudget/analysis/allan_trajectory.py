@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import InputError
 from .._validate import as_choice, as_int, as_seed, check_memory
 from ..model.noise import check_dt as _check_dt
-from ..model.sources import constant_offsets, white_sigma_of
+from ..model.sources import SOURCES, constant_offsets, reading_sigma
 from .sensitivity import check_estimator, worst_axis_for
 
 __all__ = ["EXACT_PARTS", "TrajectoryAllan", "trajectory_allan"]
@@ -114,7 +114,7 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
         Naming the parameter; ``motion``: ``|omega| = 0`` at a sample (the estimator's
         first-order sensitivity needs a direction of omega), or a singular linearisation.
     """
-    from ..model.readings import ReadingModel, head_delays
+    from ..model.readings import ReadingModel, fill_x_true, head_delays
     from .compiled import compiled_for
     from .static_draw import realize_static
 
@@ -128,6 +128,15 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     vals = real.values
     ramp, sig2, constant = _deterministic_inputs(array, errors, vals, dt)
     delays = head_delays(array, real)[array.sensor]  # (E,), s: every 'schedule' record's, to first order
+    curvature = sum(s.window_curvature(vals) for s in SOURCES)  # s^2: a window read as its centre's sample
+
+    def scales(om):  # the white noises whose size the rotation sets: (sigma at rest, factor per sample)
+        return [x for x in (s.noise_scale(vals, array, om) for s in SOURCES) if x is not None]
+
+    t0 = model.schedule.start  # an atom head's first window's centre
+    if t0 and gb.size:  # the attitude at the first sample (as the reading model's)
+        w0_, a0_ = motion.sample(np.zeros(1))
+        fill_x_true(w0_, a0_, sf, gb, t0, np.empty((1, 12)))
     w0 = motion.sample(np.zeros(1))[0][0]
     worst = worst_axis_for(errors, array, w0, est.name)
     ctx = {"array": array, "dt": dt, "worst_axes": None if worst is None else worst[None]}
@@ -139,13 +148,18 @@ def trajectory_allan(array, motion, errors, duration, dt=0.25, estimator="rotate
     for n0 in range(0, n, chunk):
         m = min(chunk, n - n0)
         blocks = {"noise"}.union(b for b, _, _ in constant)
-        t, J, Jn, om, X = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks)
-        add = model.additive(n0, m)
+        t, J, Jn, om, X = _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks, t0)
+        wbar = np.broadcast_to(om[:, None, :], (m, array.n_elements, 3))  # each window's mean omega, to second order
+        add = model.additive(n0, m, omega_bar=wbar)
         err[n0:n0 + m] = np.einsum("nie,ne->ni", Jn, add)
-        v_white[n0:n0 + m] = np.einsum("nie,e->ni", Jn**2, sig2)
+        s2 = sig2 + sum(sig**2 * (scale**2 - 1) for sig, scale in scales(om))  # an atom head's contrast (m, E)
+        v_white[n0:n0 + m] = np.einsum("nie,ne->ni", Jn**2, np.broadcast_to(s2, (m, array.n_elements)))
         if np.any(delays):  # a head read late: delay * dy/dt, not in the additive part
             det[n0:n0 + m] += np.einsum("nie,ne->ni", Jn, delays * _reading_rates(motion, model.design, om, X, sf, gb,
                                                                                   t, (n - 1) * dt))
+        if curvature:  # a window average read as an instantaneous sample: c d^2y/dt^2, second order
+            det[n0:n0 + m] += np.einsum("nie,ne->ni", Jn, curvature * _reading_curvature(
+                motion, model.design, om, X, sf, gb, t))
         for block, v, additive in constant:
             if additive:
                 continue
@@ -178,7 +192,7 @@ def _checked_run(array, motion, errors, duration, dt, estimator, seed, chunk):
         raise InputError("duration", f"{n} sample(s) of dt = {dt:g} s; an Allan deviation needs at least 3")
     check_memory(8.0 * n * 3 * 4, "duration", f"the error series of {n:.4g} samples (three components, kept with "
                  "their white variance, deterministic part and phase)")
-    motion.check_duration((n - 1) * dt)
+    motion.check_duration((n - 1) * dt + max(s.check_dt(errors, dt) for s in SOURCES))  # an atom head's window
     chunk = as_int(chunk, "chunk", minimum=1, maximum=1 << 20)
     streams = as_seed(seed).spawn(N_STREAMS)
     return errors, est, n, dt, chunk, streams
@@ -191,7 +205,7 @@ def _deterministic_inputs(array, errors, vals, dt):
     ramp = None
     if errors.bias is not None and errors.bias.rate > 0:
         ramp = vals["bias_rate"][k] * np.sum(array.directions * vals["bias_directions"][k], axis=1)  # (E,)
-    sig2 = white_sigma_of(vals, dt) ** 2  # (E,)
+    sig2 = reading_sigma(vals, dt) ** 2  # (E,): an atom head's projection noise at rest included
     # every constant source (static, or an additive offset such as the turn-on bias) through its own block; an
     # additive one is in the readings' additive part already, so only in the deterministic series
     constant = [(block, v, src.stage == "additive")
@@ -220,13 +234,36 @@ def _reading_rates(motion, design, om, X, sf, gb, t, t_end):
     return xdot @ design.T
 
 
-def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks):
+def _reading_curvature(motion, design, om, X, sf, gb, t):
+    """``d^2y_e/dt^2`` of the true elements along the motion, (m, E), m/s^4: ``d^2W/dt^2`` by a central second
+    difference of the motion (the angular jerk included; the motion is known over the windows, which reach past
+    both ends of the samples), and ``s'' = -(g' x omega + g x alpha)``, ``g' = g x omega`` with the gravity of
+    each sample (``gb`` non-empty: ``g_body = sf - s``)."""
+    from ..model.readings import fill_x_true
+
+    h = 1e-3
+    W = []
+    for ts in (t - h, t, t + h):
+        o, a = motion.sample(ts)
+        Xs = np.empty((len(ts), 12))
+        fill_x_true(np.ascontiguousarray(o, float), np.ascontiguousarray(a, float), np.zeros(3), np.zeros(0), 1.0, Xs)
+        W.append(Xs[:, :9])
+    xdd = np.zeros((len(t), 12))
+    xdd[:, :9] = (W[2] - 2 * W[1] + W[0]) / h**2
+    if gb.size:
+        _, al = motion.sample(t)
+        g = sf - X[:, 9:12]
+        xdd[:, 9:] = -(np.cross(np.cross(g, om), om) + np.cross(g, al))
+    return xdd @ design.T
+
+
+def _chunk_jacobians(comp, motion, est, sf, gb, dt, n0, m, blocks, t0=0.0):
     """``(t, J, J['noise'], omega, X)`` for samples ``n0 .. n0 + m - 1``: the Jacobians at the trajectory's omega,
     alpha and specific force (``X`` (m, 12), ``[vec W; s]``); a ValueError naming ``motion`` where omega is zero or
     the linearisation singular."""
     from ..model.readings import fill_x_true
 
-    t = (n0 + np.arange(m)) * dt
+    t = (n0 + np.arange(m)) * dt + t0
     om, al = motion.sample(t)
     om, al = np.ascontiguousarray(om, float), np.ascontiguousarray(al, float)
     at_rest = np.all(om == 0, axis=1)

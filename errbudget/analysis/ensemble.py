@@ -159,12 +159,19 @@ def ensemble(array, omega, errors, n, alpha=None, duration=None, estimator="rota
     s_force = real.specific_force - real.gravity  # body = world frame at t = 0
     x_true = np.concatenate([W_matrix(w, al).ravel(), s_force])
     Y = np.einsum("nek,k->ne", G, x_true)
-    streams = ss_process.spawn(8)  # one per process, by its fixed index
+    streams = ss_process.spawn(16)  # one per process, by its fixed index (a child does not depend on the count)
+    wbar = np.broadcast_to(w, (1, array.n_elements, 3))  # a constant rotation: every window's mean omega
     for src in SOURCES:
-        if src.kind != "process" or not src.active(errors):
+        if not src.active(errors):
+            continue
+        rot = src.rotation_terms(real.values, array, wbar)  # an atom head's Coriolis bias
+        if rot is not None:
+            Y += rot
+        if src.kind != "process":
             continue
         rng = None if src.process_stream < 0 else np.random.default_rng(streams[src.process_stream])  # < 0: draws none
-        add = src.marginal(real.values, array, T, rng)
+        add = (src.marginal(real.values, array, T, rng, omega=w) if src.reads_rotation else
+               src.marginal(real.values, array, T, rng))
         if add is not None:
             Y += add
     runner = est.start(array, run_prior("true", w), 1.0, sigma=real.sigma[0] if est.consumes == "readings" else None)

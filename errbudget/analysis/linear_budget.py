@@ -599,7 +599,7 @@ def _steady_state_budget(array, w, errors, estimator, dt, alpha=None, average=1,
     ``alpha``, ``average`` and ``duration`` are checked as the other estimators' (a filter's steady state reads
     none of them)."""
     from ..model.noise import DT_RANGE
-    from ..model.sources import white_sigma_of
+    from ..model.sources import reading_sigma
 
     if not isinstance(errors, SensorErrors):
         raise InputTypeError("errors", f"expected SensorErrors, got {type(errors).__name__}")
@@ -620,7 +620,7 @@ def _steady_state_budget(array, w, errors, estimator, dt, alpha=None, average=1,
                          "(H = 0) and its covariance has no steady state (it grows as a random walk)")
     real = errors.realize(array, np.random.default_rng(0), np.ones(3) / np.sqrt(3))
     with np.errstate(all="ignore"):
-        sigma = np.broadcast_to(np.asarray(white_sigma_of(real.values, dt), float), (array.n_elements,))
+        sigma = np.broadcast_to(np.asarray(reading_sigma(real.values, dt), float), (array.n_elements,))
     if not np.all(sigma > 0):
         raise InputError("errors", f"the {estimator.name} filter's budget is its steady state under white noise; give "
                          "noise > 0")

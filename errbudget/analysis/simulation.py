@@ -65,14 +65,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError, InputTypeError
+from ..errors import FringeWrapWarning, InputError, InputTypeError
 from .._io import check_interrupt, check_writable
 from .._validate import (DOUBTFUL, SignFlipWarning, as_bool, as_int, as_positive, as_seed, as_vector, check_disk,
-                         check_memory, check_work, format_bytes)
+                         check_memory, check_work, format_bytes, warn_validity)
 from ..estimation.priors import GyroPrior, run_prior
 from ..estimation.registry import get_estimator
 from ..model.readings import ReadingModel
-from ..model.sources import white_sigma_of
+from ..model.sources import SOURCES, reading_sigma
 from .runfiles import NC_OVERHEAD, NC_VARIABLES, RESULT_FORMATS, STREAM_FORMATS  # the file formats: their home
 from .runfiles import NetCDFWriter as _NetCDFWriter  # noqa: F401  (its former name here)
 from .runfiles import check_result_path
@@ -154,6 +154,9 @@ class SimulationResult:
     omega_std : ndarray, shape (n, 3) or None
         The estimator's own standard deviation of each component of omega_hat, rad/s
         (the filters, e.g. ``'fused'``, report their covariance; None for the others).
+    t0 : float
+        The first sample's instant, s: 0, or half an atom head's window (its first window begins at
+        ``t = 0``; each sample's instant is its window's centre).
     """
 
     dt: float
@@ -165,11 +168,13 @@ class SimulationResult:
     s_hat: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
     omega_std: np.ndarray | None = None
+    t0: float = 0.0
 
     @property
     def t(self):
-        """Sample times ``n dt``, shape (n,), s."""
-        return np.arange(len(self.omega_hat)) * self.dt
+        """Sample times ``t0 + n dt``, shape (n,), s."""
+        t = np.arange(len(self.omega_hat)) * self.dt
+        return t + self.t0 if self.t0 else t
 
     @property
     def error(self):
@@ -385,7 +390,8 @@ class _Plan:
         _check_prior(prior, prior0)
         self.prior, self.prior0 = prior, prior0
         self.root = as_seed(seed)
-        motion.check_duration((self.n - 1) * self.dt)
+        reach = max(s.check_dt(self.errors, self.dt) for s in SOURCES)  # an atom head's window after (n - 1) dt
+        motion.check_duration((self.n - 1) * self.dt + reach)
         self.est.check(array)
         _check_observed(array, motion)
         if self.keep_W and self.est.consumes != "W":
@@ -395,6 +401,29 @@ class _Plan:
         check_memory(self.chunk_bytes, "chunk", f"a chunk of {m} samples x {array.n_elements} elements (with the "
                      "next chunk's draws)", hint="a smaller chunk takes less, and the numbers do not depend on it")
 
+    def fringe_counts(self):
+        """After the run: its atom heads' wrapped readings (a :class:`FringeWrapWarning` when any), as metadata.
+
+        Returns
+        -------
+        dict
+            ``fringe_wrapped`` and ``fringe_left`` (ints: readings wrapped by whole fringes, and those
+            still off in the output after unwrapping), or empty without atom heads.
+        """
+        fringe = getattr(getattr(self, "model", None), "fringe", None)
+        if fringe is None:
+            return {}
+        if fringe.wrapped:
+            hybrid = fringe.head.hybrid
+            warn_validity(
+                f"fringe: {fringe.wrapped} of {fringe.count} atom readings "
+                + ("had a classical error beyond a_max = " if hybrid else "fell beyond a_max = ")
+                + f"{fringe.head.a_max:.4g} m/s^2 of " + ("the classical prediction" if hybrid else "the set point")
+                + f" and wrapped by whole fringes (2 a_max each); {fringe.left} still off in the readings the "
+                "estimator saw" + ("" if hybrid or fringe.head.unwrap else " (unwrap = true removes the wraps a jump "
+                                   "between successive readings shows)"), FringeWrapWarning)
+        return {"fringe_wrapped": fringe.wrapped, "fringe_left": fringe.left}
+
     def chunks(self):
         """Set the run up (static draw, reading model, estimator) and return the iterator of its chunks."""
         array, motion, n, chunk, dt, keep_W = self.array, self.motion, self.n, self.chunk, self.dt, self.keep_W
@@ -403,8 +432,9 @@ class _Plan:
         streams = self.root.spawn(N_STREAMS)
         real = realize_static(array, motion, self.errors, streams, self.est.name)
         model = ReadingModel(array, real, dt, streams, constant_omega=motion.omega if motion.constant else None)
+        self.model = model  # its fringe's counts, after the run (warn_fringe)
         runner = self.est.start(array, rprior, dt,
-                                sigma=white_sigma_of(real.values, dt) if (self.est.consumes == "readings" or
+                                sigma=reading_sigma(real.values, dt) if (self.est.consumes == "readings" or
                                                                           self.est.needs_noise)
                                 else None)
         rng_prior = np.random.default_rng(streams[PRIOR_STREAM])
@@ -602,9 +632,11 @@ def simulate(array, motion, errors=None, duration=2000.0, dt=0.25, estimator="ro
             progress(len(ch.t))
     warn_run(flips, sq, speed, n, prior, plan.est.name)
     meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)
+    meta.update(plan.fringe_counts())
     W_hat = X[:, :9].reshape(n, 3, 3) if keep_W else None
     s_hat = X[:, 9:] if keep_W else None
-    return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta, std)
+    return SimulationResult(float(dt), omega, alpha, w_hat, a_hat, W_hat, s_hat, meta, std,
+                            float(plan.model.schedule.start))
 
 
 def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25, estimator="rotated", prior="self",
@@ -706,4 +738,5 @@ def simulate_to_file(path, array, motion, errors=None, duration=2000.0, dt=0.25,
         meta = _run_metadata(array, motion, errors, duration, dt, plan.est.name, prior, seed)  # as simulate()'s
         w.finish({**meta, **(metadata or {})}, summary)
     warn_run(acc.flips, acc.sq, acc.speed, plan.n, prior, plan.est.name)
+    plan.fringe_counts()
     return summary

@@ -9,6 +9,7 @@ from __future__ import annotations
 from ..estimation.registry import METHODS
 from ..model.paper import PAPER_DRIFT_PER_DAY, PAPER_RESOLUTION
 from ..model.sources import SOURCES, ConfigKey
+from ..model.sources.atom_presets import ATOM_PRESETS
 from ..runspec import RUN_DEFAULTS
 from .values import string
 
@@ -151,7 +152,7 @@ def key_unit(key):
 
 
 #: the ``[sensors] preset`` values: the keys each one adds where the table leaves them out
-PRESETS = {"paper": {"resolution": PAPER_RESOLUTION, "drift_per_day": PAPER_DRIFT_PER_DAY}}
+PRESETS = {"paper": {"resolution": PAPER_RESOLUTION, "drift_per_day": PAPER_DRIFT_PER_DAY}, **ATOM_PRESETS}
 #: the keys that give the white noise (a preset's resolution applies only when none of them is given)
 _NOISE_KEYS = ("resolution", "noise", "noise_density")
 

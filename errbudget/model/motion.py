@@ -32,7 +32,8 @@ from numba import njit
 from ..errors import InputError, InputTypeError
 from .._validate import as_array, as_float, as_int, as_nonnegative, as_positive, as_seed, as_vector, check_memory
 
-__all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "paper_trajectory", "load_trajectory",
+__all__ = ["Motion", "ConstantRotation", "RandomRotation", "SampledTrajectory", "VibratingRotation", "paper_trajectory",
+           "load_trajectory",
            "load_paper_omega", "TRAJECTORIES", "OMEGA_RANGE", "ALPHA_MAX", "MAX_MODES", "TIME_MAX"]
 
 #: the accepted range of a non-zero ``|omega|``, rad/s (see the module docstring)
@@ -206,6 +207,87 @@ class ConstantRotation(Motion):
 
     def __repr__(self):
         return f"ConstantRotation(omega={np.array2string(self.omega, precision=4)} rad/s)"
+
+
+class VibratingRotation(Motion):
+    """A constant rotation with an angular vibration about a fixed axis: ``omega(t) = omega0 + u sum_j a_j cos(2 pi f_j t
+    + phi_j)``.
+
+    A platform's vibration as a sum of tones (a band-limited vibration: :meth:`band`), so that how a
+    sampled, window-averaged, dead-time-interrupted sensor aliases it (:mod:`errbudget.analysis.dead_time`)
+    is known in closed form, tone by tone.
+
+    Parameters
+    ----------
+    omega0 : array_like, shape (3,)
+        The mean angular velocity, rad/s.
+    axis : array_like, shape (3,)
+        The vibration's axis (normalised here).
+    amplitudes, frequencies, phases : array_like, shape (k,)
+        Each tone's amplitude (rad/s, >= 0), frequency (Hz, > 0) and phase (rad).
+
+    Attributes
+    ----------
+    omega0, axis : ndarray, shape (3,)
+    amplitudes, frequencies, phases : ndarray, shape (k,)
+    """
+
+    def __init__(self, omega0, axis, amplitudes, frequencies, phases):
+        self.omega0 = as_vector(omega0, "omega0")
+        u = as_vector(axis, "axis")
+        if not np.linalg.norm(u) > 0:
+            raise InputError("axis", "expected a non-zero vibration axis")
+        self.axis = u / np.linalg.norm(u)
+        self.amplitudes = as_array(amplitudes, "amplitudes", ndim=1)
+        k = len(self.amplitudes)
+        self.frequencies = as_array(frequencies, "frequencies", shape=(k,))
+        self.phases = as_array(phases, "phases", shape=(k,))
+        if np.any(self.amplitudes < 0):
+            raise InputError("amplitudes", "expected amplitudes >= 0 rad/s")
+        if np.any(self.frequencies <= 0):
+            raise InputError("frequencies", "expected frequencies > 0 Hz")
+        _check_magnitude(float(_norms(self.omega0)[0]), "omega0")
+
+    @classmethod
+    def band(cls, omega0, axis, rms, f_lo, f_hi, tones=64, seed=0):
+        """A band-limited vibration: ``tones`` equal tones of rms ``rms`` in all, one in each of equal sub-bands of
+        ``[f_lo, f_hi]`` (at a random frequency within it), random phases: a flat PSD ``rms^2 / (f_hi - f_lo)``.
+
+        Parameters
+        ----------
+        omega0, axis : array_like, shape (3,)
+        rms : float
+            The vibration's rms, rad/s (>= 0).
+        f_lo, f_hi : float
+            The band, Hz (0 < f_lo < f_hi).
+        tones : int
+        seed : int
+
+        Returns
+        -------
+        VibratingRotation
+        """
+        rms = as_nonnegative(rms, "rms", "rad/s")
+        f_lo, f_hi = as_positive(f_lo, "f_lo", "Hz"), as_positive(f_hi, "f_hi", "Hz")
+        if not f_hi > f_lo:
+            raise InputError("f_hi", f"expected f_hi > f_lo = {f_lo:g} Hz, got {f_hi:g}")
+        rng = np.random.default_rng(seed)
+        edges = np.linspace(f_lo, f_hi, int(tones) + 1)
+        f = edges[:-1] + np.diff(edges) * rng.random(int(tones))
+        a = np.full(int(tones), rms * np.sqrt(2.0 / int(tones)))  # sum a^2 / 2 = rms^2
+        return cls(omega0, axis, a, f, 2 * np.pi * rng.random(int(tones)))
+
+    def sample(self, t):
+        """Angular velocity and acceleration at times ``t`` (ndarray, shape (n,), s): each (n, 3), rad/s and rad/s^2."""
+        t = np.asarray(t, float)
+        ph = 2 * np.pi * self.frequencies * t[:, None] + self.phases
+        v = np.cos(ph) @ self.amplitudes
+        dv = -np.sin(ph) @ (2 * np.pi * self.frequencies * self.amplitudes)
+        return self.omega0 + v[:, None] * self.axis, dv[:, None] * self.axis
+
+    def __repr__(self):
+        return (f"VibratingRotation(omega0={np.array2string(self.omega0, precision=4)} rad/s, "
+                f"{len(self.amplitudes)} tones, rms {np.sqrt(np.sum(self.amplitudes**2) / 2):.3g} rad/s)")
 
 
 def _normalised(v, dv, magnitude, t):

@@ -23,18 +23,20 @@ The sensor pipeline
    the static draw; carry the attitude from chunk to chunk (so it is called in time
    order). *May not*: draw random numbers, read another sample's motion than its own
    (beyond the attitude's recurrence), or know the sensor's bandwidth or clock.
-2. **The sensor's transfer** (:class:`InstantaneousTransfer`). What the sensor makes of
-   the specific force over time before it is sampled: instantaneous today (the
-   identity); a window average (an atom interferometer's ``T``-long pulse sequence) next.
-   *May*: act along time, per element (a causal linear filter of each column; state
-   carried from chunk to chunk). *May not*: mix elements, draw random numbers, or
-   change the number of samples.
+2. **The sensor's transfer** (:mod:`errbudget.model.transfer`). What the sensor makes of
+   the specific force over time before it is sampled: instantaneous (:class:`InstantaneousTransfer`,
+   the identity), or a window average (:class:`WindowTransfer`: an atom interferometer's pulse
+   sequence, given by the ``'transfer'`` record :data:`~errbudget.model.sources.atom_head.ATOM_HEAD`),
+   whose readings are stage 1 evaluated at the window's quadrature nodes along the motion and
+   weighted (:meth:`Kinematics.window_mean`); the sample's instant is then its window's centre,
+   the first window beginning at ``t = 0``. *May*: act along time, per element, linearly.
+   *May not*: mix elements, draw random numbers, or change the number of samples.
 3. **The sampling schedule** (:class:`UniformSchedule`). The sample instants of each
    head: ``t_n = n dt`` for ``n = 0 .. N - 1`` plus the head's delay, the sum of the
    ``'schedule'`` records' :meth:`~errbudget.model.sources.Source.sample_delays` (zero
    unless a delay is given: every head then reads at the same instants, ``common``,
-   and the motion is sampled once per instant); dead time next (``head_times`` is
-   (m, S)). A delayed head's specific force is stage 1 at its own instants, its attitude
+   and the motion is sampled once per instant; ``head_times`` is (m, S)); dead time is a
+   cycle ``dt`` longer than stage 2's window. A delayed head's specific force is stage 1 at its own instants, its attitude
    carried from its first one. *May*: set the instants per head, from the sample index
    and the static draw. *May not*: depend on the motion or on random numbers (a random
    clock jitter would be an error process of its own stream).
@@ -45,8 +47,9 @@ The sensor pipeline
    that the numbers depend only on the seed, never on the chunking. The draws (random
    numbers only) may run ahead in a background thread; the values are deterministic
    given the draws. *May*: draw from its own stream, carry its own state in time order,
-   read the static draw and the sample index. *May not*: read the motion or the
-   readings (an error that depends on the signal, such as a scale factor, is static and
+   read the static draw and the sample index; a record with ``reads_rotation`` (an atom
+   head's shot noise, whose contrast falls under rotation) reads the window-mean angular
+   velocity of each element. *May not*: read the readings (an error that depends on the signal, such as a scale factor, is static and
    belongs to stage 1's ``G_true``), or touch another process's stream.
 5. **The output mapping** (:class:`OutputMapping`). What the electronics make of the
    sum: a reading modulo a period (``wrap``), clipped to the range (``full_scale``),
@@ -61,20 +64,21 @@ displacement, a misalignment, a cross-axis sensitivity) is a ``static`` source r
 applied by :func:`true_design` (stage 1); a noise or drift that adds to the reading is a
 ``process`` record (stage 4); a sensor that averages the signal over a window replaces
 stage 2; a head sampled late is a ``'schedule'`` record with
-:meth:`~errbudget.model.sources.Source.sample_delays` (stage 3; dead time next); saturation,
+:meth:`~errbudget.model.sources.Source.sample_delays` (stage 3); saturation,
 digitisation and phase wrapping are stage 5. The estimators see only the readings
 ``Y`` (m, E) and the nominal array.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from .geometry import design_rows
+from .kernels import apply_design, fill_x_true, mean_x_true
+from .transfer import InstantaneousTransfer, WindowTransfer
 from .sources import SOURCES
 
 __all__ = ["ErrorProcesses", "InstantaneousTransfer", "Kinematics", "OutputMapping", "ReadingModel", "UniformSchedule",
-           "apply_design", "fill_x_true", "head_delays", "true_design"]
+           "WindowTransfer", "apply_design", "fill_x_true", "head_delays", "mean_x_true", "true_design"]
 
 
 def head_delays(array, real):
@@ -123,91 +127,6 @@ def true_design(array, real):
         if s.kind == "static":
             pos, dirs, gain = s.apply_design(real.values, array, pos, dirs, gain)
     return gain[..., None] * design_rows(pos, dirs)
-
-
-@njit(cache=True, nogil=True)
-def apply_design(X, G, Y):
-    """``Y[i] = G @ X[i]``: the readings of each sample from its ``x = [vec W; s]``.
-
-    Row by row in a fixed order of summation, so that a row's numbers do not depend on
-    the number of rows (a BLAS product chooses its kernel, and so its rounding, by the
-    matrix sizes): the simulator's results do not depend on the chunk size.
-
-    Parameters
-    ----------
-    X : ndarray, shape (m, 12)
-    G : ndarray, shape (E, 12)
-        Design rows.
-    Y : ndarray, shape (m, E)
-        Output.
-    """
-    m, E = Y.shape
-    for i in range(m):
-        x0, x1, x2, x3, x4, x5 = X[i, 0], X[i, 1], X[i, 2], X[i, 3], X[i, 4], X[i, 5]
-        x6, x7, x8, x9, x10, x11 = X[i, 6], X[i, 7], X[i, 8], X[i, 9], X[i, 10], X[i, 11]
-        for e in range(E):
-            g = G[e]
-            Y[i, e] = (g[0] * x0 + g[1] * x1 + g[2] * x2 + g[3] * x3 + g[4] * x4 + g[5] * x5 + g[6] * x6
-                       + g[7] * x7 + g[8] * x8 + g[9] * x9 + g[10] * x10 + g[11] * x11)
-
-
-@njit(cache=True, nogil=True)
-def fill_x_true(omega, alpha, sf, gb, dt, X):
-    """Fill X (m, 12) with the true ``[vec W(omega, alpha); s]`` of each sample.
-
-    ``gb`` (3,) is the world-frame gravity seen in the body frame at the first sample,
-    or empty (no gravity): the specific force is then ``sf - gb``, and ``gb`` is
-    advanced in place from sample to sample by the exact rotation
-    ``exp(-[omega_mid]x dt)``, ``omega_mid = omega + alpha dt/2`` (exact for a constant
-    rotation, second order otherwise; ``d gb/dt = gb x omega``).
-
-    Parameters
-    ----------
-    omega, alpha : ndarray, shape (m, 3)
-        rad/s, rad/s^2.
-    sf : ndarray, shape (3,)
-        Body-frame specific force, m/s^2.
-    gb : ndarray, shape (3,) or (0,)
-        m/s^2, updated in place.
-    dt : float
-        s.
-    X : ndarray, shape (m, 12)
-        Output.
-    """
-    m = X.shape[0]
-    grav = gb.shape[0] > 0
-    for i in range(m):
-        w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
-        a0, a1, a2 = alpha[i, 0], alpha[i, 1], alpha[i, 2]
-        ww = w0 * w0 + w1 * w1 + w2 * w2
-        X[i, 0] = w0 * w0 - ww
-        X[i, 1] = w0 * w1 - a2
-        X[i, 2] = w0 * w2 + a1
-        X[i, 3] = w1 * w0 + a2
-        X[i, 4] = w1 * w1 - ww
-        X[i, 5] = w1 * w2 - a0
-        X[i, 6] = w2 * w0 - a1
-        X[i, 7] = w2 * w1 + a0
-        X[i, 8] = w2 * w2 - ww
-        X[i, 9] = sf[0]
-        X[i, 10] = sf[1]
-        X[i, 11] = sf[2]
-        if grav:
-            X[i, 9] -= gb[0]
-            X[i, 10] -= gb[1]
-            X[i, 11] -= gb[2]
-            # advance gb by the rotation exp(-[om]x dt), om = omega + alpha dt/2 (Rodrigues)
-            o0, o1, o2 = w0 + 0.5 * dt * a0, w1 + 0.5 * dt * a1, w2 + 0.5 * dt * a2
-            on = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-            if on > 0.0:
-                k0, k1, k2 = -o0 / on, -o1 / on, -o2 / on
-                th = on * dt
-                cth, sth = np.cos(th), np.sin(th)
-                g0, g1, g2 = gb[0], gb[1], gb[2]
-                kg = k0 * g0 + k1 * g1 + k2 * g2
-                gb[0] = g0 * cth + (k1 * g2 - k2 * g1) * sth + k0 * kg * (1.0 - cth)
-                gb[1] = g1 * cth + (k2 * g0 - k0 * g2) * sth + k1 * kg * (1.0 - cth)
-                gb[2] = g2 * cth + (k0 * g1 - k1 * g0) * sth + k2 * kg * (1.0 - cth)
 
 
 # ------------------------------------------------------------------------------------------- the stages
@@ -284,38 +203,29 @@ class Kinematics:
         apply_design(X, self.design, F)
         return F
 
-
-class InstantaneousTransfer:
-    """Stage 2: the sensor's transfer of the specific force to its sampled signal; the identity.
-
-    A transfer acts along time, column by column (element by element), and may carry
-    state from chunk to chunk (a window average next). It may not mix elements, draw
-    random numbers, change the number of samples, or write into a read-only input (it
-    returns its input or a fresh array).
-
-    Attributes
-    ----------
-    window : float
-        The averaging window, s (0: instantaneous).
-    """
-
-    window = 0.0
-
-    def __call__(self, F, n0):
-        """``F`` as it is sampled.
+    def window_mean(self, omega, alpha, transfer):
+        """The window averages of a chunk of samples (stage 1 at the nodes of a :class:`WindowTransfer`), in time order.
 
         Parameters
         ----------
-        F : ndarray, shape (m, E)
-            Stage 1's specific force, m/s^2.
-        n0 : int
-            Index of the chunk's first sample.
+        omega, alpha : ndarray, shape (m K, 3)
+            The motion at the nodes (:meth:`WindowTransfer.nodes`), rad/s and rad/s^2; the
+            attitude (with gravity) is that of the first node of the run's first sample.
+        transfer : WindowTransfer
 
         Returns
         -------
         ndarray, shape (m, E)
-            ``F`` itself.
+            m/s^2: a fresh array, or a read-only broadcast view of :attr:`constant`.
         """
+        m = len(omega) // transfer.offsets.size
+        if self.constant is not None:  # a constant reading averages to itself
+            return np.broadcast_to(self.constant, (m, self.n_elements))
+        X = np.empty((m, 12))
+        mean_x_true(np.ascontiguousarray(omega), np.ascontiguousarray(alpha), self._sf, self._gb,
+                    transfer.steps(self.dt), transfer.weights, X)
+        F = np.empty((m, self.n_elements))
+        apply_design(X, self.design, F)
         return F
 
 
@@ -324,7 +234,8 @@ class UniformSchedule:
 
     A schedule sets each head's instants from the sample index and the static draw (not from
     the motion or from random numbers). Without a delay all heads share them (:attr:`common`),
-    so the motion is sampled once per instant; dead time next.
+    so the motion is sampled once per instant. Dead time is a sample interval longer than the
+    transfer's window.
 
     Parameters
     ----------
@@ -333,16 +244,22 @@ class UniformSchedule:
     n_heads : int
         S, the array's sensor heads.
     offsets : array_like, shape (S,), optional
-        Each head's delay after ``n dt``, s (default zeros).
+        Each head's delay after ``start + n dt``, s (default zeros).
+    start : float, optional
+        The first instant, s (default 0; a window transfer's half window, so that the first
+        window begins at ``t = 0``).
 
     Attributes
     ----------
     offsets : ndarray, shape (S,)
-        Each head's delay after ``n dt``, s.
+        Each head's delay after ``start + n dt``, s.
+    start : float
+        s.
     """
 
-    def __init__(self, dt, n_heads, offsets=None):
+    def __init__(self, dt, n_heads, offsets=None, start=0.0):
         self.dt = float(dt)
+        self.start = float(start)
         self.offsets = np.zeros(int(n_heads)) if offsets is None else np.asarray(offsets, float).reshape(int(n_heads))
 
     @property
@@ -351,7 +268,7 @@ class UniformSchedule:
         return not np.any(self.offsets)
 
     def times(self, n0, m):
-        """The common instants ``n dt`` of samples ``n0 .. n0 + m - 1``.
+        """The common instants ``start + n dt`` of samples ``n0 .. n0 + m - 1``.
 
         Parameters
         ----------
@@ -365,7 +282,8 @@ class UniformSchedule:
         ndarray, shape (m,)
             s.
         """
-        return (n0 + np.arange(m)) * self.dt
+        t = (n0 + np.arange(m)) * self.dt
+        return t + self.start if self.start else t
 
     def head_times(self, n0, m):
         """Each head's instants of samples ``n0 .. n0 + m - 1``.
@@ -407,12 +325,15 @@ class ErrorProcesses:
     def __init__(self, array, real, dt, streams):
         self.n_elements = array.n_elements
         self._processes = []
+        self._records = []
         for s in SOURCES:
             if s.kind == "process":
                 rng = None if s.process_stream < 0 else np.random.default_rng(streams[s.process_stream])  # < 0: none
                 p = s.process(real.values, array, dt, rng)
                 if p is not None:
                     self._processes.append(p)
+                    self._records.append(s)
+        self.reads_rotation = any(s.reads_rotation for s in self._records)
 
     def __len__(self):
         return len(self._processes)
@@ -434,7 +355,7 @@ class ErrorProcesses:
         """
         return tuple(draw(n0, m) for draw, _ in self._processes)
 
-    def values(self, n0, m, drawn=None):
+    def values(self, n0, m, drawn=None, omega_bar=None):
         """The sum of the processes' values over a chunk, or None without a process.
 
         Parameters
@@ -445,23 +366,45 @@ class ErrorProcesses:
             Samples.
         drawn : tuple, optional
             :meth:`draw` for the same samples (default: drawn now).
+        omega_bar : ndarray, shape (m, E, 3), optional
+            The window-mean angular velocity of each element, rad/s, for the processes that read
+            it (an atom head's contrast; default: their gain at rest).
 
         Returns
         -------
         ndarray, shape (m, E), or None
             m/s^2, a fresh array (summed in the order of the processes).
         """
+        return self.split(n0, m, drawn, omega_bar, split=False)[0]
+
+    def split(self, n0, m, drawn=None, omega_bar=None, split=True):
+        """The processes' values over a chunk in two sums: the classical sensor's, and the atom measurement's.
+
+        Parameters
+        ----------
+        n0, m, drawn, omega_bar
+            As for :meth:`values`.
+        split : bool
+            False: every process in the first sum (the second None).
+
+        Returns
+        -------
+        (ndarray or None, ndarray or None)
+            Each shape (m, E), m/s^2, a fresh array, summed in the order of the processes; None
+            where no process adds to it.
+        """
         if not self._processes:
-            return None
+            return None, None
         drawn = self.draw(n0, m) if drawn is None else drawn
-        add = None
-        for (_, value), z in zip(self._processes, drawn):
-            v = value(n0, m, z)
-            if add is None:
-                add = v
+        sums = [None, None]
+        for (_, value), z, s in zip(self._processes, drawn, self._records):
+            v = value(n0, m, z, omega_bar) if s.reads_rotation else value(n0, m, z)
+            i = int(split and s.atom_part)
+            if sums[i] is None:
+                sums[i] = v
             else:
-                add += v
-        return add
+                sums[i] += v
+        return sums[0], sums[1]
 
 
 class OutputMapping:
@@ -556,12 +499,21 @@ class ReadingModel:
     constant_omega : ndarray, shape (3,), optional
         The angular velocity of a constant rotation (rad/s): the true readings are
         then computed once, unless gravity turns with the body.
+    transfer : InstantaneousTransfer or WindowTransfer, optional
+        Stage 2 (default instantaneous). A window needs ``dt >= transfer.window`` (one
+        shot per cycle); the schedule then starts at ``transfer.half``, so that the first
+        window begins at ``t = 0``, and each sample's instant is its window's centre.
+
+    Raises
+    ------
+    ValueError
+        Naming ``dt``: a sample interval shorter than the window.
 
     Attributes
     ----------
     kinematics : Kinematics
         Stage 1.
-    transfer : InstantaneousTransfer
+    transfer : InstantaneousTransfer or WindowTransfer
         Stage 2.
     schedule : UniformSchedule
         Stage 3.
@@ -573,15 +525,29 @@ class ReadingModel:
         ``G_true``.
     """
 
-    def __init__(self, array, real, dt, streams, constant_omega=None):
+    def __init__(self, array, real, dt, streams, constant_omega=None, transfer=None):
         self.array, self.real, self.dt = array, real, float(dt)
+        for s in SOURCES:  # a record's stage 2 (an atom head's window)
+            if transfer is None:
+                transfer = s.transfer(real.values)
+        self.transfer = InstantaneousTransfer() if transfer is None else transfer
+        if self.transfer.window > self.dt * (1 + 1e-12):
+            raise ValueError(f"dt: the sample interval (the cycle) {self.dt!r} s is shorter than the sensor's window "
+                             f"{self.transfer.window!r} s (2 T + 4 tau of an atom interferometer): one shot per cycle "
+                             "needs dt >= the window")
         self.kinematics = Kinematics(array, real, dt, constant_omega)
-        self.transfer = InstantaneousTransfer()
-        self.schedule = UniformSchedule(dt, array.n_sensors, head_delays(array, real))
+        self.schedule = UniformSchedule(dt, array.n_sensors, head_delays(array, real), start=self.transfer.half)
         self.processes = ErrorProcesses(array, real, dt, streams)
         self.output = OutputMapping()
+        fringes = [f for f in (s.output(real.values, array) for s in SOURCES) if f is not None]
+        #: stage 5 of atom heads (:class:`errbudget.model.sources.atom_head.Fringe`), or None
+        self.fringe = fringes[0] if fringes else None
+        probe = np.zeros((1, array.n_elements, 3))  # the records whose reading error the rotation sets
+        self._rotation = [s for s in SOURCES if s.rotation_terms(real.values, array, probe) is not None]
+        self._needs_omega = bool(self._rotation) or self.processes.reads_rotation
         self._constant_omega = constant_omega
-        self._delayed = None  # [(delay, element columns, Kinematics)] of a delayed schedule, made at the first chunk
+        self._windowed = self.transfer.window > 0
+        self._heads = None  # [(delay, element columns, Kinematics)], made at the first chunk that needs them
 
     @property
     def design(self):
@@ -608,7 +574,7 @@ class ReadingModel:
         """
         return self.processes.draw(n0, m)
 
-    def additive(self, n0, m, drawn=None):
+    def additive(self, n0, m, drawn=None, omega_bar=None):
         """The processes' additive readings of a chunk (the readings' errors from noise and biases), in time order.
 
         Parameters
@@ -619,19 +585,23 @@ class ReadingModel:
             Samples.
         drawn : tuple, optional
             :meth:`draw` for the same samples (default: drawn now).
+        omega_bar : ndarray, shape (m, E, 3), optional
+            The angular velocity each element's reading averages, rad/s, for the processes that read it (an
+            atom head's contrast; default: their gain at rest).
 
         Returns
         -------
         ndarray, shape (m, E)
             m/s^2 (zeros without a process); the same numbers as in :meth:`readings`.
         """
-        add = self.processes.values(n0, m, drawn)
+        add = self.processes.values(n0, m, drawn, omega_bar)
         return np.zeros((m, self.array.n_elements)) if add is None else add
 
     def readings(self, omega, alpha, n0=0, drawn=None):
         """The readings of a chunk of samples, in time order, every head at the common instants.
 
-        A delayed schedule (stage 3) needs the motion at each head's instants: :meth:`sample`.
+        A delayed schedule (stage 3) or a window transfer (stage 2) needs the motion at other
+        instants than the samples': :meth:`sample`.
 
         Parameters
         ----------
@@ -647,7 +617,16 @@ class ReadingModel:
         -------
         ndarray, shape (m, E)
             m/s^2, a fresh array.
+
+        Raises
+        ------
+        ValueError
+            Naming ``transfer``: a window transfer (its readings need the motion inside each
+            window: :meth:`sample`).
         """
+        if self._windowed:
+            raise ValueError("transfer: a window average needs the motion inside each window; use "
+                             "ReadingModel.sample(motion, ...)")
         return self._after_kinematics(self.kinematics(omega, alpha), n0, drawn)
 
     def sample(self, motion, n0, m, drawn=None):
@@ -674,26 +653,72 @@ class ReadingModel:
         """
         t = self.schedule.times(n0, m)
         omega, alpha = motion.sample(t)
-        F = self.kinematics(omega, alpha) if self.schedule.common else self._delayed_force(motion, t, omega, alpha)
-        return t, omega, alpha, self._after_kinematics(F, n0, drawn)
+        if self.schedule.common and not self._windowed:
+            F = self.kinematics(omega, alpha)
+            wbar = np.broadcast_to(omega[:, None, :], (m, self.array.n_elements, 3)) if self._needs_omega else None
+        else:
+            F, wbar = self._force(motion, t, omega, alpha)
+        return t, omega, alpha, self._after_kinematics(F, n0, drawn, wbar)
 
-    def _after_kinematics(self, F, n0, drawn):
-        """Stages 2, 4 and 5 on stage 1's specific force ``F`` (m, E) of the chunk from ``n0``: the readings."""
-        add = self.processes.values(n0, len(F), drawn)
-        return self.output(_add(self.transfer(F, n0), add))
+    def _after_kinematics(self, F, n0, drawn, wbar=None):
+        """Stages 2, 4 and 5 on stage 1's specific force ``F`` (m, E) of the chunk from ``n0``: the readings.
 
-    def _delayed_force(self, motion, t, omega, alpha):
-        """Stage 1 at each head's own instants (a delayed schedule): ``F`` (m, E), m/s^2."""
+        ``wbar`` (m, E, 3): the angular velocity each element's reading averages, rad/s, for the
+        errors the rotation sets (None: not needed).
+        """
+        fringe = self.fringe
+        if fringe is None and not self._needs_omega:
+            add = self.processes.values(n0, len(F), drawn)
+            return self.output(_add(self.transfer(F, n0) if not self._windowed else F, add))
+        hybrid = fringe is not None and fringe.head.hybrid
+        classical, atom = self.processes.split(n0, len(F), drawn, wbar, split=hybrid)
+        rot = None
+        for s in self._rotation:
+            r = s.rotation_terms(self.real.values, self.array, wbar)
+            rot = r if rot is None else rot + r
+        if hybrid:  # the atom measurement and the classical accelerometer that tracks its fringe
+            a = F + rot if rot is not None else np.array(F)
+            if atom is not None:
+                a += atom
+            return self.output(fringe(a, _add(F, classical)))
+        Y = _add(_add(F, classical), atom)
+        if rot is not None:
+            Y += rot
+        return self.output(Y if fringe is None else fringe(Y))
+
+    def _first_node(self, delay):
+        """The time of a head's first evaluation of stage 1 (its first sample's first node), s."""
+        return self.schedule.start + delay + (self.transfer.offsets[0] if self._windowed else 0.0)
+
+    def _force(self, motion, t, omega, alpha):
+        """Stage 1 at each head's own instants (a delayed schedule), or at its window's nodes.
+
+        Returns ``F`` (m, E), m/s^2, and the angular velocity each element's reading averages
+        (m, E, 3), rad/s, or None when no error needs it.
+        """
         offsets = self.schedule.offsets
-        if self._delayed is None:  # one Kinematics per distinct delay, its attitude from its first instant
+        if self._heads is None:  # one Kinematics per distinct delay, its attitude from its first instant
             w0, a0 = motion.sample(np.zeros(1))
-            self._delayed = [(d, np.flatnonzero(offsets[self.array.sensor] == d),
-                              self.kinematics if d == 0 else
-                              Kinematics(self.array, self.real, self.dt, self._constant_omega, (w0[0], a0[0], d)))
-                             for d in np.unique(offsets)]
-        motion.check_duration(float(t[-1] + offsets.max()))  # a head read after the motion's end: named
-        F = np.empty((len(t), self.array.n_elements))
-        for d, cols, kin in self._delayed:
-            om, al = (omega, alpha) if d == 0 else motion.sample(t + d)
-            F[:, cols] = kin(om, al)[:, cols]
-        return F
+            self._heads = []
+            for d in np.unique(offsets):
+                first = self._first_node(d)
+                kin = (self.kinematics if first == 0 else
+                       Kinematics(self.array, self.real, self.dt, self._constant_omega, (w0[0], a0[0], first)))
+                self._heads.append((d, np.flatnonzero(offsets[self.array.sensor] == d), kin))
+        end = float(t[-1] + offsets.max() + (self.transfer.offsets[-1] if self._windowed else 0.0))
+        motion.check_duration(end)  # a head read (or a window ending) after the motion's end: named
+        m, E = len(t), self.array.n_elements
+        F = np.empty((m, E))
+        wbar = np.empty((m, E, 3)) if self._needs_omega else None
+        for d, cols, kin in self._heads:
+            if self._windowed:
+                om, al = motion.sample(self.transfer.nodes(t + d))
+                F[:, cols] = kin.window_mean(om, al, self.transfer)[:, cols]
+                if wbar is not None:  # the window mean of omega (the weights sum to 1)
+                    wbar[:, cols] = np.einsum("mki,k->mi", om.reshape(m, -1, 3), self.transfer.weights)[:, None, :]
+            else:
+                om, al = (omega, alpha) if d == 0 else motion.sample(t + d)
+                F[:, cols] = kin(om, al)[:, cols]
+                if wbar is not None:
+                    wbar[:, cols] = om[:, None, :]
+        return F, wbar

@@ -96,6 +96,8 @@ DIMENSIONS = _dims(
       "deg/h/rt(h)")),
     ("rate_ramp", "rad/s^2", "angle/time^2", "a rate ramp", "angular acceleration, gyro drift ramp",
      "0.02 deg/h^2", ("rad/s^2", "deg/h^2", "deg/h/h", "rad/s/day", "deg/s/h", "deg/h/day", "deg/s^2")),
+    ("temperature", "K", "temperature", "a temperature", "an atom cloud's temperature (atom heads)", "2 uK",
+     ("K", "mK", "uK", "µK", "nK")),
 )
 
 #: names of the white-noise conventions (see the module docstring)

@@ -73,6 +73,9 @@ from .processes import BiasInstability, GaussMarkov, ProcessSpec, Quantisation, 
 from .registry import constant_offsets, source, tolerance_table, tolerances
 from .static import rotation_about
 from .white import white_sigma_of
+from .atom_fringe import Fringe
+from .atom_head import reading_sigma
+from .atom_presets import ATOM_PRESETS, atom_preset
 
 # the package's data, documented under its name (each is its module's object)
 #: every error source and reading condition, in block order (:mod:`~errbudget.model.sources.registry`)
@@ -96,6 +99,7 @@ SOURCE_MAX = params.SOURCE_MAX
 
 __all__ = [
     "ALIASES",
+    "ATOM_PRESETS",
     "DAY",
     "SOURCE_MAX",
     "PLAUSIBLE",
@@ -103,8 +107,10 @@ __all__ = [
     "STAGES",
     "STANDARD_GRAVITY",
     "BiasDrift",
+    "atom_preset",
     "BiasInstability",
     "ConfigKey",
+    "Fringe",
     "GaussMarkov",
     "N_STATIC_STREAMS",
     "PATTERNS",
@@ -123,6 +129,7 @@ __all__ = [
     "noise_from_resolution",
     "process_gains",
     "random_head_gains",
+    "reading_sigma",
     "rotation_about",
     "source",
     "tolerance_table",

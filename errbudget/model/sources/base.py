@@ -18,11 +18,14 @@ STAGES = {
     "force": "the specific force at the body origin (a condition of the run: it sets s)",
     "geometry": "the true position, sensing direction and gain of each element (static: the reading formula's "
                 "factors, drawn once per run)",
+    "transfer": "what the sensor makes of the specific force over time: an instantaneous sample, or a window "
+                "average (an atom interferometer's pulse sequence, :meth:`Source.transfer`)",
     "schedule": "the instant each head is sampled at: t_n = n dt, or a stated delay after it "
                 "(:meth:`Source.sample_delays`)",
     "additive": "an error added to each element's reading, sample by sample (white noise, drift, the noise "
                 "processes, the turn-on bias)",
-    "output": "the mapping of the sensed value to the output (the range; nothing is clipped today)",
+    "output": "the mapping of the sensed value to the output (the range, not a clip; an atom head's fringe, "
+              ":meth:`Source.output`)",
 }
 
 
@@ -115,6 +118,11 @@ class Source:
         that draws nothing in time (a constant such as the turn-on bias).
     params : tuple of Param
     config_keys : tuple of ConfigKey
+    reads_rotation : bool
+        Processes: the value scales with the window-mean angular velocity (:meth:`process`).
+    atom_part : bool
+        Processes: an error of an atom head's atom measurement, not of its classical
+        accelerometer (a hybrid head's fringe tells the two apart, :meth:`output`).
     """
 
     name = ""
@@ -131,6 +139,8 @@ class Source:
     process_stream = -1
     params = ()
     config_keys = ()
+    reads_rotation = False
+    atom_part = False
 
     # -- what is asked for
     def active(self, errors):
@@ -207,6 +217,37 @@ class Source:
         """
         return None
 
+    # -- the atom heads' stages (``values``: one static draw, :meth:`realize`)
+    def transfer(self, values):
+        """Stage ``'transfer'``: the sensor's window (:class:`errbudget.model.transfer.WindowTransfer`), or None
+        (an instantaneous sample); at most one record of a run gives one."""
+        return None
+
+    def window_curvature(self, values):
+        """Stage ``'transfer'``: ``c`` (s^2) of the error ``c d^2y/dt^2`` of a window read as the sample at its
+        centre, to second order (an atom head's ``T^2/12`` for short pulses; the trajectory route adds it), or 0."""
+        return 0.0
+
+    def check_dt(self, errors, dt):
+        """Check a run's sample interval ``dt`` (s) against ``errors`` (ValueError naming ``dt``); return how long
+        after ``(n - 1) dt`` a run of n samples reads the motion, s (an atom head's window; default 0)."""
+        return 0.0
+
+    def rotation_terms(self, values, array, omega_bar):
+        """Stage ``'force'``: the reading error (m, E), m/s^2, that the window-mean angular velocity of each
+        element, ``omega_bar`` (m, E, 3) rad/s, sets (an atom head's Coriolis bias), or None."""
+        return None
+
+    def noise_scale(self, values, array, omega):
+        """Processes with ``reads_rotation``: ``(sigma, scale)``, the white sigma per element at rest (E,) and its
+        factor at the angular velocity ``omega`` (m, 3) of each sample (m, E); or None."""
+        return None
+
+    def output(self, values, array):
+        """Stage ``'output'``: a stateful mapping ``f(atom, classical=None) -> readings`` of each element's
+        readings in time order (:class:`errbudget.model.sources.Fringe`), or None."""
+        return None
+
     def process(self, values, array, dt, rng):
         """Processes: the two steps of one run's additive readings, or None when they are zero.
 
@@ -226,7 +267,10 @@ class Source:
             ``draw(n0, m)`` draws the random numbers of samples ``n0 .. n0 + m - 1``
             (only from ``rng``: the simulator runs it in a background thread, ahead of
             the estimator); ``value(n0, m, drawn)`` turns them into the additive
-            readings, ndarray (m, E), m/s^2. Both are called in time order.
+            readings, ndarray (m, E), m/s^2. Both are called in time order. A record with
+            ``reads_rotation`` True takes ``value(n0, m, drawn, omega_bar)``, the window-mean
+            angular velocity of each element (m, E, 3), rad/s, or None where it is not known
+            (its gain at rest): the contrast of an atom head's shot.
         """
         return None
 

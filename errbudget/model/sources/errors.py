@@ -10,15 +10,15 @@ from ..._validate import ImplausibleInputWarning, warn_validity
 from .drift import BIAS, BiasDrift
 from ..paper import PAPER_SIGMA
 from .registry import ALIASES, N_STATIC_STREAMS, PARAMS, SOURCES, resolve_aliases, source
-from .white import white_sigma_of
+from .atom_head import reading_sigma
 
 __all__ = ["RealizedErrors", "SensorErrors", "element_white_sigma"]
 
 
 def element_white_sigma(errors, array, dt):
     """The white noise per element and sample of a design, m/s^2, shape (E,): its ``noise`` or ``noise_density`` at
-    ``dt`` (what the fused filters' noise covariances are built from,
-    :func:`~errbudget.model.sources.white_sigma_of` of its static draw).
+    ``dt`` and an atom head's shot noise at rest (what the fused filters' noise covariances are built from,
+    :func:`~errbudget.model.sources.reading_sigma` of its static draw).
 
     Not :func:`errbudget.units.white_sigma`, which converts one density to a sigma per sample.
 
@@ -33,7 +33,9 @@ def element_white_sigma(errors, array, dt):
     -------
     ndarray, shape (E,)
     """
-    return white_sigma_of(source("noise").realize(errors, array, np.random.default_rng(0)), dt)
+    rng = np.random.default_rng(0)
+    values = {**source("noise").realize(errors, array, rng), **source("atom_head").realize(errors, array, rng)}
+    return reading_sigma(values, dt)
 
 
 def _params_doc():
