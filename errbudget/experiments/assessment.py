@@ -234,6 +234,9 @@ class Assessment:
         ``sphere_radius`` (m); ``note``.
     estimators : errbudget.experiments.estimators.EstimatorComparison or None
     hybrid : errbudget.experiments.estimators.HybridAllan or None
+    atom_window : errbudget.analysis.usable_window.UsableWindow or None
+        Atom heads with an atom number: the usable window along the configured direction (its
+        edges from the fringe range and the contrast, its best error), at the cycle ``dt``.
     warnings : list of (str, str)
         ``(kind, message)``: what was raised while computing, and the report's own.
     """
@@ -254,6 +257,7 @@ class Assessment:
     estimators: object = None
     hybrid: object = None
     warnings: list = field(default_factory=list)
+    atom_window: object = None
 
 
 # -------------------------------------------------------------------------------------------- tolerances
@@ -521,8 +525,13 @@ def assess(array, motion, errors, duration=2000.0, dt=0.25, estimator="rotated",
                         flips_told=any(issubclass(r.category, SignFlipWarning) for r in rec))
     settings = {"duration": T, "dt": dt, "averaging": tau, "estimator": est_obj.name, "linear_estimator": lin_est,
                 "prior": _prior_text(prior), "seed": seed, "mc": mc, "full_scale": fs, "compare": list(names)}
+    atom = None
+    if errors.atom_head is not None and errors.atom_head.atoms is not None:  # the heads set a window of rates
+        from ..analysis.usable_window import usable_window
+
+        atom = usable_window(array, errors, omega, dt, lin_est)
     return Assessment(array, motion, errors, settings, omega, alpha, b, rel, summary, gyro, win, tols, geo,
-                      comparison, hybrid, _assessment_warnings(own, rec, hybrid, quantised, opt))
+                      comparison, hybrid, _assessment_warnings(own, rec, hybrid, quantised, opt), atom)
 
 
 @dataclass(frozen=True)

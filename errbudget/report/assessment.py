@@ -23,8 +23,8 @@ import math
 import numpy as np
 
 from ..units import from_si
-from .assessment_figures import (array_figure, estimators_figure, gyroscope_figure, hybrid_figure, tolerance_figure,
-                                 window_figure)
+from .assessment_figures import (array_figure, atom_window_figure, estimators_figure, gyroscope_figure, hybrid_figure,
+                                 tolerance_figure, window_figure)
 from .datasheet import GYRO_GRADES, gyroscope_text
 from .html import PAGE_DPI
 from .report_dir import REPORT_MARKER, check_report_dir, report_marker
@@ -57,6 +57,10 @@ FIGURES = {
                   "configured rate.",
     "hybrid": "Allan deviation per axis of the error of the classical gyroscope alone, of the array alone (the "
               "fused filter) and of the hybrid that fuses them, over one run at the configured motion.",
+    "atom_window": "The usable window of the atom heads along the configured direction: the linearised rms error "
+                   "of one shot against |omega| (projection noise with the contrast under rotation, every other "
+                   "source as configured); dashed: where the largest reading leaves its fringe (a_max of its set "
+                   "point) and where the contrast falls below C0/e; shaded: the window; star: the best error.",
 }
 _REFERENCE = "rotated"  # the comparison's reference estimator (the paper's): the factors are against it
 
@@ -148,6 +152,7 @@ def report_view(assessment, inputs, prov, date=None):
         "geometry": _geometry_view(A.geometry),
         "estimators": _estimators_view(A.estimators, _configured_prior(A)),
         "hybrid": _hybrid_view(A.hybrid),
+        "atom_window": _atom_window_view(A.atom_window, rate),
         "warnings": warnings_view(A.warnings, A.window),
         "references": {"grades_source": "El-Sheimy & Youssef 2020, Table 1",
                        "atomic_source": "the paper's introduction",
@@ -462,6 +467,16 @@ def _window_view(w):
             "configured_in_window": w.configured_in_window}
 
 
+def _atom_window_view(w, rate):
+    """The usable window of atom heads (:class:`~errbudget.analysis.usable_window.UsableWindow`), or None."""
+    if w is None:
+        return None
+    d = w.to_dict()
+    inside = bool(w.open and (0.0 if not math.isfinite(w.omega_min) else w.omega_min) <= rate <= w.omega_top)
+    return {**{k: _f(v) if isinstance(v, float) else v for k, v in d.items()}, "configured_inside": inside,
+            "assumptions": list(w.assumptions)}
+
+
 def _estimators_view(c, prior_text):
     from ..estimation.priors import PRIORS
 
@@ -558,7 +573,7 @@ def _geometry_view(geo):
 
 # ------------------------------------------------------------------------------------------------ writers
 #: the figures only an assessment that compares estimators has: name -> its attribute of the Assessment
-_OPTIONAL_FIGURES = ("estimators", "hybrid")
+_OPTIONAL_FIGURES = ("estimators", "hybrid", "atom_window")
 
 
 def _figure_names(assessment):
@@ -569,7 +584,8 @@ def _figure_names(assessment):
 def _figures(assessment):
     make = {"array": lambda a: array_figure(a.array), "gyroscope": gyroscope_figure,
             "window": lambda a: window_figure(a.window), "tolerances": tolerance_figure,
-            "estimators": lambda a: estimators_figure(a.estimators), "hybrid": lambda a: hybrid_figure(a.hybrid)}
+            "estimators": lambda a: estimators_figure(a.estimators), "hybrid": lambda a: hybrid_figure(a.hybrid),
+            "atom_window": lambda a: atom_window_figure(a.atom_window, float(np.linalg.norm(a.omega)))}
     return {k: make[k](assessment) for k in _figure_names(assessment)}
 
 

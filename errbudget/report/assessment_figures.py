@@ -12,7 +12,7 @@ import numpy as np
 
 from .datasheet import gyroscope_text
 
-__all__ = ["array_figure", "estimators_figure", "gyroscope_figure", "hybrid_figure", "tolerance_figure",
+__all__ = ["array_figure", "atom_window_figure", "estimators_figure", "gyroscope_figure", "hybrid_figure", "tolerance_figure",
            "window_figure"]
 
 _FIG_SIZE = (7.0, 4.6)  # inches: shown at 100 % width of a 60 rem page; fonts >= 9 pt
@@ -121,6 +121,48 @@ def window_figure(window):
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
+    return fig
+
+
+def atom_window_figure(window, configured=None):
+    """The usable window of an atom-head array: its error against ``|omega|``, the edges, the best point.
+
+    Parameters
+    ----------
+    window : errbudget.analysis.usable_window.UsableWindow
+    configured : float, optional
+        The configured rate, rad/s (a vertical line).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    w = window
+    fig = _figure()
+    ax = fig.add_subplot()
+    ax.loglog(w.rates, w.sigma, "-", color="tab:blue", lw=2, label="linearised rms error (projection noise, contrast)")
+    ax.loglog(w.rates, 0.1 * w.rates, ":", color="gray", lw=1.2, label="10 % of |omega|")
+    lo = w.omega_min if math.isfinite(w.omega_min) else w.rates[0]
+    if w.open:
+        ax.axvspan(max(lo, w.rates[0]), min(w.omega_top, w.rates[-1]), color="tab:green", alpha=0.12,
+                   label=f"usable window {lo:.3g}..{w.omega_top:.3g} rad/s")
+    if math.isfinite(w.omega_max_range):
+        ax.axvline(w.omega_max_range, color="tab:orange", ls="--", lw=1.2,
+                   label=f"fringe range left above {w.omega_max_range:.3g} rad/s")
+    if math.isfinite(w.omega_max_contrast):
+        ax.axvline(w.omega_max_contrast, color="tab:purple", ls="--", lw=1.2,
+                   label=f"contrast below C0/e above {w.omega_max_contrast:.3g} rad/s")
+    if math.isfinite(w.best_sigma):
+        ax.plot([w.best_rate], [w.best_sigma], "*", color="tab:red", ms=12,
+                label=f"best: {w.best_sigma:.3g} rad/s at {w.best_rate:.3g} rad/s")
+    if configured is not None:
+        ax.axvline(configured, color="k", lw=0.8, alpha=0.6, label=f"configured {configured:.3g} rad/s")
+    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
+    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
+    ax.set_title("The usable window of the atom heads", fontsize=11)
+    ax.tick_params(labelsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8.5, loc="best", framealpha=0.9)
     return fig
 
 
