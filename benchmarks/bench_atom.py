@@ -49,7 +49,9 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
     n = 20_000 if a.quick else 200_000
-    print(machine_facts())
+    print("bench_atom: window-averaged atom heads against instantaneous accelerometers in simulate")
+    for line in machine_facts():
+        print("  " + line)
     arr = eb.Array.paper(1.0)
     inst = eb.SensorErrors(noise=4.39e-5)
     win = eb.SensorErrors(noise=4.39e-5, atom_head=dict(T=0.014, atoms=1e5, temperature=1e-8, hybrid=True))

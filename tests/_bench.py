@@ -33,6 +33,8 @@ EXPECTED = {
                            "one run, T ="],
     "estimator_efficiency.py": ["estimator_efficiency: tr(CRB) / tr(cov)", "1. linearised and Monte Carlo",
                                 "(linearised / MC)", "random arrays", "nullspace / nullspace_trace: median"],
+    "bench_atom.py": ["python 3", "paper trajectory: instantaneous", "constant rotation: instantaneous",
+                      "window / instantaneous", "(goal <= 3)"],
     "bench_fused.py": ["bench_fused: the fused filter", "errbudget fused (least squares + filter):",
                        "compiled filter alone", "baseline (per-sample numpy)", "speed-up (errbudget/baseline)",
                        "max |omega_hat difference| against the baseline"],

@@ -1689,6 +1689,29 @@ H_STATIC = st.sampled_from(["1e300", "-1e-3", "float('inf')", "np.full((2, 3), 1
                             "[[1e-3]]", "10**400", "'1e400 ug'", "1e49", "np.zeros(0)", "{}", "['1 mg', '2 mg']"])
 
 
+@entry("AtomHead", 0.6)
+def _s_atom_head(draw):
+    """An atom head's specification: its steps (sigma, contrast, a cycle's check) on a valid one."""
+    names = ["T", "tau", "species", "dead_time", "atoms", "contrast", "temperature", "hybrid_gain"]
+    m = Mode(draw, names)
+    kw = {"T": m.pick("T", code_of(logu(1e-3, 0.2)), st.one_of(H_SCALAR, st.sampled_from(["0.0", "-0.01"]))),
+          "tau": m.pick("tau", st.one_of(st.just(OMIT), code_of(logu(1e-7, 1e-4))), H_SCALAR),
+          "species": m.pick("species", st.sampled_from([OMIT, "'Rb87'", "'Cs133'"]),
+                            st.sampled_from(["'K39'", "'rb87'", "3", "None", "''"])),
+          "dead_time": m.pick("dead_time", st.one_of(st.just(OMIT), code_of(logu(1e-3, 2.0))),
+                              st.one_of(H_SCALAR, st.just("-1e-3"))),
+          "atoms": m.pick("atoms", st.one_of(st.just(OMIT), code_of(logu(1e2, 1e8))),
+                          st.one_of(H_SCALAR, st.just("-5.0"))),
+          "contrast": m.pick("contrast", st.one_of(st.just(OMIT), code_of(logu(0.01, 1.0))),
+                             st.sampled_from(["0.0", "1.5", "-0.2", "float('nan')", "'0.5'"])),
+          "temperature": m.pick("temperature", st.one_of(st.just(OMIT), code_of(logu(1e-9, 1e-4))),
+                                st.one_of(H_SCALAR, st.just("-1e-6"))),
+          "hybrid_gain": m.pick("hybrid_gain", st.one_of(st.just(OMIT), code_of(logu(0.01, 1.0))),
+                                st.sampled_from(["0.0", "1.5", "-1.0", "None"]))}
+    steps = [("sigma", [], {}), ("contrast_at", ["np.array([0.01, 0.02, 0.03])", "np.eye(3)"], {})]
+    return make_call("AtomHead", "eb.AtomHead", [], kw, m.valid, steps=steps)
+
+
 @entry("SensorErrors/static", 1.0)
 def _s_sensor_static(draw):
     """turn_on_bias / bias_repeatability (an rms or one offset per element) with the other static errors."""

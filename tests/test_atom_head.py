@@ -174,10 +174,14 @@ def test_simulate_warns_with_the_count_of_wrapped_readings():
 
 
 def test_simulate_with_atom_heads_is_seeded_and_chunk_invariant():
-    e = SensorErrors(atom_head=dict(T=T14, atoms=1e5, temperature=1e-7, velocity=[0.01, 0, 0]))
+    e = SensorErrors(atom_head=dict(T=T14, atoms=1e5, temperature=1e-7, velocity=[0.01, 0, 0], hybrid=True),
+                     noise=1e-6)
     motion = RandomRotation(0.05, timescale=30.0, seed=2)
-    a = eb.simulate(ARR, motion, e, duration=60.0, dt=0.25, prior="true", seed=5)
-    b = eb.simulate(ARR, motion, e, duration=60.0, dt=0.25, prior="true", seed=5, chunk=37)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", eb.LinearisationWarning)  # 0.05 rad/s: the paper's estimator at its limit
+        warnings.simplefilter("error", FringeWrapWarning)
+        a = eb.simulate(ARR, motion, e, duration=60.0, dt=0.25, prior="true", seed=5)
+        b = eb.simulate(ARR, motion, e, duration=60.0, dt=0.25, prior="true", seed=5, chunk=37)
     np.testing.assert_array_equal(a.omega_hat, b.omega_hat)
     assert a.t[0] == pytest.approx(T14)  # the first window's centre: the window begins at t = 0
 

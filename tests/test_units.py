@@ -193,7 +193,7 @@ CASES = [(k.name, u) for k in DIMENSIONS.values() for u in k.units]
 
 
 def test_every_kind_lists_units():
-    assert len(DIMENSIONS) == 14 and all(len(k.units) >= 4 for k in DIMENSIONS.values())
+    assert len(DIMENSIONS) == 15 and all(len(k.units) >= 4 for k in DIMENSIONS.values())
     assert [k.name for k in DIMENSIONS.values()] == list(DIMENSIONS)
     for k in DIMENSIONS.values():  # the example reads as its kind, and the SI unit is 1
         assert to_si(k.example, k.name, "x") > 0

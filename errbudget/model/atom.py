@@ -698,7 +698,17 @@ class AtomHead:
     __hash__ = None
 
     def sigma(self, c=None):
-        """Projection noise of one shot at contrast ``c`` (default the contrast at rest), m/s^2 (0 without atoms)."""
+        """Projection noise of one shot, m/s^2 (0 without atoms).
+
+        Parameters
+        ----------
+        c : float, optional
+            The contrast (default the contrast at rest).
+
+        Returns
+        -------
+        float
+        """
         if self.atoms is None:
             return 0.0
         return projection_noise(self.T, self.atoms, self.contrast if c is None else c, self.k, self.tau)

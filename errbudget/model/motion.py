@@ -278,7 +278,18 @@ class VibratingRotation(Motion):
         return cls(omega0, axis, a, f, 2 * np.pi * rng.random(int(tones)))
 
     def sample(self, t):
-        """Angular velocity and acceleration at times ``t`` (ndarray, shape (n,), s): each (n, 3), rad/s and rad/s^2."""
+        """Angular velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Times, s.
+
+        Returns
+        -------
+        omega, alpha : ndarray, shape (n, 3)
+            rad/s and rad/s^2.
+        """
         t = np.asarray(t, float)
         ph = 2 * np.pi * self.frequencies * t[:, None] + self.phases
         v = np.cos(ph) @ self.amplitudes

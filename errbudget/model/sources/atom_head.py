@@ -31,6 +31,17 @@ from .base import NoBlock
 from .params import ConfigKey, Param
 from .rows import budget_row, systematic
 
+def _flags():
+    """The keys of :class:`~errbudget.model.atom.AtomHead` whose default is a bool (true or false in a configuration)."""
+    import inspect
+
+    from ..atom import AtomHead
+
+    return tuple(k for k, p in inspect.signature(AtomHead).parameters.items() if isinstance(p.default, bool))
+
+
+_FLAGS = _flags()
+
 #: the smallest contrast ratio C / C0 a simulated shot may have (below it the fringe is washed out: an error)
 WASHED_OUT = 1e-6
 
@@ -237,7 +248,7 @@ class _AtomHead(NoBlock):
                 raise InputError(k, f"unknown key; expected one of {', '.join(AtomHead.KEYS)}")
             if key == "species":
                 kw[key] = cfg_choice(value, k, tuple(SPECIES))
-            elif key in ("unwrap", "hybrid"):
+            elif key in _FLAGS:  # the head's true/false keys
                 if not isinstance(value, bool):
                     raise InputError(k, f"expected true or false, got {value!r:.60}")
                 kw[key] = value

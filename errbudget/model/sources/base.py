@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .hooks import StageHooks
+
 
 __all__ = ["STAGES", "NoBlock", "Source", "Tolerance", "column"]
 
@@ -59,7 +61,7 @@ class Tolerance:
     search_max: float
 
 
-class Source:
+class Source(StageHooks):
     """One error source (or reading condition): a row of :data:`errbudget.model.sources.SOURCES`.
 
     Its attributes are class attributes, set by each record.
@@ -215,37 +217,6 @@ class Source:
         ndarray, shape (S,) or None
             s.
         """
-        return None
-
-    # -- the atom heads' stages (``values``: one static draw, :meth:`realize`)
-    def transfer(self, values):
-        """Stage ``'transfer'``: the sensor's window (:class:`errbudget.model.transfer.WindowTransfer`), or None
-        (an instantaneous sample); at most one record of a run gives one."""
-        return None
-
-    def window_curvature(self, values):
-        """Stage ``'transfer'``: ``c`` (s^2) of the error ``c d^2y/dt^2`` of a window read as the sample at its
-        centre, to second order (an atom head's ``T^2/12`` for short pulses; the trajectory route adds it), or 0."""
-        return 0.0
-
-    def check_dt(self, errors, dt):
-        """Check a run's sample interval ``dt`` (s) against ``errors`` (ValueError naming ``dt``); return how long
-        after ``(n - 1) dt`` a run of n samples reads the motion, s (an atom head's window; default 0)."""
-        return 0.0
-
-    def rotation_terms(self, values, array, omega_bar):
-        """Stage ``'force'``: the reading error (m, E), m/s^2, that the window-mean angular velocity of each
-        element, ``omega_bar`` (m, E, 3) rad/s, sets (an atom head's Coriolis bias), or None."""
-        return None
-
-    def noise_scale(self, values, array, omega):
-        """Processes with ``reads_rotation``: ``(sigma, scale)``, the white sigma per element at rest (E,) and its
-        factor at the angular velocity ``omega`` (m, 3) of each sample (m, E); or None."""
-        return None
-
-    def output(self, values, array):
-        """Stage ``'output'``: a stateful mapping ``f(atom, classical=None) -> readings`` of each element's
-        readings in time order (:class:`errbudget.model.sources.Fringe`), or None."""
         return None
 
     def process(self, values, array, dt, rng):

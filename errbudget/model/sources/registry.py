@@ -22,7 +22,8 @@ __all__ = ["ALIASES", "INFRASTRUCTURE", "LISTED", "N_STATIC_STREAMS", "PARAMS", 
 LISTED = (NOISE, BIAS, POSITION, MISALIGNMENT, SCALE_FACTOR, SPECIFIC_FORCE, GRAVITY, RANGE, BIAS_INSTABILITY,
           RANDOM_WALK, GAUSS_MARKOV, QUANTISATION, TURN_ON_BIAS)
 #: the package's modules that hold no record (the errors module imports this one: it is never imported from here)
-INFRASTRUCTURE = ("atom_presets", "base", "errors", "gains", "params", "plausibility", "processes", "registry", "rows")
+INFRASTRUCTURE = ("atom_presets", "base", "errors", "gains", "hooks", "params", "plausibility", "processes", "registry",
+                  "rows")
 
 
 def discovered(listed=LISTED, package=__package__, skip=INFRASTRUCTURE):
