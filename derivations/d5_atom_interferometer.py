@@ -24,7 +24,7 @@ from g alone:
    exactly; Parseval int F^2 dw / 2 pi = int f^2 for short pulses, exactly.
 4. White vibration of one-sided PSD S_a: sigma_phi^2 = k^2 (S_a/2) int f^2 = k^2 S_a T^3/3.
 5. A Gaussian cloud's contrast: E cos(c v) = exp(-c^2 sigma_v^2 / 2) for v ~ N(0, sigma_v^2),
-   c = 2 k_eff S |Omega_perp|: the contrast law.
+   ``c = 2 k_eff S |Omega_perp|``: the contrast law.
 6. The fringe range a_max = pi/(k_eff S): Rb87 at T = 14 ms and 44 ms (short pulses).
 
 Every result is compared with the library's numbers (``main`` returns them; the tests
