@@ -115,13 +115,18 @@ def window_figure(window):
         ax.axvline(w.range_above, color="tab:orange", ls="--", lw=1.2,
                    label=f"range {w.full_scale:.3g} m/s^2 left above {w.range_above:.3g} rad/s")
     ax.axvline(w.configured, color="k", lw=0.8, alpha=0.6, label=f"configured {w.configured:.3g} rad/s")
+    _error_axes(ax, "Error against |omega| and the usable window", "upper right")
+    return fig
+
+
+def _error_axes(ax, title, legend):
+    """The labels, grid and legend of an error-against-|omega| plot."""
     ax.set_xlabel("|omega| (rad/s)", fontsize=10)
     ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
-    ax.set_title("Error against |omega| and the usable window", fontsize=11)
+    ax.set_title(title, fontsize=11)
     ax.tick_params(labelsize=9)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="upper right", framealpha=0.9)
-    return fig
+    ax.legend(fontsize=8.5, loc=legend, framealpha=0.9)
 
 
 def atom_window_figure(window, configured=None):
@@ -157,12 +162,7 @@ def atom_window_figure(window, configured=None):
                 label=f"best: {w.best_sigma:.3g} rad/s at {w.best_rate:.3g} rad/s")
     if configured is not None:
         ax.axvline(configured, color="k", lw=0.8, alpha=0.6, label=f"configured {configured:.3g} rad/s")
-    ax.set_xlabel("|omega| (rad/s)", fontsize=10)
-    ax.set_ylabel("rms of ||omega_hat - omega|| (rad/s)", fontsize=10)
-    ax.set_title("The usable window of the atom heads", fontsize=11)
-    ax.tick_params(labelsize=9)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8.5, loc="best", framealpha=0.9)
+    _error_axes(ax, "The usable window of the atom heads", "best")
     return fig
 
 
