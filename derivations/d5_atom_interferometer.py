@@ -18,9 +18,9 @@ from g alone:
 1. f on each piece (continuous, f' = -g) and the scale factor S = int f = (T + 2 tau)(T + 4 tau/pi).
 2. int f^2 (the white-vibration coupling) and int t^2 f (the window's second moment), as
    polynomials in T and tau; for short pulses 2 T^3/3 and T^4/6.
-3. The transfer function F(w) = int f cos(w t) dt, by integrating each piece, against
-   Cheinet's closed form divided by i w and against the library's singularity-free form,
-   at random rational points with 40 digits; its short-pulse limit (4/w^2) sin^2(w T/2)
+3. The transfer function F(w) = int f cos(w t) dt, each piece integrated by 40-digit
+   quadrature (mpmath), against Cheinet's closed form divided by i w and against the
+   library's singularity-free form, at rational points; its short-pulse limit (4/w^2) sin^2(w T/2)
    exactly; Parseval int F^2 dw / 2 pi = int f^2 for short pulses, exactly.
 4. White vibration of one-sided PSD S_a: sigma_phi^2 = k^2 (S_a/2) int f^2 = k^2 S_a T^3/3.
 5. A Gaussian cloud's contrast: E cos(c v) = exp(-c^2 sigma_v^2 / 2) for v ~ N(0, sigma_v^2),
@@ -84,16 +84,24 @@ def main(verbose=True):
             worst = max(worst, abs(fun(float(Tv), float(tv)) / ref - 1))
     out["library_polynomials"] = worst
 
-    # the transfer function: the integral of each piece against Cheinet's form and the library's
-    ints = [sp.integrate(F[i] * sp.cos(w * s), (s, EDGES[i], EDGES[i + 1])) for i in range(3)]
+    # the transfer function: each piece's integral by 40-digit quadrature (mpmath; a symbolic integral of the three
+    # pieces takes SymPy over 20 s) against Cheinet's form and the library's
+    def direct_transfer(sub):
+        total = mp.mpf(0)
+        for i in range(3):
+            f = sp.lambdify(s, (F[i] * sp.cos(w * s)).subs(sub), "mpmath")
+            lo, hi = (mp.mpf(sp.N(sp.sympify(EDGES[j]).subs(sub), 45)) for j in (i, i + 1))
+            total += mp.quad(f, [lo, hi])
+        return 2 * total
+
     cheinet = (4 * OM / (w * (OM**2 - w**2)) * sp.sin(w * (T + 2 * tau) / 2)
                * (sp.cos(w * (T + 2 * tau) / 2) + OM / w * sp.sin(w * T / 2)))
     worst_c, worst_l = 0.0, 0.0
     for Tv, tv in pts:
         for wv in (sp.Rational(3, 1), sp.Rational(701, 7), sp.Rational(52001, 13), sp.Rational(123457, 3)):
             sub = {T: Tv, tau: tv, w: wv}
-            direct = 2 * sum(sp.N(i.subs(sub), 40) for i in ints)
-            worst_c = max(worst_c, float(abs(sp.N(cheinet.subs(sub), 40) / direct - 1)))
+            direct = direct_transfer(sub)
+            worst_c = max(worst_c, float(abs(mp.mpf(sp.N(cheinet.subs(sub), 45)) / direct - 1)))
             worst_l = max(worst_l, abs(float(atom.transfer(float(wv), float(Tv), float(tv))) / float(direct) - 1))
     out["transfer_cheinet_vs_integral"] = worst_c
     out["transfer_library_vs_integral"] = worst_l
